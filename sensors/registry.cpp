@@ -1,6 +1,7 @@
 #include "sensors/registry.h"
 
 #include "sensors/camera/camera_sensor.h"
+#include "sensors/tof/cw_tof_sensor.h"
 
 #include <array>
 #include <string_view>
@@ -19,6 +20,7 @@ struct Entry {
 // One line per sensor family.
 constexpr std::array kSensorTypes = {
     Entry{"camera", &make_camera_sensor},
+    Entry{"tof_cw", &make_cw_tof_sensor},
 };
 
 }  // namespace

@@ -27,10 +27,13 @@ struct FrameRequest {
 };
 
 /// One image a sensor produces per frame. `view` names a sub-folder for sensors
-/// with several views ("left", "right"); empty for a single view.
+/// with several views ("left", "right"); empty for a single view. `suffix` names
+/// extra files of a frame ("_transient" gives <frame>_transient.exr); empty for
+/// the frame itself.
 struct SensorFrame {
     std::string view;
     sim::Frame frame;
+    std::string suffix;
 };
 
 class Sensor {

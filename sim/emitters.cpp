@@ -163,6 +163,15 @@ Spectrum Emitters::intensity(std::size_t light_index, const Vec3d& out) const {
            (profile_value(light.profile, out.dot(light.profile.axis)) / m_profile_integral[light_index]);
 }
 
+int Emitters::strategy_source(int index) const {
+    const Strategy& s = m_strategies[static_cast<std::size_t>(index)];
+    switch (s.kind) {
+        case Kind::kAmbient: return -1;  // kSourceEnvironment
+        case Kind::kArea: return -2;     // kSourceSurface
+        default: return static_cast<int>(s.light);
+    }
+}
+
 int Emitters::sample_dimensions(int index) const {
     switch (m_strategies[static_cast<std::size_t>(index)].kind) {
         case Kind::kAmbient: return 2;

@@ -61,6 +61,10 @@ class Emitters {
     /// emissive triangles if there are any.
     int strategy_count() const { return static_cast<int>(m_strategies.size()); }
 
+    /// The light a strategy samples: its index into SceneDesc::lights, or
+    /// kSourceEnvironment (-1) / kSourceSurface (-2) (sim/path_tracer.h).
+    int strategy_source(int index) const;
+
     /// How many uniform numbers strategy `index` uses: 0 for delta emitters, 2 for the
     /// environment, 3 for the area lights.
     int sample_dimensions(int index) const;

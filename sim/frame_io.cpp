@@ -25,8 +25,8 @@ nlohmann::json channel_list_json(const Frame& frame) {
 }
 
 std::vector<fs::path> write_frame_files(Frame& frame, const fs::path& dir,
-                                        std::int64_t frame_index) {
-    const std::string stem = frame_stem(frame_index);
+                                        std::int64_t frame_index, const std::string& suffix) {
+    const std::string stem = frame_stem(frame_index) + suffix;
     std::vector<fs::path> written;
 
     frame.metadata()["channels"] = channel_list_json(frame);
@@ -46,11 +46,12 @@ std::vector<fs::path> write_frame_files(Frame& frame, const fs::path& dir,
                                 frame.width(), frame.height()));
         written.push_back(png);
     }
-    if (frame.find("raw") && frame.find("raw")->type() == ChannelType::kUint32) {
+    const std::string raw_name = frame.metadata().value("preview_raw_channel", std::string("raw"));
+    if (frame.find(raw_name) && frame.find(raw_name)->type() == ChannelType::kUint32) {
         const nlohmann::json& max = frame.metadata().value("adc_max_dn", nlohmann::json());
         const fs::path png = dir / (stem + "_raw_preview.png");
         write_png(png, frame.width(), frame.height(), 3,
-                  raw_preview(frame.uints("raw"), frame.width(), frame.height(),
+                  raw_preview(frame.uints(raw_name), frame.width(), frame.height(),
                               max.is_number() ? max.get<double>() : 4095.0));
         written.push_back(png);
     }

@@ -4,9 +4,11 @@
 //   DIR/<frame:06d>.exr                 every channel (float32, ids uint32)
 //   DIR/<frame:06d>.json                sidecar: metadata + channel list
 //   DIR/<frame:06d>_preview.png         the image (R, G, B), 8-bit sRGB
-//   DIR/<frame:06d>_raw_preview.png     raw DN / ADC maximum, sRGB grey
+//   DIR/<frame:06d>_raw_preview.png     raw DN / ADC maximum, sRGB grey (the channel
+//                                       named by metadata "preview_raw_channel", else "raw")
 //   DIR/<frame:06d>_depth_preview.png   colour-mapped Z (near red, far blue)
 //
+// A suffix ("_transient") names a frame's extra files: DIR/<frame:06d><suffix>.exr/.json.
 // Every file is written to a temporary name and renamed into place.
 
 #include "sim/frame.h"
@@ -29,6 +31,7 @@ nlohmann::json channel_list_json(const Frame& frame);
 /// could not be written.
 std::vector<std::filesystem::path> write_frame_files(Frame& frame,
                                                      const std::filesystem::path& dir,
-                                                     std::int64_t frame_index);
+                                                     std::int64_t frame_index,
+                                                     const std::string& suffix = "");
 
 }  // namespace depthsim::sim

@@ -23,20 +23,20 @@ struct PathState {
     Vec3d previous_normal{0, 0, 1};    // shading normal of the previous vertex
 };
 
-void add(Spectrum& total, const Spectrum& contribution, double length_m, int bounces,
+void add(Spectrum& total, const Spectrum& contribution, double length_m, int bounces, int source,
          PathRecorder* recorder) {
     total += contribution;
     if (recorder != nullptr && contribution.maxCoeff() > 0.0) {
-        recorder->record(contribution, length_m, bounces);
+        recorder->record(contribution, length_m, bounces, source);
     }
 }
 
 // Next-event estimation at one vertex: every light strategy once, MIS-weighted
 // against BSDF sampling where the light is not a delta.
-void sample_lights(const Scene& scene, const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo,
+void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_owned,
+                   const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo,
                    const PathState& state, int bounce, RandomSequence& rng, Spectrum& total,
                    PathRecorder* recorder, PathStats& stats) {
-    const Emitters& emitters = scene.emitters();
     const Vec3d origin = hit.position + ray_offset(hit.position) * hit.geometric_normal;
     for (int s = 0; s < emitters.strategy_count(); ++s) {
         // Only as many random numbers as the strategy uses (none for delta lights).
@@ -57,16 +57,19 @@ void sample_lights(const Scene& scene, const Bsdf& bsdf, const SurfaceHit& hit, 
         const Spectrum contribution = state.beta * f * light->radiance *
                                       (std::fabs(hit.shading_normal.dot(light->wi)) * weight /
                                        light->pdf);
-        add(total, contribution, state.length_m + light->distance, bounce + 1, recorder);
+        add(total, contribution, state.length_m + light->distance, bounce + 1,
+            sensor_owned ? sensor_source(s) : emitters.strategy_source(s), recorder);
     }
 }
 
 }  // namespace
 
 Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& rng,
-                    const PathTracerSettings& settings, PathRecorder* recorder,
-                    const SurfaceHit* first_hit, PathStats* stats_out) {
+                    const PathTracerSettings& settings, const PathContext& context) {
     const Emitters& emitters = scene.emitters();
+    PathRecorder* recorder = context.recorder;
+    const SurfaceHit* first_hit = context.first_hit;
+    PathStats* stats_out = context.stats;
     PathStats stats;
     Spectrum total = Spectrum::Zero();
     PathState state;
@@ -84,7 +87,8 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
                         : power_heuristic(state.bsdf_pdf,
                                           emitters.environment_pdf(state.previous_normal,
                                                                    ray.direction));
-                add(total, state.beta * emitters.environment() * weight, kInf, bounce, recorder);
+                add(total, state.beta * emitters.environment() * weight, kInf, bounce,
+                    kSourceEnvironment, recorder);
             }
             break;
         }
@@ -99,7 +103,8 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
                                       cos_light);
                 if (light_pdf > 0.0) weight = power_heuristic(state.bsdf_pdf, light_pdf);
             }
-            add(total, state.beta * material.emission * weight, state.length_m, bounce, recorder);
+            add(total, state.beta * material.emission * weight, state.length_m, bounce,
+                kSourceSurface, recorder);
         }
         if (bounce >= settings.max_bounces) break;
 
@@ -107,7 +112,12 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
         if (bsdf.is_black()) break;
         const Vec3d wo = -ray.direction;
         if (!bsdf.is_delta()) {
-            sample_lights(scene, bsdf, *hit, wo, state, bounce, rng, total, recorder, stats);
+            sample_lights(scene, emitters, false, bsdf, *hit, wo, state, bounce, rng, total,
+                          recorder, stats);
+            if (context.sensor_emitters != nullptr) {
+                sample_lights(scene, *context.sensor_emitters, true, bsdf, *hit, wo, state, bounce,
+                              rng, total, recorder, stats);
+            }
         }
 
         const double u_lobe = rng.uniform();

@@ -29,14 +29,21 @@ struct PathTracerSettings {
     int roulette_after = 3;     // bounces before Russian roulette may end a path
 };
 
+/// Where a contribution's light came from: an index into SceneDesc::lights for
+/// point, spot, directional and projector emitters, or one of these.
+inline constexpr int kSourceEnvironment = -1;  // ambient light leaving the scene
+inline constexpr int kSourceSurface = -2;      // an emissive surface (area light)
+/// The source id of light i of a sensor's own emitters (PathContext::sensor_emitters).
+inline constexpr int sensor_source(int i) { return -3 - i; }
+
 /// Receives the contributions of a path, each with its optical length.
 class PathRecorder {
   public:
     virtual ~PathRecorder() = default;
     /// `radiance` (the contribution to the estimate, W/(m^2 sr) per band) travelled
-    /// `length_m` from its emitter to the ray's origin (kInf: directional light or
-    /// the environment) over `bounces` surface interactions.
-    virtual void record(const Spectrum& radiance, double length_m, int bounces) = 0;
+    /// `length_m` from its emitter `source` to the ray's origin (kInf: directional
+    /// light or the environment) over `bounces` surface interactions.
+    virtual void record(const Spectrum& radiance, double length_m, int bounces, int source) = 0;
 };
 
 /// Rays a path traced, for throughput figures.
@@ -45,11 +52,22 @@ struct PathStats {
     std::uint64_t shadow_rays = 0;  // occlusion queries
 };
 
+class Emitters;
+
+/// Optional parts of a path-tracing call.
+struct PathContext {
+    PathRecorder* recorder = nullptr;    // receives every contribution with its length
+    const SurfaceHit* first_hit = nullptr;  // the ray's closest hit, if known already
+    PathStats* stats = nullptr;          // incremented with the rays traced
+    /// Emitters a sensor carries (a ToF illuminator, a projector), sampled at every
+    /// vertex in addition to the scene's lights; delta emitters only. Their
+    /// contributions are reported with source sensor_source(i).
+    const Emitters* sensor_emitters = nullptr;
+};
+
 /// One-sample estimate of the radiance arriving at `ray.origin` from direction
-/// -ray.direction (unit). If `first_hit` is given it must be the ray's closest hit
-/// (a camera reuses its primary hit). `stats`, if given, is incremented.
+/// -ray.direction (unit).
 Spectrum trace_path(const Scene& scene, const Ray& ray, RandomSequence& rng,
-                    const PathTracerSettings& settings, PathRecorder* recorder = nullptr,
-                    const SurfaceHit* first_hit = nullptr, PathStats* stats = nullptr);
+                    const PathTracerSettings& settings, const PathContext& context = {});
 
 }  // namespace depthsim::sim

@@ -24,6 +24,28 @@ std::optional<Affine3d> look_at(const Vec3d& position, const Vec3d& target, cons
     return world_from_camera;
 }
 
+Affine3d Motion::at(const Affine3d& at_zero, double t_s) const {
+    if (!moving()) return at_zero;
+    Affine3d out = at_zero;
+    const Vec3d turn = angular_velocity_rad_s * t_s;
+    if (turn.norm() > 0.0) {
+        out.linear() = Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix() *
+                       at_zero.linear();
+    }
+    out.translation() = at_zero.translation() + velocity_m_s * t_s;
+    return out;
+}
+
+Motion read_motion(const std::optional<Params>& block) {
+    Motion m;
+    if (!block) return m;
+    m.velocity_m_s = block->vec3("velocity_m_s", Vec3d::Zero());
+    m.angular_velocity_rad_s =
+        block->vec3("angular_velocity_deg_s", Vec3d::Zero()) * (kPi / 180.0);
+    block->finish();
+    return m;
+}
+
 nlohmann::json matrix4_json(const Mat4d& m) {
     nlohmann::json rows = nlohmann::json::array();
     for (int r = 0; r < 4; ++r) {

@@ -169,7 +169,7 @@ void run_render(const RenderArgs& args) {
                 meta["materials"] = materials;
                 const fs::path dir =
                     view.view.empty() ? out / sensor.name() : out / sensor.name() / view.view;
-                for (fs::path& p : sim::write_frame_files(view.frame, dir, f)) {
+                for (fs::path& p : sim::write_frame_files(view.frame, dir, f, view.suffix)) {
                     written[dir.string()].push_back(std::move(p));
                 }
             }

@@ -57,7 +57,7 @@ PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, co
         sim::RandomSequence path_rng(key.seed, key.frame, key.sensor,
                                      sim::RngPurpose::kPathTracing, pixel, sample);
         const Spectrum radiance =
-            sim::trace_path(scene, world, path_rng, settings.path, nullptr, nullptr, &stats);
+            sim::trace_path(scene, world, path_rng, settings.path, {.stats = &stats});
         sum.radiance += radiance;
         sum.weighted += radiance * ray.geometry;
     }

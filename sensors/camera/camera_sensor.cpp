@@ -98,7 +98,7 @@ class CameraSensor final : public Sensor {
             if (m_s.lens.model == LensModel::kThinLens) add_circle_of_confusion(frame);
         }
         describe(request, frame.metadata());
-        return {SensorFrame{"", std::move(frame)}};
+        return {SensorFrame{"", std::move(frame), ""}};
     }
 
   private:

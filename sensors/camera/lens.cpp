@@ -36,8 +36,10 @@ nlohmann::json Lens::to_json() const {
     return j;
 }
 
-Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m) {
+Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m,
+               double default_f_number) {
     Lens lens;
+    lens.f_number = default_f_number;
     lens.image_distance_m = image_distance_m;
     lens.focal_length_m = image_distance_m;
     if (!block) {
@@ -63,7 +65,7 @@ Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m)
         lens.f_number = focal_length_m / diameter;
         block->record("f_number", lens.f_number);
     } else {
-        lens.f_number = block->number("f_number", 2.8, Range::positive());
+        lens.f_number = block->number("f_number", default_f_number, Range::positive());
     }
     lens.transmission = block->number("transmission", 1.0, Range::closed(0.0, 1.0));
     lens.vignetting = block->boolean("vignetting", true);

@@ -49,7 +49,8 @@ struct Lens {
 /// "focus_distance_m" (thin lens), "transmission", "vignetting", "aperture"
 /// (sensors/camera/aperture.h), for a sensor at `image_distance_m` (fx * pitch).
 /// Throws ConfigError.
-Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m);
+Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m,
+               double default_f_number = 2.8);
 
 /// A camera ray for one sample: origin and unit direction in the camera frame,
 /// and the geometric factor cos(theta_p) cos(theta_a) / d^2 (1/m^2) of its pair of

@@ -138,7 +138,14 @@ std::uint32_t PixelModel::max_dn() const {
 
 PixelReadout PixelModel::read_out(std::span<const double> signal_e, double exposure_s,
                                   const NoiseKey& key) const {
+    return read_out(signal_e, exposure_s, key, {});
+}
+
+PixelReadout PixelModel::read_out(std::span<const double> signal_e, double exposure_s,
+                                  const NoiseKey& key, std::span<const float> offset_e) const {
     const std::size_t n = static_cast<std::size_t>(m_width) * m_height;
+    DS_CHECK(offset_e.empty() || offset_e.size() == n, "{} offsets for {} pixels",
+             offset_e.size(), n);
     DS_CHECK(signal_e.size() == n, "{} values for {} pixels", signal_e.size(), n);
     PixelReadout out;
     out.raw_dn.resize(n);
@@ -149,25 +156,26 @@ PixelReadout PixelModel::read_out(std::span<const double> signal_e, double expos
     const auto convert = [&](std::size_t i) {
         const double signal_mean = m_prnu[i] * std::max(signal_e[i], 0.0);
         const double collected_mean = signal_mean + dark_mean;
-        const double mean = (p.saturation ? std::min(collected_mean, p.full_well_e) : collected_mean) +
-                            m_dsnu[i];
+        const double offset = m_dsnu[i] + (offset_e.empty() ? 0.0 : offset_e[i]);
+        const double mean =
+            (p.saturation ? std::min(collected_mean, p.full_well_e) : collected_mean) + offset;
         out.electrons_mean[i] = static_cast<float>(mean);
         double electrons = mean;
         if (p.noise) {
             sim::RandomSequence rng(key.seed, key.frame, key.sensor, sim::RngPurpose::kSensorNoise,
-                                    static_cast<std::uint32_t>(i), 0);
+                                    static_cast<std::uint32_t>(i), 2 * key.readout);
             double collected = collected_mean;
             if (p.shot_noise) {
                 collected = static_cast<double>(rng.poisson(signal_mean)) +
                             static_cast<double>(rng.poisson(dark_mean));
             }
             if (p.saturation) collected = std::min(collected, p.full_well_e);
-            // Read noise has its own sequence (sample 1): the Poisson samplers use a
+            // Read noise has its own sequence (sample 2 readout + 1): the Poisson samplers use a
             // variable count of numbers, which must not shift it.
             sim::RandomSequence read_rng(key.seed, key.frame, key.sensor,
                                          sim::RngPurpose::kSensorNoise,
-                                         static_cast<std::uint32_t>(i), 1);
-            electrons = collected + m_dsnu[i] + p.read_noise_e * read_rng.normal();
+                                         static_cast<std::uint32_t>(i), 2 * key.readout + 1);
+            electrons = collected + offset + p.read_noise_e * read_rng.normal();
         }
         // Round half up, then clip to the ADC's range.
         const double dn = std::floor(p.gain_dn_per_e * electrons + p.black_level_dn + 0.5);

@@ -43,11 +43,13 @@ struct PixelModelParams {
 /// pixel_model.cpp), including the alternative "emva1288" datasheet block.
 PixelModelParams read_pixel_model(const sim::Params& block);
 
-/// The random stream a frame's temporal noise comes from.
+/// The random stream a frame's temporal noise comes from. `readout` tells apart
+/// several readouts of one frame (a ToF camera's taps).
 struct NoiseKey {
     std::uint64_t seed = 0;
     std::uint32_t frame = 0;
     std::uint32_t sensor = 0;
+    std::uint32_t readout = 0;
 };
 
 /// One frame's output of the pixel model.
@@ -71,6 +73,10 @@ class PixelModel {
     /// during `exposure_s` into DN. Thread-safe; deterministic for a given key.
     PixelReadout read_out(std::span<const double> signal_e, double exposure_s,
                           const NoiseKey& key) const;
+    /// read_out() with an extra fixed offset per pixel (e-, e.g. a ToF tap's offset
+    /// mismatch), added like the DSNU after the shot noise.
+    PixelReadout read_out(std::span<const double> signal_e, double exposure_s, const NoiseKey& key,
+                          std::span<const float> offset_e) const;
 
     /// The largest DN the ADC produces.
     std::uint32_t max_dn() const;

@@ -93,8 +93,8 @@ nlohmann::json SensorArray::to_json() const {
               wavelength_m[3] * 1e9}}};
 }
 
-SensorArray read_sensor_array(const sim::Params& block) {
-    SensorArray a;
+SensorArray read_sensor_array(const sim::Params& block, const SensorArray& defaults) {
+    SensorArray a = defaults;
     a.pitch_m = block.number("pitch_m", a.pitch_m, Range::positive());
     a.fill_factor = block.number("fill_factor", 1.0, Range{0.0, 1.0, true, false});
     const std::string cfa =

@@ -42,7 +42,7 @@ struct SensorArray {
 /// Reads the photosite keys of a "pixel" block (pitch_m, fill_factor, color_filter,
 /// quantum_efficiency, band_wavelength_nm); the EMVA keys are read by
 /// read_pixel_model. Throws ConfigError.
-SensorArray read_sensor_array(const sim::Params& block);
+SensorArray read_sensor_array(const sim::Params& block, const SensorArray& defaults = {});
 
 /// Name of a colour filter pattern ("mono", "RGGB", ...).
 const char* color_filter_name(ColorFilter cfa);

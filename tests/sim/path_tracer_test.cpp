@@ -218,10 +218,11 @@ struct Recorded : PathRecorder {
         Spectrum radiance;
         double length_m;
         int bounces;
+        int source;
     };
     std::vector<Entry> entries;
-    void record(const Spectrum& radiance, double length_m, int bounces) override {
-        entries.push_back({radiance, length_m, bounces});
+    void record(const Spectrum& radiance, double length_m, int bounces, int source) override {
+        entries.push_back({radiance, length_m, bounces, source});
     }
 };
 
@@ -237,12 +238,14 @@ TEST(PathTracer, RecordsEachContributionWithItsOpticalPathLength) {
     RandomSequence rng(1, 0, 0, RngPurpose::kPathTracing, 0, 0);
     Recorded recorded;
     const Spectrum total =
-        trace_path(*plane.scene, Ray{eye, (target - eye).normalized()}, rng, settings, &recorded);
+        trace_path(*plane.scene, Ray{eye, (target - eye).normalized()}, rng, settings,
+                   {.recorder = &recorded});
     ASSERT_EQ(recorded.entries.size(), 1u) << "one direct path";
     const auto& e = recorded.entries[0];
     // Camera to surface plus surface to emitter, in double precision: 1e-9 m.
     EXPECT_NEAR(e.length_m, (target - eye).norm() + (light.position_m - target).norm(), 1e-9);
     EXPECT_EQ(e.bounces, 1);
+    EXPECT_EQ(e.source, 0) << "the scene's first (only) light";
     EXPECT_TRUE((e.radiance == total).all()) << "the recorded parts add up to the estimate";
 }
 
@@ -274,7 +277,8 @@ TEST(PathTracer, TwoBouncePathsReportTheirLongerLength) {
     for (std::uint32_t k = 0; k < 200; ++k) {
         RandomSequence rng(2, 0, 0, RngPurpose::kPathTracing, k, 0);
         Recorded recorded;
-        trace_path(scene, Ray{eye, (target - eye).normalized()}, rng, settings, &recorded);
+        trace_path(scene, Ray{eye, (target - eye).normalized()}, rng, settings,
+                   {.recorder = &recorded});
         for (const auto& e : recorded.entries) {
             if (e.bounces == 1) EXPECT_NEAR(e.length_m, direct, 1e-9);
             if (e.bounces == 2) {

@@ -1,0 +1,72 @@
+#pragma once
+// Correlating a CW-ToF transient with every tap at once: for each pixel and each
+// correlation sample t (a frequency f_t and a tap phase theta_t), the sums
+//
+//   S_t = sum over returns r of  rate_r * C(2 pi f_t l_r / c + dphi_pixel - theta_t)
+//   D   = sum over returns of rate_r,   A = ambient rate
+//
+// for all returns and for the direct ones (one surface) alone, from which the
+// expected tap electrons follow for any exposure:
+//   q_t = exposure * [ (D + contrast * S_t) / 2 + A / 2 ].
+// Every return costs one correlation evaluation per sample; the path tracing is
+// shared by all of them.
+
+#include "sensors/tof/correlation.h"
+#include "sensors/tof/transient.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace depthsim::sensors {
+
+/// One correlation sample: a modulation frequency and a tap phase.
+struct CorrelationTarget {
+    double frequency_hz = 0.0;
+    double phase_rad = 0.0;
+};
+
+inline constexpr double kSpeedOfLight = 299792458.0;  // m/s (exact)
+
+class CwCorrelationSink final : public TransientSink {
+  public:
+    /// `pixel_phase_offset_rad` (per pixel, may be empty) shifts every return's phase
+    /// (a pixel's own delay). `bins` x `bin_width_m` (0 bins: none) also bins the
+    /// returns' rates by optical path length, for the transient export.
+    CwCorrelationSink(std::size_t pixels, std::vector<CorrelationTarget> targets,
+                      const Correlation& correlation, std::vector<float> pixel_phase_offset_rad,
+                      int bins = 0, double bin_width_m = 0.0);
+
+    void add_return(std::size_t pixel, double electrons_per_s, double length_m,
+                    int bounces) override;
+    void add_ambient(std::size_t pixel, double electrons_per_s) override;
+
+    std::size_t target_count() const { return m_targets.size(); }
+    /// S_t of all returns, D, the direct-only S_t and D, and A (electrons per second).
+    double correlated(std::size_t pixel, std::size_t target) const;
+    double correlated_direct(std::size_t pixel, std::size_t target) const;
+    double signal(std::size_t pixel) const { return m_signal[pixel]; }
+    double signal_direct(std::size_t pixel) const { return m_signal_direct[pixel]; }
+    double ambient(std::size_t pixel) const { return m_ambient[pixel]; }
+    /// The binned transient (electrons per second per bin), or empty.
+    const std::vector<float>& bins() const { return m_bins; }
+    int bin_count() const { return m_bin_count; }
+
+  private:
+    std::vector<CorrelationTarget> m_targets;
+    Correlation m_correlation;
+    std::vector<float> m_phase_offset;
+    std::vector<double> m_all;     // pixels x targets
+    std::vector<double> m_direct;  // pixels x targets
+    std::vector<double> m_signal, m_signal_direct, m_ambient;
+    int m_bin_count;
+    double m_bin_width_m;
+    std::vector<float> m_bins;  // pixels x bins
+};
+
+/// Least-squares phase (rad, [0, 2 pi)) of samples q_t = B + A cos(phi - theta_t)
+/// at known phases (N >= 3): the first-harmonic fit, DFT bin 1 for evenly spaced
+/// phases. Also returns the amplitude A if `amplitude` is given.
+double demodulate_phase(const double* samples, const double* phases_rad, std::size_t n,
+                        double* amplitude = nullptr);
+
+}  // namespace depthsim::sensors

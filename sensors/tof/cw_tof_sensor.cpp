@@ -1,0 +1,319 @@
+// "type": "tof_cw" — a continuous-wave time-of-flight camera (the parameter table
+// is in cw_tof_config.cpp).
+//
+// The transient (sensors/tof/transient.h) is path traced once per frame — once per
+// exposure when the sensor moves, each at its own time — and correlated with every
+// tap of every frequency (cw_correlation_sink.h). Each correlation sample is then an
+// exposure of the EMVA 1288 pixel model: shot noise on signal and ambient, dark
+// current, read noise, PRNU and DSNU, saturation, ADC; plus ToF fixed-pattern noise:
+// per-pixel, per-sample gain and offset mismatch and a per-pixel phase offset.
+//
+// Channels: tof.f<i>.tap<k> (DN); ground truth Z, range, P, N, u, v, instance,
+// material; tof.path_direct_m (emitter -> surface -> camera through the pixel
+// centre), tof.direct_fraction (share of the received signal on one-bounce paths),
+// mpi.f<i>.error_m (range decoded from noise-free taps with every path minus the
+// range decoded from the direct paths alone).
+
+#include "sensors/tof/cw_tof_sensor.h"
+
+#include "sensors/camera/ground_truth_render.h"
+#include "sensors/tof/cw_correlation_sink.h"
+#include "sensors/tof/cw_tof_config.h"
+#include "sim/camera_model.h"
+#include "sim/emitters.h"
+#include "sim/lens_params.h"
+#include "sim/rng.h"
+#include "sim/scene.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+namespace depthsim::sensors {
+
+namespace {
+
+constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();
+
+// The ToF fixed patterns, drawn once from the serial number (samples 16.. of the
+// fixed-pattern stream, after the pixel model's own maps).
+struct TofPatterns {
+    std::vector<std::vector<float>> gain;    // [sample][pixel]
+    std::vector<std::vector<float>> offset;  // [sample][pixel], e-
+    std::vector<float> phase;                // [pixel], rad
+};
+
+TofPatterns draw_patterns(const CwTofConfig& c, std::size_t pixels) {
+    const std::size_t samples = c.modulation_hz.size() * c.tap_phase_rad.size();
+    TofPatterns p;
+    p.gain.assign(samples, std::vector<float>(pixels, 1.0f));
+    p.offset.assign(samples, std::vector<float>(pixels, 0.0f));
+    p.phase.assign(pixels, 0.0f);
+    const std::uint64_t serial = c.pixel.serial_number;
+    for (std::size_t i = 0; i < pixels; ++i) {
+        const auto pixel = static_cast<std::uint32_t>(i);
+        if (c.phase_offset_rad > 0.0) {
+            sim::RandomSequence r(serial, 0, 0, sim::RngPurpose::kFixedPattern, pixel, 16);
+            p.phase[i] = static_cast<float>(c.phase_offset_rad * r.normal());
+        }
+        if (c.tap_gain_mismatch > 0.0 || c.tap_offset_mismatch_e > 0.0) {
+            sim::RandomSequence r(serial, 0, 0, sim::RngPurpose::kFixedPattern, pixel, 17);
+            for (std::size_t t = 0; t < samples; ++t) {
+                p.gain[t][i] = static_cast<float>(std::max(0.0, 1.0 + c.tap_gain_mismatch * r.normal()));
+                p.offset[t][i] = static_cast<float>(c.tap_offset_mismatch_e * r.normal());
+            }
+        }
+    }
+    return p;
+}
+
+// What the exposures of one frame collected, per correlation sample (frequency-major).
+struct Collected {
+    std::vector<std::vector<double>> mean_e;  // expected electrons before the pixel model
+    std::vector<std::vector<double>> all;     // S_t of every return (e-/s)
+    std::vector<std::vector<double>> direct;  // S_t of the direct returns (e-/s)
+    std::vector<double> signal, signal_direct;  // of the first exposure (e-/s)
+    std::vector<float> bins;
+};
+
+class CwTofSensor final : public Sensor {
+  public:
+    CwTofSensor(CwTofConfig config, nlohmann::json resolved)
+        : m_c(std::move(config)),
+          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics, m_c.camera.distortion),
+          m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
+          m_patterns(draw_patterns(m_c, static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height)),
+          m_resolved(std::move(resolved)) {}
+
+    std::string_view type_name() const override { return "tof_cw"; }
+    const std::string& name() const override { return m_c.camera.name; }
+
+    std::vector<SensorFrame> capture(const sim::Scene& scene,
+                                     const FrameRequest& request) const override {
+        const Collected collected = collect(scene, request);
+        sim::Frame frame(m_c.camera.width, m_c.camera.height);
+        read_out(request, collected, frame);
+        if (m_c.ground_truth) add_ground_truth(scene, request, collected, frame);
+        describe(request, frame.metadata());
+        std::vector<SensorFrame> out;
+        out.push_back(SensorFrame{"", std::move(frame), ""});
+        if (m_c.transient_bins > 0) out.push_back(transient_frame(request, collected));
+        return out;
+    }
+
+  private:
+    std::size_t pixels() const { return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height; }
+    std::size_t sample_count() const { return m_c.modulation_hz.size() * m_c.tap_phase_rad.size(); }
+    std::size_t sample_index(std::size_t f, std::size_t k) const {
+        return f * m_c.tap_phase_rad.size() + k;
+    }
+
+    // The sensor's own light at a pose, as an emitter set for the path tracer.
+    struct OwnLight {
+        sim::SceneDesc desc;
+        std::unique_ptr<sim::Emitters> emitters;
+    };
+    std::unique_ptr<OwnLight> own_light(const sim::Affine3d& world_from_camera) const {
+        auto own = std::make_unique<OwnLight>();
+        own->desc.lights.emplace_back(m_c.emitter.light(world_from_camera));
+        own->emitters = std::make_unique<sim::Emitters>(own->desc);
+        return own;
+    }
+
+    // Renders the transient (once, or once per exposure when moving) and the
+    // expected electrons of every correlation sample.
+    Collected collect(const sim::Scene& scene, const FrameRequest& request) const {
+        const std::vector<SubFrame> subframes = m_c.subframes();
+        Collected out;
+        out.mean_e.assign(sample_count(), {});
+        out.all.assign(sample_count(), {});
+        out.direct.assign(sample_count(), {});
+        const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
+                            request.sensor_index};
+        const bool per_exposure = m_c.motion.moving();
+        const std::size_t passes = per_exposure ? subframes.size() : 1;
+        for (std::size_t pass = 0; pass < passes; ++pass) {
+            // The samples this pass serves: one exposure's, or all of them.
+            std::vector<std::size_t> exposures;
+            if (per_exposure) {
+                exposures.push_back(pass);
+            } else {
+                for (std::size_t s = 0; s < subframes.size(); ++s) exposures.push_back(s);
+            }
+            std::vector<CorrelationTarget> targets;
+            std::vector<std::size_t> target_sample;
+            for (std::size_t s : exposures) {
+                for (std::size_t k : subframes[s].samples) {
+                    targets.push_back({m_c.modulation_hz[subframes[s].frequency], m_c.tap_phase_rad[k]});
+                    target_sample.push_back(sample_index(subframes[s].frequency, k));
+                }
+            }
+            const SubFrame& first = subframes[exposures.front()];
+            const double t = request.time_s + first.start_s + 0.5 * m_c.exposure_s[first.frequency];
+            const sim::Affine3d pose = m_c.motion.at(m_c.camera.world_from_camera, t);
+            const auto own = own_light(pose);
+            CwCorrelationSink sink(pixels(), targets, m_c.correlation, m_patterns.phase,
+                                   pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m);
+            TransientSettings settings = m_c.render;
+            settings.sample_offset = static_cast<std::uint32_t>(pass * settings.samples_per_pixel);
+            render_transient(scene, m_model, m_c.lens, m_c.array, pose, settings, key,
+                             *own->emitters, sink);
+            store(sink, targets, target_sample, out);
+            if (pass == 0) {
+                out.signal.resize(pixels());
+                out.signal_direct.resize(pixels());
+                for (std::size_t i = 0; i < pixels(); ++i) {
+                    out.signal[i] = sink.signal(i);
+                    out.signal_direct[i] = sink.signal_direct(i);
+                }
+                out.bins = sink.bins();
+            }
+        }
+        return out;
+    }
+
+    // Expected electrons q_t = exposure ((D + contrast S_t) / 2 + A / 2) x gain mismatch.
+    void store(const CwCorrelationSink& sink, const std::vector<CorrelationTarget>& targets,
+               const std::vector<std::size_t>& target_sample, Collected& out) const {
+        for (std::size_t t = 0; t < targets.size(); ++t) {
+            const std::size_t sample = target_sample[t];
+            const std::size_t f = sample / m_c.tap_phase_rad.size();
+            const double exposure = m_c.exposure_s[f];
+            std::vector<double>& mean = out.mean_e[sample];
+            std::vector<double>& all = out.all[sample];
+            std::vector<double>& direct = out.direct[sample];
+            mean.resize(pixels());
+            all.resize(pixels());
+            direct.resize(pixels());
+            for (std::size_t i = 0; i < pixels(); ++i) {
+                all[i] = sink.correlated(i, t);
+                direct[i] = sink.correlated_direct(i, t);
+                const double q = exposure * (0.5 * (sink.signal(i) + m_c.modulation_contrast * all[i]) +
+                                             0.5 * sink.ambient(i));
+                mean[i] = q * m_patterns.gain[sample][i];
+            }
+        }
+    }
+
+    void read_out(const FrameRequest& request, const Collected& collected, sim::Frame& frame) const {
+        for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
+            for (std::size_t k = 0; k < m_c.tap_phase_rad.size(); ++k) {
+                const std::size_t sample = sample_index(f, k);
+                const NoiseKey key{request.seed, static_cast<std::uint32_t>(request.frame),
+                                   request.sensor_index, static_cast<std::uint32_t>(sample)};
+                PixelReadout r = m_pixel_model.read_out(collected.mean_e[sample], m_c.exposure_s[f],
+                                                        key, m_patterns.offset[sample]);
+                frame.add(sim::Channel{fmt::format("tof.f{}.tap{}", f, k), "DN",
+                                       fmt::format("correlation sample {} at {:.6g} MHz, tap phase "
+                                                   "{:.6g} deg",
+                                                   k, m_c.modulation_hz[f] * 1e-6,
+                                                   m_c.tap_phase_rad[k] * 180.0 / sim::kPi),
+                                       std::move(r.raw_dn)});
+            }
+        }
+    }
+
+    void add_ground_truth(const sim::Scene& scene, const FrameRequest& request,
+                          const Collected& c, sim::Frame& frame) const {
+        std::vector<sim::Vec3d> points;
+        GroundTruthOptions options;
+        options.points_cam = &points;
+        const sim::Affine3d pose = m_c.motion.at(m_c.camera.world_from_camera, request.time_s);
+        render_ground_truth(scene, m_model, pose, options, frame);
+        auto path = frame.add_float("tof.path_direct_m", "m",
+                                    "emitter -> surface -> camera optical path through the pixel centre",
+                                    sim::kInfF);
+        auto fraction = frame.add_float("tof.direct_fraction", "",
+                                        "share of the received signal on one-bounce paths", kNaNF);
+        for (std::size_t i = 0; i < pixels(); ++i) {
+            if (points[i].allFinite()) {
+                path[i] = static_cast<float>(points[i].norm() + (points[i] - m_c.emitter.offset_m).norm());
+            }
+            if (c.signal[i] > 0.0) fraction[i] = static_cast<float>(c.signal_direct[i] / c.signal[i]);
+        }
+        const std::size_t n = m_c.tap_phase_rad.size();
+        for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
+            auto error = frame.add_float(fmt::format("mpi.f{}.error_m", f), "m",
+                                         "range from noise-free taps with every path minus "
+                                         "with the direct paths alone",
+                                         kNaNF);
+            const double ambiguity = kSpeedOfLight / (2.0 * m_c.modulation_hz[f]);
+            std::vector<double> all(n), direct(n);
+            for (std::size_t i = 0; i < pixels(); ++i) {
+                if (!(c.signal_direct[i] > 0.0)) continue;
+                for (std::size_t k = 0; k < n; ++k) {
+                    all[k] = c.all[sample_index(f, k)][i];
+                    direct[k] = c.direct[sample_index(f, k)][i];
+                }
+                const double pa = demodulate_phase(all.data(), m_c.tap_phase_rad.data(), n);
+                const double pd = demodulate_phase(direct.data(), m_c.tap_phase_rad.data(), n);
+                // The phase difference in (-pi, pi], as range.
+                double d = pa - pd;
+                d -= 2.0 * sim::kPi * std::round(d / (2.0 * sim::kPi));
+                error[i] = static_cast<float>(d / (2.0 * sim::kPi) * ambiguity);
+            }
+        }
+    }
+
+    SensorFrame transient_frame(const FrameRequest& request, const Collected& c) const {
+        sim::Frame frame(m_c.camera.width, m_c.camera.height);
+        const std::size_t bins = static_cast<std::size_t>(m_c.transient_bins);
+        for (std::size_t b = 0; b < bins; ++b) {
+            std::vector<float> values(pixels());
+            for (std::size_t i = 0; i < pixels(); ++i) values[i] = c.bins[i * bins + b];
+            frame.add(sim::Channel{fmt::format("transient.b{:04d}", b), "e-/s",
+                                   fmt::format("own-light photo-electron rate over optical path "
+                                               "[{:.6g}, {:.6g}) m",
+                                               b * m_c.transient_bin_width_m,
+                                               (b + 1) * m_c.transient_bin_width_m),
+                                   std::move(values)});
+        }
+        nlohmann::json& meta = frame.metadata();
+        meta["sensor_type"] = "tof_cw_transient";
+        meta["bins"] = m_c.transient_bins;
+        meta["bin_width_m"] = m_c.transient_bin_width_m;
+        meta["binned_quantity"] = "optical path length (emitter -> surfaces -> camera)";
+        meta["frame"] = request.frame;
+        return SensorFrame{"", std::move(frame), "_transient"};
+    }
+
+    void describe(const FrameRequest& request, nlohmann::json& meta) const {
+        meta["sensor_type"] = "tof_cw";
+        meta["width"] = m_c.camera.width;
+        meta["height"] = m_c.camera.height;
+        meta["intrinsics"] = sim::intrinsics_json(m_c.camera.intrinsics);
+        meta["distortion"] = sim::distortion_json(m_c.camera.distortion);
+        meta["distortion_model"] = "opencv";
+        meta["world_from_camera"] = sim::matrix4_json(
+            m_c.motion.at(m_c.camera.world_from_camera, request.time_s).matrix());
+        meta["camera_frame"] = "opencv: x right, y down, z forward";
+        meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
+        meta["units"] = {{"length", "m"}, {"time", "s"}, {"raw", "DN"}, {"charge", "e-"}};
+        meta["lens"] = m_c.lens.to_json();
+        meta["photosites"] = m_c.array.to_json();
+        meta["tof"] = m_c.tof_json(m_pixel_model);
+        meta["adc_max_dn"] = m_pixel_model.max_dn();
+        meta["preview_raw_channel"] = "tof.f0.tap0";
+        meta["frame"] = request.frame;
+        meta["time_s"] = request.time_s;
+        meta["sensor"] = m_resolved;
+    }
+
+    CwTofConfig m_c;
+    sim::CameraModel m_model;
+    PixelModel m_pixel_model;
+    TofPatterns m_patterns;
+    nlohmann::json m_resolved;
+};
+
+}  // namespace
+
+std::unique_ptr<Sensor> make_cw_tof_sensor(const sim::Params& block) {
+    CwTofConfig config = read_cw_tof_config(block);
+    block.string("type");
+    block.finish();
+    return std::make_unique<CwTofSensor>(std::move(config), block.resolved());
+}
+
+}  // namespace depthsim::sensors

@@ -1,0 +1,40 @@
+#pragma once
+// The illuminator a ToF sensor carries: a point emitter in the NIR band, beside the
+// lens, whose beam follows the optical axis. Keys of a sensor's "emitter" block:
+//
+// | key           | type   | unit | default | meaning                                     |
+// |---------------|--------|------|---------|---------------------------------------------|
+// | power_w       | number | W    | 1       | > 0, mean optical power                     |
+// | wavelength_nm | number | nm   | 850     | [700, 1700]                                 |
+// | offset_m      | vec3   | m    | 0 0 0   | position in the camera frame (a baseline)   |
+// | fov_deg       | number | deg  | 120     | full angle of the illumination cone, with a |
+// |               |        |      |         | soft edge over its outer 10%                |
+// | profile       | object |      |         | instead of fov_deg: a point light's profile |
+// |               |        |      |         | ({"type": "cosine", "exponent": n} or       |
+// |               |        |      |         | "table"), axis = the optical axis           |
+
+#include "sim/math.h"
+#include "sim/params.h"
+#include "sim/scene_desc.h"
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+
+namespace depthsim::sensors {
+
+struct TofEmitter {
+    double power_w = 1.0;
+    double wavelength_nm = 850.0;
+    sim::Vec3d offset_m{0.0, 0.0, 0.0};  // camera frame
+    sim::EmissionProfile profile;        // axis in the camera frame (+z)
+
+    /// The emitter as a light in the world for the camera at `world_from_camera`.
+    sim::PointLight light(const sim::Affine3d& world_from_camera) const;
+    nlohmann::json to_json() const;
+};
+
+/// Reads an "emitter" block (absent: the defaults). Throws ConfigError.
+TofEmitter read_tof_emitter(const std::optional<sim::Params>& block);
+
+}  // namespace depthsim::sensors

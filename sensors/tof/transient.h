@@ -1,0 +1,51 @@
+#pragma once
+// The transient of a ToF camera, rendered once per (sub-)frame: for every pixel, the
+// light of the sensor's own emitter that reaches it, split into returns with their
+// optical path lengths (emitter -> surfaces -> pixel), and the unmodulated ambient
+// light of every other source. Path tracing over the pixel footprint and the lens
+// aperture, as for the camera image (sensors/camera/camera_image.h), with the
+// contributions converted to photo-electrons per second. Every tap, frequency and
+// gate is then computed from these returns by a TransientSink, so they cost almost
+// nothing extra.
+
+#include "sensors/camera/camera_image.h"
+#include "sensors/camera/lens.h"
+#include "sensors/pixel/sensor_array.h"
+#include "sim/camera_model.h"
+#include "sim/emitters.h"
+#include "sim/scene.h"
+
+#include <cstdint>
+
+namespace depthsim::sensors {
+
+/// Receives the transient. Calls for one pixel come from one thread at a time (a
+/// pixel's tile), so sinks may write per-pixel state without locks.
+class TransientSink {
+  public:
+    virtual ~TransientSink() = default;
+    /// A return of the sensor's own light: `electrons_per_s` photo-electrons per
+    /// second of exposure, over optical path `length_m`, after `bounces` surfaces.
+    virtual void add_return(std::size_t pixel, double electrons_per_s, double length_m,
+                            int bounces) = 0;
+    /// Unmodulated light from every other source (photo-electrons per second).
+    virtual void add_ambient(std::size_t pixel, double electrons_per_s) = 0;
+};
+
+struct TransientSettings {
+    int samples_per_pixel = 4;
+    PixelFilter filter = PixelFilter::kBox;
+    sim::PathTracerSettings path;
+    std::uint32_t sample_offset = 0;  // first sample index (a sub-frame's own samples)
+};
+
+/// Renders the transient of `model` at `world_from_camera`, with `own` the sensor's
+/// emitters (already placed in the world). Thread-safe; uses TBB; a pure function
+/// of its arguments and `key`. Returns the rays traced.
+sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel& model,
+                                const Lens& lens, const SensorArray& array,
+                                const sim::Affine3d& world_from_camera,
+                                const TransientSettings& settings, const SampleKey& key,
+                                const sim::Emitters& own, TransientSink& sink);
+
+}  // namespace depthsim::sensors
