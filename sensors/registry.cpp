@@ -2,6 +2,7 @@
 
 #include "sensors/camera/camera_sensor.h"
 #include "sensors/tof/cw_tof_sensor.h"
+#include "sensors/tof/pulsed_tof_sensor.h"
 
 #include <array>
 #include <string_view>
@@ -21,6 +22,7 @@ struct Entry {
 constexpr std::array kSensorTypes = {
     Entry{"camera", &make_camera_sensor},
     Entry{"tof_cw", &make_cw_tof_sensor},
+    Entry{"tof_pulsed", &make_pulsed_tof_sensor},
 };
 
 }  // namespace

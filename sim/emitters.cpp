@@ -112,6 +112,8 @@ Emitters::Emitters(const SceneDesc& desc) : m_desc(desc) {
     }
     collect_triangles();
     if (!m_triangles.empty()) m_strategies.push_back({Kind::kArea, 0});
+    m_emissive_materials = std::any_of(desc.materials.begin(), desc.materials.end(),
+                                       [](const Material& m) { return m.emits(); });
 }
 
 void Emitters::collect_triangles() {

@@ -88,12 +88,16 @@ class Emitters {
     double environment_pdf(const Vec3d& n, const Vec3d& dir) const;
 
     const std::vector<EmissiveTriangle>& emissive_triangles() const { return m_triangles; }
+    /// Whether a ray can hit emission at all: an emissive material or the environment.
+    /// When not, a path's last continuation ray can find nothing and is not traced.
+    bool has_hittable_emission() const { return m_emissive_materials || has_environment(); }
 
     /// Radiant intensity (W/sr per band) of a point light toward unit world
     /// direction `out` (pointing away from the light).
     Spectrum intensity(std::size_t light_index, const Vec3d& out) const;
 
   private:
+    bool m_emissive_materials = false;
     enum class Kind { kPoint, kDirectional, kAmbient, kProjector, kArea };
     struct Strategy {
         Kind kind;

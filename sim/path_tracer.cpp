@@ -120,6 +120,9 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
             }
         }
 
+        // The last vertex's continuation can only add emission it hits (MIS with area
+        // lights, emissive spheres, the environment); without any, it is not traced.
+        if (bounce + 1 >= settings.max_bounces && !emitters.has_hittable_emission()) break;
         const double u_lobe = rng.uniform();
         const double u1 = rng.uniform();
         const double u2 = rng.uniform();

@@ -9,5 +9,6 @@ namespace depthsim::tools {
 
 void add_render_command(CLI::App& app, int& exit_code);
 void add_info_command(CLI::App& app, int& exit_code);
+void add_estimate_command(CLI::App& app, int& exit_code);
 
 }  // namespace depthsim::tools

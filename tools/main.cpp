@@ -27,6 +27,30 @@ void print_error(const char* kind, const char* message) {
     std::fprintf(stderr, "%s: %s\n", kind, message);
 }
 
+std::vector<std::string> names_of(const CLI::App& app) {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    return names;
+}
+
+// CLI11 would report a mistyped command ("rendr", "estimate stero") as a missing one; name
+// it instead.
+void check_command_names(CLI::App& app, int argc, char** argv) {
+    if (argc < 2 || argv[1][0] == '-') return;
+    const std::vector<std::string> known = names_of(app);
+    if (std::find(known.begin(), known.end(), argv[1]) == known.end()) {
+        throw depthsim::sim::UsageError(fmt::format("unknown command \"{}\", expected one of: {}",
+                                                    argv[1], fmt::join(known, ", ")));
+    }
+    const std::vector<std::string> kinds = names_of(*app.get_subcommand(argv[1]));
+    if (argc < 3 || argv[2][0] == '-' || kinds.empty()) return;
+    if (std::find(kinds.begin(), kinds.end(), argv[2]) == kinds.end()) {
+        throw depthsim::sim::UsageError(
+            fmt::format("unknown command \"{} {}\", expected one of: {}", argv[1], argv[2],
+                        fmt::join(kinds, ", ")));
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -37,16 +61,9 @@ int main(int argc, char** argv) {
     int exit_code = 0;
     depthsim::tools::add_render_command(app, exit_code);
     depthsim::tools::add_info_command(app, exit_code);
+    depthsim::tools::add_estimate_command(app, exit_code);
     try {
-        // CLI11 would report a mistyped command as a missing one; name it instead.
-        std::vector<std::string> known;
-        for (const CLI::App* sub : app.get_subcommands({})) known.push_back(sub->get_name());
-        if (argc > 1 && argv[1][0] != '-' &&
-            std::find(known.begin(), known.end(), argv[1]) == known.end()) {
-            throw depthsim::sim::UsageError(
-                fmt::format("unknown command \"{}\", expected one of: {}", argv[1],
-                            fmt::join(known, ", ")));
-        }
+        check_command_names(app, argc, argv);
         app.parse(argc, argv);
         return exit_code;
     } catch (const CLI::CallForHelp& e) {

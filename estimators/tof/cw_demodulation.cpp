@@ -26,6 +26,19 @@
 // "Experimental and theoretical investigation of correlating TOF-camera systems",
 // Diploma thesis, Heidelberg 2007.)
 
+// Noise. Samples are independent with variance var_k = q_k + s^2 (shot noise on the
+// expected charge q_k = B + A cos(phi - theta_k), which includes ambient light and dark
+// charge; s^2 = read noise^2 + DN quantisation 1 / (12 K^2)). To first order
+// d phi = sum_k g_k dq_k with g_k = (a s_bk - b s_ak) / A^2 (s_a, s_b: the fit's rows),
+// which phase_sigma_rad() evaluates for any phases. For evenly spaced phases
+// s_ak = (2/N) cos theta_k, s_bk = (2/N) sin theta_k, so g_k = 2 sin(theta_k - phi) / (N A)
+// and, with x_k = theta_k - phi,
+//     var(phi) = 4 / (N^2 A^2) [ (B + s^2) sum sin^2 x_k + A sum sin^2 x_k cos x_k ].
+// sum sin^2 x_k = N / 2 (N >= 3); sin^2 x cos x = (cos x - cos 3x) / 4 sums to 0 unless 3
+// is a multiple of N, i.e. N = 3, where it is -(3/4) cos 3 x_0. Hence for N >= 4
+//     sigma_phi = sqrt(2 (B + s^2) / N) / A,   sigma_range = c sigma_phi / (4 pi f),
+// and N = 3 has the extra factor sqrt(1 - A cos(3 x_0) / (2 (B + s^2))).
+
 #include "estimators/tof/cw_demodulation.h"
 
 #include "sim/error.h"
@@ -83,8 +96,8 @@ std::size_t distinct_phase_count(std::span<const double> tap_phase_rad) {
 
 CwDemodulator::CwDemodulator(std::span<const double> tap_phase_rad)
     : m_phases(tap_phase_rad.begin(), tap_phase_rad.end()) {
-    DS_CHECK(distinct_phase_count(tap_phase_rad) >= 3,
-             "need >= 3 distinct tap phases, got {} taps", tap_phase_rad.size());
+    DS_CHECK(distinct_phase_count(tap_phase_rad) >= 3, "need >= 3 distinct tap phases, got {} taps",
+             tap_phase_rad.size());
     const std::size_t n = m_phases.size();
     Eigen::MatrixXd m(n, 3);
     for (std::size_t k = 0; k < n; ++k) {
@@ -101,9 +114,6 @@ CwDemodulator::CwDemodulator(std::span<const double> tap_phase_rad)
         m_solve_a.push_back(solve(1, k));
         m_solve_b.push_back(solve(2, k));
     }
-    m_cov_aa = normal_inverse(1, 1);
-    m_cov_bb = normal_inverse(2, 2);
-    m_cov_ab = normal_inverse(1, 2);
     m_evenly_spaced = is_evenly_spaced(tap_phase_rad);
 }
 
@@ -123,14 +133,20 @@ Phasor CwDemodulator::demodulate(std::span<const double> electrons) const {
     return p;
 }
 
-double CwDemodulator::phase_sigma_rad(double sample_variance_e2, double amplitude_e,
-                                      double phase_rad) const {
-    if (!(amplitude_e > 0.0)) return sim::kInf;
-    // d phi = (cos(phi) db - sin(phi) da) / A, and Cov(a, b) = variance (M^T M)^-1.
-    const double c = std::cos(phase_rad);
-    const double s = std::sin(phase_rad);
-    const double unit = c * c * m_cov_bb + s * s * m_cov_aa - 2.0 * s * c * m_cov_ab;
-    return std::sqrt(std::max(sample_variance_e2, 0.0) * unit) / amplitude_e;
+double CwDemodulator::phase_sigma_rad(const Phasor& p, double extra_variance_e2) const {
+    const double a2 = p.amplitude_e * p.amplitude_e;
+    if (!(a2 > 0.0)) return sim::kInf;
+    // phi = atan2(b, a), so d phi = (a db - b da) / A^2 with da = sum_k s_ak dq_k and
+    // db = sum_k s_bk dq_k (the solve rows): var(phi) = sum_k g_k^2 var(q_k) with
+    // g_k = (a s_bk - b s_ak) / A^2, the samples being independent.
+    double variance = 0.0;
+    for (std::size_t k = 0; k < m_phases.size(); ++k) {
+        const double expected =
+            p.offset_e + p.a_e * std::cos(m_phases[k]) + p.b_e * std::sin(m_phases[k]);
+        const double g = (p.a_e * m_solve_b[k] - p.b_e * m_solve_a[k]) / a2;
+        variance += g * g * (std::max(expected, 0.0) + extra_variance_e2);
+    }
+    return std::sqrt(variance);
 }
 
 }  // namespace depthsim::estimators::tof

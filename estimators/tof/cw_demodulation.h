@@ -53,11 +53,12 @@ class CwDemodulator {
     /// Demodulates N samples `electrons` (e-, tap order as the phases); thread-safe.
     Phasor demodulate(std::span<const double> electrons) const;
 
-    /// Standard deviation (rad) of the demodulated phase for white noise of variance
-    /// `sample_variance_e2` (e-^2) on every sample, at amplitude `amplitude_e` and phase
-    /// `phase_rad`, to first order; +inf when the amplitude is 0. For evenly spaced
-    /// phases and shot noise (variance B) it is sqrt(B) / (A sqrt(N / 2)).
-    double phase_sigma_rad(double sample_variance_e2, double amplitude_e, double phase_rad) const;
+    /// First-order standard deviation (rad) of the demodulated phase of `p`, each sample
+    /// having shot noise of variance equal to its fitted expected charge
+    /// max(B + a cos theta_k + b sin theta_k, 0) plus `extra_variance_e2` (e-^2: read noise,
+    /// quantisation). +inf when the amplitude is 0. For N evenly spaced phases and N != 3
+    /// it is sqrt(2 (B + extra) / N) / A (derivation in cw_demodulation.cpp).
+    double phase_sigma_rad(const Phasor& p, double extra_variance_e2) const;
 
   private:
     std::vector<double> m_phases;
@@ -65,10 +66,6 @@ class CwDemodulator {
     std::vector<double> m_solve_offset;
     std::vector<double> m_solve_a;
     std::vector<double> m_solve_b;
-    // (M^T M)^-1 entries for (a, b): the noise covariance of (a, b) per unit variance.
-    double m_cov_aa = 0.0;
-    double m_cov_bb = 0.0;
-    double m_cov_ab = 0.0;
     bool m_evenly_spaced = false;
 };
 

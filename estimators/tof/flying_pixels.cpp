@@ -4,11 +4,11 @@
 // |---------------------------|-----------------|------|------|---------|-------|
 // | flying_pixel_threshold_m  | --flying-pixels | num  | m    | off     | > 0   |
 //
-// Mixed pixels are usually removed by a local test of this kind (e.g. the angle-based
-// "jump edge" filter of S. May et al., "Three-dimensional mapping with time-of-flight
-// cameras", J. Field Robotics 26(11), 2009). This one compares with the 3x3 median, and
-// adds the "between lo and hi" condition so that a thin object in front of a wall is not
-// taken for a mixed pixel.
+// Mixed pixels are usually removed by a local jump test of this kind (e.g. the jump-edge
+// filter of S. May et al., "Three-dimensional mapping with time-of-flight cameras",
+// J. Field Robotics 26(11), 2009, which compares the viewing angle of neighbouring
+// points). Requiring a jump to a nearer and to a farther neighbour on the same line keeps
+// thin objects in front of a wall, which a one-sided jump test removes.
 
 #include "estimators/tof/flying_pixels.h"
 
@@ -16,41 +16,29 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 
 namespace depthsim::estimators::tof {
 
 namespace {
 
+// Offsets (dx, dy) of one neighbour per line; the opposite one is (-dx, -dy).
+constexpr std::array<std::array<int, 2>, 4> kLines = {{{1, 0}, {0, 1}, {1, 1}, {1, -1}}};
+
 bool is_flying(std::span<const double> range_m, std::span<const std::uint8_t> valid, int width,
                int height, int x, int y, double threshold_m) {
-    const double r = range_m[static_cast<std::size_t>(y) * width + x];
-    std::array<double, 9> values{};
-    std::size_t count = 0;
-    double lo = r;
-    double hi = r;
-    bool first = true;
-    for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-            const int nx = x + dx;
-            const int ny = y + dy;
-            if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
-            const std::size_t q = static_cast<std::size_t>(ny) * width + nx;
-            if (valid[q] == 0) continue;
-            values[count++] = range_m[q];
-            lo = first ? range_m[q] : std::min(lo, range_m[q]);
-            hi = first ? range_m[q] : std::max(hi, range_m[q]);
-            first = false;
-        }
+    const auto index = [width](int i, int j) { return static_cast<std::size_t>(j) * width + i; };
+    const auto inside = [&](int i, int j) { return i >= 0 && j >= 0 && i < width && j < height; };
+    const double r = range_m[index(x, y)];
+    for (const auto& [dx, dy] : kLines) {
+        if (!inside(x + dx, y + dy) || !inside(x - dx, y - dy)) continue;
+        const std::size_t a = index(x + dx, y + dy);
+        const std::size_t b = index(x - dx, y - dy);
+        if (valid[a] == 0 || valid[b] == 0) continue;
+        const double lo = std::min(range_m[a], range_m[b]);
+        const double hi = std::max(range_m[a], range_m[b]);
+        if (r > lo + threshold_m && r < hi - threshold_m) return true;
     }
-    if (count < 2) return false;
-    values[count++] = r;
-    // The median of an even count is the lower middle value: either middle value lies
-    // on one of the two surfaces at an edge, which is what the test compares against.
-    const auto middle = values.begin() + static_cast<std::ptrdiff_t>((count - 1) / 2);
-    std::nth_element(values.begin(), middle, values.begin() + static_cast<std::ptrdiff_t>(count));
-    const double median = *middle;
-    return std::abs(r - median) > threshold_m && r > lo + threshold_m && r < hi - threshold_m;
+    return false;
 }
 
 }  // namespace

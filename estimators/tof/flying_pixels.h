@@ -3,20 +3,23 @@
 // the background, and a CW-ToF pixel then measures the phase of the sum of the two
 // returns, a range between the two surfaces where there is no surface at all.
 //
-// Rule, per valid pixel p with range r, over the valid pixels among its 8 neighbours
-// (lo, hi: their smallest and largest range; med: the median of them and p):
+// Rule, per valid pixel p with range r: p is flying if, for one of the four lines through
+// it (horizontal, vertical, the two diagonals), both opposite neighbours a, b are valid and
 //
-//     flying  <=>  |r - med| > T  and  lo + T < r < hi - T.
+//     min(a, b) + T < r < max(a, b) - T,
 //
-// The first condition keeps smooth and slanted surfaces (r is near the median), the second
-// keeps thin foreground objects and isolated returns (nothing nearer or farther than them
-// by T on both sides), so only values lying between two surfaces separated by > 2 T go.
+// i.e. r jumps by more than T to both sides, towards a nearer and a farther surface. A
+// straight edge gives a line of mixed pixels, each between a near and a far neighbour
+// across the line, so the whole line goes; surfaces whose range changes by less than T per
+// pixel, thin foreground objects (nearer than both neighbours) and isolated returns stay.
 // The rule reads only the unfiltered ranges, so the result does not depend on the order
-// pixels are visited. Pixels with fewer than two valid neighbours are kept.
+// pixels are visited.
 //
-// Failure modes: a real surface between two others that is at most one pixel wide (a thin
-// wire in front of a wall in front of a far background) is removed; a mixed pixel within T
-// of either surface, or one whose neighbours are invalid, is kept.
+// Failure modes: a surface seen so obliquely that its range changes by more than T per
+// pixel on both sides is removed as well (as angle-based jump-edge filters remove grazing
+// surfaces), and so is a real surface at most one pixel wide lying between two others; a
+// mixed pixel within T of either surface, or with an invalid neighbour on every line, is
+// kept.
 
 #include <cstdint>
 #include <span>

@@ -62,8 +62,8 @@ double min_wrong_separation_m(std::span<const double> modulation_hz, double spee
 
 PhaseUnwrapper::PhaseUnwrapper(std::vector<double> modulation_hz, double speed_of_light_m_s,
                                const UnwrapOptions& options) {
-    DS_CHECK(!modulation_hz.empty() && modulation_hz.size() <= kMaxFrequencies,
-             "{} frequencies", modulation_hz.size());
+    DS_CHECK(!modulation_hz.empty() && modulation_hz.size() <= kMaxFrequencies, "{} frequencies",
+             modulation_hz.size());
     const std::uint64_t g = frequency_gcd_hz(modulation_hz);
     m_unambiguous_m = speed_of_light_m_s / (2.0 * static_cast<double>(g));
     for (double f : modulation_hz) {
@@ -93,9 +93,9 @@ PhaseUnwrapper::PhaseUnwrapper(std::vector<double> modulation_hz, double speed_o
     double count = 1.0;
     for (std::size_t i = 0; i < m_wrap_m.size(); ++i) {
         // ceil(M / R_i) wraps cover [0, M); with M = R_u it is exactly f_i / gcd.
-        const int wraps = m_periodic ? m_period_wraps[i]
-                                     : static_cast<int>(std::ceil(m_max_range_m / m_wrap_m[i] -
-                                                                  1e-12));
+        const int wraps = m_periodic
+                              ? m_period_wraps[i]
+                              : static_cast<int>(std::ceil(m_max_range_m / m_wrap_m[i] - 1e-12));
         m_max_wraps.push_back(std::max(wraps, 1));
         count *= m_max_wraps.back() + 1.0;
         if (m_max_wraps[i] > m_max_wraps[m_last]) m_last = i;
@@ -172,10 +172,12 @@ Unwrapped PhaseUnwrapper::unwrap(std::span<const double> wrapped_m,
     }
     out.range_m /= weight;
     out.sigma_m = 1.0 / std::sqrt(weight);
+    double spread = 0.0;
     for (std::size_t i = 0; i < f_count; ++i) {
-        const double y = wrapped_m[i] + best_n[i] * m_wrap_m[i];
-        out.residual_m = std::max(out.residual_m, std::abs(y - out.range_m));
+        const double d = wrapped_m[i] + best_n[i] * m_wrap_m[i] - out.range_m;
+        spread += w[i] * d * d;
     }
+    out.residual_m = std::sqrt(spread / weight);
     if (m_periodic && out.range_m >= m_unambiguous_m) {
         // The cluster lies one common period up: the same answer modulo R_u.
         out.range_m -= m_unambiguous_m;

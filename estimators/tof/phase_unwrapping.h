@@ -18,15 +18,19 @@
 // with a smaller M a result >= M is flagged out of range. With one frequency there is
 // nothing to unwrap: the result is r_0.
 //
-// Residual: max_i |y_i - m|. Two frequencies disagree at a wrong choice of n by a nonzero
-// multiple of c (n_i / f_i - n_j / f_j) / 2, at least D_ij = c gcd(f_i, f_j) / (2 f_i f_j),
-// so noise-free wrong choices have residual >= min D / 2 and right ones 0; the default
-// limit is min D / 4, halfway.
+// Residual: sqrt(sum_i w_i (y_i - m)^2 / sum_i w_i), the weighted RMS deviation (the
+// spread the search minimises, per unit weight), so a noisy low frequency, which
+// naturally strays by several of its own sigma, hardly counts. Two frequencies disagree at
+// a wrong choice of n by a nonzero multiple of c (n_i / f_i - n_j / f_j) / 2, at least
+// D_ij = c gcd(f_i, f_j) / (2 f_i f_j); such a pair alone has residual
+// D_ij sqrt(w_i w_j) / (w_i + w_j), D_ij / 2 for equal weights, and right choices have 0
+// without noise; the default limit is min D / 4, halfway for equal weights.
 //
 // Failure mode: noise of the order of min D / 4 makes a wrong combination fit better. The
 // result then jumps by the weighted mean of whole wrap intervals a_i R_i (a_i integers,
 // a_i R_i nearly equal), e.g. about 1.7 m for 80 and 100 MHz, a gross error, not a small
-// one; only part of these pixels have a residual above the limit. Targets beyond M alias
+// one; only part of these pixels have a residual above the limit (a wrong wrap of a
+// frequency much noisier than the others may pass it). Targets beyond M alias
 // into [0, M) when M = R_u.
 
 #include <array>
@@ -52,7 +56,7 @@ struct UnwrapOptions {
 /// The unwrapped half path of one pixel.
 struct Unwrapped {
     double range_m = 0.0;     ///< m: weighted mean of y_i, in [0, R_u) when M = R_u
-    double residual_m = 0.0;  ///< max_i |y_i - m| (0 for one frequency)
+    double residual_m = 0.0;  ///< weighted RMS of y_i - m, m (0 for one frequency)
     double sigma_m = 0.0;     ///< 1 / sqrt(sum_i w_i): standard deviation of m if n is right
     bool in_range = true;     ///< false if m >= M (possible only when M < R_u)
     std::array<int, kMaxFrequencies> wraps{};  ///< n_i
@@ -88,7 +92,7 @@ class PhaseUnwrapper {
     Unwrapped single(double wrapped_m, double sigma_m) const;
 
     std::vector<double> m_wrap_m;
-    std::vector<int> m_max_wraps;    // ceil(M / R_i)
+    std::vector<int> m_max_wraps;     // ceil(M / R_i)
     std::vector<int> m_period_wraps;  // R_u / R_i = f_i / gcd
     double m_unambiguous_m = 0.0;
     double m_max_range_m = 0.0;

@@ -1,21 +1,27 @@
-// Reading a CW-ToF frame (format in tof_frame.h). Keys of the sidecar's "tof" block:
+// Reading a CW-ToF frame (format in tof_frame.h). Keys of the sidecar:
 //
-// | key                 | type      | unit  | default    | range                        |
-// |---------------------|-----------|-------|------------|------------------------------|
-// | modulation_hz       | num[F]    | Hz    | required   | F in 1..8, each > 0          |
-// | taps                | int       |       | required   | 3..64                        |
-// | tap_phase_deg       | num[taps] | deg   | required   | >= 3 distinct modulo 360     |
-// | waveform            | string    |       | required   | sine, square, trapezoid, table |
-// | modulation_contrast | num       | 1     | required   | (0, 1]                       |
-// | exposure_s          | num[F]    | s     | required   | each > 0                     |
-// | black_level_dn      | num       | DN    | required   | >= 0                         |
-// | gain_dn_per_e       | num       | DN/e- | required   | > 0                          |
-// | adc_max_dn          | num       | DN    | required   | > black_level_dn             |
-// | emitter_offset_m    | num[3]    | m     | required   | finite                       |
-// | speed_of_light_m_s  | num       | m/s   | 299792458  | > 0                          |
+// | key                      | type      | unit  | default   | range                     |
+// |--------------------------|-----------|-------|-----------|---------------------------|
+// | sensor_type              | string    |       | required  | "tof_cw"                  |
+// | width, height            | int       | px    | required  | the EXR's size            |
+// | tof/modulation_hz        | num[F]    | Hz    | required  | F in 1..8, each > 0       |
+// | tof/taps                 | int       |       | required  | 3..64 (samples N)         |
+// | tof/tap_phase_deg        | num[taps] | deg   | required  | >= 3 distinct modulo 360  |
+// | tof/black_level_dn       | num       | DN    | required  | >= 0                      |
+// | tof/gain_dn_per_e        | num       | DN/e- | required  | > 0                       |
+// | tof/adc_max_dn           | num       | DN    | required  | > black_level_dn          |
+// | tof/emitter_offset_m     | num[3]    | m     | required  | finite                    |
+// | tof/speed_of_light_m_s   | num       | m/s   | 299792458 | > 0                       |
+// | tof/waveform             | string    |       | "sine"    | sine, square, trapezoid, table |
+// | tof/exposure_s           | num[F]    | s     | absent    | each > 0                  |
+// | sensor/pixel/read_noise_e| num       | e-    | 0         | >= 0                      |
+// | sensor/pixel/full_well_e | num       | e-    | absent    | > 0                       |
+// | sensor/pixel/saturation  | bool      |       | true      | full well clips           |
+// | intrinsics, distortion   | objects   | px    | required if the emitter is offset |   |
 //
-// waveform, modulation_contrast and exposure_s are validated and recorded but the
-// inversion does not need them: every waveform is demodulated by its first harmonic.
+// waveform and exposure_s are recorded but the inversion does not need them: every
+// waveform is demodulated by its first harmonic (a non-sine one then has the "wiggling"
+// error of cw_demodulation.cpp). Other sidecar keys are ignored.
 
 #include "estimators/tof/tof_frame.h"
 
@@ -39,12 +45,15 @@ namespace {
 
 constexpr std::int64_t kMaxTaps = 64;
 constexpr std::int64_t kMaxImageSide = 1 << 16;
+// Read noise margin of the full-well saturation level: a clipped tap reads the full well
+// plus read noise, so within 3 sigma below it is taken as clipped.
+constexpr double kSaturationMarginSigma = 3.0;
 
 std::vector<double> read_frequencies(const sim::Params& tof) {
     const nlohmann::json& raw = tof.raw("modulation_hz");
     if (!raw.is_array() || raw.empty() || raw.size() > kMaxFrequencies) {
-        tof.fail_value("modulation_hz",
-                       fmt::format("must be an array of 1 to {} frequencies (Hz)", kMaxFrequencies));
+        tof.fail_value("modulation_hz", fmt::format("must be an array of 1 to {} frequencies (Hz)",
+                                                    kMaxFrequencies));
     }
     return tof.numbers("modulation_hz", raw.size(), sim::Range::positive());
 }
@@ -57,6 +66,23 @@ std::vector<double> read_tap_phases(const sim::Params& tof) {
         tof.fail_value("tap_phase_deg", "must hold at least 3 phases distinct modulo 360");
     }
     return phases;
+}
+
+// Read noise and the full-well clip from the resolved scene-file pixel block, if recorded.
+void read_pixel_noise(const sim::Params& root, TofCalibration& cal) {
+    const std::optional<sim::Params> sensor = root.optional_object("sensor");
+    const std::optional<sim::Params> pixel =
+        sensor ? sensor->optional_object("pixel") : std::nullopt;
+    if (!pixel) return;
+    cal.read_noise_e = pixel->number("read_noise_e", 0.0, sim::Range::non_negative());
+    const std::optional<double> full_well =
+        pixel->optional_number("full_well_e", sim::Range::positive());
+    if (full_well && pixel->boolean("saturation", true)) {
+        const double clip =
+            cal.black_level_dn +
+            cal.gain_dn_per_e * (*full_well - kSaturationMarginSigma * cal.read_noise_e);
+        cal.saturation_dn = std::min(cal.saturation_dn, clip);
+    }
 }
 
 // "tof.f<i>.tap<k>" -> (i, k); false for any other name.
@@ -74,39 +100,31 @@ bool parse_tap_name(std::string_view name, std::size_t& i, std::size_t& k) {
     return number(name, k) && name.empty();
 }
 
-void check_tap_channels(const sim::Frame& frame, const TofCalibration& cal,
-                        const std::string& exr_name, const std::string& metadata_name) {
-    const std::size_t f_count = cal.frequency_count();
-    const std::size_t n_taps = cal.tap_count();
-    const std::string described = fmt::format("{}: /tof says {} frequencies x {} taps",
-                                              metadata_name, f_count, n_taps);
-    bool any = false;
-    for (const sim::Channel& c : frame.channels()) {
+void check_tap_channels(const FrameFile& file, const TofCalibration& cal) {
+    const std::string described =
+        fmt::format("{}: /tof says {} frequencies x {} taps", file.metadata_name,
+                    cal.frequency_count(), cal.tap_count());
+    for (const sim::Channel& c : file.frame.channels()) {
         std::size_t i = 0;
         std::size_t k = 0;
         if (!parse_tap_name(c.name, i, k)) continue;
-        any = true;
-        if (i >= f_count || k >= n_taps) {
-            throw sim::ConfigError(exr_name, "",
-                                   fmt::format("channel {} does not match the sidecar ({})",
-                                               c.name, described));
+        if (i >= cal.frequency_count() || k >= cal.tap_count()) {
+            throw sim::ConfigError(
+                file.exr_name, "",
+                fmt::format("channel {} does not match the sidecar ({})", c.name, described));
         }
         if (c.type() != sim::ChannelType::kUint32) {
-            throw sim::ConfigError(exr_name, "",
-                                   fmt::format("channel {} must be uint32 (DN), got float32",
-                                               c.name));
+            throw sim::ConfigError(
+                file.exr_name, "",
+                fmt::format("channel {} must be uint32 (DN), got float32", c.name));
         }
     }
-    if (!any) {
-        throw sim::ConfigError(exr_name, "",
-                               "has no CW-ToF tap channels tof.f<i>.tap<k> (not a tof_cw frame?)");
-    }
-    for (std::size_t i = 0; i < f_count; ++i) {
-        for (std::size_t k = 0; k < n_taps; ++k) {
-            if (frame.find(tap_channel_name(i, k)) == nullptr) {
-                throw sim::ConfigError(exr_name, "",
-                                       fmt::format("has no channel {} ({})",
-                                                   tap_channel_name(i, k), described));
+    for (std::size_t i = 0; i < cal.frequency_count(); ++i) {
+        for (std::size_t k = 0; k < cal.tap_count(); ++k) {
+            if (file.frame.find(tap_channel_name(i, k)) == nullptr) {
+                throw sim::ConfigError(
+                    file.exr_name, "",
+                    fmt::format("has no channel {} ({})", tap_channel_name(i, k), described));
             }
         }
     }
@@ -127,6 +145,33 @@ std::string tap_channel_name(std::size_t i, std::size_t k) {
     return fmt::format("tof.f{}.tap{}", i, k);
 }
 
+FrameFile read_frame_file(const fs::path& exr_path) {
+    FrameFile out;
+    out.exr_name = exr_path.string();
+    out.frame = sim::read_exr(exr_path);
+    fs::path sidecar = exr_path;
+    sidecar.replace_extension(".json");
+    if (fs::exists(sidecar)) {
+        out.metadata = sim::read_json_file(sidecar.string());
+        out.metadata_name = sidecar.string();
+        return out;
+    }
+    if (out.frame.metadata().empty()) {
+        throw sim::ConfigError(
+            out.exr_name, "",
+            fmt::format("has no metadata: expected the sidecar {} beside it or the EXR header "
+                        "attribute depthsim/metadata",
+                        sidecar.filename().string()));
+    }
+    out.metadata = out.frame.metadata();
+    out.metadata_name = out.exr_name + " (header depthsim/metadata)";
+    return out;
+}
+
+std::string sensor_type(const FrameFile& file) {
+    return sim::Params::root(file.metadata, file.metadata_name).string("sensor_type");
+}
+
 TofCalibration read_tof_calibration(const nlohmann::json& metadata, const std::string& file) {
     const sim::Params root = sim::Params::root(metadata, file);
     root.choice("sensor_type", {"tof_cw"});
@@ -134,64 +179,55 @@ TofCalibration read_tof_calibration(const nlohmann::json& metadata, const std::s
     TofCalibration cal;
     cal.modulation_hz = read_frequencies(tof);
     cal.tap_phase_rad = read_tap_phases(tof);
-    cal.waveform = tof.choice("waveform", {"sine", "square", "trapezoid", "table"});
-    cal.modulation_contrast = tof.number("modulation_contrast", sim::Range{0.0, 1.0, true, false});
-    cal.exposure_s = tof.numbers("exposure_s", cal.modulation_hz.size(), sim::Range::positive());
     cal.black_level_dn = tof.number("black_level_dn", sim::Range::non_negative());
     cal.gain_dn_per_e = tof.number("gain_dn_per_e", sim::Range::positive());
     cal.adc_max_dn = tof.number("adc_max_dn", sim::Range::greater_than(cal.black_level_dn));
+    cal.saturation_dn = cal.adc_max_dn;
     cal.emitter_offset_m = tof.vec3("emitter_offset_m");
     cal.speed_of_light_m_s = tof.number("speed_of_light_m_s", 299792458.0, sim::Range::positive());
+    cal.waveform = tof.choice("waveform", {"sine", "square", "trapezoid", "table"}, "sine");
+    if (tof.has("exposure_s")) {
+        cal.exposure_s =
+            tof.numbers("exposure_s", cal.modulation_hz.size(), sim::Range::positive());
+    }
+    read_pixel_noise(root, cal);
     return cal;
 }
 
-TofFrame make_tof_frame(sim::Frame frame, const nlohmann::json& metadata,
-                        const std::string& exr_name, const std::string& metadata_name) {
+TofFrame make_tof_frame(FrameFile file) {
     TofFrame out;
-    out.calibration = read_tof_calibration(metadata, metadata_name);
-    const sim::Params root = sim::Params::root(metadata, metadata_name);
+    out.calibration = read_tof_calibration(file.metadata, file.metadata_name);
+    const sim::Params root = sim::Params::root(file.metadata, file.metadata_name);
     const std::int64_t width = root.integer("width", 1, kMaxImageSide);
     const std::int64_t height = root.integer("height", 1, kMaxImageSide);
-    if (width != frame.width() || height != frame.height()) {
-        root.fail("", fmt::format("width x height {} x {} must equal the EXR's {} x {} ({})",
-                                  width, height, frame.width(), frame.height(), exr_name));
+    if (width != file.frame.width() || height != file.frame.height()) {
+        root.fail("", fmt::format("width x height {} x {} must equal the EXR's {} x {} ({})", width,
+                                  height, file.frame.width(), file.frame.height(), file.exr_name));
     }
-    check_tap_channels(frame, out.calibration, exr_name, metadata_name);
-    out.width = frame.width();
-    out.height = frame.height();
+    check_tap_channels(file, out.calibration);
+    out.width = file.frame.width();
+    out.height = file.frame.height();
     if (!out.calibration.emitter_offset_m.isZero()) {
         out.camera.emplace(read_camera(root, out.width, out.height));
     }
     for (std::size_t i = 0; i < out.calibration.frequency_count(); ++i) {
         for (std::size_t k = 0; k < out.calibration.tap_count(); ++k) {
-            sim::Channel* c = frame.find(tap_channel_name(i, k));
+            sim::Channel* c = file.frame.find(tap_channel_name(i, k));
             out.taps.push_back(std::move(std::get<std::vector<std::uint32_t>>(c->data)));
         }
     }
-    out.metadata = metadata;
-    out.exr_name = exr_name;
-    out.metadata_name = metadata_name;
+    if (const sim::Channel* range = file.frame.find("range");
+        range != nullptr && range->type() == sim::ChannelType::kFloat32) {
+        out.ground_truth_range_m = std::get<std::vector<float>>(range->data);
+    }
+    out.metadata = std::move(file.metadata);
+    out.exr_name = std::move(file.exr_name);
+    out.metadata_name = std::move(file.metadata_name);
     return out;
 }
 
 TofFrame read_tof_frame(const fs::path& exr_path) {
-    sim::Frame frame = sim::read_exr(exr_path);
-    fs::path sidecar = exr_path;
-    sidecar.replace_extension(".json");
-    if (fs::exists(sidecar)) {
-        const nlohmann::json metadata = sim::read_json_file(sidecar.string());
-        return make_tof_frame(std::move(frame), metadata, exr_path.string(), sidecar.string());
-    }
-    if (frame.metadata().empty()) {
-        throw sim::ConfigError(
-            exr_path.string(), "",
-            fmt::format("has no metadata: expected the sidecar {} beside it or the EXR header "
-                        "attribute depthsim/metadata",
-                        sidecar.filename().string()));
-    }
-    const nlohmann::json metadata = frame.metadata();
-    return make_tof_frame(std::move(frame), metadata, exr_path.string(),
-                          exr_path.string() + " (header depthsim/metadata)");
+    return make_tof_frame(read_frame_file(exr_path));
 }
 
 }  // namespace depthsim::estimators::tof

@@ -26,6 +26,10 @@ CwCorrelationSink::CwCorrelationSink(std::size_t pixels, std::vector<Correlation
       m_bins(bins > 0 ? pixels * static_cast<std::size_t>(bins) : 0, 0.0f) {
     DS_CHECK(m_phase_offset.empty() || m_phase_offset.size() == pixels, "{} offsets",
              m_phase_offset.size());
+    for (const CorrelationTarget& t : m_targets) {
+        m_cos_theta.push_back(std::cos(t.phase_rad));
+        m_sin_theta.push_back(std::sin(t.phase_rad));
+    }
 }
 
 void CwCorrelationSink::add_return(std::size_t pixel, double rate, double length_m, int bounces) {
@@ -36,10 +40,22 @@ void CwCorrelationSink::add_return(std::size_t pixel, double rate, double length
     const std::size_t n = m_targets.size();
     const double offset = m_phase_offset.empty() ? 0.0 : m_phase_offset[pixel];
     const bool direct = bounces == 1;
+    const bool sine = m_correlation.kind() == Correlation::Kind::kSine;
+    double frequency = -1.0, cos_phase = 0.0, sin_phase = 0.0, phase = 0.0;
     for (std::size_t t = 0; t < n; ++t) {
-        const double phase =
-            2.0 * sim::kPi * m_targets[t].frequency_hz * length_m / kSpeedOfLight + offset;
-        const double c = rate * m_correlation(phase - m_targets[t].phase_rad);
+        const CorrelationTarget& target = m_targets[t];
+        if (target.frequency_hz != frequency) {  // targets come grouped by frequency
+            frequency = target.frequency_hz;
+            phase = 2.0 * sim::kPi * frequency * length_m / kSpeedOfLight + offset;
+            if (sine) {
+                cos_phase = std::cos(phase);
+                sin_phase = std::sin(phase);
+            }
+        }
+        // cos(phi - theta) = cos phi cos theta + sin phi sin theta: one sine and cosine
+        // per frequency, not per tap.
+        const double c = rate * (sine ? cos_phase * m_cos_theta[t] + sin_phase * m_sin_theta[t]
+                                      : m_correlation(phase - target.phase_rad));
         m_all[pixel * n + t] += c;
         if (direct) m_direct[pixel * n + t] += c;
     }

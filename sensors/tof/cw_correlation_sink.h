@@ -55,6 +55,7 @@ class CwCorrelationSink final : public TransientSink {
     std::vector<CorrelationTarget> m_targets;
     Correlation m_correlation;
     std::vector<float> m_phase_offset;
+    std::vector<double> m_cos_theta, m_sin_theta;  // per target
     std::vector<double> m_all;     // pixels x targets
     std::vector<double> m_direct;  // pixels x targets
     std::vector<double> m_signal, m_signal_direct, m_ambient;

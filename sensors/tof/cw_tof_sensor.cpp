@@ -155,8 +155,10 @@ class CwTofSensor final : public Sensor {
             const auto own = own_light(pose);
             CwCorrelationSink sink(pixels(), targets, m_c.correlation, m_patterns.phase,
                                    pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m);
-            TransientSettings settings = m_c.render;
-            settings.sample_offset = static_cast<std::uint32_t>(pass * settings.samples_per_pixel);
+            // Every exposure reuses the same pixel and aperture samples, as a real pixel's
+            // taps share its footprint: sampling noise is common to all taps and cancels
+            // in the phase; only the scene (and the pose) differ between exposures.
+            const TransientSettings& settings = m_c.render;
             render_transient(scene, m_model, m_c.lens, m_c.array, pose, settings, key,
                              *own->emitters, sink);
             store(sink, targets, target_sample, out);

@@ -25,3 +25,17 @@ target_link_libraries(depthsim_bench_path PRIVATE
 target_compile_definitions(depthsim_bench_path PRIVATE
     DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
 add_test(NAME bench_path_smoke COMMAND depthsim_bench_path --quick)
+
+# The ToF issue's benchmark: the tof_cw sensor's whole capture (3 frequencies x 4
+# taps, noise on) in frames per second, 640x480 direct only and 320x240 with 2
+# bounces x 16 spp, the latter against raw Embree loops tracing the same number of
+# incoherent rays. The smoke test runs it once at a quarter of the resolution; it
+# fails only if the benchmark cannot run or repeated captures differ.
+add_executable(depthsim_bench_tof
+    tof_benchmark.cpp path_rays.cpp bench_scene.cpp raw_embree_trace.cpp)
+target_include_directories(depthsim_bench_tof PRIVATE ${DEPTHSIM_SOURCE_ROOT})
+target_link_libraries(depthsim_bench_tof PRIVATE
+    depthsim_sensors depthsim_scenes depthsim_sim embree TBB::tbb depthsim_warnings)
+target_compile_definitions(depthsim_bench_tof PRIVATE
+    DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
+add_test(NAME bench_tof_smoke COMMAND depthsim_bench_tof --quick)

@@ -280,7 +280,9 @@ TEST(PathTracer, TwoBouncePathsReportTheirLongerLength) {
         trace_path(scene, Ray{eye, (target - eye).normalized()}, rng, settings,
                    {.recorder = &recorded});
         for (const auto& e : recorded.entries) {
-            if (e.bounces == 1) EXPECT_NEAR(e.length_m, direct, 1e-9);
+            if (e.bounces == 1) {
+                EXPECT_NEAR(e.length_m, direct, 1e-9);
+            }
             if (e.bounces == 2) {
                 // Triangle inequality: any detour through a second surface is longer.
                 EXPECT_GT(e.length_m, direct);

@@ -1,0 +1,31 @@
+#pragma once
+// The files an estimate is written as, all or none:
+//
+//   OUT.exr           every channel of the estimate (float32, flags uint32)
+//   OUT.json          its metadata (the sidecar) plus the channel list
+//   OUT_preview.png   colour-mapped `range` (near red, far blue; invalid pixels black)
+//
+// Shared by every ToF estimator (CW now, pulsed later); not specific to one method.
+
+#include "sim/frame.h"
+
+#include <filesystem>
+#include <vector>
+
+namespace depthsim::estimators::tof {
+
+/// The default output for `input`: <dir>/<stem>_tof_estimate.exr beside it.
+std::filesystem::path default_estimate_path(const std::filesystem::path& input);
+
+/// The files written for an estimate at `exr_path`: the EXR, its sidecar <stem>.json and
+/// the range preview <stem>_preview.png, in that order.
+std::vector<std::filesystem::path> estimate_file_paths(const std::filesystem::path& exr_path);
+
+/// Writes `estimate` (which must have a float `range` channel) as
+/// estimate_file_paths(exr_path), first recording its channel list in its metadata. Every
+/// file goes to a temporary name first and all are renamed into place only when all are
+/// complete; if a rename fails, those already renamed are removed, so all or none exist.
+/// Throws sim::IoError naming the file.
+void write_estimate_files(sim::Frame& estimate, const std::filesystem::path& exr_path);
+
+}  // namespace depthsim::estimators::tof

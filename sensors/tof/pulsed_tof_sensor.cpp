@@ -1,0 +1,271 @@
+// "type": "tof_pulsed" — a pulsed time-of-flight camera (the parameter table is in
+// pulsed_tof_config.cpp).
+//
+// The transient (sensors/tof/transient.h) is path traced once per frame with the
+// emitter at its peak power; every gate or TDC bin is then computed from the same
+// returns by a TransientSink, so gates and bins cost almost nothing extra.
+//
+// mode "gated" (indirect ToF): R pulses per frame (`repetitions`); gate k integrates
+// [start_k, start_k + width_k) after every trigger, collecting per frame
+//   q_k = R (G_k + A width_k)      (G_k: gate_correlation_sink.h, A: ambient e-/s)
+// and the background exposure, the same kind of window with the emitter off,
+//   q_bg = R A width_bg.
+// Each is one exposure of the EMVA 1288 pixel model (pixel_model.h) with an
+// integration time of R x width (for the dark current): shot noise, read noise,
+// DSNU/PRNU, saturation, ADC. `noise: false` gives expected values.
+//
+// mode "direct" (SPAD + TDC): `cycles` laser pulses per frame; per cycle and bin the
+// mean arrivals lambda_b = returns_b + (A + dark_count_rate) bin_width
+// (spad_histogram_sink.h) and the counts of a dead-time limited detector
+// (spad_counting.h: pile-up, exact binomial draws; `spad/noise: false` gives the
+// expected counts). The histogram is a second file, <frame>_histogram.exr.
+//
+// Channels, gated: tof.gate<k>, tof.background (DN). Direct: spad.total_counts in the
+// frame; hist.b<bbbb> (counts in bin b) in <frame>_histogram.exr. Ground truth (both):
+// Z, range, P, N, u, v, instance, material; tof.path_direct_m (emitter -> surface ->
+// camera through the pixel centre), tof.direct_fraction (share of the received own
+// light on one-bounce paths); direct also spad.signal_per_cycle (own-light photons
+// detected per cycle by a detector that is never dead) and spad.background_per_bin
+// (ambient + dark photons per bin per cycle).
+
+#include "sensors/tof/pulsed_tof_sensor.h"
+
+#include "sensors/camera/ground_truth_render.h"
+#include "sensors/pixel/pixel_model.h"
+#include "sensors/tof/gate_correlation_sink.h"
+#include "sensors/tof/pulsed_tof_config.h"
+#include "sensors/tof/spad_counting.h"
+#include "sensors/tof/spad_histogram_sink.h"
+#include "sim/camera_model.h"
+#include "sim/emitters.h"
+#include "sim/lens_params.h"
+#include "sim/pose.h"
+#include "sim/rng.h"
+#include "sim/scene.h"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <limits>
+
+namespace depthsim::sensors {
+
+namespace {
+
+constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();
+
+// What the transient pass leaves for the ground truth: received own light, all and direct.
+struct Received {
+    std::vector<double> signal, signal_direct;
+};
+
+class PulsedTofSensor final : public Sensor {
+  public:
+    PulsedTofSensor(PulsedTofConfig config, nlohmann::json resolved)
+        : m_c(std::move(config)),
+          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics, m_c.camera.distortion),
+          m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
+          m_profile(m_c.pulse, m_c.spad.jitter_rms_s),
+          m_resolved(std::move(resolved)) {}
+
+    std::string_view type_name() const override { return "tof_pulsed"; }
+    const std::string& name() const override { return m_c.camera.name; }
+
+    std::vector<SensorFrame> capture(const sim::Scene& scene,
+                                     const FrameRequest& request) const override {
+        sim::Frame frame(m_c.camera.width, m_c.camera.height);
+        std::vector<SensorFrame> out;
+        Received received;
+        if (m_c.mode == PulsedTofConfig::Mode::kGated) {
+            received = capture_gated(scene, request, frame);
+        } else {
+            sim::Frame histogram(m_c.camera.width, m_c.camera.height);
+            received = capture_direct(scene, request, frame, histogram);
+            describe(request, histogram.metadata());
+            histogram.metadata()["content"] = "SPAD/TDC histogram, channels hist.b<bbbb>";
+            out.push_back(SensorFrame{"", std::move(histogram), "_histogram"});
+        }
+        if (m_c.ground_truth) add_ground_truth(scene, received, frame);
+        describe(request, frame.metadata());
+        out.insert(out.begin(), SensorFrame{"", std::move(frame), ""});
+        return out;
+    }
+
+  private:
+    std::size_t pixels() const { return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height; }
+
+    void trace(const sim::Scene& scene, const FrameRequest& request, TransientSink& sink) const {
+        sim::SceneDesc desc;
+        desc.lights.emplace_back(m_c.emitter.light(m_c.camera.world_from_camera));
+        const sim::Emitters own(desc);
+        const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
+                            request.sensor_index};
+        render_transient(scene, m_model, m_c.lens, m_c.array, m_c.camera.world_from_camera,
+                         m_c.render, key, own, sink);
+    }
+
+    NoiseKey noise_key(const FrameRequest& request, std::size_t readout) const {
+        return NoiseKey{request.seed, static_cast<std::uint32_t>(request.frame), request.sensor_index,
+                        static_cast<std::uint32_t>(readout)};
+    }
+
+    Received capture_gated(const sim::Scene& scene, const FrameRequest& request,
+                           sim::Frame& frame) const {
+        GateCorrelationSink sink(pixels(), m_c.gates, m_c.pulse);
+        trace(scene, request, sink);
+        const double reps = static_cast<double>(m_c.repetitions);
+        std::vector<double> mean(pixels());
+        for (std::size_t k = 0; k <= m_c.gates.size(); ++k) {
+            const bool background = k == m_c.gates.size();
+            const Gate& gate = background ? m_c.background : m_c.gates[k];
+            for (std::size_t i = 0; i < pixels(); ++i) {
+                const double own = background ? 0.0 : sink.gated(i, k);
+                mean[i] = reps * (own + sink.ambient(i) * gate.width_s);
+            }
+            PixelReadout r = m_pixel_model.read_out(mean, reps * gate.width_s, noise_key(request, k));
+            frame.add(sim::Channel{
+                background ? std::string("tof.background") : fmt::format("tof.gate{}", k), "DN",
+                background ? fmt::format("emitter off, window of {:.6g} ns, {} repetitions",
+                                         gate.width_s * 1e9, m_c.repetitions)
+                           : fmt::format("gate [{:.6g}, {:.6g}) ns after the trigger, {} repetitions",
+                                         gate.start_s * 1e9, gate.end_s() * 1e9, m_c.repetitions),
+                std::move(r.raw_dn)});
+        }
+        return received_of(sink);
+    }
+
+    Received capture_direct(const sim::Scene& scene, const FrameRequest& request,
+                            sim::Frame& frame, sim::Frame& histogram) const {
+        const SpadParams& s = m_c.spad;
+        SpadHistogramSink sink(pixels(), s.bins, s.bin_width_s, m_profile);
+        trace(scene, request, sink);
+        const std::size_t bins = static_cast<std::size_t>(s.bins);
+        std::vector<double> counts(pixels() * bins);
+        const int dead = s.dead_bins();
+        const auto pixel_counts = [&](std::size_t i) {
+            const double background = (sink.ambient(i) + s.dark_count_rate_hz) * s.bin_width_s;
+            std::vector<double> lambda(sink.returns(i).begin(), sink.returns(i).end());
+            for (double& l : lambda) l += background;
+            const std::span<double> out(counts.data() + i * bins, bins);
+            if (s.noise) {
+                sim::RandomSequence rng(request.seed, static_cast<std::uint32_t>(request.frame),
+                                        request.sensor_index, sim::RngPurpose::kSensorNoise,
+                                        static_cast<std::uint32_t>(i), 0);
+                sample_counts(lambda, dead, static_cast<std::uint64_t>(s.cycles), rng, out);
+            } else {
+                expected_detections(lambda, dead, out);
+                for (double& c : out) c *= static_cast<double>(s.cycles);
+            }
+        };
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels(), 64),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i < r.end(); ++i) pixel_counts(i);
+                          });
+        auto total = frame.add_float("spad.total_counts", "counts",
+                                     fmt::format("detections in the histogram over {} cycles", s.cycles));
+        for (std::size_t b = 0; b < bins; ++b) {
+            std::vector<float> values(pixels());
+            for (std::size_t i = 0; i < pixels(); ++i) {
+                values[i] = static_cast<float>(counts[i * bins + b]);
+                total[i] += values[i];  // in bin order: the same sum on every run
+            }
+            histogram.add(sim::Channel{fmt::format("hist.b{:04d}", b), "counts",
+                                       fmt::format("detections in [{:.6g}, {:.6g}) ns after the "
+                                                   "trigger over {} cycles",
+                                                   b * s.bin_width_s * 1e9,
+                                                   (b + 1) * s.bin_width_s * 1e9, s.cycles),
+                                       std::move(values)});
+        }
+        if (m_c.ground_truth) {
+            auto signal = frame.add_float("spad.signal_per_cycle", "photons",
+                                          "own-light photons detected per cycle by a never-dead "
+                                          "detector (ground truth)");
+            auto background = frame.add_float("spad.background_per_bin", "photons",
+                                              "ambient + dark photons per bin per cycle (ground truth)");
+            for (std::size_t i = 0; i < pixels(); ++i) {
+                double sum = 0.0;
+                for (double l : sink.returns(i)) sum += l;
+                signal[i] = static_cast<float>(sum);
+                background[i] =
+                    static_cast<float>((sink.ambient(i) + s.dark_count_rate_hz) * s.bin_width_s);
+            }
+        }
+        return received_of(sink);
+    }
+
+    template <typename Sink>
+    Received received_of(const Sink& sink) const {
+        Received r;
+        r.signal.resize(pixels());
+        r.signal_direct.resize(pixels());
+        for (std::size_t i = 0; i < pixels(); ++i) {
+            r.signal[i] = sink.signal(i);
+            r.signal_direct[i] = sink.signal_direct(i);
+        }
+        return r;
+    }
+
+    void add_ground_truth(const sim::Scene& scene, const Received& received, sim::Frame& frame) const {
+        std::vector<sim::Vec3d> points;
+        GroundTruthOptions options;
+        options.points_cam = &points;
+        render_ground_truth(scene, m_model, m_c.camera.world_from_camera, options, frame);
+        auto path = frame.add_float("tof.path_direct_m", "m",
+                                    "emitter -> surface -> camera optical path through the pixel centre",
+                                    sim::kInfF);
+        auto fraction = frame.add_float("tof.direct_fraction", "",
+                                        "share of the received own light on one-bounce paths", kNaNF);
+        for (std::size_t i = 0; i < pixels(); ++i) {
+            if (points[i].allFinite()) {
+                path[i] = static_cast<float>(points[i].norm() + (points[i] - m_c.emitter.offset_m).norm());
+            }
+            if (received.signal[i] > 0.0) {
+                fraction[i] = static_cast<float>(received.signal_direct[i] / received.signal[i]);
+            }
+        }
+    }
+
+    void describe(const FrameRequest& request, nlohmann::json& meta) const {
+        const bool gated = m_c.mode == PulsedTofConfig::Mode::kGated;
+        meta["sensor_type"] = "tof_pulsed";
+        meta["width"] = m_c.camera.width;
+        meta["height"] = m_c.camera.height;
+        meta["intrinsics"] = sim::intrinsics_json(m_c.camera.intrinsics);
+        meta["distortion"] = sim::distortion_json(m_c.camera.distortion);
+        meta["distortion_model"] = "opencv";
+        meta["world_from_camera"] = sim::matrix4_json(m_c.camera.world_from_camera.matrix());
+        meta["camera_frame"] = "opencv: x right, y down, z forward";
+        meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
+        meta["units"] = {{"length", "m"}, {"time", "s"}, {"raw", gated ? "DN" : "counts"},
+                         {"charge", "e-"}};
+        meta["lens"] = m_c.lens.to_json();
+        meta["photosites"] = m_c.array.to_json();
+        meta["tof"] = m_c.tof_json(gated ? &m_pixel_model : nullptr);
+        if (gated) {
+            meta["adc_max_dn"] = m_pixel_model.max_dn();
+            meta["preview_raw_channel"] = "tof.gate0";
+        }
+        meta["frame"] = request.frame;
+        meta["time_s"] = request.time_s;
+        meta["sensor"] = m_resolved;
+    }
+
+    PulsedTofConfig m_c;
+    sim::CameraModel m_model;
+    PixelModel m_pixel_model;
+    ArrivalProfile m_profile;
+    nlohmann::json m_resolved;
+};
+
+}  // namespace
+
+std::unique_ptr<Sensor> make_pulsed_tof_sensor(const sim::Params& block) {
+    PulsedTofConfig config = read_pulsed_tof_config(block);
+    block.string("type");
+    block.finish();
+    return std::make_unique<PulsedTofSensor>(std::move(config), block.resolved());
+}
+
+}  // namespace depthsim::sensors

@@ -1,0 +1,336 @@
+// Time-of-flight benchmark (the ToF issue's): the tof_cw sensor's whole capture() —
+// transient rendering, correlation with every tap, the pixel model with noise, and
+// (optionally) ground truth — on the ~100k-triangle benchmark scene, in frames per
+// second, for the two configurations the issue names:
+//
+//   real time  640x480, 3 frequencies x 4 taps, direct light only (max_bounces 1),
+//              1 sample per pixel, noise on: frames per second (target: >= 30 fps on
+//              the 2-core development machine);
+//   multipath  320x240, the same taps, 2 bounces, 16 samples per pixel: frames per
+//              second, and the ratio to raw Embree loops tracing the same number of
+//              incoherent rays (closest-hit and occlusion) on the same RTCScene.
+//
+// Both with and without the ground-truth channels (a hardware stand-in may not need
+// them). The scene is lit by a NIR sun as well (ambient light). The raw baselines
+// trace the transient pass's exact numbers of closest-hit and occlusion rays, shaped
+// like a path tracer's (tests/bench/path_rays.h): with direct light only they bound
+// what any tracer of this many rays could reach. Reports median and minimum over
+// repetitions, 1 thread and all threads; it never fails on time.
+//
+//   depthsim_bench_tof [--quick] [--reps N] [--warmup N] [--only TEXT]
+//
+//   --quick     a quarter of each resolution, 1 repetition (a CTest smoke run)
+//   --reps N    timed repetitions of every variant (default 5)
+//   --warmup N  untimed runs of every variant first (default 1)
+//   --only TEXT time only variants whose label contains TEXT (for profiling)
+//
+// The exit status is non-zero only on bad arguments or if a repeated capture gives
+// different taps (then the timings would not compare the same work).
+
+#include <fmt/format.h>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sensors/registry.h"
+#include "sensors/tof/cw_correlation_sink.h"
+#include "sensors/tof/cw_tof_config.h"
+#include "sensors/tof/transient.h"
+#include "sim/error.h"
+#include "sim/lens_params.h"
+#include "sim/params.h"
+#include "sim/pose.h"
+#include "sim/scene.h"
+#include "tests/bench/bench_scene.h"
+#include "tests/bench/path_rays.h"
+#include "tests/bench/raw_embree_trace.h"
+
+namespace depthsim::bench {
+namespace {
+
+constexpr std::size_t kTerrainTriangles = 96'000;
+constexpr std::uint64_t kSeed = 1;
+
+struct Options {
+    int reps = 5;
+    int warmup = 1;
+    bool quick = false;
+    std::string only;
+};
+
+int parse_count(const std::string& flag, const char* value) {
+    try {
+        std::size_t used = 0;
+        const int n = std::stoi(value, &used);
+        if (used == std::string(value).size() && n >= 1) return n;
+    } catch (const std::exception&) {
+    }
+    throw sim::UsageError(fmt::format("{}: expected an integer >= 1, got '{}'", flag, value));
+}
+
+Options parse_options(int argc, char** argv) {
+    Options o;
+    for (int a = 1; a < argc; ++a) {
+        const std::string flag = argv[a];
+        const bool has_value = a + 1 < argc;
+        if (flag == "--quick") {
+            o.quick = true;
+            o.reps = 1;
+            o.warmup = 0;
+        } else if (flag == "--reps" && has_value) {
+            o.reps = parse_count(flag, argv[++a]);
+        } else if (flag == "--warmup" && has_value) {
+            o.warmup = parse_count(flag, argv[++a]);
+        } else if (flag == "--only" && has_value) {
+            o.only = argv[++a];
+        } else {
+            throw sim::UsageError(fmt::format(
+                "unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, --only TEXT)",
+                flag));
+        }
+    }
+    return o;
+}
+
+// The benchmark lens scaled to `scale` of 640x480 (pixel centres at integers).
+sim::CameraModel scaled_camera(double scale) {
+    const sim::CameraModel full = make_left_camera();
+    sim::Intrinsics k = full.intrinsics();
+    k.fx *= scale;
+    k.fy *= scale;
+    k.cx = (k.cx + 0.5) * scale - 0.5;
+    k.cy = (k.cy + 0.5) * scale - 0.5;
+    return sim::CameraModel(static_cast<int>(full.width() * scale),
+                            static_cast<int>(full.height() * scale), k, full.distortion());
+}
+
+// A tof_cw block for `model` at `pose`: 80, 16 and 120 MHz, 4 taps, 1 W at 850 nm,
+// 10 um pixels behind f/1.2, shot and read noise, ToF fixed patterns.
+nlohmann::json tof_block(const sim::CameraModel& model, const sim::Affine3d& pose, int bounces,
+                         int spp, bool ground_truth) {
+    const sim::Intrinsics& k = model.intrinsics();
+    const sim::Distortion& d = model.distortion();
+    return {{"name", "tof"},
+            {"type", "tof_cw"},
+            {"width", model.width()},
+            {"height", model.height()},
+            {"intrinsics", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
+            {"distortion", sim::distortion_json(d)},
+            {"pose", {{"world_from_camera", sim::matrix4_json(pose.matrix())}}},
+            {"modulation_hz", {80e6, 16e6, 120e6}},
+            {"exposure_s", 5e-4},
+            {"emitter", {{"power_w", 2.0}}},
+            {"pixel", {{"read_noise_e", 8.0}, {"dark_current_e_s", 50.0}}},
+            {"fpn", {{"phase_offset_deg", 0.5}, {"tap_gain_mismatch", 0.005}}},
+            {"render", {{"max_bounces", bounces}, {"samples_per_pixel", spp}}},
+            {"ground_truth", ground_truth}};
+}
+
+struct Timing {
+    double median_ms = 0.0;
+    double min_ms = 0.0;
+};
+
+Timing summarize(std::vector<double> ms) {
+    std::sort(ms.begin(), ms.end());
+    const std::size_t n = ms.size();
+    return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front()};
+}
+
+struct Variant {
+    std::string label;
+    std::function<void()> run;
+    std::uint64_t rays = 0;  // rays per run (0: not counted)
+};
+
+std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads,
+                                  const Options& options) {
+    std::vector<std::vector<double>> ms(variants.size());
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        for (int w = 0; w < options.warmup; ++w) {
+            for (const Variant& v : variants) v.run();
+        }
+        for (int r = 0; r < options.reps; ++r) {
+            for (std::size_t k = 0; k < variants.size(); ++k) {
+                const auto start = std::chrono::steady_clock::now();
+                variants[k].run();
+                ms[k].push_back(std::chrono::duration<double, std::milli>(
+                                    std::chrono::steady_clock::now() - start)
+                                    .count());
+            }
+        }
+    });
+    std::vector<Timing> out;
+    for (auto& m : ms) out.push_back(summarize(std::move(m)));
+    return out;
+}
+
+std::vector<int> thread_counts() {
+    std::vector<int> counts{1};
+    if (tbb::info::default_concurrency() > 1) counts.push_back(tbb::info::default_concurrency());
+    return counts;
+}
+
+// The taps of a capture, for checking that repeated runs do the same work.
+std::vector<std::uint32_t> first_tap(const std::vector<sensors::SensorFrame>& frames) {
+    const auto taps = frames.front().frame.uints("tof.f0.tap0");
+    return {taps.begin(), taps.end()};
+}
+
+struct Configuration {
+    std::string name;
+    double scale;
+    int bounces;
+    int spp;
+    bool raw_baseline;
+};
+
+int run(const Options& options) {
+    const sim::Affine3d pose = benchmark_pose();
+    // One scene for both resolutions: the terrain is laid out for the full camera.
+    const sim::CameraModel full = make_left_camera();
+    SceneStats stats;
+    sim::SceneDesc desc =
+        make_benchmark_scene(full, pose, kTerrainTriangles, DEPTHSIM_TEST_DATA_DIR "/gltf", stats);
+    // Sunlight in the band (a delta light: one shadow ray per vertex), the ambient the
+    // taps' shot noise also carries: 5 W/m^2 in the filter's pass band.
+    sim::DirectionalLight sun;
+    sun.direction = sim::Vec3d(0.3, -1.0, 0.4).normalized();
+    sun.irradiance_w_m2 = sim::make_spectrum(0.0, 0.0, 0.0, 5.0);
+    desc.lights.push_back(sun);
+    const sim::Scene scene(std::move(desc));
+    fmt::print(
+        "depthsim ToF benchmark: tof_cw, 80 + 16 + 120 MHz x 4 taps, noise on (shot, read, dark, "
+        "ToF fixed patterns); OpenCV left sample lens; scene of {} triangles; {}; TBB {} threads\n",
+        stats.total_triangles(), embree_description(scene.tracer().native_scene()),
+        tbb::info::default_concurrency());
+    fmt::print("timing: {} warm-up + {} timed runs per variant, round-robin; minimum and median\n",
+               options.warmup, options.reps);
+
+    const double quick = options.quick ? 0.25 : 1.0;
+    const std::vector<Configuration> configurations{
+        {"real time: 640x480, direct only, 1 spp", 1.0 * quick, 1, 1, true},
+        {"multipath: 320x240, 2 bounces, 16 spp", 0.5 * quick, 2, 16, true}};
+    bool changed = false;
+    for (const Configuration& c : configurations) {
+        const sim::CameraModel model = scaled_camera(c.scale);
+        fmt::print("\n== {} ({}x{}) ==\n", c.name, model.width(), model.height());
+        std::vector<std::unique_ptr<sensors::Sensor>> sensors;
+        for (bool gt : {false, true}) {
+            sensors.push_back(sensors::make_sensor(sim::Params::root(
+                tof_block(model, pose, c.bounces, c.spp, gt), "benchmark")));
+        }
+        sensors::FrameRequest request;
+        request.seed = kSeed;
+        const std::vector<std::uint32_t> reference = first_tap(sensors[0]->capture(scene, request));
+
+        // The transient pass alone, for its ray counts (the capture traces exactly it).
+        const sensors::CwTofConfig config = sensors::read_cw_tof_config(
+            sim::Params::root(tof_block(model, pose, c.bounces, c.spp, false), "benchmark"));
+        const sim::CameraModel camera(model.width(), model.height(), config.camera.intrinsics,
+                                      config.camera.distortion);
+        sim::SceneDesc own_desc;
+        own_desc.lights.emplace_back(config.emitter.light(pose));
+        const sim::Emitters own(own_desc);
+        std::vector<sensors::CorrelationTarget> targets;
+        for (double f : config.modulation_hz) {
+            for (double p : config.tap_phase_rad) targets.push_back({f, p});
+        }
+        const std::size_t pixels = static_cast<std::size_t>(model.width()) * model.height();
+        const auto transient = [&] {
+            sensors::CwCorrelationSink sink(pixels, targets, config.correlation, {});
+            return sensors::render_transient(scene, camera, config.lens, config.array, pose,
+                                             config.render, {kSeed, 0, 0}, own, sink);
+        };
+        const sim::PathStats path_stats = transient();
+        const std::uint64_t total_rays = path_stats.rays + path_stats.shadow_rays;
+        fmt::print("transient pass: {} closest-hit + {} shadow rays = {:.2f} per pixel\n",
+                   path_stats.rays, path_stats.shadow_rays, double(total_rays) / pixels);
+
+        std::vector<Variant> variants;
+        variants.push_back({"capture, no ground truth", [&] {
+                                if (first_tap(sensors[0]->capture(scene, request)) != reference) changed = true;
+                            }, total_rays});
+        variants.push_back({"capture with ground truth", [&] { sensors[1]->capture(scene, request); }, 0});
+        variants.push_back({"transient pass only", [&] { transient(); }, total_rays});
+        RawRaySet raw;
+        void* native = scene.tracer().native_scene();
+        if (c.raw_baseline) {
+            PathRayRequest rr;
+            rr.samples_per_pixel = c.spp;
+            rr.max_bounces = c.bounces;
+            rr.light_position = pose.translation();  // the emitter sits at the lens
+            rr.closest_rays = path_stats.rays;
+            rr.shadow_rays = path_stats.shadow_rays;
+            rr.seed = kSeed;
+            raw = make_path_rays(scene, model, pose, rr);
+            variants.push_back({"raw Embree rtcIntersect1 + rtcOccluded1", [&, native] {
+                                    trace_closest_raw(native, raw.closest, RawCall::kSingle);
+                                    trace_shadow_raw(native, raw.shadow, RawCall::kSingle);
+                                }, total_rays});
+            variants.push_back({"raw Embree 1M + 1M streams (64)", [&, native] {
+                                    trace_closest_raw(native, raw.closest, RawCall::kStream64);
+                                    trace_shadow_raw(native, raw.shadow, RawCall::kStream64);
+                                }, total_rays});
+        }
+        if (!options.only.empty()) {
+            std::erase_if(variants, [&](const Variant& v) {
+                return v.label.find(options.only) == std::string::npos;
+            });
+        }
+        for (int threads : thread_counts()) {
+            const std::vector<Timing> t = time_variants(variants, threads, options);
+            fmt::print("\n{} thread{}\n", threads, threads == 1 ? "" : "s");
+            fmt::print("  {:<42} {:>10} {:>10} {:>8} {:>9}\n", "variant", "median ms", "min ms",
+                       "fps", "Mrays/s");
+            for (std::size_t k = 0; k < variants.size(); ++k) {
+                fmt::print("  {:<42} {:>10.1f} {:>10.1f} {:>8.1f} {:>9}\n", variants[k].label,
+                           t[k].median_ms, t[k].min_ms, 1e3 / t[k].min_ms,
+                           variants[k].rays ? fmt::format("{:.2f}", variants[k].rays / (t[k].min_ms * 1e3))
+                                            : std::string("-"));
+            }
+            double best_raw = 0.0;
+            std::optional<double> capture_ms;
+            for (std::size_t k = 0; k < variants.size(); ++k) {
+                if (variants[k].label.rfind("raw", 0) == 0) {
+                    best_raw = best_raw == 0.0 ? t[k].min_ms : std::min(best_raw, t[k].min_ms);
+                }
+                if (variants[k].label == "capture, no ground truth") capture_ms = t[k].min_ms;
+            }
+            if (capture_ms) {
+                fmt::print("  => {:.1f} fps without ground truth", 1e3 / *capture_ms);
+                if (best_raw > 0.0) {
+                    fmt::print("; ratio capture / raw Embree (same ray count) = {:.2f}",
+                               *capture_ms / best_raw);
+                }
+                fmt::print("\n");
+            }
+        }
+    }
+    std::fflush(stdout);
+    if (changed) {
+        std::fprintf(stderr, "depthsim_bench_tof: a repeated capture gave different taps\n");
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace
+}  // namespace depthsim::bench
+
+int main(int argc, char** argv) {
+    try {
+        return depthsim::bench::run(depthsim::bench::parse_options(argc, argv));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "depthsim_bench_tof: %s\n", e.what());
+        return 2;
+    }
+}
