@@ -229,6 +229,58 @@ void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits,
     }
 }
 
+void RayTracer::intersect_coherent(const Vec3d& origin, std::span<const Vec3d> directions,
+                                   std::span<RayHit> hits) const {
+    DS_CHECK(directions.size() == hits.size(), "{} rays, {} hits", directions.size(),
+             hits.size());
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    constexpr std::size_t kLanes = 16;
+    const float org[3] = {static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                          static_cast<float>(origin.z())};
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[kLanes];
+    for (std::size_t start = 0; start < directions.size(); start += kLanes) {
+        const std::size_t n = std::min(kLanes, directions.size() - start);
+        for (std::size_t k = 0; k < kLanes; ++k) {
+            // Lanes past the end trace nothing; they repeat the last ray so that every
+            // field Embree may read is set.
+            const Vec3d& d = directions[start + std::min(k, n - 1)];
+            valid[k] = k < n ? -1 : 0;
+            packet.ray.org_x[k] = org[0];
+            packet.ray.org_y[k] = org[1];
+            packet.ray.org_z[k] = org[2];
+            packet.ray.dir_x[k] = static_cast<float>(d.x());
+            packet.ray.dir_y[k] = static_cast<float>(d.y());
+            packet.ray.dir_z[k] = static_cast<float>(d.z());
+            packet.ray.tnear[k] = 0.0f;
+            packet.ray.tfar[k] = kInfF;
+            packet.ray.time[k] = 0.0f;
+            packet.ray.mask[k] = 0xFFFFFFFFu;
+            packet.ray.id[k] = 0;
+            packet.ray.flags[k] = 0;
+            packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+            packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, m_impl->top, &context, &packet);
+        for (std::size_t k = 0; k < n; ++k) {
+            RayHit& hit = hits[start + k];
+            if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+                hit = RayHit{};
+                continue;
+            }
+            hit.t = packet.ray.tfar[k];
+            hit.b1 = packet.hit.u[k];
+            hit.b2 = packet.hit.v[k];
+            hit.instance = packet.hit.instID[0][k];
+            hit.geometry = packet.hit.geomID[k];
+            hit.primitive = packet.hit.primID[k];
+        }
+    }
+}
+
 bool RayTracer::occluded(const Ray& ray) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);

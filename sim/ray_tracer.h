@@ -53,6 +53,11 @@ class RayTracer {
     /// Closest hits of a batch; `coherent` marks rays with similar origins and
     /// directions (a camera tile), which Embree traces as packets.
     void intersect(std::span<const Ray> rays, std::span<RayHit> hits, bool coherent) const;
+    /// Closest hits of coherent rays from one `origin` with t in [0, inf) (a camera
+    /// tile), traced as Embree packets of 16 consecutive rays; order them in 4x4
+    /// pixel blocks. Each ray is rounded to float exactly as the other overloads do.
+    void intersect_coherent(const Vec3d& origin, std::span<const Vec3d> directions,
+                            std::span<RayHit> hits) const;
     /// True if anything blocks the ray between t_min and t_max.
     bool occluded(const Ray& ray) const;
 

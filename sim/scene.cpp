@@ -55,6 +55,45 @@ Vec3d face_toward(const Vec3d& n, const Vec3d& direction) {
     return n.dot(direction) > 0.0 ? Vec3d(-n) : n;
 }
 
+// The ray parameter and barycentrics of a triangle hit.
+struct TriangleSolution {
+    double t;
+    double b1;
+    double b2;
+};
+
+// Möller–Trumbore in double precision for the ray o + t d and the triangle (p0,
+// p0 + e1, p0 + e2), all in one frame; Embree's float answer where the double one
+// is ill-conditioned or off the triangle Embree reported.
+inline TriangleSolution refine_triangle(const Vec3d& o, const Vec3d& d, const Vec3d& p0,
+                                        const Vec3d& e1, const Vec3d& e2, const RayHit& hit) {
+    const Vec3d pvec = d.cross(e2);
+    const double det = e1.dot(pvec);
+    // A ray within ~1e-9 rad of the triangle's plane gives an ill-conditioned
+    // solution; keep Embree's answer there. |det| > 1e-9 |e1| |e2| |d|, squared so
+    // that it costs no square root.
+    const double bound = 1e-18 * e1.squaredNorm() * e2.squaredNorm() * d.squaredNorm();
+    if (!(det * det > bound) || !std::isfinite(det)) return {hit.t, hit.b1, hit.b2};
+    const double inv = 1.0 / det;
+    const Vec3d tvec = o - p0;
+    const Vec3d qvec = tvec.cross(e1);
+    const double t = e2.dot(qvec) * inv;
+    const double r1 = tvec.dot(pvec) * inv;
+    const double r2 = d.dot(qvec) * inv;
+    // The exact hit must lie on the triangle Embree reported, up to float
+    // rounding at its edges (barycentric error ~1e-7; 1e-4 is generous, and
+    // near an edge the plane's t is still right to second order). The test is
+    // scale-free, so it holds far from the world origin too.
+    constexpr double kEdge = 1e-4;
+    if (r1 >= -kEdge && r2 >= -kEdge && r1 + r2 <= 1.0 + kEdge && std::isfinite(t)) {
+        return {t, r1, r2};
+    }
+    return {hit.t, hit.b1, hit.b2};
+}
+
+// v / |v|; not finite where v is zero or not finite.
+inline Vec3d unit(const Vec3d& v) { return v * (1.0 / std::sqrt(v.squaredNorm())); }
+
 }  // namespace
 
 Scene::Scene(SceneDesc desc) : m_desc(std::move(desc)) {
@@ -93,6 +132,207 @@ SurfaceHit Scene::surface(const Ray& ray, const RayHit& hit, SurfaceDetail detai
     return out;
 }
 
+namespace {
+
+// Hits completed together by Scene::ground_truth_hits: structure-of-arrays, so that
+// the double-precision Möller–Trumbore runs branch-free over many rays at once.
+constexpr std::size_t kChunk = 64;
+
+struct TriangleChunk {
+    std::size_t n = 0;
+    // Per ray, object frame: edges, origin minus vertex 0, direction; Embree's answer.
+    alignas(64) double e1x[kChunk], e1y[kChunk], e1z[kChunk];
+    alignas(64) double e2x[kChunk], e2y[kChunk], e2z[kChunk];
+    alignas(64) double tx[kChunk], ty[kChunk], tz[kChunk];
+    alignas(64) double dx[kChunk], dy[kChunk], dz[kChunk];
+    alignas(64) double t0[kChunk], b10[kChunk], b20[kChunk];
+    // Results: t, barycentrics, and the face normal e1 x e2 turned toward the origin.
+    alignas(64) double t[kChunk], b1[kChunk], b2[kChunk];
+    alignas(64) double nx[kChunk], ny[kChunk], nz[kChunk];
+    // In the output frame, not normalised: the face normal, and the interpolated
+    // vertex normal (the face normal again where the mesh has none).
+    alignas(64) double gx[kChunk], gy[kChunk], gz[kChunk];
+    alignas(64) double sx[kChunk], sy[kChunk], sz[kChunk];
+    std::uint32_t ray[kChunk];                 // index into the batch
+    const TriangleMesh* mesh[kChunk];
+    const Mat3d* frame_normal_from_object[kChunk];
+};
+
+// refine_triangle over a chunk, written so that the compiler vectorises it: the same
+// arithmetic in the same order, selects instead of branches. det = e1.(d x e2) =
+// -d.(e1 x e2), so the face normal faces the origin where det > 0.
+void refine_chunk(TriangleChunk& c) {
+    constexpr double kEdge = 1e-4;  // see refine_triangle
+    for (std::size_t m = 0; m < c.n; ++m) {
+        const double px = c.dy[m] * c.e2z[m] - c.dz[m] * c.e2y[m];
+        const double py = c.dz[m] * c.e2x[m] - c.dx[m] * c.e2z[m];
+        const double pz = c.dx[m] * c.e2y[m] - c.dy[m] * c.e2x[m];
+        const double det = c.e1x[m] * px + c.e1y[m] * py + c.e1z[m] * pz;
+        const double e1n = c.e1x[m] * c.e1x[m] + c.e1y[m] * c.e1y[m] + c.e1z[m] * c.e1z[m];
+        const double e2n = c.e2x[m] * c.e2x[m] + c.e2y[m] * c.e2y[m] + c.e2z[m] * c.e2z[m];
+        const double dn = c.dx[m] * c.dx[m] + c.dy[m] * c.dy[m] + c.dz[m] * c.dz[m];
+        const double bound = 1e-18 * e1n * e2n * dn;
+        const double inv = 1.0 / det;
+        const double qx = c.ty[m] * c.e1z[m] - c.tz[m] * c.e1y[m];
+        const double qy = c.tz[m] * c.e1x[m] - c.tx[m] * c.e1z[m];
+        const double qz = c.tx[m] * c.e1y[m] - c.ty[m] * c.e1x[m];
+        const double t = (c.e2x[m] * qx + c.e2y[m] * qy + c.e2z[m] * qz) * inv;
+        const double r1 = (c.tx[m] * px + c.ty[m] * py + c.tz[m] * pz) * inv;
+        const double r2 = (c.dx[m] * qx + c.dy[m] * qy + c.dz[m] * qz) * inv;
+        // isfinite(x) as |x| <= max, which is false for NaN too.
+        constexpr double kMax = std::numeric_limits<double>::max();
+        // `&`, not `&&`: no branches, so that the loop vectorises.
+        const bool ok = (det * det > bound) & (std::fabs(det) <= kMax) & (r1 >= -kEdge) &
+                        (r2 >= -kEdge) & (r1 + r2 <= 1.0 + kEdge) & (std::fabs(t) <= kMax);
+        // Loaded unconditionally: a conditional load would keep the loop scalar.
+        const double t0 = c.t0[m], b10 = c.b10[m], b20 = c.b20[m];
+        c.t[m] = ok ? t : t0;
+        c.b1[m] = ok ? r1 : b10;
+        c.b2[m] = ok ? r2 : b20;
+        const double nx = c.e1y[m] * c.e2z[m] - c.e1z[m] * c.e2y[m];
+        const double ny = c.e1z[m] * c.e2x[m] - c.e1x[m] * c.e2z[m];
+        const double nz = c.e1x[m] * c.e2y[m] - c.e1y[m] * c.e2x[m];
+        const double side = det < 0.0 ? -1.0 : 1.0;
+        c.nx[m] = side * nx;
+        c.ny[m] = side * ny;
+        c.nz[m] = side * nz;
+    }
+}
+
+// Texture coordinates, ids and the unnormalised normals of every ray of a refined
+// chunk, in the output frame (gathers, so one ray at a time).
+void interpolate_chunk(TriangleChunk& c, std::span<const RayHit> hits,
+                       std::span<GroundTruthHit> out) {
+    for (std::size_t m = 0; m < c.n; ++m) {
+        const TriangleMesh& mesh = *c.mesh[m];
+        const RayHit& hit = hits[c.ray[m]];
+        const Mat3d& normal_from_object = *c.frame_normal_from_object[m];
+        GroundTruthHit& g = out[c.ray[m]];
+        const auto& tri = mesh.triangles[hit.primitive];
+        const double b1 = c.b1[m];
+        const double b2 = c.b2[m];
+        const double b0 = 1.0 - b1 - b2;
+        g.t = c.t[m];
+        g.instance = hit.instance;
+        g.material = mesh.material;
+        const Vec3d ng = normal_from_object * Vec3d(c.nx[m], c.ny[m], c.nz[m]);
+        const Vec3d ns =
+            mesh.normals.empty()
+                ? ng
+                : Vec3d(normal_from_object * (b0 * mesh.normals[tri[0]].cast<double>() +
+                                              b1 * mesh.normals[tri[1]].cast<double>() +
+                                              b2 * mesh.normals[tri[2]].cast<double>()));
+        c.gx[m] = ng.x(), c.gy[m] = ng.y(), c.gz[m] = ng.z();
+        c.sx[m] = ns.x(), c.sy[m] = ns.y(), c.sz[m] = ns.z();
+        const auto& uv = mesh.texcoords[0];
+        g.texcoord = uv.empty() ? Vec2d(kNaN, kNaN)
+                                : Vec2d(b0 * uv[tri[0]].cast<double>() +
+                                        b1 * uv[tri[1]].cast<double>() +
+                                        b2 * uv[tri[2]].cast<double>());
+    }
+}
+
+// The shading normal of every ray of the chunk, with triangle_surface's rules: the
+// unit interpolated normal, on the side of the face the ray hit (surfaces are
+// two-sided; a rotation keeps the sign of a dot product, so that is decided in the
+// output frame). Branch-free, so that it vectorises (with -fno-math-errno, see
+// sim/CMakeLists.txt); the results go to s*. Where they are not finite, the caller
+// falls back to the face normal.
+void orient_chunk(TriangleChunk& c) {
+    for (std::size_t m = 0; m < c.n; ++m) {
+        const double gx = c.gx[m], gy = c.gy[m], gz = c.gz[m];
+        const double sx = c.sx[m], sy = c.sy[m], sz = c.sz[m];
+        const double is = 1.0 / std::sqrt(sx * sx + sy * sy + sz * sz);
+        const double ux = sx * is, uy = sy * is, uz = sz * is;
+        const double side = ux * gx + uy * gy + uz * gz < 0.0 ? -1.0 : 1.0;
+        c.sx[m] = side * ux;
+        c.sy[m] = side * uy;
+        c.sz[m] = side * uz;
+    }
+}
+
+}  // namespace
+
+void Scene::ground_truth_hits(const Vec3d& origin, std::span<const Vec3d> directions,
+                              std::span<const RayHit> hits, const Mat3d& frame_from_world,
+                              std::span<GroundTruthHit> out) const {
+    DS_CHECK(directions.size() == hits.size() && hits.size() == out.size(), "{} {} {}",
+             directions.size(), hits.size(), out.size());
+    // What the previous hit's instance and geometry give every ray: neighbouring
+    // pixels mostly hit the same mesh, so the lookups and the per-instance products
+    // are done once per run of equal ids, not per ray.
+    std::uint32_t instance = kNoId;
+    std::uint32_t geometry = kNoId;
+    const TriangleMesh* mesh = nullptr;  // nullptr: a sphere, completed by surface()
+    Vec3d origin_object = Vec3d::Zero();
+    Mat3d object_from_world = Mat3d::Identity();
+    // One per instance met in this batch (pointers into it stay valid: reserved).
+    std::vector<Mat3d> normal_matrices;
+    normal_matrices.reserve(hits.size());
+    TriangleChunk chunk;
+    const auto flush = [&] {
+        refine_chunk(chunk);
+        interpolate_chunk(chunk, hits, out);
+        orient_chunk(chunk);
+        for (std::size_t m = 0; m < chunk.n; ++m) {
+            Vec3d& n = out[chunk.ray[m]].shading_normal;
+            n = Vec3d(chunk.sx[m], chunk.sy[m], chunk.sz[m]);
+            if (n.allFinite()) continue;
+            // Vertex normals that cancel: the face normal; a degenerate triangle has
+            // none either: face the ray's origin.
+            n = unit(Vec3d(chunk.gx[m], chunk.gy[m], chunk.gz[m]));
+            if (!n.allFinite()) n = unit(-(frame_from_world * directions[chunk.ray[m]]));
+        }
+        chunk.n = 0;
+    };
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+        const RayHit& hit = hits[k];
+        if (!hit.hit()) {
+            out[k] = GroundTruthHit{};
+            continue;
+        }
+        if (hit.instance != instance) {
+            DS_CHECK(hit.instance < m_desc.instances.size(), "instance {}", hit.instance);
+            instance = hit.instance;
+            geometry = kNoId;
+            const InstanceFrames& frames = m_frames[instance];
+            origin_object = frames.object_from_world * origin;
+            object_from_world = frames.object_from_world.linear();
+            normal_matrices.push_back(frame_from_world * frames.world_normal_from_object);
+        }
+        if (hit.geometry != geometry) {
+            const Prototype& prototype = m_desc.prototypes[m_desc.instances[instance].prototype];
+            DS_CHECK(hit.geometry < prototype.geometries.size(), "geometry {}", hit.geometry);
+            geometry = hit.geometry;
+            mesh = std::get_if<TriangleMesh>(&prototype.geometries[geometry]);
+        }
+        if (mesh == nullptr) {
+            const SurfaceHit s =
+                surface(Ray{origin, directions[k]}, hit, SurfaceDetail::kGroundTruth);
+            out[k] = {s.t, unit(frame_from_world * s.shading_normal), s.texcoords[0], s.instance,
+                      s.material};
+            continue;
+        }
+        const auto& tri = mesh->triangles[hit.primitive];
+        const Vec3d p0 = mesh->positions[tri[0]].cast<double>();
+        const Vec3d e1 = mesh->positions[tri[1]].cast<double>() - p0;
+        const Vec3d e2 = mesh->positions[tri[2]].cast<double>() - p0;
+        const Vec3d tvec = origin_object - p0;
+        const Vec3d d = object_from_world * directions[k];
+        const std::size_t m = chunk.n++;
+        chunk.e1x[m] = e1.x(), chunk.e1y[m] = e1.y(), chunk.e1z[m] = e1.z();
+        chunk.e2x[m] = e2.x(), chunk.e2y[m] = e2.y(), chunk.e2z[m] = e2.z();
+        chunk.tx[m] = tvec.x(), chunk.ty[m] = tvec.y(), chunk.tz[m] = tvec.z();
+        chunk.dx[m] = d.x(), chunk.dy[m] = d.y(), chunk.dz[m] = d.z();
+        chunk.t0[m] = hit.t, chunk.b10[m] = hit.b1, chunk.b20[m] = hit.b2;
+        chunk.ray[m] = static_cast<std::uint32_t>(k);
+        chunk.mesh[m] = mesh;
+        chunk.frame_normal_from_object[m] = &normal_matrices.back();
+        if (chunk.n == kChunk) flush();
+    }
+    flush();
+}
+
 // Möller–Trumbore in double precision in the object frame. An affine map keeps the
 // ray parameter, so t found there is t in the world. Embree's float t is only used
 // to find the triangle; the distance written to ground truth comes from here.
@@ -108,31 +348,10 @@ SurfaceHit Scene::triangle_surface(const Ray& ray, const RayHit& hit, const Tria
     const Vec3d d = frames.object_from_world.linear() * ray.direction;
 
     SurfaceHit out;
-    const Vec3d pvec = d.cross(e2);
-    const double det = e1.dot(pvec);
-    double t = hit.t;
-    double b1 = hit.b1;
-    double b2 = hit.b2;
-    // A ray within ~1e-9 rad of the triangle's plane gives an ill-conditioned
-    // solution; keep Embree's answer there.
-    if (std::fabs(det) > 1e-9 * e1.norm() * e2.norm() * d.norm() && std::isfinite(det)) {
-        const double inv = 1.0 / det;
-        const Vec3d tvec = o - p0;
-        const Vec3d qvec = tvec.cross(e1);
-        const double t_refined = e2.dot(qvec) * inv;
-        const double r1 = tvec.dot(pvec) * inv;
-        const double r2 = d.dot(qvec) * inv;
-        // The exact hit must lie on the triangle Embree reported, up to float
-        // rounding at its edges (barycentric error ~1e-7; 1e-4 is generous, and
-        // near an edge the plane's t is still right to second order). The test is
-        // scale-free, so it holds far from the world origin too.
-        constexpr double kEdge = 1e-4;
-        if (r1 >= -kEdge && r2 >= -kEdge && r1 + r2 <= 1.0 + kEdge && std::isfinite(t_refined)) {
-            t = t_refined;
-            b1 = r1;
-            b2 = r2;
-        }
-    }
+    const TriangleSolution solution = refine_triangle(o, d, p0, e1, e2, hit);
+    const double t = solution.t;
+    const double b1 = solution.b1;
+    const double b2 = solution.b2;
     out.t = t;
     out.position = ray.origin + t * ray.direction;
     out.barycentric = {b1, b2};

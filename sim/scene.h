@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace depthsim::sim {
@@ -38,6 +39,16 @@ struct SurfaceMaterial {
     Spectrum emission = Spectrum::Zero(); // emitted radiance, W/(m^2 sr) per band
 };
 
+/// The part of a SurfaceHit that ground truth uses (SurfaceDetail::kGroundTruth),
+/// with the shading normal in a frame of the caller's choice.
+struct GroundTruthHit {
+    double t = kInf;                 // ray parameter (distance if the direction is unit)
+    Vec3d shading_normal{0, 0, 1};   // unit, facing the ray's origin, in the caller's frame
+    Vec2d texcoord{0.0, 0.0};        // TEXCOORD_0; NaN where the mesh has none
+    std::uint32_t instance = kNoId;  // kNoId where the ray hit nothing
+    std::uint32_t material = kNoId;
+};
+
 /// How much of a SurfaceHit Scene::surface fills in.
 enum class SurfaceDetail {
     kFull,         // everything
@@ -62,6 +73,13 @@ class Scene {
     /// double precision from the exact primitive, interpolates attributes.
     SurfaceHit surface(const Ray& ray, const RayHit& hit,
                        SurfaceDetail detail = SurfaceDetail::kFull) const;
+    /// Completes a batch of hits reported by tracer() for rays from one `origin`, as
+    /// surface() with kGroundTruth does, with the shading normal mapped by the rotation
+    /// `frame_from_world` (e.g. camera_from_world) and renormalized. Misses give a
+    /// default GroundTruthHit. Per-instance work is done once per run of equal ids.
+    void ground_truth_hits(const Vec3d& origin, std::span<const Vec3d> directions,
+                           std::span<const RayHit> hits, const Mat3d& frame_from_world,
+                           std::span<GroundTruthHit> out) const;
     /// Closest surface along `ray`, if any.
     std::optional<SurfaceHit> intersect(const Ray& ray) const;
     bool occluded(const Ray& ray) const { return m_tracer->occluded(ray); }

@@ -1,7 +1,17 @@
 #pragma once
 // Ground truth of one camera view: the ray through every pixel centre (through the
 // distortion model, so ground truth lies on the same distorted grid as the image),
-// traced in coherent 16x16 tiles, each hit completed in double precision.
+// traced in coherent 16x16 tiles as 4x4-pixel Embree packets, each hit completed in
+// double precision (sim::Scene::ground_truth_hits). Channels (camera frame,
+// sim/conventions.h):
+//
+//   Z              m    z-depth of the surface point; +inf where no surface
+//   range          m    distance from the camera centre; +inf where no surface
+//   P.X P.Y P.Z    m    surface point; +inf where no surface
+//   N.X N.Y N.Z    1    unit shading normal facing the camera; NaN where no surface
+//   u v            1    texture coordinates (TEXCOORD_0); NaN where none
+//   instance       id   1-based instance index; 0 where no surface
+//   material       id   1-based material index; 0 where no surface
 
 #include "sim/camera_model.h"
 #include "sim/frame.h"
@@ -13,7 +23,10 @@
 namespace depthsim::sensors {
 
 struct GroundTruthOptions {
-    bool channels = true;  // add Z, range, P, N, u, v, instance, material to the frame
+    /// Write Z, range, P, N, u, v, instance and material (listed above)
+    /// into the frame: channels it already has (a frame reused from the previous
+    /// render) are overwritten in place, the others are added.
+    bool channels = true;
     /// If set, receives the camera-frame surface point of every pixel in double
     /// precision (+inf where no surface), for tests and exact downstream use.
     std::vector<sim::Vec3d>* points_cam = nullptr;
@@ -24,7 +37,8 @@ struct GroundTruthOptions {
 inline constexpr int kTileSize = 16;
 
 /// Renders the ground truth of `model` at `world_from_camera` into `frame` (sized
-/// like the model). Thread-safe; uses TBB.
+/// like the model); every pixel of every channel written is set. Thread-safe; uses TBB.
+/// Throws InternalError if the frame has a channel of that name of another type.
 void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
                          const sim::Affine3d& world_from_camera, const GroundTruthOptions& options,
                          sim::Frame& frame);

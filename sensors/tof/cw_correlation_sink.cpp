@@ -12,14 +12,15 @@ namespace depthsim::sensors {
 CwCorrelationSink::CwCorrelationSink(std::size_t pixels, std::vector<CorrelationTarget> targets,
                                      const Correlation& correlation,
                                      std::vector<float> pixel_phase_offset_rad, int bins,
-                                     double bin_width_m)
+                                     double bin_width_m, bool track_direct)
     : m_targets(std::move(targets)),
       m_correlation(correlation),
       m_phase_offset(std::move(pixel_phase_offset_rad)),
+      m_track_direct(track_direct),
       m_all(pixels * m_targets.size(), 0.0),
-      m_direct(pixels * m_targets.size(), 0.0),
+      m_direct(track_direct ? pixels * m_targets.size() : 0, 0.0),
       m_signal(pixels, 0.0),
-      m_signal_direct(pixels, 0.0),
+      m_signal_direct(track_direct ? pixels : 0, 0.0),
       m_ambient(pixels, 0.0),
       m_bin_count(bins),
       m_bin_width_m(bin_width_m),
@@ -39,7 +40,7 @@ void CwCorrelationSink::add_return(std::size_t pixel, double rate, double length
     }
     const std::size_t n = m_targets.size();
     const double offset = m_phase_offset.empty() ? 0.0 : m_phase_offset[pixel];
-    const bool direct = bounces == 1;
+    const bool direct = m_track_direct && bounces == 1;
     const bool sine = m_correlation.kind() == Correlation::Kind::kSine;
     double frequency = -1.0, cos_phase = 0.0, sin_phase = 0.0, phase = 0.0;
     for (std::size_t t = 0; t < n; ++t) {
@@ -77,7 +78,7 @@ double CwCorrelationSink::correlated(std::size_t pixel, std::size_t target) cons
 }
 
 double CwCorrelationSink::correlated_direct(std::size_t pixel, std::size_t target) const {
-    return m_direct[pixel * m_targets.size() + target];
+    return m_track_direct ? m_direct[pixel * m_targets.size() + target] : 0.0;
 }
 
 double demodulate_phase(const double* q, const double* theta, std::size_t n, double* amplitude) {

@@ -32,9 +32,11 @@ class CwCorrelationSink final : public TransientSink {
     /// `pixel_phase_offset_rad` (per pixel, may be empty) shifts every return's phase
     /// (a pixel's own delay). `bins` x `bin_width_m` (0 bins: none) also bins the
     /// returns' rates by optical path length, for the transient export.
+    /// `track_direct` false skips the direct-only sums (correlated_direct() and
+    /// signal_direct() are then 0): they serve the multipath ground truth only.
     CwCorrelationSink(std::size_t pixels, std::vector<CorrelationTarget> targets,
                       const Correlation& correlation, std::vector<float> pixel_phase_offset_rad,
-                      int bins = 0, double bin_width_m = 0.0);
+                      int bins = 0, double bin_width_m = 0.0, bool track_direct = true);
 
     void add_return(std::size_t pixel, double electrons_per_s, double length_m,
                     int bounces) override;
@@ -45,7 +47,9 @@ class CwCorrelationSink final : public TransientSink {
     double correlated(std::size_t pixel, std::size_t target) const;
     double correlated_direct(std::size_t pixel, std::size_t target) const;
     double signal(std::size_t pixel) const { return m_signal[pixel]; }
-    double signal_direct(std::size_t pixel) const { return m_signal_direct[pixel]; }
+    double signal_direct(std::size_t pixel) const {
+        return m_track_direct ? m_signal_direct[pixel] : 0.0;
+    }
     double ambient(std::size_t pixel) const { return m_ambient[pixel]; }
     /// The binned transient (electrons per second per bin), or empty.
     const std::vector<float>& bins() const { return m_bins; }
@@ -55,6 +59,7 @@ class CwCorrelationSink final : public TransientSink {
     std::vector<CorrelationTarget> m_targets;
     Correlation m_correlation;
     std::vector<float> m_phase_offset;
+    bool m_track_direct;
     std::vector<double> m_cos_theta, m_sin_theta;  // per target
     std::vector<double> m_all;     // pixels x targets
     std::vector<double> m_direct;  // pixels x targets

@@ -133,7 +133,17 @@ void read_pixel(const sim::Params& block, CwTofConfig& c) {
     // A ToF camera sees through a band-pass filter at its emitter's wavelength.
     if (!qe_given) c.array.quantum_efficiency[0] = sim::make_spectrum(0.0, 0.0, 0.0, 0.35);
     if (!wavelengths_given) c.array.wavelength_m[sim::kNir] = c.emitter.wavelength_nm * 1e-9;
-    if (!pixel) block.record("pixel", c.array.to_json());
+    if (!pixel) {  // record the defaults in use, as a given block records its values
+        nlohmann::json j = c.array.to_json();
+        const PixelModelParams& m = c.pixel;
+        j.update({{"dark_current_e_s", m.dark_current_e_s}, {"read_noise_e", m.read_noise_e},
+                  {"dsnu_e", m.dsnu_e}, {"prnu", m.prnu}, {"column_fpn_e", m.column_fpn_e},
+                  {"full_well_e", m.full_well_e}, {"gain_dn_per_e", m.gain_dn_per_e},
+                  {"black_level_dn", m.black_level_dn}, {"adc_bits", m.adc_bits},
+                  {"noise", m.noise}, {"shot_noise", m.shot_noise}, {"saturation", m.saturation},
+                  {"serial_number", m.serial_number}});
+        block.record("pixel", j);
+    }
 }
 
 }  // namespace

@@ -26,15 +26,19 @@
 #include "sim/scene.h"
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace depthsim::sensors {
 
 namespace {
 
 constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();
+constexpr std::size_t kMaxSamples = 4;  // correlation samples per frequency
 
 // The ToF fixed patterns, drawn once from the serial number (samples 16.. of the
 // fixed-pattern stream, after the pixel model's own maps).
@@ -68,14 +72,37 @@ TofPatterns draw_patterns(const CwTofConfig& c, std::size_t pixels) {
     return p;
 }
 
-// What the exposures of one frame collected, per correlation sample (frequency-major).
+// What the exposures of one frame collected: the correlation sinks of the passes (one,
+// or one per exposure when moving), which correlation sample each holds, and the
+// expected electrons of every sample (frequency-major) before the pixel model.
 struct Collected {
-    std::vector<std::vector<double>> mean_e;  // expected electrons before the pixel model
-    std::vector<std::vector<double>> all;     // S_t of every return (e-/s)
-    std::vector<std::vector<double>> direct;  // S_t of the direct returns (e-/s)
-    std::vector<double> signal, signal_direct;  // of the first exposure (e-/s)
-    std::vector<float> bins;
+    struct Source {
+        std::size_t sink = 0;
+        std::size_t target = 0;
+    };
+    std::vector<std::unique_ptr<CwCorrelationSink>> sinks;
+    std::vector<Source> source;               // per correlation sample
+    std::vector<std::vector<double>> mean_e;  // per correlation sample, per pixel
+
+    /// S_t of every return and of the direct returns alone (e-/s).
+    double all(std::size_t sample, std::size_t i) const {
+        return sinks[source[sample].sink]->correlated(i, source[sample].target);
+    }
+    double direct(std::size_t sample, std::size_t i) const {
+        return sinks[source[sample].sink]->correlated_direct(i, source[sample].target);
+    }
+    /// Own-light signal of the first exposure, all and direct (e-/s).
+    double signal(std::size_t i) const { return sinks.front()->signal(i); }
+    double signal_direct(std::size_t i) const { return sinks.front()->signal_direct(i); }
 };
+
+template <typename F>
+void for_each_pixel(std::size_t pixels, const F& f) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i < r.end(); ++i) f(i);
+                      });
+}
 
 class CwTofSensor final : public Sensor {
   public:
@@ -126,9 +153,8 @@ class CwTofSensor final : public Sensor {
     Collected collect(const sim::Scene& scene, const FrameRequest& request) const {
         const std::vector<SubFrame> subframes = m_c.subframes();
         Collected out;
-        out.mean_e.assign(sample_count(), {});
-        out.all.assign(sample_count(), {});
-        out.direct.assign(sample_count(), {});
+        out.source.resize(sample_count());
+        out.mean_e.resize(sample_count());
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
         const bool per_exposure = m_c.motion.moving();
@@ -142,60 +168,43 @@ class CwTofSensor final : public Sensor {
                 for (std::size_t s = 0; s < subframes.size(); ++s) exposures.push_back(s);
             }
             std::vector<CorrelationTarget> targets;
-            std::vector<std::size_t> target_sample;
             for (std::size_t s : exposures) {
                 for (std::size_t k : subframes[s].samples) {
+                    out.source[sample_index(subframes[s].frequency, k)] = {pass, targets.size()};
                     targets.push_back({m_c.modulation_hz[subframes[s].frequency], m_c.tap_phase_rad[k]});
-                    target_sample.push_back(sample_index(subframes[s].frequency, k));
                 }
             }
             const SubFrame& first = subframes[exposures.front()];
             const double t = request.time_s + first.start_s + 0.5 * m_c.exposure_s[first.frequency];
             const sim::Affine3d pose = m_c.motion.at(m_c.camera.world_from_camera, t);
             const auto own = own_light(pose);
-            CwCorrelationSink sink(pixels(), targets, m_c.correlation, m_patterns.phase,
-                                   pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m);
+            out.sinks.push_back(std::make_unique<CwCorrelationSink>(
+                pixels(), targets, m_c.correlation, m_patterns.phase,
+                pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m, m_c.ground_truth));
             // Every exposure reuses the same pixel and aperture samples, as a real pixel's
             // taps share its footprint: sampling noise is common to all taps and cancels
             // in the phase; only the scene (and the pose) differ between exposures.
-            const TransientSettings& settings = m_c.render;
-            render_transient(scene, m_model, m_c.lens, m_c.array, pose, settings, key,
-                             *own->emitters, sink);
-            store(sink, targets, target_sample, out);
-            if (pass == 0) {
-                out.signal.resize(pixels());
-                out.signal_direct.resize(pixels());
-                for (std::size_t i = 0; i < pixels(); ++i) {
-                    out.signal[i] = sink.signal(i);
-                    out.signal_direct[i] = sink.signal_direct(i);
-                }
-                out.bins = sink.bins();
-            }
+            render_transient(scene, m_model, m_c.lens, m_c.array, pose, m_c.render, key,
+                             *own->emitters, *out.sinks.back());
         }
+        for (std::size_t sample = 0; sample < sample_count(); ++sample) store(sample, out);
         return out;
     }
 
     // Expected electrons q_t = exposure ((D + contrast S_t) / 2 + A / 2) x gain mismatch.
-    void store(const CwCorrelationSink& sink, const std::vector<CorrelationTarget>& targets,
-               const std::vector<std::size_t>& target_sample, Collected& out) const {
-        for (std::size_t t = 0; t < targets.size(); ++t) {
-            const std::size_t sample = target_sample[t];
-            const std::size_t f = sample / m_c.tap_phase_rad.size();
-            const double exposure = m_c.exposure_s[f];
-            std::vector<double>& mean = out.mean_e[sample];
-            std::vector<double>& all = out.all[sample];
-            std::vector<double>& direct = out.direct[sample];
-            mean.resize(pixels());
-            all.resize(pixels());
-            direct.resize(pixels());
-            for (std::size_t i = 0; i < pixels(); ++i) {
-                all[i] = sink.correlated(i, t);
-                direct[i] = sink.correlated_direct(i, t);
-                const double q = exposure * (0.5 * (sink.signal(i) + m_c.modulation_contrast * all[i]) +
-                                             0.5 * sink.ambient(i));
-                mean[i] = q * m_patterns.gain[sample][i];
-            }
-        }
+    void store(std::size_t sample, Collected& out) const {
+        const CwCorrelationSink& sink = *out.sinks[out.source[sample].sink];
+        const std::size_t t = out.source[sample].target;
+        const double exposure = m_c.exposure_s[sample / m_c.tap_phase_rad.size()];
+        const std::vector<float>& gain = m_patterns.gain[sample];
+        std::vector<double>& mean = out.mean_e[sample];
+        mean.resize(pixels());
+        for_each_pixel(pixels(), [&](std::size_t i) {
+            const double q = exposure * (0.5 * (sink.signal(i) + m_c.modulation_contrast *
+                                                                     sink.correlated(i, t)) +
+                                         0.5 * sink.ambient(i));
+            mean[i] = q * gain[i];
+        });
     }
 
     void read_out(const FrameRequest& request, const Collected& collected, sim::Frame& frame) const {
@@ -228,12 +237,13 @@ class CwTofSensor final : public Sensor {
                                     sim::kInfF);
         auto fraction = frame.add_float("tof.direct_fraction", "",
                                         "share of the received signal on one-bounce paths", kNaNF);
-        for (std::size_t i = 0; i < pixels(); ++i) {
+        for_each_pixel(pixels(), [&](std::size_t i) {
             if (points[i].allFinite()) {
                 path[i] = static_cast<float>(points[i].norm() + (points[i] - m_c.emitter.offset_m).norm());
             }
-            if (c.signal[i] > 0.0) fraction[i] = static_cast<float>(c.signal_direct[i] / c.signal[i]);
-        }
+            const double signal = c.signal(i);
+            if (signal > 0.0) fraction[i] = static_cast<float>(c.signal_direct(i) / signal);
+        });
         const std::size_t n = m_c.tap_phase_rad.size();
         for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
             auto error = frame.add_float(fmt::format("mpi.f{}.error_m", f), "m",
@@ -241,29 +251,30 @@ class CwTofSensor final : public Sensor {
                                          "with the direct paths alone",
                                          kNaNF);
             const double ambiguity = kSpeedOfLight / (2.0 * m_c.modulation_hz[f]);
-            std::vector<double> all(n), direct(n);
-            for (std::size_t i = 0; i < pixels(); ++i) {
-                if (!(c.signal_direct[i] > 0.0)) continue;
+            for_each_pixel(pixels(), [&](std::size_t i) {
+                if (!(c.signal_direct(i) > 0.0)) return;
+                double all[kMaxSamples], direct[kMaxSamples];
                 for (std::size_t k = 0; k < n; ++k) {
-                    all[k] = c.all[sample_index(f, k)][i];
-                    direct[k] = c.direct[sample_index(f, k)][i];
+                    all[k] = c.all(sample_index(f, k), i);
+                    direct[k] = c.direct(sample_index(f, k), i);
                 }
-                const double pa = demodulate_phase(all.data(), m_c.tap_phase_rad.data(), n);
-                const double pd = demodulate_phase(direct.data(), m_c.tap_phase_rad.data(), n);
+                const double pa = demodulate_phase(all, m_c.tap_phase_rad.data(), n);
+                const double pd = demodulate_phase(direct, m_c.tap_phase_rad.data(), n);
                 // The phase difference in (-pi, pi], as range.
                 double d = pa - pd;
                 d -= 2.0 * sim::kPi * std::round(d / (2.0 * sim::kPi));
                 error[i] = static_cast<float>(d / (2.0 * sim::kPi) * ambiguity);
-            }
+            });
         }
     }
 
     SensorFrame transient_frame(const FrameRequest& request, const Collected& c) const {
         sim::Frame frame(m_c.camera.width, m_c.camera.height);
         const std::size_t bins = static_cast<std::size_t>(m_c.transient_bins);
+        const std::vector<float>& binned = c.sinks.front()->bins();
         for (std::size_t b = 0; b < bins; ++b) {
             std::vector<float> values(pixels());
-            for (std::size_t i = 0; i < pixels(); ++i) values[i] = c.bins[i * bins + b];
+            for (std::size_t i = 0; i < pixels(); ++i) values[i] = binned[i * bins + b];
             frame.add(sim::Channel{fmt::format("transient.b{:04d}", b), "e-/s",
                                    fmt::format("own-light photo-electron rate over optical path "
                                                "[{:.6g}, {:.6g}) m",

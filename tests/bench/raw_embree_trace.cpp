@@ -216,7 +216,7 @@ FloatRays make_float_rays(const sim::CameraModel& model,
     for (std::size_t p = 0; p < n; ++p) {
         const sim::Vec3d& d_cam = model.pixel_rays()[p];
         if (!d_cam.allFinite()) continue;
-        // The same expression as render_camera's sim::Ray direction, rounded as set_ray.
+        // The same expression as render_ground_truth's direction, rounded as RayTracer does.
         const sim::Vec3d d = rotation * d_cam;
         rays.dir_x[p] = static_cast<float>(d.x());
         rays.dir_y[p] = static_cast<float>(d.y());
@@ -264,9 +264,8 @@ void trace_raw(void* native_scene, const FloatRays& rays, RawMethod method, std:
              instance.size());
     auto* scene = static_cast<RTCScene>(native_scene);
     const Output out{t, instance};
-    // A fixed grid of kTileSize x kTileSize tiles, one task each. (render_camera instead
-    // lets simple_partitioner halve a pixel blocked_range2d down to at most kTileSize per
-    // side, which for 640x480 gives 15-row x 10-column tasks; the benchmark prints them.)
+    // A fixed grid of kTileSize x kTileSize tiles, one task each, as render_ground_truth
+    // splits the image (it runs the same tiles through a 1-D range).
     constexpr int kTile = sensors::kTileSize;
     const int tiles_x = (rays.width + kTile - 1) / kTile;
     const int tiles_y = (rays.height + kTile - 1) / kTile;

@@ -2,7 +2,7 @@
 // The benchmark's baselines: the camera's rays traced with raw Embree calls on the
 // RTCScene that sim::RayTracer built, doing nothing but writing each ray's t. The
 // rays are converted to float once, exactly as sim::RayTracer converts sim::Ray, so
-// the baselines trace bit-identical rays to depthsim's render_camera.
+// the baselines trace bit-identical rays to depthsim's render_ground_truth.
 
 #include <cstdint>
 #include <span>
@@ -25,7 +25,7 @@ struct FloatRays {
     std::size_t valid_count = 0;
 };
 
-/// The rays render_camera traces: world_from_camera's rotation times model.pixel_rays(),
+/// The rays render_ground_truth traces: world_from_camera's rotation times model.pixel_rays(),
 /// in double, then rounded to float component by component.
 FloatRays make_float_rays(const sim::CameraModel& model,
                           const sim::Affine3d& world_from_camera);
@@ -45,7 +45,7 @@ std::string_view raw_method_name(RawMethod method);
 std::string embree_description(void* native_scene);
 
 /// Traces every valid ray of `rays` on `native_scene` (RayTracer::native_scene()) over
-/// render_camera's 16x16 tile grid with tbb::parallel_for, writing t into `t` (+inf on a
+/// render_ground_truth's 16x16 tile grid with tbb::parallel_for, writing t into `t` (+inf on a
 /// miss) and, if `instance` is not empty, Embree's instance id (kNoId on a miss).
 /// Invalid pixels are left untouched.
 void trace_raw(void* native_scene, const FloatRays& rays, RawMethod method, std::span<float> t,

@@ -1,9 +1,13 @@
-// Rendering benchmark (the foundation issue's): depthsim's render_camera producing
-// depth + ground truth for a 640x480 camera (OpenCV's calibrated sample lens) on a
-// scene of ~100k triangles, against baseline loops in the same process that trace
-// the identical rays with raw Embree calls and do nothing else. Reports median and
-// minimum ms per frame, Mrays/s and the ratio depthsim / best raw baseline (target:
-// within 1.2x), for 1 thread and all threads. It reports; it never fails on time.
+// Rendering benchmark (the foundation issue's): depthsim's render_ground_truth
+// producing depth + ground truth (all twelve channels) for a 640x480 camera (OpenCV's
+// calibrated sample lens) on a scene of ~100k triangles, against baseline loops in the
+// same process that trace the identical rays with raw Embree calls and do nothing
+// else. depthsim is timed twice: into a new frame each time (as a sensor's capture()
+// does, so the planes are allocated and first touched every frame) and into a frame
+// reused from the previous render (as the raw loops reuse their t buffer). Reports
+// median and minimum ms per frame, Mrays/s and the ratio depthsim / best raw baseline
+// (target: within 1.2x), for 1 thread and all threads. It reports; it never fails on
+// time.
 //
 //   depthsim_bench_render [--quick] [--reps N] [--warmup N] [--only TEXT]
 //
@@ -16,7 +20,8 @@
 // from another process on the machine hits all of them alike; the minimum is the
 // least disturbed estimate. The exit status is non-zero only if the rendered
 // ground truth disagrees with the raw Embree hits (then the timings compare
-// different work) or on bad arguments.
+// different work), a reused frame renders other bytes than a new one, or on bad
+// arguments.
 
 #include <fmt/format.h>
 #include <tbb/info.h>
@@ -26,8 +31,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "sensors/camera/ground_truth_render.h"
@@ -83,8 +91,10 @@ Options parse_options(int argc, char** argv) {
     return options;
 }
 
-// kTrace: render_camera asked for no channels, so it only traces (the breakdown).
-enum class Kind { kDepthsim, kRaw, kTrace };
+// kDepthsim: a new frame per render, as a sensor's capture() makes one; kReused: the
+// same frame rendered again (its planes overwritten in place, as the raw loops reuse
+// their t buffer); kTrace: no channels asked for, so it only traces (the breakdown).
+enum class Kind { kDepthsim, kReused, kRaw, kTrace };
 
 struct Variant {
     std::string label;
@@ -112,7 +122,7 @@ double time_ms(const std::function<void()>& run) {
 }
 
 // Warm-up runs, then `reps` rounds of one timed run of each variant, all inside an
-// arena of `threads` threads (TBB work started inside it, render_camera's and the
+// arena of `threads` threads (TBB work started inside it, render_ground_truth's and the
 // baselines' parallel_for alike, runs on at most that many threads).
 std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads,
                                   const Options& options) {
@@ -163,14 +173,19 @@ void print_table(const std::vector<Variant>& variants, const std::vector<Timing>
     fmt::print("  => depthsim / best raw ({}): {:.2f} (min), {:.2f} (median); target <= 1.20\n",
                variants[best_raw].label, ds / raw,
                timings[depthsim].median_ms / timings[best_raw].median_ms);
+    const int reused = find(Kind::kReused, false);
     const int trace = find(Kind::kTrace, false);
-    if (trace < 0) return;
+    if (reused < 0 || trace < 0) return;
+    const double re = timings[reused].min_ms;
+    fmt::print("  => depthsim into a reused frame / best raw: {:.2f} (min), {:.2f} (median)\n",
+               re / raw, timings[reused].median_ms / timings[best_raw].median_ms);
     // Differences of minima telescope to depthsim - best raw; each is one step's cost.
     const double tr = timings[trace].min_ms;
     fmt::print(
         "  => depthsim - best raw = {:.2f} ms: tracing through RayTracer {:+.2f}, ground truth "
-        "(double-precision completion, normals, uv, channel writes) {:+.2f}\n",
-        ds - raw, tr - raw, ds - tr);
+        "(double-precision completion, normals, uv, channel writes) {:+.2f}, allocating the "
+        "new frame's 12 planes {:+.2f}\n",
+        ds - raw, tr - raw, re - tr, ds - re);
 }
 
 struct Agreement {
@@ -183,6 +198,7 @@ struct Agreement {
     std::size_t z_mismatches = 0;         // both hit, Z beyond the tolerance
     double max_z_rel = 0.0;
     std::size_t raw_t_differences = 0;  // other raw methods vs rtcIntersect8, bitwise
+    std::size_t reuse_differences = 0;  // a frame rendered twice vs a new one, bitwise
 };
 
 // Embree's float t carries a few ulps (1.2e-7 each) of rounding, more at grazing
@@ -218,6 +234,27 @@ Agreement compare(const sim::Frame& frame, const sim::CameraModel& model,
     return a;
 }
 
+// Channels of `b` whose bytes differ from `a`'s of the same name (or are missing).
+std::size_t frame_differences(const sim::Frame& a, const sim::Frame& b) {
+    std::size_t differences = a.channels().size() == b.channels().size() ? 0 : 1;
+    for (const sim::Channel& c : a.channels()) {
+        const sim::Channel* other = b.find(c.name);
+        if (other == nullptr || other->data != c.data) {
+            // Compare bytes, not values: NaN planes must compare equal to themselves.
+            const bool same = other != nullptr && std::visit(
+                [&](const auto& x) {
+                    using V = std::decay_t<decltype(x)>;
+                    const auto* y = std::get_if<V>(&other->data);
+                    return y != nullptr && y->size() == x.size() &&
+                           std::memcmp(x.data(), y->data(), x.size() * sizeof(x[0])) == 0;
+                },
+                c.data);
+            if (!same) ++differences;
+        }
+    }
+    return differences;
+}
+
 // depthsim's frame and every raw method's hits, compared pixel by pixel.
 Agreement check_identical_work(const sim::Scene& scene, const sim::CameraModel& model,
                                const sim::Affine3d& pose, const FloatRays& rays) {
@@ -229,6 +266,10 @@ Agreement check_identical_work(const sim::Scene& scene, const sim::CameraModel& 
     std::vector<std::uint32_t> instance(n, sim::kNoId);
     trace_raw(scene.tracer().native_scene(), rays, RawMethod::kPacket8, t, instance);
     Agreement a = compare(frame, model, t, instance);
+    // Rendering into a frame that already holds the planes overwrites every pixel.
+    sim::Frame again(model.width(), model.height());
+    for (int k = 0; k < 2; ++k) sensors::render_ground_truth(scene, model, pose, options, again);
+    a.reuse_differences = frame_differences(frame, again);
     for (RawMethod m :
          {RawMethod::kPacket16, RawMethod::kStream, RawMethod::kStreamBlocks, RawMethod::kSingle}) {
         std::vector<float> other(n, sim::kInfF);
@@ -251,23 +292,29 @@ void print_agreement(const Agreement& a) {
     fmt::print("  Z vs raw t * dir.z beyond {:.0e} relative: {} (max {:.2e})\n", kZRelTolerance,
                a.z_mismatches, a.max_z_rel);
     fmt::print("  raw t differing between Embree call types (bitwise): {}\n", a.raw_t_differences);
+    fmt::print("  channels differing between a new and a reused frame (bitwise): {}\n",
+               a.reuse_differences);
 }
 
 std::vector<Variant> make_variants(const sim::Scene& scene, const sim::CameraModel& model,
                                    const sim::Affine3d& pose, const FloatRays& rays,
-                                   std::vector<float>& t_sink) {
+                                   std::vector<float>& t_sink, sim::Frame& reused) {
     std::vector<Variant> variants;
-    variants.push_back({"depthsim render_camera (Z + ground truth)", Kind::kDepthsim, [&] {
+    variants.push_back({"depthsim render_ground_truth, new frame each time", Kind::kDepthsim, [&] {
                             sim::Frame frame(model.width(), model.height());
                             sensors::GroundTruthOptions options;
                             sensors::render_ground_truth(scene, model, pose, options, frame);
+                        }});
+    variants.push_back({"depthsim render_ground_truth, frame reused", Kind::kReused, [&] {
+                            sensors::GroundTruthOptions options;
+                            sensors::render_ground_truth(scene, model, pose, options, reused);
                         }});
     for (RawMethod m : {RawMethod::kPacket8, RawMethod::kPacket16, RawMethod::kStream,
                         RawMethod::kStreamBlocks, RawMethod::kSingle}) {
         variants.push_back({std::string(raw_method_name(m)), Kind::kRaw,
                             [&, m] { trace_raw(scene.tracer().native_scene(), rays, m, t_sink); }});
     }
-    variants.push_back({"  step: render_camera tracing only (no channels)", Kind::kTrace, [&] {
+    variants.push_back({"  step: tracing only (no channels)", Kind::kTrace, [&] {
                             sim::Frame frame(model.width(), model.height());
                             sensors::GroundTruthOptions options;
                             options.channels = false;
@@ -296,7 +343,7 @@ int run(const Options& options) {
         stats.model_triangles, stats.model_instances, stats.unique_triangles, build_s);
     fmt::print("{}; TBB {} threads by default\n", embree_description(scene.tracer().native_scene()),
                tbb::info::default_concurrency());
-    fmt::print("render_camera and the raw baselines: 16x16 tiles, 4x4-block ray order\n");
+    fmt::print("render_ground_truth and the raw baselines: 16x16 tiles, 4x4-block ray order\n");
     fmt::print("timing: {} warm-up + {} timed runs per variant, round-robin\n", options.warmup,
                options.reps);
 
@@ -304,7 +351,8 @@ int run(const Options& options) {
     print_agreement(agreement);
 
     std::vector<float> t_sink(model.pixel_rays().size(), sim::kInfF);
-    std::vector<Variant> variants = make_variants(scene, model, pose, rays, t_sink);
+    sim::Frame reused(model.width(), model.height());
+    std::vector<Variant> variants = make_variants(scene, model, pose, rays, t_sink, reused);
     if (!options.only.empty()) {
         std::erase_if(variants, [&](const Variant& v) {
             return v.label.find(options.only) == std::string::npos;
@@ -319,7 +367,8 @@ int run(const Options& options) {
     }
     std::fflush(stdout);
     const bool identical = agreement.hit_mismatches == 0 && agreement.instance_mismatches == 0 &&
-                           agreement.z_mismatches == 0;
+                           agreement.z_mismatches == 0 && agreement.raw_t_differences == 0 &&
+                           agreement.reuse_differences == 0;
     return identical ? 0 : 1;
 }
 
