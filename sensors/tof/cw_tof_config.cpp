@@ -40,6 +40,7 @@
 #include "sensors/tof/cw_tof_config.h"
 
 #include "sensors/tof/cw_correlation_sink.h"
+#include "sensors/tof/tof_blocks.h"
 #include "sim/lens_params.h"
 
 #include <fmt/format.h>
@@ -52,9 +53,6 @@ using sim::Range;
 
 namespace {
 
-// ToF pixels are large and their lenses fast (e.g. 10 um pixels behind f/1.2).
-constexpr double kTofPitchM = 10e-6;
-constexpr double kTofFNumber = 1.2;
 
 // A number or a list of numbers at `key`, each in `range`; `count` (if non-zero)
 // broadcasts a single number to that many entries or requires that many.
@@ -102,48 +100,6 @@ std::vector<double> default_phases(int taps) {
     std::vector<double> p;
     for (int k = 0; k < taps; ++k) p.push_back(2.0 * sim::kPi * k / taps);
     return p;
-}
-
-TransientSettings read_tof_render(const std::optional<sim::Params>& block) {
-    TransientSettings s;
-    s.path.max_bounces = 2;
-    if (!block) return s;
-    s.samples_per_pixel = static_cast<int>(block->integer("samples_per_pixel", 4, 1, 65536));
-    s.path.max_bounces = static_cast<int>(block->integer("max_bounces", 2, 0, 64));
-    s.path.russian_roulette = block->boolean("russian_roulette", true);
-    s.path.roulette_after = static_cast<int>(block->integer("roulette_after", 3, 0, 64));
-    s.filter = block->choice("pixel_filter", {"box", "point"}, "box") == "point"
-                   ? PixelFilter::kPoint
-                   : PixelFilter::kBox;
-    block->finish();
-    return s;
-}
-
-void read_pixel(const sim::Params& block, CwTofConfig& c) {
-    const std::optional<sim::Params> pixel = block.optional_object("pixel");
-    const sim::Params empty = sim::Params::root(nlohmann::json::object(), block.file());
-    const sim::Params& p = pixel ? *pixel : empty;
-    const bool qe_given = p.has("quantum_efficiency");
-    const bool wavelengths_given = p.has("band_wavelength_nm");
-    SensorArray defaults;
-    defaults.pitch_m = kTofPitchM;
-    c.array = read_sensor_array(p, defaults);
-    c.pixel = read_pixel_model(p);
-    p.finish();
-    // A ToF camera sees through a band-pass filter at its emitter's wavelength.
-    if (!qe_given) c.array.quantum_efficiency[0] = sim::make_spectrum(0.0, 0.0, 0.0, 0.35);
-    if (!wavelengths_given) c.array.wavelength_m[sim::kNir] = c.emitter.wavelength_nm * 1e-9;
-    if (!pixel) {  // record the defaults in use, as a given block records its values
-        nlohmann::json j = c.array.to_json();
-        const PixelModelParams& m = c.pixel;
-        j.update({{"dark_current_e_s", m.dark_current_e_s}, {"read_noise_e", m.read_noise_e},
-                  {"dsnu_e", m.dsnu_e}, {"prnu", m.prnu}, {"column_fpn_e", m.column_fpn_e},
-                  {"full_well_e", m.full_well_e}, {"gain_dn_per_e", m.gain_dn_per_e},
-                  {"black_level_dn", m.black_level_dn}, {"adc_bits", m.adc_bits},
-                  {"noise", m.noise}, {"shot_noise", m.shot_noise}, {"saturation", m.saturation},
-                  {"serial_number", m.serial_number}});
-        block.record("pixel", j);
-    }
 }
 
 }  // namespace
@@ -202,7 +158,7 @@ CwTofConfig read_cw_tof_config(const sim::Params& block) {
     c.camera = read_camera_config(block);
     c.motion = sim::read_motion(block.optional_object("motion"));
     c.emitter = read_tof_emitter(block.optional_object("emitter"));
-    read_pixel(block, c);
+    read_tof_pixel(block, c.emitter.wavelength_nm, c.array, c.pixel);
     c.lens = read_lens(block.optional_object("lens"), c.camera.intrinsics.fx * c.array.pitch_m,
                        kTofFNumber);
     c.modulation_hz = number_or_list(block, "modulation_hz", 20e6, Range{0.0, 1e10, true, false}, 0);

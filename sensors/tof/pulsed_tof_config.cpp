@@ -41,6 +41,8 @@
 
 #include "sensors/tof/pulsed_tof_config.h"
 
+#include "sensors/tof/tof_blocks.h"
+
 #include "sensors/tof/cw_correlation_sink.h"
 
 #include <fmt/format.h>
@@ -55,8 +57,6 @@ using sim::Range;
 
 namespace {
 
-constexpr double kTofPitchM = 10e-6;
-constexpr double kTofFNumber = 1.2;
 constexpr int kMaxGates = 16;
 constexpr std::int64_t kMaxBins = 16384;
 constexpr std::int64_t kMaxHistogramValues = std::int64_t{1} << 27;  // 1 GiB of doubles
@@ -88,38 +88,6 @@ PulseShape read_pulse(const sim::Params& block, double default_width) {
     }
     if (block.has("pulse_rise_s")) block.fail("pulse_rise_s", "only allowed for pulse_shape \"trapezoid\"");
     return PulseShape::rectangular(width);
-}
-
-TransientSettings read_render(const std::optional<sim::Params>& block) {
-    TransientSettings s;
-    s.path.max_bounces = 2;
-    if (!block) return s;
-    s.samples_per_pixel = static_cast<int>(block->integer("samples_per_pixel", 4, 1, 65536));
-    s.path.max_bounces = static_cast<int>(block->integer("max_bounces", 2, 0, 64));
-    s.path.russian_roulette = block->boolean("russian_roulette", true);
-    s.path.roulette_after = static_cast<int>(block->integer("roulette_after", 3, 0, 64));
-    s.filter = block->choice("pixel_filter", {"box", "point"}, "box") == "point"
-                   ? PixelFilter::kPoint
-                   : PixelFilter::kBox;
-    block->finish();
-    return s;
-}
-
-// Gated: photosites and the EMVA 1288 model, as the CW camera (NIR-only QE by default).
-void read_gated_pixel(const sim::Params& block, PulsedTofConfig& c) {
-    const std::optional<sim::Params> pixel = block.optional_object("pixel");
-    const sim::Params empty = sim::Params::root(nlohmann::json::object(), block.file());
-    const sim::Params& p = pixel ? *pixel : empty;
-    const bool qe_given = p.has("quantum_efficiency");
-    const bool wavelengths_given = p.has("band_wavelength_nm");
-    SensorArray defaults;
-    defaults.pitch_m = kTofPitchM;
-    c.array = read_sensor_array(p, defaults);
-    c.pixel = read_pixel_model(p);
-    p.finish();
-    if (!qe_given) c.array.quantum_efficiency[0] = sim::make_spectrum(0.0, 0.0, 0.0, 0.35);
-    if (!wavelengths_given) c.array.wavelength_m[sim::kNir] = c.emitter.wavelength_nm * 1e-9;
-    if (!pixel) block.record("pixel", c.array.to_json());
 }
 
 // Direct: a SPAD has no EMVA pixel; its photon detection efficiency (spad/pde)
@@ -178,7 +146,7 @@ void read_gated(const sim::Params& block, PulsedTofConfig& c) {
     for (std::size_t k = 0; k < n; ++k) c.gates.push_back(Gate{starts[k], w[k]});
     c.background = Gate{0.0, block.number("background_width_s", w[0], Range::positive())};
     c.repetitions = block.integer("repetitions", 10000, 1, 1000000000);
-    read_gated_pixel(block, c);
+    read_tof_pixel(block, c.emitter.wavelength_nm, c.array, c.pixel);
 }
 
 void read_direct(const sim::Params& block, PulsedTofConfig& c) {
@@ -277,7 +245,7 @@ PulsedTofConfig read_pulsed_tof_config(const sim::Params& block) {
     }
     c.lens = read_lens(block.optional_object("lens"), c.camera.intrinsics.fx * c.array.pitch_m,
                        kTofFNumber);
-    c.render = read_render(block.optional_object("render"));
+    c.render = read_tof_render(block.optional_object("render"));
     c.ground_truth = block.boolean("ground_truth", true);
     return c;
 }

@@ -73,7 +73,7 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
                 const auto pixel = static_cast<std::uint32_t>(index);
                 PixelRecorder recorder(sink, index, array.electrons_per_joule(i, j));
                 for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                    const std::uint32_t sample = settings.sample_offset + static_cast<std::uint32_t>(s);
+                    const auto sample = static_cast<std::uint32_t>(s);
                     sim::RandomSequence camera_rng(key.seed, key.frame, key.sensor,
                                                    sim::RngPurpose::kPixelSamples, pixel, sample);
                     const double du = camera_rng.uniform(), dv = camera_rng.uniform();

@@ -36,7 +36,6 @@ struct TransientSettings {
     int samples_per_pixel = 4;
     PixelFilter filter = PixelFilter::kBox;
     sim::PathTracerSettings path;
-    std::uint32_t sample_offset = 0;  // first sample index (a sub-frame's own samples)
 };
 
 /// Renders the transient of `model` at `world_from_camera`, with `own` the sensor's
