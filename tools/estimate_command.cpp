@@ -53,6 +53,8 @@ struct TofArgs {
     bool no_pileup_correction = false;
     std::string refine = "centroid";
     int window_bins = 0;
+    std::vector<CLI::Option*> cw_only;      // options of the CW estimator
+    std::vector<CLI::Option*> pulsed_only;  // options of the pulsed estimators
     CLI::Option* max_range = nullptr;
     CLI::Option* max_residual = nullptr;
     CLI::Option* flying_pixels = nullptr;
@@ -69,7 +71,18 @@ std::optional<double> given(const CLI::Option* option, double value) {
     return option->count() > 0 ? std::optional<double>(value) : std::nullopt;
 }
 
+// Refuses options given that the frame's estimator does not take, naming the first.
+void refuse(const std::vector<CLI::Option*>& options, const std::string& sensor_type) {
+    for (const CLI::Option* o : options) {
+        if (o->count() > 0) {
+            throw sim::UsageError(fmt::format("{}: does not apply to {} frames", o->get_name(),
+                                              sensor_type));
+        }
+    }
+}
+
 Estimate estimate_cw(tof::FrameFile file, const TofArgs& args) {
+    refuse(args.pulsed_only, "tof_cw");
     tof::TofFrame frame = tof::make_tof_frame(std::move(file));
     tof::TofEstimatorOptions options;
     options.min_amplitude_e = args.min_amplitude_e;
@@ -109,6 +122,7 @@ std::optional<std::vector<float>> pulsed_truth(const tof::FrameFile& file) {
 }
 
 Estimate estimate_pulsed(tof::FrameFile file, const TofArgs& args) {
+    refuse(args.cw_only, "tof_pulsed");
     tof::PulsedEstimatorOptions options;
     if (args.min_signal >= 0.0) {
         options.min_signal_e = args.min_signal;
@@ -210,10 +224,10 @@ void add_tof_subcommand(CLI::App& estimate, int& exit_code) {
     tof_cmd->add_option("--out,-o", args->out,
                         "Output EXR; also writes <stem>.json and <stem>_preview.png "
                         "(default: FRAME_tof_estimate.exr beside the input)");
-    tof_cmd
+    args->cw_only.push_back(tof_cmd
         ->add_option("--min-amplitude", args->min_amplitude_e,
                      "Invalid below this amplitude at any frequency (e-)")
-        ->capture_default_str();
+        ->capture_default_str());
     args->max_range = tof_cmd->add_option(
         "--max-range", args->max_range_m,
         "Largest half path unwrapped (m; default: the unambiguous range c/(2 gcd f))");
@@ -224,23 +238,25 @@ void add_tof_subcommand(CLI::App& estimate, int& exit_code) {
     args->flying_pixels = tof_cmd->add_option(
         "--flying-pixels", args->flying_pixels_m,
         "Remove mixed pixels between surfaces more than 2 T apart (m; default: off)");
+    args->cw_only.insert(args->cw_only.end(),
+                         {args->max_range, args->max_residual, args->flying_pixels});
     tof_cmd
         ->add_option("--confidence-tolerance", args->confidence_tolerance_m,
                      "Confidence = probability that |error| <= this (m)")
         ->capture_default_str();
-    tof_cmd->add_option("--min-signal", args->min_signal,
+    args->pulsed_only.push_back(tof_cmd->add_option("--min-signal", args->min_signal,
                         "tof_pulsed: invalid below this signal (gated: e- in the gate pair, "
                         "default 10; direct: counts above background in the peak, default 10)")
-        ->check(CLI::NonNegativeNumber);
-    tof_cmd->add_flag("--no-pileup-correction", args->no_pileup_correction,
-                      "tof_pulsed direct: skip Coates' pile-up correction");
-    tof_cmd->add_option("--refine", args->refine,
+        ->check(CLI::NonNegativeNumber));
+    args->pulsed_only.push_back(tof_cmd->add_flag("--no-pileup-correction", args->no_pileup_correction,
+                      "tof_pulsed direct: skip Coates' pile-up correction"));
+    args->pulsed_only.push_back(tof_cmd->add_option("--refine", args->refine,
                         "tof_pulsed direct: sub-bin peak refinement")
         ->check(CLI::IsMember({"none", "parabolic", "centroid"}))
-        ->capture_default_str();
-    tof_cmd->add_option("--window", args->window_bins,
+        ->capture_default_str());
+    args->pulsed_only.push_back(tof_cmd->add_option("--window", args->window_bins,
                         "tof_pulsed direct: centroid half window in bins (default: from the pulse)")
-        ->check(CLI::Range(0, 1 << 20));
+        ->check(CLI::Range(0, 1 << 20)));
     tof_cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(1, 4096));
     tof_cmd->callback([args, &exit_code] {

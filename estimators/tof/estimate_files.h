@@ -5,7 +5,7 @@
 //   OUT.json          its metadata (the sidecar) plus the channel list
 //   OUT_preview.png   colour-mapped `range` (near red, far blue; invalid pixels black)
 //
-// Shared by every ToF estimator (CW now, pulsed later); not specific to one method.
+// Shared by every ToF estimator (CW and pulsed); not specific to one method.
 
 #include "sim/frame.h"
 

@@ -34,6 +34,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace depthsim::estimators::tof {
@@ -67,6 +68,14 @@ void read_gated(const sim::Params& tof, PulsedCalibration& cal) {
     cal.black_level_dn = tof.number("black_level_dn", Range::non_negative());
     cal.gain_dn_per_e = tof.number("gain_dn_per_e", Range::positive());
     cal.adc_max_dn = tof.number("adc_max_dn", Range::greater_than(cal.black_level_dn));
+    cal.saturation_dn = cal.adc_max_dn;
+    const std::optional<double> full_well = tof.optional_number("full_well_e", Range::positive());
+    const double read_noise = tof.number("read_noise_e", 0.0, Range::non_negative());
+    if (full_well && tof.boolean("saturation", true)) {
+        cal.saturation_dn = std::min(
+            cal.saturation_dn,
+            cal.black_level_dn + cal.gain_dn_per_e * (*full_well - 3.0 * read_noise));
+    }
 }
 
 void read_direct(const sim::Params& tof, PulsedCalibration& cal) {

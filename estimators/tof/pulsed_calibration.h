@@ -32,6 +32,9 @@ struct PulsedCalibration {
     double black_level_dn = 0.0;
     double gain_dn_per_e = 1.0;
     double adc_max_dn = 4095.0;
+    /// A gate at or above this DN is saturated: the ADC's top, or the full well's charge
+    /// less 3 sigma of read noise when the pixel clips there first.
+    double saturation_dn = 4095.0;
     // direct
     int bins = 0;
     double bin_width_s = 0.0;

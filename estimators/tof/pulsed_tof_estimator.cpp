@@ -112,10 +112,10 @@ void estimate_gated(const sim::Frame& raw, const PulsedCalibration& cal, const s
         std::uint32_t reason = 0;
         for (std::size_t g = 0; g < gates.size(); ++g) {
             q[g] = (gates[g][i] - cal.black_level_dn) / k;
-            if (gates[g][i] >= cal.adc_max_dn) reason |= kPulsedSaturated;
+            if (gates[g][i] >= cal.saturation_dn) reason |= kPulsedSaturated;
         }
         const double b = (background[i] - cal.black_level_dn) / k;
-        if (background[i] >= cal.adc_max_dn) reason |= kPulsedSaturated;
+        if (background[i] >= cal.saturation_dn) reason |= kPulsedSaturated;
         const GatedEstimate e = gated_delay(q, b, cal, quantisation);
         o.signal[i] = static_cast<float>(e.signal_e);
         o.background[i] = static_cast<float>(b);

@@ -41,7 +41,7 @@ struct PulsedEstimatorOptions {
 /// Bits of the `invalid_reason` channel.
 enum PulsedInvalidReason : std::uint32_t {
     kPulsedLowSignal = 1,    ///< signal below the minimum (or no return at all)
-    kPulsedSaturated = 2,    ///< a gate used reached adc_max_dn
+    kPulsedSaturated = 2,    ///< a gate or the background reached saturation (ADC top or full well)
     kPulsedOutOfWindow = 4,  ///< gated: ratio at 0 or 1; direct: peak in the first/last bin
     kPulsedNoRay = 8,        ///< no lens ray reaches the pixel (emitter offset) or no range fits
 };

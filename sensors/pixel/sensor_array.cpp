@@ -105,7 +105,7 @@ SensorArray read_sensor_array(const sim::Params& block, const SensorArray& defau
                      : cfa == "GBRG" ? ColorFilter::kGbrg
                                      : ColorFilter::kMono;
     if (a.color_filter == ColorFilter::kMono) {
-        const Spectrum fallback = sim::make_spectrum(0.55, 0.65, 0.50, 0.25);
+        const Spectrum fallback = defaults.quantum_efficiency[0];
         if (block.has("quantum_efficiency") && block.raw("quantum_efficiency").is_number()) {
             a.quantum_efficiency[0] =
                 Spectrum::Constant(block.number("quantum_efficiency", Range::closed(0.0, 1.0)));
@@ -126,8 +126,7 @@ SensorArray read_sensor_array(const sim::Params& block, const SensorArray& defau
             qe->finish();
         }
     }
-    const Spectrum nm = band_values(block, "band_wavelength_nm",
-                                    sim::make_spectrum(610.0, 540.0, 465.0, 850.0),
+    const Spectrum nm = band_values(block, "band_wavelength_nm", defaults.wavelength_m * 1e9,
                                     Range::closed(200.0, 2000.0));
     a.wavelength_m = nm * 1e-9;
     return a;

@@ -41,7 +41,8 @@ struct SensorArray {
 
 /// Reads the photosite keys of a "pixel" block (pitch_m, fill_factor, color_filter,
 /// quantum_efficiency, band_wavelength_nm); the EMVA keys are read by
-/// read_pixel_model. Throws ConfigError.
+/// read_pixel_model. `defaults` supplies the pitch, fill factor, and the monochrome QE
+/// and band wavelengths of keys the block leaves out. Throws ConfigError.
 SensorArray read_sensor_array(const sim::Params& block, const SensorArray& defaults = {});
 
 /// Name of a colour filter pattern ("mono", "RGGB", ...).

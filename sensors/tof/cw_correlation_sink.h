@@ -30,7 +30,7 @@ inline constexpr double kSpeedOfLight = 299792458.0;  // m/s (exact)
 class CwCorrelationSink final : public TransientSink {
   public:
     /// `pixel_phase_offset_rad` (per pixel, may be empty) shifts every return's phase
-    /// (a pixel's own delay). `bins` x `bin_width_m` (0 bins: none) also bins the
+    /// by the same angle at every frequency (a pixel's phase offset). `bins` x `bin_width_m` (0 bins: none) also bins the
     /// returns' rates by optical path length, for the transient export.
     /// `track_direct` false skips the direct-only sums (correlated_direct() and
     /// signal_direct() are then 0): they serve the multipath ground truth only.

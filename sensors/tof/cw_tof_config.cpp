@@ -45,6 +45,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace depthsim::sensors {
@@ -169,6 +170,18 @@ CwTofConfig read_cw_tof_config(const sim::Params& block) {
     if (block.has("tap_phase_deg")) {
         const std::vector<double> deg = block.numbers("tap_phase_deg", samples, Range::any());
         for (double d : deg) c.tap_phase_rad.push_back(sim::radians(d));
+        // The first harmonic needs three distinct phases (modulo 360 degrees).
+        std::vector<double> wrapped;
+        for (double d : deg) {
+            const double w = std::fmod(std::fmod(d, 360.0) + 360.0, 360.0);
+            const bool seen = std::any_of(wrapped.begin(), wrapped.end(), [&](double v) {
+                return std::fabs(v - w) < 1e-9 || std::fabs(std::fabs(v - w) - 360.0) < 1e-9;
+            });
+            if (!seen) wrapped.push_back(w);
+        }
+        if (wrapped.size() < 3) {
+            block.fail_value("tap_phase_deg", "must hold at least 3 phases distinct modulo 360");
+        }
     } else {
         c.tap_phase_rad = default_phases(c.taps);
     }

@@ -212,6 +212,8 @@ nlohmann::json PulsedTofConfig::tof_json(const PixelModel* pixel_model) const {
         j["gain_dn_per_e"] = pixel.gain_dn_per_e;
         j["adc_max_dn"] = pixel_model != nullptr ? pixel_model->max_dn() : 0u;
         j["full_well_e"] = pixel.full_well_e;
+        j["read_noise_e"] = pixel.read_noise_e;
+        j["saturation"] = pixel.saturation;
     } else {
         j["bins"] = spad.bins;
         j["bin_width_s"] = spad.bin_width_s;

@@ -22,27 +22,16 @@ void read_tof_pixel(const sim::Params& block, double emitter_wavelength_nm, Sens
     const std::optional<sim::Params> pixel = block.optional_object("pixel");
     const sim::Params empty = sim::Params::root(nlohmann::json::object(), block.file());
     const sim::Params& p = pixel ? *pixel : empty;
-    const bool qe_given = p.has("quantum_efficiency");
-    const bool wavelengths_given = p.has("band_wavelength_nm");
+    // A ToF camera sees through a band-pass filter at its emitter's wavelength.
     SensorArray defaults;
     defaults.pitch_m = kTofPitchM;
+    defaults.quantum_efficiency[0] = sim::make_spectrum(0.0, 0.0, 0.0, 0.35);
+    defaults.wavelength_m[sim::kNir] = emitter_wavelength_nm * 1e-9;
     array = read_sensor_array(p, defaults);
     model = read_pixel_model(p);
     p.finish();
-    // A ToF camera sees through a band-pass filter at its emitter's wavelength.
-    if (!qe_given) array.quantum_efficiency[0] = sim::make_spectrum(0.0, 0.0, 0.0, 0.35);
-    if (!wavelengths_given) array.wavelength_m[sim::kNir] = emitter_wavelength_nm * 1e-9;
-    if (!pixel) {  // record the defaults in use, as a given block records its values
-        nlohmann::json j = array.to_json();
-        const PixelModelParams& m = model;
-        j.update({{"dark_current_e_s", m.dark_current_e_s}, {"read_noise_e", m.read_noise_e},
-                  {"dsnu_e", m.dsnu_e}, {"prnu", m.prnu}, {"column_fpn_e", m.column_fpn_e},
-                  {"full_well_e", m.full_well_e}, {"gain_dn_per_e", m.gain_dn_per_e},
-                  {"black_level_dn", m.black_level_dn}, {"adc_bits", m.adc_bits},
-                  {"noise", m.noise}, {"shot_noise", m.shot_noise}, {"saturation", m.saturation},
-                  {"serial_number", m.serial_number}});
-        block.record("pixel", j);
-    }
+    // Without a block, the defaults in use are recorded as the block would have them.
+    if (!pixel) block.record("pixel", empty.resolved());
 }
 
 }  // namespace depthsim::sensors

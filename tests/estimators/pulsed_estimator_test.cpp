@@ -175,6 +175,23 @@ TEST(GatedRatio, OutsideTheWindowIsInvalid) {
     }
 }
 
+TEST(GatedRatio, GatesClippedAtFullWellAreSaturatedNotRanged) {
+    // The same plane with a 2000 e- full well: the gates (> 1e5 e-) clip there, far
+    // below the 32-bit ADC's top, so their ratio means nothing; the pixels must be
+    // invalid as saturated, not ranged. With a full well above the signal, they range.
+    const std::string clipped = R"("mode": "gated", "repetitions": 5000, "pulse_width_s": 30e-9,
+        "emitter": {"power_w": 50, "fov_deg": 60},
+        "pixel": {"noise": false, "gain_dn_per_e": 1, "adc_bits": 32, "full_well_e": 2000,
+                  "pitch_m": 100e-6})";
+    const Capture c = capture(plane_scene(clipped, kNirAmbient));
+    const sim::Frame e = estimate(c.frame, c.frame);
+    for (std::size_t i = 0; i < e.pixel_count(); ++i) {
+        ASSERT_EQ(e.uints("valid")[i], 0u) << i;
+        ASSERT_NE(e.uints("invalid_reason")[i] & kPulsedSaturated, 0u) << i;
+        ASSERT_TRUE(std::isnan(e.floats("range")[i])) << i;
+    }
+}
+
 // Direct: 100 ps bins, a 400 ps FWHM Gaussian pulse, 40 ps jitter; first-photon
 // (dead time >= cycle); no dark counts; 100 um pixels and a 60 degree beam: about
 // 0.016 signal photons per cycle per watt of peak power at 3 m.

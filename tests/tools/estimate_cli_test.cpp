@@ -279,6 +279,13 @@ TEST_F(EstimateCli, RejectsBadSidecars) {
     expect_bad_input("estimate tof --input " + quoted(exr), "frame.json", dir.path());
 }
 
+TEST_F(EstimateCli, RefusesOptionsOfThePulsedEstimators) {
+    ScratchDir dir;
+    expect_bad_input("estimate tof --input " + quoted(input()) + " --out " +
+                         quoted(dir / "e.exr") + " --refine parabolic",
+                     "--refine: does not apply to tof_cw frames", dir.path());
+}
+
 TEST_F(EstimateCli, RejectsMissingUnreadableAndWrongChannels) {
     ScratchDir dir;
     expect_bad_input("estimate tof --input " + quoted(dir / "nothere.exr"),
@@ -406,6 +413,10 @@ TEST(EstimateCliPulsed, EstimatesGatedAndDirectFramesAndScoresThem) {
             run_depthsim("estimate tof --input " + quoted(input) + " --out " + quoted(out));
         ASSERT_EQ(r.exit_code, 0) << r.err;
         EXPECT_THAT(r.out, HasSubstr("vs ground-truth range: median |error| ")) << name;
+        // The CW estimator's options do not apply: refused, naming the flag.
+        expect_bad_input("estimate tof --input " + quoted(input) + " --out " +
+                             quoted(dir / "refused.exr") + " --flying-pixels 0.05",
+                         "--flying-pixels: does not apply to tof_pulsed frames", dir.path());
         const sim::Frame estimate = sim::read_exr(out);
         const sim::Frame truth = sim::read_exr(dir / (std::string("out/") +
                                                       (std::string(name) == "gated" ? "gated" : "spad") +
