@@ -22,6 +22,7 @@ using Mat4d = Eigen::Matrix4d;
 using Affine3d = Eigen::Affine3d;
 
 inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kSpeedOfLight = 299792458.0;  // m/s (exact, SI)
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr float kInfF = std::numeric_limits<float>::infinity();
 inline constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();

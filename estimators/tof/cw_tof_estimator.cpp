@@ -29,6 +29,8 @@
 
 #include "estimators/tof/cw_tof_estimator.h"
 
+#include "estimators/tof/offset_range.h"
+
 #include "estimators/tof/flying_pixels.h"
 #include "sim/error.h"
 #include "sim/math.h"
@@ -70,24 +72,6 @@ const TofEstimatorOptions& checked(const TofEstimatorOptions& o) {
             fmt::format("--flying-pixels {:g}: must be > 0 (metres)", *o.flying_pixel_threshold_m));
     }
     return o;
-}
-
-// Range d along unit ray u from the camera centre, for optical path l from an emitter at e:
-// d + |d u - e| = l. Returns NaN when no positive d fits (l <= |e|). Also d d / d h (h = l/2).
-struct OffsetRange {
-    double range_m = kNaN;
-    double slope = kNaN;
-};
-
-OffsetRange range_from_path(double l, const sim::Vec3d& u, const sim::Vec3d& e) {
-    const double ue = u.dot(e);
-    const double e2 = e.squaredNorm();
-    const double denominator = l - ue;
-    if (!(l * l > e2) || !(denominator > 0.0)) return {};
-    // |d u - e|^2 = (l - d)^2  =>  d (2 l - 2 u.e) = l^2 - |e|^2.
-    const double d = (l * l - e2) / (2.0 * denominator);
-    // dd/dl = (l^2 - 2 l u.e + |e|^2) / (2 (l - u.e)^2), and dl/dh = 2.
-    return {d, (l * l - 2.0 * l * ue + e2) / (denominator * denominator)};
 }
 
 std::string reason_name(std::uint32_t bit) {

@@ -117,12 +117,4 @@ PulsedCalibration read_pulsed_calibration(const nlohmann::json& metadata, const 
     return cal;
 }
 
-double range_from_path(double path_m, const sim::Vec3d& u, const sim::Vec3d& e) {
-    if (e.isZero()) return path_m > 0.0 ? 0.5 * path_m : std::nan("");
-    // |d u - e| = path - d  =>  d^2 - 2 d u.e + |e|^2 = path^2 - 2 path d + d^2.
-    const double denominator = 2.0 * (path_m - u.dot(e));
-    const double d = (path_m * path_m - e.squaredNorm()) / denominator;
-    return denominator > 0.0 && d > 0.0 && d <= path_m ? d : std::nan("");
-}
-
 }  // namespace depthsim::estimators::tof

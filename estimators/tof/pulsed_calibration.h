@@ -53,9 +53,4 @@ struct PulsedCalibration {
 /// errors). Throws sim::ConfigError ("f.json: /tof/bins: must be an integer in ...").
 PulsedCalibration read_pulsed_calibration(const nlohmann::json& metadata, const std::string& file);
 
-/// The range d along the unit pixel ray `u` whose optical path emitter -> point ->
-/// camera is `path_m` (d + |d u - e| = path): path / 2 for e = 0, else
-/// (path^2 - |e|^2) / (2 (path - u.e)). NaN when no positive d fits.
-double range_from_path(double path_m, const sim::Vec3d& u, const sim::Vec3d& emitter_offset_m);
-
 }  // namespace depthsim::estimators::tof

@@ -12,6 +12,8 @@
 
 #include "estimators/tof/pulsed_tof_estimator.h"
 
+#include "estimators/tof/offset_range.h"
+
 #include "estimators/tof/gated_ratio.h"
 #include "estimators/tof/pulsed_calibration.h"
 #include "sim/error.h"
@@ -82,9 +84,11 @@ void finish_pixel(const PulsedCalibration& cal, const PulsedEstimatorOptions& op
                   std::size_t i, std::uint32_t reason, double path_m, double sigma_path_m,
                   Output& o) {
     if (reason == 0) {
-        const double r = range_from_path(path_m, pixel_ray(cal, i), cal.emitter_offset_m);
+        const OffsetRange d = range_from_path(path_m, pixel_ray(cal, i), cal.emitter_offset_m);
+        const double r = d.range_m;
         if (std::isfinite(r)) {
-            const double sigma = 0.5 * sigma_path_m;
+            // sigma_d = (dd/dh) sigma_h, h = l / 2.
+            const double sigma = 0.5 * sigma_path_m * d.slope;
             o.range[i] = static_cast<float>(r);
             o.sigma[i] = static_cast<float>(sigma);
             o.confidence[i] = static_cast<float>(

@@ -9,7 +9,7 @@
 //           optional Coates pile-up correction and the peak (spad_peak.h). signal in
 //           counts (photons per frame after Coates), background in counts per bin.
 // The arrival delay tau becomes the optical path c tau and then the range along the
-// pixel's ray (range_from_path, pulsed_calibration.h: exact for an emitter beside the
+// pixel's ray (range_from_path, offset_range.h: exact for an emitter beside the
 // lens). range_sigma is the shot-noise standard deviation (read noise excluded) and
 // confidence = erf(tolerance / (sqrt(2) range_sigma)), the probability under that model
 // that the error is within +-tolerance.

@@ -28,7 +28,6 @@ using sim::Spectrum;
 namespace {
 
 constexpr double kPlanck = 6.62607015e-34;        // J s (exact, SI 2019)
-constexpr double kSpeedOfLight = 299792458.0;     // m/s (exact)
 
 Spectrum band_values(const sim::Params& block, const char* key, const Spectrum& fallback,
                      Range range) {
@@ -72,7 +71,7 @@ int SensorArray::filter_at(int x, int y) const {
 }
 
 Spectrum SensorArray::electrons_per_joule(int x, int y) const {
-    const Spectrum photon_energy_j = (kPlanck * kSpeedOfLight) / wavelength_m;
+    const Spectrum photon_energy_j = (kPlanck * sim::kSpeedOfLight) / wavelength_m;
     return quantum_efficiency[filter_at(x, y)] / photon_energy_j;
 }
 

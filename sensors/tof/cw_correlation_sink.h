@@ -13,6 +13,7 @@
 
 #include "sensors/tof/correlation.h"
 #include "sensors/tof/transient.h"
+#include "sim/math.h"
 
 #include <cstddef>
 #include <vector>
@@ -25,7 +26,7 @@ struct CorrelationTarget {
     double phase_rad = 0.0;
 };
 
-inline constexpr double kSpeedOfLight = 299792458.0;  // m/s (exact)
+using sim::kSpeedOfLight;
 
 class CwCorrelationSink final : public TransientSink {
   public:

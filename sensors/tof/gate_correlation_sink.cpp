@@ -11,7 +11,6 @@ GateCorrelationSink::GateCorrelationSink(std::size_t pixels, std::vector<Gate> g
     : m_gates(std::move(gates)),
       m_pulse(pulse),
       m_all(pixels * m_gates.size(), 0.0),
-      m_direct(pixels * m_gates.size(), 0.0),
       m_signal(pixels, 0.0),
       m_signal_direct(pixels, 0.0),
       m_ambient(pixels, 0.0) {}
@@ -27,7 +26,6 @@ void GateCorrelationSink::add_return(std::size_t pixel, double rate, double leng
     for (std::size_t k = 0; k < n; ++k) {
         const double e = rate * m_pulse.overlap(delay, m_gates[k].start_s, m_gates[k].end_s());
         m_all[pixel * n + k] += e;
-        if (direct) m_direct[pixel * n + k] += e;
     }
     m_signal[pixel] += rate;
     if (direct) m_signal_direct[pixel] += rate;

@@ -31,11 +31,8 @@ class GateCorrelationSink final : public TransientSink {
     void add_ambient(std::size_t pixel, double electrons_per_s) override;
 
     std::size_t gate_count() const { return m_gates.size(); }
-    /// G_k of every return and of the direct returns: e- per pulse.
+    /// G_k of every return: e- per pulse.
     double gated(std::size_t pixel, std::size_t gate) const { return m_all[pixel * m_gates.size() + gate]; }
-    double gated_direct(std::size_t pixel, std::size_t gate) const {
-        return m_direct[pixel * m_gates.size() + gate];
-    }
     /// Sum of the return rates (e-/s at peak power), all and direct; ambient (e-/s).
     double signal(std::size_t pixel) const { return m_signal[pixel]; }
     double signal_direct(std::size_t pixel) const { return m_signal_direct[pixel]; }
@@ -44,7 +41,7 @@ class GateCorrelationSink final : public TransientSink {
   private:
     std::vector<Gate> m_gates;
     PulseShape m_pulse;
-    std::vector<double> m_all, m_direct;  // pixels x gates
+    std::vector<double> m_all;  // pixels x gates
     std::vector<double> m_signal, m_signal_direct, m_ambient;
 };
 

@@ -10,8 +10,6 @@ namespace depthsim::sensors {
 
 namespace {
 
-// 2 sqrt(2 ln 2): FWHM / sigma of a Gaussian.
-constexpr double kFwhmPerSigma = 2.3548200450309493;
 // exp(-x^2 / 2) < 1e-8 beyond |x| = 6.07 sigma.
 constexpr double kGaussianReach = 6.1;
 

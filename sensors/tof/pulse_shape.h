@@ -19,6 +19,9 @@
 
 namespace depthsim::sensors {
 
+/// Full width at half maximum of a Gaussian per standard deviation, 2 sqrt(2 ln 2).
+inline constexpr double kFwhmPerSigma = 2.3548200450309493;
+
 class PulseShape {
   public:
     enum class Kind { kRectangular, kGaussian, kTrapezoid };

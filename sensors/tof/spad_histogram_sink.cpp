@@ -13,7 +13,6 @@ namespace {
 constexpr double kJitterReach = 6.1;  // exp(-x^2 / 2) < 1e-8 beyond 6.07 sigma
 constexpr int kTableSteps = 4096;
 constexpr int kQuadratureSteps = 1024;  // even, for Simpson's rule
-constexpr double kFwhmPerSigma = 2.3548200450309493;
 
 }  // namespace
 
