@@ -66,6 +66,21 @@ PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, co
 
 }  // namespace
 
+void read_render_sampling(const sim::Params& block, int& samples_per_pixel, PixelFilter& filter,
+                          sim::PathTracerSettings& path) {
+    samples_per_pixel =
+        static_cast<int>(block.integer("samples_per_pixel", samples_per_pixel, 1, 65536));
+    path.max_bounces = static_cast<int>(block.integer("max_bounces", path.max_bounces, 0, 64));
+    path.russian_roulette = block.boolean("russian_roulette", path.russian_roulette);
+    path.roulette_after =
+        static_cast<int>(block.integer("roulette_after", path.roulette_after, 0, 64));
+    filter = block.choice("pixel_filter", {"box", "point"},
+                          filter == PixelFilter::kPoint ? "point" : "box") == "point"
+                 ? PixelFilter::kPoint
+                 : PixelFilter::kBox;
+    block.finish();
+}
+
 CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                          const SensorArray& array, const sim::Affine3d& world_from_camera,
                          const ImageSettings& settings, const SampleKey& key) {

@@ -7,6 +7,7 @@
 #include "sensors/camera/lens.h"
 #include "sensors/pixel/sensor_array.h"
 #include "sim/camera_model.h"
+#include "sim/params.h"
 #include "sim/path_tracer.h"
 #include "sim/scene.h"
 #include "sim/spectrum.h"
@@ -27,6 +28,13 @@ struct ImageSettings {
     sim::PathTracerSettings path;
     double exposure_s = 0.01;
 };
+
+/// Reads the sampling keys of a "render" block — samples_per_pixel, max_bounces (1 =
+/// direct light only), russian_roulette, roulette_after, pixel_filter ("box" or
+/// "point") — into the fields given, whose current values are the defaults; then
+/// refuses any other key. Shared by every sensor that path traces. Throws ConfigError.
+void read_render_sampling(const sim::Params& block, int& samples_per_pixel, PixelFilter& filter,
+                          sim::PathTracerSettings& path);
 
 /// The randomness key of one frame of one sensor.
 struct SampleKey {

@@ -56,15 +56,7 @@ struct CameraSettings {
 ImageSettings read_render(const std::optional<sim::Params>& block, double exposure_s) {
     ImageSettings s;
     s.exposure_s = exposure_s;
-    if (!block) return s;
-    s.samples_per_pixel = static_cast<int>(block->integer("samples_per_pixel", 16, 1, 65536));
-    s.path.max_bounces = static_cast<int>(block->integer("max_bounces", 3, 0, 64));
-    s.path.russian_roulette = block->boolean("russian_roulette", true);
-    s.path.roulette_after = static_cast<int>(block->integer("roulette_after", 3, 0, 64));
-    s.filter = block->choice("pixel_filter", {"box", "point"}, "box") == "point"
-                   ? PixelFilter::kPoint
-                   : PixelFilter::kBox;
-    block->finish();
+    if (block) read_render_sampling(*block, s.samples_per_pixel, s.filter, s.path);
     return s;
 }
 

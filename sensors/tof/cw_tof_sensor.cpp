@@ -16,12 +16,11 @@
 
 #include "sensors/tof/cw_tof_sensor.h"
 
-#include "sensors/camera/ground_truth_render.h"
 #include "sensors/tof/cw_correlation_sink.h"
 #include "sensors/tof/cw_tof_config.h"
+#include "sensors/tof/tof_frame_parts.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
-#include "sim/lens_params.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
 
@@ -227,23 +226,11 @@ class CwTofSensor final : public Sensor {
 
     void add_ground_truth(const sim::Scene& scene, const FrameRequest& request,
                           const Collected& c, sim::Frame& frame) const {
-        std::vector<sim::Vec3d> points;
-        GroundTruthOptions options;
-        options.points_cam = &points;
-        const sim::Affine3d pose = m_c.motion.at(m_c.camera.world_from_camera, request.time_s);
-        render_ground_truth(scene, m_model, pose, options, frame);
-        auto path = frame.add_float("tof.path_direct_m", "m",
-                                    "emitter -> surface -> camera optical path through the pixel centre",
-                                    sim::kInfF);
-        auto fraction = frame.add_float("tof.direct_fraction", "",
-                                        "share of the received signal on one-bounce paths", kNaNF);
-        for_each_pixel(pixels(), [&](std::size_t i) {
-            if (points[i].allFinite()) {
-                path[i] = static_cast<float>(points[i].norm() + (points[i] - m_c.emitter.offset_m).norm());
-            }
-            const double signal = c.signal(i);
-            if (signal > 0.0) fraction[i] = static_cast<float>(c.signal_direct(i) / signal);
-        });
+        add_tof_ground_truth(scene, m_model,
+                             m_c.motion.at(m_c.camera.world_from_camera, request.time_s),
+                             m_c.emitter.offset_m,
+                             [&](std::size_t i) { return std::pair(c.signal(i), c.signal_direct(i)); },
+                             frame);
         const std::size_t n = m_c.tap_phase_rad.size();
         for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
             auto error = frame.add_float(fmt::format("mpi.f{}.error_m", f), "m",
@@ -292,24 +279,12 @@ class CwTofSensor final : public Sensor {
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
-        meta["sensor_type"] = "tof_cw";
-        meta["width"] = m_c.camera.width;
-        meta["height"] = m_c.camera.height;
-        meta["intrinsics"] = sim::intrinsics_json(m_c.camera.intrinsics);
-        meta["distortion"] = sim::distortion_json(m_c.camera.distortion);
-        meta["distortion_model"] = "opencv";
-        meta["world_from_camera"] = sim::matrix4_json(
-            m_c.motion.at(m_c.camera.world_from_camera, request.time_s).matrix());
-        meta["camera_frame"] = "opencv: x right, y down, z forward";
-        meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
-        meta["units"] = {{"length", "m"}, {"time", "s"}, {"raw", "DN"}, {"charge", "e-"}};
-        meta["lens"] = m_c.lens.to_json();
-        meta["photosites"] = m_c.array.to_json();
+        describe_tof_camera("tof_cw", m_c.camera,
+                            m_c.motion.at(m_c.camera.world_from_camera, request.time_s), m_c.lens,
+                            m_c.array, "DN", request, meta);
         meta["tof"] = m_c.tof_json(m_pixel_model);
         meta["adc_max_dn"] = m_pixel_model.max_dn();
         meta["preview_raw_channel"] = "tof.f0.tap0";
-        meta["frame"] = request.frame;
-        meta["time_s"] = request.time_s;
         meta["sensor"] = m_resolved;
     }
 

@@ -30,16 +30,14 @@
 
 #include "sensors/tof/pulsed_tof_sensor.h"
 
-#include "sensors/camera/ground_truth_render.h"
 #include "sensors/pixel/pixel_model.h"
 #include "sensors/tof/gate_correlation_sink.h"
 #include "sensors/tof/pulsed_tof_config.h"
+#include "sensors/tof/tof_frame_parts.h"
 #include "sensors/tof/spad_counting.h"
 #include "sensors/tof/spad_histogram_sink.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
-#include "sim/lens_params.h"
-#include "sim/pose.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
 
@@ -54,7 +52,6 @@ namespace depthsim::sensors {
 
 namespace {
 
-constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();
 
 // What the transient pass leaves for the ground truth: received own light, all and direct.
 struct Received {
@@ -208,47 +205,22 @@ class PulsedTofSensor final : public Sensor {
     }
 
     void add_ground_truth(const sim::Scene& scene, const Received& received, sim::Frame& frame) const {
-        std::vector<sim::Vec3d> points;
-        GroundTruthOptions options;
-        options.points_cam = &points;
-        render_ground_truth(scene, m_model, m_c.camera.world_from_camera, options, frame);
-        auto path = frame.add_float("tof.path_direct_m", "m",
-                                    "emitter -> surface -> camera optical path through the pixel centre",
-                                    sim::kInfF);
-        auto fraction = frame.add_float("tof.direct_fraction", "",
-                                        "share of the received own light on one-bounce paths", kNaNF);
-        for (std::size_t i = 0; i < pixels(); ++i) {
-            if (points[i].allFinite()) {
-                path[i] = static_cast<float>(points[i].norm() + (points[i] - m_c.emitter.offset_m).norm());
-            }
-            if (received.signal[i] > 0.0) {
-                fraction[i] = static_cast<float>(received.signal_direct[i] / received.signal[i]);
-            }
-        }
+        add_tof_ground_truth(scene, m_model, m_c.camera.world_from_camera, m_c.emitter.offset_m,
+                             [&](std::size_t i) {
+                                 return std::pair(received.signal[i], received.signal_direct[i]);
+                             },
+                             frame);
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
         const bool gated = m_c.mode == PulsedTofConfig::Mode::kGated;
-        meta["sensor_type"] = "tof_pulsed";
-        meta["width"] = m_c.camera.width;
-        meta["height"] = m_c.camera.height;
-        meta["intrinsics"] = sim::intrinsics_json(m_c.camera.intrinsics);
-        meta["distortion"] = sim::distortion_json(m_c.camera.distortion);
-        meta["distortion_model"] = "opencv";
-        meta["world_from_camera"] = sim::matrix4_json(m_c.camera.world_from_camera.matrix());
-        meta["camera_frame"] = "opencv: x right, y down, z forward";
-        meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
-        meta["units"] = {{"length", "m"}, {"time", "s"}, {"raw", gated ? "DN" : "counts"},
-                         {"charge", "e-"}};
-        meta["lens"] = m_c.lens.to_json();
-        meta["photosites"] = m_c.array.to_json();
+        describe_tof_camera("tof_pulsed", m_c.camera, m_c.camera.world_from_camera, m_c.lens,
+                            m_c.array, gated ? "DN" : "counts", request, meta);
         meta["tof"] = m_c.tof_json(gated ? &m_pixel_model : nullptr);
         if (gated) {
             meta["adc_max_dn"] = m_pixel_model.max_dn();
             meta["preview_raw_channel"] = "tof.gate0";
         }
-        meta["frame"] = request.frame;
-        meta["time_s"] = request.time_s;
         meta["sensor"] = m_resolved;
     }
 

@@ -5,15 +5,7 @@ namespace depthsim::sensors {
 TransientSettings read_tof_render(const std::optional<sim::Params>& block) {
     TransientSettings s;
     s.path.max_bounces = 2;
-    if (!block) return s;
-    s.samples_per_pixel = static_cast<int>(block->integer("samples_per_pixel", 4, 1, 65536));
-    s.path.max_bounces = static_cast<int>(block->integer("max_bounces", 2, 0, 64));
-    s.path.russian_roulette = block->boolean("russian_roulette", true);
-    s.path.roulette_after = static_cast<int>(block->integer("roulette_after", 3, 0, 64));
-    s.filter = block->choice("pixel_filter", {"box", "point"}, "box") == "point"
-                   ? PixelFilter::kPoint
-                   : PixelFilter::kBox;
-    block->finish();
+    if (block) read_render_sampling(*block, s.samples_per_pixel, s.filter, s.path);
     return s;
 }
 

@@ -5,7 +5,7 @@
 # fails only if the benchmark cannot run or depthsim's ground truth disagrees with
 # the raw Embree hits, never on speed.
 add_executable(depthsim_bench_render
-    render_benchmark.cpp bench_scene.cpp raw_embree_trace.cpp)
+    render_benchmark.cpp bench_scene.cpp bench_timing.cpp raw_embree_trace.cpp)
 target_include_directories(depthsim_bench_render PRIVATE ${DEPTHSIM_SOURCE_ROOT})
 target_link_libraries(depthsim_bench_render PRIVATE
     depthsim_sensors depthsim_scenes depthsim_sim embree TBB::tbb depthsim_warnings)
@@ -18,7 +18,7 @@ add_test(NAME bench_render_smoke COMMAND depthsim_bench_render --quick)
 # rays on the same scene. The smoke test runs it once at 160x120; it fails only if the
 # benchmark cannot run or render_image's ray counts change between runs, never on speed.
 add_executable(depthsim_bench_path
-    path_benchmark.cpp path_rays.cpp bench_scene.cpp raw_embree_trace.cpp)
+    path_benchmark.cpp path_rays.cpp bench_scene.cpp bench_timing.cpp raw_embree_trace.cpp)
 target_include_directories(depthsim_bench_path PRIVATE ${DEPTHSIM_SOURCE_ROOT})
 target_link_libraries(depthsim_bench_path PRIVATE
     depthsim_sensors depthsim_scenes depthsim_sim embree TBB::tbb depthsim_warnings)
@@ -32,7 +32,7 @@ add_test(NAME bench_path_smoke COMMAND depthsim_bench_path --quick)
 # incoherent rays. The smoke test runs it once at a quarter of the resolution; it
 # fails only if the benchmark cannot run or repeated captures differ.
 add_executable(depthsim_bench_tof
-    tof_benchmark.cpp path_rays.cpp bench_scene.cpp raw_embree_trace.cpp)
+    tof_benchmark.cpp path_rays.cpp bench_scene.cpp bench_timing.cpp raw_embree_trace.cpp)
 target_include_directories(depthsim_bench_tof PRIVATE ${DEPTHSIM_SOURCE_ROOT})
 target_link_libraries(depthsim_bench_tof PRIVATE
     depthsim_sensors depthsim_scenes depthsim_sim embree TBB::tbb depthsim_warnings)

@@ -49,6 +49,7 @@
 #include "sim/params.h"
 #include "sim/scene.h"
 #include "tests/bench/bench_scene.h"
+#include "tests/bench/bench_timing.h"
 #include "tests/bench/path_rays.h"
 #include "tests/bench/raw_embree_trace.h"
 
@@ -75,16 +76,6 @@ struct Options {
     int threads = 0;  // 0: 1 and all
     std::string only;
 };
-
-int parse_count(const std::string& flag, const char* value) {
-    try {
-        std::size_t used = 0;
-        const int n = std::stoi(value, &used);
-        if (used == std::string(value).size() && n >= 1) return n;
-    } catch (const std::exception&) {
-    }
-    throw sim::UsageError(fmt::format("{}: expected an integer >= 1, got '{}'", flag, value));
-}
 
 Options parse_options(int argc, char** argv) {
     Options options;
@@ -162,25 +153,6 @@ struct Variant {
     std::optional<RawCall> call;  // raw variants
     std::function<void()> run;
 };
-
-struct Timing {
-    double median_ms = 0.0;
-    double min_ms = 0.0;
-};
-
-Timing summarize(std::vector<double> ms) {
-    std::sort(ms.begin(), ms.end());
-    const std::size_t n = ms.size();
-    const double median = n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
-    return {median, ms.front()};
-}
-
-double time_ms(const std::function<void()>& run) {
-    const auto start = std::chrono::steady_clock::now();
-    run();
-    const auto stop = std::chrono::steady_clock::now();
-    return std::chrono::duration<double, std::milli>(stop - start).count();
-}
 
 // Warm-up runs, then `reps` rounds of one timed run of each variant, all inside an
 // arena of `threads` threads (render_image's and the raw loops' parallel_for alike run
@@ -402,9 +374,7 @@ void print_summary(const std::vector<Result>& results, int spp, const sim::Camer
 
 std::vector<int> thread_counts(const Options& options) {
     if (options.threads > 0) return {options.threads};
-    std::vector<int> counts{1};
-    if (tbb::info::default_concurrency() > 1) counts.push_back(tbb::info::default_concurrency());
-    return counts;
+    return one_and_all_threads();
 }
 
 void print_header(const Setup& setup, const SceneStats& stats, double build_s,

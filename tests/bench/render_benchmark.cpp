@@ -43,6 +43,7 @@
 #include "sim/frame.h"
 #include "sim/scene.h"
 #include "tests/bench/bench_scene.h"
+#include "tests/bench/bench_timing.h"
 #include "tests/bench/raw_embree_trace.h"
 
 namespace depthsim::bench {
@@ -56,16 +57,6 @@ struct Options {
     int warmup = 3;
     std::string only;
 };
-
-int parse_count(const std::string& flag, const char* value) {
-    try {
-        std::size_t used = 0;
-        const int n = std::stoi(value, &used);
-        if (used == std::string(value).size() && n >= 1) return n;
-    } catch (const std::exception&) {
-    }
-    throw sim::UsageError(fmt::format("{}: expected an integer >= 1, got '{}'", flag, value));
-}
 
 Options parse_options(int argc, char** argv) {
     Options options;
@@ -101,25 +92,6 @@ struct Variant {
     Kind kind;
     std::function<void()> run;
 };
-
-struct Timing {
-    double median_ms = 0.0;
-    double min_ms = 0.0;
-};
-
-Timing summarize(std::vector<double> ms) {
-    std::sort(ms.begin(), ms.end());
-    const std::size_t n = ms.size();
-    const double median = n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
-    return {median, ms.front()};
-}
-
-double time_ms(const std::function<void()>& run) {
-    const auto start = std::chrono::steady_clock::now();
-    run();
-    const auto stop = std::chrono::steady_clock::now();
-    return std::chrono::duration<double, std::milli>(stop - start).count();
-}
 
 // Warm-up runs, then `reps` rounds of one timed run of each variant, all inside an
 // arena of `threads` threads (TBB work started inside it, render_ground_truth's and the
@@ -358,11 +330,7 @@ int run(const Options& options) {
             return v.label.find(options.only) == std::string::npos;
         });
     }
-    std::vector<int> thread_counts{1};
-    if (tbb::info::default_concurrency() > 1) {
-        thread_counts.push_back(tbb::info::default_concurrency());
-    }
-    for (int threads : thread_counts) {
+    for (int threads : one_and_all_threads()) {
         print_table(variants, time_variants(variants, threads, options), threads, rays.valid_count);
     }
     std::fflush(stdout);

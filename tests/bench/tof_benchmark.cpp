@@ -49,6 +49,7 @@
 #include "sim/pose.h"
 #include "sim/scene.h"
 #include "tests/bench/bench_scene.h"
+#include "tests/bench/bench_timing.h"
 #include "tests/bench/path_rays.h"
 #include "tests/bench/raw_embree_trace.h"
 
@@ -64,16 +65,6 @@ struct Options {
     bool quick = false;
     std::string only;
 };
-
-int parse_count(const std::string& flag, const char* value) {
-    try {
-        std::size_t used = 0;
-        const int n = std::stoi(value, &used);
-        if (used == std::string(value).size() && n >= 1) return n;
-    } catch (const std::exception&) {
-    }
-    throw sim::UsageError(fmt::format("{}: expected an integer >= 1, got '{}'", flag, value));
-}
 
 Options parse_options(int argc, char** argv) {
     Options o;
@@ -133,17 +124,6 @@ nlohmann::json tof_block(const sim::CameraModel& model, const sim::Affine3d& pos
             {"ground_truth", ground_truth}};
 }
 
-struct Timing {
-    double median_ms = 0.0;
-    double min_ms = 0.0;
-};
-
-Timing summarize(std::vector<double> ms) {
-    std::sort(ms.begin(), ms.end());
-    const std::size_t n = ms.size();
-    return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front()};
-}
-
 struct Variant {
     std::string label;
     std::function<void()> run;
@@ -160,23 +140,13 @@ std::vector<Timing> time_variants(const std::vector<Variant>& variants, int thre
         }
         for (int r = 0; r < options.reps; ++r) {
             for (std::size_t k = 0; k < variants.size(); ++k) {
-                const auto start = std::chrono::steady_clock::now();
-                variants[k].run();
-                ms[k].push_back(std::chrono::duration<double, std::milli>(
-                                    std::chrono::steady_clock::now() - start)
-                                    .count());
+                ms[k].push_back(time_ms(variants[k].run));
             }
         }
     });
     std::vector<Timing> out;
     for (auto& m : ms) out.push_back(summarize(std::move(m)));
     return out;
-}
-
-std::vector<int> thread_counts() {
-    std::vector<int> counts{1};
-    if (tbb::info::default_concurrency() > 1) counts.push_back(tbb::info::default_concurrency());
-    return counts;
 }
 
 // The taps of a capture, for checking that repeated runs do the same work.
@@ -286,7 +256,7 @@ int run(const Options& options) {
                 return v.label.find(options.only) == std::string::npos;
             });
         }
-        for (int threads : thread_counts()) {
+        for (int threads : one_and_all_threads()) {
             const std::vector<Timing> t = time_variants(variants, threads, options);
             fmt::print("\n{} thread{}\n", threads, threads == 1 ? "" : "s");
             fmt::print("  {:<42} {:>10} {:>10} {:>8} {:>9}\n", "variant", "median ms", "min ms",
