@@ -272,6 +272,7 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
         app.add_subcommand("estimate", "Estimate depth from a rendered frame's raw data");
     estimate->require_subcommand(1);
     add_tof_subcommand(*estimate, exit_code);
+    add_plane_sweep_subcommand(*estimate, exit_code);
 }
 
 }  // namespace depthsim::tools

@@ -33,7 +33,8 @@ std::vector<fs::path> estimate_file_paths(const fs::path& exr_path) {
     return {exr_path, json, png};
 }
 
-void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path) {
+void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path,
+                          const std::string& preview_channel) {
     estimate.metadata()["channels"] = sim::channel_list_json(estimate);
     const std::vector<fs::path> paths = estimate_file_paths(exr_path);
     std::vector<std::unique_ptr<sim::AtomicFile>> files;
@@ -49,7 +50,7 @@ void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path) {
     try {
         sim::write_png(
             files[2]->temp_path(), estimate.width(), estimate.height(), 3,
-            sim::depth_preview(estimate.floats("range"), estimate.width(), estimate.height()));
+            sim::depth_preview(estimate.floats(preview_channel), estimate.width(), estimate.height()));
     } catch (const sim::IoError& e) {
         throw sim::IoError(fmt::format("{}: cannot write PNG ({})", paths[2].string(), e.what()));
     }

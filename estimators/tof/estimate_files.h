@@ -10,6 +10,7 @@
 #include "sim/frame.h"
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace depthsim::estimators::tof {
@@ -21,11 +22,13 @@ std::filesystem::path default_estimate_path(const std::filesystem::path& input);
 /// the range preview <stem>_preview.png, in that order.
 std::vector<std::filesystem::path> estimate_file_paths(const std::filesystem::path& exr_path);
 
-/// Writes `estimate` (which must have a float `range` channel) as
+/// Writes `estimate` (which must have the float channel `preview_channel`, a depth or
+/// range in metres, colour-mapped for the preview) as
 /// estimate_file_paths(exr_path), first recording its channel list in its metadata. Every
 /// file goes to a temporary name first and all are renamed into place only when all are
 /// complete; if a rename fails, those already renamed are removed, so all or none exist.
 /// Throws sim::IoError naming the file.
-void write_estimate_files(sim::Frame& estimate, const std::filesystem::path& exr_path);
+void write_estimate_files(sim::Frame& estimate, const std::filesystem::path& exr_path,
+                          const std::string& preview_channel = "range");
 
 }  // namespace depthsim::estimators::tof
