@@ -65,30 +65,44 @@ double profile_integral(const EmissionProfile& profile) {
     return 2.0 * kPi * sum * (2.0 / kSteps);
 }
 
-Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out) {
-    const Vec3d d = light.world_from_projector.linear().transpose() * out;
-    if (!(d.z() > 0.0) || !light.lens) return Spectrum::Zero();
+std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const Vec3d& d) {
+    if (!(d.z() > 0.0) || !light.lens) return std::nullopt;
     const CameraModel& lens = *light.lens;
     const auto uv = lens.project(d);
-    if (!uv) return Spectrum::Zero();
+    if (!uv) return std::nullopt;
     // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
     const double i = std::floor(uv->x() + 0.5);
     const double j = std::floor(uv->y() + 0.5);
-    if (i < 0 || j < 0 || i >= lens.width() || j >= lens.height()) return Spectrum::Zero();
-    const double value =
-        light.pattern[static_cast<std::size_t>(j) * lens.width() + static_cast<std::size_t>(i)];
-    if (value <= 0.0) return Spectrum::Zero();
+    if (i < 0 || j < 0 || i >= lens.width() || j >= lens.height()) return std::nullopt;
     // |d(u, v) / d(omega)| = fx fy |det J_distortion| / cos^3(theta): the solid angle
     // of a pixel shrinks as 1/density, so each pixel sends its power into its own
     // solid angle wherever it points.
     const double cos_theta = d.z() / d.norm();
     Eigen::Matrix2d jacobian;
     distort(lens.distortion(), Vec2d(d.x() / d.z(), d.y() / d.z()), jacobian);
-    const double density = lens.intrinsics().fx * lens.intrinsics().fy *
-                           std::fabs(jacobian.determinant()) /
-                           (cos_theta * cos_theta * cos_theta);
-    const double pixels = static_cast<double>(lens.width()) * lens.height();
-    return light.power_w * (value / pixels * density);
+    ProjectorPixel out;
+    out.index = static_cast<std::int64_t>(j) * lens.width() + static_cast<std::int64_t>(i);
+    out.density_px_sr = lens.intrinsics().fx * lens.intrinsics().fy *
+                        std::fabs(jacobian.determinant()) / (cos_theta * cos_theta * cos_theta);
+    return out;
+}
+
+namespace {
+
+// Intensity of `light` toward projector-frame direction `d` from pixel `pixel`.
+Spectrum pixel_intensity(const ProjectorLight& light, const ProjectorPixel& pixel) {
+    const double value = light.pattern[static_cast<std::size_t>(pixel.index)];
+    if (value <= 0.0) return Spectrum::Zero();
+    const double pixels = static_cast<double>(light.lens->width()) * light.lens->height();
+    return light.power_w * (value / pixels * pixel.density_px_sr);
+}
+
+}  // namespace
+
+Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out) {
+    const Vec3d d = light.world_from_projector.linear().transpose() * out;
+    const auto pixel = projector_pixel(light, d);
+    return pixel ? pixel_intensity(light, *pixel) : Spectrum::Zero();
 }
 
 Emitters::Emitters(const SceneDesc& desc) : m_desc(desc) {
@@ -175,7 +189,11 @@ int Emitters::strategy_source(int index) const {
 }
 
 int Emitters::sample_dimensions(int index) const {
-    switch (m_strategies[static_cast<std::size_t>(index)].kind) {
+    const Strategy& s = m_strategies[static_cast<std::size_t>(index)];
+    switch (s.kind) {
+        case Kind::kProjector:
+            return std::get<ProjectorLight>(m_desc.lights[s.light]).aperture_diameter_m > 0.0 ? 2
+                                                                                              : 0;
         case Kind::kAmbient: return 2;
         case Kind::kArea: return 3;
         default: return 0;
@@ -191,24 +209,17 @@ std::optional<LightSample> Emitters::sample(int index, const Vec3d& p, const Vec
     const Strategy& s = m_strategies[static_cast<std::size_t>(index)];
     LightSample out;
     switch (s.kind) {
-        case Kind::kPoint:
-        case Kind::kProjector: {
-            const Vec3d position = s.kind == Kind::kPoint
-                                       ? std::get<PointLight>(m_desc.lights[s.light]).position_m
-                                       : Vec3d(std::get<ProjectorLight>(m_desc.lights[s.light])
-                                                   .world_from_projector.translation());
-            const Vec3d to = position - p;
+        case Kind::kPoint: {
+            const Vec3d to = std::get<PointLight>(m_desc.lights[s.light]).position_m - p;
             out.distance = to.norm();
             if (!(out.distance > 0.0)) return std::nullopt;
             out.wi = to / out.distance;
-            const Spectrum intensity =
-                s.kind == Kind::kPoint
-                    ? this->intensity(s.light, -out.wi)
-                    : projector_intensity(std::get<ProjectorLight>(m_desc.lights[s.light]), -out.wi);
             // Inverse-square law: E = I / d^2 on a surface facing the emitter.
-            out.radiance = intensity / (out.distance * out.distance);
+            out.radiance = this->intensity(s.light, -out.wi) / (out.distance * out.distance);
             break;
         }
+        case Kind::kProjector:
+            return sample_projector(std::get<ProjectorLight>(m_desc.lights[s.light]), p, u1, u2);
         case Kind::kDirectional: {
             const auto& sun = std::get<DirectionalLight>(m_desc.lights[s.light]);
             out.wi = -sun.direction;
@@ -227,6 +238,40 @@ std::optional<LightSample> Emitters::sample(int index, const Vec3d& p, const Vec
         case Kind::kArea:
             return sample_area(p, u1, u2, u3);
     }
+    if (out.radiance.maxCoeff() <= 0.0) return std::nullopt;
+    return out;
+}
+
+std::optional<LightSample> Emitters::sample_projector(const ProjectorLight& light, const Vec3d& p,
+                                                     double u1, double u2) const {
+    LightSample out;
+    std::optional<ProjectorPixel> pixel;
+    if (!(light.aperture_diameter_m > 0.0)) {
+        const Vec3d to = Vec3d(light.world_from_projector.translation()) - p;
+        out.distance = to.norm();
+        if (!(out.distance > 0.0)) return std::nullopt;
+        out.wi = to / out.distance;
+        pixel = projector_pixel(light, light.world_from_projector.linear().transpose() * -out.wi);
+    } else {
+        // Thin lens (sim/scene_desc.h): the light through aperture point a toward x
+        // comes from the pixel of the line's focus-plane point f = a + (x - a) s / x_z;
+        // its direction from the centre is f / s = a / s + (x - a) / x_z (s = inf:
+        // parallel to x - a). The intensity is the pinhole's toward f, which keeps each
+        // pixel's power to first order in aperture / distance.
+        const Vec3d x = light.world_from_projector.inverse() * p;
+        if (!(x.z() > 0.0)) return std::nullopt;
+        const Vec2d disc = sample_concentric_disc(u1, u2) * (0.5 * light.aperture_diameter_m);
+        const Vec3d a(disc.x(), disc.y(), 0.0);
+        const Vec3d to = light.world_from_projector * a - p;
+        out.distance = to.norm();
+        if (!(out.distance > 0.0)) return std::nullopt;
+        out.wi = to / out.distance;
+        pixel = projector_pixel(light, a / light.focus_distance_m + (x - a) / x.z());
+    }
+    if (!pixel) return std::nullopt;
+    // Inverse-square law: E = I / d^2 on a surface facing the emitter.
+    out.radiance = pixel_intensity(light, *pixel) / (out.distance * out.distance);
+    out.emitter_pixel = pixel->index;
     if (out.radiance.maxCoeff() <= 0.0) return std::nullopt;
     return out;
 }

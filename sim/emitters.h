@@ -27,6 +27,9 @@ struct LightSample {
     Spectrum radiance = Spectrum::Zero();
     double pdf = 1.0;   // solid-angle density (1 for delta emitters)
     bool delta = true;  // a point, directional or projector emitter (no MIS)
+    /// Projectors: the row-major index of the pattern pixel the light comes from
+    /// (-1 for every other emitter).
+    std::int64_t emitter_pixel = -1;
 };
 
 /// One emissive triangle of the area-light group, in the world frame.
@@ -65,8 +68,9 @@ class Emitters {
     /// kSourceEnvironment (-1) / kSourceSurface (-2) (sim/path_tracer.h).
     int strategy_source(int index) const;
 
-    /// How many uniform numbers strategy `index` uses: 0 for delta emitters, 2 for the
-    /// environment, 3 for the area lights.
+    /// How many uniform numbers strategy `index` uses: 0 for delta emitters (2 for a
+    /// defocused projector's aperture point), 2 for the environment, 3 for the area
+    /// lights.
     int sample_dimensions(int index) const;
 
     /// Draws light from strategy `index` arriving at point `p` (world) whose
@@ -104,6 +108,8 @@ class Emitters {
         std::size_t light;  // index into the scene's lights (unused for kArea)
     };
     std::optional<LightSample> sample_area(const Vec3d& p, double u1, double u2, double u3) const;
+    std::optional<LightSample> sample_projector(const ProjectorLight& light, const Vec3d& p,
+                                                double u1, double u2) const;
     void collect_triangles();
 
     const SceneDesc& m_desc;
@@ -130,5 +136,14 @@ class Emitters {
 /// the lens maps `out` onto sends power_w * value / pixels into that pixel's solid
 /// angle, so intensity = power per pixel * |d(u, v) / d(omega)|.
 Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out);
+
+/// The pattern pixel a projector's pinhole maps direction `d` (projector frame, any
+/// length) onto, and the density |d(u, v) / d(omega)| (px/sr) there; nullopt behind
+/// the projector, beyond its lens's fold or outside its image.
+struct ProjectorPixel {
+    std::int64_t index = -1;  // row-major into the pattern
+    double density_px_sr = 0.0;
+};
+std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const Vec3d& d);
 
 }  // namespace depthsim::sim

@@ -24,10 +24,14 @@ struct PathState {
 };
 
 void add(Spectrum& total, const Spectrum& contribution, double length_m, int bounces, int source,
-         PathRecorder* recorder) {
+         PathRecorder* recorder, std::int64_t pattern_pixel = -1) {
     total += contribution;
     if (recorder != nullptr && contribution.maxCoeff() > 0.0) {
-        recorder->record(contribution, length_m, bounces, source);
+        if (pattern_pixel >= 0) {
+            recorder->record_projected(contribution, length_m, bounces, source, pattern_pixel);
+        } else {
+            recorder->record(contribution, length_m, bounces, source);
+        }
     }
 }
 
@@ -58,7 +62,8 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
                                       (std::fabs(hit.shading_normal.dot(light->wi)) * weight /
                                        light->pdf);
         add(total, contribution, state.length_m + light->distance, bounce + 1,
-            sensor_owned ? sensor_source(s) : emitters.strategy_source(s), recorder);
+            sensor_owned ? sensor_source(s) : emitters.strategy_source(s), recorder,
+            light->emitter_pixel);
     }
 }
 

@@ -44,6 +44,13 @@ class PathRecorder {
     /// `length_m` from its emitter `source` to the ray's origin (kInf: directional
     /// light or the environment) over `bounces` surface interactions.
     virtual void record(const Spectrum& radiance, double length_m, int bounces, int source) = 0;
+    /// As record(), for light a projector sent from its pattern pixel `pattern_pixel`
+    /// (row-major index); by default forwarded to record().
+    virtual void record_projected(const Spectrum& radiance, double length_m, int bounces,
+                                  int source, std::int64_t pattern_pixel) {
+        (void)pattern_pixel;
+        record(radiance, length_m, bounces, source);
+    }
 };
 
 /// Rays a path traced, for throughput figures.

@@ -142,11 +142,21 @@ struct AmbientLight {
 /// (values in [0, 1], row-major, top row first) sends `power_w * value / pixel
 /// count` into the solid angle the lens model maps onto that pixel, so an
 /// all-white pattern emits power_w in total.
+///
+/// Defocus (aperture_diameter_m > 0): a thin lens of that aperture, centred on the
+/// projector's origin in its z = 0 plane, focused on the plane z = focus_distance_m
+/// (projector frame). Light reaching a point x through aperture point a comes from
+/// the pattern pixel the pinhole maps the focus-plane point of the line a -> x onto,
+/// so the pattern is sharp on the focus plane and blurred by a disc of diameter
+/// fx * aperture * |1/z - 1/focus| px elsewhere. With aperture 0 the projector is the
+/// exact pinhole above.
 struct ProjectorLight {
     Affine3d world_from_projector = Affine3d::Identity();  // OpenCV camera frame
     std::shared_ptr<const CameraModel> lens;
     std::vector<float> pattern;
     Spectrum power_w = Spectrum::Zero();
+    double aperture_diameter_m = 0.0;  // 0: pinhole
+    double focus_distance_m = kInf;    // z-depth in focus (projector frame), m
 };
 
 using Light = std::variant<PointLight, DirectionalLight, AmbientLight, ProjectorLight>;

@@ -26,45 +26,58 @@ struct PixelSum {
 // One pixel's samples: footprint position, aperture point, a path each.
 PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                       const SensorArray& array, const sim::Affine3d& world_from_camera,
-                      const ImageSettings& settings, const SampleKey& key, int i, int j,
-                      sim::PathStats& stats) {
-    const std::size_t index = static_cast<std::size_t>(j) * model.width() + i;
-    const auto pixel = static_cast<std::uint32_t>(index);
+                      const ImageSettings& settings, const SampleKey& key,
+                      const sim::Emitters* sensor_emitters, int i, int j, sim::PathStats& stats) {
+    const auto pixel = static_cast<std::uint32_t>(static_cast<std::size_t>(j) * model.width() + i);
     PixelSum sum;
     for (int s = 0; s < settings.samples_per_pixel; ++s) {
-        const auto sample = static_cast<std::uint32_t>(s);
-        sim::RandomSequence camera_rng(key.seed, key.frame, key.sensor,
-                                       sim::RngPurpose::kPixelSamples, pixel, sample);
-        const double du = camera_rng.uniform();
-        const double dv = camera_rng.uniform();
-        const double a1 = camera_rng.uniform();
-        const double a2 = camera_rng.uniform();
-        Vec2d uv(i, j);
-        std::optional<Vec3d> chief;
-        if (settings.filter == PixelFilter::kPoint) {
-            const Vec3d& centre = model.pixel_rays()[index];
-            if (centre.allFinite()) chief = centre;
-        } else {
-            // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
-            uv = Vec2d(i + du - 0.5, j + dv - 0.5);
-            chief = model.ray(uv);
-        }
-        if (!chief) continue;  // no ray maps there (beyond the lens's fold)
-        const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief,
-                                     lens.aperture.sample(a1, a2));
-        const sim::Ray world{world_from_camera * ray.origin,
-                             world_from_camera.linear() * ray.direction, 0.0, sim::kInf};
+        const auto sample = camera_sample(model, lens, array, world_from_camera, settings.filter,
+                                          key, i, j, s);
+        if (!sample) continue;  // no ray maps there (beyond the lens's fold)
         sim::RandomSequence path_rng(key.seed, key.frame, key.sensor,
-                                     sim::RngPurpose::kPathTracing, pixel, sample);
+                                     sim::RngPurpose::kPathTracing, pixel,
+                                     static_cast<std::uint32_t>(s));
         const Spectrum radiance =
-            sim::trace_path(scene, world, path_rng, settings.path, {.stats = &stats});
+            sim::trace_path(scene, sample->ray, path_rng, settings.path,
+                            {.stats = &stats, .sensor_emitters = sensor_emitters});
         sum.radiance += radiance;
-        sum.weighted += radiance * ray.geometry;
+        sum.weighted += radiance * sample->geometry;
     }
     return sum;
 }
 
 }  // namespace
+
+std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
+                                          const SensorArray& array,
+                                          const sim::Affine3d& world_from_camera,
+                                          PixelFilter filter, const SampleKey& key, int i, int j,
+                                          int sample) {
+    const std::size_t index = static_cast<std::size_t>(j) * model.width() + i;
+    sim::RandomSequence camera_rng(key.seed, key.frame, key.sensor, sim::RngPurpose::kPixelSamples,
+                                   static_cast<std::uint32_t>(index),
+                                   static_cast<std::uint32_t>(sample));
+    const double du = camera_rng.uniform();
+    const double dv = camera_rng.uniform();
+    const double a1 = camera_rng.uniform();
+    const double a2 = camera_rng.uniform();
+    Vec2d uv(i, j);
+    std::optional<Vec3d> chief;
+    if (filter == PixelFilter::kPoint) {
+        const Vec3d& centre = model.pixel_rays()[index];
+        if (centre.allFinite()) chief = centre;
+    } else {
+        // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
+        uv = Vec2d(i + du - 0.5, j + dv - 0.5);
+        chief = model.ray(uv);
+    }
+    if (!chief) return std::nullopt;
+    const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief,
+                                 lens.aperture.sample(a1, a2));
+    return CameraSample{sim::Ray{world_from_camera * ray.origin,
+                                 world_from_camera.linear() * ray.direction, 0.0, sim::kInf},
+                        ray.geometry};
+}
 
 void read_render_sampling(const sim::Params& block, int& samples_per_pixel, PixelFilter& filter,
                           sim::PathTracerSettings& path) {
@@ -83,7 +96,8 @@ void read_render_sampling(const sim::Params& block, int& samples_per_pixel, Pixe
 
 CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                          const SensorArray& array, const sim::Affine3d& world_from_camera,
-                         const ImageSettings& settings, const SampleKey& key) {
+                         const ImageSettings& settings, const SampleKey& key,
+                         const sim::Emitters* sensor_emitters) {
     DS_CHECK(settings.samples_per_pixel >= 1, "{} samples", settings.samples_per_pixel);
     const int width = model.width();
     const int height = model.height();
@@ -107,7 +121,7 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
         for (int j = y0; j < std::min(y0 + kTileSize, height); ++j) {
             for (int i = x0; i < std::min(x0 + kTileSize, width); ++i) {
                 const PixelSum sum = render_pixel(scene, model, lens, array, world_from_camera,
-                                                  settings, key, i, j, stats);
+                                                  settings, key, sensor_emitters, i, j, stats);
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 image.radiance[index] = sum.radiance / settings.samples_per_pixel;
                 const Spectrum joules = sum.weighted * etendue_scale;

@@ -13,6 +13,7 @@
 #include "sim/spectrum.h"
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace depthsim::sensors {
@@ -50,10 +51,29 @@ struct CameraImage {
 };
 
 /// Renders the image of a camera (lens model `lens`, distortion `model`, photosites
-/// `array`) at `world_from_camera`. Thread-safe; uses TBB; a pure function of its
-/// arguments and `key`.
+/// `array`) at `world_from_camera`, lit by the scene's lights and, if given, the
+/// sensor's own emitters `sensor_emitters` (a projector; sim::PathContext).
+/// Thread-safe; uses TBB; a pure function of its arguments and `key`.
 CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                          const SensorArray& array, const sim::Affine3d& world_from_camera,
-                         const ImageSettings& settings, const SampleKey& key);
+                         const ImageSettings& settings, const SampleKey& key,
+                         const sim::Emitters* sensor_emitters = nullptr);
+
+/// One camera sample: the world ray and its lens geometry factor (1/m^2,
+/// sensors/camera/lens.h).
+struct CameraSample {
+    sim::Ray ray;
+    double geometry = 0.0;
+};
+
+/// The ray of sample `sample` of pixel (i, j): its footprint position (from `filter`)
+/// and aperture point drawn from the kPixelSamples stream of `key`; nullopt where no
+/// ray maps onto the position (beyond the lens's fold). Every camera-based pass
+/// draws its rays through this, so they agree sample by sample.
+std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
+                                          const SensorArray& array,
+                                          const sim::Affine3d& world_from_camera,
+                                          PixelFilter filter, const SampleKey& key, int i, int j,
+                                          int sample);
 
 }  // namespace depthsim::sensors
