@@ -1,6 +1,7 @@
 #include "sensors/registry.h"
 
 #include "sensors/camera/camera_sensor.h"
+#include "sensors/structured_light/structured_light_sensor.h"
 #include "sensors/tof/cw_tof_sensor.h"
 #include "sensors/tof/pulsed_tof_sensor.h"
 
@@ -23,6 +24,7 @@ constexpr std::array kSensorTypes = {
     Entry{"camera", &make_camera_sensor},
     Entry{"tof_cw", &make_cw_tof_sensor},
     Entry{"tof_pulsed", &make_pulsed_tof_sensor},
+    Entry{"structured_light", &make_structured_light_sensor},
 };
 
 }  // namespace

@@ -1,0 +1,214 @@
+// "type": "structured_light" — a camera and a projector showing a stack of patterns.
+// For every pattern the camera images the scene lit by the projector and by the
+// scene's own lights (ambient light is what makes structured light hard), through
+// the camera's lens and EMVA 1288 pixel model. The whole stack comes from one
+// path-tracing pass (sensors/structured_light/pattern_signals.h); each pattern is
+// then its own exposure of the pixel model, with its own temporal noise.
+//
+// | key          | type   | unit | default   | range / meaning                           |
+// |--------------|--------|------|-----------|-------------------------------------------|
+// | name, width, height, intrinsics, distortion, pose, lens, pixel, exposure_s        |
+// |              |        |      |           | as "camera" (sensors/camera/camera_sensor) |
+// | render       | object |      |           | as "camera": samples_per_pixel (16),      |
+// |              |        |      |           | max_bounces (3; 1 = direct light only, no |
+// |              |        |      |           | interreflected pattern light), ...        |
+// | projector    | object |      | required  | sensors/structured_light/projector.cpp    |
+// | patterns     | array  |      | gray code | sensors/structured_light/patterns.h       |
+// | ground_truth | bool   |      | true      | render the ground-truth channels          |
+//
+// Channels: pattern.<k> (DN, float; k in stack order, sidecar "patterns"/"names"[k]);
+// ground truth Z, range, P, N, u, v, instance, material (ground_truth_render.h),
+// coc_px for a thin lens, proj.u, proj.v, mask.proj_shadow (projector_ground_truth.h).
+
+#include "sensors/structured_light/structured_light_sensor.h"
+
+#include "sensors/camera/camera_image.h"
+#include "sensors/camera/camera_params.h"
+#include "sensors/camera/ground_truth_render.h"
+#include "sensors/camera/lens.h"
+#include "sensors/pixel/pixel_model.h"
+#include "sensors/pixel/sensor_array.h"
+#include "sensors/structured_light/pattern_signals.h"
+#include "sensors/structured_light/patterns.h"
+#include "sensors/structured_light/projector.h"
+#include "sensors/structured_light/projector_ground_truth.h"
+#include "sim/camera_model.h"
+#include "sim/emitters.h"
+#include "sim/lens_params.h"
+#include "sim/pose.h"
+#include "sim/scene.h"
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace depthsim::sensors {
+
+namespace {
+
+using sim::Range;
+
+struct StructuredLightSettings {
+    CameraConfig camera;
+    Lens lens;
+    SensorArray array;
+    PixelModelParams pixel;
+    ImageSettings image;
+    Projector projector;
+    PatternStack patterns;
+    bool ground_truth = true;
+};
+
+nlohmann::json render_json(const ImageSettings& s) {
+    return {{"samples_per_pixel", s.samples_per_pixel},
+            {"max_bounces", s.path.max_bounces},
+            {"russian_roulette", s.path.russian_roulette},
+            {"roulette_after", s.path.roulette_after},
+            {"pixel_filter", s.filter == PixelFilter::kPoint ? "point" : "box"}};
+}
+
+class StructuredLightSensor final : public Sensor {
+  public:
+    StructuredLightSensor(StructuredLightSettings settings, nlohmann::json resolved)
+        : m_s(std::move(settings)),
+          m_model(m_s.camera.width, m_s.camera.height, m_s.camera.intrinsics,
+                  m_s.camera.distortion),
+          m_pixel_model(m_s.pixel, m_s.camera.width, m_s.camera.height),
+          m_images(m_s.patterns.render(m_s.projector.width, m_s.projector.height)),
+          m_resolved(std::move(resolved)) {
+        // The projector showing white, as the sensor's own emitter: every pattern is
+        // then a weighting of the same paths (pattern_signals.h).
+        const std::size_t pixels =
+            static_cast<std::size_t>(m_s.projector.width) * m_s.projector.height;
+        m_projector_desc = std::make_unique<sim::SceneDesc>();
+        m_projector_desc->lights.emplace_back(
+            m_s.projector.light(m_s.camera.world_from_camera, std::vector<float>(pixels, 1.0f)));
+        m_projector_emitters = std::make_unique<sim::Emitters>(*m_projector_desc);
+        for (const PatternImage& image : m_images) m_pattern_values.push_back(&image.values);
+    }
+
+    std::string_view type_name() const override { return "structured_light"; }
+    const std::string& name() const override { return m_s.camera.name; }
+
+    std::vector<SensorFrame> capture(const sim::Scene& scene,
+                                     const FrameRequest& request) const override {
+        sim::Frame frame(m_s.camera.width, m_s.camera.height);
+        add_patterns(scene, request, frame);
+        if (m_s.ground_truth) {
+            std::vector<sim::Vec3d> points_cam;
+            GroundTruthOptions options;
+            options.points_cam = &points_cam;
+            render_ground_truth(scene, m_model, m_s.camera.world_from_camera, options, frame);
+            add_projector_ground_truth(scene, m_s.projector, m_s.camera.world_from_camera,
+                                       points_cam, frame);
+            if (m_s.lens.model == LensModel::kThinLens) add_circle_of_confusion(frame);
+        }
+        describe(request, frame.metadata());
+        return {SensorFrame{"", std::move(frame), ""}};
+    }
+
+  private:
+    void add_patterns(const sim::Scene& scene, const FrameRequest& request,
+                      sim::Frame& frame) const {
+        const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
+                            request.sensor_index};
+        const PatternSignals signals = render_pattern_signals(
+            scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera, m_s.image, key,
+            *m_projector_emitters, m_pattern_values);
+        for (std::size_t k = 0; k < m_images.size(); ++k) {
+            // Each pattern is its own exposure: its own temporal noise (readout k).
+            const PixelReadout readout =
+                m_pixel_model.read_out(signals.signal_e[k], m_s.image.exposure_s,
+                                       {key.seed, key.frame, key.sensor,
+                                        static_cast<std::uint32_t>(k)});
+            auto channel = frame.add_float(
+                fmt::format("pattern.{}", k), "DN",
+                fmt::format("camera image of pattern \"{}\" (EMVA 1288 pixel model)",
+                            m_images[k].name));
+            for (std::size_t i = 0; i < channel.size(); ++i) {
+                channel[i] = static_cast<float>(readout.raw_dn[i]);
+            }
+        }
+    }
+
+    void add_circle_of_confusion(sim::Frame& frame) const {
+        const auto z = frame.floats("Z");
+        std::vector<float> coc(z.size());
+        for (std::size_t i = 0; i < z.size(); ++i) {
+            coc[i] = static_cast<float>(circle_of_confusion_px(m_s.lens, m_s.array.pitch_m, z[i]));
+        }
+        frame.add(sim::Channel{"coc_px", "px",
+                               "thin-lens circle-of-confusion diameter at the ground-truth depth",
+                               std::move(coc)});
+    }
+
+    // The camera sensor's keys (camera_sensor.cpp describe()), then the projector's
+    // and the pattern stack's.
+    void describe(const FrameRequest& request, nlohmann::json& meta) const {
+        meta["sensor_type"] = "structured_light";
+        meta["width"] = m_s.camera.width;
+        meta["height"] = m_s.camera.height;
+        meta["intrinsics"] = sim::intrinsics_json(m_s.camera.intrinsics);
+        meta["distortion"] = sim::distortion_json(m_s.camera.distortion);
+        meta["distortion_model"] = "opencv";  // cv::projectPoints, 12 coefficients
+        meta["world_from_camera"] = sim::matrix4_json(m_s.camera.world_from_camera.matrix());
+        meta["camera_frame"] = "opencv: x right, y down, z forward";
+        meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
+        meta["units"] = {{"length", "m"},  {"time", "s"},  {"angle", "rad"},
+                         {"radiance", "W/(m^2 sr)"}, {"pixel", "px"}, {"raw", "DN"},
+                         {"charge", "e-"}, {"power", "W"}};
+        meta["lens"] = m_s.lens.to_json();
+        meta["photosites"] = m_s.array.to_json();
+        meta["exposure_s"] = m_s.image.exposure_s;
+        meta["render"] = render_json(m_s.image);
+        meta["adc_max_dn"] = m_pixel_model.max_dn();
+        meta["frame"] = request.frame;
+        meta["time_s"] = request.time_s;
+        meta["projector"] = m_s.projector.to_json(m_s.camera.world_from_camera);
+        meta["patterns"] = m_s.patterns.to_json();
+        meta["sensor"] = m_resolved;
+    }
+
+    StructuredLightSettings m_s;
+    sim::CameraModel m_model;
+    PixelModel m_pixel_model;
+    std::vector<PatternImage> m_images;
+    std::vector<const std::vector<float>*> m_pattern_values;
+    std::unique_ptr<sim::SceneDesc> m_projector_desc;  // owns the light m_projector_emitters uses
+    std::unique_ptr<sim::Emitters> m_projector_emitters;
+    nlohmann::json m_resolved;
+};
+
+}  // namespace
+
+std::unique_ptr<Sensor> make_structured_light_sensor(const sim::Params& block) {
+    StructuredLightSettings s;
+    s.camera = read_camera_config(block);
+    const std::optional<sim::Params> pixel = block.optional_object("pixel");
+    if (pixel) {
+        s.array = read_sensor_array(*pixel);
+        s.pixel = read_pixel_model(*pixel);
+        pixel->finish();
+    } else {
+        const sim::Params empty = sim::Params::root(nlohmann::json::object(), block.file());
+        s.array = read_sensor_array(empty);
+        s.pixel = read_pixel_model(empty);
+        block.record("pixel", empty.resolved());
+    }
+    s.lens = read_lens(block.optional_object("lens"), s.camera.intrinsics.fx * s.array.pitch_m);
+    if (!block.has("lens")) block.record("lens", s.lens.to_json());
+    s.image.exposure_s = block.number("exposure_s", 0.01, Range::positive());
+    if (const auto render = block.optional_object("render")) {
+        read_render_sampling(*render, s.image.samples_per_pixel, s.image.filter, s.image.path);
+    } else {
+        block.record("render", render_json(s.image));
+    }
+    s.projector = read_projector(block.object("projector"));
+    s.patterns = read_pattern_stack(block, s.projector.width, s.projector.height);
+    s.ground_truth = block.boolean("ground_truth", true);
+    block.string("type");
+    block.finish();
+    return std::make_unique<StructuredLightSensor>(std::move(s), block.resolved());
+}
+
+}  // namespace depthsim::sensors
