@@ -1,0 +1,138 @@
+#include "estimators/structured_light/gray_decoder.h"
+
+#include "sim/error.h"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace depthsim::estimators::structured_light {
+
+namespace {
+
+GrayAxisLayout axis_layout(const sensors::PatternStack& stack, const char* axis, int count) {
+    GrayAxisLayout layout;
+    layout.index_count = count;
+    for (int b = 0;; ++b) {
+        const std::string name = fmt::format("gray.{}.{}", axis, b);
+        const std::optional<int> bit = stack.index_of(name);
+        if (!bit) break;
+        layout.bits.push_back(*bit);
+        if (const std::optional<int> inv = stack.index_of(name + ".inv")) {
+            layout.inverses.push_back(*inv);
+        }
+    }
+    if (!layout.inverses.empty() && layout.inverses.size() != layout.bits.size()) {
+        throw sim::Error(fmt::format("pattern stack: gray.{} has inverses for only some bits", axis));
+    }
+    return layout;
+}
+
+}  // namespace
+
+GrayLayout gray_layout(const sensors::PatternStack& stack) {
+    GrayLayout layout;
+    layout.white = stack.index_of("white").value_or(-1);
+    layout.black = stack.index_of("black").value_or(-1);
+    layout.columns = axis_layout(stack, "col", stack.width());
+    layout.rows = axis_layout(stack, "row", stack.height());
+    const bool has_reference = layout.white >= 0 && layout.black >= 0;
+    for (const GrayAxisLayout* a : {&layout.columns, &layout.rows}) {
+        if (!a->bits.empty() && a->inverses.empty() && !has_reference) {
+            throw sim::Error(
+                "pattern stack: Gray code without inverse images needs \"white\" and \"black\" "
+                "images to threshold against (set inverted or white_black)");
+        }
+    }
+    return layout;
+}
+
+GrayDecoding decode_gray(std::span<const std::span<const float>> planes, int width, int height,
+                         const GrayLayout& layout, const PixelNoise& noise,
+                         const GrayDecodeOptions& options) {
+    const std::size_t n = static_cast<std::size_t>(width) * height;
+    for (const std::span<const float>& p : planes) DS_CHECK(p.size() == n, "{} != {}", p.size(), n);
+    GrayDecoding out;
+    out.reason.assign(n, DecodeReason::kValid);
+    if (!layout.columns.bits.empty()) out.columns.index.assign(n, -1);
+    if (!layout.rows.bits.empty()) out.rows.index.assign(n, -1);
+    const bool reference = layout.white >= 0 && layout.black >= 0;
+
+    const auto sigma_of = [&](double variance) { return std::sqrt(variance); };
+    const auto decode_row = [&](int y) {
+        const std::size_t row = static_cast<std::size_t>(y) * width;
+        DecodeReason* reason = out.reason.data() + row;
+        // Shadow / contrast test from white and black.
+        if (reference) {
+            const float* w = planes[layout.white].data() + row;
+            const float* b = planes[layout.black].data() + row;
+            for (int x = 0; x < width; ++x) {
+                const double contrast = w[x] - b[x];
+                const double sigma = sigma_of(noise.variance_dn2(w[x]) + noise.variance_dn2(b[x]));
+                const double threshold =
+                    std::max(options.min_contrast_dn, options.contrast_sigmas * sigma);
+                if (!(contrast >= threshold)) reason[x] = DecodeReason::kLowContrast;
+            }
+        }
+        for (const auto& [axis, decoded] :
+             {std::pair{&layout.columns, &out.columns}, std::pair{&layout.rows, &out.rows}}) {
+            if (axis->bits.empty()) continue;
+            std::vector<std::uint32_t> code(width, 0);
+            std::vector<bool> ambiguous(width, false);
+            for (std::size_t k = 0; k < axis->bits.size(); ++k) {
+                const float* p = planes[axis->bits[k]].data() + row;
+                const float* q = axis->inverses.empty() ? nullptr
+                                                        : planes[axis->inverses[k]].data() + row;
+                const float* w = reference ? planes[layout.white].data() + row : nullptr;
+                const float* b = reference ? planes[layout.black].data() + row : nullptr;
+                for (int x = 0; x < width; ++x) {
+                    double d;
+                    double variance;
+                    if (q != nullptr) {
+                        d = p[x] - q[x];
+                        variance = noise.variance_dn2(p[x]) + noise.variance_dn2(q[x]);
+                    } else {
+                        d = p[x] - 0.5 * (w[x] + b[x]);
+                        variance = noise.variance_dn2(p[x]) +
+                                   0.25 * (noise.variance_dn2(w[x]) + noise.variance_dn2(b[x]));
+                    }
+                    code[x] = (code[x] << 1) | (d > 0.0 ? 1u : 0u);
+                    const double threshold = std::max(options.min_bit_difference_dn,
+                                                      options.bit_sigmas * sigma_of(variance));
+                    if (!(std::abs(d) >= threshold)) ambiguous[x] = true;
+                }
+            }
+            // Columns decide the pixel's reason; a refused row only loses the row.
+            const bool primary = axis == &layout.columns;
+            for (int x = 0; x < width; ++x) {
+                const std::uint32_t index = sensors::gray_decode(code[x]);
+                DecodeReason r = reason[x];
+                if (r == DecodeReason::kValid && ambiguous[x]) r = DecodeReason::kAmbiguousBit;
+                if (r == DecodeReason::kValid &&
+                    index >= static_cast<std::uint32_t>(axis->index_count)) {
+                    r = DecodeReason::kOutOfRange;
+                }
+                if (r == DecodeReason::kValid) {
+                    decoded->index[row + x] = static_cast<std::int32_t>(index);
+                } else if (primary) {
+                    reason[x] = r;
+                }
+            }
+        }
+        // An axis decoded before a later one refused the pixel keeps no index.
+        for (int x = 0; x < width; ++x) {
+            if (reason[x] == DecodeReason::kValid) continue;
+            if (!out.columns.index.empty()) out.columns.index[row + x] = -1;
+            if (!out.rows.index.empty()) out.rows.index[row + x] = -1;
+        }
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y) decode_row(y);
+    });
+    return out;
+}
+
+}  // namespace depthsim::estimators::structured_light
