@@ -39,3 +39,13 @@ target_link_libraries(depthsim_bench_tof PRIVATE
 target_compile_definitions(depthsim_bench_tof PRIVATE
     DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
 add_test(NAME bench_tof_smoke COMMAND depthsim_bench_tof --quick)
+
+# The stereo issue's benchmark: our SGM against OpenCV's StereoSGBM (MODE_SGBM_3WAY and
+# MODE_HH) at 640x480 with 64 and 128 disparities, time and bad-1.0 on the same synthetic
+# pair. The smoke test runs it once at 160x120; it fails only if repeated runs differ or
+# our bad-1.0 is above 10% (a wrong result), never on speed.
+add_executable(depthsim_bench_stereo stereo_benchmark.cpp bench_timing.cpp)
+target_include_directories(depthsim_bench_stereo PRIVATE ${DEPTHSIM_SOURCE_ROOT})
+target_link_libraries(depthsim_bench_stereo PRIVATE
+    depthsim_estimators depthsim_sim ${OpenCV_LIBS} TBB::tbb depthsim_warnings)
+add_test(NAME bench_stereo_smoke COMMAND depthsim_bench_stereo --quick)

@@ -1,0 +1,26 @@
+#pragma once
+// The census transform (Zabih and Woodfill, "Non-parametric local transforms for computing
+// visual correspondence", ECCV 1994) in one 64-bit word per pixel, and its Hamming-distance
+// cost volume (left reference, see cost_volume.h).
+
+#include "estimators/stereo/cost_volume.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace depthsim::estimators::stereo {
+
+/// Largest number of neighbours a census window may compare: one 64-bit word.
+inline constexpr int kMaxCensusBits = 64;
+
+/// Per pixel, one bit per neighbour of the width x height window (both odd, width * height
+/// - 1 <= 64), row-major without the centre: 1 where the neighbour is darker than the
+/// centre. Neighbours outside the image repeat the border pixel.
+std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
+                                            int window_height);
+
+/// Hamming distance popcount(census_L(x, y) xor census_R(x - d, y)), 0 .. 64.
+CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disparities,
+                         int window_width, int window_height);
+
+}  // namespace depthsim::estimators::stereo

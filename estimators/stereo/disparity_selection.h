@@ -1,0 +1,57 @@
+#pragma once
+// Winner-takes-all disparity selection with sub-pixel refinement, peak-ratio confidence and
+// the uniqueness test, and the right view's disparity from the same volume for the
+// left-right check.
+//
+// Sub-pixel refinement fits a curve through the costs at d* - 1, d*, d* + 1 and takes its
+// minimum, clamped to d* +/- 0.5:
+//   parabola     delta = (c- - c+) / (2 (c- - 2 c0 + c+)): exact for costs quadratic in the
+//                shift (SSD-like, and smooth textures where SAD/census costs are locally
+//                quadratic); on V-shaped costs it pulls towards the integer ("pixel locking",
+//                Shimizu and Okutomi, "Sub-pixel estimation error cancellation on area-based
+//                matching", IJCV 2005).
+//   equiangular  delta = (c- - c+) / (2 (max(c-, c+) - c0)): exact for costs linear in |shift|
+//                (SAD on sharp textures).
+// Parabola is the default: the aggregated costs of SGM and of windows over smooth textures
+// are rounded near their minimum. At d* = 0 or D - 1 (or the last disparity still inside the
+// other image) no refinement is done.
+
+#include "estimators/stereo/cost_volume.h"
+
+#include <vector>
+
+namespace depthsim::estimators::stereo {
+
+/// How the integer winner is refined.
+enum class Subpixel { kNone, kParabola, kEquiangular };
+
+/// The winner-takes-all result per pixel, row-major.
+struct DisparityMap {
+    int width = 0;
+    int height = 0;
+    /// Disparity, px; +inf where invalid.
+    std::vector<float> disparity;
+    /// Peak-ratio confidence 1 - c_best / c_second in [0, 1] (0: ambiguous, e.g. textureless);
+    /// c_second is the lowest cost at least 2 disparities from the winner. 0 where the
+    /// costs are all 0.
+    std::vector<float> confidence;
+};
+
+/// Selection options.
+struct SelectionOptions {
+    Subpixel subpixel = Subpixel::kParabola;
+    /// A pixel is invalid unless c_best <= (1 - uniqueness) c_second; 0 disables the test.
+    double uniqueness = 0.0;
+};
+
+/// The left view's disparity: for each pixel the lowest-cost d among those whose match
+/// x - d is inside the right image (ties: the smaller d).
+template <typename T>
+DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options);
+
+/// The right view's integer disparity from the left-reference volume: for right pixel x the
+/// d minimising S(x + d, d) with x + d inside the left image (Hirschmueller 2008, 3.5).
+template <typename T>
+std::vector<float> right_view_disparity(const Volume<T>& volume);
+
+}  // namespace depthsim::estimators::stereo

@@ -1,0 +1,89 @@
+#pragma once
+// The stereo pipeline: matching cost -> aggregation -> winner-takes-all with sub-pixel
+// refinement and confidence -> left-right check -> optional occlusion filling.
+//
+//   method  cost (default)                 aggregation
+//   bm      sad | ncc | census (sad)       box (or Gaussian) over `window`
+//   asw     ad | bt (bt)                   adaptive support weights over `window`
+//   sgm     census | bt | ad (census)      8-path SGM (costs in integers: census Hamming
+//                                          distances; AD/BT rounded grey levels)
+//
+// Costs are on grey images in grey levels (see cost_volume.h). The left-right check uses the
+// right view's disparity from the same aggregated volume (disparity_selection.h).
+
+#include "estimators/stereo/cost_volume.h"
+#include "estimators/stereo/disparity_selection.h"
+#include "estimators/stereo/occlusion_fill.h"
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace depthsim::estimators::stereo {
+
+enum class StereoMethod { kBm, kAsw, kSgm };
+enum class MatchingCost { kAd, kBt, kSad, kNcc, kCensus };
+enum class Aggregation { kBox, kGaussian };
+
+/// Every option of the pipeline. Unset optionals take the method's default.
+struct StereoOptions {
+    StereoMethod method = StereoMethod::kSgm;
+    int max_disparity = 64;  ///< D: disparities 0 .. D-1 are searched
+    std::optional<MatchingCost> cost;
+    /// bm: the matching window (default 9); asw: the support window (default 21); sgm: not
+    /// used (refused).
+    std::optional<int> window;
+    int census_width = 9;   ///< census window (odd; width * height - 1 <= 64)
+    int census_height = 7;
+    Aggregation aggregation = Aggregation::kBox;  ///< bm only
+    double gaussian_sigma_px = 0.0;               ///< bm gaussian; 0: window / 4
+    float truncation = 40.0f;                     ///< AD/BT truncation, grey levels
+    std::optional<int> p1;                        ///< sgm; default 8 (census), 4 (ad/bt)
+    std::optional<int> p2;                        ///< sgm; default 96 (census), 48 (ad/bt)
+    double p2_gradient = 0.0;                     ///< sgm; see SgmParams
+    double asw_gamma_c = 10.0;                    ///< asw; grey levels
+    std::optional<double> asw_gamma_p;            ///< asw; default window / 2
+    Subpixel subpixel = Subpixel::kParabola;
+    double uniqueness = 0.0;
+    bool lr_check = true;
+    double lr_tolerance_px = 1.0;
+    bool fill = false;
+    FillOptions fill_options;
+};
+
+/// The options with every default resolved; throws sim::UsageError naming the option
+/// ("--cost census: not a cost of method asw (ad, bt)") for a combination that is not
+/// possible.
+StereoOptions resolve(const StereoOptions& options);
+
+/// The result of matching.
+struct StereoResult {
+    int width = 0;
+    int height = 0;
+    /// Left-view disparity, px; +inf where invalid (unless filled).
+    std::vector<float> disparity;
+    /// Peak-ratio confidence in [0, 1], 0 where invalid.
+    std::vector<float> confidence;
+    /// 1 where the disparity passed every check (filled pixels are 0).
+    std::vector<std::uint8_t> valid;
+    int lr_rejected = 0;    ///< pixels removed by the left-right check
+    int filled = 0;         ///< pixels filled
+};
+
+/// Runs the pipeline on a rectified pair of the same size (checked: InternalError), with
+/// options already resolved. Deterministic: the same inputs give the same bits on any
+/// number of threads.
+StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
+                          const StereoOptions& options);
+
+/// The resolved options as JSON for the estimate's sidecar.
+nlohmann::json to_json(const StereoOptions& options);
+
+/// Names, for the CLI and the sidecar.
+std::string to_string(StereoMethod method);
+std::string to_string(MatchingCost cost);
+std::string to_string(Subpixel subpixel);
+
+}  // namespace depthsim::estimators::stereo
