@@ -21,6 +21,7 @@
 #include "estimators/tof/tof_frame.h"
 #include "sim/error.h"
 #include "tools/commands.h"
+#include "tools/estimate_stereo.h"
 
 #include <fmt/format.h>
 #include <tbb/global_control.h>
@@ -273,6 +274,7 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
     estimate->require_subcommand(1);
     add_tof_subcommand(*estimate, exit_code);
     add_plane_sweep_subcommand(*estimate, exit_code);
+    add_stereo_subcommand(*estimate, exit_code);
 }
 
 }  // namespace depthsim::tools
