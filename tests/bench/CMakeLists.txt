@@ -39,3 +39,17 @@ target_link_libraries(depthsim_bench_tof PRIVATE
 target_compile_definitions(depthsim_bench_tof PRIVATE
     DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
 add_test(NAME bench_tof_smoke COMMAND depthsim_bench_tof --quick)
+
+# The structured-light benchmark: a 42-pattern stack from one path-tracing pass
+# against one render per pattern (640x480 direct, 320x240 with 3 bounces), and the
+# structured_light sensor's whole capture. The smoke test runs it once at a quarter
+# of the resolution; it fails only if the one-pass stack and the per-pattern renders
+# differ by more than rounding, never on speed.
+add_executable(depthsim_bench_sl
+    sl_benchmark.cpp bench_scene.cpp bench_timing.cpp)
+target_include_directories(depthsim_bench_sl PRIVATE ${DEPTHSIM_SOURCE_ROOT})
+target_link_libraries(depthsim_bench_sl PRIVATE
+    depthsim_sensors depthsim_scenes depthsim_sim TBB::tbb depthsim_warnings)
+target_compile_definitions(depthsim_bench_sl PRIVATE
+    DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
+add_test(NAME bench_sl_smoke COMMAND depthsim_bench_sl --quick)
