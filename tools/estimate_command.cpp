@@ -21,6 +21,7 @@
 #include "estimators/tof/tof_frame.h"
 #include "sim/error.h"
 #include "tools/commands.h"
+#include "tools/estimate_structured_light.h"
 
 #include <fmt/format.h>
 #include <tbb/global_control.h>
@@ -272,6 +273,7 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
         app.add_subcommand("estimate", "Estimate depth from a rendered frame's raw data");
     estimate->require_subcommand(1);
     add_tof_subcommand(*estimate, exit_code);
+    add_structured_light_subcommand(*estimate, exit_code);
 }
 
 }  // namespace depthsim::tools
