@@ -81,13 +81,23 @@ GrayDecoding decode_gray(std::span<const std::span<const float>> planes, int wid
              {std::pair{&layout.columns, &out.columns}, std::pair{&layout.rows, &out.rows}}) {
             if (axis->bits.empty()) continue;
             std::vector<std::uint32_t> code(width, 0);
-            std::vector<bool> ambiguous(width, false);
+            std::vector<std::uint8_t> ambiguous(width, 0);
+            const float* w = reference ? planes[layout.white].data() + row : nullptr;
+            const float* b = reference ? planes[layout.black].data() + row : nullptr;
+            const auto min_d = static_cast<float>(options.min_bit_difference_dn);
             for (std::size_t k = 0; k < axis->bits.size(); ++k) {
                 const float* p = planes[axis->bits[k]].data() + row;
                 const float* q = axis->inverses.empty() ? nullptr
                                                         : planes[axis->inverses[k]].data() + row;
-                const float* w = reference ? planes[layout.white].data() + row : nullptr;
-                const float* b = reference ? planes[layout.black].data() + row : nullptr;
+                if (q != nullptr && options.bit_sigmas == 0.0) {
+                    // The common case, kept branch-free so it vectorises.
+                    for (int x = 0; x < width; ++x) {
+                        const float d = p[x] - q[x];
+                        code[x] = (code[x] << 1) | static_cast<std::uint32_t>(d > 0.0f);
+                        ambiguous[x] |= static_cast<std::uint8_t>(!(std::abs(d) >= min_d));
+                    }
+                    continue;
+                }
                 for (int x = 0; x < width; ++x) {
                     double d;
                     double variance;
@@ -102,7 +112,7 @@ GrayDecoding decode_gray(std::span<const std::span<const float>> planes, int wid
                     code[x] = (code[x] << 1) | (d > 0.0 ? 1u : 0u);
                     const double threshold = std::max(options.min_bit_difference_dn,
                                                       options.bit_sigmas * sigma_of(variance));
-                    if (!(std::abs(d) >= threshold)) ambiguous[x] = true;
+                    if (!(std::abs(d) >= threshold)) ambiguous[x] = 1;
                 }
             }
             // Columns decide the pixel's reason; a refused row only loses the row.

@@ -68,11 +68,11 @@ sim::Frame estimate_structured_light(std::span<const std::span<const float>> pla
     for (const auto& p : planes) {
         if (p.size() != n) throw sim::Error(fmt::format("a captured image is not {}x{}", width, height));
     }
-    const GrayLayout gray_layout_ = gray_layout(cal.patterns);
-    if (gray_layout_.columns.bits.empty()) {
+    const GrayLayout layout = gray_layout(cal.patterns);
+    if (layout.columns.bits.empty()) {
         throw sim::Error("the pattern stack has no Gray-code columns (gray.col.*) to decode");
     }
-    GrayDecoding gray = decode_gray(planes, width, height, gray_layout_, cal.noise, options.gray);
+    GrayDecoding gray = decode_gray(planes, width, height, layout, cal.noise, options.gray);
     const PhaseLayout phase = phase_layout(cal.patterns);
     const std::vector<float> u = axis_coordinate(planes, width, height, phase.columns,
                                                  gray.columns.index, cal, options, true, gray.reason);

@@ -39,3 +39,15 @@ target_link_libraries(depthsim_bench_tof PRIVATE
 target_compile_definitions(depthsim_bench_tof PRIVATE
     DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
 add_test(NAME bench_tof_smoke COMMAND depthsim_bench_tof --quick)
+
+# The structured-light issue's benchmark: Gray-code decoding at 640x480 and 1280x720
+# against OpenCV's structured_light::GrayCodePattern (test/benchmark-only dependency) on
+# the same images in the same run. The smoke test runs it once at 160x120; it fails only
+# if the two decoders disagree, never on speed.
+find_package(OpenCV REQUIRED COMPONENTS core structured_light)
+add_executable(depthsim_bench_structured_light structured_light_benchmark.cpp bench_timing.cpp)
+target_include_directories(depthsim_bench_structured_light PRIVATE ${DEPTHSIM_SOURCE_ROOT})
+target_link_libraries(depthsim_bench_structured_light PRIVATE
+    depthsim_estimators depthsim_sensors depthsim_sim opencv_core opencv_structured_light
+    TBB::tbb depthsim_warnings)
+add_test(NAME bench_structured_light_smoke COMMAND depthsim_bench_structured_light --quick)

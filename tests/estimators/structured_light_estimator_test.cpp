@@ -93,6 +93,29 @@ TEST(SlDecoder, NoisyGrayColumnsAtNormalExposure) {
     EXPECT_LT(wrong_valid, 1.0 - r.score.gray_column_accuracy) << summary(s.score);
 }
 
+TEST(SlDecoder, WithoutInversesThresholdsAgainstWhiteAndBlack) {
+    testing::SlRig rig;
+    rig.patterns = nlohmann::json::parse(R"([{"type": "gray_code", "inverted": false}])");
+    const Decoded r = decode_plane(rig, {}, {}, false);
+    // Noise-free: pattern vs (white + black) / 2 flips exactly where pattern vs inverse does.
+    EXPECT_GE(r.score.gray_column_accuracy, 0.999) << summary(r.score);
+    rig.patterns = nlohmann::json::parse(
+        R"([{"type": "gray_code", "inverted": false, "white_black": false}])");
+    EXPECT_THROW(decode_plane(rig, {}, {}, false), sim::Error);
+}
+
+TEST(SlDecoder, TwoPeriodsUnwrapLongestFirst) {
+    testing::SlRig rig;
+    rig.patterns = nlohmann::json::parse(
+        R"([{"type": "gray_code"}, {"type": "phase_shift", "steps": 5, "periods_px": [9, 37]}])");
+    const Decoded r = decode_plane(rig, {}, {}, false);
+    // As the single-period case; the 9 px fringes are sampled more coarsely (bilinear
+    // distortion ~(2 pi / 9)^2 / 8 = 6%), so allow 0.05 px.
+    EXPECT_GE(r.score.column_accuracy, 0.999) << summary(r.score);
+    EXPECT_LT(r.score.u_rms_px, 0.05) << summary(r.score);
+    EXPECT_EQ(r.frame.metadata()["estimator"]["phase_columns"], true);
+}
+
 TEST(SlDecoder, ShadowAndOutsideAreRefusedNotGuessed) {
     testing::SlRig rig;
     rig.verge_deg = 0.0;  // the projector misses the left part of the image
