@@ -2,7 +2,7 @@
 # which report and never fail on time.
 find_package(GTest CONFIG REQUIRED)
 # OpenCV is a reference implementation for tests only (never linked by the product).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d structured_light)
 include(GoogleTest)
 
 set(DEPTHSIM_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -22,6 +22,7 @@
 #include "sim/error.h"
 #include "tools/commands.h"
 #include "tools/estimate_stereo.h"
+#include "tools/estimate_structured_light.h"
 
 #include <fmt/format.h>
 #include <tbb/global_control.h>
@@ -275,6 +276,7 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
     add_tof_subcommand(*estimate, exit_code);
     add_plane_sweep_subcommand(*estimate, exit_code);
     add_stereo_subcommand(*estimate, exit_code);
+    add_structured_light_subcommand(*estimate, exit_code);
 }
 
 }  // namespace depthsim::tools

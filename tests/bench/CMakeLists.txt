@@ -63,3 +63,13 @@ target_link_libraries(depthsim_bench_sl PRIVATE
 target_compile_definitions(depthsim_bench_sl PRIVATE
     DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
 add_test(NAME bench_sl_smoke COMMAND depthsim_bench_sl --quick)
+# The structured-light issue's benchmark: Gray-code decoding at 640x480 and 1280x720
+# against OpenCV's structured_light::GrayCodePattern (test/benchmark-only dependency) on
+# the same images in the same run. The smoke test runs it once at 160x120; it fails only
+# if the two decoders disagree, never on speed.
+add_executable(depthsim_bench_structured_light structured_light_benchmark.cpp bench_timing.cpp)
+target_include_directories(depthsim_bench_structured_light PRIVATE ${DEPTHSIM_SOURCE_ROOT})
+target_link_libraries(depthsim_bench_structured_light PRIVATE
+    depthsim_estimators depthsim_sensors depthsim_sim opencv_core opencv_structured_light
+    TBB::tbb depthsim_warnings)
+add_test(NAME bench_structured_light_smoke COMMAND depthsim_bench_structured_light --quick)
