@@ -42,7 +42,7 @@ struct StereoArgs {
     std::string cost, census_window = "9x7", aggregation = "box", subpixel = "parabola";
     int max_disp = 0;
     int window = 0, p1 = 0, p2 = 0, threads = 0;
-    double sigma = 0.0, truncation = 40.0, p2_gradient = 0.0, gamma_c = 10.0, gamma_p = 0.0;
+    double sigma = 0.0, truncation = 40.0, p2_gradient = 10.0, gamma_c = 10.0, gamma_p = 0.0;
     double uniqueness = 0.0, lr_tolerance = 1.0;
     bool no_lr_check = false, fill = false;
     CLI::Option *window_opt = nullptr, *p1_opt = nullptr, *p2_opt = nullptr,
@@ -220,7 +220,8 @@ void add_stereo_subcommand(CLI::App& estimate, int& exit_code) {
     a->p1_opt = cmd->add_option("--p1", a->p1, "sgm P1 (census 8, ad/bt 4)");
     a->p2_opt = cmd->add_option("--p2", a->p2, "sgm P2 (census 96, ad/bt 48)");
     cmd->add_option("--p2-gradient", a->p2_gradient,
-                    "sgm: P2 G / (G + |dI|) along paths, grey levels (0: constant P2)");
+                    "sgm: P2 G / (G + |dI|) along paths, grey levels (0: constant P2)")
+        ->capture_default_str();
     cmd->add_option("--gamma-c", a->gamma_c, "asw colour gamma, grey levels")
         ->check(CLI::PositiveNumber)->capture_default_str();
     a->gamma_p_opt = cmd->add_option("--gamma-p", a->gamma_p, "asw proximity gamma, px (window / 2)")

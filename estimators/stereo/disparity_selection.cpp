@@ -16,7 +16,9 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-double refine(double cm, double c0, double cp, Subpixel mode) {
+}  // namespace
+
+double subpixel_offset(double cm, double c0, double cp, Subpixel mode) {
     double delta = 0.0;
     if (mode == Subpixel::kParabola) {
         const double den = cm - 2.0 * c0 + cp;
@@ -27,8 +29,6 @@ double refine(double cm, double c0, double cp, Subpixel mode) {
     }
     return std::clamp(delta, -0.5, 0.5);
 }
-
-}  // namespace
 
 template <typename T>
 DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options) {
@@ -54,12 +54,12 @@ DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& o
                 if (std::isfinite(second) && second > 0.0) conf = static_cast<float>(1.0 - cb / second);
                 out.confidence[i] = std::max(conf, 0.0f);
                 if (options.uniqueness > 0.0 && std::isfinite(second) &&
-                    cb > (1.0 - options.uniqueness) * second) {
+                    cb >= (1.0 - options.uniqueness) * second) {
                     continue;
                 }
                 double disparity = best;
                 if (best > 0 && best < n - 1) {
-                    disparity += refine(c[best - 1], cb, c[best + 1], options.subpixel);
+                    disparity += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
                 }
                 out.disparity[i] = static_cast<float>(disparity);
             }
@@ -69,23 +69,23 @@ DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& o
 }
 
 template <typename T>
-std::vector<float> right_view_disparity(const Volume<T>& volume) {
+std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpixel) {
     const int w = volume.width, h = volume.height, nd = volume.disparities;
     std::vector<float> out(static_cast<std::size_t>(w) * h, kInf);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             for (int x = 0; x < w; ++x) {
                 const int n = std::min(nd, w - x);
+                auto cost = [&](int d) { return volume.at(x + d, y)[d]; };
                 int best = 0;
-                T best_cost = volume.at(x, y)[0];
                 for (int d = 1; d < n; ++d) {
-                    const T c = volume.at(x + d, y)[d];
-                    if (c < best_cost) {
-                        best_cost = c;
-                        best = d;
-                    }
+                    if (cost(d) < cost(best)) best = d;
                 }
-                out[static_cast<std::size_t>(y) * w + x] = static_cast<float>(best);
+                double disparity = best;
+                if (best > 0 && best < n - 1) {
+                    disparity += subpixel_offset(cost(best - 1), cost(best), cost(best + 1), subpixel);
+                }
+                out[static_cast<std::size_t>(y) * w + x] = static_cast<float>(disparity);
             }
         }
     });
@@ -94,7 +94,7 @@ std::vector<float> right_view_disparity(const Volume<T>& volume) {
 
 template DisparityMap select_disparity(const Volume<float>&, const SelectionOptions&);
 template DisparityMap select_disparity(const Volume<std::uint16_t>&, const SelectionOptions&);
-template std::vector<float> right_view_disparity(const Volume<float>&);
-template std::vector<float> right_view_disparity(const Volume<std::uint16_t>&);
+template std::vector<float> right_view_disparity(const Volume<float>&, Subpixel);
+template std::vector<float> right_view_disparity(const Volume<std::uint16_t>&, Subpixel);
 
 }  // namespace depthsim::estimators::stereo

@@ -25,6 +25,10 @@ namespace depthsim::estimators::stereo {
 /// How the integer winner is refined.
 enum class Subpixel { kNone, kParabola, kEquiangular };
 
+/// The offset of the fitted minimum from the middle of three costs c(d*-1), c(d*), c(d*+1),
+/// clamped to [-0.5, 0.5]; 0 for kNone or a degenerate fit.
+double subpixel_offset(double cm, double c0, double cp, Subpixel mode);
+
 /// The winner-takes-all result per pixel, row-major.
 struct DisparityMap {
     int width = 0;
@@ -40,7 +44,8 @@ struct DisparityMap {
 /// Selection options.
 struct SelectionOptions {
     Subpixel subpixel = Subpixel::kParabola;
-    /// A pixel is invalid unless c_best <= (1 - uniqueness) c_second; 0 disables the test.
+    /// A pixel is invalid unless c_best < (1 - uniqueness) c_second (so a tie, e.g. all costs
+    /// 0 on a textureless patch, is invalid); 0 disables the test.
     double uniqueness = 0.0;
 };
 
@@ -49,9 +54,10 @@ struct SelectionOptions {
 template <typename T>
 DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options);
 
-/// The right view's integer disparity from the left-reference volume: for right pixel x the
-/// d minimising S(x + d, d) with x + d inside the left image (Hirschmueller 2008, 3.5).
+/// The right view's disparity from the left-reference volume: for right pixel x the d
+/// minimising S(x + d, d) with x + d inside the left image (Hirschmueller 2008, 3.5), refined
+/// like the left view's along that diagonal.
 template <typename T>
-std::vector<float> right_view_disparity(const Volume<T>& volume);
+std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpixel);
 
 }  // namespace depthsim::estimators::stereo

@@ -8,7 +8,9 @@
 // | census W x H    | census  | 9 x 7                   | odd, W H - 1 <= 64                   |
 // | truncation      | ad, bt  | 40 grey levels          | > 0                                  |
 // | P1, P2          | sgm     | census 8, 96; ad/bt 4, 48 | 0 <= P1 <= P2, C_max + P2 <= 8191  |
-// | p2_gradient     | sgm     | 0 (constant P2)         | >= 0 grey levels                     |
+// | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2)                |
+// | subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      |
+// | refine_window   | all     | sgm 5, else 0           | 0 (fit on aggregated costs) or odd   |
 // | uniqueness      | all     | 0 (off)                 | [0, 1)                               |
 // | lr_tolerance    | all     | 1 px                    | >= 0                                 |
 
@@ -87,12 +89,19 @@ CostVolume16 sgm_volume(const GreyImage& left, const GreyImage& right, const Ste
 }
 
 template <typename T>
-StereoResult finish(const Volume<T>& volume, const GreyImage& left, const StereoOptions& o) {
-    DisparityMap map = select_disparity(volume, SelectionOptions{o.subpixel, o.uniqueness});
+StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
+                    const StereoOptions& o) {
+    const bool on_images = *o.refine_window > 0;
+    DisparityMap map = select_disparity(
+        volume, SelectionOptions{on_images ? Subpixel::kNone : *o.subpixel, o.uniqueness});
+    if (on_images && *o.subpixel != Subpixel::kNone) {
+        refine_on_images(map.disparity, left, right, *o.refine_window, RefinementCost::kSad,
+                         *o.subpixel);
+    }
     StereoResult result{map.width, map.height, std::move(map.disparity),
                         std::move(map.confidence), {}, 0, 0};
     if (o.lr_check) {
-        result.lr_rejected = left_right_check(result.disparity, right_view_disparity(volume),
+        result.lr_rejected = left_right_check(result.disparity, right_view_disparity(volume, *o.subpixel),
                                               result.width, result.height, o.lr_tolerance_px);
     }
     result.valid.resize(result.disparity.size());
@@ -147,6 +156,15 @@ StereoOptions resolve(const StereoOptions& options) {
         throw sim::UsageError(fmt::format("--truncation: must be in (0, 4096] grey levels, got {}",
                                           o.truncation));
     }
+    if (!o.subpixel) {
+        o.subpixel = *o.cost == MatchingCost::kNcc ? Subpixel::kParabola : Subpixel::kEquiangular;
+    }
+    if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? 5 : 0;
+    if (*o.refine_window < 0 || *o.refine_window > 101 ||
+        (*o.refine_window > 0 && *o.refine_window % 2 == 0)) {
+        throw sim::UsageError(fmt::format("--refine-window: must be 0 or odd in [1, 101], got {}",
+                                          *o.refine_window));
+    }
     if (o.gaussian_sigma_px <= 0.0) o.gaussian_sigma_px = *o.window / 4.0;
     if (!o.asw_gamma_p) o.asw_gamma_p = *o.window / 2.0;
     if (!(o.uniqueness >= 0.0 && o.uniqueness < 1.0)) {
@@ -165,16 +183,17 @@ StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
                           const StereoOptions& o) {
     DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
              left.width, left.height, right.width, right.height);
-    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p, "options not resolved");
+    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window,
+             "options not resolved");
     switch (o.method) {
-        case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, o);
+        case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o);
         case StereoMethod::kAsw: {
             const CostVolume raw = pixel_cost(left, right, o);
             return finish(asw_aggregate(raw, left, right,
                                         AswParams{*o.window, o.asw_gamma_c, *o.asw_gamma_p}),
-                          left, o);
+                          left, right, o);
         }
-        case StereoMethod::kSgm: return finish(sgm_volume(left, right, o), left, o);
+        case StereoMethod::kSgm: return finish(sgm_volume(left, right, o), left, right, o);
     }
     return {};
 }
@@ -212,7 +231,8 @@ nlohmann::json to_json(const StereoOptions& o) {
     nlohmann::json j = {{"method", to_string(o.method)},
                         {"max_disp", o.max_disparity},
                         {"cost", o.cost ? to_string(*o.cost) : "default"},
-                        {"subpixel", to_string(o.subpixel)},
+                        {"subpixel", o.subpixel ? to_string(*o.subpixel) : "default"},
+                        {"refine_window_px", o.refine_window.value_or(0)},
                         {"uniqueness", o.uniqueness},
                         {"lr_check", o.lr_check},
                         {"lr_tolerance_px", o.lr_tolerance_px},

@@ -14,6 +14,7 @@
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
 #include "estimators/stereo/occlusion_fill.h"
+#include "estimators/stereo/subpixel_refinement.h"
 
 #include <nlohmann/json.hpp>
 
@@ -42,10 +43,15 @@ struct StereoOptions {
     float truncation = 40.0f;                     ///< AD/BT truncation, grey levels
     std::optional<int> p1;                        ///< sgm; default 8 (census), 4 (ad/bt)
     std::optional<int> p2;                        ///< sgm; default 96 (census), 48 (ad/bt)
-    double p2_gradient = 0.0;                     ///< sgm; see SgmParams
+    double p2_gradient = 10.0;                    ///< sgm; see SgmParams (0: constant P2)
     double asw_gamma_c = 10.0;                    ///< asw; grey levels
     std::optional<double> asw_gamma_p;            ///< asw; default window / 2
-    Subpixel subpixel = Subpixel::kParabola;
+    /// The sub-pixel fit; default equiangular for the L1-like costs (sad, ad, bt, census),
+    /// parabola for ncc (see disparity_selection.h and subpixel_refinement.h).
+    std::optional<Subpixel> subpixel;
+    /// > 0: fit on the window SAD of the images over this odd window instead of the
+    /// aggregated costs (subpixel_refinement.h); default 5 for sgm, 0 (off) for bm and asw.
+    std::optional<int> refine_window;
     double uniqueness = 0.0;
     bool lr_check = true;
     double lr_tolerance_px = 1.0;
