@@ -1,7 +1,7 @@
 // depthsim estimate stereo --method {bm,sgm,asw} --left L --right R --max-disp N [--out D.pfm]
 //     [--cost C] [--window N] [--census-window WxH] [--aggregation box|gaussian] [--sigma S]
 //     [--truncation T] [--p1 P] [--p2 P] [--p2-gradient G] [--gamma-c G] [--gamma-p G]
-//     [--subpixel none|parabola|equiangular] [--uniqueness U] [--lr-tolerance T]
+//     [--subpixel none|parabola|equiangular] [--refine-window N] [--uniqueness U] [--lr-tolerance T]
 //     [--no-lr-check] [--fill] [--channel NAME] [--threads N]
 //
 // Reads a rectified pair (PNG or any image OpenImageIO reads, or depthsim frame EXRs, see
@@ -39,14 +39,14 @@ namespace {
 struct StereoArgs {
     std::string left, right, out, channel;
     std::string method = "sgm";
-    std::string cost, census_window = "9x7", aggregation = "box", subpixel = "parabola";
+    std::string cost, census_window = "9x7", aggregation = "box", subpixel;
     int max_disp = 0;
-    int window = 0, p1 = 0, p2 = 0, threads = 0;
+    int window = 0, p1 = 0, p2 = 0, refine_window = 0, threads = 0;
     double sigma = 0.0, truncation = 40.0, p2_gradient = 10.0, gamma_c = 10.0, gamma_p = 0.0;
     double uniqueness = 0.0, lr_tolerance = 1.0;
     bool no_lr_check = false, fill = false;
     CLI::Option *window_opt = nullptr, *p1_opt = nullptr, *p2_opt = nullptr,
-                *gamma_p_opt = nullptr;
+                *gamma_p_opt = nullptr, *refine_opt = nullptr;
 };
 
 const std::map<std::string, stereo::StereoMethod> kMethods = {
@@ -89,7 +89,8 @@ stereo::StereoOptions options_from(const StereoArgs& a, int width) {
     o.p2_gradient = a.p2_gradient;
     o.asw_gamma_c = a.gamma_c;
     if (a.gamma_p_opt->count() > 0) o.asw_gamma_p = a.gamma_p;
-    o.subpixel = kSubpixel.at(a.subpixel);
+    if (!a.subpixel.empty()) o.subpixel = kSubpixel.at(a.subpixel);
+    if (a.refine_opt->count() > 0) o.refine_window = a.refine_window;
     o.uniqueness = a.uniqueness;
     o.lr_check = !a.no_lr_check;
     o.lr_tolerance_px = a.lr_tolerance;
@@ -226,8 +227,12 @@ void add_stereo_subcommand(CLI::App& estimate, int& exit_code) {
         ->check(CLI::PositiveNumber)->capture_default_str();
     a->gamma_p_opt = cmd->add_option("--gamma-p", a->gamma_p, "asw proximity gamma, px (window / 2)")
         ->check(CLI::PositiveNumber);
-    cmd->add_option("--subpixel", a->subpixel, "none, parabola or equiangular")
-        ->check(CLI::IsMember(keys(kSubpixel)))->capture_default_str();
+    cmd->add_option("--subpixel", a->subpixel,
+                    "none, parabola or equiangular (default: equiangular; ncc: parabola)")
+        ->check(CLI::IsMember(keys(kSubpixel)));
+    a->refine_opt = cmd->add_option("--refine-window", a->refine_window,
+                                    "Sub-pixel fit on the images' window SAD, odd px; 0: on the "
+                                    "aggregated costs (default: sgm 5, else 0)");
     cmd->add_option("--uniqueness", a->uniqueness, "Invalid unless best <= (1 - U) second best");
     cmd->add_option("--lr-tolerance", a->lr_tolerance, "Left-right check tolerance, px")
         ->capture_default_str();

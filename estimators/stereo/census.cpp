@@ -8,9 +8,38 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <bit>
 
 namespace depthsim::estimators::stereo {
+
+namespace {
+
+// The image with `rx` columns and `ry` rows of its border repeated on each side, so the
+// window loops need no clamping.
+std::vector<float> padded(const GreyImage& image, int rx, int ry) {
+    const int pw = image.width + 2 * rx, ph = image.height + 2 * ry;
+    std::vector<float> out(static_cast<std::size_t>(pw) * ph);
+    for (int y = 0; y < ph; ++y) {
+        const int sy = std::clamp(y - ry, 0, image.height - 1);
+        for (int x = 0; x < pw; ++x) {
+            out[static_cast<std::size_t>(y) * pw + x] = image.at(std::clamp(x - rx, 0, image.width - 1), sy);
+        }
+    }
+    return out;
+}
+
+// Popcount by bit slicing (Hacker's Delight 5-1) instead of std::popcount: the x86-64 baseline
+// has no POPCNT instruction, and this form vectorises over the disparities with SSE2.
+inline std::uint16_t popcount64(std::uint64_t v) {
+    v = v - ((v >> 1) & 0x5555555555555555ull);
+    v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+    v = (v + (v >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    v += v >> 8;
+    v += v >> 16;
+    v += v >> 32;
+    return static_cast<std::uint16_t>(v & 0x7F);
+}
+
+}  // namespace
 
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
                                             int window_height) {
@@ -19,21 +48,33 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
              "census window {}x{}", window_width, window_height);
     const int w = image.width, h = image.height;
     const int rx = window_width / 2, ry = window_height / 2;
+    const int pw = w + 2 * rx;
+    const int n = window_width * window_height - 1;
+    const std::vector<float> pad = padded(image, rx, ry);
     std::vector<std::uint64_t> out(static_cast<std::size_t>(w) * h);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+        // The first 32 neighbours go into `first`, the rest into `rest`, 32-bit lanes that
+        // vectorise with the float comparisons; joined, the first neighbour is bit n - 1.
+        std::vector<std::uint32_t> first(w), rest(w);
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            for (int x = 0; x < w; ++x) {
-                const float centre = image.at(x, y);
-                std::uint64_t bits = 0;
-                for (int j = -ry; j <= ry; ++j) {
-                    const int yy = std::clamp(y + j, 0, h - 1);
-                    for (int i = -rx; i <= rx; ++i) {
-                        if (i == 0 && j == 0) continue;
-                        const int xx = std::clamp(x + i, 0, w - 1);
-                        bits = (bits << 1) | (image.at(xx, yy) < centre ? 1u : 0u);
+            std::fill(first.begin(), first.end(), 0u);
+            std::fill(rest.begin(), rest.end(), 0u);
+            const float* centre = pad.data() + static_cast<std::size_t>(y + ry) * pw + rx;
+            int bit = 0;
+            for (int j = -ry; j <= ry; ++j) {
+                for (int i = -rx; i <= rx; ++i) {
+                    if (i == 0 && j == 0) continue;
+                    const float* nb = pad.data() + static_cast<std::size_t>(y + ry + j) * pw + rx + i;
+                    std::uint32_t* bits = bit < 32 ? first.data() : rest.data();
+                    for (int x = 0; x < w; ++x) {
+                        bits[x] = (bits[x] << 1) | (nb[x] < centre[x] ? 1u : 0u);
                     }
+                    ++bit;
                 }
-                out[static_cast<std::size_t>(y) * w + x] = bits;
+            }
+            std::uint64_t* o = out.data() + static_cast<std::size_t>(y) * w;
+            for (int x = 0; x < w; ++x) {
+                o[x] = n > 32 ? (static_cast<std::uint64_t>(first[x]) << (n - 32)) | rest[x] : first[x];
             }
         }
     });
@@ -55,9 +96,9 @@ CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disp
                 std::uint16_t* c = out.at(x, y);
                 const int direct = std::min(disparities, x + 1);
                 for (int d = 0; d < direct; ++d) {
-                    c[d] = static_cast<std::uint16_t>(std::popcount(l[x] ^ r[x - d]));
+                    c[d] = popcount64(l[x] ^ r[x - d]);
                 }
-                const auto edge = static_cast<std::uint16_t>(std::popcount(l[x] ^ r[0]));
+                const std::uint16_t edge = popcount64(l[x] ^ r[0]);
                 for (int d = direct; d < disparities; ++d) c[d] = edge;
             }
         }
