@@ -5,6 +5,7 @@
 #include "scenes/asset_error.h"
 #include "scenes/gltf_import.h"
 #include "scenes/shapes.h"
+#include "scenes/texture_block.h"
 #include "scenes/transform_block.h"
 
 namespace depthsim::scenes {
@@ -21,8 +22,17 @@ sim::Material read_material(const sim::Params& block, const std::string& default
               : model == "mirror"   ? sim::SurfaceModel::kMirror
               : model == "absorber" ? sim::SurfaceModel::kAbsorber
                                     : sim::SurfaceModel::kGltf;
-    const Vec3d color = block.vec3("base_color", Vec3d::Constant(0.8), Range::closed(0.0, 1.0));
-    m.base_color = sim::Vec4d(color.x(), color.y(), color.z(), 1.0);
+    if (const auto texture = block.optional_object("texture")) {
+        if (block.has("base_color")) {
+            block.fail("base_color", "cannot be given with \"texture\" (its color0 and color1 "
+                                     "are the base colour)");
+        }
+        m.procedural = read_procedural_texture(*texture);
+    } else {
+        const Vec3d color =
+            block.vec3("base_color", Vec3d::Constant(0.8), Range::closed(0.0, 1.0));
+        m.base_color = sim::Vec4d(color.x(), color.y(), color.z(), 1.0);
+    }
     m.roughness = block.number("roughness", 0.5, Range::closed(0.0, 1.0));
     m.metallic = block.number("metallic", 0.0, Range::closed(0.0, 1.0));
     if (block.has("nir_reflectance")) {

@@ -23,8 +23,8 @@ void read_asset(const sim::Params& block, std::size_t index,
 /// Reads one element of "lights".
 void read_light(const sim::Params& block, sim::SceneDesc& world);
 
-/// Reads a "material" block (name, model, base_color, roughness, metallic,
-/// nir_reflectance, emission_w_m2_sr, emission_nir_w_m2_sr).
+/// Reads a "material" block (name, model, base_color or a procedural texture,
+/// roughness, metallic, nir_reflectance, emission_w_m2_sr, emission_nir_w_m2_sr).
 sim::Material read_material(const sim::Params& block, const std::string& default_name);
 
 }  // namespace depthsim::scenes

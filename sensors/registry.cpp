@@ -1,6 +1,7 @@
 #include "sensors/registry.h"
 
 #include "sensors/camera/camera_sensor.h"
+#include "sensors/stereo/stereo_sensor.h"
 #include "sensors/tof/cw_tof_sensor.h"
 #include "sensors/tof/pulsed_tof_sensor.h"
 
@@ -21,6 +22,7 @@ struct Entry {
 // One line per sensor family.
 constexpr std::array kSensorTypes = {
     Entry{"camera", &make_camera_sensor},
+    Entry{"stereo", &make_stereo_sensor},
     Entry{"tof_cw", &make_cw_tof_sensor},
     Entry{"tof_pulsed", &make_pulsed_tof_sensor},
 };

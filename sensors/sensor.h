@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -46,6 +47,14 @@ class Sensor {
     /// Renders one frame; throws sim::Error on failure. Thread-safe.
     virtual std::vector<SensorFrame> capture(const sim::Scene& scene,
                                              const FrameRequest& request) const = 0;
+    /// Writes files of a captured frame that are not frames (e.g. a dataset layout such
+    /// as the stereo rig's Middlebury export) under `sensor_dir` (OUT/<name>), each set
+    /// all or none; returns the paths written. Throws IoError. Most sensors write none.
+    virtual std::vector<std::filesystem::path> write_exports(
+        const std::vector<SensorFrame>& /*frames*/, const std::filesystem::path& /*sensor_dir*/,
+        std::int64_t /*frame*/) const {
+        return {};
+    }
 };
 
 }  // namespace depthsim::sensors

@@ -442,21 +442,43 @@ SurfaceHit Scene::sphere_surface(const Ray& ray, const RayHit& hit, const Sphere
     return out;
 }
 
+Vec3d Scene::texture_point(const SurfaceHit& hit, TextureSpace space) const {
+    switch (space) {
+        case TextureSpace::kWorld:
+            return hit.position;
+        case TextureSpace::kObject:
+            return m_frames[hit.instance].object_from_world * hit.position;
+        case TextureSpace::kUv:
+        default:
+            return Vec3d(hit.texcoords[0].x(), hit.texcoords[0].y(), 0.0);
+    }
+}
+
 SurfaceMaterial Scene::material_at(const SurfaceHit& hit) const {
     const Material& m = m_desc.materials[hit.material];
     const auto lookup = [&](const TextureRef& ref) {
         return sample_texture(m_desc.textures[ref.texture], ref, hit.texcoords[ref.texcoord]);
     };
-    Vec4d base = m.base_color.cwiseProduct(hit.vertex_color);
+    Vec4d base = m.base_color;
+    double roughness = m.roughness;
+    double nir_reflectance = m.nir_reflectance;
+    if (m.procedural.active()) {
+        const ProceduralTexture& p = m.procedural;
+        const double t = procedural_value(p, texture_point(hit, p.space));
+        base.head<3>() = (1.0 - t) * p.color0 + t * p.color1;
+        if (p.mix_roughness) roughness = (1.0 - t) * p.roughness.x() + t * p.roughness.y();
+        if (p.mix_nir) nir_reflectance = (1.0 - t) * p.nir_reflectance.x() + t * p.nir_reflectance.y();
+    }
+    base = base.cwiseProduct(hit.vertex_color);
     if (m.base_color_texture.valid()) base = base.cwiseProduct(lookup(m.base_color_texture));
     SurfaceMaterial out;
     out.bsdf.model = m.model;
     out.bsdf.base_color = make_spectrum(base.x(), base.y(), base.z(), 0.0);
-    out.bsdf.base_color[kNir] = std::isnan(m.nir_reflectance) ? luminance(out.bsdf.base_color)
-                                                              : m.nir_reflectance;
+    out.bsdf.base_color[kNir] = std::isnan(nir_reflectance) ? luminance(out.bsdf.base_color)
+                                                            : nir_reflectance;
     out.alpha = base.w();
     out.bsdf.metallic = m.metallic;
-    out.bsdf.roughness = m.roughness;
+    out.bsdf.roughness = roughness;
     if (m.metallic_roughness_texture.valid()) {
         const Vec4d mr = lookup(m.metallic_roughness_texture);
         out.bsdf.roughness *= mr.y();

@@ -87,6 +87,10 @@ class Scene {
 
     /// Evaluates the hit's material and textures.
     SurfaceMaterial material_at(const SurfaceHit& hit) const;
+    /// The point where a procedural texture in `space` is evaluated for `hit`:
+    /// (u, v, 0) of TEXCOORD_0, or the hit position in its instance's object frame
+    /// or in the world (m). Needs hit.instance for the object frame.
+    Vec3d texture_point(const SurfaceHit& hit, TextureSpace space) const;
 
   private:
     struct InstanceFrames {

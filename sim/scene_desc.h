@@ -10,6 +10,7 @@
 #include "sim/bsdf.h"
 #include "sim/camera_model.h"
 #include "sim/math.h"
+#include "sim/procedural_texture.h"
 #include "sim/spectrum.h"
 
 #include <array>
@@ -49,6 +50,9 @@ struct Material {
     SurfaceModel model = SurfaceModel::kGltf;  // or the limiting cases for tests
     Vec4d base_color{1.0, 1.0, 1.0, 1.0};  // linear RGBA
     TextureRef base_color_texture;         // RGBA, multiplies base_color
+    /// A procedural pattern (sim/procedural_texture.h); when active its colours replace
+    /// the RGB of base_color (vertex colours and base_color_texture still multiply).
+    ProceduralTexture procedural;
     double metallic = 0.0;                 // [0, 1]
     double roughness = 1.0;                // [0, 1], perceptual (alpha = roughness^2)
     TextureRef metallic_roughness_texture; // G = roughness, B = metallic

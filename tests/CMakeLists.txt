@@ -2,7 +2,7 @@
 # which report and never fail on time.
 find_package(GTest CONFIG REQUIRED)
 # OpenCV is a reference implementation for tests only (never linked by the product).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
 include(GoogleTest)
 
 set(DEPTHSIM_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -22,7 +22,7 @@ function(depthsim_test_suite folder)
         DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}"
         DEPTHSIM_SOURCE_DIR="${DEPTHSIM_SOURCE_ROOT}"
         DEPTHSIM_BINARY="$<TARGET_FILE:depthsim>")
-    if(folder STREQUAL "tools")
+    if(folder STREQUAL "tools" OR folder STREQUAL "sensors")
         add_dependencies(${target} depthsim)  # these tests run the CLI
     endif()
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -160,7 +160,8 @@ void run_render(const RenderArgs& args) {
             request.time_s = static_cast<double>(f) / loaded.file.frames.rate_hz;
             request.seed = seed;
             request.sensor_index = static_cast<std::uint32_t>(s);
-            for (sensors::SensorFrame& view : sensor.capture(scene, request)) {
+            std::vector<sensors::SensorFrame> views = sensor.capture(scene, request);
+            for (sensors::SensorFrame& view : views) {
                 nlohmann::json& meta = view.frame.metadata();
                 meta["seed"] = seed;
                 meta["program"] = {{"name", "depthsim"}, {"version", DEPTHSIM_VERSION}};
@@ -172,6 +173,9 @@ void run_render(const RenderArgs& args) {
                 for (fs::path& p : sim::write_frame_files(view.frame, dir, f, view.suffix)) {
                     written[dir.string()].push_back(std::move(p));
                 }
+            }
+            for (fs::path& p : sensor.write_exports(views, out / sensor.name(), f)) {
+                written[p.parent_path().string()].push_back(std::move(p));
             }
             progress.update(++done, fmt::format("frame {} {}", f, sensor.name()));
         }

@@ -59,7 +59,7 @@ TEST(SceneSchema, RejectsWhatTheLoaderRejects) {
     const std::string camera = R"({"name": "c", "type": "camera", "width": 8, "height": 8,
         "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},
         "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}})";
-    const std::vector<std::pair<std::string, std::string>> cases = {
+    std::vector<std::pair<std::string, std::string>> cases = {
         {"valid", R"({"sensors": [)" + camera + "]}"},
         {"unknown_top_key", R"({"sensor": [], "sensors": [)" + camera + "]}"},
         {"no_sensors", R"({"objects": []})"},
@@ -80,9 +80,26 @@ TEST(SceneSchema, RejectsWhatTheLoaderRejects) {
         {"point_light_without_power",
          R"({"lights": [{"type": "point", "position_m": [0, 0, 0]}], "sensors": [)" + camera + "]}"},
     };
+    const std::string rig = R"({"name": "r", "type": "stereo", "width": 8, "height": 8,
+        "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},
+        "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]})";
+    const std::vector<std::pair<std::string, std::string>> stereo_cases = {
+        {"valid_rig", R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "middlebury": true}]})"},
+        {"valid_texture", R"({"objects": [{"shape": "plane", "size_m": [1, 1], "material":
+            {"texture": {"type": "stripes", "axis": "v", "duty": 0.2}}}], "sensors": [)" + camera + "]}"},
+        {"rig_without_baseline", R"({"sensors": [)" + rig + "}]}"},
+        {"rig_unknown_key", R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "verge": 1}]})"},
+        {"rig_disc_unknown_key",
+         R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "disc": {"gap": 1}}]})"},
+        {"texture_with_base_color", R"({"objects": [{"shape": "plane", "size_m": [1, 1], "material":
+            {"base_color": [1, 1, 1], "texture": {"type": "checker"}}}], "sensors": [)" + camera + "]}"},
+        {"texture_unknown_type", R"({"objects": [{"shape": "plane", "size_m": [1, 1], "material":
+            {"texture": {"type": "dots"}}}], "sensors": [)" + camera + "]}"},
+    };
+    for (const auto& [name, text] : stereo_cases) cases.emplace_back(name, text);
     for (const auto& [name, text] : cases) {
         const Validation v = validate({dir.write(name + ".json", text)});
-        EXPECT_EQ(v.exit_code, name == "valid" ? 0 : 1) << name << ": " << v.output;
+        EXPECT_EQ(v.exit_code, name.starts_with("valid") ? 0 : 1) << name << ": " << v.output;
     }
 }
 

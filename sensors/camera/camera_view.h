@@ -1,0 +1,79 @@
+#pragma once
+// One camera view: the camera block's settings (everything but the sensor type)
+// and the rendering of one frame of it — image, raw DN, ground truth and the
+// camera sidecar keys. Shared by the "camera" sensor and every view of a
+// "stereo" rig (sensors/stereo/stereo_sensor.cpp).
+
+#include "sensors/camera/camera_image.h"
+#include "sensors/camera/camera_params.h"
+#include "sensors/camera/lens.h"
+#include "sensors/pixel/pixel_model.h"
+#include "sensors/pixel/sensor_array.h"
+#include "sensors/sensor.h"
+#include "sim/camera_model.h"
+#include "sim/frame.h"
+#include "sim/math.h"
+#include "sim/params.h"
+#include "sim/scene.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace depthsim::sensors {
+
+/// A camera block read into values (sensors/camera/camera_sensor.cpp lists the keys).
+struct CameraSettings {
+    CameraConfig camera;
+    Lens lens;
+    SensorArray array;
+    PixelModelParams pixel;
+    ImageSettings image;
+    bool render_image = true;
+    bool ground_truth = true;
+    bool fpn_maps = false;
+};
+
+/// Reads every key of a camera block except "type" (name, size, intrinsics,
+/// distortion, pose, lens, pixel, exposure_s, render, image, ground_truth, fpn_maps),
+/// recording the defaults; the caller reads its own keys and calls finish(). Throws
+/// ConfigError.
+CameraSettings read_camera_settings(const sim::Params& block);
+
+/// The "render" block's values as the sidecar records them.
+nlohmann::json render_json(const ImageSettings& settings);
+
+/// Renders frames of one camera at a fixed pose. Immutable; thread-safe.
+class CameraView {
+  public:
+    /// `settings.camera.world_from_camera` is the view's pose; `settings.pixel`'s
+    /// serial number keys its fixed-pattern noise.
+    explicit CameraView(CameraSettings settings);
+
+    const CameraSettings& settings() const { return m_s; }
+    const sim::CameraModel& model() const { return m_model; }
+    const sim::Affine3d& world_from_camera() const { return m_s.camera.world_from_camera; }
+    std::uint32_t max_dn() const { return m_pixel_model.max_dn(); }
+
+    /// Renders the view's frame: radiance, raw and electrons (if the image is on) with
+    /// every random number drawn from `stream` (a sensor's stream id, sim/rng.h), and
+    /// ground truth (if on), filling `points_cam` with each pixel's camera-frame surface
+    /// point in double precision (+inf where none) when given.
+    sim::Frame render(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
+                      std::vector<sim::Vec3d>* points_cam = nullptr) const;
+
+    /// Writes the camera sidecar keys (sensor_type "camera"; the caller may change it).
+    void describe(const FrameRequest& request, nlohmann::json& meta) const;
+
+  private:
+    void add_image(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
+                   sim::Frame& frame) const;
+    void add_circle_of_confusion(sim::Frame& frame) const;
+
+    CameraSettings m_s;
+    sim::CameraModel m_model;
+    PixelModel m_pixel_model;
+};
+
+}  // namespace depthsim::sensors

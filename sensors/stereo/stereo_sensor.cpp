@@ -1,0 +1,220 @@
+// "type": "stereo" — a rig of two or more identical cameras sharing one camera
+// block (every key of "camera": sensors/camera/camera_sensor.cpp), `pose` being
+// the left camera's. View k sits at k * baseline_m along the left camera's +x;
+// views are named left, right, cam2, cam3, … and written to OUT/<rig>/<view>/.
+// Pairs: left with right, and view k >= 1 with view k - 1 (its left neighbour).
+//
+// | key                | type   | unit | default  | range / meaning                          |
+// |--------------------|--------|------|----------|------------------------------------------|
+// | baseline_m         | number | m    | required | > 0, centre spacing of adjacent views    |
+// | cameras            | int    |      | 2        | 2..16 views                              |
+// | right_rotation_deg | [3]    | deg  | 0 0 0    | right camera's rotation in the left      |
+// |                    |        |      |          | camera frame, Rz Ry Rx (a verged rig)    |
+// | disc               | object |      |          | gap_px (2, > 0), width_px (9, odd 1..99) |
+// | middlebury         | bool   |      | false    | also write OUT/<rig>/middlebury/<frame>/ |
+// | middlebury_image   | string |      | "raw"    | raw (grey DN) or radiance (sRGB)         |
+//
+// A rig is rectified when it has no rotation and zero distortion (the default);
+// only then are `disparity` and `mask.disc` written, and Middlebury needs it.
+// Randomness: view k draws from stream sensor_index + 65536 k and its fixed-pattern
+// noise from serial_number + k, so views have independent noise.
+
+#include "sensors/stereo/stereo_sensor.h"
+
+#include "sensors/camera/camera_view.h"
+#include "sensors/stereo/middlebury_export.h"
+#include "sensors/stereo/stereo_masks.h"
+#include "sim/frame_io.h"
+#include "sim/pose.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <string>
+
+namespace depthsim::sensors {
+
+namespace {
+
+using sim::Range;
+using sim::Vec3d;
+
+struct RigSettings {
+    double baseline_m = 0.0;
+    int cameras = 2;
+    Vec3d right_rotation_deg = Vec3d::Zero();
+    double disc_gap_px = 2.0;
+    int disc_width_px = 9;
+    bool middlebury = false;
+    MiddleburyImage middlebury_image = MiddleburyImage::kRaw;
+    bool rectified = true;
+};
+
+std::string view_name(int k) {
+    return k == 0 ? "left" : k == 1 ? "right" : fmt::format("cam{}", k);
+}
+
+int pair_of(int k) { return k == 0 ? 1 : k - 1; }
+
+sim::Affine3d left_from_view(const RigSettings& rig, int k) {
+    sim::Affine3d t = sim::Affine3d::Identity();
+    t.translation() = Vec3d(k * rig.baseline_m, 0.0, 0.0);
+    if (k == 1) {
+        const Vec3d r = rig.right_rotation_deg;
+        t.linear() = (Eigen::AngleAxisd(sim::radians(r.z()), Vec3d::UnitZ()) *
+                      Eigen::AngleAxisd(sim::radians(r.y()), Vec3d::UnitY()) *
+                      Eigen::AngleAxisd(sim::radians(r.x()), Vec3d::UnitX()))
+                         .toRotationMatrix();
+    }
+    return t;
+}
+
+class StereoSensor final : public Sensor {
+  public:
+    StereoSensor(const CameraSettings& camera, RigSettings rig, nlohmann::json resolved)
+        : m_name(camera.camera.name), m_rig(std::move(rig)), m_resolved(std::move(resolved)) {
+        for (int k = 0; k < m_rig.cameras; ++k) {
+            CameraSettings s = camera;
+            s.camera.world_from_camera = camera.camera.world_from_camera * left_from_view(m_rig, k);
+            s.pixel.serial_number = camera.pixel.serial_number + static_cast<std::uint64_t>(k);
+            m_views.emplace_back(std::move(s));
+        }
+    }
+
+    std::string_view type_name() const override { return "stereo"; }
+    const std::string& name() const override { return m_name; }
+
+    std::vector<SensorFrame> capture(const sim::Scene& scene,
+                                     const FrameRequest& request) const override {
+        const int n = m_rig.cameras;
+        const bool truth = m_views[0].settings().ground_truth;
+        std::vector<std::vector<Vec3d>> points(n);
+        std::vector<SensorFrame> out;
+        for (int k = 0; k < n; ++k) {
+            const std::uint32_t stream = request.sensor_index + 65536u * static_cast<std::uint32_t>(k);
+            out.push_back({view_name(k),
+                           m_views[k].render(scene, request, stream, truth ? &points[k] : nullptr),
+                           ""});
+        }
+        for (int k = 0; k < n; ++k) {
+            sim::Frame& frame = out[k].frame;
+            if (truth) add_stereo_truth(scene, k, points[k], frame);
+            describe(k, frame.metadata());
+        }
+        return out;
+    }
+
+    std::vector<std::filesystem::path> write_exports(const std::vector<SensorFrame>& frames,
+                                                     const std::filesystem::path& sensor_dir,
+                                                     std::int64_t frame) const override {
+        if (!m_rig.middlebury) return {};
+        const CameraSettings& s = m_views[0].settings();
+        MiddleburyPair pair;
+        pair.left = &frames.at(0).frame;
+        pair.right = &frames.at(1).frame;
+        pair.cam0 = s.camera.intrinsics;
+        pair.cam1 = m_views[1].settings().camera.intrinsics;
+        pair.baseline_m = m_rig.baseline_m;
+        pair.adc_max_dn = m_views[0].max_dn();
+        pair.image = m_rig.middlebury_image;
+        return write_middlebury(sensor_dir / "middlebury" / sim::frame_stem(frame), pair);
+    }
+
+  private:
+    void add_stereo_truth(const sim::Scene& scene, int k, const std::vector<Vec3d>& points,
+                          sim::Frame& frame) const {
+        const CameraView& view = m_views[k];
+        const CameraView& other = m_views[pair_of(k)];
+        const int w = frame.width(), h = frame.height();
+        if (m_rig.rectified) {
+            std::vector<float> d = rectified_disparity(points, view.settings().camera.intrinsics.fx,
+                                                       m_rig.baseline_m);
+            std::vector<float> disc =
+                discontinuity_mask(d, w, h, m_rig.disc_gap_px, m_rig.disc_width_px);
+            frame.add(sim::Channel{"disparity", "px",
+                                   k == 0 ? "rectified disparity f b / Z: x_pair = x - d"
+                                          : "rectified disparity f b / Z: x_pair = x + d",
+                                   std::move(d)});
+            frame.add(sim::Channel{"mask.disc", "",
+                                   "1 = near a depth discontinuity (Middlebury's definition)",
+                                   std::move(disc)});
+        }
+        frame.add(sim::Channel{
+            "mask.nonocc", "",
+            "1 = the surface point is also visible in the pair view (visibility ray, image bounds)",
+            visibility_mask(scene, points, view.world_from_camera(), other.model(),
+                            other.world_from_camera())});
+    }
+
+    void describe(int k, nlohmann::json& meta) const {
+        meta["sensor_type"] = "stereo";
+        nlohmann::json views = nlohmann::json::array();
+        for (int v = 0; v < m_rig.cameras; ++v) views.push_back(view_name(v));
+        nlohmann::json rig = {{"view", view_name(k)},
+                              {"views", views},
+                              {"baseline_m", m_rig.baseline_m},
+                              {"rectified", m_rig.rectified},
+                              {"pair_view", view_name(pair_of(k))},
+                              {"view_index", k},
+                              {"left_from_view", sim::matrix4_json(left_from_view(m_rig, k).matrix())},
+                              {"disc", {{"gap_px", m_rig.disc_gap_px},
+                                        {"width_px", m_rig.disc_width_px}}}};
+        if (m_rig.rectified) {
+            rig["focal_length_px"] = m_views[k].settings().camera.intrinsics.fx;
+            rig["doffs_px"] = m_views[pair_of(k)].settings().camera.intrinsics.cx -
+                              m_views[k].settings().camera.intrinsics.cx;
+        }
+        meta["rig"] = rig;
+        meta["sensor"] = m_resolved;
+    }
+
+    std::string m_name;
+    RigSettings m_rig;
+    std::vector<CameraView> m_views;
+    nlohmann::json m_resolved;
+};
+
+RigSettings read_rig(const sim::Params& block, const CameraSettings& camera) {
+    RigSettings rig;
+    rig.baseline_m = block.number("baseline_m", Range::positive());
+    rig.cameras = static_cast<int>(block.integer("cameras", 2, 2, 16));
+    rig.right_rotation_deg =
+        block.vec3("right_rotation_deg", Vec3d::Zero(), Range::closed(-180.0, 180.0));
+    if (const auto disc = block.optional_object("disc")) {
+        rig.disc_gap_px = disc->number("gap_px", 2.0, Range::positive());
+        rig.disc_width_px = static_cast<int>(disc->integer("width_px", 9, 1, 99));
+        if (rig.disc_width_px % 2 == 0) disc->fail_value("width_px", "must be odd");
+        disc->finish();
+    } else {
+        block.record("disc", {{"gap_px", rig.disc_gap_px}, {"width_px", rig.disc_width_px}});
+    }
+    rig.rectified = rig.right_rotation_deg.isZero(0.0) && camera.camera.distortion.is_zero();
+    rig.middlebury = block.boolean("middlebury", false);
+    if (block.has("middlebury_image") && !rig.middlebury) {
+        block.fail("middlebury_image", "only with \"middlebury\": true");
+    }
+    rig.middlebury_image = block.choice("middlebury_image", {"raw", "radiance"}, "raw") == "raw"
+                               ? MiddleburyImage::kRaw
+                               : MiddleburyImage::kRadiance;
+    if (rig.middlebury) {
+        if (!rig.rectified) {
+            block.fail("middlebury", "needs a rectified rig (zero distortion, no right_rotation_deg)");
+        }
+        if (!camera.render_image || !camera.ground_truth) {
+            block.fail("middlebury", "needs \"image\" and \"ground_truth\" true");
+        }
+    }
+    return rig;
+}
+
+}  // namespace
+
+std::unique_ptr<Sensor> make_stereo_sensor(const sim::Params& block) {
+    const CameraSettings camera = read_camera_settings(block);
+    RigSettings rig = read_rig(block, camera);
+    block.string("type");
+    block.finish();
+    return std::make_unique<StereoSensor>(camera, std::move(rig), block.resolved());
+}
+
+}  // namespace depthsim::sensors
