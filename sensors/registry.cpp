@@ -2,6 +2,7 @@
 
 #include "sensors/camera/camera_sensor.h"
 #include "sensors/structured_light/structured_light_sensor.h"
+#include "sensors/stereo/stereo_sensor.h"
 #include "sensors/tof/cw_tof_sensor.h"
 #include "sensors/tof/pulsed_tof_sensor.h"
 
@@ -22,6 +23,7 @@ struct Entry {
 // One line per sensor family.
 constexpr std::array kSensorTypes = {
     Entry{"camera", &make_camera_sensor},
+    Entry{"stereo", &make_stereo_sensor},
     Entry{"tof_cw", &make_cw_tof_sensor},
     Entry{"tof_pulsed", &make_pulsed_tof_sensor},
     Entry{"structured_light", &make_structured_light_sensor},
