@@ -89,7 +89,7 @@ std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const
 
 namespace {
 
-// Intensity of `light` toward projector-frame direction `d` from pixel `pixel`.
+// Intensity (W/sr per band) of `light` from pattern pixel `pixel` in its direction.
 Spectrum pixel_intensity(const ProjectorLight& light, const ProjectorPixel& pixel) {
     const double value = light.pattern[static_cast<std::size_t>(pixel.index)];
     if (value <= 0.0) return Spectrum::Zero();

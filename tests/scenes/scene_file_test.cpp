@@ -221,7 +221,7 @@ TEST(SceneFileErrors, SensorsRequired) {
 TEST(SceneFileErrors, UnknownSensorType) {
     EXPECT_EQ(load_error(with_sensor(R"({"name": "l", "type": "lidar"})")),
               "scene.json: /sensors/0/type: unknown sensor type, expected one of \"camera\", "
-              "\"tof_cw\", \"tof_pulsed\", got \"lidar\"");
+              "\"tof_cw\", \"tof_pulsed\", \"structured_light\", got \"lidar\"");
 }
 
 TEST(SceneFileErrors, BadIntrinsics) {

@@ -263,7 +263,7 @@ TEST_F(CliBadScene, NonFiniteIntrinsics) {
 
 TEST_F(CliBadScene, UnknownSensorType) {
     expect_error(replace(kSmallScene, "\"type\": \"camera\"", "\"type\": \"lidar\""),
-                 "/sensors/0/type: unknown sensor type, expected one of \"camera\", \"tof_cw\", \"tof_pulsed\", got \"lidar\"");
+                 "/sensors/0/type: unknown sensor type, expected one of \"camera\", \"tof_cw\", \"tof_pulsed\", \"structured_light\", got \"lidar\"");
 }
 
 TEST_F(CliBadScene, DuplicateSensorName) {
