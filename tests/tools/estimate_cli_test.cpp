@@ -372,8 +372,8 @@ TEST_F(EstimateCli, RejectsBadFlags) {
     expect_bad_input(in + " --bogus 1", "--bogus", dir.path());
     expect_bad_input(in + " stray", "stray", dir.path());
     expect_bad_input("estimate", "A subcommand is required", dir.path());
-    expect_bad_input("estimate stereo --input " + quoted(input()),
-                     "unknown command \"estimate stereo\", expected one of: tof", dir.path());
+    expect_bad_input("estimate sonar --input " + quoted(input()),
+                     "unknown command \"estimate sonar\", expected one of: tof", dir.path());
     // exr, json, raw and depth previews
     EXPECT_EQ(files_in(input().parent_path()).size(), 4u) << "the render's own files are untouched";
 }
