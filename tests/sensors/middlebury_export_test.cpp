@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <regex>
@@ -131,6 +132,27 @@ TEST(MiddleburyExport, ABadSceneWritesNothing) {
     EXPECT_THAT(result.err, ::testing::HasSubstr("/sensors/0/middlebury:"));
     EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1) << result.err;
     EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// The shipped example renders and writes its Middlebury export, with all five objects
+// (the three walls, the floor and the sphere) in the left view.
+TEST(MiddleburyExport, ExampleStereoSceneRenders) {
+    const testing::ScratchDir dir;
+    const auto result = testing::run_depthsim(
+        "render '" + testing::source_path("examples/stereo_textures.json").string() + "' --out '" +
+        (dir / "out").string() + "'");
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    for (const char* f : {"im0.png", "im1.png", "disp0GT.pfm", "disp1GT.pfm", "mask0nocc.png",
+                          "mask1nocc.png", "calib.txt"}) {
+        EXPECT_TRUE(fs::exists(dir / "out/rig/middlebury/000000" / f)) << f;
+    }
+    const sim::Frame left = sim::read_exr(dir / "out/rig/left/000000.exr");
+    const auto instance = left.uints("instance");
+    const auto material = left.uints("material");
+    int seen[6] = {};
+    for (std::size_t i = 0; i < instance.size(); ++i) seen[std::min(5u, instance[i])] += 1;
+    for (int id = 1; id <= 5; ++id) EXPECT_GT(seen[id], 50) << "instance " << id;
+    EXPECT_EQ(material.size(), instance.size());
 }
 
 }  // namespace
