@@ -64,9 +64,10 @@ CameraView::CameraView(CameraSettings settings)
       m_pixel_model(m_s.pixel, m_s.camera.width, m_s.camera.height) {}
 
 sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& request,
-                              std::uint32_t stream, std::vector<sim::Vec3d>* points_cam) const {
+                              std::uint32_t stream, std::vector<sim::Vec3d>* points_cam,
+                              const sim::Emitters* sensor_emitters) const {
     sim::Frame frame(m_s.camera.width, m_s.camera.height);
-    if (m_s.render_image) add_image(scene, request, stream, frame);
+    if (m_s.render_image) add_image(scene, request, stream, sensor_emitters, frame);
     if (m_s.ground_truth) {
         GroundTruthOptions options;
         options.points_cam = points_cam;
@@ -78,10 +79,12 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
 }
 
 void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
-                           std::uint32_t stream, sim::Frame& frame) const {
+                           std::uint32_t stream, const sim::Emitters* sensor_emitters,
+                           sim::Frame& frame) const {
     const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame), stream};
     const CameraImage image = render_image(scene, m_model, m_s.lens, m_s.array,
-                                           m_s.camera.world_from_camera, m_s.image, key);
+                                           m_s.camera.world_from_camera, m_s.image, key,
+                                           sensor_emitters);
     const char* descriptions[sim::kBandCount] = {"radiance, red band", "radiance, green band",
                                                  "radiance, blue band",
                                                  "radiance, near-infrared band"};

@@ -59,16 +59,18 @@ class CameraView {
     /// Renders the view's frame: radiance, raw and electrons (if the image is on) with
     /// every random number drawn from `stream` (a sensor's stream id, sim/rng.h), and
     /// ground truth (if on), filling `points_cam` with each pixel's camera-frame surface
-    /// point in double precision (+inf where none) when given.
+    /// point in double precision (+inf where none) when given. `sensor_emitters`, if
+    /// given, light the image besides the scene's lights (a rig's own projector).
     sim::Frame render(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
-                      std::vector<sim::Vec3d>* points_cam = nullptr) const;
+                      std::vector<sim::Vec3d>* points_cam = nullptr,
+                      const sim::Emitters* sensor_emitters = nullptr) const;
 
     /// Writes the camera sidecar keys (sensor_type "camera"; the caller may change it).
     void describe(const FrameRequest& request, nlohmann::json& meta) const;
 
   private:
     void add_image(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
-                   sim::Frame& frame) const;
+                   const sim::Emitters* sensor_emitters, sim::Frame& frame) const;
     void add_circle_of_confusion(sim::Frame& frame) const;
 
     CameraSettings m_s;

@@ -13,6 +13,12 @@
 // | disc               | object |      |          | gap_px (2, > 0), width_px (9, odd 1..99) |
 // | middlebury         | bool   |      | false    | also write OUT/<rig>/middlebury/<frame>/ |
 // | middlebury_image   | string |      | "raw"    | raw (grey DN) or radiance (sRGB)         |
+// | projector          | object |      | none     | active stereo: a projector carried by    |
+// |                    |        |      |          | the rig, posed relative to the left      |
+// |                    |        |      |          | camera (sensors/structured_light/        |
+// |                    |        |      |          | projector.cpp); every view sees it       |
+// | patterns           | array  |      | required | with a projector: a stack of exactly one |
+// |                    |        |      | with it  | pattern, e.g. [{"type": "dots"}]         |
 //
 // A rig is rectified when it has no rotation and zero distortion (the default);
 // only then are `disparity` and `mask.disc` written, and Middlebury needs it.
@@ -24,12 +30,17 @@
 #include "sensors/camera/camera_view.h"
 #include "sensors/stereo/middlebury_export.h"
 #include "sensors/stereo/stereo_masks.h"
+#include "sensors/structured_light/patterns.h"
+#include "sensors/structured_light/projector.h"
+#include "sim/emitters.h"
 #include "sim/frame_io.h"
 #include "sim/pose.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <string>
 
 namespace depthsim::sensors {
@@ -48,6 +59,8 @@ struct RigSettings {
     bool middlebury = false;
     MiddleburyImage middlebury_image = MiddleburyImage::kRaw;
     bool rectified = true;
+    std::optional<Projector> projector;  // active stereo
+    std::optional<PatternStack> patterns;
 };
 
 std::string view_name(int k) {
@@ -79,6 +92,16 @@ class StereoSensor final : public Sensor {
             s.pixel.serial_number = camera.pixel.serial_number + static_cast<std::uint64_t>(k);
             m_views.emplace_back(std::move(s));
         }
+        if (m_rig.projector) {
+            // The rig's own projector, posed from the left camera; one pattern.
+            m_projector_desc = std::make_unique<sim::SceneDesc>();
+            m_projector_desc->lights.emplace_back(m_rig.projector->light(
+                camera.camera.world_from_camera,
+                m_rig.patterns->render(m_rig.projector->width, m_rig.projector->height)
+                    .at(0)
+                    .values));
+            m_projector_emitters = std::make_unique<sim::Emitters>(*m_projector_desc);
+        }
     }
 
     std::string_view type_name() const override { return "stereo"; }
@@ -93,7 +116,8 @@ class StereoSensor final : public Sensor {
         for (int k = 0; k < n; ++k) {
             const std::uint32_t stream = request.sensor_index + 65536u * static_cast<std::uint32_t>(k);
             out.push_back({view_name(k),
-                           m_views[k].render(scene, request, stream, truth ? &points[k] : nullptr),
+                           m_views[k].render(scene, request, stream, truth ? &points[k] : nullptr,
+                                             m_projector_emitters.get()),
                            ""});
         }
         for (int k = 0; k < n; ++k) {
@@ -165,12 +189,18 @@ class StereoSensor final : public Sensor {
                               m_views[k].settings().camera.intrinsics.cx;
         }
         meta["rig"] = rig;
+        if (m_rig.projector) {
+            meta["projector"] = m_rig.projector->to_json(m_views[0].world_from_camera());
+            meta["patterns"] = m_rig.patterns->to_json();
+        }
         meta["sensor"] = m_resolved;
     }
 
     std::string m_name;
     RigSettings m_rig;
     std::vector<CameraView> m_views;
+    std::unique_ptr<sim::SceneDesc> m_projector_desc;  // owns the light m_projector_emitters uses
+    std::unique_ptr<sim::Emitters> m_projector_emitters;
     nlohmann::json m_resolved;
 };
 
@@ -196,6 +226,18 @@ RigSettings read_rig(const sim::Params& block, const CameraSettings& camera) {
     rig.middlebury_image = block.choice("middlebury_image", {"raw", "radiance"}, "raw") == "raw"
                                ? MiddleburyImage::kRaw
                                : MiddleburyImage::kRadiance;
+    if (block.has("projector")) {
+        rig.projector = read_projector(block.object("projector"));
+        if (!block.has("patterns")) {
+            block.fail("patterns", "is required with a projector: one pattern, e.g. [{\"type\": \"dots\"}]");
+        }
+        rig.patterns = read_pattern_stack(block, rig.projector->width, rig.projector->height);
+        if (rig.patterns->size() != 1) {
+            block.fail("patterns", "a stereo rig's projector shows exactly one pattern");
+        }
+    } else if (block.has("patterns")) {
+        block.fail("patterns", "only with a \"projector\"");
+    }
     if (rig.middlebury) {
         if (!rig.rectified) {
             block.fail("middlebury", "needs a rectified rig (zero distortion, no right_rotation_deg)");
