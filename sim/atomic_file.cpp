@@ -127,4 +127,16 @@ std::string read_file_bytes(const fs::path& path, std::string_view what) {
     return bytes;
 }
 
+void commit_all(std::span<const std::unique_ptr<AtomicFile>> files) {
+    try {
+        for (const auto& f : files) f->commit();
+    } catch (const IoError&) {
+        for (const auto& f : files) {
+            std::error_code ignored;
+            if (f->committed()) std::filesystem::remove(f->path(), ignored);
+        }
+        throw;
+    }
+}
+
 }  // namespace depthsim::sim

@@ -4,6 +4,8 @@
 // only when complete (rename(2) is atomic within one file system).
 
 #include <filesystem>
+#include <span>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -43,6 +45,10 @@ class AtomicFile {
 /// Writes `bytes` to `path` atomically (see AtomicFile); throws IoError
 /// "PATH: cannot write: REASON".
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// Commits every file of a set that must appear all or none: if a rename fails, the
+/// files already renamed are removed again and the IoError is rethrown.
+void commit_all(std::span<const std::unique_ptr<AtomicFile>> files);
 
 /// Reads the whole file at `path`; throws IoError "PATH: cannot read WHAT: REASON", where
 /// `what` names the expected format (e.g. "EXR") for the message.

@@ -15,7 +15,7 @@
 // with a message naming /sensor_type.
 
 #include "estimators/tof/cw_tof_estimator.h"
-#include "estimators/tof/estimate_files.h"
+#include "estimators/estimate_files.h"
 #include "estimators/tof/pulsed_tof_estimator.h"
 #include "estimators/tof/range_error.h"
 #include "estimators/tof/tof_frame.h"
@@ -172,14 +172,14 @@ bool same_file(const fs::path& a, const fs::path& b) {
 // The output path, refusing one that would overwrite the input or its sidecar.
 fs::path output_path(const TofArgs& args) {
     const fs::path input(args.input);
-    const fs::path out = args.out.empty() ? tof::default_estimate_path(input) : fs::path(args.out);
+    const fs::path out = args.out.empty() ? estimators::default_estimate_path(input, "_tof_estimate") : fs::path(args.out);
     if (out.extension() != ".exr" || out.stem().empty()) {
         throw sim::UsageError(
             fmt::format("--out {}: must be a file name ending in .exr", args.out));
     }
     fs::path sidecar = input;
     sidecar.replace_extension(".json");
-    for (const fs::path& p : tof::estimate_file_paths(out)) {
+    for (const fs::path& p : estimators::estimate_file_paths(out)) {
         if (same_file(p, input) || same_file(p, sidecar)) {
             throw sim::UsageError(
                 fmt::format("--out {}: would overwrite the input {} (choose another name)",
@@ -204,11 +204,11 @@ void run_estimate_tof(const TofArgs& args) {
         scored["truth_channel"] = "range";
         estimate.frame.metadata()["error_vs_ground_truth"] = scored;
     }
-    tof::write_estimate_files(estimate.frame, out);
+    estimators::write_estimate_files(estimate.frame, out);
 
     const nlohmann::json& statistics = estimate.frame.metadata()["statistics"];
     std::string files;
-    for (const fs::path& p : tof::estimate_file_paths(out)) {
+    for (const fs::path& p : estimators::estimate_file_paths(out)) {
         files += (files.empty() ? "" : ", ") + p.string();
     }
     std::printf("depthsim: estimated range of %s (%d x %d, %zu valid pixels) into %s\n",

@@ -12,7 +12,7 @@
 
 #include "estimators/multiview/plane_sweep.h"
 #include "estimators/multiview/view_file.h"
-#include "estimators/tof/estimate_files.h"
+#include "estimators/estimate_files.h"
 #include "estimators/tof/range_error.h"
 #include "sim/error.h"
 #include "tools/commands.h"
@@ -67,7 +67,7 @@ fs::path output_path(const PlaneSweepArgs& args) {
     for (const std::string& v : args.views) {
         fs::path sidecar(v);
         sidecar.replace_extension(".json");
-        for (const fs::path& p : estimators::tof::estimate_file_paths(out)) {
+        for (const fs::path& p : estimators::estimate_file_paths(out)) {
             if (fs::weakly_canonical(p, ec) == fs::weakly_canonical(v, ec) ||
                 fs::weakly_canonical(p, ec) == fs::weakly_canonical(sidecar, ec)) {
                 throw sim::UsageError(fmt::format(
@@ -149,7 +149,7 @@ void run_plane_sweep(PlaneSweepArgs args) {
         scored["truth_channel"] = "Z";
         meta["error_vs_ground_truth"] = scored;
     }
-    estimators::tof::write_estimate_files(frame, out, "Z");
+    estimators::write_estimate_files(frame, out, "Z");
     std::printf("depthsim: plane-sweep depth of %s from %zu views (%d x %d, %zu valid pixels) "
                 "into %s\n",
                 args.views[args.reference].c_str(), args.views.size(), result.width,

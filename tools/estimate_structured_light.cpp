@@ -14,7 +14,7 @@
 #include "tools/estimate_structured_light.h"
 
 #include "estimators/structured_light/sl_capture.h"
-#include "estimators/structured_light/sl_estimate_files.h"
+#include "estimators/estimate_files.h"
 #include "estimators/structured_light/sl_estimator.h"
 #include "estimators/structured_light/sl_score.h"
 #include "sim/error.h"
@@ -53,13 +53,13 @@ bool same_file(const fs::path& a, const fs::path& b) {
 // The output path, refusing one that would overwrite the input or its sidecar.
 fs::path output_path(const SlArgs& args) {
     const fs::path input(args.input);
-    const fs::path out = args.out.empty() ? sl::default_estimate_path(input) : fs::path(args.out);
+    const fs::path out = args.out.empty() ? estimators::default_estimate_path(input, "_sl_estimate") : fs::path(args.out);
     if (out.extension() != ".exr" || out.stem().empty()) {
         throw sim::UsageError(fmt::format("--out {}: must be a file name ending in .exr", args.out));
     }
     fs::path sidecar = input;
     sidecar.replace_extension(".json");
-    for (const fs::path& p : sl::estimate_file_paths(out)) {
+    for (const fs::path& p : estimators::estimate_file_paths(out)) {
         if (same_file(p, input) || same_file(p, sidecar) ||
             (!args.calib.empty() && same_file(p, args.calib))) {
             throw sim::UsageError(fmt::format(
@@ -116,9 +116,9 @@ void run(SlArgs args) {
         score = sl::score_structured_light(estimate, *input.truth);
         estimate.metadata()["error_vs_ground_truth"] = sl::to_json(*score);
     }
-    sl::write_estimate_files(estimate, out);
+    estimators::write_estimate_files(estimate, out, "Z");
     std::string files;
-    for (const fs::path& p : sl::estimate_file_paths(out)) {
+    for (const fs::path& p : estimators::estimate_file_paths(out)) {
         files += (files.empty() ? "" : ", ") + p.string();
     }
     std::printf("depthsim: decoded %s (%d x %d, %zu valid pixels) into %s\n", input.source.c_str(),

@@ -88,15 +88,7 @@ void write_disparity_files(const StereoResult& result, nlohmann::json metadata,
     } catch (const sim::IoError& e) {
         throw sim::IoError(fmt::format("{}: cannot write PNG ({})", paths[2].string(), e.what()));
     }
-    try {
-        for (auto& f : files) f->commit();
-    } catch (const sim::IoError&) {
-        for (auto& f : files) {
-            std::error_code ignored;
-            if (f->committed()) fs::remove(f->path(), ignored);
-        }
-        throw;
-    }
+    sim::commit_all(files);
 }
 
 }  // namespace depthsim::estimators::stereo

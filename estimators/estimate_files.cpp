@@ -1,4 +1,8 @@
-#include "estimators/structured_light/sl_estimate_files.h"
+// Writing an estimate's EXR, sidecar and preview all or none (see estimate_files.h). The
+// temporaries of sim/atomic_file.h are written first, so a full disk or an unwritable
+// folder leaves nothing; the renames, each atomic, come last.
+
+#include "estimators/estimate_files.h"
 
 #include "sim/atomic_file.h"
 #include "sim/error.h"
@@ -11,15 +15,14 @@
 
 #include <memory>
 
-namespace depthsim::estimators::structured_light {
+namespace depthsim::estimators {
 
 namespace fs = std::filesystem;
 
-fs::path default_estimate_path(const fs::path& input) {
-    fs::path clean = input;
-    if (!clean.has_filename()) clean = clean.parent_path();  // "dir/" -> "dir"
+fs::path default_estimate_path(const fs::path& input, const std::string& suffix) {
+    const fs::path clean = input.has_filename() ? input : input.parent_path();
     fs::path out = clean;
-    out.replace_filename(clean.stem().string() + "_sl_estimate.exr");
+    out.replace_filename(clean.stem().string() + suffix + ".exr");
     return out;
 }
 
@@ -31,11 +34,14 @@ std::vector<fs::path> estimate_file_paths(const fs::path& exr_path) {
     return {exr_path, json, png};
 }
 
-void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path) {
+void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path,
+                          const std::string& preview_channel) {
     estimate.metadata()["channels"] = sim::channel_list_json(estimate);
     const std::vector<fs::path> paths = estimate_file_paths(exr_path);
     std::vector<std::unique_ptr<sim::AtomicFile>> files;
     for (const fs::path& p : paths) files.push_back(std::make_unique<sim::AtomicFile>(p));
+    // write_exr and write_png are themselves atomic: written onto our temporaries, and
+    // their errors renamed to the file the user asked for.
     try {
         sim::write_exr(estimate, files[0]->temp_path());
     } catch (const sim::IoError& e) {
@@ -43,20 +49,13 @@ void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path) {
     }
     files[1]->write(estimate.metadata().dump(2) + "\n");
     try {
-        sim::write_png(files[2]->temp_path(), estimate.width(), estimate.height(), 3,
-                       sim::depth_preview(estimate.floats("Z"), estimate.width(), estimate.height()));
+        sim::write_png(
+            files[2]->temp_path(), estimate.width(), estimate.height(), 3,
+            sim::depth_preview(estimate.floats(preview_channel), estimate.width(), estimate.height()));
     } catch (const sim::IoError& e) {
         throw sim::IoError(fmt::format("{}: cannot write PNG ({})", paths[2].string(), e.what()));
     }
-    try {
-        for (auto& f : files) f->commit();
-    } catch (const sim::IoError&) {
-        for (auto& f : files) {
-            std::error_code ignored;
-            if (f->committed()) fs::remove(f->path(), ignored);
-        }
-        throw;
-    }
+    sim::commit_all(files);
 }
 
-}  // namespace depthsim::estimators::structured_light
+}  // namespace depthsim::estimators

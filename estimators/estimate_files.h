@@ -3,9 +3,9 @@
 //
 //   OUT.exr           every channel of the estimate (float32, flags uint32)
 //   OUT.json          its metadata (the sidecar) plus the channel list
-//   OUT_preview.png   colour-mapped `range` (near red, far blue; invalid pixels black)
+//   OUT_preview.png   colour-mapped depth or range (near red, far blue; invalid black)
 //
-// Shared by every ToF estimator (CW and pulsed); not specific to one method.
+// Shared by the ToF, structured-light and plane-sweep estimators.
 
 #include "sim/frame.h"
 
@@ -13,10 +13,12 @@
 #include <string>
 #include <vector>
 
-namespace depthsim::estimators::tof {
+namespace depthsim::estimators {
 
-/// The default output for `input`: <dir>/<stem>_tof_estimate.exr beside it.
-std::filesystem::path default_estimate_path(const std::filesystem::path& input);
+/// The default output for `input` (a frame EXR or a folder, "dir/" meaning "dir"):
+/// <stem><suffix>.exr beside it, e.g. suffix "_tof_estimate".
+std::filesystem::path default_estimate_path(const std::filesystem::path& input,
+                                            const std::string& suffix);
 
 /// The files written for an estimate at `exr_path`: the EXR, its sidecar <stem>.json and
 /// the range preview <stem>_preview.png, in that order.
@@ -31,4 +33,4 @@ std::vector<std::filesystem::path> estimate_file_paths(const std::filesystem::pa
 void write_estimate_files(sim::Frame& estimate, const std::filesystem::path& exr_path,
                           const std::string& preview_channel = "range");
 
-}  // namespace depthsim::estimators::tof
+}  // namespace depthsim::estimators
