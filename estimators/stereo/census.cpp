@@ -39,6 +39,33 @@ inline std::uint16_t popcount64(std::uint64_t v) {
     return static_cast<std::uint16_t>(v & 0x7F);
 }
 
+// One row of Hamming costs; where x - d < 0 the right image's first column is used.
+void hamming_row(const std::uint64_t* l, const std::uint64_t* r, int w, int nd,
+                 std::uint16_t* out, std::size_t stride) {
+    for (int x = 0; x < w; ++x) {
+        std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
+        const int direct = std::min(nd, x + 1);
+        for (int d = 0; d < direct; ++d) c[d] = popcount64(l[x] ^ r[x - d]);
+        const std::uint16_t edge = popcount64(l[x] ^ r[0]);
+        for (int d = direct; d < nd; ++d) c[d] = edge;
+    }
+}
+
+// The same with the POPCNT instruction (1 per cycle), where the CPU has it.
+__attribute__((target("popcnt"))) void hamming_row_popcnt(const std::uint64_t* l,
+                                                          const std::uint64_t* r, int w, int nd,
+                                                          std::uint16_t* out,
+                                                          std::size_t stride) {
+    for (int x = 0; x < w; ++x) {
+        std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
+        const int direct = std::min(nd, x + 1);
+        const std::uint64_t lx = l[x];
+        for (int d = 0; d < direct; ++d) c[d] = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[x - d]));
+        const auto edge = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[0]));
+        for (int d = direct; d < nd; ++d) c[d] = edge;
+    }
+}
+
 }  // namespace
 
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
@@ -81,6 +108,16 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
     return out;
 }
 
+void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right_codes, int width,
+                     int disparities, std::uint16_t* out, std::size_t stride) {
+    static const bool has_popcnt = __builtin_cpu_supports("popcnt");
+    if (has_popcnt) {
+        hamming_row_popcnt(left_codes, right_codes, width, disparities, out, stride);
+    } else {
+        hamming_row(left_codes, right_codes, width, disparities, out, stride);
+    }
+}
+
 CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disparities,
                          int window_width, int window_height) {
     const std::vector<std::uint64_t> cl = census_transform(left, window_width, window_height);
@@ -90,17 +127,9 @@ CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disp
     tbb::parallel_for(tbb::blocked_range<int>(0, left.height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            const std::uint64_t* l = cl.data() + static_cast<std::size_t>(y) * w;
-            const std::uint64_t* r = cr.data() + static_cast<std::size_t>(y) * w;
-            for (int x = 0; x < w; ++x) {
-                std::uint16_t* c = out.at(x, y);
-                const int direct = std::min(disparities, x + 1);
-                for (int d = 0; d < direct; ++d) {
-                    c[d] = popcount64(l[x] ^ r[x - d]);
-                }
-                const std::uint16_t edge = popcount64(l[x] ^ r[0]);
-                for (int d = direct; d < disparities; ++d) c[d] = edge;
-            }
+            const std::size_t i = static_cast<std::size_t>(y) * w;
+            census_cost_row(cl.data() + i, cr.data() + i, w, disparities, out.at(0, y),
+                            static_cast<std::size_t>(disparities));
         }
     });
     return out;

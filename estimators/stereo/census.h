@@ -5,6 +5,7 @@
 
 #include "estimators/stereo/cost_volume.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -18,6 +19,11 @@ inline constexpr int kMaxCensusBits = 64;
 /// centre. Neighbours outside the image repeat the border pixel.
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
                                             int window_height);
+
+/// One row of census_cost from the rows' census codes (census_transform): `out` + x * stride
+/// receives the `disparities` costs of pixel x.
+void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right_codes, int width,
+                     int disparities, std::uint16_t* out, std::size_t stride);
 
 /// Hamming distance popcount(census_L(x, y) xor census_R(x - d, y)), 0 .. 64.
 CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disparities,

@@ -31,38 +31,77 @@ double subpixel_offset(double cm, double c0, double cp, Subpixel mode) {
 }
 
 template <typename T>
+void select_row(const T* row, std::size_t stride, int width, int disparities,
+                const SelectionOptions& options, float* disparity, float* confidence) {
+    for (int x = 0; x < width; ++x) {
+        const T* c = row + static_cast<std::size_t>(x) * stride;
+        const int n = std::min(disparities, x + 1);  // d <= x: the match is inside the image
+        T lowest = c[0];
+        for (int d = 1; d < n; ++d) lowest = std::min(lowest, c[d]);
+        int best = 0;
+        while (c[best] != lowest) ++best;  // ties: the smaller d
+        // The lowest cost at least 2 disparities from the winner, as two min reductions.
+        double second = std::numeric_limits<double>::infinity();
+        if (best >= 2) {
+            T m = c[0];
+            for (int d = 1; d < best - 1; ++d) m = std::min(m, c[d]);
+            second = static_cast<double>(m);
+        }
+        if (best + 2 < n) {
+            T m = c[best + 2];
+            for (int d = best + 3; d < n; ++d) m = std::min(m, c[d]);
+            second = std::min(second, static_cast<double>(m));
+        }
+        const double cb = c[best];
+        float conf = 0.0f;
+        if (std::isfinite(second) && second > 0.0) conf = static_cast<float>(1.0 - cb / second);
+        confidence[x] = std::max(conf, 0.0f);
+        disparity[x] = kInf;
+        if (options.uniqueness > 0.0 && std::isfinite(second) &&
+            cb >= (1.0 - options.uniqueness) * second) {
+            continue;
+        }
+        double d = best;
+        if (best > 0 && best < n - 1) {
+            d += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
+        }
+        disparity[x] = static_cast<float>(d);
+    }
+}
+
+template <typename T>
+void right_view_row(const T* row, std::size_t stride, int width, int disparities,
+                    Subpixel subpixel, float* disparity) {
+    for (int x = 0; x < width; ++x) {
+        const int n = std::min(disparities, width - x);
+        auto cost = [&](int d) { return row[static_cast<std::size_t>(x + d) * stride + d]; };
+        int best = 0;
+        T lowest = cost(0);
+        for (int d = 1; d < n; ++d) {
+            const T v = cost(d);
+            if (v < lowest) {
+                lowest = v;
+                best = d;
+            }
+        }
+        double d = best;
+        if (best > 0 && best < n - 1) {
+            d += subpixel_offset(cost(best - 1), lowest, cost(best + 1), subpixel);
+        }
+        disparity[x] = static_cast<float>(d);
+    }
+}
+
+template <typename T>
 DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options) {
     const int w = volume.width, h = volume.height, nd = volume.disparities;
     DisparityMap out{w, h, std::vector<float>(static_cast<std::size_t>(w) * h, kInf),
                      std::vector<float>(static_cast<std::size_t>(w) * h, 0.0f)};
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            for (int x = 0; x < w; ++x) {
-                const T* c = volume.at(x, y);
-                const int n = std::min(nd, x + 1);  // d <= x: the match is inside the image
-                int best = 0;
-                for (int d = 1; d < n; ++d) {
-                    if (c[d] < c[best]) best = d;
-                }
-                double second = std::numeric_limits<double>::infinity();
-                for (int d = 0; d < n; ++d) {
-                    if (std::abs(d - best) > 1) second = std::min(second, static_cast<double>(c[d]));
-                }
-                const double cb = c[best];
-                const std::size_t i = static_cast<std::size_t>(y) * w + x;
-                float conf = 0.0f;
-                if (std::isfinite(second) && second > 0.0) conf = static_cast<float>(1.0 - cb / second);
-                out.confidence[i] = std::max(conf, 0.0f);
-                if (options.uniqueness > 0.0 && std::isfinite(second) &&
-                    cb >= (1.0 - options.uniqueness) * second) {
-                    continue;
-                }
-                double disparity = best;
-                if (best > 0 && best < n - 1) {
-                    disparity += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
-                }
-                out.disparity[i] = static_cast<float>(disparity);
-            }
+            const std::size_t i = static_cast<std::size_t>(y) * w;
+            select_row(volume.at(0, y), static_cast<std::size_t>(nd), w, nd, options,
+                       out.disparity.data() + i, out.confidence.data() + i);
         }
     });
     return out;
@@ -74,24 +113,19 @@ std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpix
     std::vector<float> out(static_cast<std::size_t>(w) * h, kInf);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            for (int x = 0; x < w; ++x) {
-                const int n = std::min(nd, w - x);
-                auto cost = [&](int d) { return volume.at(x + d, y)[d]; };
-                int best = 0;
-                for (int d = 1; d < n; ++d) {
-                    if (cost(d) < cost(best)) best = d;
-                }
-                double disparity = best;
-                if (best > 0 && best < n - 1) {
-                    disparity += subpixel_offset(cost(best - 1), cost(best), cost(best + 1), subpixel);
-                }
-                out[static_cast<std::size_t>(y) * w + x] = static_cast<float>(disparity);
-            }
+            right_view_row(volume.at(0, y), static_cast<std::size_t>(nd), w, nd, subpixel,
+                           out.data() + static_cast<std::size_t>(y) * w);
         }
     });
     return out;
 }
 
+template void select_row(const float*, std::size_t, int, int, const SelectionOptions&, float*,
+                         float*);
+template void select_row(const std::uint16_t*, std::size_t, int, int, const SelectionOptions&,
+                         float*, float*);
+template void right_view_row(const float*, std::size_t, int, int, Subpixel, float*);
+template void right_view_row(const std::uint16_t*, std::size_t, int, int, Subpixel, float*);
 template DisparityMap select_disparity(const Volume<float>&, const SelectionOptions&);
 template DisparityMap select_disparity(const Volume<std::uint16_t>&, const SelectionOptions&);
 template std::vector<float> right_view_disparity(const Volume<float>&, Subpixel);

@@ -18,6 +18,7 @@
 
 #include "estimators/stereo/cost_volume.h"
 
+#include <cstddef>
 #include <vector>
 
 namespace depthsim::estimators::stereo {
@@ -59,5 +60,16 @@ DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& o
 /// like the left view's along that diagonal.
 template <typename T>
 std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpixel);
+
+/// select_disparity on one row: `row` + x * stride holds the D = `disparities` costs of
+/// pixel x; writes `width` disparities and confidences.
+template <typename T>
+void select_row(const T* row, std::size_t stride, int width, int disparities,
+                const SelectionOptions& options, float* disparity, float* confidence);
+
+/// right_view_disparity on one row laid out as for select_row.
+template <typename T>
+void right_view_row(const T* row, std::size_t stride, int width, int disparities,
+                    Subpixel subpixel, float* disparity);
 
 }  // namespace depthsim::estimators::stereo

@@ -22,9 +22,11 @@
 #include "estimators/stereo/left_right_check.h"
 #include "estimators/stereo/matching_cost.h"
 #include "estimators/stereo/sgm.h"
+#include "estimators/stereo/sgm_sweeps.h"
 #include "sim/error.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -79,30 +81,24 @@ CostVolume bm_volume(const GreyImage& left, const GreyImage& right, const Stereo
     return box_aggregate(raw, *o.window);
 }
 
-CostVolume16 sgm_volume(const GreyImage& left, const GreyImage& right, const StereoOptions& o) {
-    CostVolume16 cost =
-        *o.cost == MatchingCost::kCensus
-            ? census_cost(left, right, o.max_disparity, o.census_width, o.census_height)
-            : quantise(pixel_cost(left, right, o), 1.0f, static_cast<std::uint16_t>(
-                                                             std::ceil(o.truncation)));
-    return sgm_aggregate(cost, left, SgmParams{*o.p1, *o.p2, o.p2_gradient});
+SelectionOptions selection_options(const StereoOptions& o) {
+    // With refinement on the images, the winner stays an integer until refine_on_images.
+    return {*o.refine_window > 0 ? Subpixel::kNone : *o.subpixel, o.uniqueness};
 }
 
-template <typename T>
-StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
-                    const StereoOptions& o) {
-    const bool on_images = *o.refine_window > 0;
-    DisparityMap map = select_disparity(
-        volume, SelectionOptions{on_images ? Subpixel::kNone : *o.subpixel, o.uniqueness});
-    if (on_images && *o.subpixel != Subpixel::kNone) {
+// Refinement, left-right check (against `right_view`, the right view's disparity) and
+// filling on the selected disparities.
+StereoResult finish_map(DisparityMap map, const std::vector<float>& right_view,
+                        const GreyImage& left, const GreyImage& right, const StereoOptions& o) {
+    if (*o.refine_window > 0 && *o.subpixel != Subpixel::kNone) {
         refine_on_images(map.disparity, left, right, *o.refine_window, RefinementCost::kSad,
                          *o.subpixel);
     }
     StereoResult result{map.width, map.height, std::move(map.disparity),
                         std::move(map.confidence), {}, 0, 0};
     if (o.lr_check) {
-        result.lr_rejected = left_right_check(result.disparity, right_view_disparity(volume, *o.subpixel),
-                                              result.width, result.height, o.lr_tolerance_px);
+        result.lr_rejected = left_right_check(result.disparity, right_view, result.width,
+                                              result.height, o.lr_tolerance_px);
     }
     result.valid.resize(result.disparity.size());
     for (std::size_t i = 0; i < result.disparity.size(); ++i) {
@@ -114,6 +110,55 @@ StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyIm
         fill_occlusions(result.disparity, left, o.fill_options);
     }
     return result;
+}
+
+template <typename T>
+StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
+                    const StereoOptions& o) {
+    DisparityMap map = select_disparity(volume, selection_options(o));
+    const std::vector<float> right_view =
+        o.lr_check ? right_view_disparity(volume, *o.subpixel) : std::vector<float>{};
+    return finish_map(std::move(map), right_view, left, right, o);
+}
+
+// SGM with line buffers (sgm_sweeps.h): census costs computed per row from the census codes
+// (AD/BT costs from their quantised volume), the disparity selection done on each S row as
+// soon as it is complete; no cost or S volume beyond sgm_rows' own.
+StereoResult match_sgm(const GreyImage& left, const GreyImage& right, const StereoOptions& o) {
+    const int w = left.width, h = left.height, nd = o.max_disparity;
+    const bool census = *o.cost == MatchingCost::kCensus;
+    std::vector<std::uint64_t> codes_l, codes_r;
+    CostVolume16 volume;
+    int max_cost = 0;
+    if (census) {
+        tbb::parallel_invoke(
+            [&] { codes_l = census_transform(left, o.census_width, o.census_height); },
+            [&] { codes_r = census_transform(right, o.census_width, o.census_height); });
+        max_cost = o.census_width * o.census_height - 1;
+    } else {
+        const auto truncation = static_cast<std::uint16_t>(std::ceil(o.truncation));
+        volume = quantise(pixel_cost(left, right, o), 1.0f, truncation);
+        max_cost = truncation;
+    }
+    const CostRowFn costs = [&](int y, std::uint16_t* row, std::size_t stride) {
+        const std::size_t i = static_cast<std::size_t>(y) * w;
+        if (census) {
+            census_cost_row(codes_l.data() + i, codes_r.data() + i, w, nd, row, stride);
+        } else {
+            for (int x = 0; x < w; ++x) std::copy_n(volume.at(x, y), nd, row + x * stride);
+        }
+    };
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    DisparityMap map{w, h, std::vector<float>(n), std::vector<float>(n)};
+    std::vector<float> right_view(o.lr_check ? n : 0);
+    const SelectionOptions selection = selection_options(o);
+    const SumRowFn select = [&](int y, const std::uint16_t* row, std::size_t stride) {
+        const std::size_t i = static_cast<std::size_t>(y) * w;
+        select_row(row, stride, w, nd, selection, map.disparity.data() + i, map.confidence.data() + i);
+        if (o.lr_check) right_view_row(row, stride, w, nd, *o.subpixel, right_view.data() + i);
+    };
+    sgm_rows({w, h, nd, max_cost}, costs, left, SgmParams{*o.p1, *o.p2, o.p2_gradient}, select);
+    return finish_map(std::move(map), right_view, left, right, o);
 }
 
 }  // namespace
@@ -193,7 +238,7 @@ StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
                                         AswParams{*o.window, o.asw_gamma_c, *o.asw_gamma_p}),
                           left, right, o);
         }
-        case StereoMethod::kSgm: return finish(sgm_volume(left, right, o), left, right, o);
+        case StereoMethod::kSgm: return match_sgm(left, right, o);
     }
     return {};
 }

@@ -91,9 +91,30 @@ void print(const Row& r) {
     std::fflush(stdout);
 }
 
+// The summary line per case and thread count: our time as a fraction of each OpenCV mode's
+// (< 1: faster) and the bad-1.0 of both. HH runs on one thread in OpenCV, so it is compared
+// with our 1-thread time only.
+void print_comparison(const std::vector<Row>& rows) {
+    for (const Row& ours : rows) {
+        if (ours.name != "depthsim sgm") continue;
+        for (const Row& ref : rows) {
+            if (ref.name == ours.name || ref.threads != ours.threads) continue;
+            std::printf("  ours/%-17s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
+                        ref.name.substr(7).c_str(), ours.threads,
+                        ours.timing.median_ms / ref.timing.median_ms, ours.timing.median_ms,
+                        ref.timing.median_ms, 100 * ours.bad1, 100 * ref.bad1,
+                        ours.timing.median_ms < ref.timing.median_ms && ours.bad1 < ref.bad1
+                            ? "faster, lower error"
+                            : "target not met");
+        }
+    }
+    std::fflush(stdout);
+}
+
 bool run_case(int width, int height, int disparities, int reps) {
     const StereoPair p = bench_pair(width, height, disparities);
     std::printf("%dx%d, %d disparities\n", width, height, disparities);
+    std::vector<Row> rows;
     st::StereoOptions o;
     o.max_disparity = disparities;
     o = st::resolve(o);
@@ -115,7 +136,8 @@ bool run_case(int width, int height, int disparities, int reps) {
             }
         });
         const auto s = st::score_disparity(result.disparity, p.truth, p.nonocc);
-        print({"depthsim sgm", threads, summarize(ms), s.bad_1, s.average_error_px});
+        rows.push_back({"depthsim sgm", threads, summarize(ms), s.bad_1, s.average_error_px});
+        print(rows.back());
         if (s.bad_1 > 0.10) {
             std::printf("FAIL: depthsim SGM bad-1.0 %.2f%% > 10%%\n", 100 * s.bad_1);
             ok = false;
@@ -136,11 +158,13 @@ bool run_case(int width, int height, int disparities, int reps) {
                 if (i > 0) ms.push_back(t);
             }
             const auto s = st::score_disparity(from_cv(disp), p.truth, p.nonocc);
-            print({name, threads, summarize(ms), s.bad_1, s.average_error_px});
+            rows.push_back({name, threads, summarize(ms), s.bad_1, s.average_error_px});
+            print(rows.back());
             if (mode == cv::StereoSGBM::MODE_HH) break;  // HH runs on one thread in OpenCV
         }
     }
     cv::setNumThreads(-1);
+    print_comparison(rows);
     return ok;
 }
 

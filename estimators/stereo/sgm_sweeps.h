@@ -1,0 +1,50 @@
+#pragma once
+// Semi-global matching with line buffers (the fast path; sgm.h's sgm_aggregate is the
+// reference and gives the same S bits). Two sweeps run in parallel: top-down (the paths from
+// the left, upper left, above and upper right) and bottom-up (the other 4). Each keeps only
+// the previous row's path costs and computes its cost rows itself; the two meet in one
+// padded int16 S volume. Whichever sweep reaches a row second adds its part once the first
+// has finished that row, then hands the complete S row to a callback (e.g. the disparity
+// selection). Integer sums commute, so the bits do not depend on which sweep came first,
+// nor on the thread count; a sweep that comes second waits only for a row that the other is
+// computing, so one thread works too.
+
+#include "estimators/stereo/cost_volume.h"
+#include "estimators/stereo/sgm.h"
+#include "estimators/stereo/sgm_kernel.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+
+namespace depthsim::estimators::stereo {
+
+/// Fills row y's costs: `out` + x * stride holds C(x, y, 0 .. D-1) (the lanes beyond D
+/// are set by the caller). Called from two threads at once, so it must be thread-safe.
+using CostRowFn = std::function<void(int y, std::uint16_t* out, std::size_t stride)>;
+
+/// Receives row y of S: S(x, y, d) at `row`[x * stride + d], d < D. Called once per row,
+/// from either sweep's thread (rows may come in any order, two at a time).
+using SumRowFn = std::function<void(int y, const std::uint16_t* row, std::size_t stride)>;
+
+/// The problem: a width x height reference image, D disparities, costs <= max_cost.
+struct SgmProblem {
+    int width = 0;
+    int height = 0;
+    int disparities = 0;
+    int max_cost = 0;
+};
+
+/// Runs SGM on the costs of `costs` with penalties `params` (`left`: the reference image,
+/// for the adaptive P2) and gives each finished S row to `on_row`. Requires max_cost + P2
+/// <= kMaxSgmCostPlusP2 and 0 <= P1 <= P2 (InternalError otherwise).
+void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
+              const SgmParams& params, const SumRowFn& on_row,
+              SimdLevel level = best_simd_level());
+
+/// sgm_rows on a stored cost volume, collected into the S volume: the same bits as
+/// sgm_aggregate.
+CostVolume16 sgm_aggregate_fast(const CostVolume16& cost, const GreyImage& left,
+                                const SgmParams& params, SimdLevel level = best_simd_level());
+
+}  // namespace depthsim::estimators::stereo

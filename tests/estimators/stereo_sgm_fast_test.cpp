@@ -1,0 +1,177 @@
+// The line-buffered SIMD SGM (sgm_sweeps.h) against a brute-force evaluation of the path
+// recursion on a tiny volume, against the reference sgm_aggregate on random volumes for every
+// SIMD level this CPU runs, and for thread-count invariance. All comparisons are exact: the
+// arithmetic is integer.
+
+#include "estimators/stereo/census.h"
+#include "estimators/stereo/left_right_check.h"
+#include "estimators/stereo/sgm.h"
+#include "estimators/stereo/sgm_sweeps.h"
+#include "estimators/stereo/stereo_matcher.h"
+#include "tests/estimators/stereo_pairs.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+
+namespace depthsim::testing {
+namespace {
+
+namespace st = estimators::stereo;
+
+st::CostVolume16 random_volume(int w, int h, int nd, int max_cost, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> cost(0, max_cost);
+    st::CostVolume16 v(w, h, nd);
+    for (auto& c : v.data) c = static_cast<std::uint16_t>(cost(rng));
+    return v;
+}
+
+// Grey levels with integer and fractional values (both branches of the P2 table).
+st::GreyImage random_image(int w, int h, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> grey(0.0f, 255.0f);
+    st::GreyImage im{w, h, std::vector<float>(static_cast<std::size_t>(w) * h)};
+    for (std::size_t i = 0; i < im.pixels.size(); ++i) {
+        im.pixels[i] = i % 3 == 0 ? grey(rng) : std::floor(grey(rng));
+    }
+    return im;
+}
+
+// sum_r L_r(p, d) straight from sgm.h's formula, one direction at a time, pixels in an
+// order that visits p - r before p.
+std::vector<int> brute_force(const st::CostVolume16& c, const st::GreyImage& im,
+                             const st::SgmParams& prm) {
+    const int w = c.width, h = c.height, nd = c.disparities;
+    std::vector<int> sum(c.data.size(), 0);
+    const int dirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+    for (const auto& r : dirs) {
+        std::vector<int> l(c.data.size(), 0);
+        for (int iy = 0; iy < h; ++iy) {
+            const int y = r[1] >= 0 ? iy : h - 1 - iy;
+            for (int ix = 0; ix < w; ++ix) {
+                const int x = r[0] >= 0 ? ix : w - 1 - ix;
+                const int qx = x - r[0], qy = y - r[1];
+                const std::size_t p = (static_cast<std::size_t>(y) * w + x) * nd;
+                if (qx < 0 || qx >= w || qy < 0 || qy >= h) {
+                    for (int d = 0; d < nd; ++d) l[p + d] = c.data[p + d];
+                } else {
+                    const std::size_t q = (static_cast<std::size_t>(qy) * w + qx) * nd;
+                    const int qmin = *std::min_element(l.begin() + q, l.begin() + q + nd);
+                    int p2 = prm.p2;
+                    if (prm.p2_gradient > 0.0) {
+                        const double g = prm.p2_gradient;
+                        const double step = std::abs(im.at(x, y) - im.at(qx, qy));
+                        p2 = std::max(prm.p1, static_cast<int>(std::nearbyint(prm.p2 * g / (g + step))));
+                    }
+                    for (int d = 0; d < nd; ++d) {
+                        int m = std::min(l[q + d], qmin + p2);
+                        if (d > 0) m = std::min(m, l[q + d - 1] + prm.p1);
+                        if (d + 1 < nd) m = std::min(m, l[q + d + 1] + prm.p1);
+                        l[p + d] = c.data[p + d] + m - qmin;
+                    }
+                }
+            }
+        }
+        for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += l[i];
+    }
+    return sum;
+}
+
+std::vector<int> as_int(const st::CostVolume16& v) { return {v.data.begin(), v.data.end()}; }
+
+TEST(SgmFast, MatchesBruteForceOnATinyVolume) {
+    const st::CostVolume16 c = random_volume(7, 5, 6, 40, 1);
+    const st::GreyImage im = random_image(7, 5, 2);
+    for (const st::SgmParams prm : {st::SgmParams{5, 30, 0.0}, st::SgmParams{5, 30, 10.0}}) {
+        const std::vector<int> truth = brute_force(c, im, prm);
+        EXPECT_EQ(as_int(st::sgm_aggregate(c, im, prm)), truth);
+        for (const st::SimdLevel level : st::supported_simd_levels()) {
+            EXPECT_EQ(as_int(st::sgm_aggregate_fast(c, im, prm, level)), truth)
+                << "level " << static_cast<int>(level) << " p2_gradient " << prm.p2_gradient;
+        }
+    }
+}
+
+// D below, at and above one 32-lane block; costs up to the largest C_max + P2 allowed (the
+// 16-bit sum then uses its whole range).
+TEST(SgmFast, SameBitsAsTheReferenceOnRandomVolumes) {
+    struct Case {
+        int w, h, nd, max_cost;
+        st::SgmParams prm;
+    };
+    const Case cases[] = {{23, 11, 1, 62, {8, 96, 10.0}},
+                          {31, 17, 13, 62, {8, 96, 10.0}},
+                          {40, 9, 32, 62, {8, 96, 0.0}},
+                          {19, 21, 45, 7000, {300, 1191, 25.0}},
+                          {33, 8, 64, 62, {0, 0, 0.0}}};
+    std::uint32_t seed = 10;
+    for (const Case& k : cases) {
+        const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
+        const st::GreyImage im = random_image(k.w, k.h, ++seed);
+        const st::CostVolume16 ref = st::sgm_aggregate(c, im, k.prm);
+        for (const st::SimdLevel level : st::supported_simd_levels()) {
+            EXPECT_EQ(st::sgm_aggregate_fast(c, im, k.prm, level).data, ref.data)
+                << k.w << "x" << k.h << " D " << k.nd << " level " << static_cast<int>(level);
+        }
+    }
+}
+
+TEST(SgmFast, SameBitsOnOneAndTwoThreads) {
+    const st::CostVolume16 c = random_volume(64, 48, 32, 62, 5);
+    const st::GreyImage im = random_image(64, 48, 6);
+    const st::SgmParams prm{8, 96, 10.0};
+    auto run = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        return st::sgm_aggregate_fast(c, im, prm).data;
+    };
+    EXPECT_EQ(run(1), run(2));
+}
+
+TEST(SgmFast, RefusesPenaltiesThatCouldOverflow) {
+    const st::CostVolume16 c = random_volume(4, 4, 4, 62, 7);
+    const st::GreyImage im = random_image(4, 4, 8);
+    EXPECT_THROW(st::sgm_aggregate_fast(c, im, {8, 8191, 0.0}), std::exception);
+    EXPECT_THROW(st::sgm_aggregate_fast(c, im, {9, 8, 0.0}), std::exception);
+}
+
+// match_stereo's fused SGM (costs per row, selection per S row) against the same steps on
+// stored volumes: census_cost -> sgm_aggregate -> select_disparity / right_view_disparity ->
+// refine_on_images -> left_right_check.
+TEST(SgmFast, FusedPipelineMatchesTheVolumePipeline) {
+    PairSpec spec;
+    spec.background = 6.3;
+    spec.foreground = 17.6;
+    StereoPair p = make_pair(spec);
+    add_noise(p.left, 3.0, 1);
+    add_noise(p.right, 3.0, 2);
+    st::StereoOptions o;
+    o.max_disparity = 40;
+    o.uniqueness = 0.05;
+    o = st::resolve(o);
+    const st::StereoResult fused = st::match_stereo(p.left, p.right, o);
+    const st::CostVolume16 s = st::sgm_aggregate(
+        st::census_cost(p.left, p.right, o.max_disparity, o.census_width, o.census_height), p.left,
+        {*o.p1, *o.p2, o.p2_gradient});
+    st::DisparityMap map = st::select_disparity(s, {st::Subpixel::kNone, o.uniqueness});
+    st::refine_on_images(map.disparity, p.left, p.right, *o.refine_window, st::RefinementCost::kSad,
+                         *o.subpixel);
+    const int rejected = st::left_right_check(map.disparity, st::right_view_disparity(s, *o.subpixel),
+                                              map.width, map.height, o.lr_tolerance_px);
+    EXPECT_GT(rejected, 0);  // the occluded strip left of the box
+    EXPECT_EQ(fused.lr_rejected, rejected);
+    ASSERT_EQ(fused.disparity.size(), map.disparity.size());
+    EXPECT_EQ(std::memcmp(fused.disparity.data(), map.disparity.data(), map.disparity.size() * 4), 0);
+    for (std::size_t i = 0; i < map.confidence.size(); ++i) {
+        if (!std::isfinite(map.disparity[i])) map.confidence[i] = 0.0f;
+    }
+    EXPECT_EQ(std::memcmp(fused.confidence.data(), map.confidence.data(), map.confidence.size() * 4), 0);
+}
+
+}  // namespace
+}  // namespace depthsim::testing
