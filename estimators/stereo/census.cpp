@@ -7,6 +7,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <immintrin.h>
+
 #include <algorithm>
 
 namespace depthsim::estimators::stereo {
@@ -66,6 +68,60 @@ __attribute__((target("popcnt"))) void hamming_row_popcnt(const std::uint64_t* l
     }
 }
 
+// Row y of the census transform of the padded image `pad` (pw wide), in `first` and `rest`
+// (w each, scratch). The first 32 neighbours go into `first`, the rest into `rest`, 32-bit
+// lanes that vectorise with the float comparisons (compiled for AVX-512, AVX2 and the
+// baseline: exact comparisons, the same bits); joined, the first neighbour is bit n - 1.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void census_row(
+    const float* pad, int pw, int w, int rx, int ry, int n, int y, std::uint32_t* first,
+    std::uint32_t* rest, std::uint64_t* out) {
+    std::fill(first, first + w, 0u);
+    std::fill(rest, rest + w, 0u);
+    const float* centre = pad + static_cast<std::size_t>(y + ry) * pw + rx;
+    int bit = 0;
+    for (int j = -ry; j <= ry; ++j) {
+        for (int i = -rx; i <= rx; ++i) {
+            if (i == 0 && j == 0) continue;
+            const float* nb = pad + static_cast<std::size_t>(y + ry + j) * pw + rx + i;
+            std::uint32_t* bits = bit < 32 ? first : rest;
+            for (int x = 0; x < w; ++x) bits[x] = (bits[x] << 1) | (nb[x] < centre[x] ? 1u : 0u);
+            ++bit;
+        }
+    }
+    for (int x = 0; x < w; ++x) {
+        out[x] = n > 32 ? (static_cast<std::uint64_t>(first[x]) << (n - 32)) | rest[x] : first[x];
+    }
+}
+
+// GCC 12's AVX-512 headers trip its own uninitialised-value warnings (the "undefined"
+// pass-through operand of the unmasked intrinsics).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// The same, 8 disparities per AVX-512 VPOPCNTQ: with the right row reversed (rr[i] =
+// r[w - 1 - i]), r[x - d] = rr[w - 1 - x + d] is unit-stride in d.
+__attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_row_avx512(
+    const std::uint64_t* l, const std::uint64_t* r, int w, int nd, std::uint16_t* out,
+    std::size_t stride, std::uint64_t* reversed) {
+    for (int i = 0; i < w; ++i) reversed[i] = r[w - 1 - i];
+    for (int x = 0; x < w; ++x) {
+        std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
+        const int direct = std::min(nd, x + 1);
+        const std::uint64_t lx = l[x];
+        const __m512i lv = _mm512_set1_epi64(static_cast<long long>(lx));
+        const std::uint64_t* rr = reversed + (w - 1 - x);
+        int d = 0;
+        for (; d + 8 <= direct; d += 8) {
+            const __m512i v = _mm512_xor_si512(lv, _mm512_loadu_si512(rr + d));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d), _mm512_cvtepi64_epi16(_mm512_popcnt_epi64(v)));
+        }
+        for (; d < direct; ++d) c[d] = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ rr[d]));
+        const auto edge = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[0]));
+        for (d = direct; d < nd; ++d) c[d] = edge;
+    }
+}
+#pragma GCC diagnostic pop
+
 }  // namespace
 
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
@@ -80,29 +136,10 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
     const std::vector<float> pad = padded(image, rx, ry);
     std::vector<std::uint64_t> out(static_cast<std::size_t>(w) * h);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
-        // The first 32 neighbours go into `first`, the rest into `rest`, 32-bit lanes that
-        // vectorise with the float comparisons; joined, the first neighbour is bit n - 1.
         std::vector<std::uint32_t> first(w), rest(w);
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            std::fill(first.begin(), first.end(), 0u);
-            std::fill(rest.begin(), rest.end(), 0u);
-            const float* centre = pad.data() + static_cast<std::size_t>(y + ry) * pw + rx;
-            int bit = 0;
-            for (int j = -ry; j <= ry; ++j) {
-                for (int i = -rx; i <= rx; ++i) {
-                    if (i == 0 && j == 0) continue;
-                    const float* nb = pad.data() + static_cast<std::size_t>(y + ry + j) * pw + rx + i;
-                    std::uint32_t* bits = bit < 32 ? first.data() : rest.data();
-                    for (int x = 0; x < w; ++x) {
-                        bits[x] = (bits[x] << 1) | (nb[x] < centre[x] ? 1u : 0u);
-                    }
-                    ++bit;
-                }
-            }
-            std::uint64_t* o = out.data() + static_cast<std::size_t>(y) * w;
-            for (int x = 0; x < w; ++x) {
-                o[x] = n > 32 ? (static_cast<std::uint64_t>(first[x]) << (n - 32)) | rest[x] : first[x];
-            }
+            census_row(pad.data(), pw, w, rx, ry, n, y, first.data(), rest.data(),
+                       out.data() + static_cast<std::size_t>(y) * w);
         }
     });
     return out;
@@ -111,7 +148,12 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
 void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right_codes, int width,
                      int disparities, std::uint16_t* out, std::size_t stride) {
     static const bool has_popcnt = __builtin_cpu_supports("popcnt");
-    if (has_popcnt) {
+    static const bool has_avx512 =
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vpopcntdq");
+    if (has_avx512) {
+        std::vector<std::uint64_t> reversed(static_cast<std::size_t>(width));
+        hamming_row_avx512(left_codes, right_codes, width, disparities, out, stride, reversed.data());
+    } else if (has_popcnt) {
         hamming_row_popcnt(left_codes, right_codes, width, disparities, out, stride);
     } else {
         hamming_row(left_codes, right_codes, width, disparities, out, stride);

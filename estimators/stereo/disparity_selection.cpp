@@ -72,22 +72,29 @@ void select_row(const T* row, std::size_t stride, int width, int disparities,
 template <typename T>
 void right_view_row(const T* row, std::size_t stride, int width, int disparities,
                     Subpixel subpixel, float* disparity) {
+    // Left pixel x at disparity d is a candidate of right pixel x - d. Visiting the left
+    // pixels in order gives each right pixel its candidates in increasing d, so a strict <
+    // keeps the smaller d on ties; the running minima are stored at w - 1 - (x - d), which is
+    // unit-stride in d, so the update vectorises.
+    std::vector<T> lowest(static_cast<std::size_t>(width), std::numeric_limits<T>::max());
+    std::vector<std::int32_t> best(static_cast<std::size_t>(width), 0);
+    for (int x = 0; x < width; ++x) {
+        const T* c = row + static_cast<std::size_t>(x) * stride;
+        T* lo = lowest.data() + (width - 1 - x);
+        std::int32_t* bd = best.data() + (width - 1 - x);
+        const int n = std::min(disparities, x + 1);
+        for (int d = 0; d < n; ++d) {
+            const bool better = c[d] < lo[d];
+            lo[d] = better ? c[d] : lo[d];
+            bd[d] = better ? d : bd[d];
+        }
+    }
     for (int x = 0; x < width; ++x) {
         const int n = std::min(disparities, width - x);
+        const int b = best[static_cast<std::size_t>(width - 1 - x)];
         auto cost = [&](int d) { return row[static_cast<std::size_t>(x + d) * stride + d]; };
-        int best = 0;
-        T lowest = cost(0);
-        for (int d = 1; d < n; ++d) {
-            const T v = cost(d);
-            if (v < lowest) {
-                lowest = v;
-                best = d;
-            }
-        }
-        double d = best;
-        if (best > 0 && best < n - 1) {
-            d += subpixel_offset(cost(best - 1), lowest, cost(best + 1), subpixel);
-        }
+        double d = b;
+        if (b > 0 && b < n - 1) d += subpixel_offset(cost(b - 1), cost(b), cost(b + 1), subpixel);
         disparity[x] = static_cast<float>(d);
     }
 }

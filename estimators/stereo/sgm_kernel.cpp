@@ -74,6 +74,11 @@ __attribute__((target("avx2"))) void path_pixel_avx2(PathPixel& px, const std::u
     for (int k = 0; k < 4; ++k) px.out_min[k] = hmin_avx2(best[k]);
 }
 
+// GCC 12's AVX-512 headers trip its own uninitialised-value warnings (the "undefined"
+// pass-through operand of the unmasked intrinsics).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 __attribute__((target("avx512bw"))) inline std::int16_t hmin_avx512(__m512i v) {
     const __m256i h = _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
     const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
@@ -110,6 +115,7 @@ __attribute__((target("avx512bw"))) void path_pixel_avx512(PathPixel& px,
     }
     for (int k = 0; k < 4; ++k) px.out_min[k] = hmin_avx512(best[k]);
 }
+#pragma GCC diagnostic pop
 
 }  // namespace
 

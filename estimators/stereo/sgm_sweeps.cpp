@@ -4,11 +4,14 @@
 
 #include "sim/error.h"
 
+#include <sys/mman.h>
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -21,18 +24,32 @@ namespace {
 // and 32-byte alignment of lane 0).
 constexpr int kLead = 16;
 
+// An uninitialised buffer of `count` uint16 on 2 MiB pages where the kernel allows it: the S
+// volume is tens of MB written once, and on 4 KiB pages its page faults cost as much as a
+// good part of the path recursion.
+struct FreeDeleter {
+    void operator()(std::uint16_t* p) const { std::free(p); }
+};
+std::unique_ptr<std::uint16_t[], FreeDeleter> huge_buffer(std::size_t count) {
+    constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    const std::size_t bytes = (count * sizeof(std::uint16_t) + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, bytes);
+    if (p == nullptr) throw std::bad_alloc();
+    madvise(p, bytes, MADV_HUGEPAGE);  // advice only: on failure, small pages
+    return std::unique_ptr<std::uint16_t[], FreeDeleter>(static_cast<std::uint16_t*>(p));
+}
+
 // The S volume and the per-row hand-over between the two sweeps.
 struct Meeting {
     std::size_t lanes = 0;
     std::size_t width = 0;
-    std::unique_ptr<std::uint16_t[]> sum;  // height x width x lanes, written before read
+    std::unique_ptr<std::uint16_t[], FreeDeleter> sum;  // height x width x lanes, written before read
     std::vector<std::atomic<int>> arrivals;
     std::vector<std::atomic<int>> finished;
 
     Meeting(int w, int h, int lanes_)
         : lanes(static_cast<std::size_t>(lanes_)), width(static_cast<std::size_t>(w)),
-          sum(new std::uint16_t[static_cast<std::size_t>(w) * h * lanes_]), arrivals(h),
-          finished(h) {}
+          sum(huge_buffer(static_cast<std::size_t>(w) * h * lanes_)), arrivals(h), finished(h) {}
 
     std::uint16_t* row(int y) { return sum.get() + static_cast<std::size_t>(y) * width * lanes; }
 };

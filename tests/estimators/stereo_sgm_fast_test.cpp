@@ -14,6 +14,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -138,6 +139,42 @@ TEST(SgmFast, RefusesPenaltiesThatCouldOverflow) {
     const st::GreyImage im = random_image(4, 4, 8);
     EXPECT_THROW(st::sgm_aggregate_fast(c, im, {8, 8191, 0.0}), std::exception);
     EXPECT_THROW(st::sgm_aggregate_fast(c, im, {9, 8, 0.0}), std::exception);
+}
+
+// The Hamming costs (POPCNT or AVX-512 VPOPCNTQ, whichever this CPU runs) against
+// std::popcount of the census codes, with D not a multiple of the 8-lane block and the
+// columns x < d that use the right image's first column.
+TEST(SgmFast, CensusCostsArePopcountsOfTheCodes) {
+    const st::GreyImage l = random_image(50, 6, 21), r = random_image(50, 6, 22);
+    const int nd = 21;
+    const std::vector<std::uint64_t> cl = st::census_transform(l, 9, 7), cr = st::census_transform(r, 9, 7);
+    const st::CostVolume16 c = st::census_cost(l, r, nd, 9, 7);
+    int mismatches = 0;
+    for (int y = 0; y < l.height; ++y) {
+        for (int x = 0; x < l.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * l.width;
+            for (int d = 0; d < nd; ++d) {
+                mismatches += c.at(x, y)[d] != std::popcount(cl[i + x] ^ cr[i + std::max(x - d, 0)]);
+            }
+        }
+    }
+    EXPECT_EQ(mismatches, 0);
+}
+
+// The right view's disparity against its definition: for right pixel x, the first d
+// minimising S(x + d, d) over x + d inside the image (no sub-pixel fit, integer results).
+TEST(SgmFast, RightViewIsTheDiagonalMinimum) {
+    const st::CostVolume16 v = random_volume(37, 3, 12, 9, 31);  // few values: many ties
+    const std::vector<float> right = st::right_view_disparity(v, st::Subpixel::kNone);
+    for (int y = 0; y < v.height; ++y) {
+        for (int x = 0; x < v.width; ++x) {
+            int best = 0;
+            for (int d = 1; d < std::min(v.disparities, v.width - x); ++d) {
+                if (v.at(x + d, y)[d] < v.at(x + best, y)[best]) best = d;
+            }
+            EXPECT_EQ(right[static_cast<std::size_t>(y) * v.width + x], static_cast<float>(best)) << x << "," << y;
+        }
+    }
 }
 
 // match_stereo's fused SGM (costs per row, selection per S row) against the same steps on
