@@ -5,10 +5,13 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace depthsim::estimators::stereo {
 
@@ -30,28 +33,98 @@ double subpixel_offset(double cm, double c0, double cp, Subpixel mode) {
     return std::clamp(delta, -0.5, 0.5);
 }
 
+namespace {
+
+// The winner (lowest cost, ties: the smaller d) among the first n costs and the lowest cost
+// at least 2 disparities from it (+inf if there is none).
+struct Winner {
+    int best = 0;
+    double second = std::numeric_limits<double>::infinity();
+};
+
+template <typename T>
+Winner find_winner(const T* c, int n) {
+    T lowest = c[0];
+    for (int d = 1; d < n; ++d) lowest = std::min(lowest, c[d]);
+    Winner w;
+    while (c[w.best] != lowest) ++w.best;
+    if (w.best >= 2) {
+        T m = c[0];
+        for (int d = 1; d < w.best - 1; ++d) m = std::min(m, c[d]);
+        w.second = static_cast<double>(m);
+    }
+    if (w.best + 2 < n) {
+        T m = c[w.best + 2];
+        for (int d = w.best + 3; d < n; ++d) m = std::min(m, c[d]);
+        w.second = std::min(w.second, static_cast<double>(m));
+    }
+    return w;
+}
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+__attribute__((target("avx512bw"))) inline std::uint16_t hmin_u16(__m512i v) {
+    const __m256i h = _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
+    const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
+    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)) & 0xFFFF);
+}
+
+// find_winner on uint16 costs, 32 per AVX-512 register; lanes past n read as 0xFFFF (never
+// below a cost) and are out of every comparison mask, so the result is the same.
+__attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_t* c, int n) {
+    auto live = [n](int d0) -> __mmask32 {
+        return n - d0 >= 32 ? ~__mmask32{0} : (__mmask32{1} << (n - d0)) - 1;
+    };
+    const __m512i ones = _mm512_set1_epi16(-1);
+    __m512i lo = ones;
+    for (int d0 = 0; d0 < n; d0 += 32) lo = _mm512_min_epu16(lo, _mm512_mask_loadu_epi16(ones, live(d0), c + d0));
+    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_u16(lo)));
+    Winner w;
+    for (int d0 = 0; d0 < n; d0 += 32) {
+        const __mmask32 eq = _mm512_mask_cmpeq_epu16_mask(live(d0), _mm512_loadu_si512(c + d0), lowest);
+        if (eq != 0) {
+            w.best = d0 + __builtin_ctz(eq);
+            break;
+        }
+    }
+    const __m512i lane = _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16,
+                                          15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    __m512i sec = ones;
+    bool any = false;
+    for (int d0 = 0; d0 < n; d0 += 32) {
+        const __m512i idx = _mm512_add_epi16(lane, _mm512_set1_epi16(static_cast<short>(d0)));
+        const __mmask32 near = _mm512_cmpge_epi16_mask(idx, _mm512_set1_epi16(static_cast<short>(w.best - 1))) &
+                               _mm512_cmple_epi16_mask(idx, _mm512_set1_epi16(static_cast<short>(w.best + 1)));
+        const __mmask32 keep = live(d0) & ~near;
+        any = any || keep != 0;
+        sec = _mm512_min_epu16(sec, _mm512_mask_loadu_epi16(ones, keep, c + d0));
+    }
+    if (any) w.second = static_cast<double>(hmin_u16(sec));
+    return w;
+}
+#pragma GCC diagnostic pop
+
+template <typename T>
+Winner winner(const T* c, int n) {
+    if constexpr (std::is_same_v<T, std::uint16_t>) {
+        static const bool avx512 = __builtin_cpu_supports("avx512bw");
+        if (avx512 && n < 32768) return find_winner_avx512(c, n);
+    }
+    return find_winner(c, n);
+}
+
+}  // namespace
+
 template <typename T>
 void select_row(const T* row, std::size_t stride, int width, int disparities,
                 const SelectionOptions& options, float* disparity, float* confidence) {
     for (int x = 0; x < width; ++x) {
         const T* c = row + static_cast<std::size_t>(x) * stride;
         const int n = std::min(disparities, x + 1);  // d <= x: the match is inside the image
-        T lowest = c[0];
-        for (int d = 1; d < n; ++d) lowest = std::min(lowest, c[d]);
-        int best = 0;
-        while (c[best] != lowest) ++best;  // ties: the smaller d
-        // The lowest cost at least 2 disparities from the winner, as two min reductions.
-        double second = std::numeric_limits<double>::infinity();
-        if (best >= 2) {
-            T m = c[0];
-            for (int d = 1; d < best - 1; ++d) m = std::min(m, c[d]);
-            second = static_cast<double>(m);
-        }
-        if (best + 2 < n) {
-            T m = c[best + 2];
-            for (int d = best + 3; d < n; ++d) m = std::min(m, c[d]);
-            second = std::min(second, static_cast<double>(m));
-        }
+        const Winner win = winner(c, n);
+        const int best = win.best;
+        const double second = win.second;
         const double cb = c[best];
         float conf = 0.0f;
         if (std::isfinite(second) && second > 0.0) conf = static_cast<float>(1.0 - cb / second);

@@ -177,6 +177,29 @@ TEST(SgmFast, RightViewIsTheDiagonalMinimum) {
     }
 }
 
+// The left view's winner and peak-ratio confidence against their definitions (the integer
+// winner: no sub-pixel fit), with many ties and D over one 32-lane block.
+TEST(SgmFast, SelectionIsTheFirstMinimum) {
+    const st::CostVolume16 v = random_volume(50, 3, 45, 6, 41);
+    const st::DisparityMap map = st::select_disparity(v, {st::Subpixel::kNone, 0.0});
+    for (int y = 0; y < v.height; ++y) {
+        for (int x = 0; x < v.width; ++x) {
+            const std::uint16_t* c = v.at(x, y);
+            const int n = std::min(v.disparities, x + 1);
+            int best = 0;
+            for (int d = 1; d < n; ++d) best = c[d] < c[best] ? d : best;
+            int second = -1;
+            for (int d = 0; d < n; ++d) {
+                if (std::abs(d - best) > 1 && (second < 0 || c[d] < second)) second = c[d];
+            }
+            const float conf = second > 0 ? static_cast<float>(1.0 - static_cast<double>(c[best]) / second) : 0.0f;
+            const std::size_t i = static_cast<std::size_t>(y) * v.width + x;
+            EXPECT_EQ(map.disparity[i], static_cast<float>(best)) << x << "," << y;
+            EXPECT_EQ(map.confidence[i], conf) << x << "," << y;
+        }
+    }
+}
+
 // match_stereo's fused SGM (costs per row, selection per S row) against the same steps on
 // stored volumes: census_cost -> sgm_aggregate -> select_disparity / right_view_disparity ->
 // refine_on_images -> left_right_check.
