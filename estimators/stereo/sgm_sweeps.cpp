@@ -65,7 +65,10 @@ class Penalty {
     std::int16_t operator()(float a, float b) const {
         if (m_params.p2_gradient <= 0.0) return static_cast<std::int16_t>(m_params.p2);
         const float step = std::abs(a - b);
-        if (step < 256.0f && step == std::floor(step)) return m_table[static_cast<int>(step)];
+        if (step < 256.0f) {  // an integer step (8-bit images): the table (no libm call)
+            const int i = static_cast<int>(step);
+            if (static_cast<float>(i) == step) return m_table[i];
+        }
         return compute(step);
     }
 
