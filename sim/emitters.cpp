@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace depthsim::sim {
 
@@ -65,15 +66,84 @@ double profile_integral(const EmissionProfile& profile) {
     return 2.0 * kPi * sum * (2.0 / kSteps);
 }
 
+namespace {
+
+// Normal cumulative distribution.
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// The truncation of the pixel blur, in standard deviations.
+constexpr double kPsfTruncation = 4.0;
+
+// Weights of the taps first .. first + count - 1 along one axis for a blur centred on
+// `centre`: the truncated Gaussian's mass over [i - 0.5, i + 0.5], renormalised by the
+// mass of the truncated Gaussian (Phi(4) - Phi(-4)), so the whole row sums to 1.
+void axis_weights(double sigma_px, double centre, int first, int count, double* weight) {
+    const double mass = normal_cdf(kPsfTruncation) - normal_cdf(-kPsfTruncation);
+    for (int a = 0; a < count; ++a) {
+        const double lo = std::max((first + a - 0.5 - centre) / sigma_px, -kPsfTruncation);
+        const double hi = std::min((first + a + 0.5 - centre) / sigma_px, kPsfTruncation);
+        weight[a] = hi > lo ? (normal_cdf(hi) - normal_cdf(lo)) / mass : 0.0;
+    }
+}
+
+// Pixels of [0, size) that the blur of `centre` reaches: those whose box meets the
+// open interval (centre - reach, centre + reach).
+std::pair<int, int> axis_taps(double centre, double reach, int size) {
+    const int first = std::max(0, static_cast<int>(std::floor(centre - reach)) + 1);
+    const int last = std::min(size - 1, static_cast<int>(std::ceil(centre + reach)) - 1);
+    return {first, std::max(0, last - first + 1)};
+}
+
+}  // namespace
+
+PatternFootprint pattern_footprint(double sigma_px, int width, int height, const Vec2d& uv) {
+    DS_CHECK(sigma_px > 0.0 && sigma_px <= kMaxPsfSigmaPx, "psf sigma {} px", sigma_px);
+    const double reach = 0.5 + kPsfTruncation * sigma_px;
+    PatternFootprint f;
+    if (!(std::fabs(uv.x()) < 1e9 && std::fabs(uv.y()) < 1e9)) return f;
+    const auto [i0, columns] = axis_taps(uv.x(), reach, width);
+    const auto [j0, rows] = axis_taps(uv.y(), reach, height);
+    DS_CHECK(columns <= PatternFootprint::kMaxTaps && rows <= PatternFootprint::kMaxTaps,
+             "{} x {} taps", columns, rows);
+    f.i0 = i0;
+    f.j0 = j0;
+    f.columns = columns;
+    f.rows = rows;
+    axis_weights(sigma_px, uv.x(), i0, columns, f.column_weight.data());
+    axis_weights(sigma_px, uv.y(), j0, rows, f.row_weight.data());
+    return f;
+}
+
+double footprint_value(const PatternFootprint& f, const std::vector<float>& pattern, int width) {
+    double sum = 0.0;
+    for (int b = 0; b < f.rows; ++b) {
+        const float* row = pattern.data() + static_cast<std::size_t>(f.j0 + b) * width + f.i0;
+        double row_sum = 0.0;
+        for (int a = 0; a < f.columns; ++a) row_sum += f.column_weight[a] * row[a];
+        sum += f.row_weight[b] * row_sum;
+    }
+    return sum;
+}
+
 std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const Vec3d& d) {
     if (!(d.z() > 0.0) || !light.lens) return std::nullopt;
     const CameraModel& lens = *light.lens;
     const auto uv = lens.project(d);
     if (!uv) return std::nullopt;
-    // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
-    const double i = std::floor(uv->x() + 0.5);
-    const double j = std::floor(uv->y() + 0.5);
-    if (i < 0 || j < 0 || i >= lens.width() || j >= lens.height()) return std::nullopt;
+    // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5); a blur reaches
+    // 0.5 + 4 sigma from the point it is centred on.
+    const double reach = light.psf_sigma_px > 0.0 ? kPsfTruncation * light.psf_sigma_px : 0.0;
+    double i = std::floor(uv->x() + 0.5);
+    double j = std::floor(uv->y() + 0.5);
+    if (!(uv->x() > -0.5 - reach && uv->y() > -0.5 - reach && uv->x() < lens.width() - 0.5 + reach &&
+          uv->y() < lens.height() - 0.5 + reach)) {
+        return std::nullopt;
+    }
+    if (reach == 0.0 && (i < 0 || j < 0 || i >= lens.width() || j >= lens.height())) {
+        return std::nullopt;  // the exact border of a box-pixel image
+    }
+    i = std::clamp(i, 0.0, lens.width() - 1.0);
+    j = std::clamp(j, 0.0, lens.height() - 1.0);
     // |d(u, v) / d(omega)| = fx fy |det J_distortion| / cos^3(theta): the solid angle
     // of a pixel shrinks as 1/density, so each pixel sends its power into its own
     // solid angle wherever it points.
@@ -82,6 +152,7 @@ std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const
     distort(lens.distortion(), Vec2d(d.x() / d.z(), d.y() / d.z()), jacobian);
     ProjectorPixel out;
     out.index = static_cast<std::int64_t>(j) * lens.width() + static_cast<std::int64_t>(i);
+    out.uv = *uv;
     out.density_px_sr = lens.intrinsics().fx * lens.intrinsics().fy *
                         std::fabs(jacobian.determinant()) / (cos_theta * cos_theta * cos_theta);
     return out;
@@ -89,9 +160,15 @@ std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const
 
 namespace {
 
-// Intensity (W/sr per band) of `light` from pattern pixel `pixel` in its direction.
+// Intensity (W/sr per band) of `light` from pattern pixel `pixel` in its direction
+// (with a pixel blur, of the blurred pattern at the pixel's image point).
 Spectrum pixel_intensity(const ProjectorLight& light, const ProjectorPixel& pixel) {
-    const double value = light.pattern[static_cast<std::size_t>(pixel.index)];
+    const double value =
+        light.psf_sigma_px > 0.0
+            ? footprint_value(pattern_footprint(light.psf_sigma_px, light.lens->width(),
+                                                light.lens->height(), pixel.uv),
+                              light.pattern, light.lens->width())
+            : light.pattern[static_cast<std::size_t>(pixel.index)];
     if (value <= 0.0) return Spectrum::Zero();
     const double pixels = static_cast<double>(light.lens->width()) * light.lens->height();
     return light.power_w * (value / pixels * pixel.density_px_sr);
@@ -272,6 +349,7 @@ std::optional<LightSample> Emitters::sample_projector(const ProjectorLight& ligh
     // Inverse-square law: E = I / d^2 on a surface facing the emitter.
     out.radiance = pixel_intensity(light, *pixel) / (out.distance * out.distance);
     out.emitter_pixel = pixel->index;
+    out.emitter_uv = pixel->uv;
     if (out.radiance.maxCoeff() <= 0.0) return std::nullopt;
     return out;
 }

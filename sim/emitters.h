@@ -27,9 +27,12 @@ struct LightSample {
     Spectrum radiance = Spectrum::Zero();
     double pdf = 1.0;   // solid-angle density (1 for delta emitters)
     bool delta = true;  // a point, directional or projector emitter (no MIS)
-    /// Projectors: the row-major index of the pattern pixel the light comes from
-    /// (-1 for every other emitter).
+    /// Projectors: the row-major index of the pattern pixel the light comes from (-1
+    /// for every other emitter); with a pixel blur, the image pixel nearest to
+    /// emitter_uv, and the light is a weighted sum of pattern_footprint's pixels.
     std::int64_t emitter_pixel = -1;
+    /// Projectors: the point of the projector's image (u, v) px the light leaves from.
+    Vec2d emitter_uv{0.0, 0.0};
 };
 
 /// One emissive triangle of the area-light group, in the world frame.
@@ -84,6 +87,9 @@ class Emitters {
     double area_pdf(std::uint32_t instance, std::uint32_t geometry, std::uint32_t primitive,
                     double distance, double cos_light) const;
 
+    /// The scene description the emitters were collected from.
+    const SceneDesc& desc() const { return m_desc; }
+
     /// Radiance of the environment (rays that leave the scene), uniform.
     const Spectrum& environment() const { return m_environment; }
     bool has_environment() const { return m_environment.maxCoeff() > 0.0; }
@@ -134,16 +140,41 @@ class Emitters {
 
 /// Radiant intensity of a projector toward unit world direction `out`: the pixel
 /// the lens maps `out` onto sends power_w * value / pixels into that pixel's solid
-/// angle, so intensity = power per pixel * |d(u, v) / d(omega)|.
+/// angle, so intensity = power per pixel * |d(u, v) / d(omega)| (with a pixel blur,
+/// the blurred value at the image point, pattern_footprint).
 Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out);
 
 /// The pattern pixel a projector's pinhole maps direction `d` (projector frame, any
-/// length) onto, and the density |d(u, v) / d(omega)| (px/sr) there; nullopt behind
-/// the projector, beyond its lens's fold or outside its image.
+/// length) onto, the image point (u, v) px, and the density |d(u, v) / d(omega)|
+/// (px/sr) there; nullopt behind the projector, beyond its lens's fold or outside its
+/// image (with a pixel blur: farther outside than the blur reaches, and `index` is then
+/// the image pixel nearest to (u, v)).
 struct ProjectorPixel {
     std::int64_t index = -1;  // row-major into the pattern
+    Vec2d uv{0.0, 0.0};
     double density_px_sr = 0.0;
 };
 std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const Vec3d& d);
+
+/// The pattern pixels whose light a blurred projector (ProjectorLight::psf_sigma_px >
+/// 0) sends from its image point (u, v): pixel (i0 + a, j0 + b) has weight
+/// column_weight[a] * row_weight[b], the share of the truncated Gaussian centred on
+/// (u, v) that falls in that pixel's box. Over the whole grid the weights sum to 1;
+/// pixels outside the image are left out (their share is lost light).
+struct PatternFootprint {
+    static constexpr int kMaxTaps = 36;  // 2 (0.5 + 4 sigma) + 1 for sigma <= 4 px, rounded up
+    int i0 = 0, j0 = 0;
+    int columns = 0, rows = 0;
+    std::array<double, kMaxTaps> column_weight{};
+    std::array<double, kMaxTaps> row_weight{};
+};
+/// The footprint of `uv` (px) for a blur of `sigma_px` in (0, 4] on a width x height
+/// image; empty (0 columns or rows) where nothing of the image reaches.
+PatternFootprint pattern_footprint(double sigma_px, int width, int height, const Vec2d& uv);
+/// The largest blur pattern_footprint supports, px.
+inline constexpr double kMaxPsfSigmaPx = 4.0;
+
+/// sum of pattern[j * width + i] over the footprint, weighted.
+double footprint_value(const PatternFootprint& f, const std::vector<float>& pattern, int width);
 
 }  // namespace depthsim::sim

@@ -24,11 +24,13 @@ struct PathState {
 };
 
 void add(Spectrum& total, const Spectrum& contribution, double length_m, int bounces, int source,
-         PathRecorder* recorder, std::int64_t pattern_pixel = -1) {
+         PathRecorder* recorder, std::int64_t pattern_pixel = -1,
+         const Vec2d& pattern_uv = Vec2d::Zero()) {
     total += contribution;
     if (recorder != nullptr && contribution.maxCoeff() > 0.0) {
         if (pattern_pixel >= 0) {
-            recorder->record_projected(contribution, length_m, bounces, source, pattern_pixel);
+            recorder->record_projected(contribution, length_m, bounces, source, pattern_pixel,
+                                       pattern_uv);
         } else {
             recorder->record(contribution, length_m, bounces, source);
         }
@@ -63,7 +65,7 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
                                        light->pdf);
         add(total, contribution, state.length_m + light->distance, bounce + 1,
             sensor_owned ? sensor_source(s) : emitters.strategy_source(s), recorder,
-            light->emitter_pixel);
+            light->emitter_pixel, light->emitter_uv);
     }
 }
 

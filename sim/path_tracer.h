@@ -45,10 +45,14 @@ class PathRecorder {
     /// light or the environment) over `bounces` surface interactions.
     virtual void record(const Spectrum& radiance, double length_m, int bounces, int source) = 0;
     /// As record(), for light a projector sent from its pattern pixel `pattern_pixel`
-    /// (row-major index); by default forwarded to record().
+    /// (row-major index) at the point `pattern_uv` (px) of its image (a blurred
+    /// projector's light comes from the pixels around it, sim::pattern_footprint); by
+    /// default forwarded to record().
     virtual void record_projected(const Spectrum& radiance, double length_m, int bounces,
-                                  int source, std::int64_t pattern_pixel) {
+                                  int source, std::int64_t pattern_pixel,
+                                  const Vec2d& pattern_uv) {
         (void)pattern_pixel;
+        (void)pattern_uv;
         record(radiance, length_m, bounces, source);
     }
 };

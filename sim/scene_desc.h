@@ -154,6 +154,13 @@ struct AmbientLight {
 /// so the pattern is sharp on the focus plane and blurred by a disc of diameter
 /// fx * aperture * |1/z - 1/focus| px elsewhere. With aperture 0 the projector is the
 /// exact pinhole above.
+///
+/// Pixel blur (psf_sigma_px > 0): the projection optics spread each pixel's light by
+/// a Gaussian of that standard deviation (px) on the image plane, truncated at 4 sigma
+/// and renormalised, so the light at image point (u, v) is sum_ij pattern_ij w(i - u)
+/// w(j - v) with w the pixel box convolved with the Gaussian (sim/emitters.h,
+/// pattern_footprint). Each pixel still sends its whole power, now also beyond the
+/// image border by the blur's reach; with 0 the pixels are hard boxes.
 struct ProjectorLight {
     Affine3d world_from_projector = Affine3d::Identity();  // OpenCV camera frame
     std::shared_ptr<const CameraModel> lens;
@@ -161,6 +168,7 @@ struct ProjectorLight {
     Spectrum power_w = Spectrum::Zero();
     double aperture_diameter_m = 0.0;  // 0: pinhole
     double focus_distance_m = kInf;    // z-depth in focus (projector frame), m
+    double psf_sigma_px = 0.0;         // Gaussian pixel blur, px; 0: box pixels
 };
 
 using Light = std::variant<PointLight, DirectionalLight, AmbientLight, ProjectorLight>;

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <variant>
 
 namespace depthsim::sensors {
 
@@ -20,6 +21,7 @@ namespace {
 struct Connection {
     std::int64_t pattern_pixel;
     double electrons;  // for a white pattern pixel
+    sim::Vec2d uv;     // the projector image point the light left from, px
 };
 
 // Splits one pixel's contributions into pattern-independent electrons and projector
@@ -36,10 +38,10 @@ class StackRecorder final : public sim::PathRecorder {
         m_ambient_e += (radiance * m_epj).sum() * m_scale;
     }
     void record_projected(const Spectrum& radiance, double, int, int source,
-                          std::int64_t pattern_pixel) override {
+                          std::int64_t pattern_pixel, const sim::Vec2d& uv) override {
         const double electrons = (radiance * m_epj).sum() * m_scale;
         if (source <= sim::sensor_source(0)) {
-            m_connections.push_back({pattern_pixel, electrons});
+            m_connections.push_back({pattern_pixel, electrons, uv});
         } else {
             m_ambient_e += electrons;  // a scene projector shows its own image
         }
@@ -51,6 +53,14 @@ class StackRecorder final : public sim::PathRecorder {
     double m_scale = 0.0;
     double m_ambient_e = 0.0;
 };
+
+// The sum of a footprint's weights: the value of an all-white pattern there.
+double footprint_weight(const sim::PatternFootprint& f) {
+    double columns = 0.0, rows = 0.0;
+    for (int a = 0; a < f.columns; ++a) columns += f.column_weight[a];
+    for (int b = 0; b < f.rows; ++b) rows += f.row_weight[b];
+    return columns * rows;
+}
 
 }  // namespace
 
@@ -72,12 +82,26 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
         array.pitch_m * (array.pitch_m * model.intrinsics().fx / model.intrinsics().fy);
     const double scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                          array.fill_factor * settings.exposure_s / settings.samples_per_pixel;
+    // A blurred projector's light at an image point is a weighted sum of the pixels
+    // around it (sim::pattern_footprint), linear in the pattern like a box pixel's. The
+    // white pattern's value there is the footprint's weight sum (1 inside the image,
+    // less where part of the blur falls beyond it), which the connection's electrons
+    // already hold, so pattern k scales them by value_k / weight sum.
+    DS_CHECK(projector.desc().lights.size() == 1 &&
+                 std::holds_alternative<sim::ProjectorLight>(projector.desc().lights[0]),
+             "the sensor's emitters must be one projector");
+    const auto& light = std::get<sim::ProjectorLight>(projector.desc().lights[0]);
+    const double sigma_px = light.psf_sigma_px;
+    const int projector_width = light.lens->width();
+    const int projector_height = light.lens->height();
     std::atomic<std::uint64_t> rays{0}, shadow_rays{0};
     const int tiles_x = (width + kTileSize - 1) / kTileSize;
     const int tiles_y = (height + kTileSize - 1) / kTileSize;
     const auto render_tile = [&](int tile) {
         sim::PathStats stats;
         std::vector<Connection> connections;
+        std::vector<sim::PatternFootprint> footprints;
+        std::vector<double> white;  // per connection: the white pattern's footprint value
         const int x0 = (tile % tiles_x) * kTileSize;
         const int y0 = (tile / tiles_x) * kTileSize;
         for (int j = y0; j < std::min(y0 + kTileSize, height); ++j) {
@@ -99,11 +123,25 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                                      .stats = &stats,
                                      .sensor_emitters = &projector});
                 }
+                if (sigma_px > 0.0) {
+                    footprints.clear();
+                    white.clear();
+                    for (const Connection& c : connections) {
+                        footprints.push_back(sim::pattern_footprint(sigma_px, projector_width,
+                                                                    projector_height, c.uv));
+                        white.push_back(footprint_weight(footprints.back()));
+                    }
+                }
                 for (std::size_t k = 0; k < patterns.size(); ++k) {
                     const std::vector<float>& pattern = *patterns[k];
                     double sum = recorder.ambient_e();
-                    for (const Connection& c : connections) {
-                        sum += c.electrons * pattern[static_cast<std::size_t>(c.pattern_pixel)];
+                    for (std::size_t c = 0; c < connections.size(); ++c) {
+                        const double value =
+                            sigma_px > 0.0
+                                ? sim::footprint_value(footprints[c], pattern, projector_width) /
+                                      white[c]
+                                : pattern[static_cast<std::size_t>(connections[c].pattern_pixel)];
+                        sum += connections[c].electrons * value;
                     }
                     out.signal_e[k][index] = sum;
                 }

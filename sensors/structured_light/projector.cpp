@@ -18,12 +18,19 @@
 // | defocus               | object |      | none      | thin lens: aperture_diameter_m > 0   |
 // |                       |        |      |           | (or f_number > 0 with focal_length_m |
 // |                       |        |      |           | > 0), focus_distance_m > 0 (z-depth) |
+// | psf                   | object |      | none      | pixel blur of the optics on the      |
+// |                       |        |      |           | image plane: "type": "gaussian"      |
+// |                       |        |      |           | (required), "sigma_px" (0, 4] px     |
 //
 // Power goes to the pattern's pixels in proportion to their values: pixel (i, j) of
-// a W x H image sends power_w * value / (W H) into its own solid angle.
+// a W x H image sends power_w * value / (W H) into its own solid angle. Without "psf"
+// the pixels are hard boxes (a sinusoid shows as a staircase); with it each pixel's
+// light is spread by a Gaussian truncated at 4 sigma (sim/scene_desc.h), as a real
+// projector lens spreads a pixel over one to two pixels, keeping its power.
 
 #include "sensors/structured_light/projector.h"
 
+#include "sim/emitters.h"
 #include "sim/lens_params.h"
 #include "sim/pose.h"
 
@@ -66,6 +73,12 @@ void read_defocus(const sim::Params& block, Projector& p) {
     block.finish();
 }
 
+void read_psf(const sim::Params& block, Projector& p) {
+    block.choice("type", {"gaussian"});
+    p.psf_sigma_px = block.number("sigma_px", Range{0.0, sim::kMaxPsfSigmaPx, true, false});
+    block.finish();
+}
+
 sim::Affine3d baseline_pose(const sim::Params& block) {
     const double baseline_m = block.number("baseline_m", 0.1, Range::any());
     const Vec3d deg = block.vec3("rotation_deg", Vec3d::Zero());
@@ -95,6 +108,7 @@ sim::ProjectorLight Projector::light(const sim::Affine3d& world_from_camera,
     l.power_w = power_spectrum();
     l.aperture_diameter_m = aperture_diameter_m;
     l.focus_distance_m = focus_distance_m;
+    l.psf_sigma_px = psf_sigma_px;
     return l;
 }
 
@@ -122,6 +136,10 @@ nlohmann::json Projector::to_json(const sim::Affine3d& world_from_camera) const 
                        ? nlohmann::json{{"aperture_diameter_m", aperture_diameter_m},
                                         {"focus_distance_m", focus_distance_m}}
                        : nlohmann::json(nullptr);
+    j["psf"] = psf_sigma_px > 0.0
+                   ? nlohmann::json{{"type", "gaussian"}, {"sigma_px", psf_sigma_px},
+                                    {"truncated_at_sigmas", 4}}
+                   : nlohmann::json(nullptr);
     return j;
 }
 
@@ -139,6 +157,7 @@ Projector read_projector(const sim::Params& block) {
     p.power_w = block.number("power_w", 1.0, Range::positive());
     read_band(block, p);
     if (const auto defocus = block.optional_object("defocus")) read_defocus(*defocus, p);
+    if (const auto psf = block.optional_object("psf")) read_psf(*psf, p);
     p.lens = std::make_shared<const sim::CameraModel>(p.width, p.height, p.intrinsics,
                                                       p.distortion);
     if (block.has("camera_from_projector")) {

@@ -1,8 +1,8 @@
 #pragma once
 // A projector carried by a sensor (structured light, an active stereo rig's dot
 // projector): an inverse camera with its resolution, intrinsics, distortion and pose
-// relative to the sensor's camera, its power and band, and an optional thin-lens
-// defocus. The block reader is in projector.cpp with its parameter table; the
+// relative to the sensor's camera, its power and band, an optional thin-lens
+// defocus and an optional pixel blur (the optics' point-spread function). The block reader is in projector.cpp with its parameter table; the
 // emission model is sim::ProjectorLight (sim/scene_desc.h, sim/emitters.h).
 
 #include "sim/camera_model.h"
@@ -32,6 +32,7 @@ struct Projector {
     double wavelength_nm = 850.0;           // nir band
     double aperture_diameter_m = 0.0;       // 0: pinhole (no defocus)
     double focus_distance_m = sim::kInf;    // z-depth in focus, projector frame, m
+    double psf_sigma_px = 0.0;              // Gaussian pixel blur, px; 0: box pixels
     std::shared_ptr<const sim::CameraModel> lens;  // the pinhole model of the above
 
     /// Power per band of an all-white pattern (W).
@@ -42,7 +43,7 @@ struct Projector {
                               std::vector<float> pattern) const;
     /// The resolved block for sidecars: size, intrinsics, distortion, the poses
     /// camera_from_projector and world_from_projector (4x4 row-major), power, band,
-    /// defocus.
+    /// defocus, psf.
     nlohmann::json to_json(const sim::Affine3d& world_from_camera) const;
 };
 

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 namespace depthsim::sensors {
 namespace {
@@ -36,11 +37,13 @@ std::unique_ptr<sim::Scene> corner_scene() {
     return std::make_unique<sim::Scene>(std::move(file.world));
 }
 
-TEST(PatternSignals, EqualRenderingEachPatternOnItsOwn) {
+// Renders three random patterns as one stack and each on its own with the projector
+// `extra` keys; checks they agree.
+void expect_stack_equals_direct_renders(const std::string& extra) {
     const auto scene = corner_scene();
     const Projector projector = read_projector(sim::Params::root(
         nlohmann::json::parse(R"({"width": 40, "height": 30, "intrinsics": {"hfov_deg": 60},
-            "power_w": 0.5, "baseline_m": 0.1, "rotation_deg": [0, 10, 0]})"),
+            "power_w": 0.5, "baseline_m": 0.1, "rotation_deg": [0, 10, 0])" + extra + "}"),
         "test.json"));
     const sim::CameraModel model(24, 16, {20.0, 20.0, 11.5, 7.5, 0.0}, {});
     const sim::Params empty = sim::Params::root(nlohmann::json::object(), "test.json");
@@ -91,6 +94,17 @@ TEST(PatternSignals, EqualRenderingEachPatternOnItsOwn) {
         EXPECT_GT(sum_direct, 1.5 * sum_ambient) << k;
     }
     EXPECT_GT(lit, 0.0);
+}
+
+TEST(PatternSignals, EqualRenderingEachPatternOnItsOwn) { expect_stack_equals_direct_renders(""); }
+
+TEST(PatternSignals, EqualRenderingEachPatternOnItsOwnWithPixelBlurAndDefocus) {
+    // A blurred pixel's light is a weighted sum of its neighbours' (sim::pattern_footprint),
+    // still linear in the pattern; 1.2 px reaches 5 px, so the hfov-60 image's border
+    // light spills beyond it too. Defocus adds the aperture point's 2 dimensions.
+    expect_stack_equals_direct_renders(
+        R"(, "psf": {"type": "gaussian", "sigma_px": 1.2},
+            "defocus": {"aperture_diameter_m": 0.01, "focus_distance_m": 0.8})");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The projector block and the projector as an emitter, against closed forms: the
 // irradiance of a pinhole projector on a plane facing it, its total power with lens
-// distortion, and the thin-lens defocus of an edge.
+// distortion, the thin-lens defocus of an edge, and the Gaussian pixel blur (psf) of
+// an edge, of one pixel's power and of a sinusoid's staircase.
 
 #include "sensors/structured_light/projector.h"
 #include "sim/emitters.h"
@@ -13,6 +14,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 namespace depthsim::sensors {
 namespace {
@@ -25,6 +28,11 @@ Projector projector(const std::string& extra) {
     const std::string json = R"({"width": 64, "height": 48,
         "intrinsics": {"fx": 80, "fy": 60, "cx": 31.5, "cy": 23.5}, "power_w": 2)" + extra + "}";
     return read_projector(sim::Params::root(nlohmann::json::parse(json), "test.json"));
+}
+
+// A "psf" key with a Gaussian of `sigma_px`.
+std::string fmt_psf(double sigma_px) {
+    return R"(, "psf": {"type": "gaussian", "sigma_px": )" + std::to_string(sigma_px) + "}";
 }
 
 // The projector's emitters with `pattern` (all white when empty), camera at the origin.
@@ -148,6 +156,127 @@ TEST(Projector, DefocusBlursAnEdgeByTheThinLensCircleOfConfusion) {
     EXPECT_GT(lit.irradiance(Vec3d(0.001, 0.1, 1.0), 50), 0.0);
 }
 
+// Share of a unit Gaussian at x-coordinate < t: its edge-spread function.
+double normal_cdf(double t) { return 0.5 * std::erfc(-t / std::sqrt(2.0)); }
+
+// Columns >= 32 white, the rest black: an edge at u = 31.5.
+std::vector<float> edge_pattern() {
+    std::vector<float> edge(64 * 48, 0.0f);
+    for (int j = 0; j < 48; ++j) {
+        for (int i = 32; i < 64; ++i) edge[j * 64 + i] = 1.0f;
+    }
+    return edge;
+}
+
+TEST(Projector, ReadsThePixelBlur) {
+    const Projector p = projector(R"(, "psf": {"type": "gaussian", "sigma_px": 0.7})");
+    EXPECT_EQ(p.psf_sigma_px, 0.7);
+    EXPECT_EQ(p.light(sim::Affine3d::Identity(), {}).psf_sigma_px, 0.7);
+    const nlohmann::json j = p.to_json(sim::Affine3d::Identity());
+    EXPECT_EQ(j.at("psf").at("sigma_px"), 0.7);
+    EXPECT_TRUE(projector("").to_json(sim::Affine3d::Identity()).at("psf").is_null());
+}
+
+TEST(Projector, GaussianPixelBlurSpreadsAnEdgeByTheNormalCdf) {
+    // The box pixels convolved with a Gaussian of sigma px: the lit share at image point
+    // u is the Gaussian's mass beyond the edge, Phi((u - 31.5) / sigma), wherever the
+    // edge is relative to the pixel grid (no staircase). Tolerance 1e-4: the truncation
+    // at 4 sigma moves the mass by at most (1 - erf(4 / sqrt 2)) / 2 = 3.2e-5; the rest
+    // is rounding.
+    for (double sigma : {0.3, 0.6, 1.5}) {
+        const Projector p =
+            projector(fmt_psf(sigma) + R"(, "baseline_m": 0)");
+        const Lit lit(p, edge_pattern()), white(p, {});
+        for (double t : {-4.5, -2.0, -1.0, -0.37, 0.0, 0.25, 0.8, 1.9, 3.0}) {
+            const double u = 31.5 + t * sigma;
+            const double z = 1.3;
+            const Vec3d x((u - 31.5) / 80.0 * z, 0.05, z);
+            EXPECT_NEAR(lit.irradiance(x) / white.irradiance(x), normal_cdf(t), 1e-4)
+                << "sigma = " << sigma << ", t = " << t;
+        }
+    }
+    // Without a blur the same edge is a step at the pixel border.
+    const Lit sharp(projector(R"(, "baseline_m": 0)"), edge_pattern());
+    EXPECT_EQ(sharp.irradiance(Vec3d(-0.001, 0.05, 1.0)), 0.0);
+}
+
+TEST(Projector, GaussianPixelBlurKeepsEachPixelsPowerAndCentre) {
+    // One lit pixel, (0, 20) on the image's left border (its light spills beyond the
+    // image) or (40, 30) inside. On the facing plane z0 the irradiance is P fx fy /
+    // (W H z0^2) times the blurred pattern value (as the pinhole test) and an image-
+    // plane cell du dv covers (z0 / fx)(z0 / fy) du dv, so the power is P / (W H) times
+    // the integral of the value over the image plane, which the blur keeps at 1, and
+    // the value's centroid is the pixel centre. Midpoint rule on a 0.02 px grid over
+    // the blur's reach (the integrand is smooth but for its kinks at the 4-sigma
+    // truncation, a 1e-6 error): tolerance 1e-4 relative on the power, 1e-4 px on the
+    // centroid.
+    const double sigma = 0.6, z0 = 1.0, h = 0.02;
+    const Projector p = projector(fmt_psf(sigma) + R"(, "baseline_m": 0)");
+    for (const auto& [pi, pj] : {std::pair{0, 20}, std::pair{40, 30}}) {
+        std::vector<float> one(64 * 48, 0.0f);
+        one[static_cast<std::size_t>(pj) * 64 + pi] = 1.0f;
+        const Lit lit(p, one);
+        const double reach = 0.5 + 4.0 * sigma + 0.1;
+        double power = 0.0, first_u = 0.0, first_v = 0.0;
+        const int n = static_cast<int>(std::ceil(2.0 * reach / h));
+        for (int a = 0; a < n; ++a) {
+            for (int b = 0; b < n; ++b) {
+                const double u = pi - reach + (a + 0.5) * h;
+                const double v = pj - reach + (b + 0.5) * h;
+                const double e =
+                    lit.irradiance(Vec3d((u - 31.5) / 80.0 * z0, (v - 23.5) / 60.0 * z0, z0));
+                const double dp = e * (z0 / 80.0) * (z0 / 60.0) * h * h;
+                power += dp;
+                first_u += dp * u;
+                first_v += dp * v;
+            }
+        }
+        const double expected = 2.0 / (64.0 * 48.0);
+        EXPECT_NEAR(power, expected, 1e-4 * expected) << pi << ", " << pj;
+        EXPECT_NEAR(first_u / power, pi, 1e-4) << pi << ", " << pj;
+        EXPECT_NEAR(first_v / power, pj, 1e-4) << pi << ", " << pj;
+    }
+}
+
+TEST(Projector, GaussianPixelBlurRemovesTheStaircaseOfASinusoid) {
+    // A 16 px cosine shown on box pixels is a staircase: its value at image point u is
+    // the cosine at the nearest pixel centre. Blurred, the pattern is the cosine
+    // convolved with box * Gaussian, c(u) = 0.5 + 0.5 g cos(2 pi u / 16) with
+    // g = sinc(1/16) exp(-2 pi^2 sigma^2 / 16^2), plus the staircase's aliases at
+    // 1 -+ 1/16 cycles/px, attenuated by sinc(15/16) exp(-2 pi^2 sigma^2 (15/16)^2) =
+    // 0.066 x 1.9e-3 for sigma = 0.6: below 2e-4 of the amplitude each, so the value
+    // is c(u) within 3e-4 (of a full scale of 1) everywhere. The box pixels miss it by
+    // up to 0.5 sin(2 pi 0.5 / 16) = 0.098.
+    const double sigma = 0.6, period = 16.0;
+    std::vector<float> fringes(64 * 48);
+    for (int j = 0; j < 48; ++j) {
+        for (int i = 0; i < 64; ++i) {
+            fringes[j * 64 + i] = static_cast<float>(0.5 + 0.5 * std::cos(2.0 * kPi * i / period));
+        }
+    }
+    const auto sinc = [](double f) { return std::sin(kPi * f) / (kPi * f); };
+    const double gain = sinc(1.0 / period) * std::exp(-2.0 * kPi * kPi * sigma * sigma /
+                                                      (period * period));
+    const Projector blurred = projector(fmt_psf(sigma) + R"(, "baseline_m": 0)");
+    const Projector boxes = projector(R"(, "baseline_m": 0)");
+    const Lit lit(blurred, fringes), white(blurred, {});
+    const Lit stairs(boxes, fringes), stairs_white(boxes, {});
+    double worst = 0.0, worst_box = 0.0;
+    for (int k = 0; k <= 320; ++k) {
+        const double u = 16.0 + k * 0.1;  // well inside the image: no border light loss
+        const double z = 1.0;
+        const Vec3d x((u - 31.5) / 80.0 * z, 0.05, z);
+        const double expected = 0.5 + 0.5 * gain * std::cos(2.0 * kPi * u / period);
+        worst = std::max(worst, std::fabs(lit.irradiance(x) / white.irradiance(x) - expected));
+        worst_box = std::max(worst_box, std::fabs(stairs.irradiance(x) / stairs_white.irradiance(x) -
+                                                  (0.5 + 0.5 * std::cos(2.0 * kPi * u / period))));
+    }
+    std::printf("measured: blurred fringes within %.2e of the analytic cosine (box pixels %.3f)\n",
+                worst, worst_box);
+    EXPECT_LT(worst, 3e-4);
+    EXPECT_GT(worst_box, 0.09);  // the staircase this removes
+}
+
 TEST(Projector, RejectsBadKeysNamingTheirPath) {
     const auto message = [](const std::string& extra) {
         try {
@@ -164,6 +293,15 @@ TEST(Projector, RejectsBadKeysNamingTheirPath) {
     EXPECT_THAT(message(R"(, "defocus": {"focus_distance_m": 1})"), HasSubstr("/defocus"));
     EXPECT_THAT(message(R"(, "defocus": {"aperture_diameter_m": 0.01, "focus_distance_m": 0})"),
                 HasSubstr("/defocus/focus_distance_m: must be > 0"));
+    EXPECT_THAT(message(R"(, "psf": {"sigma_px": 0.5})"), HasSubstr("test.json: /psf/type"));
+    EXPECT_THAT(message(R"(, "psf": {"type": "disc", "sigma_px": 0.5})"), HasSubstr("/psf/type"));
+    EXPECT_THAT(message(R"(, "psf": {"type": "gaussian"})"), HasSubstr("/psf/sigma_px"));
+    EXPECT_THAT(message(R"(, "psf": {"type": "gaussian", "sigma_px": 0})"),
+                HasSubstr("test.json: /psf/sigma_px: must be in (0, 4]"));
+    EXPECT_THAT(message(R"(, "psf": {"type": "gaussian", "sigma_px": 4.5})"),
+                HasSubstr("/psf/sigma_px: must be"));
+    EXPECT_THAT(message(R"(, "psf": {"type": "gaussian", "sigma_px": 1, "radius_px": 2})"),
+                HasSubstr("/psf/radius_px"));
     EXPECT_THAT(message(R"(, "baseline_m": 0.1, "camera_from_projector":
         [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]])"),
                 HasSubstr("/camera_from_projector"));

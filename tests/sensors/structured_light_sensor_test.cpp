@@ -295,6 +295,44 @@ TEST(StructuredLightSensor, BouncesBringPatternLightWhereTheProjectorDoesNotReac
     EXPECT_GT(bounced_sum, 10.0 * pixels);
 }
 
+// Every channel of `one` and `two` has the same bytes (floats compared bitwise, NaN
+// included).
+void expect_same_bytes(const sim::Frame& one, const sim::Frame& two) {
+    ASSERT_EQ(one.channels().size(), two.channels().size());
+    for (std::size_t c = 0; c < one.channels().size(); ++c) {
+        std::visit(
+            [&](const auto& a) {
+                using Vector = std::decay_t<decltype(a)>;
+                const auto& b = std::get<Vector>(two.channels()[c].data);
+                ASSERT_EQ(a.size(), b.size());
+                EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])), 0)
+                    << one.channels()[c].name;
+            },
+            one.channels()[c].data);
+    }
+}
+
+TEST(StructuredLightSensor, BlurredDefocusedProjectorGivesTheSameBytesOnOneAndTwoThreads) {
+    // The pixel blur's footprints and the aperture samples are pure functions of the
+    // sample keys: phase-shift fringes from a blurred, defocused projector.
+    const std::string projector =
+        R"({"width": 64, "height": 48, "intrinsics": {"hfov_deg": 50}, "power_w": 20,
+            "color": [1, 0, 0], "baseline_m": 0.1, "psf": {"type": "gaussian", "sigma_px": 0.8},
+            "defocus": {"aperture_diameter_m": 0.003, "focus_distance_m": 1.0}})";
+    const Loaded l = load(scene(plane(0, 1.5, 6), sl_sensor(projector,
+                                R"("patterns": [{"type": "phase_shift", "steps": 3, "periods_px": [8]}],
+                                   "render": {"samples_per_pixel": 2})",
+                                true),
+                                R"({"type": "ambient", "radiance_w_m2_sr": 0.02})"));
+    sim::Frame one, two;
+    tbb::task_arena(1).execute([&] { one = capture(l); });
+    tbb::task_arena(2).execute([&] { two = capture(l); });
+    expect_same_bytes(one, two);
+    double sum = 0.0;
+    for (float v : one.floats("pattern.0")) sum += v;
+    EXPECT_GT(sum, 0.0);  // the fringes are lit
+}
+
 TEST(StructuredLightSensor, SameBytesForOneAndTwoThreadsAndIndependentNoisePerPattern) {
     const Loaded l = load(scene(plane(0, 1.5, 6) + "," + plane(0.6, 1.2, 4, -90.0),
                                 sl_sensor(projector_block(0.1, 0.0),

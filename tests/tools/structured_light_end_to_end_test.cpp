@@ -21,8 +21,11 @@ using json = nlohmann::json;
 // projector, whose pixels each cover about 3 camera pixels, so the camera resolves every
 // column; one sample through each pixel centre, so the only noise is the pixel model's
 // (none, or shot + 5 e- read noise with white near 40% of full well). phase: Gray code
-// plus 4-step phase shifting (16 px period) from a 256-column projector on a 0.3 m
-// baseline, slightly defocused, box-filtered camera pixels.
+// plus 4-step phase shifting (16 px period) from a 256 x 192 projector on a 0.3 m
+// baseline whose optics blur each pixel by a Gaussian of sigma 0.6 px (a real
+// projection lens spreads a pixel over one to two pixels), seen by a 160 x 120 camera
+// (hfov 20 degrees, f = 454 px, about 1.4 camera pixels per projector pixel on the
+// wall) integrating its box-filtered pixels with 64 samples each.
 const char* kScene = R"({"seed": 3,
  "objects": [{"shape": "plane", "size_m": [6, 6], "transform": {"translation_m": [0, 0, 1.0], "rotation_deg": [0, 20, 0]},
    "material": {"model": "lambertian", "base_color": [0.7, 0.7, 0.7]}}],
@@ -40,13 +43,13 @@ const char* kScene = R"({"seed": 3,
    "projector": {"width": 64, "height": 48, "intrinsics": {"hfov_deg": 60}, "baseline_m": 0.1, "rotation_deg": [0, -3, 0], "power_w": 0.5},
    "patterns": [{"type": "gray_code", "axes": "columns"}],
    "render": {"samples_per_pixel": 1, "max_bounces": 1, "pixel_filter": "point"}},
-  {"name": "phase", "type": "structured_light", "width": 320, "height": 240, "intrinsics": {"hfov_deg": 40},
+  {"name": "phase", "type": "structured_light", "width": 160, "height": 120, "intrinsics": {"hfov_deg": 20},
    "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, "exposure_s": 0.01,
    "pixel": {"noise": false, "full_well_e": 20000, "gain_dn_per_e": 0.2},
    "projector": {"width": 256, "height": 192, "intrinsics": {"hfov_deg": 44}, "baseline_m": 0.3, "rotation_deg": [0, -8, 0], "power_w": 0.5,
-                 "defocus": {"aperture_diameter_m": 0.004, "focus_distance_m": 0.5}},
+                 "psf": {"type": "gaussian", "sigma_px": 0.6}},
    "patterns": [{"type": "gray_code", "axes": "columns"}, {"type": "phase_shift", "steps": 4, "periods_px": [16]}],
-   "render": {"samples_per_pixel": 16, "max_bounces": 1}}]})";
+   "render": {"samples_per_pixel": 64, "max_bounces": 1}}]})";
 
 class StructuredLightEndToEnd : public ::testing::Test {
   protected:
@@ -101,14 +104,23 @@ TEST_F(StructuredLightEndToEnd, PhaseShiftDepthOnAPlane) {
     const json s = score("phase");
     ASSERT_TRUE(s.contains("z_median_abs_rel")) << s.dump(1);
     EXPECT_GT(s["valid_fraction"].get<double>(), 0.99) << s.dump(1);
-    // The issue asks for triangulated Z within 0.1% of the truth on a plane. Measured:
-    // median 0.095%, 99th percentile 0.36%, proj.u rms 0.12 px. One projector pixel is
-    // 9.5 mm of depth here, so 0.1% (1 mm) needs 0.1 px; the residual is a systematic
-    // phase error of the rendered fringes (the projector's pixel staircase, blurred by
-    // its defocus and the camera's box filter), which more blur does not remove. The
-    // median meets the criterion; the tail is the open part, guarded at its measured size.
-    EXPECT_LT(s["z_median_abs_rel"].get<double>(), 1e-3) << s.dump(1);
-    EXPECT_LT(s["z_p99_abs_rel"].get<double>(), 5e-3) << s.dump(1);
+    // The issue's criterion: triangulated Z within 0.1% of the truth on a plane, asserted
+    // for 99% of valid pixels. Measured: median 0.020%, 99th percentile 0.075%, proj.u
+    // rms 0.026 px. Error budget: one projector pixel is ~1 cm of depth here (Z / (fx_p
+    // b) = 1 / (317 x 0.3) ~ 1%), so 0.1% needs ~0.1 projector px. The blur removes the pixel staircase (box pixels,
+    // pixel-centre sampling: the decoded coordinate is the pixel index, rms 0.29 px,
+    // median 0.28%); with 0.6 px its aliases at 1 -+ 1/16 cycles/px keep < 2e-4 of the
+    // fringe amplitude (tests/sensors/projector_test.cpp), a phase error < 1e-3 px. What
+    // is left is the Monte Carlo noise of the camera's box filter: each of the 64 samples
+    // is uniform over a pixel (0.29 camera px rms), so the pixel's mean sight line jitters
+    // by 0.29 / 8 = 0.036 camera px rms, 0.036 / 137 px of disparity = 2.6e-4 of Z rms,
+    // 99th percentile ~2.6 x that = 6.8e-4 (as measured, 7.5e-4): the asserted 1e-3
+    // leaves a margin of 1.3x; the median of |N(0, 2.6e-4)| is 1.8e-4 (asserted < 4e-4).
+    // (A thin-lens defocus blurs as well, but each sample then picks one box pixel through
+    // one aperture point: at 16 samples that noise gave proj.u rms 0.11 px, 99th
+    // percentile 0.33%; it falls as 1 / sqrt(samples), 0.03 px at 256.)
+    EXPECT_LT(s["z_median_abs_rel"].get<double>(), 4e-4) << s.dump(1);
+    EXPECT_LT(s["z_p99_abs_rel"].get<double>(), 1e-3) << s.dump(1);
 }
 
 }  // namespace
