@@ -135,8 +135,8 @@ std::optional<ProjectorPixel> projector_pixel(const ProjectorLight& light, const
     const double reach = light.psf_sigma_px > 0.0 ? kPsfTruncation * light.psf_sigma_px : 0.0;
     double i = std::floor(uv->x() + 0.5);
     double j = std::floor(uv->y() + 0.5);
-    if (!(uv->x() > -0.5 - reach && uv->y() > -0.5 - reach && uv->x() < lens.width() - 0.5 + reach &&
-          uv->y() < lens.height() - 0.5 + reach)) {
+    if (!(uv->x() >= -0.5 - reach && uv->y() >= -0.5 - reach &&
+          uv->x() < lens.width() - 0.5 + reach && uv->y() < lens.height() - 0.5 + reach)) {
         return std::nullopt;
     }
     if (reach == 0.0 && (i < 0 || j < 0 || i >= lens.width() || j >= lens.height())) {

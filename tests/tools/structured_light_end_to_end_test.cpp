@@ -105,7 +105,7 @@ TEST_F(StructuredLightEndToEnd, PhaseShiftDepthOnAPlane) {
     ASSERT_TRUE(s.contains("z_median_abs_rel")) << s.dump(1);
     EXPECT_GT(s["valid_fraction"].get<double>(), 0.99) << s.dump(1);
     // The criterion: triangulated Z within 0.1% of the truth on a plane, asserted
-    // for 99% of valid pixels. Measured: median 0.020%, 99th percentile 0.075%, proj.u
+    // for 99% of valid pixels. Measured: median 0.020%, 99th percentile 0.076%, proj.u
     // rms 0.026 px. Error budget: one projector pixel is ~1 cm of depth here (Z / (fx_p
     // b) = 1 / (317 x 0.3) ~ 1%), so 0.1% needs ~0.1 projector px. The blur removes the pixel staircase (box pixels,
     // pixel-centre sampling: the decoded coordinate is the pixel index, rms 0.29 px,
@@ -114,7 +114,7 @@ TEST_F(StructuredLightEndToEnd, PhaseShiftDepthOnAPlane) {
     // is left is the Monte Carlo noise of the camera's box filter: each of the 64 samples
     // is uniform over a pixel (0.29 camera px rms), so the pixel's mean sight line jitters
     // by 0.29 / 8 = 0.036 camera px rms, 0.036 / 137 px of disparity = 2.6e-4 of Z rms,
-    // 99th percentile ~2.6 x that = 6.8e-4 (as measured, 7.5e-4): the asserted 1e-3
+    // 99th percentile ~2.6 x that = 6.8e-4 (as measured, 7.6e-4): the asserted 1e-3
     // leaves a margin of 1.3x; the median of |N(0, 2.6e-4)| is 1.8e-4 (asserted < 4e-4).
     // (A thin-lens defocus blurs as well, but each sample then picks one box pixel through
     // one aperture point: at 16 samples that noise gave proj.u rms 0.11 px, 99th
