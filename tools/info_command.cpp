@@ -1,9 +1,14 @@
-// depthsim info FILE.exr
+// depthsim info FILE.exr | FILE.pfm | FILE.png | FILE.npy
 //
 // Prints the image size, every channel with its type, unit and statistics over
 // finite values, and the sidecar metadata (FILE.json beside it, else the
-// metadata stored in the EXR header).
+// metadata stored in the EXR header); a PFM, PNG or .npy map (a prediction) is shown
+// as one channel. Then the scores known for the file: <stem>.score.json written by
+// `depthsim score` beside it, and any "score" / "error_vs_ground_truth" block of the
+// sidecar (estimators/scoring/score_output.h).
 
+#include "estimators/scoring/score_map.h"
+#include "estimators/scoring/score_output.h"
 #include "sim/error.h"
 #include "sim/exr_io.h"
 #include "sim/frame.h"
@@ -63,9 +68,21 @@ void print_channels(const sim::Frame& frame) {
     }
 }
 
+// A PFM, PNG or .npy map as a one-channel frame ("value"), values as stored.
+sim::Frame read_any(const fs::path& path) {
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".pfm" && ext != ".png" && ext != ".npy") return sim::read_exr(path);
+    const estimators::scoring::ScoreMap map =
+        estimators::scoring::read_score_map(path.string(), estimators::scoring::MapKind::kDepth, 1.0);
+    sim::Frame frame(map.width, map.height);
+    frame.add(sim::Channel{"value", "", "the map (0 in integer files shown as +inf)", map.values});
+    return frame;
+}
+
 void run_info(const std::string& file) {
     const fs::path path(file);
-    const sim::Frame frame = sim::read_exr(path);
+    const sim::Frame frame = read_any(path);
     std::printf("%s: %d x %d, %zu channels\n", file.c_str(), frame.width(), frame.height(),
                 frame.channels().size());
     print_channels(frame);
@@ -80,14 +97,16 @@ void run_info(const std::string& file) {
     if (!metadata.empty()) {
         std::printf("metadata (%s):\n%s\n", source.c_str(), metadata.dump(2).c_str());
     }
+    const std::string scores = estimators::scoring::describe_stored_scores(path);
+    if (!scores.empty()) std::fputs(scores.c_str(), stdout);
 }
 
 }  // namespace
 
 void add_info_command(CLI::App& app, int& exit_code) {
     auto file = std::make_shared<std::string>();
-    CLI::App* info = app.add_subcommand("info", "Describe an EXR frame: channels and metadata");
-    info->add_option("file", *file, "An EXR file written by depthsim render (or any EXR)")
+    CLI::App* info = app.add_subcommand("info", "Describe a frame or prediction: channels, metadata and stored scores");
+    info->add_option("file", *file, "An EXR frame (or any EXR), or a PFM / PNG / .npy map")
         ->required();
     info->callback([file, &exit_code] {
         run_info(*file);

@@ -1,0 +1,244 @@
+// `depthsim score` as a user runs it: Middlebury-style PFM disparity with a mask file, an EXR
+// ground-truth frame with masks by channel name, a depth prediction scored against disparity
+// ground truth through calib.txt, the JSON / CSV / stored-score outputs and `depthsim info`
+// showing the stored score; and every bad input (mismatched sizes, an unreadable file, a
+// missing channel, a mask of the wrong size, ...): exit status 2, one line, no files written.
+
+#include "sim/exr_io.h"
+#include "sim/frame.h"
+#include "sim/pfm_io.h"
+#include "sim/png_io.h"
+#include "tests/support/test_support.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <limits>
+
+namespace depthsim::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using json = nlohmann::json;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+std::string q(const fs::path& p) {
+    std::string out = "'";
+    out += p.string();
+    out += "'";
+    return out;
+}
+
+std::vector<fs::path> files_in(const fs::path& dir) {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+        if (e.is_regular_file()) out.push_back(fs::relative(e.path(), dir));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// 4 x 2 disparity: GT row 0 = 10 10 10 inf, row 1 = 20 20 20 20; prediction off by
+// 0.4, 1.5, 3 (row 0) and exact / no estimate in row 1.
+struct Files {
+    ScratchDir dir;
+    fs::path gt = dir / "disp0GT.pfm";
+    fs::path pred = dir / "pred.pfm";
+    fs::path mask = dir / "mask0nocc.png";
+    Files() {
+        sim::write_pfm(gt, 4, 2, 1, std::vector<float>{10, 10, 10, kInf, 20, 20, 20, 20});
+        sim::write_pfm(pred, 4, 2, 1, std::vector<float>{10.4f, 11.5f, 13, 5, 20, 20, kInf, 20});
+        // 255 = evaluated; 128 (occluded) and 0 are not, as in evaldisp.
+        sim::write_png(mask, 4, 2, 1, std::vector<std::uint8_t>{255, 255, 128, 255, 255, 0, 255, 255});
+    }
+};
+
+void expect_bad_input(const std::string& args, const std::string& message, const fs::path& dir) {
+    const std::vector<fs::path> before = files_in(dir);
+    const CommandResult r = run_depthsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_THAT(r.err, StartsWith("error: ")) << args;
+    EXPECT_THAT(r.err, HasSubstr(message)) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(files_in(dir), before) << "no output may be created on bad input: " << args;
+}
+
+TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
+    Files f;
+    const fs::path out = f.dir / "out/score.json", csv = f.dir / "out/score.csv";
+    const CommandResult r = run_depthsim("score --pred " + q(f.pred) + " --gt " + q(f.gt) +
+                                         " --mask " + q(f.mask) + " --json " + q(out) +
+                                         " --csv " + q(csv));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(read_file(out));
+    EXPECT_EQ(j["kind"], "disparity");  // a .pfm ground truth is disparity by default
+    // all: 7 evaluated (one unknown GT), one invalid; |e| = 0.4 1.5 3 0 0 0.
+    const json& all = j["masks"]["all"];
+    EXPECT_EQ(all["pixels"], 7);
+    EXPECT_NEAR(all["invalid"].get<double>(), 100.0 / 7, 1e-6);
+    EXPECT_NEAR(all["bad_2.0"].get<double>(), 100.0 / 7, 1e-6);
+    EXPECT_NEAR(all["avgerr"].get<double>(), 4.9 / 6, 1e-6);  // 1e-6: float inputs
+    // mask0nocc: pixels 0, 1, 3 (unknown GT: skipped), 4, 6 (invalid), 7 -> n = 5.
+    const json& m = j["masks"]["mask0nocc"];
+    EXPECT_EQ(m["pixels"], 5);
+    EXPECT_NEAR(m["invalid"].get<double>(), 20.0, 1e-6);
+    EXPECT_NEAR(m["bad_1.0"].get<double>(), 20.0, 1e-6);
+    EXPECT_NEAR(m["avgerr"].get<double>(), 1.9 / 4, 1e-6);
+    // CSV: a header and one row with as many fields.
+    const std::string text = read_file(csv);
+    const std::string header = text.substr(0, text.find('\n'));
+    const std::string row = text.substr(text.find('\n') + 1);
+    EXPECT_THAT(header, StartsWith("prediction,ground_truth,kind,all.pixels,"));
+    EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','));
+    // The table on stdout, and the stored score beside the prediction.
+    EXPECT_THAT(r.out, HasSubstr("bad_2.0"));
+    EXPECT_THAT(r.out, HasSubstr("mask0nocc"));
+    EXPECT_EQ(json::parse(read_file(f.dir / "pred.score.json")), j);
+    const CommandResult info = run_depthsim("info " + q(f.pred));
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_THAT(info.out, HasSubstr("4 x 2, 1 channels"));
+    EXPECT_THAT(info.out, HasSubstr("scores stored in " + (f.dir / "pred.score.json").string()));
+    EXPECT_THAT(info.out, HasSubstr("avgerr"));
+}
+
+TEST(ScoreCli, NoStoreWritesOnlyWhatIsAskedFor) {
+    Files f;
+    const CommandResult r = run_depthsim("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(files_in(f.dir.path()).size(), 3u);
+    EXPECT_THAT(r.out, HasSubstr("avgerr"));
+}
+
+TEST(ScoreCli, ExrGroundTruthMasksByChannelName) {
+    ScratchDir dir;
+    sim::Frame frame(3, 1);
+    auto d = frame.add_float("disparity", "px", "");
+    d[0] = 5;
+    d[1] = 6;
+    d[2] = 7;
+    auto nonocc = frame.add_float("mask.nonocc", "", "");
+    nonocc[0] = 1;
+    nonocc[2] = 1;
+    sim::write_exr(frame, dir / "left.exr");
+    sim::write_pfm(dir / "d.pfm", 3, 1, 1, std::vector<float>{5, 9, 8});
+    const fs::path out = dir / "s.json";
+    const CommandResult r = run_depthsim("score --kind disparity --pred " + q(dir / "d.pfm") +
+                                         " --gt " + q(dir / "left.exr") +
+                                         " --mask nonocc --json " + q(out));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(read_file(out));
+    EXPECT_NEAR(j["masks"]["all"]["avgerr"].get<double>(), 4.0 / 3, 1e-9);
+    EXPECT_NEAR(j["masks"]["nonocc"]["avgerr"].get<double>(), 0.5, 1e-9);  // pixels 0 and 2
+    expect_bad_input("score --kind disparity --pred " + q(dir / "d.pfm") + " --gt " +
+                         q(dir / "left.exr") + " --mask disc --json " + q(dir / "x.json"),
+                     "--mask disc: needs channel mask.disc in the ground truth", dir.path());
+}
+
+TEST(ScoreCli, DepthPredictionAgainstDisparityThroughCalibTxt) {
+    Files f;
+    // Z = baseline f / (d + doffs) = 0.1 m * 1000 px / (d + 10): d = 10 -> 5 m, 20 -> 3.333 m.
+    f.dir.write("calib.txt",
+                "cam0=[1000 0 1.5; 0 1000 0.5; 0 0 1]\ncam1=[1000 0 11.5; 0 1000 0.5; 0 0 1]\n"
+                "doffs=10\nbaseline=100\nwidth=4\nheight=2\nndisp=32\n");
+    sim::write_pfm(f.dir / "depth.pfm", 4, 2, 1,
+                   std::vector<float>{5, 5, 5, 5, 100.0f / 30, 100.0f / 30, 100.0f / 30, kInf});
+    const fs::path out = f.dir / "s.json";
+    const CommandResult r = run_depthsim("score --pred-kind depth --pred " + q(f.dir / "depth.pfm") +
+                                         " --gt " + q(f.gt) + " --calib " + q(f.dir / "calib.txt") +
+                                         " --json " + q(out) + " --no-store");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(read_file(out));
+    EXPECT_EQ(j["prediction_kind"], "depth");
+    EXPECT_NEAR(j["masks"]["all"]["avgerr"].get<double>(), 0.0, 1e-5);  // float round trip
+    EXPECT_NEAR(j["masks"]["all"]["invalid"].get<double>(), 100.0 / 7, 1e-9);
+    EXPECT_EQ(j["options"]["clip_disparity_px"], 32);  // calib.txt's ndisp
+    expect_bad_input("score --pred-kind depth --pred " + q(f.dir / "depth.pfm") + " --gt " +
+                         q(f.gt) + " --json " + q(f.dir / "x.json"),
+                     "converting depth to disparity needs a focal length and baseline",
+                     f.dir.path());
+}
+
+// A rendered ToF frame, estimated by `depthsim estimate tof` and scored against its own
+// ground truth: the scores must agree with the estimator's independent error statistics
+// (tools/estimate_command.cpp, error_vs_ground_truth) over the same valid pixels.
+TEST(ScoreCli, AgreesWithTheToFEstimatorsOwnStatistics) {
+    ScratchDir dir;
+    const fs::path scene = dir.write("scene.json", R"({
+  "seed": 11,
+  "objects": [
+    {"shape": "plane", "size_m": [40, 40], "transform": {"translation_m": [0, 0, 3]},
+     "material": {"model": "lambertian", "base_color": [0.8, 0.8, 0.8]}},
+    {"shape": "sphere", "radius_m": 0.3, "transform": {"translation_m": [0.3, 0, 1.5]},
+     "material": {"model": "lambertian", "base_color": [0.6, 0.6, 0.6]}}],
+  "sensors": [{"name": "tof", "type": "tof_cw", "width": 32, "height": 24,
+               "intrinsics": {"fx": 30, "fy": 30, "cx": 15.5, "cy": 11.5},
+               "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
+               "modulation_hz": [80e6, 16e6, 120e6], "exposure_s": 2e-3,
+               "render": {"max_bounces": 2, "samples_per_pixel": 2}}]
+})");
+    ASSERT_EQ(run_depthsim("render " + q(scene) + " --out " + q(dir / "out")).exit_code, 0);
+    const fs::path frame = dir / "out/tof/000000.exr", est = dir / "est/depth.exr";
+    const CommandResult e = run_depthsim("estimate tof --input " + q(frame) + " --out " + q(est));
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    const CommandResult r = run_depthsim("score --kind range --mask mpi --pred " + q(est) +
+                                         " --gt " + q(frame) + " --json " + q(dir / "s.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json own = json::parse(read_file(dir / "est/depth.json"))["error_vs_ground_truth"];
+    const json j = json::parse(read_file(dir / "s.json"));
+    const json& all = j["masks"]["all"];
+    EXPECT_EQ(all["valid_pixels"], own["scored_pixels"]);
+    // Both are double sums of the same float errors in different orders: 1e-9 m.
+    EXPECT_NEAR(all["mae_m"].get<double>(), own["mean_abs_error_m"].get<double>(), 1e-9);
+    EXPECT_NEAR(all["rmse_m"].get<double>(), own["rmse_m"].get<double>(), 1e-9);
+    EXPECT_NEAR(all["bias_m"].get<double>(), own["bias_m"].get<double>(), 1e-9);
+    // The estimate's sidecar gives the ambiguity range c / (2 gcd f) = 18.737 m (16 MHz).
+    EXPECT_NEAR(j["tof"]["ambiguity_range_m"].get<double>(), 299792458.0 / (2 * 8e6), 1e-6);
+    EXPECT_EQ(j["prediction_kind"], "range");
+    EXPECT_GT(j["masks"]["mpi"]["pixels"].get<int>(), 0);  // two bounces: some multipath
+    EXPECT_TRUE(j["tof"]["multipath_bias_m"].is_number());
+}
+
+TEST(ScoreCli, BadFilesAreOneLineAndWriteNothing) {
+    Files f;
+    const std::string base = " --gt " + q(f.gt) + " --json " + q(f.dir / "x.json");
+    sim::write_pfm(f.dir / "small.pfm", 3, 2, 1, std::vector<float>(6, 1.0f));
+    expect_bad_input("score --pred " + q(f.dir / "small.pfm") + base,
+                     (f.dir / "small.pfm").string() +
+                         ": prediction is 3 x 2, expected the ground truth's 4 x 2",
+                     f.dir.path());
+    expect_bad_input("score --pred " + q(f.dir / "missing.pfm") + base,
+                     (f.dir / "missing.pfm").string() + ": cannot read PFM: No such file",
+                     f.dir.path());
+    f.dir.write("junk.png", "not a png");
+    expect_bad_input("score --pred " + q(f.dir / "junk.png") + base,
+                     (f.dir / "junk.png").string() + ": cannot read image", f.dir.path());
+    sim::Frame frame(4, 2);
+    frame.add_float("Z", "m", "");
+    sim::write_exr(frame, f.dir / "frame.exr");
+    expect_bad_input("score --pred " + q(f.dir / "frame.exr") + ":range" + base,
+                     (f.dir / "frame.exr").string() + ": no channel range; the file has: Z",
+                     f.dir.path());
+}
+
+TEST(ScoreCli, BadMasksAndOptionsAreOneLineAndWriteNothing) {
+    Files f;
+    const std::string base = " --gt " + q(f.gt) + " --json " + q(f.dir / "x.json");
+    sim::write_png(f.dir / "m3.png", 3, 2, 1, std::vector<std::uint8_t>(6, 255));
+    expect_bad_input("score --pred " + q(f.pred) + " --mask " + q(f.dir / "m3.png") + base,
+                     (f.dir / "m3.png").string() + ": mask is 3 x 2, expected the ground truth's 4 x 2",
+                     f.dir.path());
+    expect_bad_input("score --pred " + q(f.pred) + " --mask nonocc" + base,
+                     "--mask nonocc: needs channel mask.nonocc, but the ground truth", f.dir.path());
+    expect_bad_input("score --pred " + q(f.pred) + " --kind volume" + base, "--kind", f.dir.path());
+    expect_bad_input("score --pred " + q(f.pred) + " --bin-edges 3,2" + base,
+                     "--bin-edges: must increase, got 2 after 3", f.dir.path());
+}
+
+}  // namespace
+}  // namespace depthsim::testing
