@@ -20,6 +20,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -104,14 +105,24 @@ std::pair<scoring::ScoreMap, scoring::MapKind> read_prediction_any(const ScoreAr
     }
 }
 
+// --calib, else the first of the GT's and the prediction's sidecars that has what converting
+// `from` to `to` needs (else the first with any calibration, for its ndisp / message).
 scoring::ScoreCalibration calibration(const ScoreArgs& a, const scoring::ScoreMap& gt,
-                                      const scoring::ScoreMap& pred) {
+                                      const scoring::ScoreMap& pred, scoring::MapKind from,
+                                      scoring::MapKind to) {
     if (!a.calib.empty()) return scoring::read_calibration_file(a.calib);
+    const bool stereo = from != to && (from == scoring::MapKind::kDisparity ||
+                                       to == scoring::MapKind::kDisparity);
+    const bool camera = from != to && (from == scoring::MapKind::kRange ||
+                                       to == scoring::MapKind::kRange);
+    std::optional<scoring::ScoreCalibration> first;
     for (const scoring::ScoreMap* m : {&gt, &pred}) {
         auto c = scoring::calibration_from_sidecar(m->sidecar, m->source, m->width, m->height);
-        if (c) return *c;
+        if (!c) continue;
+        if ((!stereo || c->has_stereo) && (!camera || c->has_camera)) return *c;
+        if (!first) first = c;
     }
-    return {};
+    return first ? *first : scoring::ScoreCalibration{};
 }
 
 // --ambiguity-range, else the estimate's parameters.unambiguous_range_m, else c / (2 gcd f)
@@ -149,7 +160,7 @@ void run_score(const ScoreArgs& a) {
                                            "{} x {} ({})",
                                            pred.width, pred.height, gt.width, gt.height, gt.source));
     }
-    const scoring::ScoreCalibration calib = calibration(a, gt, pred);
+    const scoring::ScoreCalibration calib = calibration(a, gt, pred, pred_kind, kind);
     scoring::convert_map(pred, pred_kind, kind, calib, "--pred " + pred.source);
 
     scoring::MaskOptions mask_options;
