@@ -31,12 +31,13 @@ std::string clean_reason(std::string message) {
     return message.empty() ? std::string("unknown OpenImageIO error") : message;
 }
 
-// The PNG is encoded in memory and then written with write_file_atomic, so file-system
-// errors carry errno's reason and name the final path, not the temporary.
-void write_png_any(const fs::path& path, int width, int height, int channels, OIIO::TypeDesc type,
-                   const void* pixels) {
+// Encodes in memory; `name` is only used by OpenImageIO for its messages. Throws IoError
+// "WHAT: REASON".
+std::vector<unsigned char> encode_png_any(const std::string& name, const std::string& what,
+                                          int width, int height, int channels,
+                                          OIIO::TypeDesc type, const void* pixels) {
     const auto fail = [&](const std::string& reason) {
-        return IoError(path.string() + ": cannot write PNG: " + clean_reason(reason));
+        return IoError(what + ": " + clean_reason(reason));
     };
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
     if (!out) throw fail(OIIO::geterror());
@@ -46,9 +47,18 @@ void write_png_any(const fs::path& path, int width, int height, int channels, OI
     OIIO::ImageSpec spec(width, height, channels, type);
     // Store the samples as given: no division by alpha (OIIO assumes premultiplied input).
     spec.attribute("oiio:UnassociatedAlpha", 1);
-    if (!out->open(path.string(), spec) || !out->write_image(type, pixels) || !out->close()) {
+    if (!out->open(name, spec) || !out->write_image(type, pixels) || !out->close()) {
         throw fail(out->geterror());
     }
+    return bytes;
+}
+
+// The PNG is encoded in memory and then written with write_file_atomic, so file-system
+// errors carry errno's reason and name the final path, not the temporary.
+void write_png_any(const fs::path& path, int width, int height, int channels, OIIO::TypeDesc type,
+                   const void* pixels) {
+    const std::vector<unsigned char> bytes = encode_png_any(
+        path.string(), path.string() + ": cannot write PNG", width, height, channels, type, pixels);
     write_file_atomic(path,
                       std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
@@ -72,6 +82,13 @@ void write_png(const fs::path& path, int width, int height, int channels,
                std::span<const std::uint16_t> pixels) {
     check_pixels(width, height, channels, pixels.size());
     write_png_any(path, width, height, channels, OIIO::TypeDesc::UINT16, pixels.data());
+}
+
+std::vector<std::uint8_t> encode_png(int width, int height, int channels,
+                                     std::span<const std::uint8_t> pixels) {
+    check_pixels(width, height, channels, pixels.size());
+    return encode_png_any("memory.png", "cannot encode PNG", width, height, channels,
+                          OIIO::TypeDesc::UINT8, pixels.data());
 }
 
 namespace {

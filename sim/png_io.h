@@ -28,6 +28,11 @@ void write_png(const std::filesystem::path& path, int width, int height, int cha
 void write_png(const std::filesystem::path& path, int width, int height, int channels,
                std::span<const std::uint16_t> pixels);
 
+/// Encodes an 8-bit PNG with 1 to 4 channels (as write_png) into memory, e.g. for a data:
+/// URI; the same pixels always give the same bytes. Throws IoError "cannot encode PNG: REASON".
+std::vector<std::uint8_t> encode_png(int width, int height, int channels,
+                                     std::span<const std::uint8_t> pixels);
+
 /// Reads the first subimage of any file OpenImageIO can read, with samples as stored and
 /// NOT normalised: 8-bit files give 0..255, 16-bit files 0..65535 (as KITTI and Middlebury
 /// disparity PNGs need), float files their values; alpha is not premultiplied. Throws

@@ -14,11 +14,13 @@ libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
 libgtest-dev libgmock-dev
 libopencv-dev
 python3 python3-jsonschema
+chromium
 "
 # Notes: OpenImageIO's CMake package needs libopencv-core-dev and the
 # openimageio-tools binaries present, and Imath's needs python3-imath, or their
 # imported targets fail. libopencv-dev is used by tests only, as a reference
-# implementation; python3-jsonschema checks scene files against the schema.
+# implementation; python3-jsonschema checks scene files against the schema; chromium
+# (headless) is used by the score report's browser test only.
 
 missing=""
 for p in $PACKAGES; do
