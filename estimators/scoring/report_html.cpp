@@ -50,8 +50,6 @@ td.text {{ text-align: left; overflow-wrap: anywhere; max-width: 720px; }}
 <body>
 )";
 
-std::string unit_of(MapKind kind) { return kind == MapKind::kDisparity ? "px" : "m"; }
-
 // Shown at least 256 CSS px wide (whole-number magnification, pixels kept sharp) and at most 512.
 std::pair<int, int> display_size(int width, int height) {
     if (width < 256) {

@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "estimators/scoring/report_scratch_contract.h"
+#include "estimators/scoring/score.h"
+#include "estimators/scoring/score_map.h"
 
 namespace depthsim::estimators::scoring {
 

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "estimators/scoring/report_scratch_contract.h"
+#include "estimators/scoring/score_map.h"
 
 namespace depthsim::estimators::scoring {
 

@@ -33,8 +33,13 @@ struct ReportCase {
         const float inf = std::numeric_limits<float>::infinity();
         const float nan = std::numeric_limits<float>::quiet_NaN();
         const std::size_t n = static_cast<std::size_t>(kWidth) * kHeight;
-        gt = {kWidth, kHeight, std::vector<float>(n), "gt/000000.exr:depth", nullptr};
-        pred = {kWidth, kHeight, std::vector<float>(n), "pred/000000.pfm", nullptr};
+        for (estimators::scoring::ScoreMap* map : {&gt, &pred}) {
+            map->width = kWidth;
+            map->height = kHeight;
+            map->values.assign(n, 0.0f);
+        }
+        gt.source = "gt/000000.exr:depth";
+        pred.source = "pred/000000.pfm";
         result.signed_error.assign(n, nan);
         std::vector<float> image(n);
         double sum_abs = 0.0, sum = 0.0;

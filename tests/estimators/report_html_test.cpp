@@ -11,6 +11,7 @@
 #include "estimators/scoring/report_data.h"
 #include "estimators/scoring/report_images.h"
 #include "estimators/scoring/report_text.h"
+#include "estimators/scoring/score.h"
 #include "sim/error.h"
 #include "sim/preview.h"
 #include "tests/estimators/report_case.h"
@@ -176,6 +177,29 @@ TEST(ReportHtml, InconsistentInputsAreInternalErrors) {
         c.inputs.image_channels = 3;  // the samples are for 1 channel
         EXPECT_THROW(render_report_html(c.inputs), sim::InternalError);
     }
+}
+
+TEST(ReportHtml, ShowsEveryMetricOfARealScore) {
+    ReportCase c;
+    // The left half as a mask, so the table has two columns.
+    ScoreMask left{"left", std::vector<std::uint8_t>(c.gt.values.size(), 0)};
+    for (std::size_t i = 0; i < left.include.size(); ++i) left.include[i] = i % ReportCase::kWidth < 24;
+    const std::vector<ScoreMask> masks = {left};
+    c.result = score(c.pred, c.gt, masks, ScoreOptions{});
+    const std::string html = render_report_html(c.inputs);
+    ASSERT_TRUE(c.result.json["masks"].contains("left"));
+    EXPECT_THAT(html, HasSubstr("<tr><th>metric</th><th>all</th><th>left</th></tr>"));
+    for (const auto& [metric, value] : c.result.json["masks"]["all"].items()) {
+        EXPECT_THAT(html, HasSubstr("<tr><td>" + html_escape(metric) + "</td>")) << metric;
+    }
+    // The score's own error-vs-distance bins are plotted (their x axis is in metres).
+    EXPECT_FALSE(distance_bins_from_json(c.result.json).empty());
+    EXPECT_THAT(html, HasSubstr(">ground-truth distance (m)<"));
+    // The error map is drawn from the score's signed error.
+    const cv::Mat error = depthsim::testing::decode_png_data_uri(image_src(html, "img-error"));
+    EXPECT_EQ(bgr_to_rgb(error),
+              sim::error_preview(c.result.signed_error, ReportCase::kWidth, ReportCase::kHeight,
+                                 static_cast<float>(error_limit(c.result.signed_error))));
 }
 
 TEST(WriteReport, CreatesTheDirectoryAndWritesOnlyReportHtml) {
