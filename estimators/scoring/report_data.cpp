@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 #include "sim/error.h"
@@ -16,6 +17,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double number_or_nan(const nlohmann::json& bin, const char* key) {
     const auto it = bin.find(key);
     return it != bin.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
+double first_number(const nlohmann::json& bin, std::initializer_list<const char*> keys) {
+    for (const char* key : keys) {
+        const double v = number_or_nan(bin, key);
+        if (!std::isnan(v)) return v;
+    }
+    return kNaN;
 }
 
 }  // namespace
@@ -36,8 +45,9 @@ std::vector<DistanceBin> distance_bins_from_json(const nlohmann::json& score_jso
     for (const nlohmann::json& one : *it) {
         if (!one.is_object()) continue;
         DistanceBin bin;
-        bin.from = number_or_nan(one, "from_m");
-        bin.to = number_or_nan(one, "to_m");
+        // "from"/"to" are in the map's unit; the contract also names from_m/to_m (from_px/to_px).
+        bin.from = first_number(one, {"from", "from_m", "from_px"});
+        bin.to = first_number(one, {"to", "to_m", "to_px"});
         const double pixels = number_or_nan(one, "pixels");
         bin.pixels = std::isfinite(pixels) ? static_cast<std::int64_t>(pixels) : 0;
         bin.mae = number_or_nan(one, "mae");

@@ -15,7 +15,8 @@ namespace depthsim::estimators::scoring {
 /// wash the map out; 1 if there is none or it is 0.
 double error_limit(std::span<const float> signed_error);
 
-/// One distance bin of the error-vs-distance plot: ground truth in [from, to).
+/// One distance bin of the error-vs-distance plot: ground truth in [from, to), in the map's
+/// unit (m for depth and range, px for disparity).
 struct DistanceBin {
     double from = 0.0;
     double to = 0.0;
@@ -25,8 +26,9 @@ struct DistanceBin {
     double rmse = 0.0;  // sqrt(mean error^2); NaN if empty
 };
 
-/// The bins of a score's JSON "error_vs_distance" array (keys from_m, to_m, pixels, mae,
-/// bias, rmse; a null or missing value is NaN); empty if the key is absent or not an array.
+/// The bins of a score's JSON "error_vs_distance" array (keys from, to — in the map's unit,
+/// m or px; else from_m/to_m or from_px/to_px — pixels, mae, bias, rmse; a null or missing
+/// value is NaN); empty if the key is absent or not an array.
 std::vector<DistanceBin> distance_bins_from_json(const nlohmann::json& score_json);
 
 /// `bins` equal bins of the finite ground truth `gt` between its minimum and maximum (the last

@@ -130,11 +130,8 @@ std::string plots(const ReportInputs& in, double limit) {
     s += svg_histogram(histogram, {"Error histogram", "prediction - ground truth (" + unit + ")",
                                    "pixels"});
     std::vector<DistanceBin> bins = distance_bins_from_json(in.result->json);
-    std::string x_label = "ground-truth distance (m)";
-    if (bins.empty()) {
-        bins = distance_bins(in.gt->values, in.result->signed_error, kDistanceBins);
-        x_label = "ground-truth " + to_string(in.kind) + " (" + unit + ")";
-    }
+    if (bins.empty()) bins = distance_bins(in.gt->values, in.result->signed_error, kDistanceBins);
+    const std::string x_label = "ground-truth " + to_string(in.kind) + " (" + unit + ")";
     std::vector<PlotSeries> series = {{"MAE", "#1f77b4", {}, {}}, {"bias", "#d62728", {}, {}},
                                       {"RMSE", "#2ca02c", {}, {}}};
     for (const DistanceBin& bin : bins) {

@@ -209,6 +209,16 @@ TEST(ReportBrowser, ChromiumShowsEveryPictureAndPlotWithoutConsoleErrors) {
     const fs::path report = write_report(dir / "report", c.inputs);
     const BrowserRun run = open_in_chromium(depthsim::testing::read_file(report), dir);
     const std::vector<std::string> problems = report_problems(run);
+    if (!problems.empty()) {
+        // Keep what chromium saw for a person to look at (the scratch directory goes away).
+        const fs::path keep = fs::temp_directory_path() / "depthsim-report-browser-failure";
+        fs::create_directories(keep);
+        for (const char* name : {"probed.html", "screenshot.png", "chromium.err"}) {
+            std::error_code ignored;
+            fs::copy_file(dir / name, keep / name, fs::copy_options::overwrite_existing, ignored);
+        }
+        ADD_FAILURE() << "the page, screenshot and log are kept in " << keep.string();
+    }
     EXPECT_TRUE(problems.empty()) << explain(problems, run);
 }
 

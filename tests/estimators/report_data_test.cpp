@@ -67,14 +67,18 @@ TEST(DistanceBinsFromJson, ReadsTheScoreArrayWithNullAsNaN) {
         {"error_vs_distance",
          {{{"from_m", 1.0}, {"to_m", 2.0}, {"pixels", 10}, {"mae", 0.5}, {"bias", -0.1}, {"rmse", 0.6}},
           {{"from_m", 2.0}, {"to_m", 3.0}, {"pixels", 0}, {"mae", nullptr}, {"bias", nullptr},
-           {"rmse", nullptr}}}}};
+           {"rmse", nullptr}},
+          {{"from", 20.0}, {"to", 30.0}, {"from_px", 20.0}, {"to_px", 30.0}, {"pixels", 4},
+           {"mae", 0.5}, {"bias", 0.5}, {"rmse", 0.5}}}}};
     const std::vector<DistanceBin> bins = distance_bins_from_json(score);
-    ASSERT_EQ(bins.size(), 2u);
+    ASSERT_EQ(bins.size(), 3u);
     EXPECT_EQ(bins[0].from, 1.0);
     EXPECT_EQ(bins[0].to, 2.0);
     EXPECT_EQ(bins[0].pixels, 10);
     EXPECT_EQ(bins[0].bias, -0.1);
     EXPECT_TRUE(std::isnan(bins[1].mae));
+    EXPECT_EQ(bins[2].from, 20.0);  // disparity bins: "from"/"to" in px
+    EXPECT_EQ(bins[2].to, 30.0);
     EXPECT_TRUE(distance_bins_from_json(nlohmann::json{{"masks", {}}}).empty());
     EXPECT_TRUE(distance_bins_from_json(nullptr).empty());
 }

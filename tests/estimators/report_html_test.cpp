@@ -192,14 +192,34 @@ TEST(ReportHtml, ShowsEveryMetricOfARealScore) {
     for (const auto& [metric, value] : c.result.json["masks"]["all"].items()) {
         EXPECT_THAT(html, HasSubstr("<tr><td>" + html_escape(metric) + "</td>")) << metric;
     }
-    // The score's own error-vs-distance bins are plotted (their x axis is in metres).
-    EXPECT_FALSE(distance_bins_from_json(c.result.json).empty());
-    EXPECT_THAT(html, HasSubstr(">ground-truth distance (m)<"));
+    // The score's own error-vs-distance bins are plotted, on the ground truth's axis.
+    const std::vector<DistanceBin> bins = distance_bins_from_json(c.result.json);
+    ASSERT_FALSE(bins.empty());
+    EXPECT_EQ(bins.front().from, 1.0);  // the ramp's nearest value
+    EXPECT_THAT(html, HasSubstr(">ground-truth depth (m)<"));
+    EXPECT_EQ(count_of(html, "<circle"), 3 * static_cast<int>(bins.size()));  // none empty
     // The error map is drawn from the score's signed error.
     const cv::Mat error = depthsim::testing::decode_png_data_uri(image_src(html, "img-error"));
     EXPECT_EQ(bgr_to_rgb(error),
               sim::error_preview(c.result.signed_error, ReportCase::kWidth, ReportCase::kHeight,
                                  static_cast<float>(error_limit(c.result.signed_error))));
+}
+
+TEST(ReportHtml, DisparityScoresPlotErrorAgainstGroundTruthDisparity) {
+    ReportCase c;
+    for (float& v : c.gt.values) v = std::isfinite(v) ? 60.0f / v : v;  // 20 .. 60 px
+    for (float& v : c.pred.values) v = std::isfinite(v) ? 60.0f / v : v;
+    ScoreOptions options;
+    options.kind = MapKind::kDisparity;
+    c.result = score(c.pred, c.gt, {}, options);
+    c.inputs.kind = MapKind::kDisparity;
+    const std::string html = render_report_html(c.inputs);
+    const std::vector<DistanceBin> bins = distance_bins_from_json(c.result.json);
+    ASSERT_FALSE(bins.empty());
+    EXPECT_NEAR(bins.front().from, 20.0, 1e-5);  // px, not NaN: disparity bins have no "_m" keys
+    EXPECT_THAT(html, HasSubstr(">ground-truth disparity (px)<"));
+    EXPECT_THAT(html, Not(HasSubstr(">no data<")));
+    EXPECT_THAT(html, HasSubstr("<tr><td>bad_1.0</td>"));
 }
 
 TEST(WriteReport, CreatesTheDirectoryAndWritesOnlyReportHtml) {
