@@ -96,8 +96,11 @@ std::vector<Picture> pictures(const ReportInputs& in, double error_limit_value) 
     const auto [lo, hi] = value_range(in.gt->values);
     const std::vector<Rgb8> value_stops = value_colour_stops(in.kind);
     const std::vector<Rgb8> error_stops = error_colour_stops();
-    const std::string value_bar = std::isfinite(lo)
-        ? svg_colour_bar(value_stops, lo, hi, kind + " (" + unit + ")", "bar-value") : "";
+    // One bar each (the same scale), so that every gradient id in the page is unique.
+    const auto value_bar = [&](const std::string& id) {
+        return std::isfinite(lo) ? svg_colour_bar(value_stops, lo, hi, kind + " (" + unit + ")", id)
+                                 : std::string();
+    };
     std::vector<Picture> out;
     if (!in.image.empty()) {
         out.push_back({"img-input", "input image", in.image_source, in.image_width, in.image_height,
@@ -106,11 +109,10 @@ std::vector<Picture> pictures(const ReportInputs& in, double error_limit_value) 
     const int w = in.gt->width, h = in.gt->height;
     const std::string basis = "1st to 99th percentile of the ground truth";
     out.push_back({"img-pred", "prediction", in.pred->source, w, h,
-                   colour_map_values(in.pred->values, in.kind, lo, hi), value_bar,
+                   colour_map_values(in.pred->values, in.kind, lo, hi), value_bar("bar-pred"),
                    range_note(lo, hi, unit, basis)});
-    // The same gradient id may appear twice: both bars are identical, so either definition works.
     out.push_back({"img-gt", "ground truth", in.gt->source, w, h,
-                   colour_map_values(in.gt->values, in.kind, lo, hi), value_bar,
+                   colour_map_values(in.gt->values, in.kind, lo, hi), value_bar("bar-gt"),
                    range_note(lo, hi, unit, basis)});
     out.push_back({"img-error", "signed error (prediction - ground truth)", "", w, h,
                    sim::error_preview(in.result->signed_error, w, h,
@@ -262,10 +264,17 @@ std::string render_report_html(const ReportInputs& in) {
 }
 
 std::filesystem::path write_report(const std::filesystem::path& dir, const ReportInputs& in) {
+    const std::unique_ptr<sim::AtomicFile> file = stage_report(dir, in);
+    file->commit();
+    return file->path();
+}
+
+std::unique_ptr<sim::AtomicFile> stage_report(const std::filesystem::path& dir,
+                                              const ReportInputs& in) {
     const std::string html = render_report_html(in);  // everything that can fail, before writing
-    const std::filesystem::path path = dir / "report.html";
-    sim::write_file_atomic(path, html);
-    return path;
+    auto file = std::make_unique<sim::AtomicFile>(dir / "report.html");
+    file->write(html);
+    return file;
 }
 
 }  // namespace depthsim::estimators::scoring

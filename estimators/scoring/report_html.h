@@ -10,11 +10,13 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "estimators/scoring/score.h"
 #include "estimators/scoring/score_map.h"
+#include "sim/atomic_file.h"
 
 namespace depthsim::estimators::scoring {
 
@@ -42,5 +44,10 @@ std::string render_report_html(const ReportInputs& in);
 /// Writes DIR/report.html (render_report_html) atomically (sim::write_file_atomic), creating
 /// DIR; returns the path. Throws sim::IoError naming the file if it cannot be written.
 std::filesystem::path write_report(const std::filesystem::path& dir, const ReportInputs& in);
+
+/// DIR/report.html written to its temporary but not committed, for a caller that writes it
+/// all or none with other files (sim::commit_all); creates DIR. Throws as write_report.
+std::unique_ptr<sim::AtomicFile> stage_report(const std::filesystem::path& dir,
+                                              const ReportInputs& in);
 
 }  // namespace depthsim::estimators::scoring

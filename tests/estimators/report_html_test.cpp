@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 #include <regex>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "estimators/scoring/report_images.h"
 #include "estimators/scoring/report_text.h"
 #include "estimators/scoring/score.h"
+#include "sim/atomic_file.h"
 #include "sim/error.h"
 #include "sim/preview.h"
 #include "tests/estimators/report_case.h"
@@ -60,6 +62,9 @@ TEST(ReportHtml, HasEveryPictureSectionAndPlot) {
     EXPECT_EQ(count_of(html, "<img "), 4);
     // Colour bars of prediction, ground truth and error, the histogram and error vs distance.
     EXPECT_EQ(count_of(html, "<svg "), 5);
+    for (const char* id : {"bar-pred", "bar-gt", "bar-error"}) {
+        EXPECT_EQ(count_of(html, std::string("id=\"") + id + "\""), 1) << id;  // unique ids
+    }
     for (const char* heading : {"<h2>Pictures</h2>", "<h2>Error</h2>", "<h2>Metrics</h2>",
                                 "<h2>Sources and settings</h2>", ">Error histogram<",
                                 ">Error vs distance<"}) {
@@ -229,6 +234,22 @@ TEST(WriteReport, CreatesTheDirectoryAndWritesOnlyReportHtml) {
     EXPECT_EQ(path, dir / "a/b/report.html");
     EXPECT_EQ(depthsim::testing::read_file(path), render_report_html(c.inputs));
     EXPECT_EQ(dir.file_count(), 1);  // no temporary left behind
+}
+
+TEST(StageReport, AppearsOnlyWhenCommittedWithItsSet) {
+    const ReportCase c;
+    ScratchDir dir;
+    {
+        std::vector<std::unique_ptr<sim::AtomicFile>> files;
+        files.push_back(stage_report(dir / "r", c.inputs));
+        EXPECT_FALSE(fs::exists(dir / "r/report.html"));
+        EXPECT_TRUE(fs::exists(files[0]->temp_path()));
+        sim::commit_all(files);
+    }
+    EXPECT_EQ(depthsim::testing::read_file(dir / "r/report.html"), render_report_html(c.inputs));
+    ScratchDir other;
+    { const auto abandoned = stage_report(other / "r", c.inputs); }  // never committed
+    EXPECT_EQ(other.file_count(), 0);
 }
 
 TEST(WriteReport, UnwritableDirectoryThrowsNamingTheFileAndWritesNothing) {
