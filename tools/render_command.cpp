@@ -4,12 +4,10 @@
 // renders frames A..B-1 of every sensor into OUT/<sensor>/[<view>/]<frame>.*.
 
 #include "scenes/scene_file.h"
-#include "sensors/registry.h"
 #include "sim/error.h"
-#include "sim/frame_io.h"
-#include "sim/scene.h"
 #include "tools/commands.h"
 #include "tools/progress.h"
+#include "tools/render_scene.h"
 
 #include <fmt/format.h>
 #include <tbb/global_control.h>
@@ -17,11 +15,9 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
-#include <sstream>
 
 namespace depthsim::tools {
 
@@ -78,51 +74,6 @@ FrameRange parse_frames(const std::string& text, std::int64_t count) {
     return range;
 }
 
-std::uint64_t fnv1a64(const std::string& bytes) {
-    std::uint64_t hash = 0xcbf29ce484222325ull;
-    for (unsigned char c : bytes) {
-        hash ^= c;
-        hash *= 0x100000001b3ull;
-    }
-    return hash;
-}
-
-std::string read_bytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-nlohmann::json id_table(const std::vector<std::string>& names) {
-    nlohmann::json table = nlohmann::json::array();
-    for (std::size_t i = 0; i < names.size(); ++i) {
-        table.push_back({{"id", i + 1}, {"name", names[i]}});
-    }
-    return table;
-}
-
-struct LoadedScene {
-    scenes::SceneFile file;
-    std::vector<std::unique_ptr<sensors::Sensor>> sensors;
-};
-
-LoadedScene load(const fs::path& scene_path) {
-    LoadedScene loaded;
-    std::map<std::string, std::size_t> names;
-    loaded.file = scenes::load_scene_file(
-        scene_path, [&](const sim::Params& block, std::size_t index) {
-            auto sensor = sensors::make_sensor(block);
-            const auto [it, inserted] = names.emplace(sensor->name(), index);
-            if (!inserted) {
-                block.fail_value("name", fmt::format("must be unique (also used by /sensors/{})",
-                                                     it->second));
-            }
-            loaded.sensors.push_back(std::move(sensor));
-        });
-    return loaded;
-}
-
 void run_render(const RenderArgs& args) {
     const fs::path scene_path =
         args.scene.empty() ? scenes::builtin_scene_path("default") : fs::path(args.scene);
@@ -131,59 +82,28 @@ void run_render(const RenderArgs& args) {
         threads.emplace(tbb::global_control::max_allowed_parallelism,
                         static_cast<std::size_t>(args.threads));
     }
-    LoadedScene loaded = load(scene_path);
+    LoadedScene loaded = load_scene(scene_path);
     const std::uint64_t seed =
         args.seed_option->count() > 0 ? static_cast<std::uint64_t>(args.seed) : loaded.file.seed;
     const FrameRange range = parse_frames(args.frames, loaded.file.frames.count);
     for (const std::string& warning : loaded.file.warnings) {
         std::fprintf(stderr, "warning: %s\n", warning.c_str());
     }
-    const nlohmann::json instances = id_table(loaded.file.instance_names());
-    const nlohmann::json materials = id_table(loaded.file.material_names());
-    const nlohmann::json scene_info = {
-        {"file", scene_path.filename().string()},
-        {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(scene_path)))}};
-    const sim::Scene scene(std::move(loaded.file.world));
-
+    const std::size_t sensor_count = loaded.sensors.size();
     const fs::path out(args.out);
     const std::int64_t total =
-        (range.end - range.begin) * static_cast<std::int64_t>(loaded.sensors.size());
+        (range.end - range.begin) * static_cast<std::int64_t>(sensor_count);
     Progress progress("render", total);
-    std::int64_t done = 0;
-    std::map<std::string, std::vector<fs::path>> written;  // folder -> files
-    for (std::int64_t f = range.begin; f < range.end; ++f) {
-        for (std::size_t s = 0; s < loaded.sensors.size(); ++s) {
-            const sensors::Sensor& sensor = *loaded.sensors[s];
-            progress.update(done, fmt::format("frame {} {}", f, sensor.name()));
-            sensors::FrameRequest request;
-            request.frame = f;
-            request.time_s = static_cast<double>(f) / loaded.file.frames.rate_hz;
-            request.seed = seed;
-            request.sensor_index = static_cast<std::uint32_t>(s);
-            std::vector<sensors::SensorFrame> views = sensor.capture(scene, request);
-            for (sensors::SensorFrame& view : views) {
-                nlohmann::json& meta = view.frame.metadata();
-                meta["seed"] = seed;
-                meta["program"] = {{"name", "depthsim"}, {"version", DEPTHSIM_VERSION}};
-                meta["scene"] = scene_info;
-                meta["instances"] = instances;
-                meta["materials"] = materials;
-                const fs::path dir =
-                    view.view.empty() ? out / sensor.name() : out / sensor.name() / view.view;
-                for (fs::path& p : sim::write_frame_files(view.frame, dir, f, view.suffix)) {
-                    written[dir.string()].push_back(std::move(p));
-                }
-            }
-            for (fs::path& p : sensor.write_exports(views, out / sensor.name(), f)) {
-                written[p.parent_path().string()].push_back(std::move(p));
-            }
-            progress.update(++done, fmt::format("frame {} {}", f, sensor.name()));
-        }
-    }
+    progress.update(0, "");
+    const std::map<std::string, std::vector<fs::path>> written =
+        render_scene(std::move(loaded), out, range.begin, range.end, seed,
+                     [&](std::int64_t done, const std::string& detail) {
+                         progress.update(done, detail);
+                     });
     progress.finish();
 
     std::printf("depthsim: rendered %lld frame(s) of %zu sensor(s) from %s (seed %llu) into %s\n",
-                static_cast<long long>(range.end - range.begin), loaded.sensors.size(),
+                static_cast<long long>(range.end - range.begin), sensor_count,
                 scene_path.string().c_str(), static_cast<unsigned long long>(seed),
                 out.string().c_str());
     for (const auto& [dir, files] : written) {

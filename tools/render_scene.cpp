@@ -1,0 +1,109 @@
+// The library calls behind `depthsim render` (see render_scene.h).
+
+#include "tools/render_scene.h"
+
+#include "sensors/registry.h"
+#include "sim/frame_io.h"
+#include "sim/params.h"
+#include "sim/scene.h"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace depthsim::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::uint64_t fnv1a64(const std::string& bytes) {
+    std::uint64_t hash = 0xcbf29ce484222325ull;
+    for (unsigned char c : bytes) {
+        hash ^= c;
+        hash *= 0x100000001b3ull;
+    }
+    return hash;
+}
+
+std::string read_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+nlohmann::json id_table(const std::vector<std::string>& names) {
+    nlohmann::json table = nlohmann::json::array();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        table.push_back({{"id", i + 1}, {"name", names[i]}});
+    }
+    return table;
+}
+
+}  // namespace
+
+LoadedScene load_scene(const fs::path& scene_path) {
+    LoadedScene loaded;
+    loaded.path = scene_path;
+    std::map<std::string, std::size_t> names;
+    loaded.file = scenes::load_scene_file(
+        scene_path, [&](const sim::Params& block, std::size_t index) {
+            auto sensor = sensors::make_sensor(block);
+            const auto [it, inserted] = names.emplace(sensor->name(), index);
+            if (!inserted) {
+                block.fail_value("name", fmt::format("must be unique (also used by /sensors/{})",
+                                                     it->second));
+            }
+            loaded.sensors.push_back(std::move(sensor));
+        });
+    return loaded;
+}
+
+std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, const fs::path& out,
+                                                          std::int64_t frame_begin,
+                                                          std::int64_t frame_end,
+                                                          std::uint64_t seed,
+                                                          const RenderStep& on_step) {
+    const nlohmann::json instances = id_table(loaded.file.instance_names());
+    const nlohmann::json materials = id_table(loaded.file.material_names());
+    const nlohmann::json scene_info = {
+        {"file", loaded.path.filename().string()},
+        {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(loaded.path)))}};
+    const double rate_hz = loaded.file.frames.rate_hz;
+    const sim::Scene scene(std::move(loaded.file.world));
+    std::int64_t done = 0;
+    std::map<std::string, std::vector<fs::path>> written;  // folder -> files
+    for (std::int64_t f = frame_begin; f < frame_end; ++f) {
+        for (std::size_t s = 0; s < loaded.sensors.size(); ++s) {
+            const sensors::Sensor& sensor = *loaded.sensors[s];
+            sensors::FrameRequest request;
+            request.frame = f;
+            request.time_s = static_cast<double>(f) / rate_hz;
+            request.seed = seed;
+            request.sensor_index = static_cast<std::uint32_t>(s);
+            std::vector<sensors::SensorFrame> views = sensor.capture(scene, request);
+            for (sensors::SensorFrame& view : views) {
+                nlohmann::json& meta = view.frame.metadata();
+                meta["seed"] = seed;
+                meta["program"] = {{"name", "depthsim"}, {"version", DEPTHSIM_VERSION}};
+                meta["scene"] = scene_info;
+                meta["instances"] = instances;
+                meta["materials"] = materials;
+                const fs::path dir =
+                    view.view.empty() ? out / sensor.name() : out / sensor.name() / view.view;
+                for (fs::path& p : sim::write_frame_files(view.frame, dir, f, view.suffix)) {
+                    written[dir.string()].push_back(std::move(p));
+                }
+            }
+            for (fs::path& p : sensor.write_exports(views, out / sensor.name(), f)) {
+                written[p.parent_path().string()].push_back(std::move(p));
+            }
+            if (on_step) on_step(++done, fmt::format("frame {} {}", f, sensor.name()));
+        }
+    }
+    return written;
+}
+
+}  // namespace depthsim::tools
