@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
     depthsim::tools::add_render_command(app, exit_code);
     depthsim::tools::add_info_command(app, exit_code);
     depthsim::tools::add_estimate_command(app, exit_code);
+    depthsim::tools::add_leaderboard_command(app, exit_code);
     try {
         check_command_names(app, argc, argv);
         app.parse(argc, argv);
