@@ -46,9 +46,9 @@ const char* const kBuiltinRows[] = {"bm",          "asw",              "sgm",   
 constexpr double kDisparityOffsetPx = 2.0;
 constexpr double kMetricOffsetM = 0.05;
 
-// Two runs share one scratch folder: A runs every built-in estimator; B runs none and
-// scores three external folders made after A: the ground truth, the ground truth plus
-// the offsets above, and a copy of A's sgm predictions.
+// Two runs share one scratch folder: A runs every built-in estimator on 2 threads; B runs
+// sgm and tof_cw on 1 thread and scores three external folders made after A: the ground
+// truth, the ground truth plus the offsets above, and a copy of A's sgm predictions.
 class LeaderboardSmoke : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
@@ -69,7 +69,7 @@ class LeaderboardSmoke : public ::testing::Test {
             sim::write_pfm(*dir / "gt" / name, frame.width(), frame.height(), 1, exact);
             sim::write_pfm(*dir / "offset" / name, frame.width(), frame.height(), 1, shifted);
         }
-        run_b = run_depthsim("leaderboard --suite smoke --estimators none --out " +
+        run_b = run_depthsim("leaderboard --suite smoke --threads 1 --estimators sgm,tof_cw --out " +
                              quoted(*dir / "b") + " --external gt=" + quoted(*dir / "gt") +
                              " --external offset=" + quoted(*dir / "offset") +
                              " --external sgm_copy=" + quoted(*dir / "a/predictions/sgm"));
@@ -202,6 +202,20 @@ TEST_F(LeaderboardSmoke, ACopiedPredictionFolderScoresLikeItsRowAndRendersTheSam
             << t.frame << ": the same suite must render the same bytes";
     }
     EXPECT_EQ(a.at("suite"), b.at("suite"));
+}
+
+TEST_F(LeaderboardSmoke, ScoresAndPredictionsDoNotDependOnTheThreadCount) {
+    ASSERT_EQ(run_a.exit_code, 0) << run_a.err;
+    ASSERT_EQ(run_b.exit_code, 0) << run_b.err;
+    const json a = board("a");
+    const json b = board("b");
+    ASSERT_EQ(b.at("rows").size(), 5u);  // sgm, tof_cw and the three external folders
+    for (const auto& [row, scene] : {std::pair{"sgm", "stereo_textured"},
+                                     std::pair{"tof_cw", "tof_cw_corner"}}) {
+        EXPECT_EQ(b.at("scores").at(row), a.at("scores").at(row)) << row;
+        const fs::path pfm = fs::path("predictions") / row / scene / "000000.pfm";
+        EXPECT_EQ(read_file(*dir / "a" / pfm), read_file(*dir / "b" / pfm)) << pfm;
+    }
 }
 
 }  // namespace
