@@ -106,21 +106,29 @@ std::string html_escape(const std::string& text) {
     return out;
 }
 
-std::string main_mask_note(const std::vector<const SuiteScene*>& scenes) {
+// "Scored A on mask `m`, B on mask `n`." with the mask names between `open` and `close`
+// (Markdown backticks or HTML <code>), then the units of the kind's metrics.
+std::string main_mask_note(const std::vector<const SuiteScene*>& scenes, scoring::MapKind kind,
+                           const std::string& open, const std::string& close) {
     std::string note;
     for (const SuiteScene* s : scenes) {
-        note += fmt::format("{}{} on mask `{}`", note.empty() ? "" : ", ", s->name, s->main_mask);
+        note += fmt::format("{}{} on mask {}{}{}", note.empty() ? "Scored " : ", ", s->name, open,
+                            s->main_mask, close);
     }
-    return note;
+    note += kind == scoring::MapKind::kDisparity
+                ? ". bad_1.0 and invalid in % of the mask's pixels with known ground truth, "
+                  "avgerr in px"
+                : ". abs_rel as a fraction, mae_m in m, completeness in % of the pixels with "
+                  "known ground truth";
+    return note + "; best value per column in bold; ms = estimator time per frame.";
 }
 
 void markdown_table(const Board& board, const std::vector<const SuiteScene*>& scenes,
                     scoring::MapKind kind, std::string& out) {
     const std::vector<const Row*> rows = rows_of(board, scenes);
     const std::vector<std::string> metrics = main_metrics(kind);
-    out += fmt::format("\n## {}\n\nScored {}. Best value per column in bold; ms = estimator "
-                       "time per frame.\n\n| estimator |",
-                       kind_title(kind), main_mask_note(scenes));
+    out += fmt::format("\n## {}\n\n{}\n\n| estimator |", kind_title(kind),
+                       main_mask_note(scenes, kind, "`", "`"));
     std::string rule = "\n| --- |";
     for (const SuiteScene* s : scenes) {
         for (const std::string& m : metrics) out += fmt::format(" {} {} |", s->name, m);
@@ -146,10 +154,10 @@ void html_table(const Board& board, const std::vector<const SuiteScene*>& scenes
                 scoring::MapKind kind, std::string& out) {
     const std::vector<const Row*> rows = rows_of(board, scenes);
     const std::vector<std::string> metrics = main_metrics(kind);
-    out += fmt::format("<h2>{}</h2>\n<p>Scored {}. Best value per column in bold; ms = "
-                       "estimator time per frame.</p>\n<table>\n<tr><th rowspan=\"2\">"
+    out += fmt::format("<h2>{}</h2>\n<p>{}</p>\n<table>\n<tr><th rowspan=\"2\">"
                        "estimator</th>",
-                       html_escape(kind_title(kind)), html_escape(main_mask_note(scenes)));
+                       html_escape(kind_title(kind)),
+                       main_mask_note(scenes, kind, "<code>", "</code>"));
     for (const SuiteScene* s : scenes) {
         out += fmt::format("<th colspan=\"{}\">{}</th>", metrics.size() + 1,
                            html_escape(s->name));
