@@ -3,13 +3,16 @@
 //     [--max-disp N] [--clip-disp N] [--round-disp] [--bad D,...] [--ambiguity-range M]
 //     [--wrap-tolerance M] [--mpi-threshold F] [--flying-edge M] [--flying-tolerance M]
 //     [--bins N | --bin-edges E,...] [--json OUT.json] [--csv OUT.csv] [--no-store]
+//     [--report DIR [--image IMG]]
 //
 // Scores a prediction against ground truth (estimators/scoring/score.h), prints a table,
 // and writes OUT.json, OUT.csv and, unless --no-store, <pred stem>.score.json beside the
-// prediction (what `depthsim info PRED` shows), all or none, after every check passed.
+// prediction (what `depthsim info PRED` shows) and DIR/report.html (scoring/report_html.h),
+// all or none, after every check passed.
 // --kind is what the ground truth is; the prediction is converted to it with the
 // calibration from --calib, else the ground truth's sidecar, else the prediction's.
 
+#include "estimators/scoring/report_html.h"
 #include "estimators/scoring/score.h"
 #include "estimators/scoring/score_calibration.h"
 #include "estimators/scoring/score_masks.h"
@@ -17,6 +20,7 @@
 #include "sim/atomic_file.h"
 #include "sim/error.h"
 #include "tools/commands.h"
+#include "tools/score_report_image.h"
 
 #include <fmt/format.h>
 
@@ -38,7 +42,7 @@ namespace scoring = estimators::scoring;
 namespace {
 
 struct ScoreArgs {
-    std::string pred, gt, kind, pred_kind, calib, json_out, csv_out;
+    std::string pred, gt, kind, pred_kind, calib, json_out, csv_out, report_dir, image;
     std::vector<std::string> masks;
     double pred_scale = 1.0, gt_scale = 1.0;
     int border_px = 0, max_disp = 0, bins = 8;
@@ -150,6 +154,23 @@ double ambiguity_range(const ScoreArgs& a, const scoring::ScoreMap& gt,
     return 0.0;
 }
 
+// The options that shape the scores, for the report's settings table.
+nlohmann::json report_settings(const ScoreArgs& a, scoring::MapKind kind, scoring::MapKind pred_kind) {
+    nlohmann::json s = nlohmann::json::object();
+    s["--kind"] = scoring::to_string(kind);
+    s["--pred-kind"] = scoring::to_string(pred_kind);
+    if (a.pred_scale != 1.0) s["--pred-scale"] = a.pred_scale;
+    if (a.gt_scale != 1.0) s["--gt-scale"] = a.gt_scale;
+    if (!a.calib.empty()) s["--calib"] = a.calib;
+    if (!a.masks.empty()) s["--mask"] = a.masks;
+    if (a.border_px > 0) s["--border"] = a.border_px;
+    if (a.max_disp > 0) s["--max-disp"] = a.max_disp;
+    if (a.clip_disp > 0.0) s["--clip-disp"] = a.clip_disp;
+    if (a.round_disp) s["--round-disp"] = true;
+    s["--bad"] = a.bad;
+    return s;
+}
+
 void run_score(const ScoreArgs& a) {
     const scoring::MapKind kind = gt_kind(a);
     scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, a.gt_scale);
@@ -198,6 +219,17 @@ void run_score(const ScoreArgs& a) {
         files.push_back(std::make_unique<sim::AtomicFile>(
             scoring::stored_score_path(scoring::parse_map_spec(a.pred).file)));
         files.back()->write(json_text);
+    }
+    if (!a.report_dir.empty()) {
+        scoring::ReportInputs in;
+        in.title = fmt::format("{} against {}", pred.source, gt.source);
+        in.kind = kind;
+        in.pred = &pred;
+        in.gt = &gt;
+        in.result = &result;
+        add_report_image(in, a.image, gt);
+        in.settings = report_settings(a, kind, pred_kind);
+        files.push_back(scoring::stage_report(a.report_dir, in));
     }
     sim::commit_all(files);
     std::fputs(scoring::score_table(result.json).c_str(), stdout);
@@ -260,6 +292,12 @@ void add_score_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--json", a->json_out, "Write the scores as JSON");
     cmd->add_option("--csv", a->csv_out, "Write a CSV header and one row");
     cmd->add_flag("--no-store", a->no_store, "Do not write <pred stem>.score.json beside PRED");
+    cmd->add_option("--report", a->report_dir,
+                    "Write DIR/report.html: images, error map, histogram, error vs distance, "
+                    "metrics");
+    cmd->add_option("--image", a->image,
+                    "--report: the input image to show (default: the GT frame's R, G, B)")
+        ->check(CLI::ExistingFile);
     cmd->callback([a, &exit_code] {
         for (std::size_t i = 1; i < a->bin_edges.size(); ++i) {
             if (!(a->bin_edges[i] > a->bin_edges[i - 1])) {
@@ -268,6 +306,9 @@ void add_score_command(CLI::App& app, int& exit_code) {
             }
         }
         if (a->bin_edges.size() == 1) throw sim::UsageError("--bin-edges: needs at least 2 edges");
+        if (!a->image.empty() && a->report_dir.empty()) {
+            throw sim::UsageError("--image: only used with --report DIR");
+        }
         run_score(*a);
         exit_code = 0;
     });
