@@ -1,8 +1,9 @@
 // depthsim estimate stereo --method {bm,sgm,asw} --left L --right R --max-disp N [--out D.pfm]
 //     [--cost C] [--window N] [--census-window WxH] [--aggregation box|gaussian] [--sigma S]
 //     [--truncation T] [--p1 P] [--p2 P] [--p2-gradient G] [--gamma-c G] [--gamma-p G]
-//     [--subpixel none|parabola|equiangular] [--refine-window N] [--uniqueness U] [--lr-tolerance T]
-//     [--no-lr-check] [--fill] [--channel NAME] [--threads N]
+//     [--subpixel none|parabola|equiangular] [--refine-window N] [--refine-cost sad|ssd|zsad|zncc]
+//     [--uniqueness U] [--lr-mode forward|diagonal] [--lr-tolerance T] [--no-lr-check] [--fill]
+//     [--channel NAME] [--threads N]
 //
 // Reads a rectified pair (PNG or any image OpenImageIO reads, or depthsim frame EXRs, see
 // estimators/stereo/stereo_input.h), matches it (estimators/stereo/stereo_matcher.h) and
@@ -39,7 +40,8 @@ namespace {
 struct StereoArgs {
     std::string left, right, out, channel;
     std::string method = "sgm";
-    std::string cost, census_window = "9x7", aggregation = "box", subpixel;
+    std::string cost, census_window = "9x7", aggregation = "box", subpixel, refine_cost;
+    std::string lr_mode;
     int max_disp = 0;
     int window = 0, p1 = 0, p2 = 0, refine_window = 0, threads = 0;
     double sigma = 0.0, truncation = 40.0, p2_gradient = 10.0, gamma_c = 10.0, gamma_p = 0.0;
@@ -59,6 +61,11 @@ const std::map<std::string, stereo::MatchingCost> kCosts = {
 const std::map<std::string, stereo::Subpixel> kSubpixel = {
     {"none", stereo::Subpixel::kNone}, {"parabola", stereo::Subpixel::kParabola},
     {"equiangular", stereo::Subpixel::kEquiangular}};
+const std::map<std::string, stereo::RefinementCost> kRefineCosts = {
+    {"sad", stereo::RefinementCost::kSad}, {"ssd", stereo::RefinementCost::kSsd},
+    {"zsad", stereo::RefinementCost::kZsad}, {"zncc", stereo::RefinementCost::kZncc}};
+const std::map<std::string, stereo::LrMode> kLrModes = {
+    {"forward", stereo::LrMode::kForward}, {"diagonal", stereo::LrMode::kDiagonal}};
 
 std::pair<int, int> parse_window(const std::string& text) {
     int w = 0, h = 0;
@@ -91,6 +98,8 @@ stereo::StereoOptions options_from(const StereoArgs& a, int width) {
     if (a.gamma_p_opt->count() > 0) o.asw_gamma_p = a.gamma_p;
     if (!a.subpixel.empty()) o.subpixel = kSubpixel.at(a.subpixel);
     if (a.refine_opt->count() > 0) o.refine_window = a.refine_window;
+    if (!a.refine_cost.empty()) o.refine_cost = kRefineCosts.at(a.refine_cost);
+    if (!a.lr_mode.empty()) o.lr_mode = kLrModes.at(a.lr_mode);
     o.uniqueness = a.uniqueness;
     o.lr_check = !a.no_lr_check;
     o.lr_tolerance_px = a.lr_tolerance;
@@ -231,9 +240,18 @@ void add_stereo_subcommand(CLI::App& estimate, int& exit_code) {
                     "none, parabola or equiangular (default: equiangular; ncc: parabola)")
         ->check(CLI::IsMember(keys(kSubpixel)));
     a->refine_opt = cmd->add_option("--refine-window", a->refine_window,
-                                    "Sub-pixel fit on the images' window SAD, odd px; 0: on the "
-                                    "aggregated costs (default: sgm 5, else 0)");
+                                    "Sub-pixel fit on the images' window cost, odd px; 0: on the "
+                                    "aggregated costs (default: sgm 13, else 0)");
+    cmd->add_option("--refine-cost", a->refine_cost,
+                    "Window cost of that fit: sad, ssd, zsad (zero-mean SAD, default) or zncc "
+                    "(gain-invariant; fitted with a parabola)")
+        ->check(CLI::IsMember(keys(kRefineCosts)));
     cmd->add_option("--uniqueness", a->uniqueness, "Invalid unless best <= (1 - U) second best");
+    cmd->add_option("--lr-mode", a->lr_mode,
+                    "Right view of the left-right check: forward (the left winners mapped "
+                    "across, as OpenCV's SGBM; the default) or diagonal (its own WTA; the "
+                    "default with --fill)")
+        ->check(CLI::IsMember(keys(kLrModes)));
     cmd->add_option("--lr-tolerance", a->lr_tolerance, "Left-right check tolerance, px")
         ->capture_default_str();
     cmd->add_flag("--no-lr-check", a->no_lr_check, "Skip the left-right check");

@@ -10,8 +10,10 @@
 // | P1, P2          | sgm     | census 8, 96; ad/bt 4, 48 | 0 <= P1 <= P2, C_max + P2 <= 8191  |
 // | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2)                |
 // | subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      |
-// | refine_window   | all     | sgm 5, else 0           | 0 (fit on aggregated costs) or odd   |
+// | refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   |
+// | refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) |
 // | uniqueness      | all     | 0 (off)                 | [0, 1)                               |
+// | lr_mode         | all     | forward (fill: diagonal)| forward, diagonal                    |
 // | lr_tolerance    | all     | 1 px                    | >= 0                                 |
 
 #include "estimators/stereo/stereo_matcher.h"
@@ -26,8 +28,12 @@
 
 #include <fmt/format.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace depthsim::estimators::stereo {
 
@@ -88,21 +94,71 @@ CostVolume16 sgm_volume(const GreyImage& left, const GreyImage& right, const Ste
     return sgm_aggregate(cost, left, SgmParams{*o.p1, *o.p2, o.p2_gradient});
 }
 
+// The sub-pixel fit on the volume's own costs, as select_disparity does it: integer winners
+// d with 0 < d < min(D, x + 1) - 1 move by the fit through their neighbours' costs.
+template <typename T>
+void refine_on_volume(std::vector<float>& disparity, const Volume<T>& volume, Subpixel fit) {
+    const int w = volume.width;
+    tbb::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
+                      [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y != rows.end(); ++y) {
+            for (int x = 0; x < w; ++x) {
+                float& d = disparity[static_cast<std::size_t>(y) * w + x];
+                if (!std::isfinite(d)) continue;
+                const int best = static_cast<int>(d), n = std::min(volume.disparities, x + 1);
+                if (best <= 0 || best >= n - 1) continue;
+                const T* c = volume.at(x, y);
+                d = static_cast<float>(best +
+                                       subpixel_offset(c[best - 1], c[best], c[best + 1], fit));
+            }
+        }
+    });
+}
+
+// The integer winners (-1: none) and their aggregated costs, for the forward check.
+template <typename T>
+std::pair<std::vector<int>, std::vector<double>> winners(const std::vector<float>& disparity,
+                                                        const Volume<T>& volume) {
+    std::vector<int> winner(disparity.size(), -1);
+    std::vector<double> cost(disparity.size(), 0.0);
+    for (int y = 0; y < volume.height; ++y) {
+        for (int x = 0; x < volume.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * volume.width + x;
+            if (!std::isfinite(disparity[i])) continue;
+            winner[i] = static_cast<int>(disparity[i]);
+            cost[i] = static_cast<double>(volume.at(x, y)[winner[i]]);
+        }
+    }
+    return {std::move(winner), std::move(cost)};
+}
+
 template <typename T>
 StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
                     const StereoOptions& o) {
-    const bool on_images = *o.refine_window > 0;
-    DisparityMap map = select_disparity(
-        volume, SelectionOptions{on_images ? Subpixel::kNone : *o.subpixel, o.uniqueness});
-    if (on_images && *o.subpixel != Subpixel::kNone) {
-        refine_on_images(map.disparity, left, right, *o.refine_window, RefinementCost::kSad,
-                         *o.subpixel);
+    // Integer winners first: the forward check maps them, and the fit refines them.
+    DisparityMap map = select_disparity(volume, SelectionOptions{Subpixel::kNone, o.uniqueness});
+    std::vector<int> right_forward;
+    if (o.lr_check && *o.lr_mode == LrMode::kForward) {
+        const auto [winner, cost] = winners(map.disparity, volume);
+        right_forward = forward_right_view(winner, cost, map.width, map.height);
+    }
+    if (*o.subpixel != Subpixel::kNone) {
+        if (*o.refine_window > 0) {
+            refine_on_images(map.disparity, left, right, *o.refine_window, *o.refine_cost,
+                             *o.subpixel);
+        } else {
+            refine_on_volume(map.disparity, volume, *o.subpixel);
+        }
     }
     StereoResult result{map.width, map.height, std::move(map.disparity),
                         std::move(map.confidence), {}, 0, 0};
-    if (o.lr_check) {
-        result.lr_rejected = left_right_check(result.disparity, right_view_disparity(volume, *o.subpixel),
-                                              result.width, result.height, o.lr_tolerance_px);
+    if (o.lr_check && *o.lr_mode == LrMode::kForward) {
+        result.lr_rejected = forward_left_right_check(result.disparity, right_forward, result.width,
+                                                      result.height, o.lr_tolerance_px);
+    } else if (o.lr_check) {
+        result.lr_rejected =
+            left_right_check(result.disparity, right_view_disparity(volume, *o.subpixel),
+                             result.width, result.height, o.lr_tolerance_px);
     }
     result.valid.resize(result.disparity.size());
     for (std::size_t i = 0; i < result.disparity.size(); ++i) {
@@ -156,14 +212,19 @@ StereoOptions resolve(const StereoOptions& options) {
         throw sim::UsageError(fmt::format("--truncation: must be in (0, 4096] grey levels, got {}",
                                           o.truncation));
     }
-    if (!o.subpixel) {
-        o.subpixel = *o.cost == MatchingCost::kNcc ? Subpixel::kParabola : Subpixel::kEquiangular;
-    }
-    if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? 5 : 0;
+    if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? kSgmRefineWindow : 0;
+    if (!o.lr_mode) o.lr_mode = o.fill ? LrMode::kDiagonal : LrMode::kForward;
     if (*o.refine_window < 0 || *o.refine_window > 101 ||
         (*o.refine_window > 0 && *o.refine_window % 2 == 0)) {
         throw sim::UsageError(fmt::format("--refine-window: must be 0 or odd in [1, 101], got {}",
                                           *o.refine_window));
+    }
+    if (!o.refine_cost) o.refine_cost = kDefaultRefineCost;
+    if (!o.subpixel) {
+        const bool l2 = *o.refine_window > 0 ? *o.refine_cost == RefinementCost::kZncc ||
+                                                   *o.refine_cost == RefinementCost::kSsd
+                                             : *o.cost == MatchingCost::kNcc;
+        o.subpixel = l2 ? Subpixel::kParabola : Subpixel::kEquiangular;
     }
     if (o.gaussian_sigma_px <= 0.0) o.gaussian_sigma_px = *o.window / 4.0;
     if (!o.asw_gamma_p) o.asw_gamma_p = *o.window / 2.0;
@@ -183,7 +244,8 @@ StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
                           const StereoOptions& o) {
     DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
              left.width, left.height, right.width, right.height);
-    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window,
+    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
+                 o.refine_cost && o.lr_mode,
              "options not resolved");
     switch (o.method) {
         case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o);
@@ -218,6 +280,10 @@ std::string to_string(MatchingCost cost) {
     return "?";
 }
 
+std::string to_string(LrMode mode) {
+    return mode == LrMode::kForward ? "forward" : "diagonal";
+}
+
 std::string to_string(Subpixel subpixel) {
     switch (subpixel) {
         case Subpixel::kNone: return "none";
@@ -233,6 +299,8 @@ nlohmann::json to_json(const StereoOptions& o) {
                         {"cost", o.cost ? to_string(*o.cost) : "default"},
                         {"subpixel", o.subpixel ? to_string(*o.subpixel) : "default"},
                         {"refine_window_px", o.refine_window.value_or(0)},
+                        {"refine_cost", o.refine_cost ? to_string(*o.refine_cost) : "default"},
+                        {"lr_mode", o.lr_mode ? to_string(*o.lr_mode) : "default"},
                         {"uniqueness", o.uniqueness},
                         {"lr_check", o.lr_check},
                         {"lr_tolerance_px", o.lr_tolerance_px},

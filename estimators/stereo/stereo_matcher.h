@@ -8,8 +8,10 @@
 //   sgm     census | bt | ad (census)      8-path SGM (costs in integers: census Hamming
 //                                          distances; AD/BT rounded grey levels)
 //
-// Costs are on grey images in grey levels (see cost_volume.h). The left-right check uses the
-// right view's disparity from the same aggregated volume (disparity_selection.h).
+// Costs are on grey images in grey levels (see cost_volume.h). The left-right check's right
+// view is, by default, the left view's integer winners mapped across (as OpenCV's
+// StereoSGBM), or the right view's own WTA along the volume's diagonals
+// (left_right_check.h).
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
@@ -27,6 +29,14 @@ namespace depthsim::estimators::stereo {
 enum class StereoMethod { kBm, kAsw, kSgm };
 enum class MatchingCost { kAd, kBt, kSad, kNcc, kCensus };
 enum class Aggregation { kBox, kGaussian };
+/// How the left-right check gets the right view's disparity (left_right_check.h).
+enum class LrMode { kForward, kDiagonal };
+
+/// The window cost of the sub-pixel step on the images when none is given.
+inline constexpr RefinementCost kDefaultRefineCost = RefinementCost::kZsad;
+/// sgm's default refinement window, px: wide enough to average the per-pixel noise of
+/// rendered views (see stereo_matcher.cpp), ~5% of SGM's time at 640 x 480, 64 disparities.
+inline constexpr int kSgmRefineWindow = 13;
 
 /// Every option of the pipeline. Unset optionals take the method's default.
 struct StereoOptions {
@@ -46,15 +56,21 @@ struct StereoOptions {
     double p2_gradient = 10.0;                    ///< sgm; see SgmParams (0: constant P2)
     double asw_gamma_c = 10.0;                    ///< asw; grey levels
     std::optional<double> asw_gamma_p;            ///< asw; default window / 2
-    /// The sub-pixel fit; default equiangular for the L1-like costs (sad, ad, bt, census),
-    /// parabola for ncc (see disparity_selection.h and subpixel_refinement.h).
+    /// The sub-pixel fit; default equiangular for the L1-like costs (sad, ad, bt, census; on
+    /// the images: sad, zsad), parabola for the L2-like ones (ncc; on the images: ssd, zncc)
+    /// (see disparity_selection.h and subpixel_refinement.h).
     std::optional<Subpixel> subpixel;
-    /// > 0: fit on the window SAD of the images over this odd window instead of the
-    /// aggregated costs (subpixel_refinement.h); default 5 for sgm, 0 (off) for bm and asw.
+    /// > 0: fit on the window cost (refine_cost) of the images over this odd window instead
+    /// of the aggregated costs (subpixel_refinement.h); default 13 for sgm, 0 (off) for bm
+    /// and asw.
     std::optional<int> refine_window;
+    /// The window cost of that fit (default kDefaultRefineCost: gain-invariant).
+    std::optional<RefinementCost> refine_cost;
     double uniqueness = 0.0;
     bool lr_check = true;
     double lr_tolerance_px = 1.0;
+    /// Default forward, or diagonal when filling (which needs the occluded pixels refused).
+    std::optional<LrMode> lr_mode;
     bool fill = false;
     FillOptions fill_options;
 };
@@ -91,5 +107,6 @@ nlohmann::json to_json(const StereoOptions& options);
 std::string to_string(StereoMethod method);
 std::string to_string(MatchingCost cost);
 std::string to_string(Subpixel subpixel);
+std::string to_string(LrMode mode);
 
 }  // namespace depthsim::estimators::stereo

@@ -7,23 +7,39 @@
 // the two images, and the fit of disparity_selection.h is applied to it; on the same
 // plane SAD with the equiangular fit is within 0.06 px (Shimizu and Okutomi 2005: the
 // equiangular line suits L1 costs, the parabola suits L2 costs).
+//
+// Plain SAD and SSD assume both views see a point equally bright. Vignetting breaks that: a
+// point is imaged at different radii in the two views, so one view is darker by the
+// cos^4 falloff ratio (a few per cent towards the edges), and the window SAD then mixes
+// that brightness step into its V and biases the fit (measured 0.34 px mean error on a
+// rendered textured plane with the default lens, against 0.06 px without vignetting).
+// Zero-mean costs are invariant to the step: ZSAD subtracts each window's mean (invariant
+// to an offset, nearly so to a gain of a few per cent), ZNCC = 1 - normalised
+// cross-correlation of the zero-mean windows (invariant to gain and offset; L2-like, so
+// use the parabola).
+
+#include <string>
+#include <vector>
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
 
-#include <vector>
-
 namespace depthsim::estimators::stereo {
 
-/// The window cost used for refinement.
-enum class RefinementCost { kSad, kSsd };
+/// The window cost used for refinement: sum |l - r|, sum (l - r)^2, sum |(l - mean_l) -
+/// (r - mean_r)| and 1 - ZNCC(l, r) over the window.
+enum class RefinementCost { kSad, kSsd, kZsad, kZncc };
+
+/// The name used by the CLI and the sidecar ("sad", "ssd", "zsad", "zncc").
+std::string to_string(RefinementCost cost);
 
 /// Replaces each finite disparity d (px; its integer part round(d) is the winner) by
 /// round(d) + delta, delta from the `fit` through the window x window (odd) `cost` of
 /// left(x, y) against right(x - k, y) at k = round(d) - 1, round(d), round(d) + 1, clamped
-/// to +/- 0.5; unchanged where k - 1 < 0 or x - k - 1 leaves the image. Rows in parallel,
-/// each pixel a pure function of the images.
-void refine_on_images(std::vector<float>& disparity, const GreyImage& left,
-                      const GreyImage& right, int window, RefinementCost cost, Subpixel fit);
+/// to +/- 0.5; unchanged where k - 1 < 0 or x - k - 1 leaves the image. Window rows are
+/// clipped to the image, columns clamped to its edge. Rows in parallel, each pixel a pure
+/// function of the images; the cost is O(window^2) per shift, 3 shifts per pixel.
+void refine_on_images(std::vector<float>& disparity, const GreyImage& left, const GreyImage& right,
+                      int window, RefinementCost cost, Subpixel fit);
 
 }  // namespace depthsim::estimators::stereo
