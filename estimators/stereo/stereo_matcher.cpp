@@ -10,8 +10,10 @@
 // | P1, P2          | sgm     | census 8, 96; ad/bt 4, 48 | 0 <= P1 <= P2, C_max + P2 <= 8191  |
 // | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2)                |
 // | subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      |
-// | refine_window   | all     | sgm 5, else 0           | 0 (fit on aggregated costs) or odd   |
+// | refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   |
+// | refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) |
 // | uniqueness      | all     | 0 (off)                 | [0, 1)                               |
+// | lr_mode         | all     | forward (fill: diagonal)| forward, diagonal                    |
 // | lr_tolerance    | all     | 1 px                    | >= 0                                 |
 
 #include "estimators/stereo/stereo_matcher.h"
@@ -28,8 +30,12 @@
 #include <fmt/format.h>
 #include <tbb/parallel_invoke.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace depthsim::estimators::stereo {
 
@@ -81,23 +87,51 @@ CostVolume bm_volume(const GreyImage& left, const GreyImage& right, const Stereo
     return box_aggregate(raw, *o.window);
 }
 
-SelectionOptions selection_options(const StereoOptions& o) {
-    // With refinement on the images, the winner stays an integer until refine_on_images.
-    return {*o.refine_window > 0 ? Subpixel::kNone : *o.subpixel, o.uniqueness};
+// The sub-pixel fit on a pixel's own aggregated costs `c` (D = `disparities` of them), as
+// select_disparity does it: an integer winner d with 0 < d < min(D, x + 1) - 1 moves by the
+// fit through its neighbours' costs.
+template <typename T>
+float fit_on_costs(float d, const T* c, int x, int disparities, Subpixel fit) {
+    const int best = static_cast<int>(d), n = std::min(disparities, x + 1);
+    if (best <= 0 || best >= n - 1) return d;
+    return static_cast<float>(best + subpixel_offset(c[best - 1], c[best], c[best + 1], fit));
 }
 
-// Refinement, left-right check (against `right_view`, the right view's disparity) and
-// filling on the selected disparities.
-StereoResult finish_map(DisparityMap map, const std::vector<float>& right_view,
-                        const GreyImage& left, const GreyImage& right, const StereoOptions& o) {
-    if (*o.refine_window > 0 && *o.subpixel != Subpixel::kNone) {
-        refine_on_images(map.disparity, left, right, *o.refine_window, RefinementCost::kSad,
+// The selection's by-products the left-right check needs: for the forward check, each left
+// pixel's integer winner (-1: none) and its aggregated cost; for the diagonal check, the
+// right view's own disparities.
+struct LrInputs {
+    std::vector<int> winner;
+    std::vector<double> winner_cost;
+    std::vector<float> right_view;
+};
+
+bool forward_check(const StereoOptions& o) { return o.lr_check && *o.lr_mode == LrMode::kForward; }
+bool diagonal_check(const StereoOptions& o) {
+    return o.lr_check && *o.lr_mode == LrMode::kDiagonal;
+}
+
+// Sub-pixel refinement on the images (when refine_window > 0), the left-right check and
+// filling on the selected disparities (integer winners, or already fitted on the costs when
+// refine_window is 0).
+StereoResult finish_map(DisparityMap map, const LrInputs& lr, const GreyImage& left,
+                        const GreyImage& right, const StereoOptions& o) {
+    std::vector<int> right_forward;
+    if (forward_check(o)) {
+        right_forward = forward_right_view(lr.winner, lr.winner_cost, map.width, map.height);
+    }
+    if (*o.subpixel != Subpixel::kNone && *o.refine_window > 0) {
+        refine_on_images(map.disparity, left, right, *o.refine_window, *o.refine_cost,
                          *o.subpixel);
     }
     StereoResult result{map.width, map.height, std::move(map.disparity),
                         std::move(map.confidence), {}, 0, 0};
-    if (o.lr_check) {
-        result.lr_rejected = left_right_check(result.disparity, right_view, result.width,
+    if (forward_check(o)) {
+        result.lr_rejected = forward_left_right_check(result.disparity, right_forward,
+                                                      result.width, result.height,
+                                                      o.lr_tolerance_px);
+    } else if (diagonal_check(o)) {
+        result.lr_rejected = left_right_check(result.disparity, lr.right_view, result.width,
                                               result.height, o.lr_tolerance_px);
     }
     result.valid.resize(result.disparity.size());
@@ -112,13 +146,59 @@ StereoResult finish_map(DisparityMap map, const std::vector<float>& right_view,
     return result;
 }
 
+// Row y of the selection from its costs (pixel x's D costs at row + x * stride): integer
+// winners with their confidence, the by-products for the check, then the fit on the costs
+// when the refinement is not on the images. Writes row y of map and lr.
+template <typename T>
+void select_rows(const T* row, std::size_t stride, int y, const StereoOptions& o,
+                 DisparityMap& map, LrInputs& lr) {
+    const int w = map.width, nd = o.max_disparity;
+    const std::size_t i0 = static_cast<std::size_t>(y) * w;
+    float* d = map.disparity.data() + i0;
+    select_row(row, stride, w, nd, SelectionOptions{Subpixel::kNone, o.uniqueness}, d,
+               map.confidence.data() + i0);
+    const bool fit = *o.subpixel != Subpixel::kNone && *o.refine_window == 0;
+    for (int x = 0; x < w; ++x) {
+        if (!std::isfinite(d[x])) continue;
+        const T* c = row + x * stride;
+        if (forward_check(o)) {
+            lr.winner[i0 + x] = static_cast<int>(d[x]);
+            lr.winner_cost[i0 + x] = static_cast<double>(c[static_cast<int>(d[x])]);
+        }
+        if (fit) d[x] = fit_on_costs(d[x], c, x, nd, *o.subpixel);
+    }
+    if (diagonal_check(o)) right_view_row(row, stride, w, nd, *o.subpixel, lr.right_view.data() + i0);
+}
+
+DisparityMap empty_map(int w, int h) {
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    return {w, h, std::vector<float>(n), std::vector<float>(n)};
+}
+
+LrInputs empty_lr(int w, int h, const StereoOptions& o) {
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    LrInputs lr;
+    if (forward_check(o)) {
+        lr.winner.assign(n, -1);
+        lr.winner_cost.assign(n, 0.0);
+    }
+    if (diagonal_check(o)) lr.right_view.resize(n);
+    return lr;
+}
+
 template <typename T>
 StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
                     const StereoOptions& o) {
-    DisparityMap map = select_disparity(volume, selection_options(o));
-    const std::vector<float> right_view =
-        o.lr_check ? right_view_disparity(volume, *o.subpixel) : std::vector<float>{};
-    return finish_map(std::move(map), right_view, left, right, o);
+    DisparityMap map = empty_map(volume.width, volume.height);
+    LrInputs lr = empty_lr(volume.width, volume.height, o);
+    const std::size_t stride = static_cast<std::size_t>(volume.disparities);
+    tbb::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
+                      [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y != rows.end(); ++y) {
+            select_rows(volume.at(0, y), stride, y, o, map, lr);
+        }
+    });
+    return finish_map(std::move(map), lr, left, right, o);
 }
 
 // SGM with line buffers (sgm_sweeps.h): census costs computed per row from the census codes
@@ -148,17 +228,13 @@ StereoResult match_sgm(const GreyImage& left, const GreyImage& right, const Ster
             for (int x = 0; x < w; ++x) std::copy_n(volume.at(x, y), nd, row + x * stride);
         }
     };
-    const std::size_t n = static_cast<std::size_t>(w) * h;
-    DisparityMap map{w, h, std::vector<float>(n), std::vector<float>(n)};
-    std::vector<float> right_view(o.lr_check ? n : 0);
-    const SelectionOptions selection = selection_options(o);
+    DisparityMap map = empty_map(w, h);
+    LrInputs lr = empty_lr(w, h, o);
     const SumRowFn select = [&](int y, const std::uint16_t* row, std::size_t stride) {
-        const std::size_t i = static_cast<std::size_t>(y) * w;
-        select_row(row, stride, w, nd, selection, map.disparity.data() + i, map.confidence.data() + i);
-        if (o.lr_check) right_view_row(row, stride, w, nd, *o.subpixel, right_view.data() + i);
+        select_rows(row, stride, y, o, map, lr);
     };
     sgm_rows({w, h, nd, max_cost}, costs, left, SgmParams{*o.p1, *o.p2, o.p2_gradient}, select);
-    return finish_map(std::move(map), right_view, left, right, o);
+    return finish_map(std::move(map), lr, left, right, o);
 }
 
 }  // namespace
@@ -201,14 +277,19 @@ StereoOptions resolve(const StereoOptions& options) {
         throw sim::UsageError(fmt::format("--truncation: must be in (0, 4096] grey levels, got {}",
                                           o.truncation));
     }
-    if (!o.subpixel) {
-        o.subpixel = *o.cost == MatchingCost::kNcc ? Subpixel::kParabola : Subpixel::kEquiangular;
-    }
-    if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? 5 : 0;
+    if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? kSgmRefineWindow : 0;
+    if (!o.lr_mode) o.lr_mode = o.fill ? LrMode::kDiagonal : LrMode::kForward;
     if (*o.refine_window < 0 || *o.refine_window > 101 ||
         (*o.refine_window > 0 && *o.refine_window % 2 == 0)) {
         throw sim::UsageError(fmt::format("--refine-window: must be 0 or odd in [1, 101], got {}",
                                           *o.refine_window));
+    }
+    if (!o.refine_cost) o.refine_cost = kDefaultRefineCost;
+    if (!o.subpixel) {
+        const bool l2 = *o.refine_window > 0 ? *o.refine_cost == RefinementCost::kZncc ||
+                                                   *o.refine_cost == RefinementCost::kSsd
+                                             : *o.cost == MatchingCost::kNcc;
+        o.subpixel = l2 ? Subpixel::kParabola : Subpixel::kEquiangular;
     }
     if (o.gaussian_sigma_px <= 0.0) o.gaussian_sigma_px = *o.window / 4.0;
     if (!o.asw_gamma_p) o.asw_gamma_p = *o.window / 2.0;
@@ -228,7 +309,8 @@ StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
                           const StereoOptions& o) {
     DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
              left.width, left.height, right.width, right.height);
-    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window,
+    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
+                 o.refine_cost && o.lr_mode,
              "options not resolved");
     switch (o.method) {
         case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o);
@@ -263,6 +345,10 @@ std::string to_string(MatchingCost cost) {
     return "?";
 }
 
+std::string to_string(LrMode mode) {
+    return mode == LrMode::kForward ? "forward" : "diagonal";
+}
+
 std::string to_string(Subpixel subpixel) {
     switch (subpixel) {
         case Subpixel::kNone: return "none";
@@ -278,6 +364,8 @@ nlohmann::json to_json(const StereoOptions& o) {
                         {"cost", o.cost ? to_string(*o.cost) : "default"},
                         {"subpixel", o.subpixel ? to_string(*o.subpixel) : "default"},
                         {"refine_window_px", o.refine_window.value_or(0)},
+                        {"refine_cost", o.refine_cost ? to_string(*o.refine_cost) : "default"},
+                        {"lr_mode", o.lr_mode ? to_string(*o.lr_mode) : "default"},
                         {"uniqueness", o.uniqueness},
                         {"lr_check", o.lr_check},
                         {"lr_tolerance_px", o.lr_tolerance_px},

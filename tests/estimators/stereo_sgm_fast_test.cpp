@@ -201,8 +201,9 @@ TEST(SgmFast, SelectionIsTheFirstMinimum) {
 }
 
 // match_stereo's fused SGM (costs per row, selection per S row) against the same steps on
-// stored volumes: census_cost -> sgm_aggregate -> select_disparity / right_view_disparity ->
-// refine_on_images -> left_right_check.
+// stored volumes: census_cost -> sgm_aggregate -> select_disparity -> the check's inputs
+// (forward: the integer winners and their costs; diagonal: right_view_disparity) ->
+// refine_on_images -> the check, for both check modes.
 TEST(SgmFast, FusedPipelineMatchesTheVolumePipeline) {
     PairSpec spec;
     spec.background = 6.3;
@@ -210,27 +211,53 @@ TEST(SgmFast, FusedPipelineMatchesTheVolumePipeline) {
     StereoPair p = make_pair(spec);
     add_noise(p.left, 3.0, 1);
     add_noise(p.right, 3.0, 2);
-    st::StereoOptions o;
-    o.max_disparity = 40;
-    o.uniqueness = 0.05;
-    o = st::resolve(o);
-    const st::StereoResult fused = st::match_stereo(p.left, p.right, o);
-    const st::CostVolume16 s = st::sgm_aggregate(
-        st::census_cost(p.left, p.right, o.max_disparity, o.census_width, o.census_height), p.left,
-        {*o.p1, *o.p2, o.p2_gradient});
-    st::DisparityMap map = st::select_disparity(s, {st::Subpixel::kNone, o.uniqueness});
-    st::refine_on_images(map.disparity, p.left, p.right, *o.refine_window, st::RefinementCost::kSad,
-                         *o.subpixel);
-    const int rejected = st::left_right_check(map.disparity, st::right_view_disparity(s, *o.subpixel),
-                                              map.width, map.height, o.lr_tolerance_px);
-    EXPECT_GT(rejected, 0);  // the occluded strip left of the box
-    EXPECT_EQ(fused.lr_rejected, rejected);
-    ASSERT_EQ(fused.disparity.size(), map.disparity.size());
-    EXPECT_EQ(std::memcmp(fused.disparity.data(), map.disparity.data(), map.disparity.size() * 4), 0);
-    for (std::size_t i = 0; i < map.confidence.size(); ++i) {
-        if (!std::isfinite(map.disparity[i])) map.confidence[i] = 0.0f;
+    for (const st::LrMode mode : {st::LrMode::kForward, st::LrMode::kDiagonal}) {
+        SCOPED_TRACE(mode == st::LrMode::kForward ? "forward" : "diagonal");
+        st::StereoOptions o;
+        o.max_disparity = 40;
+        o.uniqueness = 0.05;
+        o.lr_mode = mode;
+        o = st::resolve(o);
+        const st::StereoResult fused = st::match_stereo(p.left, p.right, o);
+        const st::CostVolume16 s = st::sgm_aggregate(
+            st::census_cost(p.left, p.right, o.max_disparity, o.census_width, o.census_height),
+            p.left, {*o.p1, *o.p2, o.p2_gradient});
+        st::DisparityMap map = st::select_disparity(s, {st::Subpixel::kNone, o.uniqueness});
+        std::vector<int> right_forward;
+        if (mode == st::LrMode::kForward) {
+            std::vector<int> winner(map.disparity.size(), -1);
+            std::vector<double> cost(map.disparity.size(), 0.0);
+            for (int y = 0; y < map.height; ++y) {
+                for (int x = 0; x < map.width; ++x) {
+                    const std::size_t i = static_cast<std::size_t>(y) * map.width + x;
+                    if (!std::isfinite(map.disparity[i])) continue;
+                    winner[i] = static_cast<int>(map.disparity[i]);
+                    cost[i] = s.at(x, y)[winner[i]];
+                }
+            }
+            right_forward = st::forward_right_view(winner, cost, map.width, map.height);
+        }
+        st::refine_on_images(map.disparity, p.left, p.right, *o.refine_window, *o.refine_cost,
+                             *o.subpixel);
+        const int rejected =
+            mode == st::LrMode::kForward
+                ? st::forward_left_right_check(map.disparity, right_forward, map.width,
+                                               map.height, o.lr_tolerance_px)
+                : st::left_right_check(map.disparity, st::right_view_disparity(s, *o.subpixel),
+                                       map.width, map.height, o.lr_tolerance_px);
+        EXPECT_GT(rejected, 0);  // the occluded strip left of the box
+        EXPECT_EQ(fused.lr_rejected, rejected);
+        ASSERT_EQ(fused.disparity.size(), map.disparity.size());
+        EXPECT_EQ(std::memcmp(fused.disparity.data(), map.disparity.data(),
+                              map.disparity.size() * 4),
+                  0);
+        for (std::size_t i = 0; i < map.confidence.size(); ++i) {
+            if (!std::isfinite(map.disparity[i])) map.confidence[i] = 0.0f;
+        }
+        EXPECT_EQ(std::memcmp(fused.confidence.data(), map.confidence.data(),
+                              map.confidence.size() * 4),
+                  0);
     }
-    EXPECT_EQ(std::memcmp(fused.confidence.data(), map.confidence.data(), map.confidence.size() * 4), 0);
 }
 
 }  // namespace
