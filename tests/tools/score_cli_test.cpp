@@ -240,5 +240,58 @@ TEST(ScoreCli, BadMasksAndOptionsAreOneLineAndWriteNothing) {
                      "--bin-edges: must increase, got 2 after 3", f.dir.path());
 }
 
+// --report DIR writes one self-contained report.html with the other outputs: the prediction,
+// ground truth and error pictures as PNG data URIs (plus the input image: the GT frame's own
+// R, G, B, or --image), the metrics of the same run, and nothing fetched from elsewhere.
+TEST(ScoreCli, ReportIsWrittenWithTheScores) {
+    Files f;
+    const fs::path report = f.dir / "report";
+    const CommandResult r = run_depthsim("score --pred " + q(f.pred) + " --gt " + q(f.gt) +
+                                         " --mask " + q(f.mask) + " --report " + q(report) +
+                                         " --json " + q(f.dir / "s.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string html = read_file(report / "report.html");
+    const auto count = [&](const std::string& what) {
+        std::size_t n = 0;
+        for (std::size_t at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+        return n;
+    };
+    // Prediction, ground truth, signed error; no input image without one.
+    EXPECT_EQ(count("src=\"data:image/png;base64,"), 3u);
+    // No address but the SVG namespace (a name, never fetched).
+    EXPECT_EQ(count("http://") + count("https://"), count("http://www.w3.org/2000/svg"));
+    // avgerr over the 6 pixels with an estimate: (0.4 + 1.5 + 3) / 6, as in the JSON.
+    const json j = json::parse(read_file(f.dir / "s.json"));
+    EXPECT_NEAR(j["masks"]["all"]["avgerr"].get<double>(), 4.9 / 6, 1e-6);
+    EXPECT_THAT(html, HasSubstr("0.81667"));
+
+    // An input image: --image (same size as the ground truth), shown with its source.
+    sim::write_png(f.dir / "im0.png", 4, 2, 3, std::vector<std::uint8_t>(24, 128));
+    const fs::path report2 = f.dir / "report2";
+    ASSERT_EQ(run_depthsim("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt) +
+                           " --report " + q(report2) + " --image " + q(f.dir / "im0.png"))
+                  .exit_code,
+              0);
+    const std::string html2 = read_file(report2 / "report.html");
+    EXPECT_THAT(html2, HasSubstr("im0.png"));
+    std::size_t images = 0;
+    for (std::size_t at = html2.find("src=\"data:image/png"); at != std::string::npos;
+         at = html2.find("src=\"data:image/png", at + 1)) {
+        ++images;
+    }
+    EXPECT_EQ(images, 4u);
+
+    // Bad input: --image without --report, or of another size: one line, nothing written.
+    sim::write_png(f.dir / "small.png", 3, 2, 1, std::vector<std::uint8_t>(6, 9));
+    expect_bad_input("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt) + " --image " +
+                         q(f.dir / "im0.png"),
+                     "--image: only used with --report DIR", f.dir.path());
+    expect_bad_input("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt) + " --report " +
+                         q(f.dir / "report3") + " --image " + q(f.dir / "small.png"),
+                     (f.dir / "small.png").string() +
+                         ": --image is 3 x 2, expected the ground truth's 4 x 2",
+                     f.dir.path());
+}
+
 }  // namespace
 }  // namespace depthsim::testing
