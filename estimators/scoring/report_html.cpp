@@ -157,17 +157,43 @@ std::string cell_text(const nlohmann::json& v) {
     return v.dump();
 }
 
-std::string metrics_table(const nlohmann::json& score_json) {
+// The metrics of region "all" in the CSV header's order ("all.<metric>" columns).
+std::vector<std::string> csv_metric_order(const std::string& csv_header) {
+    std::vector<std::string> out;
+    std::size_t begin = 0;
+    while (begin <= csv_header.size()) {
+        const std::size_t end = std::min(csv_header.find(',', begin), csv_header.size());
+        const std::string column = csv_header.substr(begin, end - begin);
+        if (column.rfind("all.", 0) == 0) out.push_back(column.substr(4));
+        begin = end + 1;
+    }
+    return out;
+}
+
+// One row per metric (in the CSV's order, then any others), one column per region (in the
+// score's "mask_order", "all" first).
+std::string metrics_table(const nlohmann::json& score_json, const std::string& csv_header) {
     const auto masks = score_json.is_object() ? score_json.find("masks") : score_json.end();
     if (!score_json.is_object() || masks == score_json.end() || !masks->is_object() || masks->empty()) {
         return "<p>No metrics.</p>\n";
     }
-    std::vector<std::string> names;  // "all" first, then the others in the JSON's order
+    std::vector<std::string> names;  // "all" first, then mask_order, then any others
     if (masks->contains("all")) names.push_back("all");
-    for (const auto& [name, value] : masks->items()) {
-        if (name != "all") names.push_back(name);
+    const auto add_name = [&](const std::string& name) {
+        if (masks->contains(name) && std::find(names.begin(), names.end(), name) == names.end()) {
+            names.push_back(name);
+        }
+    };
+    if (score_json.contains("mask_order") && score_json["mask_order"].is_array()) {
+        for (const auto& n : score_json["mask_order"]) {
+            if (n.is_string()) add_name(n.get<std::string>());
+        }
     }
-    std::vector<std::string> metrics;  // in order of first appearance
+    for (const auto& [name, value] : masks->items()) add_name(name);
+    std::vector<std::string> metrics;  // the CSV's order, then in order of first appearance
+    for (const std::string& m : csv_metric_order(csv_header)) {
+        if (std::find(metrics.begin(), metrics.end(), m) == metrics.end()) metrics.push_back(m);
+    }
     for (const std::string& name : names) {
         for (const auto& [metric, value] : masks->at(name).items()) {
             if (std::find(metrics.begin(), metrics.end(), metric) == metrics.end())
@@ -258,7 +284,7 @@ std::string render_report_html(const ReportInputs& in) {
          "</p>\n<h2>Pictures</h2>\n<div class=\"row\">\n";
     for (const Picture& p : pictures(in, limit)) s += figure(p);
     s += "</div>\n" + plots(in, limit);
-    s += "<h2>Metrics</h2>\n" + metrics_table(in.result->json);
+    s += "<h2>Metrics</h2>\n" + metrics_table(in.result->json, in.result->csv_header);
     s += sources_and_settings(in);
     return s + "</body>\n</html>\n";
 }

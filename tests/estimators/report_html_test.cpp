@@ -210,6 +210,26 @@ TEST(ReportHtml, ShowsEveryMetricOfARealScore) {
                                  static_cast<float>(error_limit(c.result.signed_error))));
 }
 
+// A real score's table follows the score's own order: regions as given (not alphabetical),
+// metrics as in its CSV (pixels first, completeness last).
+TEST(ReportHtml, MetricsTableKeepsTheScoresOrder) {
+    ReportCase c;
+    std::vector<ScoreMask> masks;
+    for (const char* name : {"zeta", "alpha"}) {
+        masks.push_back({name, std::vector<std::uint8_t>(c.gt.values.size(), 1)});
+    }
+    c.result = score(c.pred, c.gt, masks, ScoreOptions{});
+    const std::string html = render_report_html(c.inputs);
+    EXPECT_THAT(html, HasSubstr("<tr><th>metric</th><th>all</th><th>zeta</th><th>alpha</th></tr>\n"
+                                "<tr><td>pixels</td>"));
+    const std::size_t table = html.find("<table id=\"metrics\">");
+    ASSERT_NE(table, std::string::npos);
+    const std::size_t end = html.find("</table>", table);
+    EXPECT_LT(html.find("<td>valid_pixels</td>", table), html.find("<td>mae_m</td>", table));
+    EXPECT_LT(html.find("<td>mae_m</td>", table), html.find("<td>completeness</td>", table));
+    EXPECT_LT(html.find("<td>completeness</td>", table), end);
+}
+
 TEST(ReportHtml, DisparityScoresPlotErrorAgainstGroundTruthDisparity) {
     ReportCase c;
     for (float& v : c.gt.values) v = std::isfinite(v) ? 60.0f / v : v;  // 20 .. 60 px
