@@ -1,9 +1,11 @@
 #include "tests/support/test_support.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -79,6 +81,36 @@ CommandResult run_depthsim(const std::string& args, const fs::path& cwd) {
     fs::remove(out);
     fs::remove(err);
     return result;
+}
+
+// Built by appending: GCC 12 gives a false -Wrestrict for `"'" + std::string`.
+std::string quoted(const fs::path& path) {
+    std::string out = "'";
+    out += path.string();
+    out += "'";
+    return out;
+}
+
+std::vector<fs::path> files_in(const fs::path& dir) {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+        out.push_back(fs::relative(e.path(), dir));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+void expect_bad_input(const std::string& args, const std::string& message, const fs::path& dir) {
+    using ::testing::HasSubstr;
+    using ::testing::StartsWith;
+    const std::vector<fs::path> before = files_in(dir);
+    const CommandResult r = run_depthsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_THAT(r.err, StartsWith("error: ")) << args;
+    EXPECT_THAT(r.err, HasSubstr(message)) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(files_in(dir), before) << "no output may be created on bad input: " << args;
 }
 
 }  // namespace depthsim::testing

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace depthsim::testing {
 
@@ -42,5 +43,16 @@ CommandResult run_depthsim(const std::string& args, const std::filesystem::path&
 
 /// Reads a whole file as bytes.
 std::string read_file(const std::filesystem::path& path);
+
+/// `path` in single quotes, for a run_depthsim argument string.
+std::string quoted(const std::filesystem::path& path);
+
+/// Every entry (file or folder) below `dir`, relative to it, sorted.
+std::vector<std::filesystem::path> files_in(const std::filesystem::path& dir);
+
+/// Runs `args`, which must fail on bad input: exit status 2, one line on stderr starting
+/// "error: " and containing `message`, nothing on stdout, and nothing created below `dir`.
+void expect_bad_input(const std::string& args, const std::string& message,
+                      const std::filesystem::path& dir);
 
 }  // namespace depthsim::testing

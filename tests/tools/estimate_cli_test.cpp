@@ -65,36 +65,6 @@ class EstimateCli : public ::testing::Test {
 
 std::unique_ptr<ScratchDir> EstimateCli::s_dir;
 
-// Built by appending: GCC 12 gives a false -Wrestrict for `"'" + std::string`.
-std::string quoted(const fs::path& p) {
-    std::string out = "'";
-    out += p.string();
-    out += "'";
-    return out;
-}
-
-std::vector<fs::path> files_in(const fs::path& dir) {
-    std::vector<fs::path> out;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) {
-        if (e.is_regular_file()) out.push_back(fs::relative(e.path(), dir));
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
-// Runs `args`, which must fail on bad input: one line naming the problem, exit status 2,
-// nothing on stdout, and no file added to `dir`.
-void expect_bad_input(const std::string& args, const std::string& message, const fs::path& dir) {
-    const std::vector<fs::path> before = files_in(dir);
-    const CommandResult r = run_depthsim(args);
-    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
-    EXPECT_THAT(r.err, StartsWith("error: ")) << args;
-    EXPECT_THAT(r.err, HasSubstr(message)) << args;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_EQ(files_in(dir), before) << "no output may be created on bad input: " << args;
-}
-
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t m = v.size() / 2;
@@ -111,7 +81,9 @@ TEST_F(EstimateCli, EstimatesRangeAndScoresItAgainstTheGroundTruth) {
         EXPECT_TRUE(fs::is_regular_file(p)) << p;
         EXPECT_THAT(r.out, HasSubstr(p.string()));
     }
-    EXPECT_EQ(files_in(dir.path()).size(), 3u);  // no temporaries left
+    // The three files and their folder, no temporaries left.
+    EXPECT_EQ(files_in(dir.path()), (std::vector<fs::path>{"est", "est/depth.exr", "est/depth.json",
+                                                           "est/depth_preview.png"}));
     EXPECT_THAT(r.out, StartsWith("depthsim: estimated range of " + input().string()));
     EXPECT_THAT(r.out, HasSubstr("vs ground-truth range: median |error| "));
 

@@ -19,26 +19,6 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
-std::vector<fs::path> files_in(const fs::path& dir) {
-    std::vector<fs::path> out;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) out.push_back(e.path());
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
-void expect_bad_input(const std::string& args, const std::string& message, const fs::path& dir) {
-    const std::vector<fs::path> before = files_in(dir);
-    const CommandResult r = run_depthsim(args);
-    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
-    EXPECT_THAT(r.err, StartsWith("error: ")) << args;
-    EXPECT_THAT(r.err, HasSubstr(message)) << args;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_EQ(files_in(dir), before) << "no output may be created on bad input: " << args;
-}
-
 class LeaderboardBadInput : public ::testing::Test {
   protected:
     std::string smoke(const std::string& more) const {

@@ -27,22 +27,6 @@ using ::testing::StartsWith;
 using json = nlohmann::json;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-std::string q(const fs::path& p) {
-    std::string out = "'";
-    out += p.string();
-    out += "'";
-    return out;
-}
-
-std::vector<fs::path> files_in(const fs::path& dir) {
-    std::vector<fs::path> out;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) {
-        if (e.is_regular_file()) out.push_back(fs::relative(e.path(), dir));
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
 // 4 x 2 disparity: GT row 0 = 10 10 10 inf, row 1 = 20 20 20 20; prediction off by
 // 0.4, 1.5, 3 (row 0) and exact / no estimate in row 1.
 struct Files {
@@ -58,23 +42,12 @@ struct Files {
     }
 };
 
-void expect_bad_input(const std::string& args, const std::string& message, const fs::path& dir) {
-    const std::vector<fs::path> before = files_in(dir);
-    const CommandResult r = run_depthsim(args);
-    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
-    EXPECT_THAT(r.err, StartsWith("error: ")) << args;
-    EXPECT_THAT(r.err, HasSubstr(message)) << args;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_EQ(files_in(dir), before) << "no output may be created on bad input: " << args;
-}
-
 TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
     Files f;
     const fs::path out = f.dir / "out/score.json", csv = f.dir / "out/score.csv";
-    const CommandResult r = run_depthsim("score --pred " + q(f.pred) + " --gt " + q(f.gt) +
-                                         " --mask " + q(f.mask) + " --json " + q(out) +
-                                         " --csv " + q(csv));
+    const CommandResult r = run_depthsim("score --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) +
+                                         " --mask " + quoted(f.mask) + " --json " + quoted(out) +
+                                         " --csv " + quoted(csv));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(read_file(out));
     EXPECT_EQ(j["kind"], "disparity");  // a .pfm ground truth is disparity by default
@@ -100,7 +73,7 @@ TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
     EXPECT_THAT(r.out, HasSubstr("bad_2.0"));
     EXPECT_THAT(r.out, HasSubstr("mask0nocc"));
     EXPECT_EQ(json::parse(read_file(f.dir / "pred.score.json")), j);
-    const CommandResult info = run_depthsim("info " + q(f.pred));
+    const CommandResult info = run_depthsim("info " + quoted(f.pred));
     ASSERT_EQ(info.exit_code, 0) << info.err;
     EXPECT_THAT(info.out, HasSubstr("4 x 2, 1 channels"));
     EXPECT_THAT(info.out, HasSubstr("scores stored in " + (f.dir / "pred.score.json").string()));
@@ -109,7 +82,7 @@ TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
 
 TEST(ScoreCli, NoStoreWritesOnlyWhatIsAskedFor) {
     Files f;
-    const CommandResult r = run_depthsim("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt));
+    const CommandResult r = run_depthsim("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(files_in(f.dir.path()).size(), 3u);
     EXPECT_THAT(r.out, HasSubstr("avgerr"));
@@ -128,15 +101,15 @@ TEST(ScoreCli, ExrGroundTruthMasksByChannelName) {
     sim::write_exr(frame, dir / "left.exr");
     sim::write_pfm(dir / "d.pfm", 3, 1, 1, std::vector<float>{5, 9, 8});
     const fs::path out = dir / "s.json";
-    const CommandResult r = run_depthsim("score --kind disparity --pred " + q(dir / "d.pfm") +
-                                         " --gt " + q(dir / "left.exr") +
-                                         " --mask nonocc --json " + q(out));
+    const CommandResult r = run_depthsim("score --kind disparity --pred " + quoted(dir / "d.pfm") +
+                                         " --gt " + quoted(dir / "left.exr") +
+                                         " --mask nonocc --json " + quoted(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(read_file(out));
     EXPECT_NEAR(j["masks"]["all"]["avgerr"].get<double>(), 4.0 / 3, 1e-9);
     EXPECT_NEAR(j["masks"]["nonocc"]["avgerr"].get<double>(), 0.5, 1e-9);  // pixels 0 and 2
-    expect_bad_input("score --kind disparity --pred " + q(dir / "d.pfm") + " --gt " +
-                         q(dir / "left.exr") + " --mask disc --json " + q(dir / "x.json"),
+    expect_bad_input("score --kind disparity --pred " + quoted(dir / "d.pfm") + " --gt " +
+                         quoted(dir / "left.exr") + " --mask disc --json " + quoted(dir / "x.json"),
                      "--mask disc: needs channel mask.disc in the ground truth", dir.path());
 }
 
@@ -149,17 +122,17 @@ TEST(ScoreCli, DepthPredictionAgainstDisparityThroughCalibTxt) {
     sim::write_pfm(f.dir / "depth.pfm", 4, 2, 1,
                    std::vector<float>{5, 5, 5, 5, 100.0f / 30, 100.0f / 30, 100.0f / 30, kInf});
     const fs::path out = f.dir / "s.json";
-    const CommandResult r = run_depthsim("score --pred-kind depth --pred " + q(f.dir / "depth.pfm") +
-                                         " --gt " + q(f.gt) + " --calib " + q(f.dir / "calib.txt") +
-                                         " --json " + q(out) + " --no-store");
+    const CommandResult r = run_depthsim("score --pred-kind depth --pred " + quoted(f.dir / "depth.pfm") +
+                                         " --gt " + quoted(f.gt) + " --calib " + quoted(f.dir / "calib.txt") +
+                                         " --json " + quoted(out) + " --no-store");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(read_file(out));
     EXPECT_EQ(j["prediction_kind"], "depth");
     EXPECT_NEAR(j["masks"]["all"]["avgerr"].get<double>(), 0.0, 1e-5);  // float round trip
     EXPECT_NEAR(j["masks"]["all"]["invalid"].get<double>(), 100.0 / 7, 1e-9);
     EXPECT_EQ(j["options"]["clip_disparity_px"], 32);  // calib.txt's ndisp
-    expect_bad_input("score --pred-kind depth --pred " + q(f.dir / "depth.pfm") + " --gt " +
-                         q(f.gt) + " --json " + q(f.dir / "x.json"),
+    expect_bad_input("score --pred-kind depth --pred " + quoted(f.dir / "depth.pfm") + " --gt " +
+                         quoted(f.gt) + " --json " + quoted(f.dir / "x.json"),
                      "converting depth to disparity needs a focal length and baseline",
                      f.dir.path());
 }
@@ -182,12 +155,12 @@ TEST(ScoreCli, AgreesWithTheToFEstimatorsOwnStatistics) {
                "modulation_hz": [80e6, 16e6, 120e6], "exposure_s": 2e-3,
                "render": {"max_bounces": 2, "samples_per_pixel": 2}}]
 })");
-    ASSERT_EQ(run_depthsim("render " + q(scene) + " --out " + q(dir / "out")).exit_code, 0);
+    ASSERT_EQ(run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out")).exit_code, 0);
     const fs::path frame = dir / "out/tof/000000.exr", est = dir / "est/depth.exr";
-    const CommandResult e = run_depthsim("estimate tof --input " + q(frame) + " --out " + q(est));
+    const CommandResult e = run_depthsim("estimate tof --input " + quoted(frame) + " --out " + quoted(est));
     ASSERT_EQ(e.exit_code, 0) << e.err;
-    const CommandResult r = run_depthsim("score --kind range --mask mpi --pred " + q(est) +
-                                         " --gt " + q(frame) + " --json " + q(dir / "s.json"));
+    const CommandResult r = run_depthsim("score --kind range --mask mpi --pred " + quoted(est) +
+                                         " --gt " + quoted(frame) + " --json " + quoted(dir / "s.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json own = json::parse(read_file(dir / "est/depth.json"))["error_vs_ground_truth"];
     const json j = json::parse(read_file(dir / "s.json"));
@@ -206,37 +179,37 @@ TEST(ScoreCli, AgreesWithTheToFEstimatorsOwnStatistics) {
 
 TEST(ScoreCli, BadFilesAreOneLineAndWriteNothing) {
     Files f;
-    const std::string base = " --gt " + q(f.gt) + " --json " + q(f.dir / "x.json");
+    const std::string base = " --gt " + quoted(f.gt) + " --json " + quoted(f.dir / "x.json");
     sim::write_pfm(f.dir / "small.pfm", 3, 2, 1, std::vector<float>(6, 1.0f));
-    expect_bad_input("score --pred " + q(f.dir / "small.pfm") + base,
+    expect_bad_input("score --pred " + quoted(f.dir / "small.pfm") + base,
                      (f.dir / "small.pfm").string() +
                          ": prediction is 3 x 2, expected the ground truth's 4 x 2",
                      f.dir.path());
-    expect_bad_input("score --pred " + q(f.dir / "missing.pfm") + base,
+    expect_bad_input("score --pred " + quoted(f.dir / "missing.pfm") + base,
                      (f.dir / "missing.pfm").string() + ": cannot read PFM: No such file",
                      f.dir.path());
     f.dir.write("junk.png", "not a png");
-    expect_bad_input("score --pred " + q(f.dir / "junk.png") + base,
+    expect_bad_input("score --pred " + quoted(f.dir / "junk.png") + base,
                      (f.dir / "junk.png").string() + ": cannot read image", f.dir.path());
     sim::Frame frame(4, 2);
     frame.add_float("Z", "m", "");
     sim::write_exr(frame, f.dir / "frame.exr");
-    expect_bad_input("score --pred " + q(f.dir / "frame.exr") + ":range" + base,
+    expect_bad_input("score --pred " + quoted(f.dir / "frame.exr") + ":range" + base,
                      (f.dir / "frame.exr").string() + ": no channel range; the file has: Z",
                      f.dir.path());
 }
 
 TEST(ScoreCli, BadMasksAndOptionsAreOneLineAndWriteNothing) {
     Files f;
-    const std::string base = " --gt " + q(f.gt) + " --json " + q(f.dir / "x.json");
+    const std::string base = " --gt " + quoted(f.gt) + " --json " + quoted(f.dir / "x.json");
     sim::write_png(f.dir / "m3.png", 3, 2, 1, std::vector<std::uint8_t>(6, 255));
-    expect_bad_input("score --pred " + q(f.pred) + " --mask " + q(f.dir / "m3.png") + base,
+    expect_bad_input("score --pred " + quoted(f.pred) + " --mask " + quoted(f.dir / "m3.png") + base,
                      (f.dir / "m3.png").string() + ": mask is 3 x 2, expected the ground truth's 4 x 2",
                      f.dir.path());
-    expect_bad_input("score --pred " + q(f.pred) + " --mask nonocc" + base,
+    expect_bad_input("score --pred " + quoted(f.pred) + " --mask nonocc" + base,
                      "--mask nonocc: needs channel mask.nonocc, but the ground truth", f.dir.path());
-    expect_bad_input("score --pred " + q(f.pred) + " --kind volume" + base, "--kind", f.dir.path());
-    expect_bad_input("score --pred " + q(f.pred) + " --bin-edges 3,2" + base,
+    expect_bad_input("score --pred " + quoted(f.pred) + " --kind volume" + base, "--kind", f.dir.path());
+    expect_bad_input("score --pred " + quoted(f.pred) + " --bin-edges 3,2" + base,
                      "--bin-edges: must increase, got 2 after 3", f.dir.path());
 }
 
@@ -246,9 +219,9 @@ TEST(ScoreCli, BadMasksAndOptionsAreOneLineAndWriteNothing) {
 TEST(ScoreCli, ReportIsWrittenWithTheScores) {
     Files f;
     const fs::path report = f.dir / "report";
-    const CommandResult r = run_depthsim("score --pred " + q(f.pred) + " --gt " + q(f.gt) +
-                                         " --mask " + q(f.mask) + " --report " + q(report) +
-                                         " --json " + q(f.dir / "s.json"));
+    const CommandResult r = run_depthsim("score --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) +
+                                         " --mask " + quoted(f.mask) + " --report " + quoted(report) +
+                                         " --json " + quoted(f.dir / "s.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string html = read_file(report / "report.html");
     const auto count = [&](const std::string& what) {
@@ -268,8 +241,8 @@ TEST(ScoreCli, ReportIsWrittenWithTheScores) {
     // An input image: --image (same size as the ground truth), shown with its source.
     sim::write_png(f.dir / "im0.png", 4, 2, 3, std::vector<std::uint8_t>(24, 128));
     const fs::path report2 = f.dir / "report2";
-    ASSERT_EQ(run_depthsim("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt) +
-                           " --report " + q(report2) + " --image " + q(f.dir / "im0.png"))
+    ASSERT_EQ(run_depthsim("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) +
+                           " --report " + quoted(report2) + " --image " + quoted(f.dir / "im0.png"))
                   .exit_code,
               0);
     const std::string html2 = read_file(report2 / "report.html");
@@ -283,11 +256,11 @@ TEST(ScoreCli, ReportIsWrittenWithTheScores) {
 
     // Bad input: --image without --report, or of another size: one line, nothing written.
     sim::write_png(f.dir / "small.png", 3, 2, 1, std::vector<std::uint8_t>(6, 9));
-    expect_bad_input("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt) + " --image " +
-                         q(f.dir / "im0.png"),
+    expect_bad_input("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) + " --image " +
+                         quoted(f.dir / "im0.png"),
                      "--image: only used with --report DIR", f.dir.path());
-    expect_bad_input("score --no-store --pred " + q(f.pred) + " --gt " + q(f.gt) + " --report " +
-                         q(f.dir / "report3") + " --image " + q(f.dir / "small.png"),
+    expect_bad_input("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) + " --report " +
+                         quoted(f.dir / "report3") + " --image " + quoted(f.dir / "small.png"),
                      (f.dir / "small.png").string() +
                          ": --image is 3 x 2, expected the ground truth's 4 x 2",
                      f.dir.path());
