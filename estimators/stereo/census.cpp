@@ -17,16 +17,15 @@ namespace {
 
 // The image with `rx` columns and `ry` rows of its border repeated on each side, so the
 // window loops need no clamping.
-std::vector<float> padded(const GreyImage& image, int rx, int ry) {
+void pad_image(const GreyImage& image, int rx, int ry, std::vector<float>& out) {
     const int pw = image.width + 2 * rx, ph = image.height + 2 * ry;
-    std::vector<float> out(static_cast<std::size_t>(pw) * ph);
+    out.resize(static_cast<std::size_t>(pw) * ph);
     for (int y = 0; y < ph; ++y) {
         const int sy = std::clamp(y - ry, 0, image.height - 1);
         for (int x = 0; x < pw; ++x) {
             out[static_cast<std::size_t>(y) * pw + x] = image.at(std::clamp(x - rx, 0, image.width - 1), sy);
         }
     }
-    return out;
 }
 
 // Popcount by bit slicing (Hacker's Delight 5-1) instead of std::popcount: the x86-64 baseline
@@ -126,6 +125,14 @@ __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_
 
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
                                             int window_height) {
+    std::vector<std::uint64_t> out;
+    std::vector<float> padded;
+    census_transform(image, window_width, window_height, out, padded);
+    return out;
+}
+
+void census_transform(const GreyImage& image, int window_width, int window_height,
+                      std::vector<std::uint64_t>& out, std::vector<float>& pad) {
     DS_CHECK(window_width % 2 == 1 && window_height % 2 == 1 &&
                  window_width * window_height - 1 <= kMaxCensusBits,
              "census window {}x{}", window_width, window_height);
@@ -133,8 +140,8 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
     const int rx = window_width / 2, ry = window_height / 2;
     const int pw = w + 2 * rx;
     const int n = window_width * window_height - 1;
-    const std::vector<float> pad = padded(image, rx, ry);
-    std::vector<std::uint64_t> out(static_cast<std::size_t>(w) * h);
+    pad_image(image, rx, ry, pad);
+    out.resize(static_cast<std::size_t>(w) * h);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         std::vector<std::uint32_t> first(w), rest(w);
         for (int y = rows.begin(); y != rows.end(); ++y) {
@@ -142,7 +149,6 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
                        out.data() + static_cast<std::size_t>(y) * w);
         }
     });
-    return out;
 }
 
 void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right_codes, int width,

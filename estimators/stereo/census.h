@@ -20,6 +20,11 @@ inline constexpr int kMaxCensusBits = 64;
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
                                             int window_height);
 
+/// census_transform into `out`, with `padded` as scratch (both resized; their memory is
+/// kept by a caller that reuses them from frame to frame).
+void census_transform(const GreyImage& image, int window_width, int window_height,
+                      std::vector<std::uint64_t>& out, std::vector<float>& padded);
+
 /// One row of census_cost from the rows' census codes (census_transform): `out` + x * stride
 /// receives the `disparities` costs of pixel x.
 void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right_codes, int width,

@@ -21,18 +21,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 }  // namespace
 
-double subpixel_offset(double cm, double c0, double cp, Subpixel mode) {
-    double delta = 0.0;
-    if (mode == Subpixel::kParabola) {
-        const double den = cm - 2.0 * c0 + cp;
-        if (den > 0.0) delta = (cm - cp) / (2.0 * den);
-    } else if (mode == Subpixel::kEquiangular) {
-        const double den = std::max(cm, cp) - c0;
-        if (den > 0.0) delta = (cm - cp) / (2.0 * den);
-    }
-    return std::clamp(delta, -0.5, 0.5);
-}
-
 namespace {
 
 // The winner (lowest cost, ties: the smaller d) among the first n costs and the lowest cost

@@ -18,6 +18,7 @@
 
 #include "estimators/stereo/cost_volume.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -27,8 +28,18 @@ namespace depthsim::estimators::stereo {
 enum class Subpixel { kNone, kParabola, kEquiangular };
 
 /// The offset of the fitted minimum from the middle of three costs c(d*-1), c(d*), c(d*+1),
-/// clamped to [-0.5, 0.5]; 0 for kNone or a degenerate fit.
-double subpixel_offset(double cm, double c0, double cp, Subpixel mode);
+/// clamped to [-0.5, 0.5]; 0 for kNone or a degenerate fit. Inline: it runs once per pixel.
+inline double subpixel_offset(double cm, double c0, double cp, Subpixel mode) {
+    double delta = 0.0;
+    if (mode == Subpixel::kParabola) {
+        const double den = cm - 2.0 * c0 + cp;
+        if (den > 0.0) delta = (cm - cp) / (2.0 * den);
+    } else if (mode == Subpixel::kEquiangular) {
+        const double den = std::max(cm, cp) - c0;
+        if (den > 0.0) delta = (cm - cp) / (2.0 * den);
+    }
+    return std::clamp(delta, -0.5, 0.5);
+}
 
 /// The winner-takes-all result per pixel, row-major.
 struct DisparityMap {

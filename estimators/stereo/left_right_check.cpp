@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <numeric>
 
 #include "sim/error.h"
 
@@ -47,10 +48,17 @@ int left_right_check(std::vector<float>& left, const std::vector<float>& right, 
 
 std::vector<int> forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
                                     int width, int height) {
+    std::vector<int> right;
+    forward_right_view(winner, cost, width, height, right);
+    return right;
+}
+
+void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
+                        int width, int height, std::vector<int>& right) {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     DS_CHECK(winner.size() == n && cost.size() == n, "sizes {} {} for {}x{}", winner.size(),
              cost.size(), width, height);
-    std::vector<int> right(n, -1);
+    right.assign(n, -1);
     tbb::parallel_for(
         tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
             std::vector<double> best(width);
@@ -67,26 +75,27 @@ std::vector<int> forward_right_view(const std::vector<int>& winner, const std::v
                 }
             }
         });
-    return right;
 }
 
 int forward_left_right_check(std::vector<float>& left, const std::vector<int>& right, int width,
                              int height, double tolerance_px) {
-    int removed = 0;
-    for (int y = 0; y < height; ++y) {
-        const int* right_row = right.data() + static_cast<std::size_t>(y) * width;
-        for (int x = 0; x < width; ++x) {
-            float& d = left[static_cast<std::size_t>(y) * width + x];
-            if (!std::isfinite(d)) continue;
-            const int lo = static_cast<int>(std::floor(d)), hi = static_cast<int>(std::ceil(d));
-            if (candidate_fails(right_row, width, x, lo, tolerance_px) &&
-                candidate_fails(right_row, width, x, hi, tolerance_px)) {
-                d = kInf;
-                ++removed;
+    std::vector<int> removed(static_cast<std::size_t>(height), 0);  // per row: an exact sum
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y != rows.end(); ++y) {
+            const int* right_row = right.data() + static_cast<std::size_t>(y) * width;
+            for (int x = 0; x < width; ++x) {
+                float& d = left[static_cast<std::size_t>(y) * width + x];
+                if (!std::isfinite(d)) continue;
+                const int lo = static_cast<int>(std::floor(d)), hi = static_cast<int>(std::ceil(d));
+                if (candidate_fails(right_row, width, x, lo, tolerance_px) &&
+                    candidate_fails(right_row, width, x, hi, tolerance_px)) {
+                    d = kInf;
+                    ++removed[y];
+                }
             }
         }
-    }
-    return removed;
+    });
+    return std::accumulate(removed.begin(), removed.end(), 0);
 }
 
 }  // namespace depthsim::estimators::stereo

@@ -35,6 +35,10 @@ int left_right_check(std::vector<float>& left, const std::vector<float>& right, 
 std::vector<int> forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
                                     int width, int height);
 
+/// forward_right_view into `right` (resized; its memory is kept for the next call).
+void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
+                        int width, int height, std::vector<int>& right);
+
 /// Sets to +inf the left disparities that fail the forward check against `right` (from
 /// forward_right_view); returns how many it removed.
 int forward_left_right_check(std::vector<float>& left, const std::vector<int>& right, int width,

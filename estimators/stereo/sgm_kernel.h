@@ -1,50 +1,71 @@
 #pragma once
-// The SGM path recursion of one pixel for 4 directions at once (sgm.h has the formula), in
-// int16 lanes over the disparities: scalar, AVX2 (16 lanes) and AVX-512BW (32 lanes), chosen
-// at run time. All three do the same integer operations, so they give the same bits.
+// The SGM path recursion of one image row for 4 directions at once (sgm.h has the formula),
+// in int16 lanes over the disparities: scalar, AVX2 (16 lanes) and AVX-512BW (32 lanes),
+// chosen at run time. All three do the same integer operations, so they give the same bits.
 //
 // Layout: a pixel's lanes are `lanes` (a multiple of kSgmLaneMultiple) int16 values, the D
 // real disparities then padding. The padding lanes carry the cost kSgmPadCost, which keeps
 // their path costs in [kSgmPadCost, kSgmPadCost + P2]: above every real path cost (<= C_max +
 // P2 <= kMaxSgmCostPlusP2), so they act as the sentinel beyond d = D - 1 and never win a
-// minimum, and below int16 overflow after + P1. Each path vector has one more int16 before
-// lane 0 (a sentinel, >= kSgmPadCost, or 0 with all the vector for a path that starts) and
-// one after the last lane, read and never used.
+// minimum, and below int16 overflow after + P1. A pixel's path vector sits in a slot of
+// `stride` = kSgmLead + lanes int16, lane 0 at kSgmLead: the int16 before lane 0 is a
+// sentinel (kSgmPadCost), and so is the one after the last lane (the next slot's first; a
+// buffer of slots has kSgmLead more at its end). A slot whose lanes are all zero is the
+// predecessor of a path entering the image: L_r = C there. Buffers of slots, cost and sum
+// rows are 64-byte aligned, so every lane 0 is.
 
+#include "estimators/stereo/simd_level.h"
+
+#include <cstddef>
 #include <cstdint>
-#include <vector>
 
 namespace depthsim::estimators::stereo {
-
-/// The instruction sets of the path kernel.
-enum class SimdLevel { kScalar, kAvx2, kAvx512 };
 
 /// Lane counts are multiples of this (the AVX-512 width in int16).
 inline constexpr int kSgmLaneMultiple = 32;
 /// The cost of a padding lane (and the sentinel before lane 0).
 inline constexpr std::int16_t kSgmPadCost = 16383;
+/// Where lane 0 sits in a path slot (room for the sentinel, 64-byte alignment of lane 0).
+inline constexpr int kSgmLead = 32;
 
-/// The best level this CPU runs.
-SimdLevel best_simd_level();
-/// Every level this CPU runs, kScalar first.
-std::vector<SimdLevel> supported_simd_levels();
-
-/// One pixel's step along 4 paths: L_k(p, .) from L_k(p - r_k, .) for k = 0 .. 3.
-struct PathPixel {
-    const std::int16_t* prev[4];  ///< L_k(p - r_k, lane 0); [-1] and [lanes] readable
-    std::int16_t prev_min[4];     ///< min over lanes of prev[k]
-    std::int16_t p2[4];           ///< P2 of the step along path k
-    std::int16_t* out[4];         ///< L_k(p, lane 0) is written here (`lanes` values)
-    std::int16_t out_min[4];      ///< set: min over lanes of out[k]
+/// One row of one sweep (direction `step` = +1: pixels left to right, the previous row
+/// above; -1: right to left, the previous row below): for every pixel x in sweep order, the 4
+/// path steps from its predecessors, along the row (x - step) and from the previous row (x -
+/// step (1 - k) for k = 0, 1, 2: diagonal behind, straight, diagonal ahead).
+struct PathRow {
+    int width = 0;
+    int lanes = 0;
+    int step = 1;
+    bool first_row = false;  ///< no previous row: every predecessor there is the zero slot
+    std::int16_t p1 = 0;
+    std::size_t stride = 0;  ///< int16 per slot
+    /// C(x, .) at cost + x * lanes (padding lanes kSgmPadCost).
+    const std::uint16_t* cost = nullptr;
+    /// P2 of the 4 steps into pixel x at p2[4 x + j]: j = 0 along the row, j = k + 1 from the
+    /// previous row's x - step (1 - k).
+    const std::int16_t* p2 = nullptr;
+    /// The previous and this row's path vectors of the 3 row-to-row directions: direction k,
+    /// column x at slot k (width + 2) + x + 1; the lanes of slots 0 and width + 1 of each
+    /// direction are all zero (a path entering from outside). Their minima likewise at k
+    /// (width + 2) + x + 1 (0 at the zero slots).
+    const std::int16_t* prev = nullptr;
+    std::int16_t* cur = nullptr;
+    const std::int16_t* prev_min = nullptr;
+    std::int16_t* cur_min = nullptr;
+    /// 2 slots of scratch for the path along the row.
+    std::int16_t* horiz = nullptr;
+    /// S to add (x * lanes; nullptr: none) and where the sum goes (x * lanes, modulo 2^16).
+    const std::uint16_t* sum_in = nullptr;
+    std::uint16_t* sum_out = nullptr;
+    /// Store sum_out with non-temporal stores (it is not read again soon; 64-byte aligned),
+    /// fenced before returning.
+    bool stream = false;
 };
 
-/// Computes the 4 steps of `px` on the costs `cost` (`lanes` values, padding lanes
-/// kSgmPadCost) with penalty P1 `p1`, and stores sum_k L_k into `sum` (accumulate false) or
-/// adds it (accumulate true), modulo 2^16.
-using PathKernel = void (*)(PathPixel& px, const std::uint16_t* cost, std::uint16_t* sum,
-                            int lanes, std::int16_t p1, bool accumulate);
+/// Computes one row.
+using PathRowKernel = void (*)(const PathRow& row);
 
 /// The kernel of `level` (InternalError if this CPU does not run it).
-PathKernel path_kernel(SimdLevel level);
+PathRowKernel path_row_kernel(SimdLevel level);
 
 }  // namespace depthsim::estimators::stereo

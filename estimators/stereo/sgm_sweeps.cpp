@@ -5,6 +5,7 @@
 #include "sim/error.h"
 
 #include <sys/mman.h>
+#include <tbb/cache_aligned_allocator.h>
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
@@ -20,39 +21,97 @@ namespace depthsim::estimators::stereo {
 
 namespace {
 
-// Path vectors start this many int16 into their slot (room for the sentinel before lane 0,
-// and 32-byte alignment of lane 0).
-constexpr int kLead = 16;
-
-// An uninitialised buffer of `count` uint16 on 2 MiB pages where the kernel allows it: the S
-// volume is tens of MB written once, and on 4 KiB pages its page faults cost as much as a
-// good part of the path recursion.
+// An uninitialised buffer of `bytes` on 2 MiB pages where the kernel allows it: the S
+// volume is tens of MB, and on 4 KiB pages its page faults cost as much as a good part of
+// the path recursion.
 struct FreeDeleter {
     void operator()(std::uint16_t* p) const { std::free(p); }
 };
-std::unique_ptr<std::uint16_t[], FreeDeleter> huge_buffer(std::size_t count) {
+using HugeBuffer = std::unique_ptr<std::uint16_t[], FreeDeleter>;
+HugeBuffer huge_buffer(std::size_t bytes) {
     constexpr std::size_t kHugePage = std::size_t{2} << 20;
-    const std::size_t bytes = (count * sizeof(std::uint16_t) + kHugePage - 1) / kHugePage * kHugePage;
+    bytes = (bytes + kHugePage - 1) / kHugePage * kHugePage;
     void* p = std::aligned_alloc(kHugePage, bytes);
     if (p == nullptr) throw std::bad_alloc();
     madvise(p, bytes, MADV_HUGEPAGE);  // advice only: on failure, small pages
-    return std::unique_ptr<std::uint16_t[], FreeDeleter>(static_cast<std::uint16_t*>(p));
+    return HugeBuffer(static_cast<std::uint16_t*>(p));
 }
 
-// The S volume and the per-row hand-over between the two sweeps.
-struct Meeting {
+template <typename T>
+using AlignedVector = std::vector<T, tbb::cache_aligned_allocator<T>>;
+
+// One sweep's line buffers (see sgm_kernel.h for the slot layout), 64-byte aligned.
+struct SweepBuffers {
+    AlignedVector<std::int16_t> rows[2];  // previous and current row, 3 directions each
+    std::vector<std::int16_t> mins[2];
+    AlignedVector<std::int16_t> horiz;
+    AlignedVector<std::uint16_t> cost;
+    std::vector<std::int16_t> p2;
+    AlignedVector<std::uint16_t> sum_row;
+
+    // Sizes the buffers for a w-wide row of `lanes` lanes and sets their sentinels and zero
+    // slots.
+    void prepare(int w, int lanes) {
+        const std::size_t stride = static_cast<std::size_t>(lanes) + kSgmLead;
+        const std::size_t slots = 3 * static_cast<std::size_t>(w + 2);
+        for (int b = 0; b < 2; ++b) {
+            rows[b].assign(slots * stride + kSgmLead, kSgmPadCost);
+            for (int k = 0; k < 3; ++k) {
+                for (const std::size_t slot : {std::size_t{0}, static_cast<std::size_t>(w + 1)}) {
+                    std::int16_t* lane0 =
+                        rows[b].data() + (k * static_cast<std::size_t>(w + 2) + slot) * stride + kSgmLead;
+                    std::fill(lane0, lane0 + lanes, std::int16_t{0});
+                }
+            }
+            mins[b].assign(slots, 0);
+        }
+        horiz.assign(2 * stride + kSgmLead, kSgmPadCost);
+        cost.resize(static_cast<std::size_t>(w) * lanes);
+        p2.resize(4 * static_cast<std::size_t>(w));
+        sum_row.resize(static_cast<std::size_t>(w) * lanes);
+    }
+};
+
+}  // namespace
+
+// The S volume, the per-row hand-over between the two sweeps, and the sweeps' buffers.
+struct SgmScratch::Buffers {
+    HugeBuffer sum;
+    std::size_t sum_bytes = 0;
     std::size_t lanes = 0;
     std::size_t width = 0;
-    std::unique_ptr<std::uint16_t[], FreeDeleter> sum;  // height x width x lanes, written before read
-    std::vector<std::atomic<int>> arrivals;
-    std::vector<std::atomic<int>> finished;
+    std::unique_ptr<std::atomic<int>[]> arrivals, finished;
+    int rows = 0;
+    SweepBuffers sweeps[2];
 
-    Meeting(int w, int h, int lanes_)
-        : lanes(static_cast<std::size_t>(lanes_)), width(static_cast<std::size_t>(w)),
-          sum(huge_buffer(static_cast<std::size_t>(w) * h * lanes_)), arrivals(h), finished(h) {}
+    void prepare(int w, int h, int lanes_) {
+        lanes = static_cast<std::size_t>(lanes_);
+        width = static_cast<std::size_t>(w);
+        const std::size_t bytes = width * h * lanes * sizeof(std::uint16_t);
+        if (bytes > sum_bytes) {
+            sum.reset();
+            sum = huge_buffer(bytes);
+            sum_bytes = bytes;
+        }
+        if (h > rows) {
+            arrivals = std::make_unique<std::atomic<int>[]>(h);
+            finished = std::make_unique<std::atomic<int>[]>(h);
+            rows = h;
+        }
+        for (int y = 0; y < h; ++y) {
+            arrivals[y].store(0, std::memory_order_relaxed);
+            finished[y].store(0, std::memory_order_relaxed);
+        }
+        for (SweepBuffers& s : sweeps) s.prepare(w, lanes_);
+    }
 
     std::uint16_t* row(int y) { return sum.get() + static_cast<std::size_t>(y) * width * lanes; }
 };
+
+SgmScratch::SgmScratch() : m_buffers(std::make_unique<Buffers>()) {}
+SgmScratch::~SgmScratch() = default;
+
+namespace {
 
 // P2 along a step from grey level b to grey level a, as sgm.cpp's reference computes it;
 // tabulated for the integer steps of 8-bit images.
@@ -88,62 +147,46 @@ class Penalty {
 class LineSweep {
   public:
     LineSweep(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
-              const SgmParams& params, int step, PathKernel kernel, Meeting& meeting)
+              const SgmParams& params, int step, PathRowKernel kernel,
+              SgmScratch::Buffers& meeting, SweepBuffers& buffers)
         : m_problem(problem), m_costs(costs), m_left(left), m_penalty(params),
           m_p1(static_cast<std::int16_t>(params.p1)), m_step(step), m_kernel(kernel),
-          m_meeting(meeting), m_lanes(static_cast<int>(meeting.lanes)),
-          m_stride(static_cast<std::size_t>(m_lanes) + 2 * kLead) {}
+          m_meeting(meeting), m_buffers(buffers), m_lanes(static_cast<int>(meeting.lanes)),
+          m_stride(static_cast<std::size_t>(m_lanes) + kSgmLead) {}
 
     void run(const SumRowFn& on_row) {
         const int w = m_problem.width, h = m_problem.height;
-        const std::size_t row_size = static_cast<std::size_t>(w) * m_stride;
-        // Every int16 outside the lanes written below is a sentinel; the zero vector is the
-        // predecessor of a path entering the image (L_r = C there).
-        std::vector<std::int16_t> prev_rows(3 * row_size, kSgmPadCost), cur_rows(3 * row_size, kSgmPadCost);
-        std::vector<std::int16_t> prev_min(3 * static_cast<std::size_t>(w), 0), cur_min(prev_min);
-        std::vector<std::int16_t> horiz(2 * m_stride, kSgmPadCost), zero(m_stride, 0);
-        std::vector<std::uint16_t> cost(static_cast<std::size_t>(w) * m_lanes);
-        std::vector<std::int16_t> p2(4 * static_cast<std::size_t>(w));
+        SweepBuffers& b = m_buffers;
+        int prev = 0;
         for (int iy = 0; iy < h; ++iy) {
             const int y = m_step > 0 ? iy : h - 1 - iy;
-            load_costs(y, cost.data());
-            penalties(iy, y, p2.data());
+            load_costs(y, b.cost.data());
+            penalties(iy, y, b.p2.data());
             const bool second = m_meeting.arrivals[y].fetch_add(1, std::memory_order_acq_rel) == 1;
             if (second) {
                 while (m_meeting.finished[y].load(std::memory_order_acquire) == 0) std::this_thread::yield();
             }
-            std::uint16_t* sum = m_meeting.row(y);
-            std::int16_t* hp = horiz.data() + kLead;
-            std::int16_t* hc = horiz.data() + m_stride + kLead;
-            std::int16_t hmin = 0;
-            for (int ix = 0; ix < w; ++ix) {
-                const int x = m_step > 0 ? ix : w - 1 - ix;
-                PathPixel px{};
-                px.prev[0] = ix > 0 ? hp : zero.data() + kLead;
-                px.prev_min[0] = ix > 0 ? hmin : 0;
-                px.p2[0] = p2[4 * static_cast<std::size_t>(x)];
-                px.out[0] = hc;
-                for (int k = 0; k < 3; ++k) {
-                    // Predecessor (x - step (1 - k), y - step): diagonal behind, above, ahead.
-                    const int qx = x - m_step * (1 - k);
-                    const bool has = iy > 0 && qx >= 0 && qx < w;
-                    const std::size_t slot = static_cast<std::size_t>(k) * w;
-                    px.prev[k + 1] = has ? prev_rows.data() + k * row_size + qx * m_stride + kLead
-                                         : zero.data() + kLead;
-                    px.prev_min[k + 1] = has ? prev_min[slot + qx] : 0;
-                    px.p2[k + 1] = p2[4 * static_cast<std::size_t>(x) + k + 1];
-                    px.out[k + 1] = cur_rows.data() + k * row_size + x * m_stride + kLead;
-                }
-                m_kernel(px, cost.data() + static_cast<std::size_t>(x) * m_lanes,
-                         sum + static_cast<std::size_t>(x) * m_lanes, m_lanes, m_p1, second);
-                hmin = px.out_min[0];
-                std::swap(hp, hc);
-                for (int k = 0; k < 3; ++k) cur_min[static_cast<std::size_t>(k) * w + x] = px.out_min[k + 1];
-            }
-            std::swap(prev_rows, cur_rows);
-            std::swap(prev_min, cur_min);
+            PathRow row;
+            row.width = w;
+            row.lanes = m_lanes;
+            row.step = m_step;
+            row.first_row = iy == 0;
+            row.p1 = m_p1;
+            row.stride = m_stride;
+            row.cost = b.cost.data();
+            row.p2 = b.p2.data();
+            row.prev = b.rows[prev].data();
+            row.cur = b.rows[1 - prev].data();
+            row.prev_min = b.mins[prev].data();
+            row.cur_min = b.mins[1 - prev].data();
+            row.horiz = b.horiz.data();
+            row.sum_in = second ? m_meeting.row(y) : nullptr;
+            row.sum_out = second ? b.sum_row.data() : m_meeting.row(y);
+            row.stream = false;
+            m_kernel(row);
+            prev = 1 - prev;
             if (second) {
-                on_row(y, sum, m_meeting.lanes);
+                on_row(y, b.sum_row.data(), m_meeting.lanes);
             } else {
                 m_meeting.finished[y].store(1, std::memory_order_release);
             }
@@ -182,8 +225,9 @@ class LineSweep {
     Penalty m_penalty;
     std::int16_t m_p1;
     int m_step;
-    PathKernel m_kernel;
-    Meeting& m_meeting;
+    PathRowKernel m_kernel;
+    SgmScratch::Buffers& m_meeting;
+    SweepBuffers& m_buffers;
     int m_lanes;
     std::size_t m_stride;
 };
@@ -191,7 +235,8 @@ class LineSweep {
 }  // namespace
 
 void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
-              const SgmParams& params, const SumRowFn& on_row, SimdLevel level) {
+              const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
+              SimdLevel level) {
     DS_CHECK(params.p1 >= 0 && params.p1 <= params.p2 &&
                  problem.max_cost + params.p2 <= kMaxSgmCostPlusP2,
              "P1 {} P2 {} max cost {}", params.p1, params.p2, problem.max_cost);
@@ -199,11 +244,13 @@ void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage
                  left.width == problem.width && left.height == problem.height,
              "{}x{} D {} image {}x{}", problem.width, problem.height, problem.disparities,
              left.width, left.height);
-    const PathKernel kernel = path_kernel(level);
+    const PathRowKernel kernel = path_row_kernel(level);
     const int lanes = (problem.disparities + kSgmLaneMultiple - 1) / kSgmLaneMultiple * kSgmLaneMultiple;
-    Meeting meeting(problem.width, problem.height, lanes);
-    LineSweep down(problem, costs, left, params, 1, kernel, meeting);
-    LineSweep up(problem, costs, left, params, -1, kernel, meeting);
+    SgmScratch local;
+    SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
+    buffers.prepare(problem.width, problem.height, lanes);
+    LineSweep down(problem, costs, left, params, 1, kernel, buffers, buffers.sweeps[0]);
+    LineSweep up(problem, costs, left, params, -1, kernel, buffers, buffers.sweeps[1]);
     tbb::parallel_invoke([&] { down.run(on_row); }, [&] { up.run(on_row); });
 }
 
@@ -219,7 +266,7 @@ CostVolume16 sgm_aggregate_fast(const CostVolume16& cost, const GreyImage& left,
     const SumRowFn collect = [&](int y, const std::uint16_t* row, std::size_t stride) {
         for (int x = 0; x < cost.width; ++x) std::copy_n(row + x * stride, nd, out.at(x, y));
     };
-    sgm_rows({cost.width, cost.height, nd, max_cost}, rows, left, params, collect, level);
+    sgm_rows({cost.width, cost.height, nd, max_cost}, rows, left, params, collect, nullptr, level);
     return out;
 }
 

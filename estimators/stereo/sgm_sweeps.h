@@ -5,9 +5,10 @@
 // the previous row's path costs and computes its cost rows itself; the two meet in one
 // padded int16 S volume. Whichever sweep reaches a row second adds its part once the first
 // has finished that row, then hands the complete S row to a callback (e.g. the disparity
-// selection). Integer sums commute, so the bits do not depend on which sweep came first,
-// nor on the thread count; a sweep that comes second waits only for a row that the other is
-// computing, so one thread works too.
+// selection). The first writes its S row with non-temporal stores (it is read much later);
+// the second adds its own into a row buffer that stays in cache. Integer sums commute, so
+// the bits do not depend on which sweep came first, nor on the thread count; a sweep that
+// comes second waits only for a row that the other is computing, so one thread works too.
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/sgm.h"
@@ -16,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 
 namespace depthsim::estimators::stereo {
 
@@ -35,11 +37,30 @@ struct SgmProblem {
     int max_cost = 0;
 };
 
+/// sgm_rows' buffers (the S volume, each sweep's line buffers), kept from one call to the
+/// next: a sequence of frames of one size allocates them once (on this machine the page
+/// faults of a fresh 40 MB S volume cost as much as a third of the path recursion). One
+/// call at a time.
+class SgmScratch {
+  public:
+    SgmScratch();
+    ~SgmScratch();
+    SgmScratch(const SgmScratch&) = delete;
+    SgmScratch& operator=(const SgmScratch&) = delete;
+
+    struct Buffers;
+    Buffers& buffers() { return *m_buffers; }
+
+  private:
+    std::unique_ptr<Buffers> m_buffers;
+};
+
 /// Runs SGM on the costs of `costs` with penalties `params` (`left`: the reference image,
 /// for the adaptive P2) and gives each finished S row to `on_row`. Requires max_cost + P2
-/// <= kMaxSgmCostPlusP2 and 0 <= P1 <= P2 (InternalError otherwise).
+/// <= kMaxSgmCostPlusP2 and 0 <= P1 <= P2 (InternalError otherwise). `scratch`, if given,
+/// keeps the buffers for the next call.
 void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
-              const SgmParams& params, const SumRowFn& on_row,
+              const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch = nullptr,
               SimdLevel level = best_simd_level());
 
 /// sgm_rows on a stored cost volume, collected into the S volume: the same bits as

@@ -35,6 +35,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <utility>
 
 namespace depthsim::estimators::stereo {
@@ -111,109 +112,127 @@ bool diagonal_check(const StereoOptions& o) {
     return o.lr_check && *o.lr_mode == LrMode::kDiagonal;
 }
 
-// Sub-pixel refinement on the images (when refine_window > 0), the left-right check and
-// filling on the selected disparities (integer winners, or already fitted on the costs when
-// refine_window is 0).
-StereoResult finish_map(DisparityMap map, const LrInputs& lr, const GreyImage& left,
-                        const GreyImage& right, const StereoOptions& o) {
+}  // namespace
+
+// Everything the pipeline allocates per frame but the result.
+struct StereoBuffers {
+    std::vector<std::uint64_t> codes_l, codes_r;  // census codes
+    std::vector<float> padded_l, padded_r;        // census scratch
+    LrInputs lr;
     std::vector<int> right_forward;
+    RefinementScratch refinement;
+    SgmScratch sgm;
+};
+
+namespace {
+
+// The result sized for a w x h map (its vectors keep their memory from the last frame).
+void size_result(StereoResult& r, int w, int h) {
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    r.width = w;
+    r.height = h;
+    r.disparity.resize(n);
+    r.confidence.resize(n);
+    r.valid.resize(n);
+    r.lr_rejected = 0;
+    r.filled = 0;
+}
+
+void size_lr(LrInputs& lr, int w, int h, const StereoOptions& o) {
+    const std::size_t n = static_cast<std::size_t>(w) * h;
     if (forward_check(o)) {
-        right_forward = forward_right_view(lr.winner, lr.winner_cost, map.width, map.height);
+        lr.winner.resize(n);
+        lr.winner_cost.resize(n);
+    }
+    if (diagonal_check(o)) lr.right_view.resize(n);
+}
+
+// Sub-pixel refinement on the images (when refine_window > 0), the left-right check and
+// filling on the selected disparities in `result` (integer winners, or already fitted on the
+// costs when refine_window is 0).
+void finish_map(StereoResult& result, StereoBuffers& b, const GreyImage& left,
+                const GreyImage& right, const StereoOptions& o) {
+    const LrInputs& lr = b.lr;
+    if (forward_check(o)) {
+        forward_right_view(lr.winner, lr.winner_cost, result.width, result.height, b.right_forward);
     }
     if (*o.subpixel != Subpixel::kNone && *o.refine_window > 0) {
-        refine_on_images(map.disparity, left, right, *o.refine_window, *o.refine_cost,
-                         *o.subpixel);
+        refine_on_images(result.disparity, left, right, *o.refine_window, *o.refine_cost,
+                         *o.subpixel, &b.refinement);
     }
-    StereoResult result{map.width, map.height, std::move(map.disparity),
-                        std::move(map.confidence), {}, 0, 0};
     if (forward_check(o)) {
-        result.lr_rejected = forward_left_right_check(result.disparity, right_forward,
+        result.lr_rejected = forward_left_right_check(result.disparity, b.right_forward,
                                                       result.width, result.height,
                                                       o.lr_tolerance_px);
     } else if (diagonal_check(o)) {
         result.lr_rejected = left_right_check(result.disparity, lr.right_view, result.width,
                                               result.height, o.lr_tolerance_px);
     }
-    result.valid.resize(result.disparity.size());
-    for (std::size_t i = 0; i < result.disparity.size(); ++i) {
-        result.valid[i] = std::isfinite(result.disparity[i]) ? 1 : 0;
-        if (!result.valid[i]) result.confidence[i] = 0.0f;
-    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, result.disparity.size(), 1 << 14),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            result.valid[i] = std::isfinite(result.disparity[i]) ? 1 : 0;
+            if (!result.valid[i]) result.confidence[i] = 0.0f;
+        }
+    });
     if (o.fill) {
         result.filled = static_cast<int>(std::count(result.valid.begin(), result.valid.end(), 0));
         fill_occlusions(result.disparity, left, o.fill_options);
     }
-    return result;
 }
 
 // Row y of the selection from its costs (pixel x's D costs at row + x * stride): integer
 // winners with their confidence, the by-products for the check, then the fit on the costs
-// when the refinement is not on the images. Writes row y of map and lr.
+// when the refinement is not on the images. Writes row y of result and lr.
 template <typename T>
 void select_rows(const T* row, std::size_t stride, int y, const StereoOptions& o,
-                 DisparityMap& map, LrInputs& lr) {
-    const int w = map.width, nd = o.max_disparity;
+                 StereoResult& result, LrInputs& lr) {
+    const int w = result.width, nd = o.max_disparity;
     const std::size_t i0 = static_cast<std::size_t>(y) * w;
-    float* d = map.disparity.data() + i0;
+    float* d = result.disparity.data() + i0;
     select_row(row, stride, w, nd, SelectionOptions{Subpixel::kNone, o.uniqueness}, d,
-               map.confidence.data() + i0);
+               result.confidence.data() + i0);
     const bool fit = *o.subpixel != Subpixel::kNone && *o.refine_window == 0;
     for (int x = 0; x < w; ++x) {
-        if (!std::isfinite(d[x])) continue;
+        const bool finite = std::isfinite(d[x]);
         const T* c = row + x * stride;
         if (forward_check(o)) {
-            lr.winner[i0 + x] = static_cast<int>(d[x]);
-            lr.winner_cost[i0 + x] = static_cast<double>(c[static_cast<int>(d[x])]);
+            lr.winner[i0 + x] = finite ? static_cast<int>(d[x]) : -1;
+            lr.winner_cost[i0 + x] = finite ? static_cast<double>(c[static_cast<int>(d[x])]) : 0.0;
         }
-        if (fit) d[x] = fit_on_costs(d[x], c, x, nd, *o.subpixel);
+        if (fit && finite) d[x] = fit_on_costs(d[x], c, x, nd, *o.subpixel);
     }
     if (diagonal_check(o)) right_view_row(row, stride, w, nd, *o.subpixel, lr.right_view.data() + i0);
 }
 
-DisparityMap empty_map(int w, int h) {
-    const std::size_t n = static_cast<std::size_t>(w) * h;
-    return {w, h, std::vector<float>(n), std::vector<float>(n)};
-}
-
-LrInputs empty_lr(int w, int h, const StereoOptions& o) {
-    const std::size_t n = static_cast<std::size_t>(w) * h;
-    LrInputs lr;
-    if (forward_check(o)) {
-        lr.winner.assign(n, -1);
-        lr.winner_cost.assign(n, 0.0);
-    }
-    if (diagonal_check(o)) lr.right_view.resize(n);
-    return lr;
-}
-
 template <typename T>
-StereoResult finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
-                    const StereoOptions& o) {
-    DisparityMap map = empty_map(volume.width, volume.height);
-    LrInputs lr = empty_lr(volume.width, volume.height, o);
+void finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& right,
+            const StereoOptions& o, StereoBuffers& b, StereoResult& result) {
+    size_result(result, volume.width, volume.height);
+    size_lr(b.lr, volume.width, volume.height, o);
     const std::size_t stride = static_cast<std::size_t>(volume.disparities);
     tbb::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            select_rows(volume.at(0, y), stride, y, o, map, lr);
+            select_rows(volume.at(0, y), stride, y, o, result, b.lr);
         }
     });
-    return finish_map(std::move(map), lr, left, right, o);
+    finish_map(result, b, left, right, o);
 }
 
 // SGM with line buffers (sgm_sweeps.h): census costs computed per row from the census codes
 // (AD/BT costs from their quantised volume), the disparity selection done on each S row as
 // soon as it is complete; no cost or S volume beyond sgm_rows' own.
-StereoResult match_sgm(const GreyImage& left, const GreyImage& right, const StereoOptions& o) {
+void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOptions& o,
+               StereoBuffers& b, StereoResult& result) {
     const int w = left.width, h = left.height, nd = o.max_disparity;
     const bool census = *o.cost == MatchingCost::kCensus;
-    std::vector<std::uint64_t> codes_l, codes_r;
     CostVolume16 volume;
     int max_cost = 0;
     if (census) {
         tbb::parallel_invoke(
-            [&] { codes_l = census_transform(left, o.census_width, o.census_height); },
-            [&] { codes_r = census_transform(right, o.census_width, o.census_height); });
+            [&] { census_transform(left, o.census_width, o.census_height, b.codes_l, b.padded_l); },
+            [&] { census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r); });
         max_cost = o.census_width * o.census_height - 1;
     } else {
         const auto truncation = static_cast<std::uint16_t>(std::ceil(o.truncation));
@@ -223,18 +242,38 @@ StereoResult match_sgm(const GreyImage& left, const GreyImage& right, const Ster
     const CostRowFn costs = [&](int y, std::uint16_t* row, std::size_t stride) {
         const std::size_t i = static_cast<std::size_t>(y) * w;
         if (census) {
-            census_cost_row(codes_l.data() + i, codes_r.data() + i, w, nd, row, stride);
+            census_cost_row(b.codes_l.data() + i, b.codes_r.data() + i, w, nd, row, stride);
         } else {
             for (int x = 0; x < w; ++x) std::copy_n(volume.at(x, y), nd, row + x * stride);
         }
     };
-    DisparityMap map = empty_map(w, h);
-    LrInputs lr = empty_lr(w, h, o);
+    size_result(result, w, h);
+    size_lr(b.lr, w, h, o);
     const SumRowFn select = [&](int y, const std::uint16_t* row, std::size_t stride) {
-        select_rows(row, stride, y, o, map, lr);
+        select_rows(row, stride, y, o, result, b.lr);
     };
-    sgm_rows({w, h, nd, max_cost}, costs, left, SgmParams{*o.p1, *o.p2, o.p2_gradient}, select);
-    return finish_map(std::move(map), lr, left, right, o);
+    sgm_rows({w, h, nd, max_cost}, costs, left, SgmParams{*o.p1, *o.p2, o.p2_gradient}, select,
+             &b.sgm);
+    finish_map(result, b, left, right, o);
+}
+
+void run_pipeline(const GreyImage& left, const GreyImage& right, const StereoOptions& o,
+                  StereoBuffers& b, StereoResult& result) {
+    DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
+             left.width, left.height, right.width, right.height);
+    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
+                 o.refine_cost && o.lr_mode,
+             "options not resolved");
+    switch (o.method) {
+        case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o, b, result);
+        case StereoMethod::kAsw: {
+            const CostVolume raw = pixel_cost(left, right, o);
+            return finish(asw_aggregate(raw, left, right,
+                                        AswParams{*o.window, o.asw_gamma_c, *o.asw_gamma_p}),
+                          left, right, o, b, result);
+        }
+        case StereoMethod::kSgm: return match_sgm(left, right, o, b, result);
+    }
 }
 
 }  // namespace
@@ -307,22 +346,20 @@ StereoOptions resolve(const StereoOptions& options) {
 
 StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
                           const StereoOptions& o) {
-    DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
-             left.width, left.height, right.width, right.height);
-    DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
-                 o.refine_cost && o.lr_mode,
-             "options not resolved");
-    switch (o.method) {
-        case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o);
-        case StereoMethod::kAsw: {
-            const CostVolume raw = pixel_cost(left, right, o);
-            return finish(asw_aggregate(raw, left, right,
-                                        AswParams{*o.window, o.asw_gamma_c, *o.asw_gamma_p}),
-                          left, right, o);
-        }
-        case StereoMethod::kSgm: return match_sgm(left, right, o);
-    }
-    return {};
+    StereoBuffers buffers;
+    StereoResult result;
+    run_pipeline(left, right, o, buffers, result);
+    return result;
+}
+
+StereoMatcher::StereoMatcher(StereoOptions options)
+    : m_options(std::move(options)), m_buffers(std::make_unique<StereoBuffers>()) {}
+
+StereoMatcher::~StereoMatcher() = default;
+
+const StereoResult& StereoMatcher::match(const GreyImage& left, const GreyImage& right) {
+    run_pipeline(left, right, m_options, *m_buffers, m_result);
+    return m_result;
 }
 
 std::string to_string(StereoMethod method) {

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -99,6 +100,32 @@ struct StereoResult {
 /// number of threads.
 StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
                           const StereoOptions& options);
+
+struct StereoBuffers;
+
+/// match_stereo with its buffers kept from one call to the next (census codes, the SGM S
+/// volume and line buffers, the check's and the refinement's images, the result): for a
+/// sequence of frames of one size (a sensor stand-in, a dataset run) only the first call
+/// allocates and page-faults them, as OpenCV's StereoSGBM keeps its buffer. The same bits
+/// as match_stereo. One call at a time.
+class StereoMatcher {
+  public:
+    /// `options` must be resolved (checked at the first call).
+    explicit StereoMatcher(StereoOptions options);
+    ~StereoMatcher();
+    StereoMatcher(const StereoMatcher&) = delete;
+    StereoMatcher& operator=(const StereoMatcher&) = delete;
+
+    /// match_stereo(left, right, options); the result stays valid until the next call.
+    const StereoResult& match(const GreyImage& left, const GreyImage& right);
+
+    const StereoOptions& options() const { return m_options; }
+
+  private:
+    StereoOptions m_options;
+    std::unique_ptr<StereoBuffers> m_buffers;
+    StereoResult m_result;
+};
 
 /// The resolved options as JSON for the estimate's sidecar.
 nlohmann::json to_json(const StereoOptions& options);

@@ -23,12 +23,21 @@
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
+#include "estimators/stereo/refinement_fixed_point.h"
+#include "estimators/stereo/simd_level.h"
 
 namespace depthsim::estimators::stereo {
 
 /// The window cost used for refinement: sum |l - r|, sum (l - r)^2, sum |(l - mean_l) -
 /// (r - mean_r)| and 1 - ZNCC(l, r) over the window.
 enum class RefinementCost { kSad, kSsd, kZsad, kZncc };
+
+/// refine_on_images' buffers (the images with padded edges, their window means), kept from
+/// one call to the next so that a sequence of frames allocates them once.
+struct RefinementScratch {
+    std::vector<float> left, right, mean_left, mean_right;
+    FixedPointScratch fixed;
+};
 
 /// The name used by the CLI and the sidecar ("sad", "ssd", "zsad", "zncc").
 std::string to_string(RefinementCost cost);
@@ -38,8 +47,12 @@ std::string to_string(RefinementCost cost);
 /// left(x, y) against right(x - k, y) at k = round(d) - 1, round(d), round(d) + 1, clamped
 /// to +/- 0.5; unchanged where k - 1 < 0 or x - k - 1 leaves the image. Window rows are
 /// clipped to the image, columns clamped to its edge. Rows in parallel, each pixel a pure
-/// function of the images; the cost is O(window^2) per shift, 3 shifts per pixel.
+/// function of the images; the cost is O(window^2) per shift, 3 shifts per pixel. SAD and
+/// ZSAD run in fixed point where the images allow (refinement_fixed_point.h), SSD, ZNCC
+/// and the rest in float. The same bits on every instruction set `level` and thread
+/// count. `scratch`, if given, keeps the buffers for the next call (see RefinementScratch).
 void refine_on_images(std::vector<float>& disparity, const GreyImage& left, const GreyImage& right,
-                      int window, RefinementCost cost, Subpixel fit);
+                      int window, RefinementCost cost, Subpixel fit,
+                      RefinementScratch* scratch = nullptr, SimdLevel level = best_simd_level());
 
 }  // namespace depthsim::estimators::stereo

@@ -1,5 +1,6 @@
-// Stereo benchmark (the stereo issue's): our SGM (census 9x7, 8 paths, WTA with parabola
-// sub-pixel fit, left-right check) against OpenCV's StereoSGBM in MODE_SGBM_3WAY and
+// Stereo benchmark (the stereo issue's): our SGM (census 9x7, 8 paths, WTA with the 13x13
+// zero-mean SAD sub-pixel step on the images, forward left-right check; a StereoMatcher,
+// which keeps its buffers from frame to frame) against OpenCV's StereoSGBM in MODE_SGBM_3WAY and
 // MODE_HH (8 paths, blockSize 5, P1/P2 as OpenCV's sample, disp12MaxDiff 1,
 // uniquenessRatio 10) on the same 8-bit 640x480 pairs in the same run, with 64 and 128
 // disparities, on 1 thread and all threads (cv::setNumThreads, tbb::task_arena): median
@@ -10,10 +11,11 @@
 // a fractional disparity with a textured box in front of it, uniform noise of +/- 3 grey
 // levels, rounded to 8 bits; the ground truth is exact.
 //
-//   depthsim_bench_stereo [--quick] [--reps N]
+//   depthsim_bench_stereo [--quick] [--reps N] [--ours-only]
 //
-//   --quick   160x120 and 1 repetition (a CTest smoke run)
-//   --reps N  timed repetitions of every variant (default 5)
+//   --quick      160x120 and 1 repetition (a CTest smoke run)
+//   --reps N     timed repetitions of every variant (default 5)
+//   --ours-only  only our SGM (for a profiler)
 //
 // The exit status is non-zero only on bad arguments, if a repeated run of ours gives
 // different bits, or if our bad-1.0 exceeds 10% (a wrong result, not a slow one).
@@ -111,7 +113,7 @@ void print_comparison(const std::vector<Row>& rows) {
     std::fflush(stdout);
 }
 
-bool run_case(int width, int height, int disparities, int reps) {
+bool run_case(int width, int height, int disparities, int reps, bool ours_only) {
     const StereoPair p = bench_pair(width, height, disparities);
     std::printf("%dx%d, %d disparities\n", width, height, disparities);
     std::vector<Row> rows;
@@ -123,19 +125,22 @@ bool run_case(int width, int height, int disparities, int reps) {
     for (int threads : one_and_all_threads()) {
         tbb::task_arena arena(threads);
         std::vector<double> ms;
-        st::StereoResult result;
+        // One matcher per thread count, as OpenCV's matcher object: its buffers are
+        // allocated by the untimed warm-up and reused by the timed runs.
+        st::StereoMatcher matcher(o);
+        const st::StereoResult* result = nullptr;
         arena.execute([&] {
             for (int i = 0; i < reps + 1; ++i) {  // one untimed warm-up
-                const double t = time_ms([&] { result = st::match_stereo(p.left, p.right, o); });
+                const double t = time_ms([&] { result = &matcher.match(p.left, p.right); });
                 if (i > 0) ms.push_back(t);
-                if (reference.empty()) reference = result.disparity;
-                if (std::memcmp(reference.data(), result.disparity.data(), reference.size() * 4) != 0) {
+                if (reference.empty()) reference = result->disparity;
+                if (std::memcmp(reference.data(), result->disparity.data(), reference.size() * 4) != 0) {
                     std::printf("FAIL: depthsim SGM gave different bits on repeated runs\n");
                     ok = false;
                 }
             }
         });
-        const auto s = st::score_disparity(result.disparity, p.truth, p.nonocc);
+        const auto s = st::score_disparity(result->disparity, p.truth, p.nonocc);
         rows.push_back({"depthsim sgm", threads, summarize(ms), s.bad_1, s.average_error_px});
         print(rows.back());
         if (s.bad_1 > 0.10) {
@@ -143,6 +148,7 @@ bool run_case(int width, int height, int disparities, int reps) {
             ok = false;
         }
     }
+    if (ours_only) return ok;
     const cv::Mat l = to_mat(p.left), r = to_mat(p.right);
     const int block = 5;
     for (const auto& [mode, name] : {std::pair{int(cv::StereoSGBM::MODE_SGBM_3WAY), "opencv SGBM_3WAY"},
@@ -173,13 +179,15 @@ bool run_case(int width, int height, int disparities, int reps) {
 
 int main(int argc, char** argv) {
     using namespace depthsim::bench;
-    bool quick = false;
+    bool quick = false, ours_only = false;
     int reps = 5;
     try {
         for (int i = 1; i < argc; ++i) {
             const std::string a = argv[i];
             if (a == "--quick") {
                 quick = true;
+            } else if (a == "--ours-only") {
+                ours_only = true;
             } else if (a == "--reps" && i + 1 < argc) {
                 reps = parse_count("--reps", argv[++i]);
             } else {
@@ -195,7 +203,7 @@ int main(int argc, char** argv) {
     bool ok = true;
     for (int d : {64, 128}) {
         if (quick && d > 64) break;
-        ok = run_case(w, h, quick ? 32 : d, reps) && ok;
+        ok = run_case(w, h, quick ? 32 : d, reps, ours_only) && ok;
     }
     return ok ? 0 : 1;
 }

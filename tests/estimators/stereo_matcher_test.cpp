@@ -10,6 +10,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 namespace depthsim::testing {
 namespace {
 
@@ -55,6 +57,49 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& test_info) {
         return st::to_string(test_info.param.method) + "_" + st::to_string(test_info.param.cost);
     });
+
+// A StereoMatcher keeps its buffers from call to call: every result must be the bits of a
+// fresh match_stereo, through pairs of different sizes (buffers grown, then reused larger
+// than needed) and with the check modes and filling that use the other buffers.
+TEST(StereoMatcher, ReusedBuffersGiveTheBitsOfAFreshRun) {
+    auto pair = [](int w, int h, double d, std::uint32_t seed) {
+        PairSpec spec;
+        spec.width = w;
+        spec.height = h;
+        spec.background = d;
+        spec.foreground = d + 7.4;
+        spec.box = {w / 3, h / 4, w * 2 / 3, h * 3 / 4};
+        spec.seed = seed;
+        StereoPair p = make_pair(spec);
+        add_noise(p.left, 2.0, seed + 1);
+        add_noise(p.right, 2.0, seed + 2);
+        return p;
+    };
+    const StereoPair pairs[] = {pair(160, 120, 9.3, 3), pair(96, 64, 5.6, 5), pair(200, 90, 11.2, 7),
+                                pair(160, 120, 9.3, 3)};
+    for (const bool fill : {false, true}) {
+        st::StereoOptions o;
+        o.max_disparity = 40;
+        o.fill = fill;
+        o = st::resolve(o);
+        st::StereoMatcher matcher(o);
+        for (const StereoPair& p : pairs) {
+            const st::StereoResult fresh = st::match_stereo(p.left, p.right, o);
+            const st::StereoResult& reused = matcher.match(p.left, p.right);
+            ASSERT_EQ(reused.width, fresh.width);
+            ASSERT_EQ(reused.height, fresh.height);
+            EXPECT_EQ(std::memcmp(reused.disparity.data(), fresh.disparity.data(),
+                                  fresh.disparity.size() * sizeof(float)), 0)
+                << p.left.width << "x" << p.left.height << " fill " << fill;
+            EXPECT_EQ(std::memcmp(reused.confidence.data(), fresh.confidence.data(),
+                                  fresh.confidence.size() * sizeof(float)), 0);
+            EXPECT_EQ(reused.valid, fresh.valid);
+            EXPECT_EQ(reused.lr_rejected, fresh.lr_rejected);
+            EXPECT_EQ(reused.filled, fresh.filled);
+            EXPECT_GT(fraction_within(reused.disparity, p, 1.0, 8), 0.8);  // and it is a real result
+        }
+    }
+}
 
 // Mean |error| over the interior of a plane at disparity `d`.
 double plane_error(double d, const st::StereoOptions& o) {

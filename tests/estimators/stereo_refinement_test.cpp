@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <string>
 
 #include "estimators/stereo/left_right_check.h"
 #include "estimators/stereo/stereo_matcher.h"
@@ -115,6 +118,141 @@ TEST(StereoRefinement, ZsadIsInvariantToAnOffset) {
     // The window means absorb the offset exactly up to float rounding of the images.
     for (std::size_t i = 0; i < plain.size(); ++i) {
         ASSERT_NEAR(plain[i], shifted[i], 1e-3) << "pixel " << i;
+    }
+}
+
+// The window costs of subpixel_refinement.h straight from their definitions, in double:
+// rows clipped to the image, columns clamped, means over the same window.
+double brute_cost(const st::GreyImage& l, const st::GreyImage& r, int x, int y, int shift,
+                  int window, st::RefinementCost cost) {
+    const int radius = window / 2, y0 = std::max(y - radius, 0), y1 = std::min(y + radius, l.height - 1);
+    auto at = [](const st::GreyImage& im, int cx, int cy) {
+        return static_cast<double>(im.at(std::clamp(cx, 0, im.width - 1), cy));
+    };
+    double ml = 0.0, mr = 0.0, n = 0.0;
+    for (int j = y0; j <= y1; ++j) {
+        for (int i = -radius; i <= radius; ++i) {
+            ml += at(l, x + i, j);
+            mr += at(r, x + i - shift, j);
+            n += 1.0;
+        }
+    }
+    ml /= n;
+    mr /= n;
+    const bool zero_mean = cost == st::RefinementCost::kZsad || cost == st::RefinementCost::kZncc;
+    double sum = 0.0, ll = 0.0, rr = 0.0;
+    for (int j = y0; j <= y1; ++j) {
+        for (int i = -radius; i <= radius; ++i) {
+            const double a = at(l, x + i, j) - (zero_mean ? ml : 0.0);
+            const double b = at(r, x + i - shift, j) - (zero_mean ? mr : 0.0);
+            switch (cost) {
+                case st::RefinementCost::kSad:
+                case st::RefinementCost::kZsad: sum += std::abs(a - b); break;
+                case st::RefinementCost::kSsd: sum += (a - b) * (a - b); break;
+                case st::RefinementCost::kZncc:
+                    sum += a * b;
+                    ll += a * a;
+                    rr += b * b;
+                    break;
+            }
+        }
+    }
+    if (cost == st::RefinementCost::kZncc) return ll * rr > 0.0 ? 1.0 - sum / std::sqrt(ll * rr) : 1.0;
+    return sum;
+}
+
+// A pair with a plane at 9.3 px, noise, and integer winners off by up to one pixel, so the
+// fit sees asymmetric costs; columns near both edges (clamped windows) included.
+struct RefinementCase {
+    StereoPair pair;
+    std::vector<float> start;
+};
+
+RefinementCase refinement_case(double gain) {
+    RefinementCase c{plane(), {}};
+    add_noise(c.pair.left, 2.0, 3);
+    add_noise(c.pair.right, 2.0, 4);
+    c.pair.right = gain_offset(c.pair.right, gain, 0.0);
+    c.start.resize(c.pair.truth.size());
+    for (std::size_t i = 0; i < c.start.size(); ++i) {
+        c.start[i] = std::round(c.pair.truth[i]) + static_cast<float>(static_cast<int>(i % 3) - 1);
+    }
+    c.start[5] = kInf;  // invalid pixels stay invalid
+    return c;
+}
+
+// Every cost, on the fixed-point path (SAD, ZSAD on these 8-bit-range images) and the
+// float path (SSD, ZNCC, and SAD/ZSAD on images beyond the fixed-point range), against the
+// brute-force costs and the same fit, on odd windows of one and of two 16-column chunks.
+TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
+    for (const double gain : {1.0, 9.0}) {  // 9: grey levels up to ~2100, the float path
+        const RefinementCase c = refinement_case(gain);
+        const st::GreyImage& l = c.pair.left;
+        const st::GreyImage& r = c.pair.right;
+        for (const st::RefinementCost cost : {st::RefinementCost::kSad, st::RefinementCost::kSsd,
+                                              st::RefinementCost::kZsad, st::RefinementCost::kZncc}) {
+            for (const int window : {5, 13, 21}) {
+                SCOPED_TRACE(st::to_string(cost) + " window " + std::to_string(window) + " gain " +
+                             std::to_string(gain));
+                const st::Subpixel fit = cost == st::RefinementCost::kSsd || cost == st::RefinementCost::kZncc
+                                             ? st::Subpixel::kParabola
+                                             : st::Subpixel::kEquiangular;
+                std::vector<float> d = c.start;
+                st::refine_on_images(d, l, r, window, cost, fit);
+                double worst = 0.0;
+                for (int y = 0; y < l.height; y += 7) {
+                    for (int x = 0; x < l.width; ++x) {
+                        const std::size_t i = static_cast<std::size_t>(y) * l.width + x;
+                        const float s = c.start[i];
+                        if (!std::isfinite(s)) {
+                            ASSERT_FALSE(std::isfinite(d[i]));
+                            continue;
+                        }
+                        const int k = static_cast<int>(std::lround(s));
+                        if (k < 1 || x - k - 1 < 0) {
+                            ASSERT_EQ(d[i], s) << x << "," << y;
+                            continue;
+                        }
+                        const double expected =
+                            k + st::subpixel_offset(brute_cost(l, r, x, y, k - 1, window, cost),
+                                                    brute_cost(l, r, x, y, k, window, cost),
+                                                    brute_cost(l, r, x, y, k + 1, window, cost), fit);
+                        worst = std::max(worst, std::abs(d[i] - expected));
+                    }
+                }
+                // The float path differs from double sums by float rounding only: up to 441
+                // terms of up to ~4e6 (SSD at gain 9) carry a relative error ~441 x 2^-24,
+                // which the fit's differences of near-equal costs amplify (measured <= 1.3e-4
+                // px). The fixed-point path rounds values to 1/16 and the zero-mean offset to
+                // a whole 1/16 grey level (measured <= 0.0062 px, SAD over 5 x 5; ZSAD 13 x 13
+                // 0.0023 px).
+                const bool fixed = gain == 1.0 && (cost == st::RefinementCost::kSad ||
+                                                   cost == st::RefinementCost::kZsad);
+                EXPECT_LT(worst, fixed ? 0.01 : 5e-4);
+            }
+        }
+    }
+}
+
+// Every instruction-set level this CPU runs gives the same bits, on both paths.
+TEST(StereoRefinement, SameBitsOnEverySimdLevel) {
+    for (const double gain : {1.0, 9.0}) {
+        const RefinementCase c = refinement_case(gain);
+        for (const st::RefinementCost cost : {st::RefinementCost::kSad, st::RefinementCost::kSsd,
+                                              st::RefinementCost::kZsad, st::RefinementCost::kZncc}) {
+            for (const int window : {1, 13, 21}) {
+                std::vector<float> reference;
+                for (const st::SimdLevel level : st::supported_simd_levels()) {
+                    std::vector<float> d = c.start;
+                    st::refine_on_images(d, c.pair.left, c.pair.right, window, cost,
+                                         st::Subpixel::kEquiangular, nullptr, level);
+                    if (reference.empty()) reference = d;
+                    EXPECT_EQ(std::memcmp(d.data(), reference.data(), d.size() * sizeof(float)), 0)
+                        << st::to_string(cost) << " window " << window << " level "
+                        << static_cast<int>(level) << " gain " << gain;
+                }
+            }
+        }
     }
 }
 

@@ -1,0 +1,54 @@
+#pragma once
+// The fixed-point path of refine_on_images (subpixel_refinement.h) for the SAD and ZSAD
+// window costs: both images in int16 sixteenths of a grey level,
+// window sums and costs in exact integer arithmetic (AVX2 or scalar, the same bits), four
+// times the throughput of the float lanes on the CPUs measured (integer vector pipes).
+//
+// The AVX2 loop sums as many window rows in int16 lanes as the images' span allows before
+// widening (4 rows for 8-bit images). The quantisation moves a value by at most 1/32 grey level, and the zero-mean offset
+// (m_l - m_r) is rounded to a whole sixteenth: far below the pixel noise of any camera
+// model, and deterministic. It applies when every pixel is finite, within
+// +/- kFixedPointLimit, and the images span at most kFixedPointRange grey levels, so that
+// no value or difference overflows int16; otherwise the float path runs.
+
+#include "estimators/stereo/cost_volume.h"
+#include "estimators/stereo/disparity_selection.h"
+#include "estimators/stereo/simd_level.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace depthsim::estimators::stereo {
+
+/// Sixteenths of a grey level per unit.
+inline constexpr int kFixedPointScale = 16;
+/// The largest span (max - min over both images) of the fixed-point path, grey levels:
+/// |l - r - offset| <= 2 * 16 * 1000 < 32767.
+inline constexpr float kFixedPointRange = 1000.0f;
+/// The largest |grey level| of the fixed-point path (16 x 2000 < 32767).
+inline constexpr float kFixedPointLimit = 2000.0f;
+
+/// The fixed-point path's buffers, kept between calls.
+struct FixedPointScratch {
+    std::vector<std::int16_t> left, right;       // quantised, columns padded
+    std::vector<std::int32_t> sum_left, sum_right;  // window sums per pixel
+};
+
+/// The grey levels both images span.
+struct FixedPointRange {
+    float minimum = 0.0f;
+    float maximum = 0.0f;
+};
+
+/// Whether the fixed-point path applies to the pair; sets `range` where all pixels are
+/// finite.
+bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range);
+
+/// refine_on_images for SAD (zero_mean false) or ZSAD (true) in fixed point; the images
+/// must pass fixed_point_applies with `range`.
+void refine_fixed_point(std::vector<float>& disparity, const GreyImage& left,
+                        const GreyImage& right, const FixedPointRange& range, int window,
+                        bool zero_mean, Subpixel fit, FixedPointScratch& scratch,
+                        SimdLevel level);
+
+}  // namespace depthsim::estimators::stereo
