@@ -1,6 +1,6 @@
 // depthsim estimate stereo --method {bm,sgm,asw} --left L --right R --max-disp N [--out D.pfm]
 //     [--cost C] [--window N] [--census-window WxH] [--aggregation box|gaussian] [--sigma S]
-//     [--truncation T] [--p1 P] [--p2 P] [--p2-gradient G] [--gamma-c G] [--gamma-p G]
+//     [--truncation T] [--p1 P] [--p2 P] [--p2-gradient G] [--paths 8|5] [--gamma-c G] [--gamma-p G]
 //     [--subpixel none|parabola|equiangular] [--refine-window N] [--refine-cost sad|ssd|zsad|zncc]
 //     [--uniqueness U] [--lr-mode forward|diagonal] [--lr-tolerance T] [--no-lr-check] [--fill]
 //     [--channel NAME] [--threads N]
@@ -43,12 +43,12 @@ struct StereoArgs {
     std::string cost, census_window = "9x7", aggregation = "box", subpixel, refine_cost;
     std::string lr_mode;
     int max_disp = 0;
-    int window = 0, p1 = 0, p2 = 0, refine_window = 0, threads = 0;
+    int window = 0, p1 = 0, p2 = 0, paths = 8, refine_window = 0, threads = 0;
     double sigma = 0.0, truncation = 40.0, p2_gradient = 10.0, gamma_c = 10.0, gamma_p = 0.0;
     double uniqueness = 0.0, lr_tolerance = 1.0;
     bool no_lr_check = false, fill = false;
     CLI::Option *window_opt = nullptr, *p1_opt = nullptr, *p2_opt = nullptr,
-                *gamma_p_opt = nullptr, *refine_opt = nullptr;
+                *paths_opt = nullptr, *gamma_p_opt = nullptr, *refine_opt = nullptr;
 };
 
 const std::map<std::string, stereo::StereoMethod> kMethods = {
@@ -94,6 +94,7 @@ stereo::StereoOptions options_from(const StereoArgs& a, int width) {
     if (a.p1_opt->count() > 0) o.p1 = a.p1;
     if (a.p2_opt->count() > 0) o.p2 = a.p2;
     o.p2_gradient = a.p2_gradient;
+    if (a.paths_opt->count() > 0) o.paths = a.paths;
     o.asw_gamma_c = a.gamma_c;
     if (a.gamma_p_opt->count() > 0) o.asw_gamma_p = a.gamma_p;
     if (!a.subpixel.empty()) o.subpixel = kSubpixel.at(a.subpixel);
@@ -232,6 +233,8 @@ void add_stereo_subcommand(CLI::App& estimate, int& exit_code) {
     cmd->add_option("--p2-gradient", a->p2_gradient,
                     "sgm: P2 G / (G + |dI|) along paths, grey levels (0: constant P2)")
         ->capture_default_str();
+    a->paths_opt = cmd->add_option("--paths", a->paths,
+                                   "sgm: 8 (two sweeps) or 5 (one pass from the top, no S volume)");
     cmd->add_option("--gamma-c", a->gamma_c, "asw colour gamma, grey levels")
         ->check(CLI::PositiveNumber)->capture_default_str();
     a->gamma_p_opt = cmd->add_option("--gamma-p", a->gamma_p, "asw proximity gamma, px (window / 2)")

@@ -157,7 +157,8 @@ void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right
     static const bool has_avx512 =
         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vpopcntdq");
     if (has_avx512) {
-        std::vector<std::uint64_t> reversed(static_cast<std::size_t>(width));
+        thread_local std::vector<std::uint64_t> reversed;  // no allocation per row
+        reversed.resize(static_cast<std::size_t>(width));
         hamming_row_avx512(left_codes, right_codes, width, disparities, out, stride, reversed.data());
     } else if (has_popcnt) {
         hamming_row_popcnt(left_codes, right_codes, width, disparities, out, stride);

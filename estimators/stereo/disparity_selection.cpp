@@ -58,9 +58,33 @@ __attribute__((target("avx512bw"))) inline std::uint16_t hmin_u16(__m512i v) {
     return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)) & 0xFFFF);
 }
 
-// find_winner on uint16 costs, 32 per AVX-512 register; lanes past n read as 0xFFFF (never
-// below a cost) and are out of every comparison mask, so the result is the same.
+// find_winner on uint16 costs, 32 per AVX-512 register, for n <= 64: lanes past n read as
+// 0xFFFF (the minimum's first lane is found among the live lanes only, and they are left out
+// of the second minimum), so the result is the same. Every vector is loaded once.
 __attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_t* c, int n) {
+    const __m512i ones = _mm512_set1_epi16(-1);
+    const __mmask32 live0 = n >= 32 ? ~__mmask32{0} : (__mmask32{1} << n) - 1;
+    const __mmask32 live1 = n >= 64 ? ~__mmask32{0} : n > 32 ? (__mmask32{1} << (n - 32)) - 1 : 0;
+    const __m512i v0 = _mm512_mask_loadu_epi16(ones, live0, c);
+    const __m512i v1 = live1 != 0 ? _mm512_mask_loadu_epi16(ones, live1, c + 32) : ones;
+    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_u16(_mm512_min_epu16(v0, v1))));
+    const std::uint64_t eq = static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live0, v0, lowest)) |
+                             static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live1, v1, lowest)) << 32;
+    Winner w;
+    w.best = __builtin_ctzll(eq);
+    // The lanes best - 1 .. best + 1 are left out of the second minimum.
+    const std::uint64_t near = w.best == 0 ? 0x3ull : 0x7ull << (w.best - 1);
+    const std::uint64_t keep = ((static_cast<std::uint64_t>(live1) << 32) | live0) & ~near;
+    if (keep != 0) {
+        const __m512i s0 = _mm512_mask_mov_epi16(ones, static_cast<__mmask32>(keep), v0);
+        const __m512i s1 = _mm512_mask_mov_epi16(ones, static_cast<__mmask32>(keep >> 32), v1);
+        w.second = static_cast<double>(hmin_u16(_mm512_min_epu16(s0, s1)));
+    }
+    return w;
+}
+// find_winner on uint16 costs, 32 per AVX-512 register, for any n; lanes past n read as 0xFFFF (never
+// below a cost) and are out of every comparison mask, so the result is the same.
+__attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uint16_t* c, int n) {
     auto live = [n](int d0) -> __mmask32 {
         return n - d0 >= 32 ? ~__mmask32{0} : (__mmask32{1} << (n - d0)) - 1;
     };
@@ -97,7 +121,8 @@ template <typename T>
 Winner winner(const T* c, int n) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
         static const bool avx512 = __builtin_cpu_supports("avx512bw");
-        if (avx512 && n < 32768) return find_winner_avx512(c, n);
+        if (avx512 && n <= 64) return find_winner_avx512(c, n);
+        if (avx512 && n < 32768) return find_winner_avx512_any(c, n);
     }
     return find_winner(c, n);
 }

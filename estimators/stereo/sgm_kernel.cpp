@@ -33,7 +33,9 @@ struct PixelRefs {
 };
 
 // `horiz` (the path along the row) alternates between the two scratch slots; its
-// predecessor for ix = 0 is a zero slot.
+// predecessor for ix = 0 is a zero slot (the row's first horizontal slot; kPaths == 1 has
+// no row buffers).
+template <int kPaths>
 inline PixelRefs pixel_refs(const PathRow& r, int ix, std::int16_t horiz_min) {
     PixelRefs p;
     const int w = r.width;
@@ -43,14 +45,14 @@ inline PixelRefs pixel_refs(const PathRow& r, int ix, std::int16_t horiz_min) {
     p.cost = r.cost + p.x * lanes;
     p.sum_in = r.sum_in != nullptr ? r.sum_in + p.x * lanes : nullptr;
     p.sum_out = r.sum_out + p.x * lanes;
-    const std::int16_t* zero = r.prev + kSgmLead;  // slot 0 of direction 0
+    const std::int16_t* zero = r.zero + kSgmLead;
     std::int16_t* h0 = r.horiz + kSgmLead;
     std::int16_t* h1 = h0 + r.stride;
     p.prev[0] = ix == 0 ? zero : (ix % 2 == 1 ? h0 : h1);
     p.out[0] = ix % 2 == 0 ? h0 : h1;
     p.prev_min[0] = ix == 0 ? 0 : horiz_min;
-    p.jump[0] = static_cast<std::int16_t>(p.prev_min[0] + r.p2[4 * static_cast<std::size_t>(p.x)]);
-    for (int k = 0; k < 3; ++k) {
+    p.jump[0] = static_cast<std::int16_t>(p.prev_min[0] + r.p2[0][p.x]);
+    for (int k = 0; k < kPaths - 1; ++k) {
         // Predecessor column qx = x - step (1 - k), in [-1, w]: slot qx + 1 (0 and w + 1 are
         // the zero slots).
         const int slot = r.first_row ? 0 : p.x - r.step * (1 - k) + 1;
@@ -58,27 +60,29 @@ inline PixelRefs pixel_refs(const PathRow& r, int ix, std::int16_t horiz_min) {
         p.prev[k + 1] = r.prev + (base + slot) * r.stride + kSgmLead;
         p.prev_min[k + 1] = r.prev_min[base + slot];
         p.jump[k + 1] = static_cast<std::int16_t>(
-            p.prev_min[k + 1] + r.p2[4 * static_cast<std::size_t>(p.x) + k + 1]);
+            p.prev_min[k + 1] + r.p2[k + 1][p.x]);
         p.out[k + 1] = r.cur + (base + p.x + 1) * r.stride + kSgmLead;
     }
     return p;
 }
 
-// Stores the minima of the 3 row-to-row paths; returns the one along the row.
+// Stores the minima of the row-to-row paths; returns the one along the row.
+template <int kPaths>
 inline std::int16_t store_mins(const PathRow& r, const PixelRefs& p, const std::int16_t best[4]) {
     const std::size_t per_direction = static_cast<std::size_t>(r.width + 2);
-    for (int k = 0; k < 3; ++k) r.cur_min[k * per_direction + p.x + 1] = best[k + 1];
+    for (int k = 0; k < kPaths - 1; ++k) r.cur_min[k * per_direction + p.x + 1] = best[k + 1];
     return best[0];
 }
 
+template <int kPaths>
 void path_row_scalar(const PathRow& r) {
     std::int16_t horiz_min = 0;
     for (int ix = 0; ix < r.width; ++ix) {
-        const PixelRefs p = pixel_refs(r, ix, horiz_min);
+        const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
         std::int16_t best[4] = {kSgmPadCost, kSgmPadCost, kSgmPadCost, kSgmPadCost};
         for (int d = 0; d < r.lanes; ++d) {
             unsigned total = p.sum_in != nullptr ? p.sum_in[d] : 0u;
-            for (int k = 0; k < 4; ++k) {
+            for (int k = 0; k < kPaths; ++k) {
                 const std::int16_t* q = p.prev[k] + d;
                 const int side = std::min(q[-1], q[1]) + r.p1;
                 const int m = std::min({static_cast<int>(q[0]), side, static_cast<int>(p.jump[k])});
@@ -90,7 +94,7 @@ void path_row_scalar(const PathRow& r) {
             }
             p.sum_out[d] = static_cast<std::uint16_t>(total);
         }
-        horiz_min = store_mins(r, p, best);
+        horiz_min = store_mins<kPaths>(r, p, best);
     }
 }
 
@@ -108,12 +112,13 @@ __attribute__((target("avx2"))) inline __m256i lanes_up_avx2(__m256i v, __m256i 
     return _mm256_alignr_epi8(_mm256_permute2x128_si256(v, after, 0x21), v, 2);
 }
 
+template <int kPaths>
 __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
     const __m256i vp1 = _mm256_set1_epi16(r.p1);
     const __m256i sentinel = _mm256_set1_epi16(kSgmPadCost);
     std::int16_t horiz_min = 0;
     for (int ix = 0; ix < r.width; ++ix) {
-        const PixelRefs p = pixel_refs(r, ix, horiz_min);
+        const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
         __m256i pm[4], jump[4], best[4];
         for (int k = 0; k < 4; ++k) {
             pm[k] = _mm256_set1_epi16(p.prev_min[k]);
@@ -130,7 +135,7 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
                                 ? _mm256_load_si256(reinterpret_cast<const __m256i*>(p.sum_in + d))
                                 : _mm256_setzero_si256();
             const __m256i after = d + 16 < r.lanes ? _mm256_load_si256(hp + j + 1) : sentinel;
-            for (int k = 0; k < 4; ++k) {
+            for (int k = 0; k < kPaths; ++k) {
                 const std::int16_t* q = p.prev[k] + d;
                 __m256i lo, centre, hi;
                 if (k == 0) {
@@ -159,8 +164,8 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
             }
         }
         std::int16_t mins[4];
-        for (int k = 0; k < 4; ++k) mins[k] = hmin_avx2(best[k]);
-        horiz_min = store_mins(r, p, mins);
+        for (int k = 0; k < kPaths; ++k) mins[k] = hmin_avx2(best[k]);
+        horiz_min = store_mins<kPaths>(r, p, mins);
     }
     if (r.stream) _mm_sfence();
 }
@@ -170,6 +175,12 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+__attribute__((target("avx512bw"))) inline std::int16_t hmin_avx512(__m512i v) {
+    const __m256i h = _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
+    const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
+    return static_cast<std::int16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)) & 0xFFFF);
+}
+
 // The 4 horizontal minima of b[0 .. 3] at once: the 128-bit quarters of all four gathered
 // pairwise (quarter k of the result is b[k]'s), then each quarter's 8 lanes folded.
 __attribute__((target("avx512bw"))) inline void hmin4_avx512(const __m512i b[4], std::int16_t out[4]) {
@@ -187,6 +198,7 @@ __attribute__((target("avx512bw"))) inline void hmin4_avx512(const __m512i b[4],
     for (int k = 0; k < 4; ++k) out[k] = lanes[8 * k];
 }
 
+template <int kPaths>
 __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
     const __m512i vp1 = _mm512_set1_epi16(r.p1);
     const __m512i sentinel = _mm512_set1_epi16(kSgmPadCost);
@@ -199,7 +211,7 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
     const __m512i lanes_down = _mm512_load_si512(down), lanes_up = _mm512_load_si512(up);
     std::int16_t horiz_min = 0;
     for (int ix = 0; ix < r.width; ++ix) {
-        const PixelRefs p = pixel_refs(r, ix, horiz_min);
+        const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
         __m512i pm[4], jump[4], best[4];
         for (int k = 0; k < 4; ++k) {
             pm[k] = _mm512_set1_epi16(p.prev_min[k]);
@@ -214,7 +226,7 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
             const __m512i c = _mm512_load_si512(p.cost + d);
             __m512i total = p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
             const __m512i after = d + 32 < r.lanes ? _mm512_load_si512(hp + d + 32) : sentinel;
-            for (int k = 0; k < 4; ++k) {
+            for (int k = 0; k < kPaths; ++k) {
                 const std::int16_t* q = p.prev[k] + d;
                 __m512i lo, centre, hi;
                 if (k == 0) {
@@ -242,8 +254,12 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
             }
         }
         std::int16_t mins[4];
-        hmin4_avx512(best, mins);
-        horiz_min = store_mins(r, p, mins);
+        if constexpr (kPaths == 4) {
+            hmin4_avx512(best, mins);
+        } else {
+            mins[0] = hmin_avx512(best[0]);
+        }
+        horiz_min = store_mins<kPaths>(r, p, mins);
     }
     if (r.stream) _mm_sfence();
 }
@@ -251,15 +267,17 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
 
 }  // namespace
 
-PathRowKernel path_row_kernel(SimdLevel level) {
+PathRowKernel path_row_kernel(SimdLevel level, int paths) {
     DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
              "SIMD level {} not supported by this CPU", static_cast<int>(level));
+    DS_CHECK(paths == 1 || paths == 4, "paths {}", paths);
+    const bool four = paths == 4;
     switch (level) {
-        case SimdLevel::kScalar: return path_row_scalar;
-        case SimdLevel::kAvx2: return path_row_avx2;
-        case SimdLevel::kAvx512: return path_row_avx512;
+        case SimdLevel::kScalar: return four ? path_row_scalar<4> : path_row_scalar<1>;
+        case SimdLevel::kAvx2: return four ? path_row_avx2<4> : path_row_avx2<1>;
+        case SimdLevel::kAvx512: return four ? path_row_avx512<4> : path_row_avx512<1>;
     }
-    return path_row_scalar;
+    return path_row_scalar<4>;
 }
 
 }  // namespace depthsim::estimators::stereo

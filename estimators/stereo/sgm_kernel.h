@@ -31,7 +31,8 @@ inline constexpr int kSgmLead = 32;
 /// One row of one sweep (direction `step` = +1: pixels left to right, the previous row
 /// above; -1: right to left, the previous row below): for every pixel x in sweep order, the 4
 /// path steps from its predecessors, along the row (x - step) and from the previous row (x -
-/// step (1 - k) for k = 0, 1, 2: diagonal behind, straight, diagonal ahead).
+/// step (1 - k) for k = 0, 1, 2: diagonal behind, straight, diagonal ahead); or, for the
+/// 1-path kernel, the step along the row only.
 struct PathRow {
     int width = 0;
     int lanes = 0;
@@ -41,10 +42,14 @@ struct PathRow {
     std::size_t stride = 0;  ///< int16 per slot
     /// C(x, .) at cost + x * lanes (padding lanes kSgmPadCost).
     const std::uint16_t* cost = nullptr;
-    /// P2 of the 4 steps into pixel x at p2[4 x + j]: j = 0 along the row, j = k + 1 from the
-    /// previous row's x - step (1 - k).
-    const std::int16_t* p2 = nullptr;
-    /// The previous and this row's path vectors of the 3 row-to-row directions: direction k,
+    /// P2 of the steps into pixel x at p2[j][x]: j = 0 along the row, j = k + 1 from the
+    /// previous row's x - step (1 - k) (the 1-path kernel reads p2[0] only). Any value >= 0
+    /// where the predecessor is outside the image (the path starts there: L = C).
+    const std::int16_t* p2[4] = {nullptr, nullptr, nullptr, nullptr};
+    /// A slot whose lanes are all zero (and readable sentinels around them).
+    const std::int16_t* zero = nullptr;
+    /// (4-path kernel) The previous and this row's path vectors of the 3 row-to-row
+    /// directions: direction k,
     /// column x at slot k (width + 2) + x + 1; the lanes of slots 0 and width + 1 of each
     /// direction are all zero (a path entering from outside). Their minima likewise at k
     /// (width + 2) + x + 1 (0 at the zero slots).
@@ -65,7 +70,8 @@ struct PathRow {
 /// Computes one row.
 using PathRowKernel = void (*)(const PathRow& row);
 
-/// The kernel of `level` (InternalError if this CPU does not run it).
-PathRowKernel path_row_kernel(SimdLevel level);
+/// The kernel of `level` (InternalError if this CPU does not run it) for `paths` = 4 (along
+/// the row and the 3 from the previous row) or 1 (along the row).
+PathRowKernel path_row_kernel(SimdLevel level, int paths = 4);
 
 }  // namespace depthsim::estimators::stereo

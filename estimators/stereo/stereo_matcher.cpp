@@ -9,6 +9,7 @@
 // | truncation      | ad, bt  | 40 grey levels          | > 0                                  |
 // | P1, P2          | sgm     | census 8, 96; ad/bt 4, 48 | 0 <= P1 <= P2, C_max + P2 <= 8191  |
 // | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2)                |
+// | paths           | sgm     | 8                       | 8 (two sweeps) or 5 (one pass)       |
 // | subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      |
 // | refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   |
 // | refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) |
@@ -24,6 +25,7 @@
 #include "estimators/stereo/left_right_check.h"
 #include "estimators/stereo/matching_cost.h"
 #include "estimators/stereo/sgm.h"
+#include "estimators/stereo/sgm_single_pass.h"
 #include "estimators/stereo/sgm_sweeps.h"
 #include "sim/error.h"
 
@@ -252,8 +254,12 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     const SumRowFn select = [&](int y, const std::uint16_t* row, std::size_t stride) {
         select_rows(row, stride, y, o, result, b.lr);
     };
-    sgm_rows({w, h, nd, max_cost}, costs, left, SgmParams{*o.p1, *o.p2, o.p2_gradient}, select,
-             &b.sgm);
+    const SgmParams params{*o.p1, *o.p2, o.p2_gradient};
+    if (*o.paths == 5) {
+        sgm_rows_single_pass({w, h, nd, max_cost}, costs, left, params, select, &b.sgm);
+    } else {
+        sgm_rows({w, h, nd, max_cost}, costs, left, params, select, &b.sgm);
+    }
     finish_map(result, b, left, right, o);
 }
 
@@ -262,7 +268,7 @@ void run_pipeline(const GreyImage& left, const GreyImage& right, const StereoOpt
     DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
              left.width, left.height, right.width, right.height);
     DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
-                 o.refine_cost && o.lr_mode,
+                 o.refine_cost && o.lr_mode && (o.method != StereoMethod::kSgm || o.paths),
              "options not resolved");
     switch (o.method) {
         case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o, b, result);
@@ -290,6 +296,14 @@ StereoOptions resolve(const StereoOptions& options) {
     }
     if (o.method == StereoMethod::kSgm && o.window) {
         throw sim::UsageError("--window: does not apply to method sgm (its cost is per pixel)");
+    }
+    if (o.method != StereoMethod::kSgm && o.paths) {
+        throw sim::UsageError(fmt::format("--paths: applies to method sgm only, not {}",
+                                          to_string(o.method)));
+    }
+    if (o.method == StereoMethod::kSgm && !o.paths) o.paths = 8;
+    if (o.paths && *o.paths != 8 && *o.paths != 5) {
+        throw sim::UsageError(fmt::format("--paths: must be 8 or 5, got {}", *o.paths));
     }
     if (!o.window) o.window = o.method == StereoMethod::kAsw ? 21 : 9;
     if (*o.window < 1 || *o.window > 101 || *o.window % 2 == 0) {
@@ -419,6 +433,7 @@ nlohmann::json to_json(const StereoOptions& o) {
         j["p1"] = o.p1.value_or(0);
         j["p2"] = o.p2.value_or(0);
         j["p2_gradient_grey"] = o.p2_gradient;
+        j["paths"] = o.paths.value_or(8);
     }
     if (o.method == StereoMethod::kAsw) {
         j["gamma_c_grey"] = o.asw_gamma_c;

@@ -55,6 +55,9 @@ struct StereoOptions {
     std::optional<int> p1;                        ///< sgm; default 8 (census), 4 (ad/bt)
     std::optional<int> p2;                        ///< sgm; default 96 (census), 48 (ad/bt)
     double p2_gradient = 10.0;                    ///< sgm; see SgmParams (0: constant P2)
+    /// sgm: 8 paths in two sweeps (sgm_sweeps.h, default) or 5 in one pass from the top
+    /// (sgm_single_pass.h); other methods: not used (refused).
+    std::optional<int> paths;
     double asw_gamma_c = 10.0;                    ///< asw; grey levels
     std::optional<double> asw_gamma_p;            ///< asw; default window / 2
     /// The sub-pixel fit; default equiangular for the L1-like costs (sad, ad, bt, census; on

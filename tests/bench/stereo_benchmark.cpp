@@ -1,11 +1,18 @@
-// Stereo benchmark (the stereo issue's): our SGM (census 9x7, 8 paths, WTA with the 13x13
-// zero-mean SAD sub-pixel step on the images, forward left-right check; a StereoMatcher,
-// which keeps its buffers from frame to frame) against OpenCV's StereoSGBM in MODE_SGBM_3WAY and
-// MODE_HH (8 paths, blockSize 5, P1/P2 as OpenCV's sample, disp12MaxDiff 1,
-// uniquenessRatio 10) on the same 8-bit 640x480 pairs in the same run, with 64 and 128
-// disparities, on 1 thread and all threads (cv::setNumThreads, tbb::task_arena): median
-// and minimum time and bad-1.0 over the non-occluded pixels that both can match
-// (x >= the number of disparities: SGBM leaves those columns empty).
+// Stereo benchmark (the stereo issue's): our SGM against OpenCV's StereoSGBM in
+// MODE_SGBM_3WAY (3 paths: along the row both ways and from above, one pass) and MODE_HH (8
+// paths) (blockSize 5, P1/P2 as OpenCV's sample, disp12MaxDiff 1, uniquenessRatio 10) on the
+// same 8-bit 640x480 pairs in the same run, with 64 and 128 disparities, on 1 thread and all
+// threads (cv::setNumThreads, tbb::task_arena): median and minimum time and bad-1.0 over the
+// non-occluded pixels that both can match (x >= the number of disparities: SGBM leaves those
+// columns empty). Ours, census 9x7 and the forward left-right check in both profiles:
+//
+//   depthsim sgm    the default: 8 paths in two sweeps, the 13x13 zero-mean SAD sub-pixel
+//                   step on the images
+//   depthsim sgm5   the fast profile (--paths 5 --refine-window 0): 5 paths in one pass from
+//                   the top (no S volume), the sub-pixel fit on the aggregated costs
+//
+// Each runs as a StereoMatcher, which keeps its buffers from frame to frame (as OpenCV's
+// matcher object keeps its own); an untimed first run allocates them.
 //
 // The pair is synthetic (tests/estimators/stereo_pairs.h): a value-noise textured plane at
 // a fractional disparity with a textured box in front of it, uniform noise of +/- 3 grey
@@ -93,16 +100,16 @@ void print(const Row& r) {
     std::fflush(stdout);
 }
 
-// The summary line per case and thread count: our time as a fraction of each OpenCV mode's
-// (< 1: faster) and the bad-1.0 of both. HH runs on one thread in OpenCV, so it is compared
-// with our 1-thread time only.
+// The summary line per profile of ours, case and thread count: our time as a fraction of
+// each OpenCV mode's (< 1: faster) and the bad-1.0 of both. HH runs on one thread in OpenCV,
+// so it is compared with our 1-thread time only.
 void print_comparison(const std::vector<Row>& rows) {
     for (const Row& ours : rows) {
-        if (ours.name != "depthsim sgm") continue;
+        if (ours.name.rfind("depthsim", 0) != 0) continue;
         for (const Row& ref : rows) {
-            if (ref.name == ours.name || ref.threads != ours.threads) continue;
-            std::printf("  ours/%-17s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
-                        ref.name.substr(7).c_str(), ours.threads,
+            if (ref.name.rfind("opencv", 0) != 0 || ref.threads != ours.threads) continue;
+            std::printf("  %-5s/%-10s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
+                        ours.name.substr(9).c_str(), ref.name.substr(7).c_str(), ours.threads,
                         ours.timing.median_ms / ref.timing.median_ms, ours.timing.median_ms,
                         ref.timing.median_ms, 100 * ours.bad1, 100 * ref.bad1,
                         ours.timing.median_ms < ref.timing.median_ms && ours.bad1 < ref.bad1
@@ -117,35 +124,39 @@ bool run_case(int width, int height, int disparities, int reps, bool ours_only) 
     const StereoPair p = bench_pair(width, height, disparities);
     std::printf("%dx%d, %d disparities\n", width, height, disparities);
     std::vector<Row> rows;
-    st::StereoOptions o;
-    o.max_disparity = disparities;
-    o = st::resolve(o);
     bool ok = true;
-    std::vector<float> reference;
-    for (int threads : one_and_all_threads()) {
-        tbb::task_arena arena(threads);
-        std::vector<double> ms;
-        // One matcher per thread count, as OpenCV's matcher object: its buffers are
-        // allocated by the untimed warm-up and reused by the timed runs.
-        st::StereoMatcher matcher(o);
-        const st::StereoResult* result = nullptr;
-        arena.execute([&] {
-            for (int i = 0; i < reps + 1; ++i) {  // one untimed warm-up
-                const double t = time_ms([&] { result = &matcher.match(p.left, p.right); });
-                if (i > 0) ms.push_back(t);
-                if (reference.empty()) reference = result->disparity;
-                if (std::memcmp(reference.data(), result->disparity.data(), reference.size() * 4) != 0) {
-                    std::printf("FAIL: depthsim SGM gave different bits on repeated runs\n");
-                    ok = false;
+    st::StereoOptions fast;
+    fast.paths = 5;
+    fast.refine_window = 0;
+    for (const auto& [name, profile] : {std::pair{"depthsim sgm", st::StereoOptions{}},
+                                        std::pair{"depthsim sgm5", fast}}) {
+        st::StereoOptions o = profile;
+        o.max_disparity = disparities;
+        o = st::resolve(o);
+        std::vector<float> reference;
+        for (int threads : one_and_all_threads()) {
+            tbb::task_arena arena(threads);
+            std::vector<double> ms;
+            st::StereoMatcher matcher(o);
+            const st::StereoResult* result = nullptr;
+            arena.execute([&] {
+                for (int i = 0; i < reps + 1; ++i) {  // one untimed warm-up
+                    const double t = time_ms([&] { result = &matcher.match(p.left, p.right); });
+                    if (i > 0) ms.push_back(t);
+                    if (reference.empty()) reference = result->disparity;
+                    if (std::memcmp(reference.data(), result->disparity.data(), reference.size() * 4) != 0) {
+                        std::printf("FAIL: %s gave different bits on repeated runs\n", name);
+                        ok = false;
+                    }
                 }
+            });
+            const auto s = st::score_disparity(result->disparity, p.truth, p.nonocc);
+            rows.push_back({name, threads, summarize(ms), s.bad_1, s.average_error_px});
+            print(rows.back());
+            if (s.bad_1 > 0.10) {
+                std::printf("FAIL: %s bad-1.0 %.2f%% > 10%%\n", name, 100 * s.bad_1);
+                ok = false;
             }
-        });
-        const auto s = st::score_disparity(result->disparity, p.truth, p.nonocc);
-        rows.push_back({"depthsim sgm", threads, summarize(ms), s.bad_1, s.average_error_px});
-        print(rows.back());
-        if (s.bad_1 > 0.10) {
-            std::printf("FAIL: depthsim SGM bad-1.0 %.2f%% > 10%%\n", 100 * s.bad_1);
-            ok = false;
         }
     }
     if (ours_only) return ok;

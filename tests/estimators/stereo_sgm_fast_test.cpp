@@ -6,6 +6,7 @@
 #include "estimators/stereo/census.h"
 #include "estimators/stereo/left_right_check.h"
 #include "estimators/stereo/sgm.h"
+#include "estimators/stereo/sgm_single_pass.h"
 #include "estimators/stereo/sgm_sweeps.h"
 #include "estimators/stereo/stereo_matcher.h"
 #include "tests/estimators/stereo_pairs.h"
@@ -14,11 +15,13 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <string>
 
 namespace depthsim::testing {
 namespace {
@@ -44,13 +47,19 @@ st::GreyImage random_image(int w, int h, std::uint32_t seed) {
     return im;
 }
 
+// The 8 directions r (predecessor p - r), and the 5 of the single pass (along the row both
+// ways, and from the row above).
+const std::vector<std::array<int, 2>> kAllPaths = {{1, 0}, {-1, 0}, {0, 1}, {0, -1},
+                                                   {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+const std::vector<std::array<int, 2>> kSinglePassPaths = {{1, 0}, {-1, 0}, {0, 1}, {1, 1}, {-1, 1}};
+
 // sum_r L_r(p, d) straight from sgm.h's formula, one direction at a time, pixels in an
 // order that visits p - r before p.
 std::vector<int> brute_force(const st::CostVolume16& c, const st::GreyImage& im,
-                             const st::SgmParams& prm) {
+                             const st::SgmParams& prm,
+                             const std::vector<std::array<int, 2>>& dirs = kAllPaths) {
     const int w = c.width, h = c.height, nd = c.disparities;
     std::vector<int> sum(c.data.size(), 0);
-    const int dirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
     for (const auto& r : dirs) {
         std::vector<int> l(c.data.size(), 0);
         for (int iy = 0; iy < h; ++iy) {
@@ -112,15 +121,61 @@ TEST(SgmFast, SameBitsAsTheReferenceOnRandomVolumes) {
                           {19, 21, 45, 7000, {300, 1191, 25.0}},
                           {33, 8, 64, 62, {0, 0, 0.0}}};
     std::uint32_t seed = 10;
-    for (const Case& k : cases) {
-        const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
-        const st::GreyImage im = random_image(k.w, k.h, ++seed);
-        const st::CostVolume16 ref = st::sgm_aggregate(c, im, k.prm);
-        for (const st::SimdLevel level : st::supported_simd_levels()) {
-            EXPECT_EQ(st::sgm_aggregate_fast(c, im, k.prm, level).data, ref.data)
-                << k.w << "x" << k.h << " D " << k.nd << " level " << static_cast<int>(level);
+    for (const bool integer : {false, true}) {  // 8-bit images take the P2 table
+        for (const Case& k : cases) {
+            const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
+            st::GreyImage im = random_image(k.w, k.h, ++seed);
+            if (integer) {
+                for (float& v : im.pixels) v = std::floor(v);
+            }
+            const st::CostVolume16 ref = st::sgm_aggregate(c, im, k.prm);
+            for (const st::SimdLevel level : st::supported_simd_levels()) {
+                EXPECT_EQ(st::sgm_aggregate_fast(c, im, k.prm, level).data, ref.data)
+                    << k.w << "x" << k.h << " D " << k.nd << " level " << static_cast<int>(level)
+                    << " integer " << integer;
+            }
         }
     }
+}
+
+// The 5-path single pass against the brute force of its 5 directions, on every SIMD level,
+// with D below, at and above one 32-lane block and the largest C_max + P2.
+TEST(SgmSinglePass, MatchesBruteForceOfItsFivePaths) {
+    struct Case {
+        int w, h, nd, max_cost;
+        st::SgmParams prm;
+    };
+    const Case cases[] = {{7, 5, 6, 40, {5, 30, 0.0}},     {7, 5, 6, 40, {5, 30, 10.0}},
+                          {23, 11, 1, 62, {8, 96, 10.0}},  {31, 17, 13, 62, {8, 96, 10.0}},
+                          {40, 9, 32, 62, {8, 96, 0.0}},   {19, 21, 45, 7000, {300, 1191, 25.0}},
+                          {33, 8, 64, 62, {0, 0, 0.0}}};
+    std::uint32_t seed = 50;
+    for (const bool integer : {false, true}) {  // 8-bit images take the P2 table
+        for (const Case& k : cases) {
+            const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
+            st::GreyImage im = random_image(k.w, k.h, ++seed);
+            if (integer) {
+                for (float& v : im.pixels) v = std::floor(v);
+            }
+            const std::vector<int> truth = brute_force(c, im, k.prm, kSinglePassPaths);
+            for (const st::SimdLevel level : st::supported_simd_levels()) {
+                EXPECT_EQ(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, level)), truth)
+                    << k.w << "x" << k.h << " D " << k.nd << " level " << static_cast<int>(level)
+                    << " integer " << integer;
+            }
+        }
+    }
+}
+
+TEST(SgmSinglePass, SameBitsOnOneAndTwoThreads) {
+    const st::CostVolume16 c = random_volume(64, 48, 32, 62, 9);
+    const st::GreyImage im = random_image(64, 48, 10);
+    const st::SgmParams prm{8, 96, 10.0};
+    auto run = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        return st::sgm_aggregate_single_pass(c, im, prm).data;
+    };
+    EXPECT_EQ(run(1), run(2));
 }
 
 TEST(SgmFast, SameBitsOnOneAndTwoThreads) {
@@ -180,22 +235,25 @@ TEST(SgmFast, RightViewIsTheDiagonalMinimum) {
 // The left view's winner and peak-ratio confidence against their definitions (the integer
 // winner: no sub-pixel fit), with many ties and D over one 32-lane block.
 TEST(SgmFast, SelectionIsTheFirstMinimum) {
-    const st::CostVolume16 v = random_volume(50, 3, 45, 6, 41);
-    const st::DisparityMap map = st::select_disparity(v, {st::Subpixel::kNone, 0.0});
-    for (int y = 0; y < v.height; ++y) {
-        for (int x = 0; x < v.width; ++x) {
-            const std::uint16_t* c = v.at(x, y);
-            const int n = std::min(v.disparities, x + 1);
-            int best = 0;
-            for (int d = 1; d < n; ++d) best = c[d] < c[best] ? d : best;
-            int second = -1;
-            for (int d = 0; d < n; ++d) {
-                if (std::abs(d - best) > 1 && (second < 0 || c[d] < second)) second = c[d];
+    for (const int nd : {45, 64, 100}) {  // the AVX-512 search for D <= 64 and for any D
+        SCOPED_TRACE("D " + std::to_string(nd));
+        const st::CostVolume16 v = random_volume(120, 3, nd, 6, 41);
+        const st::DisparityMap map = st::select_disparity(v, {st::Subpixel::kNone, 0.0});
+        for (int y = 0; y < v.height; ++y) {
+            for (int x = 0; x < v.width; ++x) {
+                const std::uint16_t* c = v.at(x, y);
+                const int n = std::min(v.disparities, x + 1);
+                int best = 0;
+                for (int d = 1; d < n; ++d) best = c[d] < c[best] ? d : best;
+                int second = -1;
+                for (int d = 0; d < n; ++d) {
+                    if (std::abs(d - best) > 1 && (second < 0 || c[d] < second)) second = c[d];
+                }
+                const float conf = second > 0 ? static_cast<float>(1.0 - static_cast<double>(c[best]) / second) : 0.0f;
+                const std::size_t i = static_cast<std::size_t>(y) * v.width + x;
+                EXPECT_EQ(map.disparity[i], static_cast<float>(best)) << x << "," << y;
+                EXPECT_EQ(map.confidence[i], conf) << x << "," << y;
             }
-            const float conf = second > 0 ? static_cast<float>(1.0 - static_cast<double>(c[best]) / second) : 0.0f;
-            const std::size_t i = static_cast<std::size_t>(y) * v.width + x;
-            EXPECT_EQ(map.disparity[i], static_cast<float>(best)) << x << "," << y;
-            EXPECT_EQ(map.confidence[i], conf) << x << "," << y;
         }
     }
 }

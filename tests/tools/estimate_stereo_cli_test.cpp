@@ -131,7 +131,24 @@ TEST_F(EstimateStereoCli, PngPairToPfm) {
     EXPECT_EQ(meta["estimate_type"], "stereo_disparity");
     EXPECT_EQ(meta["parameters"]["cost"], "census");
     EXPECT_EQ(meta["parameters"]["max_disp"], 24);
+    EXPECT_EQ(meta["parameters"]["paths"], 8);
     EXPECT_FALSE(meta.contains("error_vs_ground_truth"));  // a PNG pair has no ground truth
+}
+
+// The fast profile: 5 paths in one pass, the fit on the aggregated costs.
+TEST_F(EstimateStereoCli, FivePathSinglePass) {
+    const fs::path d = out / "d.pfm";
+    const CommandResult r = run_depthsim("estimate stereo --left " + quoted(in / "im0.png") +
+                                         " --right " + quoted(in / "im1.png") +
+                                         " --max-disp 24 --paths 5 --refine-window 0 --out " + quoted(d));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const sim::ImageF pfm = sim::read_pfm(d);
+    // As PngPairToPfm, a little looser: no support from below the pixel, and the fit on the
+    // census costs locks towards whole pixels (within 0.5 px, so bad-1 is unaffected).
+    EXPECT_GT(fraction_within(pfm.pixels, pair, 1.0, 5), 0.95);
+    const json meta = json::parse(read_file(out / "d.json"));
+    EXPECT_EQ(meta["parameters"]["paths"], 5);
+    EXPECT_EQ(meta["parameters"]["refine_window_px"], 0);
 }
 
 TEST_F(EstimateStereoCli, SixteenBitRgbPairToExrWithFill) {
@@ -254,6 +271,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "--census-window: must be WxH (e.g. 9x7), got \"9\""},
         BadCase{"PenaltiesOutOfOrder", kPng + cat("--max-disp 24 --p1 20 --p2 10", kOut),
                 "--p1/--p2: must satisfy 0 <= P1 <= P2"},
+        BadCase{"PathsNotFiveOrEight", kPng + cat("--max-disp 24 --paths 4", kOut),
+                "--paths: must be 8 or 5, got 4"},
+        BadCase{"PathsForBm", kPng + cat("--max-disp 24 --method bm --paths 5", kOut),
+                "--paths: applies to method sgm only, not bm"},
         BadCase{"RefineWindowEven", kPng + cat("--max-disp 24 --refine-window 4", kOut),
                 "--refine-window: must be 0 or odd in [1, 101], got 4"},
         BadCase{"UnknownRefineCost", kPng + cat("--max-disp 24 --refine-cost census", kOut),

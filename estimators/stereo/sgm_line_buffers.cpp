@@ -1,0 +1,172 @@
+// Line buffers, P2 and cost rows of the SGM row schedules (see sgm_line_buffers.h).
+
+#include "estimators/stereo/sgm_line_buffers.h"
+
+#include <sys/mman.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+
+namespace depthsim::estimators::stereo {
+
+HugeBuffer huge_buffer(std::size_t bytes) {
+    constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    bytes = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, bytes);
+    if (p == nullptr) throw std::bad_alloc();
+    madvise(p, bytes, MADV_HUGEPAGE);  // advice only: on failure, small pages
+    return HugeBuffer(static_cast<std::uint16_t*>(p));
+}
+
+void SweepBuffers::prepare(int w, int lanes) {
+    const std::size_t stride = static_cast<std::size_t>(lanes) + kSgmLead;
+    const std::size_t slots = 3 * static_cast<std::size_t>(w + 2);
+    for (int b = 0; b < 2; ++b) {
+        rows[b].assign(slots * stride + kSgmLead, kSgmPadCost);
+        for (int k = 0; k < 3; ++k) {
+            for (const std::size_t slot : {std::size_t{0}, static_cast<std::size_t>(w + 1)}) {
+                std::int16_t* lane0 =
+                    rows[b].data() + (k * static_cast<std::size_t>(w + 2) + slot) * stride + kSgmLead;
+                std::fill(lane0, lane0 + lanes, std::int16_t{0});
+            }
+        }
+        mins[b].assign(slots, 0);
+    }
+    horiz.assign(2 * stride + kSgmLead, kSgmPadCost);
+    cost.resize(static_cast<std::size_t>(w) * lanes);
+    sum_row.resize(static_cast<std::size_t>(w) * lanes);
+}
+
+void PassSlot::prepare(int w, int lanes) {
+    const std::size_t stride = static_cast<std::size_t>(lanes) + kSgmLead;
+    cost.resize(static_cast<std::size_t>(w) * lanes);
+    sum.resize(static_cast<std::size_t>(w) * lanes);
+    horiz.assign(2 * stride + kSgmLead, kSgmPadCost);
+}
+
+Penalty::Penalty(const SgmParams& p) : m_params(p) {
+    for (int s = 0; s < 256; ++s) m_table[s] = compute(static_cast<float>(s));
+}
+
+std::int16_t Penalty::compute(float step) const {
+    const double g = m_params.p2_gradient;
+    const double p2 = std::nearbyint(m_params.p2 * g / (g + static_cast<double>(step)));
+    return static_cast<std::int16_t>(std::max<double>(m_params.p1, p2));
+}
+
+void load_cost_row(const CostRowFn& costs, const SgmProblem& problem, int lanes, int y,
+                   std::uint16_t* cost) {
+    costs(y, cost, static_cast<std::size_t>(lanes));
+    if (problem.disparities == lanes) return;
+    for (int x = 0; x < problem.width; ++x) {
+        std::uint16_t* c = cost + static_cast<std::size_t>(x) * lanes;
+        std::fill(c + problem.disparities, c + lanes, static_cast<std::uint16_t>(kSgmPadCost));
+    }
+}
+
+namespace {
+
+// Whether every pixel is an integer grey level 0 .. 255 (8-bit images): then P2 is a table
+// lookup of |a - b|.
+bool integer_grey(const GreyImage& image) {
+    for (const float v : image.pixels) {
+        if (!(v >= 0.0f && v <= 255.0f) || v != static_cast<float>(static_cast<int>(v))) return false;
+    }
+    return true;
+}
+
+// One plane row: out[x] = P2 between a[x] and b[x], for x in [begin, end).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void table_row(
+    const std::int32_t* a, const std::int32_t* b, int begin, int end, const std::int16_t* table,
+    std::int16_t* out) {
+    for (int x = begin; x < end; ++x) {
+        const int d = a[x] - b[x];
+        out[x] = table[d < 0 ? -d : d];
+    }
+}
+
+}  // namespace
+
+void PenaltyPlanes::compute(const Penalty& penalty, const GreyImage& image) {
+    width = image.width;
+    height = image.height;
+    const std::size_t n = static_cast<std::size_t>(width + 2) * (height + 2);
+    for (auto* plane : {&left, &up, &up_left, &up_right}) plane->assign(n, penalty.constant());
+    if (!penalty.adaptive()) return;
+    const bool table = integer_grey(image);
+    std::int16_t lookup[256];
+    if (table) {
+        for (int d = 0; d < 256; ++d) lookup[d] = penalty(static_cast<float>(d), 0.0f);
+        grey.resize(image.pixels.size());
+        for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<std::int32_t>(image.pixels[i]);
+    }
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y != rows.end(); ++y) {
+            auto* l = const_cast<std::int16_t*>(at(left, 0, y));
+            auto* u = const_cast<std::int16_t*>(at(up, 0, y));
+            auto* ul = const_cast<std::int16_t*>(at(up_left, 0, y));
+            auto* ur = const_cast<std::int16_t*>(at(up_right, 0, y));
+            if (table) {
+                const std::int32_t* row = grey.data() + static_cast<std::size_t>(y) * width;
+                table_row(row, row - 1, 1, width, lookup, l);
+                if (y == 0) continue;
+                const std::int32_t* above = row - width;
+                table_row(row, above, 0, width, lookup, u);
+                table_row(row, above - 1, 1, width, lookup, ul);
+                table_row(row, above + 1, 0, width - 1, lookup, ur);
+                continue;
+            }
+            const float* row = image.pixels.data() + static_cast<std::size_t>(y) * width;
+            for (int x = 1; x < width; ++x) l[x] = penalty(row[x], row[x - 1]);
+            if (y == 0) continue;
+            const float* above = row - width;
+            for (int x = 0; x < width; ++x) u[x] = penalty(row[x], above[x]);
+            for (int x = 1; x < width; ++x) ul[x] = penalty(row[x], above[x - 1]);
+            for (int x = 0; x + 1 < width; ++x) ur[x] = penalty(row[x], above[x + 1]);
+        }
+    });
+}
+
+void PenaltyPlanes::rows_for(int step, int y, const std::int16_t* p2[4]) const {
+    if (step > 0) {  // predecessors (x - 1, y), (x - 1, y - 1), (x, y - 1), (x + 1, y - 1)
+        p2[0] = at(left, 0, y);
+        p2[1] = at(up_left, 0, y);
+        p2[2] = at(up, 0, y);
+        p2[3] = at(up_right, 0, y);
+    } else {  // (x + 1, y), (x + 1, y + 1), (x, y + 1), (x - 1, y + 1): the same pairs seen
+              // from the other end
+        p2[0] = at(left, 1, y);
+        p2[1] = at(up_left, 1, y + 1);
+        p2[2] = at(up, 0, y + 1);
+        p2[3] = at(up_right, -1, y + 1);
+    }
+}
+
+void SgmScratch::Buffers::prepare(int w, int h, int lanes_) {
+    lanes = static_cast<std::size_t>(lanes_);
+    width = static_cast<std::size_t>(w);
+    const std::size_t bytes = width * h * lanes * sizeof(std::uint16_t);
+    if (bytes > sum_bytes) {
+        sum.reset();
+        sum = huge_buffer(bytes);
+        sum_bytes = bytes;
+    }
+    if (h > rows) {
+        arrivals = std::make_unique<std::atomic<int>[]>(h);
+        finished = std::make_unique<std::atomic<int>[]>(h);
+        rows = h;
+    }
+    for (int y = 0; y < h; ++y) {
+        arrivals[y].store(0, std::memory_order_relaxed);
+        finished[y].store(0, std::memory_order_relaxed);
+    }
+    for (SweepBuffers& s : sweeps) s.prepare(w, lanes_);
+}
+
+SgmScratch::SgmScratch() : m_buffers(std::make_unique<Buffers>()) {}
+SgmScratch::~SgmScratch() = default;
+
+}  // namespace depthsim::estimators::stereo
