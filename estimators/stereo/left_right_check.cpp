@@ -5,6 +5,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -27,23 +28,44 @@ bool candidate_fails(const int* right_row, int width, int x, int c, double toler
 
 }  // namespace
 
+int left_right_check_row(float* left, const float* right, int width, double tolerance_px) {
+    int removed = 0;
+    for (int x = 0; x < width; ++x) {
+        float& d = left[x];
+        if (!std::isfinite(d)) continue;
+        const int xr = static_cast<int>(std::lround(x - d));
+        const bool inside = xr >= 0 && xr < width;
+        const float dr = inside ? right[xr] : kInf;
+        if (!(std::abs(d - dr) <= tolerance_px)) {
+            d = kInf;
+            ++removed;
+        }
+    }
+    return removed;
+}
+
 int left_right_check(std::vector<float>& left, const std::vector<float>& right, int width,
                      int height, double tolerance_px) {
     int removed = 0;
     for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            float& d = left[static_cast<std::size_t>(y) * width + x];
-            if (!std::isfinite(d)) continue;
-            const int xr = static_cast<int>(std::lround(x - d));
-            const bool inside = xr >= 0 && xr < width;
-            const float dr = inside ? right[static_cast<std::size_t>(y) * width + xr] : kInf;
-            if (!(std::abs(d - dr) <= tolerance_px)) {
-                d = kInf;
-                ++removed;
-            }
-        }
+        const std::size_t i0 = static_cast<std::size_t>(y) * width;
+        removed += left_right_check_row(left.data() + i0, right.data() + i0, width, tolerance_px);
     }
     return removed;
+}
+
+void forward_right_view_row(const int* winner, const double* cost, int width, int* right,
+                            double* best) {
+    std::fill(right, right + width, -1);
+    std::fill(best, best + width, std::numeric_limits<double>::infinity());
+    for (int x = width - 1; x >= 0; --x) {
+        const int d = winner[x];
+        if (d < 0 || x - d < 0) continue;
+        if (cost[x] < best[x - d]) {
+            best[x - d] = cost[x];
+            right[x - d] = d;
+        }
+    }
 }
 
 std::vector<int> forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
@@ -58,23 +80,31 @@ void forward_right_view(const std::vector<int>& winner, const std::vector<double
     const std::size_t n = static_cast<std::size_t>(width) * height;
     DS_CHECK(winner.size() == n && cost.size() == n, "sizes {} {} for {}x{}", winner.size(),
              cost.size(), width, height);
-    right.assign(n, -1);
+    right.resize(n);
     tbb::parallel_for(
         tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
             std::vector<double> best(width);
             for (int y = rows.begin(); y != rows.end(); ++y) {
                 const std::size_t row = static_cast<std::size_t>(y) * width;
-                std::fill(best.begin(), best.end(), std::numeric_limits<double>::infinity());
-                for (int x = width - 1; x >= 0; --x) {
-                    const int d = winner[row + x];
-                    if (d < 0 || x - d < 0) continue;
-                    if (cost[row + x] < best[x - d]) {
-                        best[x - d] = cost[row + x];
-                        right[row + x - d] = d;
-                    }
-                }
+                forward_right_view_row(winner.data() + row, cost.data() + row, width,
+                                       right.data() + row, best.data());
             }
         });
+}
+
+int forward_left_right_check_row(float* left, const int* right, int width, double tolerance_px) {
+    int removed = 0;
+    for (int x = 0; x < width; ++x) {
+        float& d = left[x];
+        if (!std::isfinite(d)) continue;
+        const int lo = static_cast<int>(std::floor(d)), hi = static_cast<int>(std::ceil(d));
+        if (candidate_fails(right, width, x, lo, tolerance_px) &&
+            candidate_fails(right, width, x, hi, tolerance_px)) {
+            d = kInf;
+            ++removed;
+        }
+    }
+    return removed;
 }
 
 int forward_left_right_check(std::vector<float>& left, const std::vector<int>& right, int width,
@@ -82,17 +112,9 @@ int forward_left_right_check(std::vector<float>& left, const std::vector<int>& r
     std::vector<int> removed(static_cast<std::size_t>(height), 0);  // per row: an exact sum
     tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            const int* right_row = right.data() + static_cast<std::size_t>(y) * width;
-            for (int x = 0; x < width; ++x) {
-                float& d = left[static_cast<std::size_t>(y) * width + x];
-                if (!std::isfinite(d)) continue;
-                const int lo = static_cast<int>(std::floor(d)), hi = static_cast<int>(std::ceil(d));
-                if (candidate_fails(right_row, width, x, lo, tolerance_px) &&
-                    candidate_fails(right_row, width, x, hi, tolerance_px)) {
-                    d = kInf;
-                    ++removed[y];
-                }
-            }
+            const std::size_t i0 = static_cast<std::size_t>(y) * width;
+            removed[y] = forward_left_right_check_row(left.data() + i0, right.data() + i0, width,
+                                                      tolerance_px);
         }
     });
     return std::accumulate(removed.begin(), removed.end(), 0);

@@ -39,6 +39,13 @@ std::vector<int> forward_right_view(const std::vector<int>& winner, const std::v
 void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
                         int width, int height, std::vector<int>& right);
 
+/// One row of each, for a caller that checks rows as they become ready: the same results.
+/// forward_right_view_row needs `best`, width doubles of scratch.
+int left_right_check_row(float* left, const float* right, int width, double tolerance_px);
+void forward_right_view_row(const int* winner, const double* cost, int width, int* right,
+                            double* best);
+int forward_left_right_check_row(float* left, const int* right, int width, double tolerance_px);
+
 /// Sets to +inf the left disparities that fail the forward check against `right` (from
 /// forward_right_view); returns how many it removed.
 int forward_left_right_check(std::vector<float>& left, const std::vector<int>& right, int width,

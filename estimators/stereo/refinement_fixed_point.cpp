@@ -211,47 +211,57 @@ bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPoi
     return hi - lo <= kFixedPointRange && lo >= -kFixedPointLimit && hi <= kFixedPointLimit;
 }
 
-void refine_fixed_point(std::vector<float>& disparity, const GreyImage& left,
-                        const GreyImage& right, const FixedPointRange& range, int window,
-                        bool zero_mean, Subpixel fit, FixedPointScratch& scratch,
-                        SimdLevel level) {
-    const int span = static_cast<int>(std::ceil((range.maximum - range.minimum) * kFixedPointScale)) + 1;
-    const int w = left.width, h = left.height, radius = window / 2;
-    const int chunks = (window + kLanes - 1) / kLanes;
+FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right,
+                                   const FixedPointRange& range, int window, bool zero_mean,
+                                   Subpixel fit, FixedPointScratch& scratch, SimdLevel level) {
+    FixedPointPlan plan;
+    plan.scratch = &scratch;
+    plan.width = left.width;
+    plan.height = left.height;
+    plan.radius = window / 2;
+    plan.chunks = (window + kLanes - 1) / kLanes;
     // The chunks read columns x - radius - (k + 1) >= -radius (refined pixels have x - k - 1
     // >= 0) to x - radius + 16 chunks - 1 of both images, the running sums up to w + radius.
-    const int pad = radius + kLanes * chunks;
-    quantise_padded(left, pad, scratch.left);
-    quantise_padded(right, pad, scratch.right);
+    plan.pad = plan.radius + kLanes * plan.chunks;
+    plan.zero_mean = zero_mean;
+    plan.fit = fit;
+    plan.level = level;
+    quantise_padded(left, plan.pad, scratch.left);
+    quantise_padded(right, plan.pad, scratch.right);
     if (zero_mean) {
-        window_sums(scratch.left, w, h, pad, radius, scratch.sum_left);
-        window_sums(scratch.right, w, h, pad, radius, scratch.sum_right);
+        window_sums(scratch.left, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_left);
+        window_sums(scratch.right, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_right);
     }
-    const std::size_t stride = static_cast<std::size_t>(w) + 2 * pad;
     // Every |l - r - offset| <= 2 * span units (|offset| <= span, the mean difference).
-    const int flush = std::max(1, 32767 / std::max(1, 2 * span));
-    const auto row_fn = level == SimdLevel::kScalar ? refine_row_scalar : refine_row_avx2;
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, h - 1);
-            const std::size_t i0 = static_cast<std::size_t>(y) * w;
-            const FixedRow row{scratch.left.data() + pad,
-                               scratch.right.data() + pad,
-                               stride,
-                               zero_mean ? scratch.sum_left.data() + i0 : nullptr,
-                               zero_mean ? scratch.sum_right.data() + i0 : nullptr,
-                               w,
-                               y0,
-                               y1 - y0 + 1,
-                               radius,
-                               chunks,
-                               1.0 / ((y1 - y0 + 1) * (2.0 * radius + 1)),
-                               flush,
-                               zero_mean,
-                               fit};
-            row_fn(row, disparity.data() + i0);
-        }
-    });
+    const int span = static_cast<int>(std::ceil((range.maximum - range.minimum) * kFixedPointScale)) + 1;
+    plan.flush = std::max(1, 32767 / std::max(1, 2 * span));
+    return plan;
+}
+
+void refine_fixed_point_row(const FixedPointPlan& plan, int y, float* disparity) {
+    const FixedPointScratch& scratch = *plan.scratch;
+    const int w = plan.width, h = plan.height, radius = plan.radius;
+    const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, h - 1);
+    const std::size_t i0 = static_cast<std::size_t>(y) * w;
+    const FixedRow row{scratch.left.data() + plan.pad,
+                       scratch.right.data() + plan.pad,
+                       static_cast<std::size_t>(w) + 2 * plan.pad,
+                       plan.zero_mean ? scratch.sum_left.data() + i0 : nullptr,
+                       plan.zero_mean ? scratch.sum_right.data() + i0 : nullptr,
+                       w,
+                       y0,
+                       y1 - y0 + 1,
+                       radius,
+                       plan.chunks,
+                       1.0 / ((y1 - y0 + 1) * (2.0 * radius + 1)),
+                       plan.flush,
+                       plan.zero_mean,
+                       plan.fit};
+    if (plan.level == SimdLevel::kScalar) {
+        refine_row_scalar(row, disparity);
+    } else {
+        refine_row_avx2(row, disparity);
+    }
 }
 
 }  // namespace depthsim::estimators::stereo

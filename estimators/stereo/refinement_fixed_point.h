@@ -44,11 +44,22 @@ struct FixedPointRange {
 /// finite.
 bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range);
 
-/// refine_on_images for SAD (zero_mean false) or ZSAD (true) in fixed point; the images
-/// must pass fixed_point_applies with `range`.
-void refine_fixed_point(std::vector<float>& disparity, const GreyImage& left,
-                        const GreyImage& right, const FixedPointRange& range, int window,
-                        bool zero_mean, Subpixel fit, FixedPointScratch& scratch,
-                        SimdLevel level);
+/// The fixed-point refinement of one frame, prepared (images quantised, window sums).
+struct FixedPointPlan {
+    const FixedPointScratch* scratch = nullptr;
+    int width = 0, height = 0, radius = 0, chunks = 0, pad = 0, flush = 1;
+    bool zero_mean = false;
+    Subpixel fit = Subpixel::kEquiangular;
+    SimdLevel level = SimdLevel::kScalar;
+};
+
+/// Prepares refine_on_images for SAD (zero_mean false) or ZSAD (true) in fixed point, in
+/// `scratch`; the images must pass fixed_point_applies with `range`.
+FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right,
+                                   const FixedPointRange& range, int window, bool zero_mean,
+                                   Subpixel fit, FixedPointScratch& scratch, SimdLevel level);
+
+/// Refines row y (`disparity`: its width values) in place.
+void refine_fixed_point_row(const FixedPointPlan& plan, int y, float* disparity);
 
 }  // namespace depthsim::estimators::stereo

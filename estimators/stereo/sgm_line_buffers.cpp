@@ -2,6 +2,7 @@
 
 #include "estimators/stereo/sgm_line_buffers.h"
 
+#include <immintrin.h>
 #include <sys/mman.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -69,63 +70,66 @@ void load_cost_row(const CostRowFn& costs, const SgmProblem& problem, int lanes,
 
 namespace {
 
-// Whether every pixel is an integer grey level 0 .. 255 (8-bit images): then P2 is a table
-// lookup of |a - b|.
-bool integer_grey(const GreyImage& image) {
-    for (const float v : image.pixels) {
-        if (!(v >= 0.0f && v <= 255.0f) || v != static_cast<float>(static_cast<int>(v))) return false;
+// GCC 12's AVX-512 headers trip its own uninitialised-value warnings (the "undefined"
+// pass-through operand of the unmasked intrinsics).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// One plane row, out[x] = P2 between a[x] and b[x] for x in [begin, end), 8 at a time in
+// double: the operations of Penalty::compute in the same order (|a - b| in float, then
+// p2 g / (g + step), rounded to nearest even, at least P1), so the same bits; maxpd returns
+// its second operand (P1) for a NaN step, as std::max(P1, NaN) does.
+__attribute__((target("avx512f,avx512vl"))) void penalty_row_avx512(const float* a, const float* b, int begin,
+                                                          int end, const SgmParams& params,
+                                                          std::int16_t* out) {
+    const __m512d p2g = _mm512_set1_pd(params.p2 * params.p2_gradient);
+    const __m512d g = _mm512_set1_pd(params.p2_gradient);
+    const __m512d p1 = _mm512_set1_pd(params.p1);
+    int x = begin;
+    for (; x + 8 <= end; x += 8) {
+        const __m256 step = _mm256_andnot_ps(_mm256_set1_ps(-0.0f),
+                                             _mm256_sub_ps(_mm256_loadu_ps(a + x), _mm256_loadu_ps(b + x)));
+        const __m512d q = _mm512_div_pd(p2g, _mm512_add_pd(g, _mm512_cvtps_pd(step)));
+        const __m512d r = _mm512_max_pd(_mm512_roundscale_pd(q, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC), p1);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), _mm256_cvtepi32_epi16(_mm512_cvtpd_epi32(r)));
     }
-    return true;
+    const Penalty penalty(params);
+    for (; x < end; ++x) out[x] = penalty(a[x], b[x]);
 }
+#pragma GCC diagnostic pop
 
-// One plane row: out[x] = P2 between a[x] and b[x], for x in [begin, end).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void table_row(
-    const std::int32_t* a, const std::int32_t* b, int begin, int end, const std::int16_t* table,
-    std::int16_t* out) {
-    for (int x = begin; x < end; ++x) {
-        const int d = a[x] - b[x];
-        out[x] = table[d < 0 ? -d : d];
+void penalty_row(const Penalty& penalty, const SgmParams& params, bool avx512, const float* a,
+                 const float* b, int begin, int end, std::int16_t* out) {
+    if (avx512) {
+        penalty_row_avx512(a, b, begin, end, params, out);
+        return;
     }
+    for (int x = begin; x < end; ++x) out[x] = penalty(a[x], b[x]);
 }
 
 }  // namespace
 
-void PenaltyPlanes::compute(const Penalty& penalty, const GreyImage& image) {
+void PenaltyPlanes::compute(const SgmParams& params, const GreyImage& image) {
+    const Penalty penalty(params);
     width = image.width;
     height = image.height;
     const std::size_t n = static_cast<std::size_t>(width + 2) * (height + 2);
     for (auto* plane : {&left, &up, &up_left, &up_right}) plane->assign(n, penalty.constant());
     if (!penalty.adaptive()) return;
-    const bool table = integer_grey(image);
-    std::int16_t lookup[256];
-    if (table) {
-        for (int d = 0; d < 256; ++d) lookup[d] = penalty(static_cast<float>(d), 0.0f);
-        grey.resize(image.pixels.size());
-        for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<std::int32_t>(image.pixels[i]);
-    }
+    static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
     tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             auto* l = const_cast<std::int16_t*>(at(left, 0, y));
             auto* u = const_cast<std::int16_t*>(at(up, 0, y));
             auto* ul = const_cast<std::int16_t*>(at(up_left, 0, y));
             auto* ur = const_cast<std::int16_t*>(at(up_right, 0, y));
-            if (table) {
-                const std::int32_t* row = grey.data() + static_cast<std::size_t>(y) * width;
-                table_row(row, row - 1, 1, width, lookup, l);
-                if (y == 0) continue;
-                const std::int32_t* above = row - width;
-                table_row(row, above, 0, width, lookup, u);
-                table_row(row, above - 1, 1, width, lookup, ul);
-                table_row(row, above + 1, 0, width - 1, lookup, ur);
-                continue;
-            }
             const float* row = image.pixels.data() + static_cast<std::size_t>(y) * width;
-            for (int x = 1; x < width; ++x) l[x] = penalty(row[x], row[x - 1]);
+            penalty_row(penalty, params, avx512, row, row - 1, 1, width, l);
             if (y == 0) continue;
             const float* above = row - width;
-            for (int x = 0; x < width; ++x) u[x] = penalty(row[x], above[x]);
-            for (int x = 1; x < width; ++x) ul[x] = penalty(row[x], above[x - 1]);
-            for (int x = 0; x + 1 < width; ++x) ur[x] = penalty(row[x], above[x + 1]);
+            penalty_row(penalty, params, avx512, row, above, 0, width, u);
+            penalty_row(penalty, params, avx512, row, above - 1, 1, width, ul);
+            penalty_row(penalty, params, avx512, row, above + 1, 0, width - 1, ur);
         }
     });
 }

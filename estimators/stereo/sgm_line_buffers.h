@@ -104,9 +104,8 @@ struct PenaltyPlanes {
     int height = 0;
     /// Between (x, y) and (x - 1, y), (x, y - 1), (x - 1, y - 1), (x + 1, y - 1).
     std::vector<std::int16_t> left, up, up_left, up_right;
-    std::vector<std::int32_t> grey;  // scratch: an 8-bit image as integers
 
-    void compute(const Penalty& penalty, const GreyImage& image);
+    void compute(const SgmParams& params, const GreyImage& image);
 
     /// Pointer to (x, y) of `plane` (x in [-1, w], y in [-1, h]).
     const std::int16_t* at(const std::vector<std::int16_t>& plane, int x, int y) const {

@@ -61,7 +61,7 @@ void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
     SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
     SweepBuffers& state = buffers.sweeps[0];  // the paths from above: previous and current row
     state.prepare(w, lanes);
-    buffers.penalties.compute(Penalty(params), left);
+    buffers.penalties.compute(params, left);
     buffers.slots.resize(kRowsInFlight);
     for (PassSlot& slot : buffers.slots) slot.prepare(w, lanes);
     // Lanes 0 .. lanes - 1 zero between sentinels: the predecessor of a path entering.

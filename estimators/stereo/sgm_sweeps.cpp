@@ -93,7 +93,7 @@ void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage
     SgmScratch local;
     SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
     buffers.prepare(problem.width, problem.height, lanes);
-    buffers.penalties.compute(Penalty(params), left);
+    buffers.penalties.compute(params, left);
     LineSweep down(problem, costs, params, 1, kernel, buffers, buffers.sweeps[0]);
     LineSweep up(problem, costs, params, -1, kernel, buffers, buffers.sweeps[1]);
     tbb::parallel_invoke([&] { down.run(on_row); }, [&] { up.run(on_row); });

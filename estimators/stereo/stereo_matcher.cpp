@@ -38,6 +38,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numeric>
 #include <utility>
 
 namespace depthsim::estimators::stereo {
@@ -122,7 +123,9 @@ struct StereoBuffers {
     std::vector<float> padded_l, padded_r;        // census scratch
     LrInputs lr;
     std::vector<int> right_forward;
+    std::vector<int> rejected;                    // per row, by the left-right check
     RefinementScratch refinement;
+    RefinementPlan plan;
     SgmScratch sgm;
 };
 
@@ -149,34 +152,52 @@ void size_lr(LrInputs& lr, int w, int h, const StereoOptions& o) {
     if (diagonal_check(o)) lr.right_view.resize(n);
 }
 
-// Sub-pixel refinement on the images (when refine_window > 0), the left-right check and
-// filling on the selected disparities in `result` (integer winners, or already fitted on the
-// costs when refine_window is 0).
-void finish_map(StereoResult& result, StereoBuffers& b, const GreyImage& left,
-                const GreyImage& right, const StereoOptions& o) {
-    const LrInputs& lr = b.lr;
-    if (forward_check(o)) {
-        forward_right_view(lr.winner, lr.winner_cost, result.width, result.height, b.right_forward);
+bool refine_on_images_enabled(const StereoOptions& o) {
+    return *o.subpixel != Subpixel::kNone && *o.refine_window > 0;
+}
+
+// What finish_row needs prepared for a frame: the refinement's images, the per-row counts.
+void prepare_finish(StereoBuffers& b, const GreyImage& left, const GreyImage& right,
+                    const StereoOptions& o) {
+    if (refine_on_images_enabled(o)) {
+        b.plan.prepare(left, right, *o.refine_window, *o.refine_cost, *o.subpixel, b.refinement);
     }
-    if (*o.subpixel != Subpixel::kNone && *o.refine_window > 0) {
-        refine_on_images(result.disparity, left, right, *o.refine_window, *o.refine_cost,
-                         *o.subpixel, &b.refinement);
-    }
+    b.rejected.assign(static_cast<std::size_t>(left.height), 0);
+    if (forward_check(o)) b.right_forward.resize(left.pixels.size());
+}
+
+// Row y once it is selected: the sub-pixel refinement on the images (when refine_window > 0;
+// otherwise the selection has fitted on the costs), the left-right check, the valid mask.
+// Rows are independent (the forward check's right view of row y comes from row y's
+// winners), so each runs as soon as its selection is done, on the selecting thread.
+void finish_row(int y, StereoResult& result, StereoBuffers& b, const StereoOptions& o) {
+    const int w = result.width;
+    const std::size_t i0 = static_cast<std::size_t>(y) * w;
+    float* d = result.disparity.data() + i0;
     if (forward_check(o)) {
-        result.lr_rejected = forward_left_right_check(result.disparity, b.right_forward,
-                                                      result.width, result.height,
-                                                      o.lr_tolerance_px);
+        thread_local std::vector<double> best;
+        best.resize(static_cast<std::size_t>(w));
+        forward_right_view_row(b.lr.winner.data() + i0, b.lr.winner_cost.data() + i0, w,
+                               b.right_forward.data() + i0, best.data());
+    }
+    if (refine_on_images_enabled(o)) b.plan.refine_row(y, d);
+    if (forward_check(o)) {
+        b.rejected[y] = forward_left_right_check_row(d, b.right_forward.data() + i0, w, o.lr_tolerance_px);
     } else if (diagonal_check(o)) {
-        result.lr_rejected = left_right_check(result.disparity, lr.right_view, result.width,
-                                              result.height, o.lr_tolerance_px);
+        b.rejected[y] = left_right_check_row(d, b.lr.right_view.data() + i0, w, o.lr_tolerance_px);
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, result.disparity.size(), 1 << 14),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-        for (std::size_t i = range.begin(); i != range.end(); ++i) {
-            result.valid[i] = std::isfinite(result.disparity[i]) ? 1 : 0;
-            if (!result.valid[i]) result.confidence[i] = 0.0f;
-        }
-    });
+    std::uint8_t* valid = result.valid.data() + i0;
+    float* confidence = result.confidence.data() + i0;
+    for (int x = 0; x < w; ++x) {
+        valid[x] = std::isfinite(d[x]) ? 1 : 0;
+        if (!valid[x]) confidence[x] = 0.0f;
+    }
+}
+
+// After every row: the check's count, and filling (which needs the whole map).
+void finish_map(StereoResult& result, StereoBuffers& b, const GreyImage& left,
+                const StereoOptions& o) {
+    result.lr_rejected = std::accumulate(b.rejected.begin(), b.rejected.end(), 0);
     if (o.fill) {
         result.filled = static_cast<int>(std::count(result.valid.begin(), result.valid.end(), 0));
         fill_occlusions(result.disparity, left, o.fill_options);
@@ -212,14 +233,16 @@ void finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& rig
             const StereoOptions& o, StereoBuffers& b, StereoResult& result) {
     size_result(result, volume.width, volume.height);
     size_lr(b.lr, volume.width, volume.height, o);
+    prepare_finish(b, left, right, o);
     const std::size_t stride = static_cast<std::size_t>(volume.disparities);
     tbb::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             select_rows(volume.at(0, y), stride, y, o, result, b.lr);
+            finish_row(y, result, b, o);
         }
     });
-    finish_map(result, b, left, right, o);
+    finish_map(result, b, left, o);
 }
 
 // SGM with line buffers (sgm_sweeps.h): census costs computed per row from the census codes
@@ -234,12 +257,14 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     if (census) {
         tbb::parallel_invoke(
             [&] { census_transform(left, o.census_width, o.census_height, b.codes_l, b.padded_l); },
-            [&] { census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r); });
+            [&] { census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r); },
+            [&] { prepare_finish(b, left, right, o); });
         max_cost = o.census_width * o.census_height - 1;
     } else {
         const auto truncation = static_cast<std::uint16_t>(std::ceil(o.truncation));
         volume = quantise(pixel_cost(left, right, o), 1.0f, truncation);
         max_cost = truncation;
+        prepare_finish(b, left, right, o);
     }
     const CostRowFn costs = [&](int y, std::uint16_t* row, std::size_t stride) {
         const std::size_t i = static_cast<std::size_t>(y) * w;
@@ -253,6 +278,7 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     size_lr(b.lr, w, h, o);
     const SumRowFn select = [&](int y, const std::uint16_t* row, std::size_t stride) {
         select_rows(row, stride, y, o, result, b.lr);
+        finish_row(y, result, b, o);
     };
     const SgmParams params{*o.p1, *o.p2, o.p2_gradient};
     if (*o.paths == 5) {
@@ -260,7 +286,7 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     } else {
         sgm_rows({w, h, nd, max_cost}, costs, left, params, select, &b.sgm);
     }
-    finish_map(result, b, left, right, o);
+    finish_map(result, b, left, o);
 }
 
 void run_pipeline(const GreyImage& left, const GreyImage& right, const StereoOptions& o,

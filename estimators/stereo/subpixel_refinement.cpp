@@ -352,54 +352,77 @@ void refine_rows(const RowJob& job, float* disparity, Subpixel fit, SimdLevel le
 
 }  // namespace
 
+void RefinementPlan::prepare(const GreyImage& left, const GreyImage& right, int window,
+                             RefinementCost cost, Subpixel fit, RefinementScratch& scratch,
+                             SimdLevel level) {
+    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
+             "SIMD level {} not supported by this CPU", static_cast<int>(level));
+    DS_CHECK(window >= 1 && window % 2 == 1 && left.width == right.width && left.height == right.height,
+             "window {} images {}x{} {}x{}", window, left.width, left.height, right.width, right.height);
+    m_scratch = &scratch;
+    m_cost = cost;
+    m_fit = fit;
+    m_level = level;
+    m_width = left.width;
+    m_height = left.height;
+    m_radius = window / 2;
+    FixedPointRange range;
+    m_fixed = (cost == RefinementCost::kSad || cost == RefinementCost::kZsad) &&
+              fixed_point_applies(left, right, range);
+    if (m_fixed) {
+        m_fixed_plan = prepare_fixed_point(left, right, range, window, cost == RefinementCost::kZsad,
+                                           fit, scratch.fixed, level);
+        return;
+    }
+    m_chunks = (window + kLanes - 1) / kLanes;
+    // The chunks read columns x - radius - (k + 1) >= -radius (refined pixels have x - k - 1
+    // >= 0) to x - radius + 16 chunks - 1 of both images, the running means up to w + radius.
+    m_pad = m_radius + kLanes * m_chunks;
+    pad_columns(left, m_pad, scratch.left);
+    pad_columns(right, m_pad, scratch.right);
+    if (cost == RefinementCost::kZsad || cost == RefinementCost::kZncc) {
+        window_means(scratch.left, m_width, m_height, m_pad, m_radius, scratch.mean_left);
+        window_means(scratch.right, m_width, m_height, m_pad, m_radius, scratch.mean_right);
+    }
+}
+
+void RefinementPlan::refine_row(int y, float* disparity) const {
+    if (m_fixed) {
+        refine_fixed_point_row(m_fixed_plan, y, disparity);
+        return;
+    }
+    const bool zero_mean = m_cost == RefinementCost::kZsad || m_cost == RefinementCost::kZncc;
+    const int y0 = std::max(y - m_radius, 0), y1 = std::min(y + m_radius, m_height - 1);
+    const std::size_t i0 = static_cast<std::size_t>(y) * m_width;
+    const RefinementScratch& b = *m_scratch;
+    const RowJob job{b.left.data() + m_pad,
+                     b.right.data() + m_pad,
+                     static_cast<std::size_t>(m_width) + 2 * m_pad,
+                     zero_mean ? b.mean_left.data() + i0 : nullptr,
+                     zero_mean ? b.mean_right.data() + i0 : nullptr,
+                     m_width,
+                     y0,
+                     y1 - y0 + 1,
+                     m_radius,
+                     m_chunks};
+    switch (m_cost) {
+        case RefinementCost::kSad: refine_rows<RefinementCost::kSad>(job, disparity, m_fit, m_level); break;
+        case RefinementCost::kSsd: refine_rows<RefinementCost::kSsd>(job, disparity, m_fit, m_level); break;
+        case RefinementCost::kZsad: refine_rows<RefinementCost::kZsad>(job, disparity, m_fit, m_level); break;
+        case RefinementCost::kZncc: refine_rows<RefinementCost::kZncc>(job, disparity, m_fit, m_level); break;
+    }
+}
+
 void refine_on_images(std::vector<float>& disparity, const GreyImage& left, const GreyImage& right,
                       int window, RefinementCost cost, Subpixel fit, RefinementScratch* scratch,
                       SimdLevel level) {
-    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
-             "SIMD level {} not supported by this CPU", static_cast<int>(level));
     RefinementScratch local;
-    RefinementScratch& buffers = scratch != nullptr ? *scratch : local;
-    FixedPointRange range;
-    if ((cost == RefinementCost::kSad || cost == RefinementCost::kZsad) &&
-        fixed_point_applies(left, right, range)) {
-        refine_fixed_point(disparity, left, right, range, window, cost == RefinementCost::kZsad,
-                           fit, buffers.fixed, level);
-        return;
-    }
-    const int w = left.width, h = left.height, radius = window / 2;
-    const int chunks = (window + kLanes - 1) / kLanes;
-    // The chunks read columns x - radius - (k + 1) >= -radius (refined pixels have x - k - 1
-    // >= 0) to x - radius + 16 chunks - 1 of both images, the running means up to w + radius.
-    const int pad = radius + kLanes * chunks;
-    pad_columns(left, pad, buffers.left);
-    pad_columns(right, pad, buffers.right);
-    const bool zero_mean = cost == RefinementCost::kZsad || cost == RefinementCost::kZncc;
-    if (zero_mean) {
-        window_means(buffers.left, w, h, pad, radius, buffers.mean_left);
-        window_means(buffers.right, w, h, pad, radius, buffers.mean_right);
-    }
-    const std::size_t stride = static_cast<std::size_t>(w) + 2 * pad;
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+    RefinementPlan plan;
+    plan.prepare(left, right, window, cost, fit, scratch != nullptr ? *scratch : local, level);
+    const int w = left.width;
+    tbb::parallel_for(tbb::blocked_range<int>(0, left.height, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, h - 1);
-            const std::size_t i0 = static_cast<std::size_t>(y) * w;
-            RowJob job{buffers.left.data() + pad,
-                       buffers.right.data() + pad,
-                       stride,
-                       zero_mean ? buffers.mean_left.data() + i0 : nullptr,
-                       zero_mean ? buffers.mean_right.data() + i0 : nullptr,
-                       w,
-                       y0,
-                       y1 - y0 + 1,
-                       radius,
-                       chunks};
-            float* row = disparity.data() + i0;
-            switch (cost) {
-                case RefinementCost::kSad: refine_rows<RefinementCost::kSad>(job, row, fit, level); break;
-                case RefinementCost::kSsd: refine_rows<RefinementCost::kSsd>(job, row, fit, level); break;
-                case RefinementCost::kZsad: refine_rows<RefinementCost::kZsad>(job, row, fit, level); break;
-                case RefinementCost::kZncc: refine_rows<RefinementCost::kZncc>(job, row, fit, level); break;
-            }
+            plan.refine_row(y, disparity.data() + static_cast<std::size_t>(y) * w);
         }
     });
 }

@@ -39,6 +39,27 @@ struct RefinementScratch {
     FixedPointScratch fixed;
 };
 
+/// refine_on_images in two steps, for a caller that refines rows as they become ready:
+/// prepare() once per frame (the padded images and window means, or the fixed-point images
+/// and sums, in `scratch`, which must outlive the plan), then refine_row() for each row, from
+/// any threads (rows are independent). The same bits as refine_on_images.
+class RefinementPlan {
+  public:
+    void prepare(const GreyImage& left, const GreyImage& right, int window, RefinementCost cost,
+                 Subpixel fit, RefinementScratch& scratch, SimdLevel level = best_simd_level());
+    /// Refines the `width` disparities of row y in place.
+    void refine_row(int y, float* disparity) const;
+
+  private:
+    const RefinementScratch* m_scratch = nullptr;
+    RefinementCost m_cost = RefinementCost::kZsad;
+    Subpixel m_fit = Subpixel::kEquiangular;
+    SimdLevel m_level = SimdLevel::kScalar;
+    int m_width = 0, m_height = 0, m_radius = 0, m_chunks = 0, m_pad = 0;
+    bool m_fixed = false;
+    FixedPointPlan m_fixed_plan;
+};
+
 /// The name used by the CLI and the sidecar ("sad", "ssd", "zsad", "zncc").
 std::string to_string(RefinementCost cost);
 
