@@ -228,8 +228,8 @@ void add_stereo_subcommand(CLI::App& estimate, int& exit_code) {
     cmd->add_option("--sigma", a->sigma, "bm gaussian sigma, px (default window / 4)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--truncation", a->truncation, "AD/BT truncation, grey levels")->capture_default_str();
-    a->p1_opt = cmd->add_option("--p1", a->p1, "sgm P1 (census 8, ad/bt 4)");
-    a->p2_opt = cmd->add_option("--p2", a->p2, "sgm P2 (census 96, ad/bt 48)");
+    a->p1_opt = cmd->add_option("--p1", a->p1, "sgm P1 (census 8, with --paths 5 16; ad/bt 4)");
+    a->p2_opt = cmd->add_option("--p2", a->p2, "sgm P2 (census 96, with --paths 5 160; ad/bt 48)");
     cmd->add_option("--p2-gradient", a->p2_gradient,
                     "sgm: P2 G / (G + |dI|) along paths, grey levels (0: constant P2)")
         ->capture_default_str();

@@ -52,8 +52,8 @@ struct StereoOptions {
     Aggregation aggregation = Aggregation::kBox;  ///< bm only
     double gaussian_sigma_px = 0.0;               ///< bm gaussian; 0: window / 4
     float truncation = 40.0f;                     ///< AD/BT truncation, grey levels
-    std::optional<int> p1;                        ///< sgm; default 8 (census), 4 (ad/bt)
-    std::optional<int> p2;                        ///< sgm; default 96 (census), 48 (ad/bt)
+    std::optional<int> p1;  ///< sgm; default 8 (census; 16 with 5 paths), 4 (ad/bt)
+    std::optional<int> p2;  ///< sgm; default 96 (census; 160 with 5 paths), 48 (ad/bt)
     double p2_gradient = 10.0;                    ///< sgm; see SgmParams (0: constant P2)
     /// sgm: 8 paths in two sweeps (sgm_sweeps.h, default) or 5 in one pass from the top
     /// (sgm_single_pass.h); other methods: not used (refused).

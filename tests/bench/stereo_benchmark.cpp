@@ -9,7 +9,8 @@
 //   depthsim sgm    the default: 8 paths in two sweeps, the 13x13 zero-mean SAD sub-pixel
 //                   step on the images
 //   depthsim sgm5   the fast profile (--paths 5 --refine-window 0): 5 paths in one pass from
-//                   the top (no S volume), the sub-pixel fit on the aggregated costs
+//                   the top (no S volume, census P1/P2 16/160), the sub-pixel fit on the
+//                   aggregated costs
 //
 // Each runs as a StereoMatcher, which keeps its buffers from frame to frame (as OpenCV's
 // matcher object keeps its own); an untimed first run allocates them.
@@ -108,8 +109,9 @@ void print_comparison(const std::vector<Row>& rows) {
         if (ours.name.rfind("depthsim", 0) != 0) continue;
         for (const Row& ref : rows) {
             if (ref.name.rfind("opencv", 0) != 0 || ref.threads != ours.threads) continue;
-            std::printf("  %-5s/%-10s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
-                        ours.name.substr(9).c_str(), ref.name.substr(7).c_str(), ours.threads,
+            const std::string pair = ours.name.substr(9) + "/" + ref.name.substr(7);
+            std::printf("  %-16s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
+                        pair.c_str(), ours.threads,
                         ours.timing.median_ms / ref.timing.median_ms, ours.timing.median_ms,
                         ref.timing.median_ms, 100 * ours.bad1, 100 * ref.bad1,
                         ours.timing.median_ms < ref.timing.median_ms && ours.bad1 < ref.bad1

@@ -61,16 +61,32 @@ void expect_no_worse_than_sgbm(const RenderedPair& p) {
     }
 }
 
+// The fast profile (--paths 5 --refine-window 0): no support from below a pixel and the fit
+// on the census costs. It is not as good as SGBM on these scenes (see the measurements
+// below); the bound guards against it getting worse.
+double fast_profile_bad1(const RenderedPair& p) {
+    st::StereoOptions fast;
+    fast.paths = 5;
+    fast.refine_window = 0;
+    return st::score_disparity(ours(p, fast).disparity, p.truth, p.nonocc).bad_1;
+}
+
 TEST(StereoRendered, SgmNoWorseThanSgbmOnASphereBeforeAWall) {
     // A textured wall at 2 m, a textured sphere at 0.9 m (a curved surface, occlusions and a
     // depth edge of 11 px). Measured bad-1: ours 3.75%; SGBM 5.29% (bs 3), 4.35% (5), 3.93% (7).
-    expect_no_worse_than_sgbm(render(sphere_and_wall(), 16));
+    const RenderedPair p = render(sphere_and_wall(), 16);
+    expect_no_worse_than_sgbm(p);
+    // Measured 4.40%: between SGBM's blockSize 5 and 3.
+    EXPECT_LT(fast_profile_bad1(p), 0.05);
 }
 
 TEST(StereoRendered, SgmNoWorseThanSgbmOnBoxesBeforeAWall) {
     // Slanted faces, two depth layers and thin occluded strips. Measured bad-1: ours 2.69%;
     // SGBM 3.07% (bs 3), 3.15% (5), 2.97% (7).
-    expect_no_worse_than_sgbm(render(boxes_and_wall(), 16));
+    const RenderedPair p = render(boxes_and_wall(), 16);
+    expect_no_worse_than_sgbm(p);
+    // Measured 3.02%: between SGBM's blockSize 7 and 3.
+    EXPECT_LT(fast_profile_bad1(p), 0.035);
 }
 
 }  // namespace
