@@ -5,13 +5,15 @@
 //   method  cost (default)                 aggregation
 //   bm      sad | ncc | census (sad)       box (or Gaussian) over `window`
 //   asw     ad | bt (bt)                   adaptive support weights over `window`
-//   sgm     census | bt | ad (census)      8-path SGM (costs in integers: census Hamming
-//                                          distances; AD/BT rounded grey levels)
+//   sgm     census | bt | ad (census)      8-path SGM in two sweeps, or 5 paths in one pass
+//                                          (costs in integers: census Hamming distances;
+//                                          AD/BT rounded grey levels)
 //
 // Costs are on grey images in grey levels (see cost_volume.h). The left-right check's right
 // view is, by default, the left view's integer winners mapped across (as OpenCV's
 // StereoSGBM), or the right view's own WTA along the volume's diagonals
-// (left_right_check.h).
+// (left_right_check.h). SGM finishes each row (selection, refinement, check) as soon as
+// its path sums are complete.
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
@@ -36,7 +38,8 @@ enum class LrMode { kForward, kDiagonal };
 /// The window cost of the sub-pixel step on the images when none is given.
 inline constexpr RefinementCost kDefaultRefineCost = RefinementCost::kZsad;
 /// sgm's default refinement window, px: wide enough to average the per-pixel noise of
-/// rendered views (see stereo_matcher.cpp), ~5% of SGM's time at 640 x 480, 64 disparities.
+/// rendered views (see stereo_matcher.cpp); about a fifth of the default SGM's time at
+/// 640 x 480, 64 disparities (the fixed-point path, refinement_fixed_point.h).
 inline constexpr int kSgmRefineWindow = 13;
 
 /// Every option of the pipeline. Unset optionals take the method's default.
