@@ -32,9 +32,8 @@ struct PixelRefs {
     std::uint16_t* sum_out;
 };
 
-// `horiz` (the path along the row) alternates between the two scratch slots; its
-// predecessor for ix = 0 is a zero slot (the row's first horizontal slot; kPaths == 1 has
-// no row buffers).
+// `horiz` (the path along the row) alternates between its two scratch slots; the
+// predecessor of the row's first pixel is `zero` (all-zero lanes: the path starts there).
 template <int kPaths>
 inline PixelRefs pixel_refs(const PathRow& r, int ix, std::int16_t horiz_min) {
     PixelRefs p;
