@@ -82,6 +82,38 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_
     }
     return w;
 }
+// The same for 64 < n <= 128: four vectors, each loaded once.
+__attribute__((target("avx512bw"))) Winner find_winner_avx512_128(const std::uint16_t* c, int n) {
+    const __m512i ones = _mm512_set1_epi16(-1);
+    __mmask32 live[4];
+    __m512i v[4];
+    for (int j = 0; j < 4; ++j) {
+        const int rest = n - 32 * j;
+        live[j] = rest >= 32 ? ~__mmask32{0} : rest > 0 ? (__mmask32{1} << rest) - 1 : 0;
+        v[j] = live[j] != 0 ? _mm512_mask_loadu_epi16(ones, live[j], c + 32 * j) : ones;
+    }
+    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(
+        hmin_u16(_mm512_min_epu16(_mm512_min_epu16(v[0], v[1]), _mm512_min_epu16(v[2], v[3])))));
+    Winner w;
+    for (int j = 0; j < 4; ++j) {
+        const __mmask32 eq = _mm512_mask_cmpeq_epu16_mask(live[j], v[j], lowest);
+        if (eq != 0) {
+            w.best = 32 * j + __builtin_ctz(eq);
+            break;
+        }
+    }
+    // The lanes best - 1 .. best + 1 are left out of the second minimum.
+    __mmask32 keep[4] = {live[0], live[1], live[2], live[3]};
+    for (int t = w.best - 1; t <= w.best + 1; ++t) {
+        if (t >= 0 && t < 128) keep[t / 32] &= ~(__mmask32{1} << (t % 32));
+    }
+    if ((keep[0] | keep[1] | keep[2] | keep[3]) != 0) {
+        __m512i m = ones;
+        for (int j = 0; j < 4; ++j) m = _mm512_min_epu16(m, _mm512_mask_mov_epi16(ones, keep[j], v[j]));
+        w.second = static_cast<double>(hmin_u16(m));
+    }
+    return w;
+}
 // find_winner on uint16 costs, 32 per AVX-512 register, for any n; lanes past n read as 0xFFFF (never
 // below a cost) and are out of every comparison mask, so the result is the same.
 __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uint16_t* c, int n) {
@@ -122,6 +154,7 @@ Winner winner(const T* c, int n) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
         static const bool avx512 = __builtin_cpu_supports("avx512bw");
         if (avx512 && n <= 64) return find_winner_avx512(c, n);
+        if (avx512 && n <= 128) return find_winner_avx512_128(c, n);
         if (avx512 && n < 32768) return find_winner_avx512_any(c, n);
     }
     return find_winner(c, n);

@@ -235,9 +235,9 @@ TEST(SgmFast, RightViewIsTheDiagonalMinimum) {
 // The left view's winner and peak-ratio confidence against their definitions (the integer
 // winner: no sub-pixel fit), with many ties and D over one 32-lane block.
 TEST(SgmFast, SelectionIsTheFirstMinimum) {
-    for (const int nd : {45, 64, 100}) {  // the AVX-512 search for D <= 64 and for any D
+    for (const int nd : {45, 64, 100, 128, 150}) {  // AVX-512 searches: D <= 64, <= 128, any
         SCOPED_TRACE("D " + std::to_string(nd));
-        const st::CostVolume16 v = random_volume(120, 3, nd, 6, 41);
+        const st::CostVolume16 v = random_volume(170, 3, nd, 6, 41);
         const st::DisparityMap map = st::select_disparity(v, {st::Subpixel::kNone, 0.0});
         for (int y = 0; y < v.height; ++y) {
             for (int x = 0; x < v.width; ++x) {
