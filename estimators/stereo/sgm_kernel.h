@@ -59,7 +59,8 @@ struct PathRow {
     std::int16_t* cur_min = nullptr;
     /// 2 slots of scratch for the path along the row.
     std::int16_t* horiz = nullptr;
-    /// S to add (x * lanes; nullptr: none) and where the sum goes (x * lanes, modulo 2^16).
+    /// S to add (x * lanes; nullptr: none) and where the sum goes (x * lanes, modulo 2^16;
+    /// it may be sum_in itself).
     const std::uint16_t* sum_in = nullptr;
     std::uint16_t* sum_out = nullptr;
     /// Store sum_out with non-temporal stores (it is not read again soon; 64-byte aligned),
