@@ -2,6 +2,8 @@
 
 #include "estimators/stereo/disparity_selection.h"
 
+#include "estimators/stereo/simd_min.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -52,50 +54,25 @@ Winner find_winner(const T* c, int n) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__attribute__((target("avx512bw"))) inline std::uint16_t hmin_u16(__m512i v) {
-    const __m256i h = _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
-    const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
-    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)) & 0xFFFF);
-}
-
-// find_winner on uint16 costs, 32 per AVX-512 register, for n <= 64: lanes past n read as
-// 0xFFFF (the minimum's first lane is found among the live lanes only, and they are left out
-// of the second minimum), so the result is the same. Every vector is loaded once.
+// find_winner on uint16 costs, 32 per AVX-512 register, for n <= 32 kVectors: each vector
+// loaded once; lanes past n read as 0xFFFF and are out of every comparison mask (the
+// minimum's first lane is found among the live lanes only, and they are left out of the
+// second minimum), so the result is the same.
+template <int kVectors>
 __attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_t* c, int n) {
     const __m512i ones = _mm512_set1_epi16(-1);
-    const __mmask32 live0 = n >= 32 ? ~__mmask32{0} : (__mmask32{1} << n) - 1;
-    const __mmask32 live1 = n >= 64 ? ~__mmask32{0} : n > 32 ? (__mmask32{1} << (n - 32)) - 1 : 0;
-    const __m512i v0 = _mm512_mask_loadu_epi16(ones, live0, c);
-    const __m512i v1 = live1 != 0 ? _mm512_mask_loadu_epi16(ones, live1, c + 32) : ones;
-    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_u16(_mm512_min_epu16(v0, v1))));
-    const std::uint64_t eq = static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live0, v0, lowest)) |
-                             static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live1, v1, lowest)) << 32;
-    Winner w;
-    w.best = __builtin_ctzll(eq);
-    // The lanes best - 1 .. best + 1 are left out of the second minimum.
-    const std::uint64_t near = w.best == 0 ? 0x3ull : 0x7ull << (w.best - 1);
-    const std::uint64_t keep = ((static_cast<std::uint64_t>(live1) << 32) | live0) & ~near;
-    if (keep != 0) {
-        const __m512i s0 = _mm512_mask_mov_epi16(ones, static_cast<__mmask32>(keep), v0);
-        const __m512i s1 = _mm512_mask_mov_epi16(ones, static_cast<__mmask32>(keep >> 32), v1);
-        w.second = static_cast<double>(hmin_u16(_mm512_min_epu16(s0, s1)));
-    }
-    return w;
-}
-// The same for 64 < n <= 128: four vectors, each loaded once.
-__attribute__((target("avx512bw"))) Winner find_winner_avx512_128(const std::uint16_t* c, int n) {
-    const __m512i ones = _mm512_set1_epi16(-1);
-    __mmask32 live[4];
-    __m512i v[4];
-    for (int j = 0; j < 4; ++j) {
+    __mmask32 live[kVectors];
+    __m512i v[kVectors];
+    __m512i lo = ones;
+    for (int j = 0; j < kVectors; ++j) {
         const int rest = n - 32 * j;
         live[j] = rest >= 32 ? ~__mmask32{0} : rest > 0 ? (__mmask32{1} << rest) - 1 : 0;
         v[j] = live[j] != 0 ? _mm512_mask_loadu_epi16(ones, live[j], c + 32 * j) : ones;
+        lo = _mm512_min_epu16(lo, v[j]);
     }
-    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(
-        hmin_u16(_mm512_min_epu16(_mm512_min_epu16(v[0], v[1]), _mm512_min_epu16(v[2], v[3])))));
+    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_epu16_avx512(lo)));
     Winner w;
-    for (int j = 0; j < 4; ++j) {
+    for (int j = 0; j < kVectors; ++j) {
         const __mmask32 eq = _mm512_mask_cmpeq_epu16_mask(live[j], v[j], lowest);
         if (eq != 0) {
             w.best = 32 * j + __builtin_ctz(eq);
@@ -103,17 +80,21 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512_128(const std::uin
         }
     }
     // The lanes best - 1 .. best + 1 are left out of the second minimum.
-    __mmask32 keep[4] = {live[0], live[1], live[2], live[3]};
-    for (int t = w.best - 1; t <= w.best + 1; ++t) {
-        if (t >= 0 && t < 128) keep[t / 32] &= ~(__mmask32{1} << (t % 32));
+    __mmask32 keep[kVectors];
+    __mmask32 any = 0;
+    for (int j = 0; j < kVectors; ++j) keep[j] = live[j];
+    for (int t = std::max(w.best - 1, 0); t <= w.best + 1 && t < 32 * kVectors; ++t) {
+        keep[t / 32] &= ~(__mmask32{1} << (t % 32));
     }
-    if ((keep[0] | keep[1] | keep[2] | keep[3]) != 0) {
-        __m512i m = ones;
-        for (int j = 0; j < 4; ++j) m = _mm512_min_epu16(m, _mm512_mask_mov_epi16(ones, keep[j], v[j]));
-        w.second = static_cast<double>(hmin_u16(m));
+    __m512i m = ones;
+    for (int j = 0; j < kVectors; ++j) {
+        m = _mm512_min_epu16(m, _mm512_mask_mov_epi16(ones, keep[j], v[j]));
+        any |= keep[j];
     }
+    if (any != 0) w.second = static_cast<double>(hmin_epu16_avx512(m));
     return w;
 }
+
 // find_winner on uint16 costs, 32 per AVX-512 register, for any n; lanes past n read as 0xFFFF (never
 // below a cost) and are out of every comparison mask, so the result is the same.
 __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uint16_t* c, int n) {
@@ -123,7 +104,7 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uin
     const __m512i ones = _mm512_set1_epi16(-1);
     __m512i lo = ones;
     for (int d0 = 0; d0 < n; d0 += 32) lo = _mm512_min_epu16(lo, _mm512_mask_loadu_epi16(ones, live(d0), c + d0));
-    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_u16(lo)));
+    const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_epu16_avx512(lo)));
     Winner w;
     for (int d0 = 0; d0 < n; d0 += 32) {
         const __mmask32 eq = _mm512_mask_cmpeq_epu16_mask(live(d0), _mm512_loadu_si512(c + d0), lowest);
@@ -144,7 +125,7 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uin
         any = any || keep != 0;
         sec = _mm512_min_epu16(sec, _mm512_mask_loadu_epi16(ones, keep, c + d0));
     }
-    if (any) w.second = static_cast<double>(hmin_u16(sec));
+    if (any) w.second = static_cast<double>(hmin_epu16_avx512(sec));
     return w;
 }
 #pragma GCC diagnostic pop
@@ -153,8 +134,8 @@ template <typename T>
 Winner winner(const T* c, int n) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
         static const bool avx512 = __builtin_cpu_supports("avx512bw");
-        if (avx512 && n <= 64) return find_winner_avx512(c, n);
-        if (avx512 && n <= 128) return find_winner_avx512_128(c, n);
+        if (avx512 && n <= 64) return find_winner_avx512<2>(c, n);
+        if (avx512 && n <= 128) return find_winner_avx512<4>(c, n);
         if (avx512 && n < 32768) return find_winner_avx512_any(c, n);
     }
     return find_winner(c, n);

@@ -10,6 +10,8 @@
 
 #include "estimators/stereo/sgm_kernel.h"
 
+#include "estimators/stereo/simd_min.h"
+
 #include "sim/error.h"
 
 #include <immintrin.h>
@@ -97,10 +99,6 @@ void path_row_scalar(const PathRow& r) {
     }
 }
 
-__attribute__((target("avx2"))) inline std::int16_t hmin_avx2(__m256i v) {
-    const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-    return static_cast<std::int16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)) & 0xFFFF);
-}
 
 // The neighbours of vector v in a path vector: lo[i] = lane i - 1 (lane 15 of `before` for
 // i = 0), hi[i] = lane i + 1 (lane 0 of `after` for i = 15), built in registers.
@@ -163,7 +161,7 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
             }
         }
         std::int16_t mins[4];
-        for (int k = 0; k < kPaths; ++k) mins[k] = hmin_avx2(best[k]);
+        for (int k = 0; k < kPaths; ++k) mins[k] = static_cast<std::int16_t>(hmin_epu16_avx2(best[k]));
         horiz_min = store_mins<kPaths>(r, p, mins);
     }
     if (r.stream) _mm_sfence();
@@ -174,11 +172,6 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__attribute__((target("avx512bw"))) inline std::int16_t hmin_avx512(__m512i v) {
-    const __m256i h = _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
-    const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
-    return static_cast<std::int16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)) & 0xFFFF);
-}
 
 // The 4 horizontal minima of b[0 .. 3] at once: the 128-bit quarters of all four gathered
 // pairwise (quarter k of the result is b[k]'s), then each quarter's 8 lanes folded.
@@ -256,7 +249,7 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
         if constexpr (kPaths == 4) {
             hmin4_avx512(best, mins);
         } else {
-            mins[0] = hmin_avx512(best[0]);
+            mins[0] = static_cast<std::int16_t>(hmin_epu16_avx512(best[0]));
         }
         horiz_min = store_mins<kPaths>(r, p, mins);
     }

@@ -2,6 +2,8 @@
 
 #include "estimators/stereo/sgm_line_buffers.h"
 
+#include "sim/error.h"
+
 #include <immintrin.h>
 #include <sys/mman.h>
 #include <tbb/blocked_range.h>
@@ -56,6 +58,32 @@ std::int16_t Penalty::compute(float step) const {
     const double g = m_params.p2_gradient;
     const double p2 = std::nearbyint(m_params.p2 * g / (g + static_cast<double>(step)));
     return static_cast<std::int16_t>(std::max<double>(m_params.p1, p2));
+}
+
+void check_sgm_problem(const SgmProblem& problem, const GreyImage& left, const SgmParams& params) {
+    DS_CHECK(params.p1 >= 0 && params.p1 <= params.p2 &&
+                 problem.max_cost + params.p2 <= kMaxSgmCostPlusP2,
+             "P1 {} P2 {} max cost {}", params.p1, params.p2, problem.max_cost);
+    DS_CHECK(problem.width > 0 && problem.height > 0 && problem.disparities > 0 &&
+                 left.width == problem.width && left.height == problem.height,
+             "{}x{} D {} image {}x{}", problem.width, problem.height, problem.disparities,
+             left.width, left.height);
+}
+
+CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
+                              const GreyImage& left, const SgmParams& params, SimdLevel level) {
+    const int nd = cost.disparities;
+    const std::uint16_t max_cost =
+        cost.data.empty() ? 0 : *std::max_element(cost.data.begin(), cost.data.end());
+    CostVolume16 out(cost.width, cost.height, nd);
+    const CostRowFn rows = [&](int y, std::uint16_t* row, std::size_t stride) {
+        for (int x = 0; x < cost.width; ++x) std::copy_n(cost.at(x, y), nd, row + x * stride);
+    };
+    const SumRowFn collect = [&](int y, const std::uint16_t* row, std::size_t stride) {
+        for (int x = 0; x < cost.width; ++x) std::copy_n(row + x * stride, nd, out.at(x, y));
+    };
+    schedule({cost.width, cost.height, nd, max_cost}, rows, left, params, collect, nullptr, level);
+    return out;
 }
 
 void load_cost_row(const CostRowFn& costs, const SgmProblem& problem, int lanes, int y,

@@ -92,6 +92,23 @@ class Penalty {
     std::int16_t m_table[256] = {};
 };
 
+/// The requirements of both row schedules (InternalError otherwise): max_cost + P2 <=
+/// kMaxSgmCostPlusP2, 0 <= P1 <= P2, a non-empty problem of the image's size.
+void check_sgm_problem(const SgmProblem& problem, const GreyImage& left, const SgmParams& params);
+
+/// The lanes of D disparities: D rounded up to kSgmLaneMultiple.
+inline int sgm_lanes(int disparities) {
+    return (disparities + kSgmLaneMultiple - 1) / kSgmLaneMultiple * kSgmLaneMultiple;
+}
+
+/// A row schedule (sgm_rows or sgm_rows_single_pass).
+using SgmSchedule = void (*)(const SgmProblem&, const CostRowFn&, const GreyImage&,
+                             const SgmParams&, const SumRowFn&, SgmScratch*, SimdLevel);
+
+/// `schedule` on a stored cost volume, collected into the S volume (for tests).
+CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
+                              const GreyImage& left, const SgmParams& params, SimdLevel level);
+
 /// Row y's costs into `cost` (x * lanes), the padding lanes set to kSgmPadCost.
 void load_cost_row(const CostRowFn& costs, const SgmProblem& problem, int lanes, int y,
                    std::uint16_t* cost);

@@ -3,7 +3,6 @@
 #include "estimators/stereo/sgm_sweeps.h"
 
 #include "estimators/stereo/sgm_line_buffers.h"
-#include "sim/error.h"
 
 #include <tbb/parallel_invoke.h>
 
@@ -81,15 +80,9 @@ class LineSweep {
 void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
               const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
               SimdLevel level) {
-    DS_CHECK(params.p1 >= 0 && params.p1 <= params.p2 &&
-                 problem.max_cost + params.p2 <= kMaxSgmCostPlusP2,
-             "P1 {} P2 {} max cost {}", params.p1, params.p2, problem.max_cost);
-    DS_CHECK(problem.width > 0 && problem.height > 0 && problem.disparities > 0 &&
-                 left.width == problem.width && left.height == problem.height,
-             "{}x{} D {} image {}x{}", problem.width, problem.height, problem.disparities,
-             left.width, left.height);
+    check_sgm_problem(problem, left, params);
     const PathRowKernel kernel = path_row_kernel(level);
-    const int lanes = (problem.disparities + kSgmLaneMultiple - 1) / kSgmLaneMultiple * kSgmLaneMultiple;
+    const int lanes = sgm_lanes(problem.disparities);
     SgmScratch local;
     SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
     buffers.prepare(problem.width, problem.height, lanes);
@@ -101,18 +94,7 @@ void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage
 
 CostVolume16 sgm_aggregate_fast(const CostVolume16& cost, const GreyImage& left,
                                 const SgmParams& params, SimdLevel level) {
-    const int nd = cost.disparities;
-    const std::uint16_t max_cost =
-        cost.data.empty() ? 0 : *std::max_element(cost.data.begin(), cost.data.end());
-    CostVolume16 out(cost.width, cost.height, nd);
-    const CostRowFn rows = [&](int y, std::uint16_t* row, std::size_t stride) {
-        for (int x = 0; x < cost.width; ++x) std::copy_n(cost.at(x, y), nd, row + x * stride);
-    };
-    const SumRowFn collect = [&](int y, const std::uint16_t* row, std::size_t stride) {
-        for (int x = 0; x < cost.width; ++x) std::copy_n(row + x * stride, nd, out.at(x, y));
-    };
-    sgm_rows({cost.width, cost.height, nd, max_cost}, rows, left, params, collect, nullptr, level);
-    return out;
+    return aggregate_volume(sgm_rows, cost, left, params, level);
 }
 
 }  // namespace depthsim::estimators::stereo

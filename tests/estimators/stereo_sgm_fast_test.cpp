@@ -36,7 +36,7 @@ st::CostVolume16 random_volume(int w, int h, int nd, int max_cost, std::uint32_t
     return v;
 }
 
-// Grey levels with integer and fractional values (both branches of the P2 table).
+// Grey levels with integer and fractional values (the P2 of integer and fractional steps).
 st::GreyImage random_image(int w, int h, std::uint32_t seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> grey(0.0f, 255.0f);
@@ -108,85 +108,76 @@ TEST(SgmFast, MatchesBruteForceOnATinyVolume) {
     }
 }
 
-// D below, at and above one 32-lane block; costs up to the largest C_max + P2 allowed (the
-// 16-bit sum then uses its whole range).
+// Random volumes with D below, at and above one 32-lane block and costs up to the largest
+// C_max + P2 allowed (the 16-bit sum then uses its whole range), each with a grey image of
+// fractional levels and one of whole levels (8-bit images).
+struct RandomCase {
+    int w, h, nd, max_cost;
+    st::SgmParams prm;
+};
+const RandomCase kRandomCases[] = {{23, 11, 1, 62, {8, 96, 10.0}},
+                                   {31, 17, 13, 62, {8, 96, 10.0}},
+                                   {40, 9, 32, 62, {8, 96, 0.0}},
+                                   {19, 21, 45, 7000, {300, 1191, 25.0}},
+                                   {33, 8, 64, 62, {0, 0, 0.0}}};
+
+// Calls check(case, costs, image, description) for every case and both kinds of image.
+template <typename Check>
+void for_random_cases(std::uint32_t seed, const Check& check) {
+    for (const bool integer : {false, true}) {
+        for (const RandomCase& k : kRandomCases) {
+            const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
+            st::GreyImage im = random_image(k.w, k.h, ++seed);
+            if (integer) {
+                for (float& v : im.pixels) v = std::floor(v);
+            }
+            check(k, c, im, std::to_string(k.w) + "x" + std::to_string(k.h) + " D " +
+                                std::to_string(k.nd) + (integer ? " integer" : " fractional"));
+        }
+    }
+}
+
 TEST(SgmFast, SameBitsAsTheReferenceOnRandomVolumes) {
-    struct Case {
-        int w, h, nd, max_cost;
-        st::SgmParams prm;
-    };
-    const Case cases[] = {{23, 11, 1, 62, {8, 96, 10.0}},
-                          {31, 17, 13, 62, {8, 96, 10.0}},
-                          {40, 9, 32, 62, {8, 96, 0.0}},
-                          {19, 21, 45, 7000, {300, 1191, 25.0}},
-                          {33, 8, 64, 62, {0, 0, 0.0}}};
-    std::uint32_t seed = 10;
-    for (const bool integer : {false, true}) {  // 8-bit images take the P2 table
-        for (const Case& k : cases) {
-            const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
-            st::GreyImage im = random_image(k.w, k.h, ++seed);
-            if (integer) {
-                for (float& v : im.pixels) v = std::floor(v);
-            }
-            const st::CostVolume16 ref = st::sgm_aggregate(c, im, k.prm);
-            for (const st::SimdLevel level : st::supported_simd_levels()) {
-                EXPECT_EQ(st::sgm_aggregate_fast(c, im, k.prm, level).data, ref.data)
-                    << k.w << "x" << k.h << " D " << k.nd << " level " << static_cast<int>(level)
-                    << " integer " << integer;
-            }
+    for_random_cases(10, [](const RandomCase& k, const st::CostVolume16& c, const st::GreyImage& im,
+                            const std::string& what) {
+        const st::CostVolume16 ref = st::sgm_aggregate(c, im, k.prm);
+        for (const st::SimdLevel level : st::supported_simd_levels()) {
+            EXPECT_EQ(st::sgm_aggregate_fast(c, im, k.prm, level).data, ref.data)
+                << what << " level " << static_cast<int>(level);
         }
-    }
+    });
 }
 
-// The 5-path single pass against the brute force of its 5 directions, on every SIMD level,
-// with D below, at and above one 32-lane block and the largest C_max + P2.
+// The 5-path single pass against the brute force of its 5 directions, on every SIMD level:
+// on the tiny volume of MatchesBruteForceOnATinyVolume and on the random cases.
 TEST(SgmSinglePass, MatchesBruteForceOfItsFivePaths) {
-    struct Case {
-        int w, h, nd, max_cost;
-        st::SgmParams prm;
-    };
-    const Case cases[] = {{7, 5, 6, 40, {5, 30, 0.0}},     {7, 5, 6, 40, {5, 30, 10.0}},
-                          {23, 11, 1, 62, {8, 96, 10.0}},  {31, 17, 13, 62, {8, 96, 10.0}},
-                          {40, 9, 32, 62, {8, 96, 0.0}},   {19, 21, 45, 7000, {300, 1191, 25.0}},
-                          {33, 8, 64, 62, {0, 0, 0.0}}};
-    std::uint32_t seed = 50;
-    for (const bool integer : {false, true}) {  // 8-bit images take the P2 table
-        for (const Case& k : cases) {
-            const st::CostVolume16 c = random_volume(k.w, k.h, k.nd, k.max_cost, ++seed);
-            st::GreyImage im = random_image(k.w, k.h, ++seed);
-            if (integer) {
-                for (float& v : im.pixels) v = std::floor(v);
-            }
-            const std::vector<int> truth = brute_force(c, im, k.prm, kSinglePassPaths);
-            for (const st::SimdLevel level : st::supported_simd_levels()) {
-                EXPECT_EQ(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, level)), truth)
-                    << k.w << "x" << k.h << " D " << k.nd << " level " << static_cast<int>(level)
-                    << " integer " << integer;
-            }
+    const st::CostVolume16 tiny = random_volume(7, 5, 6, 40, 1);
+    const st::GreyImage tiny_image = random_image(7, 5, 2);
+    auto check = [](const RandomCase& k, const st::CostVolume16& c, const st::GreyImage& im,
+                    const std::string& what) {
+        const std::vector<int> truth = brute_force(c, im, k.prm, kSinglePassPaths);
+        for (const st::SimdLevel level : st::supported_simd_levels()) {
+            EXPECT_EQ(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, level)), truth)
+                << what << " level " << static_cast<int>(level);
         }
-    }
-}
-
-TEST(SgmSinglePass, SameBitsOnOneAndTwoThreads) {
-    const st::CostVolume16 c = random_volume(64, 48, 32, 62, 9);
-    const st::GreyImage im = random_image(64, 48, 10);
-    const st::SgmParams prm{8, 96, 10.0};
-    auto run = [&](int threads) {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-        return st::sgm_aggregate_single_pass(c, im, prm).data;
     };
-    EXPECT_EQ(run(1), run(2));
+    for (const st::SgmParams prm : {st::SgmParams{5, 30, 0.0}, st::SgmParams{5, 30, 10.0}}) {
+        check({7, 5, 6, 40, prm}, tiny, tiny_image, "tiny");
+    }
+    for_random_cases(50, check);
 }
 
-TEST(SgmFast, SameBitsOnOneAndTwoThreads) {
+TEST(SgmFast, BothSchedulesGiveTheSameBitsOnOneAndTwoThreads) {
     const st::CostVolume16 c = random_volume(64, 48, 32, 62, 5);
     const st::GreyImage im = random_image(64, 48, 6);
     const st::SgmParams prm{8, 96, 10.0};
-    auto run = [&](int threads) {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-        return st::sgm_aggregate_fast(c, im, prm).data;
-    };
-    EXPECT_EQ(run(1), run(2));
+    for (const auto aggregate : {&st::sgm_aggregate_fast, &st::sgm_aggregate_single_pass}) {
+        auto run = [&](int threads) {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+            return aggregate(c, im, prm, st::best_simd_level()).data;
+        };
+        EXPECT_EQ(run(1), run(2));
+    }
 }
 
 TEST(SgmFast, RefusesPenaltiesThatCouldOverflow) {
