@@ -71,7 +71,8 @@ void check_sgm_problem(const SgmProblem& problem, const GreyImage& left, const S
 }
 
 CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
-                              const GreyImage& left, const SgmParams& params, SimdLevel level) {
+                              const GreyImage& left, const SgmParams& params, SimdLevel level,
+                              const SgmStripeLayout& stripes) {
     const int nd = cost.disparities;
     const std::uint16_t max_cost =
         cost.data.empty() ? 0 : *std::max_element(cost.data.begin(), cost.data.end());
@@ -82,7 +83,7 @@ CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
     const SumRowFn collect = [&](int y, const std::uint16_t* row, std::size_t stride) {
         for (int x = 0; x < cost.width; ++x) std::copy_n(row + x * stride, nd, out.at(x, y));
     };
-    schedule({cost.width, cost.height, nd, max_cost}, rows, left, params, collect, nullptr, level);
+    schedule({cost.width, cost.height, nd, max_cost, stripes}, rows, left, params, collect, nullptr, level);
     return out;
 }
 

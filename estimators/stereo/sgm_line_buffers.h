@@ -107,7 +107,8 @@ using SgmSchedule = void (*)(const SgmProblem&, const CostRowFn&, const GreyImag
 
 /// `schedule` on a stored cost volume, collected into the S volume (for tests).
 CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
-                              const GreyImage& left, const SgmParams& params, SimdLevel level);
+                              const GreyImage& left, const SgmParams& params, SimdLevel level,
+                              const SgmStripeLayout& stripes = {});
 
 /// Row y's costs into `cost` (x * lanes), the padding lanes set to kSgmPadCost.
 void load_cost_row(const CostRowFn& costs, const SgmProblem& problem, int lanes, int y,
@@ -137,7 +138,7 @@ struct PenaltyPlanes {
 };
 
 /// The S volume, the per-row hand-over between the two sweeps, the sweeps' buffers, and the
-/// single pass's rows in flight.
+/// single pass's stripes.
 struct SgmScratch::Buffers {
     HugeBuffer sum;
     std::size_t sum_bytes = 0;
@@ -146,7 +147,12 @@ struct SgmScratch::Buffers {
     std::unique_ptr<std::atomic<int>[]> arrivals, finished;
     int rows = 0;
     SweepBuffers sweeps[2];
-    std::vector<PassSlot> slots;
+    /// The single pass's line buffers and rows in flight, one set per stripe.
+    struct StripeBuffers {
+        SweepBuffers state;
+        std::vector<PassSlot> slots;
+    };
+    std::vector<StripeBuffers> stripes;
     PenaltyPlanes penalties;
 
     /// Sizes everything for the two sweeps.

@@ -4,10 +4,14 @@
 
 #include "estimators/stereo/sgm_line_buffers.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -15,7 +19,8 @@ namespace depthsim::estimators::stereo {
 
 namespace {
 
-// Rows in flight (slots): each holds a cost and a sum row (w x lanes x 2 bytes each).
+// Rows in flight (slots) of a stripe: each holds a cost and a sum row (w x lanes x 2 bytes
+// each).
 constexpr int kRowsInFlight = 8;
 
 // A step of one row that whichever thread gets there first runs, once: 0 pending, 1
@@ -38,56 +43,57 @@ void ensure(Claim& claim, const Fn& fn) {
     wait_until([&] { return claim.load(std::memory_order_acquire) == 2; });
 }
 
-}  // namespace
+// What every stripe of one call shares (read only).
+struct PassContext {
+    const SgmProblem& problem;
+    const CostRowFn& costs;
+    const SumRowFn& on_row;
+    const PenaltyPlanes& penalties;
+    PathRowKernel along, from_above;
+    int lanes;
+    std::size_t stride;
+    std::int16_t p1;
+    const std::int16_t* zero;  // a zero slot between sentinels
+};
 
-void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
-                          const GreyImage& left, const SgmParams& params, const SumRowFn& on_row,
-                          SgmScratch* scratch, SimdLevel level) {
-    check_sgm_problem(problem, left, params);
-    const int w = problem.width, h = problem.height;
-    const int lanes = sgm_lanes(problem.disparities);
-    const std::size_t stride = static_cast<std::size_t>(lanes) + kSgmLead;
-    const PathRowKernel along = path_row_kernel(level, 1), from_above = path_row_kernel(level, 4);
-    const auto p1 = static_cast<std::int16_t>(params.p1);
-
-    SgmScratch local;
-    SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
-    SweepBuffers& state = buffers.sweeps[0];  // the paths from above: previous and current row
-    state.prepare(w, lanes);
-    buffers.penalties.compute(params, left);
-    buffers.slots.resize(kRowsInFlight);
-    for (PassSlot& slot : buffers.slots) slot.prepare(w, lanes);
-    // Lanes 0 .. lanes - 1 zero between sentinels: the predecessor of a path entering.
-    AlignedVector<std::int16_t> zero(2 * kSgmLead + static_cast<std::size_t>(lanes), kSgmPadCost);
-    std::fill(zero.begin() + kSgmLead, zero.begin() + kSgmLead + lanes, std::int16_t{0});
-    std::vector<Claim> costed(static_cast<std::size_t>(h)), selected(static_cast<std::size_t>(h));
-
-    // Row y lives in slot y % kRowsInFlight from its costs until on_row has seen it.
-    auto slot = [&](int y) -> PassSlot& { return buffers.slots[static_cast<std::size_t>(y % kRowsInFlight)]; };
+// One stripe: rows [stripe.warmup, stripe.end), the paths from above starting at its first
+// row, S rows from stripe.begin handed to on_row. Local row i is image row warmup + i.
+void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& state,
+                std::vector<PassSlot>& slots) {
+    const int w = c.problem.width, y0 = stripe.warmup, n = stripe.end - stripe.warmup;
+    std::vector<Claim> costed(static_cast<std::size_t>(n)), selected(static_cast<std::size_t>(n));
+    // Local row i lives in slot i % kRowsInFlight from its costs until on_row has seen it.
+    auto slot = [&](int i) -> PassSlot& { return slots[static_cast<std::size_t>(i % kRowsInFlight)]; };
+    // A warm-up row (above the stripe's own rows) only carries the paths from above on: its
+    // S is not wanted, so neither is its right-to-left path.
+    auto warmup = [&](int i) { return y0 + i < stripe.begin; };
     // Stage 1: the row's costs and its right-to-left path into its sum row. Its slot must be
-    // free: row y - kRowsInFlight selected (ensured by every caller).
-    auto cost_row = [&](int y) {
-        PassSlot& s = slot(y);
-        load_cost_row(costs, problem, lanes, y, s.cost.data());
+    // free: row i - kRowsInFlight selected (ensured by every caller).
+    auto cost_row = [&](int i) {
+        PassSlot& s = slot(i);
+        load_cost_row(c.costs, c.problem, c.lanes, y0 + i, s.cost.data());
+        if (warmup(i)) return;
         PathRow row;
         row.width = w;
-        row.lanes = lanes;
+        row.lanes = c.lanes;
         row.step = -1;
-        row.p1 = p1;
-        row.stride = stride;
+        row.p1 = c.p1;
+        row.stride = c.stride;
         row.cost = s.cost.data();
-        row.p2[0] = buffers.penalties.leftward(y);
-        row.zero = zero.data();
+        row.p2[0] = c.penalties.leftward(y0 + i);
+        row.zero = c.zero;
         row.horiz = s.horiz.data();
         row.sum_out = s.sum.data();
-        along(row);
+        c.along(row);
     };
-    auto select_row = [&](int y) { on_row(y, slot(y).sum.data(), static_cast<std::size_t>(lanes)); };
-    // Stage 3 of row y, then stage 1 of the row that takes its slot.
-    auto finish_row = [&](int y) {
-        run_once(selected[y], [&] { select_row(y); });
-        const int next = y + kRowsInFlight;
-        if (next < h && selected[y].load(std::memory_order_acquire) == 2) {
+    auto select_row = [&](int i) {
+        if (!warmup(i)) c.on_row(y0 + i, slot(i).sum.data(), static_cast<std::size_t>(c.lanes));
+    };
+    // Stage 3 of row i, then stage 1 of the row that takes its slot.
+    auto finish_row = [&](int i) {
+        run_once(selected[i], [&] { select_row(i); });
+        const int next = i + kRowsInFlight;
+        if (next < n && selected[i].load(std::memory_order_acquire) == 2) {
             run_once(costed[next], [&] { cost_row(next); });
         }
     };
@@ -97,63 +103,125 @@ void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
     // and this thread runs any of them still pending when it needs them. Nothing waits for
     // a step that no thread has started, so one thread works too, and the bits are the same.
     tbb::task_group helpers;
-    for (int y = 0; y < std::min(h, kRowsInFlight); ++y) {
-        helpers.run([&, y] { run_once(costed[y], [&] { cost_row(y); }); });
+    for (int i = 0; i < std::min(n, kRowsInFlight); ++i) {
+        helpers.run([&, i] { run_once(costed[i], [&] { cost_row(i); }); });
     }
     // While a step it needs is running elsewhere, this thread takes a pending one nearby:
     // the selection of a row whose paths it has done, or the costs of a row whose slot is
     // free, so neither thread idles while the other has two steps queued.
-    auto help = [&](int y) {
-        for (int r = y - 1; r >= std::max(0, y - kRowsInFlight + 1); --r) {
+    auto help = [&](int i) {
+        for (int r = i - 1; r >= std::max(0, i - kRowsInFlight + 1); --r) {
             if (selected[r].load(std::memory_order_relaxed) == 0 && run_once(selected[r], [&] { select_row(r); })) return true;
         }
-        for (int r = y + 1; r < std::min(h, y + kRowsInFlight); ++r) {
+        for (int r = i + 1; r < std::min(n, i + kRowsInFlight); ++r) {
             if (r >= kRowsInFlight && selected[r - kRowsInFlight].load(std::memory_order_acquire) != 2) break;
             if (costed[r].load(std::memory_order_relaxed) == 0 && run_once(costed[r], [&] { cost_row(r); })) return true;
         }
         return false;
     };
-    auto ensure_helping = [&](Claim& claim, int y, const auto& fn) {
+    auto ensure_helping = [&](Claim& claim, int i, const auto& fn) {
         if (run_once(claim, fn)) return;
         while (claim.load(std::memory_order_acquire) != 2) {
-            if (!help(y)) wait_until([&] { return claim.load(std::memory_order_acquire) == 2; });
+            if (!help(i)) wait_until([&] { return claim.load(std::memory_order_acquire) == 2; });
         }
     };
     int prev = 0;
-    for (int y = 0; y < h; ++y) {
-        if (y >= kRowsInFlight) {
-            ensure_helping(selected[y - kRowsInFlight], y, [&] { select_row(y - kRowsInFlight); });
+    for (int i = 0; i < n; ++i) {
+        if (i >= kRowsInFlight) {
+            ensure_helping(selected[i - kRowsInFlight], i, [&] { select_row(i - kRowsInFlight); });
         }
-        ensure_helping(costed[y], y, [&] { cost_row(y); });
-        PassSlot& s = slot(y);
+        ensure_helping(costed[i], i, [&] { cost_row(i); });
+        PassSlot& s = slot(i);
         PathRow row;
         row.width = w;
-        row.lanes = lanes;
+        row.lanes = c.lanes;
         row.step = 1;
-        row.first_row = y == 0;
-        row.p1 = p1;
-        row.stride = stride;
+        row.first_row = i == 0;
+        row.p1 = c.p1;
+        row.stride = c.stride;
         row.cost = s.cost.data();
-        buffers.penalties.rows_for(1, y, row.p2);
-        row.zero = zero.data();
+        c.penalties.rows_for(1, y0 + i, row.p2);
+        row.zero = c.zero;
         row.prev = state.rows[prev].data();
         row.cur = state.rows[1 - prev].data();
         row.prev_min = state.mins[prev].data();
         row.cur_min = state.mins[1 - prev].data();
         row.horiz = state.horiz.data();
-        row.sum_in = s.sum.data();
+        row.sum_in = warmup(i) ? nullptr : s.sum.data();
         row.sum_out = s.sum.data();
-        from_above(row);
+        c.from_above(row);
         prev = 1 - prev;
-        helpers.run([&, y] { finish_row(y); });
+        helpers.run([&, i] { finish_row(i); });
     }
-    for (int y = std::max(0, h - kRowsInFlight); y < h; ++y) ensure(selected[y], [&] { select_row(y); });
+    for (int i = std::max(0, n - kRowsInFlight); i < n; ++i) ensure(selected[i], [&] { select_row(i); });
     helpers.wait();
 }
 
+}  // namespace
+
+std::vector<SgmStripe> sgm_stripes(int height, const SgmStripeLayout& layout) {
+    const int warmup = std::max(0, layout.warmup_rows);
+    const int count = layout.stripe_rows <= 0 ? 1
+                                               : std::max(1, static_cast<int>(std::lround(
+                                                                 static_cast<double>(height) / layout.stripe_rows)));
+    // A warm-up row costs about half an own row (no right-to-left path, no selection), so
+    // stripe 0, which has none, owns that much more: equal work per stripe.
+    const double share = (height + 0.5 * warmup * (count - 1)) / count;
+    if (count == 1 || share - 0.5 * warmup < 1.0) return {{0, 0, height}};
+    std::vector<SgmStripe> stripes;
+    int begin = 0;
+    for (int k = 0; k < count; ++k) {
+        const int end = k + 1 == count ? height
+                                       : static_cast<int>(std::lround(share + k * (share - 0.5 * warmup)));
+        stripes.push_back({k == 0 ? 0 : std::max(0, begin - warmup), begin, end});
+        begin = end;
+    }
+    return stripes;
+}
+
+void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
+                          const GreyImage& left, const SgmParams& params, const SumRowFn& on_row,
+                          SgmScratch* scratch, SimdLevel level) {
+    check_sgm_problem(problem, left, params);
+    const int w = problem.width;
+    const int lanes = sgm_lanes(problem.disparities);
+    SgmScratch local;
+    SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
+    buffers.penalties.compute(params, left);
+    // Lanes 0 .. lanes - 1 zero between sentinels: the predecessor of a path entering.
+    AlignedVector<std::int16_t> zero(2 * kSgmLead + static_cast<std::size_t>(lanes), kSgmPadCost);
+    std::fill(zero.begin() + kSgmLead, zero.begin() + kSgmLead + lanes, std::int16_t{0});
+    const PassContext context{problem,
+                              costs,
+                              on_row,
+                              buffers.penalties,
+                              path_row_kernel(level, 1),
+                              path_row_kernel(level, 4),
+                              lanes,
+                              static_cast<std::size_t>(lanes) + kSgmLead,
+                              static_cast<std::int16_t>(params.p1),
+                              zero.data()};
+    const std::vector<SgmStripe> stripes = sgm_stripes(problem.height, problem.stripes);
+    buffers.stripes.resize(stripes.size());
+    for (SgmScratch::Buffers::StripeBuffers& s : buffers.stripes) {
+        s.state.prepare(w, lanes);
+        s.slots.resize(kRowsInFlight);
+        for (PassSlot& slot : s.slots) slot.prepare(w, lanes);
+    }
+    // The stripes are fixed by the image's height, not by the thread count: the same bits on
+    // any number of threads.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, stripes.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+            run_stripe(context, stripes[k], buffers.stripes[k].state, buffers.stripes[k].slots);
+        }
+    }, tbb::simple_partitioner());
+}
+
 CostVolume16 sgm_aggregate_single_pass(const CostVolume16& cost, const GreyImage& left,
-                                       const SgmParams& params, SimdLevel level) {
-    return aggregate_volume(sgm_rows_single_pass, cost, left, params, level);
+                                       const SgmParams& params, SimdLevel level,
+                                       const SgmStripeLayout& stripes) {
+    return aggregate_volume(sgm_rows_single_pass, cost, left, params, level, stripes);
 }
 
 }  // namespace depthsim::estimators::stereo

@@ -29,12 +29,26 @@ using CostRowFn = std::function<void(int y, std::uint16_t* out, std::size_t stri
 /// from either sweep's thread (rows may come in any order, two at a time).
 using SumRowFn = std::function<void(int y, const std::uint16_t* row, std::size_t stride)>;
 
+/// How the single pass (sgm_single_pass.h) splits the image into horizontal stripes that run
+/// in parallel: about `stripe_rows` rows each (0: one stripe), the paths from above of each
+/// but the first starting `warmup_rows` rows higher. Fixed by the image's height, not by the
+/// thread count. The two sweeps ignore it.
+///
+/// The defaults: 2 stripes at 480 rows, 3 at 720, 5 at 1080. 32 rows of warm-up leave the
+/// rendered scenes' bad-1.0 of the fast profile unchanged to 0.01 % (tests/estimators/
+/// stereo_rendered_test.cpp) and cost 3 % of the one-thread time at 480 rows.
+struct SgmStripeLayout {
+    int stripe_rows = 240;
+    int warmup_rows = 32;
+};
+
 /// The problem: a width x height reference image, D disparities, costs <= max_cost.
 struct SgmProblem {
     int width = 0;
     int height = 0;
     int disparities = 0;
     int max_cost = 0;
+    SgmStripeLayout stripes{};
 };
 
 /// sgm_rows' buffers (the S volume, each sweep's line buffers), kept from one call to the

@@ -20,8 +20,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <string>
+#include <tuple>
 
 namespace depthsim::testing {
 namespace {
@@ -167,16 +169,90 @@ TEST(SgmSinglePass, MatchesBruteForceOfItsFivePaths) {
     for_random_cases(50, check);
 }
 
-TEST(SgmFast, BothSchedulesGiveTheSameBitsOnOneAndTwoThreads) {
+// Rows [y0, y1) of a volume or an image.
+st::CostVolume16 rows_of(const st::CostVolume16& v, int y0, int y1) {
+    st::CostVolume16 out(v.width, y1 - y0, v.disparities);
+    std::copy(v.at(0, y0), v.at(0, y0) + out.data.size(), out.data.begin());
+    return out;
+}
+st::GreyImage rows_of(const st::GreyImage& im, int y0, int y1) {
+    const auto first = im.pixels.begin() + static_cast<std::ptrdiff_t>(y0) * im.width;
+    return {im.width, y1 - y0, std::vector<float>(first, first + static_cast<std::ptrdiff_t>(y1 - y0) * im.width)};
+}
+
+// The stripes tile the image in order; all but the first warm up over `warmup_rows` rows
+// above them (fewer where the image ends); their work (own rows, plus half a row per warm-up
+// row) differs by at most a row; an image shorter than a stripe has one.
+TEST(SgmSinglePass, StripesTileTheImageWithEqualWork) {
+    for (const auto& [height, layout, count] :
+         {std::tuple{480, st::SgmStripeLayout{}, 2}, std::tuple{720, st::SgmStripeLayout{}, 3},
+          std::tuple{1080, st::SgmStripeLayout{}, 5}, std::tuple{100, st::SgmStripeLayout{}, 1},
+          std::tuple{48, st::SgmStripeLayout{12, 5}, 4}, std::tuple{21, st::SgmStripeLayout{7, 9}, 3},
+          std::tuple{480, st::SgmStripeLayout{0, 32}, 1}}) {
+        const std::vector<st::SgmStripe> stripes = st::sgm_stripes(height, layout);
+        ASSERT_EQ(static_cast<int>(stripes.size()), count) << height;
+        double lo = 1e9, hi = 0;
+        for (std::size_t k = 0; k < stripes.size(); ++k) {
+            const st::SgmStripe& s = stripes[k];
+            EXPECT_EQ(s.begin, k == 0 ? 0 : stripes[k - 1].end) << height << " stripe " << k;
+            EXPECT_LT(s.begin, s.end);
+            EXPECT_EQ(s.warmup, k == 0 ? 0 : std::max(0, s.begin - layout.warmup_rows));
+            const double work = (s.end - s.begin) + 0.5 * (s.begin - s.warmup);
+            lo = std::min(lo, work);
+            hi = std::max(hi, work);
+        }
+        EXPECT_EQ(stripes.back().end, height);
+        EXPECT_LE(hi - lo, 1.0) << height;
+    }
+}
+
+// Each stripe of the single pass is the brute force of the 5 paths on its own rows, from its
+// warm-up row down, kept from its first row: so S near a stripe's top is that of paths from
+// above that start at the warm-up row.
+TEST(SgmSinglePass, EachStripeIsTheBruteForceOfItsRows) {
+    const st::SgmStripeLayout layout{4, 3};
+    for_random_cases(90, [&](const RandomCase& k, const st::CostVolume16& c, const st::GreyImage& im,
+                             const std::string& what) {
+        const std::vector<st::SgmStripe> stripes = st::sgm_stripes(k.h, layout);
+        ASSERT_GT(stripes.size(), 1u) << what;
+        std::vector<int> truth;
+        for (const st::SgmStripe& s : stripes) {
+            const std::vector<int> part =
+                brute_force(rows_of(c, s.warmup, s.end), rows_of(im, s.warmup, s.end), k.prm, kSinglePassPaths);
+            const std::size_t skip = static_cast<std::size_t>(s.begin - s.warmup) * k.w * k.nd;
+            truth.insert(truth.end(), part.begin() + static_cast<std::ptrdiff_t>(skip), part.end());
+        }
+        for (const st::SimdLevel level : st::supported_simd_levels()) {
+            EXPECT_EQ(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, level, layout)), truth)
+                << what << " level " << static_cast<int>(level);
+        }
+        // The stripes change S (where a path carries anything from row to row: not with one
+        // disparity or zero penalties, where L = C).
+        if (k.nd > 1 && k.prm.p2 > 0) {
+            EXPECT_NE(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, st::best_simd_level(), {0, 0})), truth) << what;
+        }
+    });
+}
+
+// Both schedules, the single pass with one stripe and with 4 (12 rows, 5 rows of warm-up),
+// on 1, 2 and 3 threads.
+TEST(SgmFast, BothSchedulesGiveTheSameBitsOnAnyThreadCount) {
     const st::CostVolume16 c = random_volume(64, 48, 32, 62, 5);
     const st::GreyImage im = random_image(64, 48, 6);
     const st::SgmParams prm{8, 96, 10.0};
-    for (const auto aggregate : {&st::sgm_aggregate_fast, &st::sgm_aggregate_single_pass}) {
+    using Aggregate = std::function<st::CostVolume16()>;
+    const Aggregate schedules[] = {
+        [&] { return st::sgm_aggregate_fast(c, im, prm); },
+        [&] { return st::sgm_aggregate_single_pass(c, im, prm, st::best_simd_level(), {0, 0}); },
+        [&] { return st::sgm_aggregate_single_pass(c, im, prm, st::best_simd_level(), {12, 5}); }};
+    for (const Aggregate& aggregate : schedules) {
         auto run = [&](int threads) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-            return aggregate(c, im, prm, st::best_simd_level()).data;
+            return aggregate().data;
         };
-        EXPECT_EQ(run(1), run(2));
+        const std::vector<std::uint16_t> one = run(1);
+        EXPECT_EQ(run(2), one);
+        EXPECT_EQ(run(3), one);
     }
 }
 
