@@ -1,10 +1,11 @@
 // The fixed-point SAD / ZSAD refinement (see refinement_fixed_point.h).
 //
-// A pixel's three window costs run over the window rows in chunks of 16 columns, one int16
-// lane per column: e = |l - r - offset| (no overflow, by the range check), widened and
+// AVX2: a pixel's three window costs run over the window rows in chunks of 16 columns, one
+// int16 lane per column: e = |l - r - offset| (no overflow, by the range check), widened and
 // summed in pairs by pmaddwd against a 0/1 lane mask (which also drops the lanes beyond
-// the window). Integer sums do not depend on their order, so the AVX2 and scalar loops and
-// any thread count give the same bits.
+// the window). AVX-512: 32 pixels, one per lane (refine_row_avx512). Integer sums do not
+// depend on their order, so the AVX-512, AVX2 and scalar loops and any thread count give the
+// same bits.
 
 #include "estimators/stereo/refinement_fixed_point.h"
 
@@ -14,6 +15,8 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <bit>
+#include <limits>
 #include <cmath>
 #include <cstdlib>
 
@@ -98,6 +101,7 @@ struct FixedRow {
     int radius, chunks;  // window = 2 radius + 1 columns in `chunks` chunks of 16
     double inverse_n;    // 1 / (rows * window)
     int flush;           // rows whose |l - r - offset| sum fits an int16 lane
+    int flush_lanes;     // terms whose sum fits a uint16 lane (the AVX-512 loop)
     bool zero_mean;
     Subpixel fit;
 };
@@ -156,45 +160,236 @@ __attribute__((target("avx2"))) inline std::int64_t lane_sum_avx2(__m256i v) {
     return sum;
 }
 
-__attribute__((target("avx2"))) void refine_row_avx2(const FixedRow& r, float* disparity) {
+// One pixel's three window costs, 16 columns of a window row at a time.
+__attribute__((target("avx2"))) inline void pixel_costs_avx2(const FixedRow& r, const PixelSetup& p,
+                                                             std::int64_t cost[3]) {
     const int window = 2 * r.radius + 1;
     const int last = window - kLanes * (r.chunks - 1);
     const __m256i index = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m256i one = _mm256_set1_epi16(1);
-    const __m256i full = one;
     const __m256i partial = _mm256_and_si256(_mm256_cmpgt_epi16(_mm256_set1_epi16(static_cast<short>(last)), index), one);
+    __m256i offset[3], sum[3];
+    for (int s = 0; s < 3; ++s) {
+        offset[s] = _mm256_set1_epi16(p.offset[s]);
+        sum[s] = _mm256_setzero_si256();
+    }
+    for (int c = 0; c < r.chunks; ++c) {
+        const __m256i mask = c + 1 == r.chunks ? partial : one;
+        // Up to `flush` rows summed in int16 lanes (no overflow, see FixedRow), then
+        // widened and masked by pmaddwd.
+        for (int j0 = 0; j0 < r.rows; j0 += r.flush) {
+            __m256i part[3] = {_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256()};
+            const int j1 = std::min(j0 + r.flush, r.rows);
+            for (int j = j0; j < j1; ++j) {
+                const std::int16_t* l = r.left + p.left + j * r.stride + c * kLanes;
+                const std::int16_t* q = r.right + p.right + j * r.stride + c * kLanes;
+                const __m256i lv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l));
+                for (int s = 0; s < 3; ++s) {
+                    const __m256i rv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q - s));
+                    const __m256i e = _mm256_abs_epi16(_mm256_sub_epi16(_mm256_sub_epi16(lv, rv), offset[s]));
+                    part[s] = _mm256_add_epi16(part[s], e);
+                }
+            }
+            for (int s = 0; s < 3; ++s) sum[s] = _mm256_add_epi32(sum[s], _mm256_madd_epi16(part[s], mask));
+        }
+    }
+    for (int s = 0; s < 3; ++s) cost[s] = lane_sum_avx2(sum[s]);
+}
+
+__attribute__((target("avx2"))) void refine_row_avx2(const FixedRow& r, float* disparity) {
     for (int x = 0; x < r.width; ++x) {
         PixelSetup p;
         if (!setup_pixel(r, x, disparity[x], p)) continue;
-        __m256i offset[3], sum[3];
-        for (int s = 0; s < 3; ++s) {
-            offset[s] = _mm256_set1_epi16(p.offset[s]);
-            sum[s] = _mm256_setzero_si256();
-        }
-        for (int c = 0; c < r.chunks; ++c) {
-            const __m256i mask = c + 1 == r.chunks ? partial : full;
-            // Up to `flush` rows summed in int16 lanes (no overflow, see FixedRow), then
-            // widened and masked by pmaddwd.
-            for (int j0 = 0; j0 < r.rows; j0 += r.flush) {
-                __m256i part[3] = {_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256()};
-                const int j1 = std::min(j0 + r.flush, r.rows);
-                for (int j = j0; j < j1; ++j) {
-                    const std::int16_t* l = r.left + p.left + j * r.stride + c * kLanes;
-                    const std::int16_t* q = r.right + p.right + j * r.stride + c * kLanes;
-                    const __m256i lv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l));
-                    for (int s = 0; s < 3; ++s) {
-                        const __m256i rv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q - s));
-                        const __m256i e = _mm256_abs_epi16(_mm256_sub_epi16(_mm256_sub_epi16(lv, rv), offset[s]));
-                        part[s] = _mm256_add_epi16(part[s], e);
-                    }
-                }
-                for (int s = 0; s < 3; ++s) sum[s] = _mm256_add_epi32(sum[s], _mm256_madd_epi16(part[s], mask));
-            }
-        }
-        const std::int64_t cost[3] = {lane_sum_avx2(sum[0]), lane_sum_avx2(sum[1]), lane_sum_avx2(sum[2])};
+        std::int64_t cost[3];
+        pixel_costs_avx2(r, p, cost);
         disparity[x] = fitted(p, cost, r.fit);
     }
 }
+
+// AVX-512BW: 32 pixels at a time, one per int16 lane, each window term |l - r - offset| of
+// all 32 in one vector. The left columns of the 32 windows are contiguous; the right ones
+// are too but for each pixel's own shift k, so they come from a 64-lane pair of loads,
+// permuted by lane t -> t + (k_max - k_t) (vpermt2w): one pass for a block whose shifts
+// spread over at most kMaxSpread (blocks across larger depth steps go pixel by pixel). The
+// window terms are summed in uint16 lanes (flush_lanes at a time: no overflow), then widened
+// into int32 lanes (no overflow: window^2 x 2 x span < 2^31, checked by the plan). The same
+// integer sums, hence the same bits, as the other loops.
+constexpr int kBlock = 32;
+constexpr int kMaxSpread = kBlock;  // lane index t + spread <= 2 kBlock - 1
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#define DS_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl,avx2")))
+
+// Lane t of the pair at `p`, `p` + 32 that `index` picks: t + (k_max - k_t).
+DS_AVX512 inline __m512i right_at(const std::int16_t* p, __m512i index) {
+    return _mm512_permutex2var_epi16(_mm512_loadu_si512(p), index, _mm512_loadu_si512(p + kBlock));
+}
+
+// Adds the uint16 lane sums into the int32 ones and clears them.
+DS_AVX512 inline void widen(__m512i part[3], __m512i sum[3][2]) {
+    for (int s = 0; s < 3; ++s) {
+        sum[s][0] = _mm512_add_epi32(sum[s][0], _mm512_cvtepu16_epi32(_mm512_castsi512_si256(part[s])));
+        sum[s][1] = _mm512_add_epi32(sum[s][1], _mm512_cvtepu16_epi32(_mm512_extracti64x4_epi64(part[s], 1)));
+        part[s] = _mm512_setzero_si512();
+    }
+}
+
+// A block's setup: bit t of `valid` set where pixel x0 + t is refined, its shift k and
+// offsets at lane t.
+struct BlockSetup {
+    std::uint32_t valid = 0;
+    alignas(64) std::int32_t k[kBlock];
+    alignas(64) std::int16_t offset[3][kBlock];
+};
+
+// Lanes 0-7 and 8-15 of `v` as doubles.
+DS_AVX512 inline __m512d low_pd(__m512i v) { return _mm512_cvtepi32_pd(_mm512_castsi512_si256(v)); }
+DS_AVX512 inline __m512d high_pd(__m512i v) { return _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(v, 1)); }
+DS_AVX512 inline __m512i from_halves(__m256i low, __m256i high) {
+    return _mm512_inserti64x4(_mm512_castsi256_si512(low), high, 1);
+}
+
+// k = floor(d + 0.5) in double, as setup_pixel.
+DS_AVX512 inline __m256i shift_of(__m256 d, __m512d half) {
+    return _mm512_cvttpd_epi32(_mm512_roundscale_pd(_mm512_add_pd(_mm512_cvtps_pd(d), half),
+                                                    _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+}
+
+// Lanes 8 q .. 8 q + 7 of `v` as doubles.
+DS_AVX512 inline __m512d eight_pd(const std::int32_t* v, int q) {
+    return _mm512_cvtepi32_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(v + 8 * q)));
+}
+
+// setup_pixel for the pixels x0 .. x0 + n - 1 of a block, 16 lanes at a time: its operations,
+// in double where it uses double, so the same values.
+DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* disparity, BlockSetup& b) {
+    b.valid = 0;
+    const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m512d half = _mm512_set1_pd(0.5), inverse_n = _mm512_set1_pd(r.inverse_n);
+    for (int h = 0; h < 2; ++h) {
+        const int first = x0 + 16 * h, count = std::clamp(n - 16 * h, 0, 16);
+        const __mmask16 inside = static_cast<__mmask16>(count == 16 ? 0xffff : (1u << count) - 1);
+        const __m512 d = _mm512_maskz_loadu_ps(inside, disparity + first);
+        const __mmask16 finite =
+            _mm512_mask_cmp_ps_mask(inside, _mm512_abs_ps(d), _mm512_set1_ps(INFINITY), _CMP_LT_OQ);
+        const __m512i k = from_halves(shift_of(_mm512_castps512_ps256(d), half),
+                                      shift_of(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(d), 1)), half));
+        const __m512i x = _mm512_add_epi32(_mm512_set1_epi32(first), iota);
+        const __m512i one = _mm512_set1_epi32(1);
+        const __mmask16 valid = _mm512_mask_cmp_epi32_mask(
+            _mm512_mask_cmp_epi32_mask(finite, k, one, _MM_CMPINT_NLT),
+            _mm512_sub_epi32(_mm512_sub_epi32(x, k), one), _mm512_setzero_si512(), _MM_CMPINT_NLT);
+        b.valid |= static_cast<std::uint32_t>(valid) << (16 * h);
+        _mm512_store_si512(b.k + 16 * h, k);
+        for (int s = 0; s < 3; ++s) {
+            __m256i offset = _mm256_setzero_si256();
+            if (r.zero_mean) {
+                const __m512i sum_l = _mm512_maskz_loadu_epi32(valid, r.sum_l + first);
+                const __m512i at = _mm512_sub_epi32(x, _mm512_add_epi32(k, _mm512_set1_epi32(s - 1)));
+                const __m512i sum_r = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), valid, at, r.sum_r, 4);
+                // lrint((sum_l - sum_r) / n) (offset_units): the current rounding, to nearest.
+                const __m256i low = _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_sub_pd(low_pd(sum_l), low_pd(sum_r)), inverse_n));
+                const __m256i high = _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_sub_pd(high_pd(sum_l), high_pd(sum_r)), inverse_n));
+                offset = _mm512_cvtepi32_epi16(from_halves(low, high));
+            }
+            _mm256_store_si256(reinterpret_cast<__m256i*>(b.offset[s] + 16 * h), offset);
+        }
+    }
+}
+
+// fitted() for the valid pixels of a block from their int32 costs, 8 lanes at a time in
+// double (subpixel_offset's operations in its order: the same bits).
+DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b, Subpixel fit,
+                         float* disparity) {
+    const __m512d two = _mm512_set1_pd(2.0);
+    for (int q = 0; q < kBlock / 8; ++q) {
+        const __m512d cm = eight_pd(cost[0], q), c0 = eight_pd(cost[1], q), cp = eight_pd(cost[2], q);
+        __m512d den = _mm512_setzero_pd();
+        if (fit == Subpixel::kParabola) den = _mm512_add_pd(_mm512_sub_pd(cm, _mm512_mul_pd(two, c0)), cp);
+        if (fit == Subpixel::kEquiangular) den = _mm512_sub_pd(_mm512_max_pd(cm, cp), c0);
+        const __mmask8 positive = _mm512_cmp_pd_mask(den, _mm512_setzero_pd(), _CMP_GT_OQ);
+        __m512d delta = _mm512_maskz_div_pd(positive, _mm512_sub_pd(cm, cp), _mm512_mul_pd(two, den));
+        delta = _mm512_min_pd(_mm512_max_pd(delta, _mm512_set1_pd(-0.5)), _mm512_set1_pd(0.5));
+        const __m256 out = _mm512_cvtpd_ps(_mm512_add_pd(eight_pd(b.k, q), delta));
+        _mm256_mask_storeu_ps(disparity + 8 * q, static_cast<__mmask8>(b.valid >> (8 * q)), out);
+    }
+}
+
+DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
+    const int window = 2 * r.radius + 1;
+    BlockSetup b;
+    for (int x0 = 0; x0 < r.width; x0 += kBlock) {
+        const int n = std::min(kBlock, r.width - x0);
+        setup_block(r, x0, n, disparity, b);
+        if (b.valid == 0) continue;
+        int kmin = std::numeric_limits<int>::max(), kmax = std::numeric_limits<int>::min();
+        for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
+            const int t = std::countr_zero(v);
+            kmin = std::min(kmin, b.k[t]);
+            kmax = std::max(kmax, b.k[t]);
+        }
+        if (kmax - kmin > kMaxSpread) {  // pixel by pixel
+            for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
+                const int x = x0 + std::countr_zero(v);
+                PixelSetup p;
+                setup_pixel(r, x, disparity[x], p);
+                std::int64_t cost[3];
+                pixel_costs_avx2(r, p, cost);
+                disparity[x] = fitted(p, cost, r.fit);
+            }
+            continue;
+        }
+        // Lane t reads right column x0 + t - radius + c - (k_t - 1) - s for window column c
+        // and shift s: lane[t] of the pair loaded from `rrow` + c - s.
+        alignas(64) std::int16_t lane[kBlock];
+        for (int t = 0; t < kBlock; ++t) {
+            lane[t] = static_cast<std::int16_t>(t + ((b.valid >> t & 1u) != 0 ? kmax - b.k[t] : 0));
+        }
+        const __m512i index = _mm512_load_si512(lane);
+        const __m512i o[3] = {_mm512_load_si512(b.offset[0]), _mm512_load_si512(b.offset[1]),
+                              _mm512_load_si512(b.offset[2])};
+        __m512i sum[3][2];
+        __m512i part[3];
+        for (int s = 0; s < 3; ++s) {
+            sum[s][0] = sum[s][1] = part[s] = _mm512_setzero_si512();
+        }
+        int terms = 0;
+        const std::ptrdiff_t left0 = x0 - r.radius;
+        const std::ptrdiff_t right0 = x0 - r.radius - (kmax - 1);
+        for (int j = 0; j < r.rows; ++j) {
+            const std::size_t row = static_cast<std::size_t>(r.y0 + j) * r.stride;
+            const std::int16_t* lrow = r.left + row + left0;
+            const std::int16_t* rrow = r.right + row + right0;
+            __m512i behind2 = right_at(rrow - 2, index), behind1 = right_at(rrow - 1, index);
+            for (int c = 0; c < window; ++c) {
+                const __m512i here = right_at(rrow + c, index);
+                const __m512i lv = _mm512_loadu_si512(lrow + c);
+                const __m512i rv[3] = {here, behind1, behind2};
+                for (int s = 0; s < 3; ++s) {
+                    const __m512i e = _mm512_abs_epi16(_mm512_sub_epi16(_mm512_sub_epi16(lv, rv[s]), o[s]));
+                    part[s] = _mm512_add_epi16(part[s], e);
+                }
+                behind2 = behind1;
+                behind1 = here;
+                if (++terms == r.flush_lanes) {
+                    widen(part, sum);
+                    terms = 0;
+                }
+            }
+        }
+        widen(part, sum);
+        alignas(64) std::int32_t cost[3][kBlock];
+        for (int s = 0; s < 3; ++s) {
+            _mm512_store_si512(cost[s], sum[s][0]);
+            _mm512_store_si512(cost[s] + 16, sum[s][1]);
+        }
+        fit_block(cost, b, r.fit, disparity + x0);
+    }
+}
+#undef DS_AVX512
+#pragma GCC diagnostic pop
 
 }  // namespace
 
@@ -221,8 +416,9 @@ FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right
     plan.radius = window / 2;
     plan.chunks = (window + kLanes - 1) / kLanes;
     // The chunks read columns x - radius - (k + 1) >= -radius (refined pixels have x - k - 1
-    // >= 0) to x - radius + 16 chunks - 1 of both images, the running sums up to w + radius.
-    plan.pad = plan.radius + kLanes * plan.chunks;
+    // >= 0) to x - radius + 16 chunks - 1 of both images, the running sums up to w + radius;
+    // the AVX-512 blocks from -radius - 31 to w + radius + 62 (see refine_row_avx512).
+    plan.pad = plan.radius + std::max(kLanes * plan.chunks, 2 * kBlock);
     plan.zero_mean = zero_mean;
     plan.fit = fit;
     plan.level = level;
@@ -235,6 +431,11 @@ FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right
     // Every |l - r - offset| <= 2 * span units (|offset| <= span, the mean difference).
     const int span = static_cast<int>(std::ceil((range.maximum - range.minimum) * kFixedPointScale)) + 1;
     plan.flush = std::max(1, 32767 / std::max(1, 2 * span));
+    plan.flush_lanes = std::max(1, 65535 / std::max(1, 2 * span));
+    // The AVX-512 loop's int32 lane sums hold window^2 terms of up to 2 span (always, for
+    // the windows the options allow: 101^2 x 2 x 16001 < 2^31).
+    const double largest = static_cast<double>(window) * window * 2.0 * span;
+    if (level == SimdLevel::kAvx512 && largest > 2147483647.0) plan.level = SimdLevel::kAvx2;
     return plan;
 }
 
@@ -255,12 +456,13 @@ void refine_fixed_point_row(const FixedPointPlan& plan, int y, float* disparity)
                        plan.chunks,
                        1.0 / ((y1 - y0 + 1) * (2.0 * radius + 1)),
                        plan.flush,
+                       plan.flush_lanes,
                        plan.zero_mean,
                        plan.fit};
-    if (plan.level == SimdLevel::kScalar) {
-        refine_row_scalar(row, disparity);
-    } else {
-        refine_row_avx2(row, disparity);
+    switch (plan.level) {
+        case SimdLevel::kScalar: return refine_row_scalar(row, disparity);
+        case SimdLevel::kAvx2: return refine_row_avx2(row, disparity);
+        case SimdLevel::kAvx512: return refine_row_avx512(row, disparity);
     }
 }
 

@@ -1,15 +1,18 @@
 #pragma once
 // The fixed-point path of refine_on_images (subpixel_refinement.h) for the SAD and ZSAD
-// window costs: both images in int16 sixteenths of a grey level,
-// window sums and costs in exact integer arithmetic (AVX2 or scalar, the same bits), four
-// times the throughput of the float lanes on the CPUs measured (integer vector pipes).
+// window costs: both images in int16 sixteenths of a grey level, window sums and costs in
+// exact integer arithmetic (AVX-512BW, AVX2 or scalar, the same bits), four times the
+// throughput of the float lanes on the CPUs measured (integer vector pipes).
 //
-// The AVX2 loop sums as many window rows in int16 lanes as the images' span allows before
-// widening (4 rows for 8-bit images). The quantisation moves a value by at most 1/32 grey level, and the zero-mean offset
-// (m_l - m_r) is rounded to a whole sixteenth: far below the pixel noise of any camera
-// model, and deterministic. It applies when every pixel is finite, within
-// +/- kFixedPointLimit, and the images span at most kFixedPointRange grey levels, so that
-// no value or difference overflows int16; otherwise the float path runs.
+// The AVX2 loop runs one pixel at a time over its window rows, 16 columns per vector, and
+// sums as many window rows in int16 lanes as the images' span allows before widening (4 rows
+// for 8-bit images). The AVX-512 loop runs 32 pixels at a time, one per lane, so a small
+// window (7 x 7) wastes no lanes and needs no horizontal sums; its setup and fit are
+// vectorised too. The quantisation moves a value by at most 1/32 grey level, and the
+// zero-mean offset (m_l - m_r) is rounded to a whole sixteenth: far below the pixel noise of
+// any camera model, and deterministic. It applies when every pixel is finite, within +/-
+// kFixedPointLimit, and the images span at most kFixedPointRange grey levels, so that no
+// value or difference overflows int16; otherwise the float path runs.
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
@@ -47,7 +50,7 @@ bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPoi
 /// The fixed-point refinement of one frame, prepared (images quantised, window sums).
 struct FixedPointPlan {
     const FixedPointScratch* scratch = nullptr;
-    int width = 0, height = 0, radius = 0, chunks = 0, pad = 0, flush = 1;
+    int width = 0, height = 0, radius = 0, chunks = 0, pad = 0, flush = 1, flush_lanes = 1;
     bool zero_mean = false;
     Subpixel fit = Subpixel::kEquiangular;
     SimdLevel level = SimdLevel::kScalar;

@@ -162,7 +162,10 @@ double brute_cost(const st::GreyImage& l, const st::GreyImage& r, int x, int y, 
 }
 
 // A pair with a plane at 9.3 px, noise, and integer winners off by up to one pixel, so the
-// fit sees asymmetric costs; columns near both edges (clamped windows) included.
+// fit sees asymmetric costs; columns near both edges (clamped windows) included. Every fourth
+// row starts from scattered disparities instead, -2.6 to 66.4 px: shifts that differ by more
+// than 32 px within 32 columns (the AVX-512 loop's blocks go pixel by pixel there), and
+// pixels not refined (k < 1, or x - k - 1 < 0).
 struct RefinementCase {
     StereoPair pair;
     std::vector<float> start;
@@ -174,8 +177,11 @@ RefinementCase refinement_case(double gain) {
     add_noise(c.pair.right, 2.0, 4);
     c.pair.right = gain_offset(c.pair.right, gain, 0.0);
     c.start.resize(c.pair.truth.size());
+    const int w = c.pair.left.width;
     for (std::size_t i = 0; i < c.start.size(); ++i) {
-        c.start[i] = std::round(c.pair.truth[i]) + static_cast<float>(static_cast<int>(i % 3) - 1);
+        const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
+        c.start[i] = y % 4 == 0 ? static_cast<float>((x * 37 + y * 11) % 70 - 3) + 0.4f
+                                : std::round(c.pair.truth[i]) + static_cast<float>(static_cast<int>(i % 3) - 1);
     }
     c.start[5] = kInf;  // invalid pixels stay invalid
     return c;
@@ -191,7 +197,7 @@ TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
         const st::GreyImage& r = c.pair.right;
         for (const st::RefinementCost cost : {st::RefinementCost::kSad, st::RefinementCost::kSsd,
                                               st::RefinementCost::kZsad, st::RefinementCost::kZncc}) {
-            for (const int window : {5, 13, 21}) {
+            for (const int window : {5, 7, 13, 21}) {
                 SCOPED_TRACE(st::to_string(cost) + " window " + std::to_string(window) + " gain " +
                              std::to_string(gain));
                 const st::Subpixel fit = cost == st::RefinementCost::kSsd || cost == st::RefinementCost::kZncc
@@ -199,6 +205,8 @@ TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
                                              : st::Subpixel::kEquiangular;
                 std::vector<float> d = c.start;
                 st::refine_on_images(d, l, r, window, cost, fit);
+                const bool fixed = gain == 1.0 && (cost == st::RefinementCost::kSad ||
+                                                   cost == st::RefinementCost::kZsad);
                 double worst = 0.0;
                 for (int y = 0; y < l.height; y += 7) {
                     for (int x = 0; x < l.width; ++x) {
@@ -213,6 +221,11 @@ TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
                             ASSERT_EQ(d[i], s) << x << "," << y;
                             continue;
                         }
+                        // Far from the minimum (the scattered rows) the three costs lie
+                        // nearly on a line, and the fit's small denominator amplifies the
+                        // fixed point's rounding without bound: those rows serve
+                        // SameBitsOnEverySimdLevel (against the scalar loop).
+                        if (fixed && y % 4 == 0) continue;
                         const double expected =
                             k + st::subpixel_offset(brute_cost(l, r, x, y, k - 1, window, cost),
                                                     brute_cost(l, r, x, y, k, window, cost),
@@ -226,8 +239,6 @@ TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
                 // px). The fixed-point path rounds values to 1/16 and the zero-mean offset to
                 // a whole 1/16 grey level (measured <= 0.0062 px, SAD over 5 x 5; ZSAD 13 x 13
                 // 0.0023 px).
-                const bool fixed = gain == 1.0 && (cost == st::RefinementCost::kSad ||
-                                                   cost == st::RefinementCost::kZsad);
                 EXPECT_LT(worst, fixed ? 0.01 : 5e-4);
             }
         }
@@ -240,7 +251,7 @@ TEST(StereoRefinement, SameBitsOnEverySimdLevel) {
         const RefinementCase c = refinement_case(gain);
         for (const st::RefinementCost cost : {st::RefinementCost::kSad, st::RefinementCost::kSsd,
                                               st::RefinementCost::kZsad, st::RefinementCost::kZncc}) {
-            for (const int window : {1, 13, 21}) {
+            for (const int window : {1, 7, 13, 21}) {
                 std::vector<float> reference;
                 for (const st::SimdLevel level : st::supported_simd_levels()) {
                     std::vector<float> d = c.start;
