@@ -3,6 +3,7 @@
 #include "estimators/stereo/disparity_selection.h"
 
 #include "estimators/stereo/simd_min.h"
+#include "estimators/stereo/simd_subpixel.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -10,6 +11,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -54,12 +56,20 @@ Winner find_winner(const T* c, int n) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// find_winner on uint16 costs, 32 per AVX-512 register, for n <= 32 kVectors: each vector
-// loaded once; lanes past n read as 0xFFFF and are out of every comparison mask (the
-// minimum's first lane is found among the live lanes only, and they are left out of the
-// second minimum), so the result is the same.
+// find_winner on uint16 costs, 32 per AVX-512 register, for n <= 32 kVectors, without
+// branches on the costs: each vector loaded once; lanes past n read as 0xFFFF and are out of
+// every comparison mask (the minimum's first lane is found among the live lanes only, and
+// they are left out of the second minimum), so the result is the same. `second` is -1 where
+// find_winner's is +inf.
+struct WinnerBits {
+    int best = 0;
+    int second = -1;
+};
+
 template <int kVectors>
-__attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_t* c, int n) {
+__attribute__((target("avx512bw"), always_inline)) inline WinnerBits winner_bits_avx512(const std::uint16_t* c,
+                                                                                      int n) {
+    static_assert(kVectors == 2 || kVectors == 4);
     const __m512i ones = _mm512_set1_epi16(-1);
     __mmask32 live[kVectors];
     __m512i v[kVectors];
@@ -67,31 +77,44 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_
     for (int j = 0; j < kVectors; ++j) {
         const int rest = n - 32 * j;
         live[j] = rest >= 32 ? ~__mmask32{0} : rest > 0 ? (__mmask32{1} << rest) - 1 : 0;
-        v[j] = live[j] != 0 ? _mm512_mask_loadu_epi16(ones, live[j], c + 32 * j) : ones;
+        v[j] = _mm512_mask_loadu_epi16(ones, live[j], c + 32 * j);
         lo = _mm512_min_epu16(lo, v[j]);
     }
     const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_epu16_avx512(lo)));
-    Winner w;
-    for (int j = 0; j < kVectors; ++j) {
-        const __mmask32 eq = _mm512_mask_cmpeq_epu16_mask(live[j], v[j], lowest);
-        if (eq != 0) {
-            w.best = 32 * j + __builtin_ctz(eq);
-            break;
-        }
+    // The first live lane at the minimum, from the masks of all vectors as 64-bit words.
+    std::uint64_t eq[kVectors / 2];
+    for (int j = 0; j < kVectors; j += 2) {
+        eq[j / 2] = _mm512_mask_cmpeq_epu16_mask(live[j], v[j], lowest) |
+                    static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live[j + 1], v[j + 1], lowest)) << 32;
     }
-    // The lanes best - 1 .. best + 1 are left out of the second minimum.
-    __mmask32 keep[kVectors];
+    WinnerBits w;
+    if constexpr (kVectors == 2) {
+        w.best = std::countr_zero(eq[0]);
+    } else {
+        w.best = eq[0] != 0 ? std::countr_zero(eq[0]) : 64 + std::countr_zero(eq[1]);
+    }
+    // The lanes best - 1 .. best + 1 are left out of the second minimum: in vector j, the 3
+    // bits from lane best - 1 - 32 j (those below lane 0 or above lane 31 dropped).
     __mmask32 any = 0;
-    for (int j = 0; j < kVectors; ++j) keep[j] = live[j];
-    for (int t = std::max(w.best - 1, 0); t <= w.best + 1 && t < 32 * kVectors; ++t) {
-        keep[t / 32] &= ~(__mmask32{1} << (t % 32));
-    }
     __m512i m = ones;
     for (int j = 0; j < kVectors; ++j) {
-        m = _mm512_min_epu16(m, _mm512_mask_mov_epi16(ones, keep[j], v[j]));
-        any |= keep[j];
+        const int first = w.best - 1 - 32 * j;
+        const std::uint64_t near = first >= 0 ? (first < 32 ? std::uint64_t{7} << first : 0)
+                                              : (first > -3 ? std::uint64_t{7} >> -first : 0);
+        const __mmask32 keep = live[j] & ~static_cast<__mmask32>(near);
+        m = _mm512_min_epu16(m, _mm512_mask_mov_epi16(ones, keep, v[j]));
+        any |= keep;
     }
-    if (any != 0) w.second = static_cast<double>(hmin_epu16_avx512(m));
+    w.second = any != 0 ? hmin_epu16_avx512(m) : -1;
+    return w;
+}
+
+template <int kVectors>
+__attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_t* c, int n) {
+    const WinnerBits b = winner_bits_avx512<kVectors>(c, n);
+    Winner w;
+    w.best = b.best;
+    if (b.second >= 0) w.second = static_cast<double>(b.second);
     return w;
 }
 
@@ -131,7 +154,7 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uin
 #pragma GCC diagnostic pop
 
 template <typename T>
-Winner winner(const T* c, int n) {
+Winner winner_of(const T* c, int n) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
         static const bool avx512 = __builtin_cpu_supports("avx512bw");
         if (avx512 && n <= 64) return find_winner_avx512<2>(c, n);
@@ -141,31 +164,130 @@ Winner winner(const T* c, int n) {
     return find_winner(c, n);
 }
 
+// One pixel's selection (pixel x, its n candidates): the scalar form of everything below.
+template <typename T>
+void select_pixel(const T* c, int n, const SelectionOptions& options, float& disparity,
+                  float& confidence, int* winner, double* winner_cost) {
+    const Winner win = winner_of(c, n);
+    const int best = win.best;
+    const double second = win.second;
+    const double cb = c[best];
+    float conf = 0.0f;
+    if (std::isfinite(second) && second > 0.0) conf = static_cast<float>(1.0 - cb / second);
+    confidence = std::max(conf, 0.0f);
+    const bool rejected = options.uniqueness > 0.0 && std::isfinite(second) &&
+                          cb >= (1.0 - options.uniqueness) * second;
+    if (winner != nullptr) {
+        *winner = rejected ? -1 : best;
+        *winner_cost = rejected ? 0.0 : cb;
+    }
+    if (rejected) {
+        disparity = kInf;
+        return;
+    }
+    double d = best;
+    if (best > 0 && best < n - 1) d += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
+    disparity = static_cast<float>(d);
+}
+
+// select_row on uint16 costs, 32 pixels at a time: the winner searches one pixel after the
+// other, then the confidence, the uniqueness test and the fit 8 pixels at a time in double,
+// with select_pixel's operations in its order (the same bits).
+constexpr int kBlock = 32;
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// kVectors 2 or 4: D <= 64 or 128; 0: any D.
+template <int kVectors>
+__attribute__((target("avx512f,avx512bw,avx512vl"))) void select_row_avx512(
+    const std::uint16_t* row, std::size_t stride, int width, int disparities,
+    const SelectionOptions& options, float* disparity, float* confidence, const WinnerRow& winners) {
+    alignas(64) std::int32_t best[kBlock], cb[kBlock], cm[kBlock], cp[kBlock], second[kBlock];
+    const __m512d one = _mm512_set1_pd(1.0);
+    const __m512d keep = _mm512_set1_pd(1.0 - options.uniqueness);
+    for (int x0 = 0; x0 < width; x0 += kBlock) {
+        const int n = std::min(kBlock, width - x0);
+        std::uint32_t fits = 0;
+        for (int t = 0; t < kBlock; ++t) {
+            if (t >= n) {  // past the row: inert lanes, not stored
+                best[t] = cb[t] = cm[t] = cp[t] = 0;
+                second[t] = -1;
+                continue;
+            }
+            const int x = x0 + t;
+            const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
+            const int candidates = std::min(disparities, x + 1);
+            WinnerBits win;
+            if constexpr (kVectors > 0) {
+                win = winner_bits_avx512<kVectors>(c, candidates);
+            } else {
+                const Winner any = find_winner_avx512_any(c, candidates);
+                win.best = any.best;
+                win.second = std::isfinite(any.second) ? static_cast<int>(any.second) : -1;
+            }
+            best[t] = win.best;
+            second[t] = win.second;
+            cb[t] = c[win.best];
+            const bool fit = win.best > 0 && win.best < candidates - 1;
+            cm[t] = fit ? c[win.best - 1] : 0;
+            cp[t] = fit ? c[win.best + 1] : 0;
+            fits |= static_cast<std::uint32_t>(fit) << t;
+        }
+        for (int i = 0; i < n; i += 8) {
+            const __mmask8 inside = static_cast<__mmask8>(n - i >= 8 ? 0xff : (1u << (n - i)) - 1);
+            auto as_pd = [i](const std::int32_t* v) __attribute__((target("avx512f"))) {
+                return _mm512_cvtepi32_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(v + i)));
+            };
+            const __m256i second_i = _mm256_load_si256(reinterpret_cast<const __m256i*>(second + i));
+            const __mmask8 finite = _mm256_cmpge_epi32_mask(second_i, _mm256_setzero_si256());
+            const __mmask8 positive = _mm256_cmpgt_epi32_mask(second_i, _mm256_setzero_si256());
+            const __m512d s = _mm512_cvtepi32_pd(second_i), c0 = as_pd(cb);
+            const __m512d ratio = _mm512_maskz_sub_pd(positive, one, _mm512_maskz_div_pd(positive, c0, s));
+            const __m256 conf = _mm256_max_ps(_mm512_cvtpd_ps(ratio), _mm256_setzero_ps());
+            _mm256_mask_storeu_ps(confidence + x0 + i, inside, conf);
+            const __mmask8 rejected = options.uniqueness > 0.0
+                                          ? finite & _mm512_cmp_pd_mask(c0, _mm512_mul_pd(keep, s), _CMP_GE_OQ)
+                                          : __mmask8{0};
+            const __m512d delta = _mm512_maskz_mov_pd(static_cast<__mmask8>(fits >> i),
+                                                      subpixel_offset_avx512(as_pd(cm), c0, as_pd(cp), options.subpixel));
+            const __m256 d = _mm512_cvtpd_ps(_mm512_add_pd(as_pd(best), delta));
+            _mm256_mask_storeu_ps(disparity + x0 + i, inside,
+                                  _mm256_mask_blend_ps(rejected, d, _mm256_set1_ps(kInf)));
+            if (winners.winner != nullptr) {
+                const __m256i b = _mm256_load_si256(reinterpret_cast<const __m256i*>(best + i));
+                _mm256_mask_storeu_epi32(winners.winner + x0 + i, inside,
+                                         _mm256_mask_blend_epi32(rejected, b, _mm256_set1_epi32(-1)));
+                _mm512_mask_storeu_pd(winners.cost + x0 + i, inside,
+                                      _mm512_maskz_mov_pd(static_cast<__mmask8>(~rejected), c0));
+            }
+        }
+    }
+}
+#pragma GCC diagnostic pop
+
 }  // namespace
 
 template <typename T>
 void select_row(const T* row, std::size_t stride, int width, int disparities,
-                const SelectionOptions& options, float* disparity, float* confidence) {
+                const SelectionOptions& options, float* disparity, float* confidence,
+                const WinnerRow& winners) {
+    if constexpr (std::is_same_v<T, std::uint16_t>) {
+        static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                                   __builtin_cpu_supports("avx512vl");
+        if (avx512 && disparities < 32768) {
+            const auto run = disparities <= 64 ? &select_row_avx512<2> : disparities <= 128 ? &select_row_avx512<4>
+                                                                                           : &select_row_avx512<0>;
+            run(row, stride, width, disparities, options, disparity, confidence, winners);
+            return;
+        }
+    }
     for (int x = 0; x < width; ++x) {
         const T* c = row + static_cast<std::size_t>(x) * stride;
         const int n = std::min(disparities, x + 1);  // d <= x: the match is inside the image
-        const Winner win = winner(c, n);
-        const int best = win.best;
-        const double second = win.second;
-        const double cb = c[best];
-        float conf = 0.0f;
-        if (std::isfinite(second) && second > 0.0) conf = static_cast<float>(1.0 - cb / second);
-        confidence[x] = std::max(conf, 0.0f);
-        disparity[x] = kInf;
-        if (options.uniqueness > 0.0 && std::isfinite(second) &&
-            cb >= (1.0 - options.uniqueness) * second) {
-            continue;
-        }
-        double d = best;
-        if (best > 0 && best < n - 1) {
-            d += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
-        }
-        disparity[x] = static_cast<float>(d);
+        select_pixel(c, n, options, disparity[x], confidence[x],
+                     winners.winner != nullptr ? winners.winner + x : nullptr,
+                     winners.cost != nullptr ? winners.cost + x : nullptr);
     }
 }
 
@@ -228,9 +350,9 @@ std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpix
 }
 
 template void select_row(const float*, std::size_t, int, int, const SelectionOptions&, float*,
-                         float*);
+                         float*, const WinnerRow&);
 template void select_row(const std::uint16_t*, std::size_t, int, int, const SelectionOptions&,
-                         float*, float*);
+                         float*, float*, const WinnerRow&);
 template void right_view_row(const float*, std::size_t, int, int, Subpixel, float*);
 template void right_view_row(const std::uint16_t*, std::size_t, int, int, Subpixel, float*);
 template DisparityMap select_disparity(const Volume<float>&, const SelectionOptions&);

@@ -72,11 +72,20 @@ DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& o
 template <typename T>
 std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpixel);
 
+/// Optional by-products of select_row, per pixel (for the forward left-right check): the
+/// integer winner (-1 where the pixel is invalid) and its cost (0 there).
+struct WinnerRow {
+    int* winner = nullptr;
+    double* cost = nullptr;
+};
+
 /// select_disparity on one row: `row` + x * stride holds the D = `disparities` costs of
-/// pixel x; writes `width` disparities and confidences.
+/// pixel x; writes `width` disparities and confidences, and the by-products `winners` points
+/// to (both or neither).
 template <typename T>
 void select_row(const T* row, std::size_t stride, int width, int disparities,
-                const SelectionOptions& options, float* disparity, float* confidence);
+                const SelectionOptions& options, float* disparity, float* confidence,
+                const WinnerRow& winners = {});
 
 /// right_view_disparity on one row laid out as for select_row.
 template <typename T>

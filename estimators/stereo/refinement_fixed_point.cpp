@@ -9,6 +9,8 @@
 
 #include "estimators/stereo/refinement_fixed_point.h"
 
+#include "estimators/stereo/simd_subpixel.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -303,15 +305,9 @@ DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* dispar
 // double (subpixel_offset's operations in its order: the same bits).
 DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b, Subpixel fit,
                          float* disparity) {
-    const __m512d two = _mm512_set1_pd(2.0);
     for (int q = 0; q < kBlock / 8; ++q) {
-        const __m512d cm = eight_pd(cost[0], q), c0 = eight_pd(cost[1], q), cp = eight_pd(cost[2], q);
-        __m512d den = _mm512_setzero_pd();
-        if (fit == Subpixel::kParabola) den = _mm512_add_pd(_mm512_sub_pd(cm, _mm512_mul_pd(two, c0)), cp);
-        if (fit == Subpixel::kEquiangular) den = _mm512_sub_pd(_mm512_max_pd(cm, cp), c0);
-        const __mmask8 positive = _mm512_cmp_pd_mask(den, _mm512_setzero_pd(), _CMP_GT_OQ);
-        __m512d delta = _mm512_maskz_div_pd(positive, _mm512_sub_pd(cm, cp), _mm512_mul_pd(two, den));
-        delta = _mm512_min_pd(_mm512_max_pd(delta, _mm512_set1_pd(-0.5)), _mm512_set1_pd(0.5));
+        const __m512d delta = subpixel_offset_avx512(eight_pd(cost[0], q), eight_pd(cost[1], q),
+                                                     eight_pd(cost[2], q), fit);
         const __m256 out = _mm512_cvtpd_ps(_mm512_add_pd(eight_pd(b.k, q), delta));
         _mm256_mask_storeu_ps(disparity + 8 * q, static_cast<__mmask8>(b.valid >> (8 * q)), out);
     }

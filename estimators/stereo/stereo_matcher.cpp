@@ -91,16 +91,6 @@ CostVolume bm_volume(const GreyImage& left, const GreyImage& right, const Stereo
     return box_aggregate(raw, *o.window);
 }
 
-// The sub-pixel fit on a pixel's own aggregated costs `c` (D = `disparities` of them), as
-// select_disparity does it: an integer winner d with 0 < d < min(D, x + 1) - 1 moves by the
-// fit through its neighbours' costs.
-template <typename T>
-float fit_on_costs(float d, const T* c, int x, int disparities, Subpixel fit) {
-    const int best = static_cast<int>(d), n = std::min(disparities, x + 1);
-    if (best <= 0 || best >= n - 1) return d;
-    return static_cast<float>(best + subpixel_offset(c[best - 1], c[best], c[best + 1], fit));
-}
-
 // The selection's by-products the left-right check needs: for the forward check, each left
 // pixel's integer winner (-1: none) and its aggregated cost; for the diagonal check, the
 // right view's own disparities.
@@ -204,27 +194,19 @@ void finish_map(StereoResult& result, StereoBuffers& b, const GreyImage& left,
     }
 }
 
-// Row y of the selection from its costs (pixel x's D costs at row + x * stride): integer
-// winners with their confidence, the by-products for the check, then the fit on the costs
-// when the refinement is not on the images. Writes row y of result and lr.
+// Row y of the selection from its costs (pixel x's D costs at row + x * stride): winners
+// with their confidence, the fit on the costs when the refinement is not on the images, and
+// the by-products for the check. Writes row y of result and lr.
 template <typename T>
 void select_rows(const T* row, std::size_t stride, int y, const StereoOptions& o,
                  StereoResult& result, LrInputs& lr) {
     const int w = result.width, nd = o.max_disparity;
     const std::size_t i0 = static_cast<std::size_t>(y) * w;
-    float* d = result.disparity.data() + i0;
-    select_row(row, stride, w, nd, SelectionOptions{Subpixel::kNone, o.uniqueness}, d,
-               result.confidence.data() + i0);
     const bool fit = *o.subpixel != Subpixel::kNone && *o.refine_window == 0;
-    for (int x = 0; x < w; ++x) {
-        const bool finite = std::isfinite(d[x]);
-        const T* c = row + x * stride;
-        if (forward_check(o)) {
-            lr.winner[i0 + x] = finite ? static_cast<int>(d[x]) : -1;
-            lr.winner_cost[i0 + x] = finite ? static_cast<double>(c[static_cast<int>(d[x])]) : 0.0;
-        }
-        if (fit && finite) d[x] = fit_on_costs(d[x], c, x, nd, *o.subpixel);
-    }
+    const WinnerRow winners = forward_check(o) ? WinnerRow{lr.winner.data() + i0, lr.winner_cost.data() + i0}
+                                               : WinnerRow{};
+    select_row(row, stride, w, nd, SelectionOptions{fit ? *o.subpixel : Subpixel::kNone, o.uniqueness},
+               result.disparity.data() + i0, result.confidence.data() + i0, winners);
     if (diagonal_check(o)) right_view_row(row, stride, w, nd, *o.subpixel, lr.right_view.data() + i0);
 }
 

@@ -325,6 +325,45 @@ TEST(SgmFast, SelectionIsTheFirstMinimum) {
     }
 }
 
+// select_row on integer costs (with AVX-512: 32 pixels at a time, the confidence,
+// uniqueness and fit in vectors) gives the same bits as on the same costs in float (one
+// pixel at a time), by-products included: every fit, with and without the uniqueness test,
+// D from 1 to 150, a row that is not a whole number of 32-pixel blocks, costs with many ties
+// and with few.
+TEST(SgmFast, IntegerSelectionMatchesTheScalarOne) {
+    for (const int nd : {1, 2, 45, 64, 100, 128, 150}) {
+        for (const int max_cost : {6, 4000}) {
+            const st::CostVolume16 v = random_volume(170, 1, nd, max_cost, 43 + nd);
+            const std::vector<float> f(v.data.begin(), v.data.end());
+            for (const st::Subpixel fit : {st::Subpixel::kNone, st::Subpixel::kParabola, st::Subpixel::kEquiangular}) {
+                for (const double uniqueness : {0.0, 0.1}) {
+                    SCOPED_TRACE("D " + std::to_string(nd) + " max " + std::to_string(max_cost) + " fit " +
+                                 std::to_string(static_cast<int>(fit)) + " uniqueness " + std::to_string(uniqueness));
+                    struct Out {
+                        std::vector<float> d, conf;
+                        std::vector<int> winner;
+                        std::vector<double> cost;
+                    };
+                    auto run = [&](const auto* row) {
+                        Out o{std::vector<float>(170), std::vector<float>(170), std::vector<int>(170), std::vector<double>(170)};
+                        st::select_row(row, static_cast<std::size_t>(nd), 170, nd, {fit, uniqueness}, o.d.data(),
+                                       o.conf.data(), st::WinnerRow{o.winner.data(), o.cost.data()});
+                        return o;
+                    };
+                    const Out a = run(v.data.data()), b = run(f.data());
+                    EXPECT_EQ(a.d, b.d);
+                    EXPECT_EQ(a.conf, b.conf);
+                    EXPECT_EQ(a.winner, b.winner);
+                    EXPECT_EQ(a.cost, b.cost);
+                    if (uniqueness > 0.0 && nd > 3) {  // the test refuses some pixels
+                        EXPECT_GT(std::count(a.winner.begin(), a.winner.end(), -1), 0);
+                    }
+                }
+            }
+        }
+    }
+}
+
 // match_stereo's fused SGM (costs per row, selection per S row) against the same steps on
 // stored volumes: census_cost -> sgm_aggregate -> select_disparity -> the check's inputs
 // (forward: the integer winners and their costs; diagonal: right_view_disparity) ->
