@@ -31,14 +31,64 @@ constexpr int kLanes = 16;
 // The image in sixteenths (on a fixed grid: an offset of whole sixteenths between the views
 // moves every value by exactly that), with `pad` copies of its edge columns on each side
 // (rows of width + 2 pad).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Pixels [0, end) of a row in sixteenths, 16 at a time with AVX-512 (the same double product
+// and rounding to nearest as the scalar loop); returns where the scalar loop goes on.
+__attribute__((target("avx512f,avx512vl"))) int quantise_avx512(const float* src, int end, std::int16_t* dst) {
+    const __m512d scale = _mm512_set1_pd(kFixedPointScale);
+    int x = 0;
+    for (; x + 16 <= end; x += 16) {
+        const __m512 v = _mm512_loadu_ps(src + x);
+        const __m256i low = _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(v)), scale));
+        const __m256i high = _mm512_cvtpd_epi32(
+            _mm512_mul_pd(_mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1))), scale));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + x),
+                            _mm512_cvtepi32_epi16(_mm512_inserti64x4(_mm512_castsi256_si512(low), high, 1)));
+    }
+    return x;
+}
+
+// Whether all of `v` is finite, and its minimum and maximum (of the finite values), 16 at a
+// time with AVX-512.
+__attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<float>& v, float& lo, float& hi) {
+    const std::size_t n = v.size();
+    __m512 mn = _mm512_set1_ps(INFINITY), mx = _mm512_set1_ps(-INFINITY);
+    __mmask16 finite = 0xffff;
+    std::size_t i = 0;
+    for (; i + 16 <= n; i += 16) {
+        const __m512 x = _mm512_loadu_ps(v.data() + i);
+        finite &= _mm512_cmp_ps_mask(_mm512_abs_ps(x), _mm512_set1_ps(INFINITY), _CMP_LT_OQ);
+        mn = _mm512_min_ps(mn, x);
+        mx = _mm512_max_ps(mx, x);
+    }
+    lo = std::min(lo, _mm512_reduce_min_ps(mn));
+    hi = std::max(hi, _mm512_reduce_max_ps(mx));
+    bool ok = finite == 0xffff;
+    for (; i < n; ++i) {
+        ok = ok && std::isfinite(v[i]);
+        lo = std::min(lo, v[i]);
+        hi = std::max(hi, v[i]);
+    }
+    return ok;
+}
+#pragma GCC diagnostic pop
+
+bool avx512_runs() {
+    static const bool runs = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+    return runs;
+}
+
 void quantise_padded(const GreyImage& image, int pad, std::vector<std::int16_t>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
+    const bool avx512 = avx512_runs();
     tbb::parallel_for(tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
             std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * stride + pad;
-            for (int x = 0; x < w; ++x) {
+            for (int x = avx512 ? quantise_avx512(src, w, dst) : 0; x < w; ++x) {
                 const double units = static_cast<double>(src[x]) * kFixedPointScale;
                 dst[x] = static_cast<std::int16_t>(std::lrint(units));  // ties to even
             }
@@ -301,15 +351,15 @@ DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* dispar
     }
 }
 
-// fitted() for the valid pixels of a block from their int32 costs, 8 lanes at a time in
+// fitted() for the pixels `lanes` of a block from their int32 costs, 8 lanes at a time in
 // double (subpixel_offset's operations in its order: the same bits).
-DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b, Subpixel fit,
-                         float* disparity) {
+DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b, std::uint32_t lanes,
+                         Subpixel fit, float* disparity) {
     for (int q = 0; q < kBlock / 8; ++q) {
         const __m512d delta = subpixel_offset_avx512(eight_pd(cost[0], q), eight_pd(cost[1], q),
                                                      eight_pd(cost[2], q), fit);
         const __m256 out = _mm512_cvtpd_ps(_mm512_add_pd(eight_pd(b.k, q), delta));
-        _mm256_mask_storeu_ps(disparity + 8 * q, static_cast<__mmask8>(b.valid >> (8 * q)), out);
+        _mm256_mask_storeu_ps(disparity + 8 * q, static_cast<__mmask8>(lanes >> (8 * q)), out);
     }
 }
 
@@ -326,8 +376,25 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
             kmin = std::min(kmin, b.k[t]);
             kmax = std::max(kmax, b.k[t]);
         }
-        if (kmax - kmin > kMaxSpread) {  // pixel by pixel
+        // The lanes of the vector pass: all, or where the shifts spread too far (a depth step,
+        // an outlier), those of [kmin, kmin + spread] or of [kmax - spread, kmax], whichever
+        // holds more; the others go pixel by pixel.
+        std::uint32_t lanes = b.valid;
+        if (kmax - kmin > kMaxSpread) {
+            std::uint32_t low = 0, high = 0;
+            int low_top = kmin;
             for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
+                const int t = std::countr_zero(v);
+                if (b.k[t] <= kmin + kMaxSpread) {
+                    low |= 1u << t;
+                    low_top = std::max(low_top, b.k[t]);
+                }
+                if (b.k[t] >= kmax - kMaxSpread) high |= 1u << t;
+            }
+            const bool take_low = std::popcount(low) >= std::popcount(high);
+            lanes = take_low ? low : high;
+            if (take_low) kmax = low_top;
+            for (std::uint32_t v = b.valid & ~lanes; v != 0; v &= v - 1) {
                 const int x = x0 + std::countr_zero(v);
                 PixelSetup p;
                 setup_pixel(r, x, disparity[x], p);
@@ -335,13 +402,12 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
                 pixel_costs_avx2(r, p, cost);
                 disparity[x] = fitted(p, cost, r.fit);
             }
-            continue;
         }
         // Lane t reads right column x0 + t - radius + c - (k_t - 1) - s for window column c
         // and shift s: lane[t] of the pair loaded from `rrow` + c - s.
         alignas(64) std::int16_t lane[kBlock];
         for (int t = 0; t < kBlock; ++t) {
-            lane[t] = static_cast<std::int16_t>(t + ((b.valid >> t & 1u) != 0 ? kmax - b.k[t] : 0));
+            lane[t] = static_cast<std::int16_t>(t + ((lanes >> t & 1u) != 0 ? kmax - b.k[t] : 0));
         }
         const __m512i index = _mm512_load_si512(lane);
         const __m512i o[3] = {_mm512_load_si512(b.offset[0]), _mm512_load_si512(b.offset[1]),
@@ -381,7 +447,7 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
             _mm512_store_si512(cost[s], sum[s][0]);
             _mm512_store_si512(cost[s] + 16, sum[s][1]);
         }
-        fit_block(cost, b, r.fit, disparity + x0);
+        fit_block(cost, b, lanes, r.fit, disparity + x0);
     }
 }
 #undef DS_AVX512
@@ -392,6 +458,10 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
 bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range) {
     float lo = INFINITY, hi = -INFINITY;
     for (const GreyImage* image : {&left, &right}) {
+        if (avx512_runs()) {
+            if (!finite_range_avx512(image->pixels, lo, hi)) return false;
+            continue;
+        }
         for (const float v : image->pixels) {
             if (!std::isfinite(v)) return false;
             lo = std::min(lo, v);

@@ -326,8 +326,8 @@ StereoOptions resolve(const StereoOptions& options) {
     }
     const bool census = *o.cost == MatchingCost::kCensus;
     // The 5-path pass sums fewer paths, and on the rendered scenes of the stereo tests it
-    // wants about twice the census penalties (bad-1.0 on the sphere 4.40% at 16 / 160
-    // against 5.49% at 8 / 96; boxes 3.02% against 4.46%).
+    // wants about twice the census penalties (bad-1.0 with the default refinement on the
+    // sphere 3.68% at 16 / 160 against 4.32% at 8 / 96; boxes 2.72% against 3.28%).
     const bool five = o.paths && *o.paths == 5;
     if (!o.p1) o.p1 = census ? (five ? 16 : 8) : 4;
     if (!o.p2) o.p2 = std::max(*o.p1, census ? (five ? 160 : 96) : 48);

@@ -38,8 +38,8 @@ enum class LrMode { kForward, kDiagonal };
 /// The window cost of the sub-pixel step on the images when none is given.
 inline constexpr RefinementCost kDefaultRefineCost = RefinementCost::kZsad;
 /// sgm's default refinement window, px: wide enough to average the per-pixel noise of
-/// rendered views (see stereo_matcher.cpp); about a fifth of the default SGM's time at
-/// 640 x 480, 64 disparities (the fixed-point path, refinement_fixed_point.h).
+/// rendered views (see stereo_matcher.cpp); the fixed-point path (refinement_fixed_point.h)
+/// runs it at 640 x 480 in a few milliseconds.
 inline constexpr int kSgmRefineWindow = 13;
 
 /// Every option of the pipeline. Unset optionals take the method's default.

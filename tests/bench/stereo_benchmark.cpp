@@ -8,9 +8,9 @@
 //
 //   depthsim sgm    the default: 8 paths in two sweeps, the 13x13 zero-mean SAD sub-pixel
 //                   step on the images
-//   depthsim sgm5   the fast profile (--paths 5 --refine-window 0): 5 paths in one pass from
-//                   the top (no S volume, census P1/P2 16/160), the sub-pixel fit on the
-//                   aggregated costs
+//   depthsim sgm5   --paths 5: 5 paths in one pass from the top, in 2 stripes at 480 rows
+//                   that run in parallel (no S volume, census P1/P2 16/160), the same
+//                   sub-pixel step
 //
 // Each runs as a StereoMatcher, which keeps its buffers from frame to frame (as OpenCV's
 // matcher object keeps its own); an untimed first run allocates them.
@@ -19,11 +19,12 @@
 // a fractional disparity with a textured box in front of it, uniform noise of +/- 3 grey
 // levels, rounded to 8 bits; the ground truth is exact.
 //
-//   depthsim_bench_stereo [--quick] [--reps N] [--ours-only]
+//   depthsim_bench_stereo [--quick] [--reps N] [--ours-only] [--profile sgm|sgm5]
 //
 //   --quick      160x120 and 1 repetition (a CTest smoke run)
 //   --reps N     timed repetitions of every variant (default 5)
 //   --ours-only  only our SGM (for a profiler)
+//   --profile P  only this profile of ours (with OpenCV unless --ours-only)
 //
 // The exit status is non-zero only on bad arguments, if a repeated run of ours gives
 // different bits, or if our bad-1.0 exceeds 10% (a wrong result, not a slow one).
@@ -122,16 +123,17 @@ void print_comparison(const std::vector<Row>& rows) {
     std::fflush(stdout);
 }
 
-bool run_case(int width, int height, int disparities, int reps, bool ours_only) {
+bool run_case(int width, int height, int disparities, int reps, bool ours_only,
+              const std::string& only) {
     const StereoPair p = bench_pair(width, height, disparities);
     std::printf("%dx%d, %d disparities\n", width, height, disparities);
     std::vector<Row> rows;
     bool ok = true;
     st::StereoOptions fast;
     fast.paths = 5;
-    fast.refine_window = 0;
     for (const auto& [name, profile] : {std::pair{"depthsim sgm", st::StereoOptions{}},
                                         std::pair{"depthsim sgm5", fast}}) {
+        if (!only.empty() && only != std::string(name).substr(9)) continue;
         st::StereoOptions o = profile;
         o.max_disparity = disparities;
         o = st::resolve(o);
@@ -193,6 +195,7 @@ bool run_case(int width, int height, int disparities, int reps, bool ours_only) 
 int main(int argc, char** argv) {
     using namespace depthsim::bench;
     bool quick = false, ours_only = false;
+    std::string only;
     int reps = 5;
     try {
         for (int i = 1; i < argc; ++i) {
@@ -201,6 +204,11 @@ int main(int argc, char** argv) {
                 quick = true;
             } else if (a == "--ours-only") {
                 ours_only = true;
+            } else if (a == "--profile" && i + 1 < argc) {
+                only = argv[++i];
+                if (only != "sgm" && only != "sgm5") {
+                    throw depthsim::sim::UsageError(fmt::format("--profile: sgm or sgm5, got {}", only));
+                }
             } else if (a == "--reps" && i + 1 < argc) {
                 reps = parse_count("--reps", argv[++i]);
             } else {
@@ -216,7 +224,7 @@ int main(int argc, char** argv) {
     bool ok = true;
     for (int d : {64, 128}) {
         if (quick && d > 64) break;
-        ok = run_case(w, h, quick ? 32 : d, reps, ours_only) && ok;
+        ok = run_case(w, h, quick ? 32 : d, reps, ours_only, only) && ok;
     }
     return ok ? 0 : 1;
 }

@@ -20,6 +20,13 @@ st::StereoResult ours(const RenderedPair& p, st::StereoOptions o = {}) {
     return st::match_stereo(p.left, p.right, st::resolve(o));
 }
 
+// --paths 5: the one-pass SGM, with the default refinement.
+st::StereoOptions five_paths() {
+    st::StereoOptions o;
+    o.paths = 5;
+    return o;
+}
+
 TEST(StereoRendered, TexturedPlaneSubPixelDisparity) {
     // A plane at 1.37 m: disparity f b / Z = 13.14 px, a fractional value. With vignetting a
     // point is up to ~12% darker in one view than in the other near the image edges (the
@@ -41,15 +48,19 @@ TEST(StereoRendered, TexturedPlaneSubPixelDisparity) {
     const st::DisparityErrorStats biased =
         st::score_disparity(ours(p, sad).disparity, p.truth, p.nonocc);
     EXPECT_GT(biased.average_error_px, s.average_error_px + 0.1) << st::summary(biased);
+    // The same criterion for --paths 5 (measured 0.070 px).
+    const st::DisparityErrorStats five = st::score_disparity(ours(p, five_paths()).disparity, p.truth, p.nonocc);
+    EXPECT_LT(five.average_error_px, 0.1) << st::summary(five);
 }
 
-// Our default SGM against SGBM_3WAY as OpenCV's samples/cpp/stereo_match.cpp configures it
-// for grey images (P1 = 8 bs^2, P2 = 32 bs^2, uniquenessRatio 10, speckleWindowSize 100,
-// speckleRange 32, disp12MaxDiff 1, preFilterCap 63) with its default blockSize 3 and the
-// usual larger 5 and 7: our bad-1.0 on the non-occluded pixels (no estimate counts as bad
-// for both) must be no worse than any of them on the same images.
-void expect_no_worse_than_sgbm(const RenderedPair& p) {
-    const st::StereoResult r = ours(p);
+// Our SGM (the default, or with `options`) against SGBM_3WAY as OpenCV's
+// samples/cpp/stereo_match.cpp configures it for grey images (P1 = 8 bs^2, P2 = 32 bs^2,
+// uniquenessRatio 10, speckleWindowSize 100, speckleRange 32, disp12MaxDiff 1,
+// preFilterCap 63) with its default blockSize 3 and the usual larger 5 and 7: our bad-1.0 on
+// the non-occluded pixels (no estimate counts as bad for both) must be no worse than any of
+// them on the same images.
+void expect_no_worse_than_sgbm(const RenderedPair& p, const st::StereoOptions& options = {}) {
+    const st::StereoResult r = ours(p, options);
     const st::DisparityErrorStats s = st::score_disparity(r.disparity, p.truth, p.nonocc);
     ASSERT_GT(s.scored_pixels, static_cast<std::size_t>(kW * kH / 3));
     for (int block : {3, 5, 7}) {
@@ -61,32 +72,21 @@ void expect_no_worse_than_sgbm(const RenderedPair& p) {
     }
 }
 
-// The fast profile (--paths 5 --refine-window 0): no support from below a pixel and the fit
-// on the census costs. It is not as good as SGBM on these scenes (see the measurements
-// below); the bound guards against it getting worse.
-double fast_profile_bad1(const RenderedPair& p) {
-    st::StereoOptions fast;
-    fast.paths = 5;
-    fast.refine_window = 0;
-    return st::score_disparity(ours(p, fast).disparity, p.truth, p.nonocc).bad_1;
-}
-
 TEST(StereoRendered, SgmNoWorseThanSgbmOnASphereBeforeAWall) {
     // A textured wall at 2 m, a textured sphere at 0.9 m (a curved surface, occlusions and a
-    // depth edge of 11 px). Measured bad-1: ours 3.75%; SGBM 5.29% (bs 3), 4.35% (5), 3.93% (7).
+    // depth edge of 11 px). Measured bad-1: ours 3.75% (--paths 5: 3.68%); SGBM 5.29% (bs 3),
+    // 4.35% (5), 3.93% (7).
     const RenderedPair p = render(sphere_and_wall(), 16);
     expect_no_worse_than_sgbm(p);
-    // Measured 4.40%: between SGBM's blockSize 5 and 3.
-    EXPECT_LT(fast_profile_bad1(p), 0.05);
+    expect_no_worse_than_sgbm(p, five_paths());
 }
 
 TEST(StereoRendered, SgmNoWorseThanSgbmOnBoxesBeforeAWall) {
-    // Slanted faces, two depth layers and thin occluded strips. Measured bad-1: ours 2.69%;
-    // SGBM 3.07% (bs 3), 3.15% (5), 2.97% (7).
+    // Slanted faces, two depth layers and thin occluded strips. Measured bad-1: ours 2.69%
+    // (--paths 5: 2.72%); SGBM 3.07% (bs 3), 3.15% (5), 2.97% (7).
     const RenderedPair p = render(boxes_and_wall(), 16);
     expect_no_worse_than_sgbm(p);
-    // Measured 3.02%: between SGBM's blockSize 7 and 3.
-    EXPECT_LT(fast_profile_bad1(p), 0.035);
+    expect_no_worse_than_sgbm(p, five_paths());
 }
 
 }  // namespace
