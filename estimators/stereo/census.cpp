@@ -97,12 +97,66 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void census_row(
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// The same, 8 disparities per AVX-512 VPOPCNTQ: with the right row reversed (rr[i] =
-// r[w - 1 - i]), r[x - d] = rr[w - 1 - x + d] is unit-stride in d.
+// census_row with AVX-512, 16 pixels at a time with their codes in registers (one pass over
+// the window per block instead of one pass over the row per neighbour), the neighbours in
+// groups of 8 whose bits are gathered independently (short dependency chains) and then
+// placed: the same comparisons at the same bit positions, so the same codes.
+__attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int pw, int w, int rx, int ry,
+                                                         int n, int y, std::uint64_t* out) {
+    std::ptrdiff_t offset[kMaxCensusBits];  // neighbour b at centre + offset[b], row-major
+    int b = 0;
+    for (int j = -ry; j <= ry; ++j) {
+        for (int i = -rx; i <= rx; ++i) {
+            if (i != 0 || j != 0) offset[b++] = static_cast<std::ptrdiff_t>(j) * pw + i;
+        }
+    }
+    const int in_first = std::min(n, 32);  // neighbours 0 .. 31 in the first word, the rest after
+    const __m512i one = _mm512_set1_epi32(1);
+    const float* centre = pad + static_cast<std::size_t>(y + ry) * pw + rx;
+    for (int x0 = 0; x0 < w; x0 += 16) {
+        const __mmask16 inside = static_cast<__mmask16>(w - x0 >= 16 ? 0xffff : (1u << (w - x0)) - 1);
+        const float* at = centre + x0;
+        const __m512 c = _mm512_maskz_loadu_ps(inside, at);
+        __m512i first = _mm512_setzero_si512(), rest = _mm512_setzero_si512();
+        for (int g0 = 0; g0 < n; g0 += 8) {  // a group never straddles bit 32
+            const int g1 = std::min(g0 + 8, n);
+            __m512i v = _mm512_setzero_si512();  // neighbour k at bit g1 - 1 - k
+            for (int k = g0; k < g1; ++k) {
+                const __m512 neighbour = inside == 0xffff ? _mm512_loadu_ps(at + offset[k])
+                                                          : _mm512_maskz_loadu_ps(inside, at + offset[k]);
+                const __mmask16 less = _mm512_cmp_ps_mask(neighbour, c, _CMP_LT_OQ);
+                const __m512i shifted = _mm512_slli_epi32(v, 1);
+                v = _mm512_mask_or_epi32(shifted, less, shifted, one);
+            }
+            // As the scalar loop leaves them: neighbour k < 32 at bit in_first - 1 - k of the
+            // first word, k >= 32 at bit n - 1 - k of the second.
+            if (g0 < 32) {
+                first = _mm512_or_si512(first, _mm512_sll_epi32(v, _mm_cvtsi32_si128(in_first - g1)));
+            } else {
+                rest = _mm512_or_si512(rest, _mm512_sll_epi32(v, _mm_cvtsi32_si128(n - g1)));
+            }
+        }
+        const int high = n > 32 ? n - 32 : 0;
+        for (int h = 0; h < 2; ++h) {
+            const int count = std::clamp(w - x0 - 8 * h, 0, 8);
+            if (count == 0) break;
+            const __m512i f = _mm512_cvtepu32_epi64(h == 0 ? _mm512_castsi512_si256(first) : _mm512_extracti64x4_epi64(first, 1));
+            const __m512i r = _mm512_cvtepu32_epi64(h == 0 ? _mm512_castsi512_si256(rest) : _mm512_extracti64x4_epi64(rest, 1));
+            const __m512i code = n > 32 ? _mm512_or_si512(_mm512_sll_epi64(f, _mm_cvtsi32_si128(high)), r) : f;
+            _mm512_mask_storeu_epi64(out + x0 + 8 * h, static_cast<__mmask8>((1u << count) - 1), code);
+        }
+    }
+}
+
+// The same, 8 disparities per AVX-512 VPOPCNTQ (32 per store): with the right row reversed
+// (rr[i] = r[w - 1 - i]), r[x - d] = rr[w - 1 - x + d] is unit-stride in d.
 __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_row_avx512(
     const std::uint64_t* l, const std::uint64_t* r, int w, int nd, std::uint16_t* out,
     std::size_t stride, std::uint64_t* reversed) {
     for (int i = 0; i < w; ++i) reversed[i] = r[w - 1 - i];
+    // Word 0 of each 64-bit lane of the first source, then of the second (lanes 0-15).
+    const __m512i words = _mm512_set_epi16(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 60, 56, 52, 48, 44,
+                                           40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0);
     for (int x = 0; x < w; ++x) {
         std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
         const int direct = std::min(nd, x + 1);
@@ -110,6 +164,16 @@ __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_
         const __m512i lv = _mm512_set1_epi64(static_cast<long long>(lx));
         const std::uint64_t* rr = reversed + (w - 1 - x);
         int d = 0;
+        // 32 at a time: the 4 vectors' counts (word 0 of each 64-bit lane) packed into one.
+        for (; d + 32 <= direct; d += 32) {
+            __m512i count[4];
+            for (int q = 0; q < 4; ++q) {
+                count[q] = _mm512_popcnt_epi64(_mm512_xor_si512(lv, _mm512_loadu_si512(rr + d + 8 * q)));
+            }
+            const __m512i pair01 = _mm512_permutex2var_epi16(count[0], words, count[1]);
+            const __m512i pair23 = _mm512_permutex2var_epi16(count[2], words, count[3]);
+            _mm512_storeu_si512(c + d, _mm512_inserti64x4(pair01, _mm512_castsi512_si256(pair23), 1));
+        }
         for (; d + 8 <= direct; d += 8) {
             const __m512i v = _mm512_xor_si512(lv, _mm512_loadu_si512(rr + d));
             _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d), _mm512_cvtepi64_epi16(_mm512_popcnt_epi64(v)));
@@ -132,7 +196,7 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
 }
 
 void census_transform(const GreyImage& image, int window_width, int window_height,
-                      std::vector<std::uint64_t>& out, std::vector<float>& pad) {
+                      std::vector<std::uint64_t>& out, std::vector<float>& pad, SimdLevel level) {
     DS_CHECK(window_width % 2 == 1 && window_height % 2 == 1 &&
                  window_width * window_height - 1 <= kMaxCensusBits,
              "census window {}x{}", window_width, window_height);
@@ -142,11 +206,17 @@ void census_transform(const GreyImage& image, int window_width, int window_heigh
     const int n = window_width * window_height - 1;
     pad_image(image, rx, ry, pad);
     out.resize(static_cast<std::size_t>(w) * h);
+    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
+             "SIMD level {} not supported by this CPU", static_cast<int>(level));
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         std::vector<std::uint32_t> first(w), rest(w);
         for (int y = rows.begin(); y != rows.end(); ++y) {
-            census_row(pad.data(), pw, w, rx, ry, n, y, first.data(), rest.data(),
-                       out.data() + static_cast<std::size_t>(y) * w);
+            std::uint64_t* codes = out.data() + static_cast<std::size_t>(y) * w;
+            if (level == SimdLevel::kAvx512) {
+                census_row_avx512(pad.data(), pw, w, rx, ry, n, y, codes);
+            } else {
+                census_row(pad.data(), pw, w, rx, ry, n, y, first.data(), rest.data(), codes);
+            }
         }
     });
 }

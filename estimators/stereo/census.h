@@ -4,6 +4,7 @@
 // cost volume (left reference, see cost_volume.h).
 
 #include "estimators/stereo/cost_volume.h"
+#include "estimators/stereo/simd_level.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -21,9 +22,11 @@ std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_w
                                             int window_height);
 
 /// census_transform into `out`, with `padded` as scratch (both resized; their memory is
-/// kept by a caller that reuses them from frame to frame).
+/// kept by a caller that reuses them from frame to frame). `level`: AVX-512 (16 pixels at a
+/// time) or the compiler's vectorisation of the scalar loop (any other level); the same codes.
 void census_transform(const GreyImage& image, int window_width, int window_height,
-                      std::vector<std::uint64_t>& out, std::vector<float>& padded);
+                      std::vector<std::uint64_t>& out, std::vector<float>& padded,
+                      SimdLevel level = best_simd_level());
 
 /// One row of census_cost from the rows' census codes (census_transform): `out` + x * stride
 /// receives the `disparities` costs of pixel x.

@@ -2,7 +2,9 @@
 // MODE_SGBM_3WAY (3 paths: along the row both ways and from above, one pass) and MODE_HH (8
 // paths) (blockSize 5, P1/P2 as OpenCV's sample, disp12MaxDiff 1, uniquenessRatio 10) on the
 // same 8-bit 640x480 pairs in the same run, with 64 and 128 disparities, on 1 thread and all
-// threads (cv::setNumThreads, tbb::task_arena): median and minimum time and bad-1.0 over the
+// threads (cv::setNumThreads, tbb::task_arena), every variant in turn, an untimed and a timed
+// frame per round (a change of the machine's load falls on all alike, and each timed frame
+// finds the caches warm from its own variant): median and minimum time and bad-1.0 over the
 // non-occluded pixels that both can match (x >= the number of disparities: SGBM leaves those
 // columns empty). Ours, census 9x7 and the forward left-right check in both profiles:
 //
@@ -40,8 +42,11 @@
 #include <opencv2/core/utility.hpp>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -123,69 +128,98 @@ void print_comparison(const std::vector<Row>& rows) {
     std::fflush(stdout);
 }
 
+// One variant timed in turn with the others: a frame of ours (a StereoMatcher in an arena of
+// `threads`) or of OpenCV's.
+struct Variant {
+    std::string name;
+    int threads = 0;
+    std::function<const std::vector<float>&()> run;  // one frame; its disparities
+    std::vector<double> ms;
+    std::vector<float> first;  // ours: the first frame's bits, which every frame must repeat
+};
+
 bool run_case(int width, int height, int disparities, int reps, bool ours_only,
               const std::string& only) {
     const StereoPair p = bench_pair(width, height, disparities);
     std::printf("%dx%d, %d disparities\n", width, height, disparities);
-    std::vector<Row> rows;
-    bool ok = true;
     st::StereoOptions fast;
     fast.paths = 5;
-    for (const auto& [name, profile] : {std::pair{"depthsim sgm", st::StereoOptions{}},
-                                        std::pair{"depthsim sgm5", fast}}) {
-        if (!only.empty() && only != std::string(name).substr(9)) continue;
-        st::StereoOptions o = profile;
-        o.max_disparity = disparities;
-        o = st::resolve(o);
-        std::vector<float> reference;
-        for (int threads : one_and_all_threads()) {
-            tbb::task_arena arena(threads);
-            std::vector<double> ms;
-            st::StereoMatcher matcher(o);
-            const st::StereoResult* result = nullptr;
-            arena.execute([&] {
-                for (int i = 0; i < reps + 1; ++i) {  // one untimed warm-up
-                    const double t = time_ms([&] { result = &matcher.match(p.left, p.right); });
-                    if (i > 0) ms.push_back(t);
-                    if (reference.empty()) reference = result->disparity;
-                    if (std::memcmp(reference.data(), result->disparity.data(), reference.size() * 4) != 0) {
-                        std::printf("FAIL: %s gave different bits on repeated runs\n", name);
-                        ok = false;
-                    }
+    const cv::Mat l = to_mat(p.left), r = to_mat(p.right);
+    const int block = 5;
+    std::vector<Row> rows;
+    bool ok = true;
+    for (int threads : one_and_all_threads()) {
+        // Every variant runs in each round, in turn, so a change of the machine's load (its
+        // second core is shared) falls on all of them alike.
+        tbb::task_arena arena(threads);
+        std::vector<std::unique_ptr<st::StereoMatcher>> matchers;
+        std::vector<Variant> variants;
+        std::vector<float> cv_result;
+        cv::Mat disp;
+        for (const auto& [name, profile] : {std::pair{"depthsim sgm", st::StereoOptions{}},
+                                            std::pair{"depthsim sgm5", fast}}) {
+            if (!only.empty() && only != std::string(name).substr(9)) continue;
+            st::StereoOptions o = profile;
+            o.max_disparity = disparities;
+            matchers.push_back(std::make_unique<st::StereoMatcher>(st::resolve(o)));
+            st::StereoMatcher* m = matchers.back().get();
+            variants.push_back({name, threads, [&, m]() -> const std::vector<float>& {
+                                    const st::StereoResult* result = nullptr;
+                                    arena.execute([&] { result = &m->match(p.left, p.right); });
+                                    return result->disparity;
+                                }, {}, {}});
+        }
+        std::vector<cv::Ptr<cv::StereoSGBM>> sgbm;
+        if (!ours_only) {
+            for (const auto& [mode, name] : {std::pair{int(cv::StereoSGBM::MODE_SGBM_3WAY), "opencv SGBM_3WAY"},
+                                             std::pair{int(cv::StereoSGBM::MODE_HH), "opencv HH"}}) {
+                if (mode == cv::StereoSGBM::MODE_HH && threads > 1) continue;  // HH runs on one thread in OpenCV
+                sgbm.push_back(cv::StereoSGBM::create(0, disparities, block, 8 * block * block,
+                                                      32 * block * block, 1, 63, 10, 0, 0, mode));
+                cv::StereoSGBM* m = sgbm.back().get();
+                variants.push_back({name, threads, [&, m]() -> const std::vector<float>& {
+                                        m->compute(l, r, disp);
+                                        cv_result = from_cv(disp);
+                                        return cv_result;
+                                    }, {}, {}});
+            }
+        }
+        cv::setNumThreads(threads);
+        for (int i = 0; i < reps; ++i) {
+            for (Variant& v : variants) {
+                // An untimed frame first: the timed one finds the caches as a stream of
+                // frames of this variant alone leaves them, not as the other variants did.
+                v.run();
+                const std::vector<float>* d = nullptr;
+                v.ms.push_back(time_ms([&] { d = &v.run(); }));
+                if (v.name.rfind("depthsim", 0) != 0) continue;
+                if (v.first.empty()) v.first = *d;
+                if (std::memcmp(v.first.data(), d->data(), v.first.size() * 4) != 0) {
+                    std::printf("FAIL: %s gave different bits on repeated runs\n", v.name.c_str());
+                    ok = false;
                 }
-            });
-            const auto s = st::score_disparity(result->disparity, p.truth, p.nonocc);
-            rows.push_back({name, threads, summarize(ms), s.bad_1, s.average_error_px});
-            print(rows.back());
-            if (s.bad_1 > 0.10) {
-                std::printf("FAIL: %s bad-1.0 %.2f%% > 10%%\n", name, 100 * s.bad_1);
+            }
+        }
+        for (Variant& v : variants) {
+            const std::vector<float>& d = v.name.rfind("depthsim", 0) == 0 ? v.first : v.run();
+            const auto s = st::score_disparity(d, p.truth, p.nonocc);
+            rows.push_back({v.name, threads, summarize(v.ms), s.bad_1, s.average_error_px});
+            if (v.name.rfind("depthsim", 0) == 0 && s.bad_1 > 0.10) {
+                std::printf("FAIL: %s bad-1.0 %.2f%% > 10%%\n", v.name.c_str(), 100 * s.bad_1);
                 ok = false;
             }
         }
     }
-    if (ours_only) return ok;
-    const cv::Mat l = to_mat(p.left), r = to_mat(p.right);
-    const int block = 5;
-    for (const auto& [mode, name] : {std::pair{int(cv::StereoSGBM::MODE_SGBM_3WAY), "opencv SGBM_3WAY"},
-                                     std::pair{int(cv::StereoSGBM::MODE_HH), "opencv HH"}}) {
-        auto matcher = cv::StereoSGBM::create(0, disparities, block, 8 * block * block,
-                                              32 * block * block, 1, 63, 10, 0, 0, mode);
-        for (int threads : one_and_all_threads()) {
-            cv::setNumThreads(threads);
-            std::vector<double> ms;
-            cv::Mat disp;
-            for (int i = 0; i < reps + 1; ++i) {
-                const double t = time_ms([&] { matcher->compute(l, r, disp); });
-                if (i > 0) ms.push_back(t);
-            }
-            const auto s = st::score_disparity(from_cv(disp), p.truth, p.nonocc);
-            rows.push_back({name, threads, summarize(ms), s.bad_1, s.average_error_px});
-            print(rows.back());
-            if (mode == cv::StereoSGBM::MODE_HH) break;  // HH runs on one thread in OpenCV
-        }
-    }
     cv::setNumThreads(-1);
-    print_comparison(rows);
+    // Grouped by variant, in the order they ran.
+    std::vector<std::string> order;
+    for (const Row& row : rows) {
+        if (std::find(order.begin(), order.end(), row.name) == order.end()) order.push_back(row.name);
+    }
+    auto rank = [&](const Row& row) { return std::find(order.begin(), order.end(), row.name) - order.begin(); };
+    std::stable_sort(rows.begin(), rows.end(), [&](const Row& a, const Row& b) { return rank(a) < rank(b); });
+    for (const Row& row : rows) print(row);
+    if (!ours_only) print_comparison(rows);
     return ok;
 }
 

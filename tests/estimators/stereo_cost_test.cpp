@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace depthsim::testing {
 namespace {
 
@@ -71,6 +73,30 @@ TEST(StereoCost, CensusBitsAreDarkerNeighbours) {
     const auto bits = st::census_transform(image, 3, 3);
     // Bit order: first neighbour is the most significant of the 8 bits.
     EXPECT_EQ(bits[4], 0b10101010u);
+}
+
+// Every SIMD level gives the same codes: windows of up to 32 neighbours and of more (two
+// words joined), rows that are not a whole number of 16-pixel blocks, grey levels with ties
+// and a NaN (never darker, never lighter), and an image narrower than the window.
+TEST(StereoCost, CensusCodesAreTheSameOnEverySimdLevel) {
+    for (const auto& [w, h] : {std::pair{37, 9}, std::pair{50, 7}, std::pair{16, 4}, std::pair{3, 2}}) {
+        st::GreyImage image{w, h, std::vector<float>(static_cast<std::size_t>(w) * h)};
+        for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+            image.pixels[i] = static_cast<float>((i * 7919) % 23) + (i % 5 == 0 ? 0.5f : 0.0f);
+        }
+        image.pixels[image.pixels.size() / 2] = std::numeric_limits<float>::quiet_NaN();
+        for (const auto& [ww, wh] : {std::pair{3, 3}, std::pair{5, 5}, std::pair{9, 7}, std::pair{11, 5}, std::pair{7, 9}}) {
+            std::vector<std::uint64_t> reference;
+            for (const st::SimdLevel level : st::supported_simd_levels()) {
+                std::vector<std::uint64_t> codes;
+                std::vector<float> padded;
+                st::census_transform(image, ww, wh, codes, padded, level);
+                if (reference.empty()) reference = codes;
+                EXPECT_EQ(codes, reference) << w << "x" << h << " window " << ww << "x" << wh << " level "
+                                            << static_cast<int>(level);
+            }
+        }
+    }
 }
 
 TEST(StereoCost, CensusHammingDistanceIsPopcount) {

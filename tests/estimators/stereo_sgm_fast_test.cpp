@@ -264,23 +264,24 @@ TEST(SgmFast, RefusesPenaltiesThatCouldOverflow) {
 }
 
 // The Hamming costs (POPCNT or AVX-512 VPOPCNTQ, whichever this CPU runs) against
-// std::popcount of the census codes, with D not a multiple of the 8-lane block and the
-// columns x < d that use the right image's first column.
+// std::popcount of the census codes, with D below, at and above the 8- and 32-lane blocks,
+// not a multiple of either, and the columns x < d that use the right image's first column.
 TEST(SgmFast, CensusCostsArePopcountsOfTheCodes) {
-    const st::GreyImage l = random_image(50, 6, 21), r = random_image(50, 6, 22);
-    const int nd = 21;
+    const st::GreyImage l = random_image(80, 6, 21), r = random_image(80, 6, 22);
     const std::vector<std::uint64_t> cl = st::census_transform(l, 9, 7), cr = st::census_transform(r, 9, 7);
-    const st::CostVolume16 c = st::census_cost(l, r, nd, 9, 7);
-    int mismatches = 0;
-    for (int y = 0; y < l.height; ++y) {
-        for (int x = 0; x < l.width; ++x) {
-            const std::size_t i = static_cast<std::size_t>(y) * l.width;
-            for (int d = 0; d < nd; ++d) {
-                mismatches += c.at(x, y)[d] != std::popcount(cl[i + x] ^ cr[i + std::max(x - d, 0)]);
+    for (const int nd : {5, 21, 32, 45, 64, 100}) {
+        const st::CostVolume16 c = st::census_cost(l, r, nd, 9, 7);
+        int mismatches = 0;
+        for (int y = 0; y < l.height; ++y) {
+            for (int x = 0; x < l.width; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y) * l.width;
+                for (int d = 0; d < nd; ++d) {
+                    mismatches += c.at(x, y)[d] != std::popcount(cl[i + x] ^ cr[i + std::max(x - d, 0)]);
+                }
             }
         }
+        EXPECT_EQ(mismatches, 0) << "D " << nd;
     }
-    EXPECT_EQ(mismatches, 0);
 }
 
 // The right view's disparity against its definition: for right pixel x, the first d
