@@ -255,9 +255,75 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
     }
     if (r.stream) _mm_sfence();
 }
+// path_row_avx512<1> on two rows, their pixel steps in turn (the same operations).
+__attribute__((target("avx512bw"))) void along_two_avx512(const PathRow* rows) {
+    const __m512i vp1 = _mm512_set1_epi16(rows[0].p1);
+    const __m512i sentinel = _mm512_set1_epi16(kSgmPadCost);
+    alignas(64) std::int16_t down[32], up[32];
+    for (int i = 0; i < 32; ++i) {
+        down[i] = static_cast<std::int16_t>(31 + i);
+        up[i] = static_cast<std::int16_t>(i + 1);
+    }
+    const __m512i lanes_down = _mm512_load_si512(down), lanes_up = _mm512_load_si512(up);
+    const int lanes = rows[0].lanes;
+    std::int16_t horiz_min[2] = {0, 0};
+    for (int ix = 0; ix < rows[0].width; ++ix) {
+        for (int k = 0; k < 2; ++k) {
+            const PixelRefs p = pixel_refs<1>(rows[k], ix, horiz_min[k]);
+            const __m512i pm = _mm512_set1_epi16(p.prev_min[0]), jump = _mm512_set1_epi16(p.jump[0]);
+            __m512i best = sentinel;
+            const std::int16_t* hp = p.prev[0];
+            __m512i before = sentinel, mid = _mm512_load_si512(hp);
+            for (int d = 0; d < lanes; d += 32) {
+                const __m512i c = _mm512_load_si512(p.cost + d);
+                const __m512i total = p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
+                const __m512i after = d + 32 < lanes ? _mm512_load_si512(hp + d + 32) : sentinel;
+                const __m512i lo = _mm512_permutex2var_epi16(before, lanes_down, mid);
+                const __m512i hi = _mm512_permutex2var_epi16(mid, lanes_up, after);
+                const __m512i side = _mm512_add_epi16(_mm512_min_epi16(lo, hi), vp1);
+                const __m512i m = _mm512_min_epi16(_mm512_min_epi16(mid, side), jump);
+                const __m512i v = _mm512_sub_epi16(_mm512_add_epi16(c, m), pm);
+                _mm512_store_si512(p.out[0] + d, v);
+                best = _mm512_min_epi16(best, v);
+                _mm512_store_si512(p.sum_out + d, _mm512_add_epi16(total, v));
+                before = mid;
+                mid = after;
+            }
+            horiz_min[k] = static_cast<std::int16_t>(hmin_epu16_avx512(best));
+        }
+    }
+}
 #pragma GCC diagnostic pop
 
+template <SimdLevel kLevel>
+void along_rows(const PathRow* rows, int count) {
+    const PathRowKernel one = kLevel == SimdLevel::kScalar ? path_row_scalar<1>
+                              : kLevel == SimdLevel::kAvx2 ? path_row_avx2<1>
+                                                           : path_row_avx512<1>;
+    for (int i = 0; i < count; ++i) {
+        DS_CHECK(!rows[i].stream && rows[i].step == -1 && rows[i].width == rows[0].width &&
+                     rows[i].lanes == rows[0].lanes && rows[i].p1 == rows[0].p1,
+                 "rows of one kind");
+    }
+    int i = 0;
+    if constexpr (kLevel == SimdLevel::kAvx512) {
+        for (; i + 2 <= count; i += 2) along_two_avx512(rows + i);
+    }
+    for (; i < count; ++i) one(rows[i]);
+}
+
 }  // namespace
+
+AlongRowsKernel along_rows_kernel(SimdLevel level) {
+    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
+             "SIMD level {} not supported by this CPU", static_cast<int>(level));
+    switch (level) {
+        case SimdLevel::kScalar: return along_rows<SimdLevel::kScalar>;
+        case SimdLevel::kAvx2: return along_rows<SimdLevel::kAvx2>;
+        case SimdLevel::kAvx512: return along_rows<SimdLevel::kAvx512>;
+    }
+    return along_rows<SimdLevel::kScalar>;
+}
 
 PathRowKernel path_row_kernel(SimdLevel level, int paths) {
     DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),

@@ -75,4 +75,13 @@ using PathRowKernel = void (*)(const PathRow& row);
 /// the row and the 3 from the previous row) or 1 (along the row).
 PathRowKernel path_row_kernel(SimdLevel level, int paths = 4);
 
+/// The 1-path kernel on `count` rows of one width, lane count and P1 at once, none streamed:
+/// on AVX-512 two rows' pixel steps interleave, so that each row's chain of minima (every
+/// pixel's feeds the next) hides the other's latency. The same bits as the 1-path kernel row
+/// by row.
+using AlongRowsKernel = void (*)(const PathRow* rows, int count);
+
+/// That kernel for `level` (InternalError if this CPU does not run it).
+AlongRowsKernel along_rows_kernel(SimdLevel level);
+
 }  // namespace depthsim::estimators::stereo

@@ -22,6 +22,7 @@ namespace {
 // Rows in flight (slots) of a stripe: each holds a cost and a sum row (w x lanes x 2 bytes
 // each).
 constexpr int kRowsInFlight = 8;
+static_assert(kRowsInFlight % 2 == 0, "stage 1 runs on pairs of rows");
 
 // A step of one row that whichever thread gets there first runs, once: 0 pending, 1
 // running, 2 done.
@@ -49,7 +50,8 @@ struct PassContext {
     const CostRowFn& costs;
     const SumRowFn& on_row;
     const PenaltyPlanes& penalties;
-    PathRowKernel along, from_above;
+    AlongRowsKernel along;
+    PathRowKernel from_above;
     int lanes;
     std::size_t stride;
     std::int16_t p1;
@@ -61,41 +63,53 @@ struct PassContext {
 void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& state,
                 std::vector<PassSlot>& slots) {
     const int w = c.problem.width, y0 = stripe.warmup, n = stripe.end - stripe.warmup;
-    std::vector<Claim> costed(static_cast<std::size_t>(n)), selected(static_cast<std::size_t>(n));
+    const int pairs = (n + 1) / 2;
+    // Stage 1 runs on pairs of rows (2 q, 2 q + 1): their right-to-left paths together.
+    std::vector<Claim> costed(static_cast<std::size_t>(pairs)), selected(static_cast<std::size_t>(n));
     // Local row i lives in slot i % kRowsInFlight from its costs until on_row has seen it.
     auto slot = [&](int i) -> PassSlot& { return slots[static_cast<std::size_t>(i % kRowsInFlight)]; };
     // A warm-up row (above the stripe's own rows) only carries the paths from above on: its
     // S is not wanted, so neither is its right-to-left path.
     auto warmup = [&](int i) { return y0 + i < stripe.begin; };
-    // Stage 1: the row's costs and its right-to-left path into its sum row. Its slot must be
-    // free: row i - kRowsInFlight selected (ensured by every caller).
-    auto cost_row = [&](int i) {
-        PassSlot& s = slot(i);
-        load_cost_row(c.costs, c.problem, c.lanes, y0 + i, s.cost.data());
-        if (warmup(i)) return;
-        PathRow row;
-        row.width = w;
-        row.lanes = c.lanes;
-        row.step = -1;
-        row.p1 = c.p1;
-        row.stride = c.stride;
-        row.cost = s.cost.data();
-        row.p2[0] = c.penalties.leftward(y0 + i);
-        row.zero = c.zero;
-        row.horiz = s.horiz.data();
-        row.sum_out = s.sum.data();
-        c.along(row);
+    // Whether pair q's slots are free: rows 2 q - kRowsInFlight and the next selected.
+    auto slots_free = [&](int q) {
+        for (int i = 2 * q; i < std::min(2 * q + 2, n); ++i) {
+            if (i >= kRowsInFlight && selected[i - kRowsInFlight].load(std::memory_order_acquire) != 2) return false;
+        }
+        return true;
+    };
+    // Stage 1: the pair's costs and their right-to-left paths into their sum rows. Its slots
+    // must be free (ensured by every caller).
+    auto cost_pair = [&](int q) {
+        PathRow rows[2];
+        int count = 0;
+        for (int i = 2 * q; i < std::min(2 * q + 2, n); ++i) {
+            PassSlot& s = slot(i);
+            load_cost_row(c.costs, c.problem, c.lanes, y0 + i, s.cost.data());
+            if (warmup(i)) continue;
+            PathRow& row = rows[count++];
+            row.width = w;
+            row.lanes = c.lanes;
+            row.step = -1;
+            row.p1 = c.p1;
+            row.stride = c.stride;
+            row.cost = s.cost.data();
+            row.p2[0] = c.penalties.leftward(y0 + i);
+            row.zero = c.zero;
+            row.horiz = s.horiz.data();
+            row.sum_out = s.sum.data();
+        }
+        c.along(rows, count);
     };
     auto select_row = [&](int i) {
         if (!warmup(i)) c.on_row(y0 + i, slot(i).sum.data(), static_cast<std::size_t>(c.lanes));
     };
-    // Stage 3 of row i, then stage 1 of the row that takes its slot.
+    // Stage 3 of row i, then stage 1 of the pair that takes its slot, once both its slots
+    // are free.
     auto finish_row = [&](int i) {
         run_once(selected[i], [&] { select_row(i); });
-        const int next = i + kRowsInFlight;
-        if (next < n && selected[i].load(std::memory_order_acquire) == 2) {
-            run_once(costed[next], [&] { cost_row(next); });
-        }
+        const int next = (i + kRowsInFlight) / 2;
+        if (2 * next < n && slots_free(next)) run_once(costed[next], [&] { cost_pair(next); });
     };
 
     // This thread runs stage 2, the paths from the left and above, row after row (their line
@@ -103,19 +117,19 @@ void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& sta
     // and this thread runs any of them still pending when it needs them. Nothing waits for
     // a step that no thread has started, so one thread works too, and the bits are the same.
     tbb::task_group helpers;
-    for (int i = 0; i < std::min(n, kRowsInFlight); ++i) {
-        helpers.run([&, i] { run_once(costed[i], [&] { cost_row(i); }); });
+    for (int q = 0; 2 * q < std::min(n, kRowsInFlight); ++q) {
+        helpers.run([&, q] { run_once(costed[q], [&] { cost_pair(q); }); });
     }
     // While a step it needs is running elsewhere, this thread takes a pending one nearby:
-    // the selection of a row whose paths it has done, or the costs of a row whose slot is
+    // the selection of a row whose paths it has done, or the costs of a pair whose slots are
     // free, so neither thread idles while the other has two steps queued.
     auto help = [&](int i) {
         for (int r = i - 1; r >= std::max(0, i - kRowsInFlight + 1); --r) {
             if (selected[r].load(std::memory_order_relaxed) == 0 && run_once(selected[r], [&] { select_row(r); })) return true;
         }
-        for (int r = i + 1; r < std::min(n, i + kRowsInFlight); ++r) {
-            if (r >= kRowsInFlight && selected[r - kRowsInFlight].load(std::memory_order_acquire) != 2) break;
-            if (costed[r].load(std::memory_order_relaxed) == 0 && run_once(costed[r], [&] { cost_row(r); })) return true;
+        for (int q = (i + 1) / 2; 2 * q < std::min(n, i + kRowsInFlight); ++q) {
+            if (!slots_free(q)) break;
+            if (costed[q].load(std::memory_order_relaxed) == 0 && run_once(costed[q], [&] { cost_pair(q); })) return true;
         }
         return false;
     };
@@ -127,10 +141,12 @@ void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& sta
     };
     int prev = 0;
     for (int i = 0; i < n; ++i) {
-        if (i >= kRowsInFlight) {
-            ensure_helping(selected[i - kRowsInFlight], i, [&] { select_row(i - kRowsInFlight); });
+        if (i % 2 == 0) {  // pair i / 2's slots: rows i and i + 1 - kRowsInFlight selected
+            for (int r = i - kRowsInFlight; r < std::min(i + 2, n) - kRowsInFlight; ++r) {
+                if (r >= 0) ensure_helping(selected[r], i, [&] { select_row(r); });
+            }
         }
-        ensure_helping(costed[i], i, [&] { cost_row(i); });
+        ensure_helping(costed[i / 2], i, [&] { cost_pair(i / 2); });
         PassSlot& s = slot(i);
         PathRow row;
         row.width = w;
@@ -195,7 +211,7 @@ void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
                               costs,
                               on_row,
                               buffers.penalties,
-                              path_row_kernel(level, 1),
+                              along_rows_kernel(level),
                               path_row_kernel(level, 4),
                               lanes,
                               static_cast<std::size_t>(lanes) + kSgmLead,
