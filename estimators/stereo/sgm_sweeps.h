@@ -34,9 +34,10 @@ using SumRowFn = std::function<void(int y, const std::uint16_t* row, std::size_t
 /// but the first starting `warmup_rows` rows higher. Fixed by the image's height, not by the
 /// thread count. The two sweeps ignore it.
 ///
-/// The defaults: 2 stripes at 480 rows, 3 at 720, 5 at 1080. 32 rows of warm-up leave the
-/// rendered scenes' bad-1.0 of the fast profile unchanged to 0.01 % (tests/estimators/
-/// stereo_rendered_test.cpp) and cost 3 % of the one-thread time at 480 rows.
+/// The defaults: 2 stripes at 480 rows, 3 at 720, 5 at 1080. 32 rows of warm-up moved the
+/// bad-1.0 of the single pass (with the fit on the costs) on the rendered scenes of
+/// tests/estimators/stereo_rendered_test.cpp by less than 0.01 %, and cost 3 % of the
+/// one-thread time at 480 rows.
 struct SgmStripeLayout {
     int stripe_rows = 240;
     int warmup_rows = 32;

@@ -135,7 +135,7 @@ TEST_F(EstimateStereoCli, PngPairToPfm) {
     EXPECT_FALSE(meta.contains("error_vs_ground_truth"));  // a PNG pair has no ground truth
 }
 
-// The fast profile: 5 paths in one pass, the fit on the aggregated costs.
+// 5 paths in one pass with the fit on the aggregated costs (--refine-window 0).
 TEST_F(EstimateStereoCli, FivePathSinglePass) {
     const fs::path d = out / "d.pfm";
     const CommandResult r = run_depthsim("estimate stereo --left " + quoted(in / "im0.png") +
