@@ -75,15 +75,10 @@ __attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<fl
 }
 #pragma GCC diagnostic pop
 
-bool avx512_runs() {
-    static const bool runs = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-    return runs;
-}
-
-void quantise_padded(const GreyImage& image, int pad, std::vector<std::int16_t>& out) {
+// `avx512`: 16 pixels at a time (SimdLevel::kAvx512), else the scalar loop; the same values.
+void quantise_padded(const GreyImage& image, int pad, bool avx512, std::vector<std::int16_t>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
-    const bool avx512 = avx512_runs();
     tbb::parallel_for(tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
@@ -455,10 +450,11 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
 
 }  // namespace
 
-bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range) {
+bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range,
+                         SimdLevel level) {
     float lo = INFINITY, hi = -INFINITY;
     for (const GreyImage* image : {&left, &right}) {
-        if (avx512_runs()) {
+        if (level == SimdLevel::kAvx512) {
             if (!finite_range_avx512(image->pixels, lo, hi)) return false;
             continue;
         }
@@ -488,8 +484,8 @@ FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right
     plan.zero_mean = zero_mean;
     plan.fit = fit;
     plan.level = level;
-    quantise_padded(left, plan.pad, scratch.left);
-    quantise_padded(right, plan.pad, scratch.right);
+    quantise_padded(left, plan.pad, level == SimdLevel::kAvx512, scratch.left);
+    quantise_padded(right, plan.pad, level == SimdLevel::kAvx512, scratch.right);
     if (zero_mean) {
         window_sums(scratch.left, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_left);
         window_sums(scratch.right, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_right);

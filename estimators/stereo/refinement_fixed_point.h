@@ -44,8 +44,9 @@ struct FixedPointRange {
 };
 
 /// Whether the fixed-point path applies to the pair; sets `range` where all pixels are
-/// finite.
-bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range);
+/// finite. `level`: AVX-512 scans 16 pixels at a time, any other level the scalar loop.
+bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range,
+                         SimdLevel level = best_simd_level());
 
 /// The fixed-point refinement of one frame, prepared (images quantised, window sums).
 struct FixedPointPlan {

@@ -368,7 +368,7 @@ void RefinementPlan::prepare(const GreyImage& left, const GreyImage& right, int 
     m_radius = window / 2;
     FixedPointRange range;
     m_fixed = (cost == RefinementCost::kSad || cost == RefinementCost::kZsad) &&
-              fixed_point_applies(left, right, range);
+              fixed_point_applies(left, right, range, level);
     if (m_fixed) {
         m_fixed_plan = prepare_fixed_point(left, right, range, window, cost == RefinementCost::kZsad,
                                            fit, scratch.fixed, level);
