@@ -190,107 +190,95 @@ __attribute__((target("avx512bw"))) inline void hmin4_avx512(const __m512i b[4],
     for (int k = 0; k < 4; ++k) out[k] = lanes[8 * k];
 }
 
-template <int kPaths>
-__attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
-    const __m512i vp1 = _mm512_set1_epi16(r.p1);
-    const __m512i sentinel = _mm512_set1_epi16(kSgmPadCost);
-    // permutex2var(a, index, b) picks lane index of a:b (a: 0 .. 31, b: 32 .. 63).
+// The constants of the AVX-512 row loop: P1, the sentinel, and the lane indices of the
+// neighbours d - 1 and d + 1 of the path along the row (permutex2var(a, index, b) picks lane
+// index of a:b, a: 0 .. 31, b: 32 .. 63).
+struct RowConstants {
+    __m512i vp1, sentinel, lanes_down, lanes_up;
+};
+
+__attribute__((target("avx512bw"))) inline RowConstants row_constants_avx512(std::int16_t p1) {
     alignas(64) std::int16_t down[32], up[32];
     for (int i = 0; i < 32; ++i) {
         down[i] = static_cast<std::int16_t>(31 + i);  // lane i - 1: a[31], then b[i - 1]
         up[i] = static_cast<std::int16_t>(i + 1);     // lane i + 1: a[i + 1], then b[0]
     }
-    const __m512i lanes_down = _mm512_load_si512(down), lanes_up = _mm512_load_si512(up);
-    std::int16_t horiz_min = 0;
-    for (int ix = 0; ix < r.width; ++ix) {
-        const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
-        __m512i pm[4], jump[4], best[4];
-        for (int k = 0; k < 4; ++k) {
-            pm[k] = _mm512_set1_epi16(p.prev_min[k]);
-            jump[k] = _mm512_set1_epi16(p.jump[k]);
-            best[k] = sentinel;
-        }
-        // The path along the row reads the vector the previous pixel has just stored: whole,
-        // aligned vectors (which the store forwards), the lane shifts in registers.
-        const std::int16_t* hp = p.prev[0];
-        __m512i before = sentinel, mid = _mm512_load_si512(hp);
-        for (int d = 0; d < r.lanes; d += 32) {
-            const __m512i c = _mm512_load_si512(p.cost + d);
-            __m512i total = p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
-            const __m512i after = d + 32 < r.lanes ? _mm512_load_si512(hp + d + 32) : sentinel;
-            for (int k = 0; k < kPaths; ++k) {
-                const std::int16_t* q = p.prev[k] + d;
-                __m512i lo, centre, hi;
-                if (k == 0) {
-                    lo = _mm512_permutex2var_epi16(before, lanes_down, mid);
-                    centre = mid;
-                    hi = _mm512_permutex2var_epi16(mid, lanes_up, after);
-                } else {
-                    lo = _mm512_loadu_si512(q - 1);
-                    centre = _mm512_load_si512(q);
-                    hi = _mm512_loadu_si512(q + 1);
-                }
-                const __m512i side = _mm512_add_epi16(_mm512_min_epi16(lo, hi), vp1);
-                const __m512i m = _mm512_min_epi16(_mm512_min_epi16(centre, side), jump[k]);
-                const __m512i v = _mm512_sub_epi16(_mm512_add_epi16(c, m), pm[k]);
-                _mm512_store_si512(p.out[k] + d, v);
-                best[k] = _mm512_min_epi16(best[k], v);
-                total = _mm512_add_epi16(total, v);
-            }
-            before = mid;
-            mid = after;
-            if (r.stream) {
-                _mm512_stream_si512(reinterpret_cast<__m512i*>(p.sum_out + d), total);
-            } else {
-                _mm512_store_si512(p.sum_out + d, total);
-            }
-        }
-        std::int16_t mins[4];
-        if constexpr (kPaths == 4) {
-            hmin4_avx512(best, mins);
-        } else {
-            mins[0] = static_cast<std::int16_t>(hmin_epu16_avx512(best[0]));
-        }
-        horiz_min = store_mins<kPaths>(r, p, mins);
+    return {_mm512_set1_epi16(p1), _mm512_set1_epi16(kSgmPadCost), _mm512_load_si512(down),
+            _mm512_load_si512(up)};
+}
+
+// Pixel number ix of row r (in sweep order): its kPaths path vectors, the sum, and the
+// minima; `horiz_min` is the path along the row's minimum, of the previous pixel on entry.
+template <int kPaths>
+__attribute__((target("avx512bw"), always_inline)) inline void pixel_avx512(const PathRow& r, int ix,
+                                                                          std::int16_t& horiz_min,
+                                                                          const RowConstants& k0) {
+    const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
+    __m512i pm[4], jump[4], best[4];
+    for (int k = 0; k < kPaths; ++k) {
+        pm[k] = _mm512_set1_epi16(p.prev_min[k]);
+        jump[k] = _mm512_set1_epi16(p.jump[k]);
+        best[k] = k0.sentinel;
     }
+    // The path along the row reads the vector the previous pixel has just stored: whole,
+    // aligned vectors (which the store forwards), the lane shifts in registers.
+    const std::int16_t* hp = p.prev[0];
+    __m512i before = k0.sentinel, mid = _mm512_load_si512(hp);
+    for (int d = 0; d < r.lanes; d += 32) {
+        const __m512i c = _mm512_load_si512(p.cost + d);
+        __m512i total = p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
+        const __m512i after = d + 32 < r.lanes ? _mm512_load_si512(hp + d + 32) : k0.sentinel;
+        for (int k = 0; k < kPaths; ++k) {
+            const std::int16_t* q = p.prev[k] + d;
+            __m512i lo, centre, hi;
+            if (k == 0) {
+                lo = _mm512_permutex2var_epi16(before, k0.lanes_down, mid);
+                centre = mid;
+                hi = _mm512_permutex2var_epi16(mid, k0.lanes_up, after);
+            } else {
+                lo = _mm512_loadu_si512(q - 1);
+                centre = _mm512_load_si512(q);
+                hi = _mm512_loadu_si512(q + 1);
+            }
+            const __m512i side = _mm512_add_epi16(_mm512_min_epi16(lo, hi), k0.vp1);
+            const __m512i m = _mm512_min_epi16(_mm512_min_epi16(centre, side), jump[k]);
+            const __m512i v = _mm512_sub_epi16(_mm512_add_epi16(c, m), pm[k]);
+            _mm512_store_si512(p.out[k] + d, v);
+            best[k] = _mm512_min_epi16(best[k], v);
+            total = _mm512_add_epi16(total, v);
+        }
+        before = mid;
+        mid = after;
+        if (r.stream) {
+            _mm512_stream_si512(reinterpret_cast<__m512i*>(p.sum_out + d), total);
+        } else {
+            _mm512_store_si512(p.sum_out + d, total);
+        }
+    }
+    std::int16_t mins[4];
+    if constexpr (kPaths == 4) {
+        hmin4_avx512(best, mins);
+    } else {
+        mins[0] = static_cast<std::int16_t>(hmin_epu16_avx512(best[0]));
+    }
+    horiz_min = store_mins<kPaths>(r, p, mins);
+}
+
+template <int kPaths>
+__attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
+    const RowConstants k0 = row_constants_avx512(r.p1);
+    std::int16_t horiz_min = 0;
+    for (int ix = 0; ix < r.width; ++ix) pixel_avx512<kPaths>(r, ix, horiz_min, k0);
     if (r.stream) _mm_sfence();
 }
-// path_row_avx512<1> on two rows, their pixel steps in turn (the same operations).
+
+// path_row_avx512<1> on two rows (not streamed), their pixel steps in turn.
 __attribute__((target("avx512bw"))) void along_two_avx512(const PathRow* rows) {
-    const __m512i vp1 = _mm512_set1_epi16(rows[0].p1);
-    const __m512i sentinel = _mm512_set1_epi16(kSgmPadCost);
-    alignas(64) std::int16_t down[32], up[32];
-    for (int i = 0; i < 32; ++i) {
-        down[i] = static_cast<std::int16_t>(31 + i);
-        up[i] = static_cast<std::int16_t>(i + 1);
-    }
-    const __m512i lanes_down = _mm512_load_si512(down), lanes_up = _mm512_load_si512(up);
-    const int lanes = rows[0].lanes;
+    const RowConstants k0 = row_constants_avx512(rows[0].p1);
     std::int16_t horiz_min[2] = {0, 0};
     for (int ix = 0; ix < rows[0].width; ++ix) {
-        for (int k = 0; k < 2; ++k) {
-            const PixelRefs p = pixel_refs<1>(rows[k], ix, horiz_min[k]);
-            const __m512i pm = _mm512_set1_epi16(p.prev_min[0]), jump = _mm512_set1_epi16(p.jump[0]);
-            __m512i best = sentinel;
-            const std::int16_t* hp = p.prev[0];
-            __m512i before = sentinel, mid = _mm512_load_si512(hp);
-            for (int d = 0; d < lanes; d += 32) {
-                const __m512i c = _mm512_load_si512(p.cost + d);
-                const __m512i total = p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
-                const __m512i after = d + 32 < lanes ? _mm512_load_si512(hp + d + 32) : sentinel;
-                const __m512i lo = _mm512_permutex2var_epi16(before, lanes_down, mid);
-                const __m512i hi = _mm512_permutex2var_epi16(mid, lanes_up, after);
-                const __m512i side = _mm512_add_epi16(_mm512_min_epi16(lo, hi), vp1);
-                const __m512i m = _mm512_min_epi16(_mm512_min_epi16(mid, side), jump);
-                const __m512i v = _mm512_sub_epi16(_mm512_add_epi16(c, m), pm);
-                _mm512_store_si512(p.out[0] + d, v);
-                best = _mm512_min_epi16(best, v);
-                _mm512_store_si512(p.sum_out + d, _mm512_add_epi16(total, v));
-                before = mid;
-                mid = after;
-            }
-            horiz_min[k] = static_cast<std::int16_t>(hmin_epu16_avx512(best));
-        }
+        pixel_avx512<1>(rows[0], ix, horiz_min[0], k0);
+        pixel_avx512<1>(rows[1], ix, horiz_min[1], k0);
     }
 }
 #pragma GCC diagnostic pop
