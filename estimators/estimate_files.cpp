@@ -49,9 +49,9 @@ void write_estimate_files(sim::Frame& estimate, const fs::path& exr_path,
     }
     files[1]->write(estimate.metadata().dump(2) + "\n");
     try {
-        sim::write_png(
-            files[2]->temp_path(), estimate.width(), estimate.height(), 3,
-            sim::depth_preview(estimate.floats(preview_channel), estimate.width(), estimate.height()));
+        sim::write_png(files[2]->temp_path(), estimate.width(), estimate.height(), 3,
+                       sim::depth_preview(estimate.floats(preview_channel), estimate.width(),
+                                          estimate.height()));
     } catch (const sim::IoError& e) {
         throw sim::IoError(fmt::format("{}: cannot write PNG ({})", paths[2].string(), e.what()));
     }

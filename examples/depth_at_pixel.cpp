@@ -23,8 +23,8 @@ int main(int argc, char** argv) {
     }
     try {
         std::vector<std::unique_ptr<sensors::Sensor>> built;
-        scenes::SceneFile file = scenes::load_scene_file(
-            argv[1], [&](const sim::Params& block, std::size_t) {
+        scenes::SceneFile file =
+            scenes::load_scene_file(argv[1], [&](const sim::Params& block, std::size_t) {
                 built.push_back(sensors::make_sensor(block));
             });
         const sim::Scene scene(std::move(file.world));
@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
         std::printf("  N       (%.6g, %.6g, %.6g)\n", frame.floats("N.X")[i],
                     frame.floats("N.Y")[i], frame.floats("N.Z")[i]);
         const std::uint32_t instance = frame.uints("instance")[i];
-        std::printf("  instance %u (%s)\n", instance,
-                    instance == 0 ? "no surface" : scene.desc().instances[instance - 1].name.c_str());
+        std::printf(
+            "  instance %u (%s)\n", instance,
+            instance == 0 ? "no surface" : scene.desc().instances[instance - 1].name.c_str());
         return 0;
     } catch (const sim::Error& e) {
         std::fprintf(stderr, "error: %s\n", e.what());

@@ -1,14 +1,14 @@
 #include "scenes/gltf_accessor.h"
 
+#include "scenes/asset_error.h"
+#include "sim/error.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <bit>
 #include <cstring>
 #include <limits>
-
-#include "scenes/asset_error.h"
-#include "sim/error.h"
 
 namespace depthsim::scenes::gltf {
 namespace {

@@ -1,5 +1,9 @@
 #include "scenes/gltf_import.h"
 
+#include "scenes/asset_error.h"
+#include "scenes/gltf_accessor.h"
+#include "sim/error.h"
+
 #include <fmt/format.h>
 #include <tiny_gltf.h>
 
@@ -15,10 +19,6 @@
 #include <set>
 #include <string_view>
 #include <utility>
-
-#include "scenes/asset_error.h"
-#include "scenes/gltf_accessor.h"
-#include "sim/error.h"
 
 namespace depthsim::scenes {
 namespace {

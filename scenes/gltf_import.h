@@ -1,13 +1,13 @@
 #pragma once
 // glTF 2.0 import: one .gltf or .glb file appended to a sim::SceneDesc.
 
+#include "sim/math.h"
+#include "sim/scene_desc.h"
+
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include "sim/math.h"
-#include "sim/scene_desc.h"
 
 namespace depthsim::scenes {
 

@@ -20,7 +20,6 @@
 // radiant power: the profile only shapes where it goes.
 
 #include "scenes/object_blocks.h"
-
 #include "sim/error.h"
 #include "sim/lens_params.h"
 #include "sim/png_io.h"
@@ -77,8 +76,9 @@ sim::EmissionProfile read_profile(const sim::Params& block) {
             block.fail_value("angles_deg", "must be an array of at least 2 angles");
         }
         if (!values.is_array() || values.size() != angles.size()) {
-            block.fail_value("relative_intensity",
-                             fmt::format("must be an array of {} values (one per angle)", angles.size()));
+            block.fail_value(
+                "relative_intensity",
+                fmt::format("must be an array of {} values (one per angle)", angles.size()));
         }
         for (std::size_t i = 0; i < angles.size(); ++i) {
             const bool ok = angles[i].is_number() && angles[i].get<double>() >= 0.0 &&
@@ -126,7 +126,8 @@ std::vector<float> read_pattern(const std::optional<sim::Params>& block, int wid
     }
     const std::string relative = block->string("image");
     block->finish();
-    const std::filesystem::path path = std::filesystem::path(block->file()).parent_path() / relative;
+    const std::filesystem::path path =
+        std::filesystem::path(block->file()).parent_path() / relative;
     sim::ImageF image;
     try {
         image = sim::read_image(path);
@@ -141,8 +142,8 @@ std::vector<float> read_pattern(const std::optional<sim::Params>& block, int wid
     const double scale = image.bits == 8 ? 1.0 / 255.0 : image.bits == 16 ? 1.0 / 65535.0 : 1.0;
     std::vector<float> pattern(pixels);
     for (std::size_t i = 0; i < pixels; ++i) {
-        pattern[i] = static_cast<float>(
-            std::clamp(image.pixels[i * image.channels] * scale, 0.0, 1.0));
+        pattern[i] =
+            static_cast<float>(std::clamp(image.pixels[i * image.channels] * scale, 0.0, 1.0));
     }
     return pattern;
 }

@@ -1,12 +1,12 @@
 #include "scenes/object_blocks.h"
 
-#include <fmt/format.h>
-
 #include "scenes/asset_error.h"
 #include "scenes/gltf_import.h"
 #include "scenes/shapes.h"
 #include "scenes/texture_block.h"
 #include "scenes/transform_block.h"
+
+#include <fmt/format.h>
 
 namespace depthsim::scenes {
 
@@ -24,13 +24,13 @@ sim::Material read_material(const sim::Params& block, const std::string& default
                                     : sim::SurfaceModel::kGltf;
     if (const auto texture = block.optional_object("texture")) {
         if (block.has("base_color")) {
-            block.fail("base_color", "cannot be given with \"texture\" (its color0 and color1 "
-                                     "are the base colour)");
+            block.fail("base_color",
+                       "cannot be given with \"texture\" (its color0 and color1 "
+                       "are the base colour)");
         }
         m.procedural = read_procedural_texture(*texture);
     } else {
-        const Vec3d color =
-            block.vec3("base_color", Vec3d::Constant(0.8), Range::closed(0.0, 1.0));
+        const Vec3d color = block.vec3("base_color", Vec3d::Constant(0.8), Range::closed(0.0, 1.0));
         m.base_color = sim::Vec4d(color.x(), color.y(), color.z(), 1.0);
     }
     m.roughness = block.number("roughness", 0.5, Range::closed(0.0, 1.0));
@@ -102,7 +102,8 @@ void read_asset(const sim::Params& block, std::size_t /*index*/,
     const std::string name = block.string("name", std::filesystem::path(relative).stem().string());
     const sim::Affine3d world_from_asset = read_optional_transform(block);
     const double emission_scale = block.number("emission_scale", 1.0, Range::non_negative());
-    const std::optional<double> nir = block.optional_number("nir_reflectance", Range::closed(0.0, 1.0));
+    const std::optional<double> nir =
+        block.optional_number("nir_reflectance", Range::closed(0.0, 1.0));
     block.finish();
     const std::size_t first_material = world.materials.size();
     try {

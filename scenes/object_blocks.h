@@ -16,9 +16,8 @@ void read_object(const sim::Params& block, std::size_t index, sim::SceneDesc& wo
 
 /// Reads one element of "assets"; glTF paths are relative to `scene_dir`. Appends
 /// warnings about approximations (skins, animation) to `warnings`.
-void read_asset(const sim::Params& block, std::size_t index,
-                const std::filesystem::path& scene_dir, sim::SceneDesc& world,
-                std::vector<std::string>& warnings);
+void read_asset(const sim::Params& block, std::size_t index, const std::filesystem::path& scene_dir,
+                sim::SceneDesc& world, std::vector<std::string>& warnings);
 
 /// Reads one element of "lights".
 void read_light(const sim::Params& block, sim::SceneDesc& world);

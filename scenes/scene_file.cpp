@@ -1,11 +1,11 @@
 #include "scenes/scene_file.h"
 
+#include "scenes/object_blocks.h"
+#include "sim/error.h"
+
 #include <fmt/format.h>
 
 #include <limits>
-
-#include "scenes/object_blocks.h"
-#include "sim/error.h"
 
 namespace depthsim::scenes {
 
@@ -32,8 +32,8 @@ SceneFile load_scene_file(const fs::path& path, const SensorBlockHandler& on_sen
     scene.path = path;
     const std::string file = path.string();
     const sim::Params root = sim::Params::root(sim::read_json_file(file), file);
-    root.allow_only({"$schema", "description", "seed", "frames", "assets", "objects", "lights",
-                     "sensors"});
+    root.allow_only(
+        {"$schema", "description", "seed", "frames", "assets", "objects", "lights", "sensors"});
     if (root.has("$schema")) root.string("$schema");
     if (root.has("description")) root.string("description");
     scene.seed = static_cast<std::uint64_t>(

@@ -1,8 +1,8 @@
 #include "sensors/registry.h"
 
 #include "sensors/camera/camera_sensor.h"
-#include "sensors/structured_light/structured_light_sensor.h"
 #include "sensors/stereo/stereo_sensor.h"
+#include "sensors/structured_light/structured_light_sensor.h"
 #include "sensors/tof/cw_tof_sensor.h"
 #include "sensors/tof/pulsed_tof_sensor.h"
 

@@ -21,9 +21,9 @@ namespace depthsim::sensors {
 
 /// Which frame to render, and the randomness key for it.
 struct FrameRequest {
-    std::int64_t frame = 0;   // frame index (file names use it)
-    double time_s = 0.0;      // scene time of the frame
-    std::uint64_t seed = 0;   // the scene's seed (or --seed)
+    std::int64_t frame = 0;          // frame index (file names use it)
+    double time_s = 0.0;             // scene time of the frame
+    std::uint64_t seed = 0;          // the scene's seed (or --seed)
     std::uint32_t sensor_index = 0;  // position in the scene's sensor list (RNG stream)
 };
 

@@ -1,5 +1,7 @@
 #include "sim/atomic_file.h"
 
+#include "sim/error.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -8,8 +10,6 @@
 #include <cerrno>
 #include <cstdint>
 #include <system_error>
-
-#include "sim/error.h"
 
 namespace depthsim::sim {
 

@@ -4,8 +4,8 @@
 // only when complete (rename(2) is atomic within one file system).
 
 #include <filesystem>
-#include <span>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 

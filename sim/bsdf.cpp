@@ -1,10 +1,10 @@
 #include "sim/bsdf.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include "sim/error.h"
 #include "sim/specular_albedo.h"
+
+#include <algorithm>
+#include <cmath>
 
 namespace depthsim::sim {
 
@@ -76,9 +76,8 @@ Bsdf::Bsdf(const BsdfParams& params, const Vec3d& shading_normal, const Vec3d& g
       m_alpha(ggx_alpha(params.roughness)),
       m_f0(Spectrum::Constant(0.04) * (1.0 - params.metallic) +
            params.base_color * params.metallic),
-      m_albedo_average(params.model == SurfaceModel::kGltf
-                           ? dielectric_specular_albedo_average(m_alpha)
-                           : 0.0) {
+      m_albedo_average(
+          params.model == SurfaceModel::kGltf ? dielectric_specular_albedo_average(m_alpha) : 0.0) {
     DS_CHECK(std::abs(m_ns.norm() - 1.0) < kUnitTolerance, "shading normal |n| = {}", m_ns.norm());
     DS_CHECK(std::abs(m_ng.norm() - 1.0) < kUnitTolerance, "geometric normal |n| = {}",
              m_ng.norm());
@@ -174,8 +173,8 @@ Spectrum Bsdf::eval_gltf(const Vec3d& wo, const Vec3d& wi, double* pdf) const {
     if (pdf != nullptr) {
         // As pdf_gltf(), from the terms already at hand.
         const double pdf_specular = out.g1 * distribution / (4.0 * n_dot_v);
-        *pdf = out.p_specular * pdf_specular +
-               (1.0 - out.p_specular) * cosine_hemisphere_pdf(n_dot_l);
+        *pdf =
+            out.p_specular * pdf_specular + (1.0 - out.p_specular) * cosine_hemisphere_pdf(n_dot_l);
     }
 
     const double schlick = pow5(1.0 - v_dot_h);  // std::pow costs ~60 ns; differs by an ulp

@@ -4,11 +4,11 @@
 // transmission); surfaces are two-sided. The kGltf model is the glTF 2.0
 // metallic-roughness BRDF with an energy-conserving diffuse lobe (sim/bsdf.cpp).
 
-#include <optional>
-
 #include "sim/math.h"
 #include "sim/sampling.h"
 #include "sim/spectrum.h"
+
+#include <optional>
 
 namespace depthsim::sim {
 
@@ -73,10 +73,10 @@ class Bsdf {
   private:
     // Terms that depend on the outgoing direction only.
     struct Outgoing {
-        double cos_o = -1.0;     // n_s . wo they were computed for
-        double albedo = 0.0;     // E(cos_o) of the dielectric specular lobe
-        double g1 = 0.0;         // Smith G1(wo)
-        double p_specular = 0.0; // lobe-selection probability
+        double cos_o = -1.0;      // n_s . wo they were computed for
+        double albedo = 0.0;      // E(cos_o) of the dielectric specular lobe
+        double g1 = 0.0;          // Smith G1(wo)
+        double p_specular = 0.0;  // lobe-selection probability
     };
     const Outgoing& outgoing(double cos_o) const;
 
@@ -93,9 +93,9 @@ class Bsdf {
     BsdfParams m_params;
     Vec3d m_ns;
     Vec3d m_ng;
-    Frame3 m_frame;  // z = shading normal
-    double m_alpha;  // GGX alpha (kGltf)
-    Spectrum m_f0;   // normal-incidence Fresnel reflectance (kGltf)
+    Frame3 m_frame;           // z = shading normal
+    double m_alpha;           // GGX alpha (kGltf)
+    Spectrum m_f0;            // normal-incidence Fresnel reflectance (kGltf)
     double m_albedo_average;  // E_avg of the dielectric specular lobe (kGltf)
     mutable Outgoing m_outgoing;
 };

@@ -10,7 +10,6 @@
 
 namespace depthsim::sim {
 
-
 CameraModel::CameraModel(int width, int height, const Intrinsics& k, const Distortion& d)
     : m_width(width), m_height(height), m_k(k), m_d(d), m_fold_radius(fold_radius(d)) {
     DS_CHECK(width > 0 && height > 0 && k.fx > 0.0 && k.fy > 0.0, "{}x{} fx={} fy={}", width,
@@ -49,7 +48,8 @@ std::optional<Vec3d> CameraModel::solve_ray(const Vec2d& uv, bool use_table) con
     if (use_table) {
         const double i = std::clamp(std::floor(uv.x() + 0.5), 0.0, m_width - 1.0);
         const double j = std::clamp(std::floor(uv.y() + 0.5), 0.0, m_height - 1.0);
-        const Vec3d& r = m_pixel_rays[static_cast<std::size_t>(j) * m_width + static_cast<std::size_t>(i)];
+        const Vec3d& r =
+            m_pixel_rays[static_cast<std::size_t>(j) * m_width + static_cast<std::size_t>(i)];
         if (r.allFinite()) guess = Vec2d(r.x() / r.z(), r.y() / r.z());
     }
     const auto xy = undistort(m_d, Vec2d(xd, yd), tolerance, m_fold_radius, guess);

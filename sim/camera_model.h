@@ -26,8 +26,7 @@ inline constexpr double kUndistortTolerancePx = 1e-9;
 
 class CameraModel {
   public:
-    CameraModel(int width, int height, const Intrinsics& intrinsics,
-                const Distortion& distortion);
+    CameraModel(int width, int height, const Intrinsics& intrinsics, const Distortion& distortion);
 
     int width() const { return m_width; }
     int height() const { return m_height; }

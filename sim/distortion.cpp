@@ -4,7 +4,6 @@
 
 namespace depthsim::sim {
 
-
 bool Distortion::is_zero() const {
     return k1 == 0.0 && k2 == 0.0 && p1 == 0.0 && p2 == 0.0 && k3 == 0.0 && k4 == 0.0 &&
            k5 == 0.0 && k6 == 0.0 && s1 == 0.0 && s2 == 0.0 && s3 == 0.0 && s4 == 0.0;
@@ -36,12 +35,12 @@ Vec2d distort(const Distortion& d, const Vec2d& xy, Eigen::Matrix2d& jacobian) {
 
     const double prism_x = d.s1 + 2.0 * d.s2 * r2;  // d (s1 r2 + s2 r4) / d r2
     const double prism_y = d.s3 + 2.0 * d.s4 * r2;
-    jacobian(0, 0) = radial + 2.0 * x * x * dradial + 2.0 * d.p1 * y + 6.0 * d.p2 * x +
-                     2.0 * x * prism_x;
+    jacobian(0, 0) =
+        radial + 2.0 * x * x * dradial + 2.0 * d.p1 * y + 6.0 * d.p2 * x + 2.0 * x * prism_x;
     jacobian(0, 1) = 2.0 * x * y * dradial + 2.0 * d.p1 * x + 2.0 * d.p2 * y + 2.0 * y * prism_x;
     jacobian(1, 0) = 2.0 * x * y * dradial + 2.0 * d.p1 * x + 2.0 * d.p2 * y + 2.0 * x * prism_y;
-    jacobian(1, 1) = radial + 2.0 * y * y * dradial + 6.0 * d.p1 * y + 2.0 * d.p2 * x +
-                     2.0 * y * prism_y;
+    jacobian(1, 1) =
+        radial + 2.0 * y * y * dradial + 6.0 * d.p1 * y + 2.0 * d.p2 * x + 2.0 * y * prism_y;
     return out;
 }
 

@@ -37,12 +37,12 @@ Vec2d distort(const Distortion& d, const Vec2d& xy, Eigen::Matrix2d& jacobian);
 /// `tolerance` (normalized units). Returns nullopt if it does not converge, or if the
 /// solution lies beyond `max_radius` or where the map is not locally orientation-
 /// preserving (past the fold of a strongly distorted lens).
-std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& xy_distorted,
-                                    double tolerance, double max_radius = kInf);
+std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& xy_distorted, double tolerance,
+                               double max_radius = kInf);
 /// undistort() started from `guess` instead (a nearby solution, for speed); the
 /// same checks apply to the answer.
-std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& xy_distorted,
-                                    double tolerance, double max_radius, const Vec2d& guess);
+std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& xy_distorted, double tolerance,
+                               double max_radius, const Vec2d& guess);
 
 /// The radius (normalized units) at which the radial part of the distortion stops
 /// increasing with the undistorted radius (the fold), searched up to `search_limit`;

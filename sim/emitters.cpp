@@ -245,23 +245,27 @@ void Emitters::collect_triangles() {
     for (double w : weights) total += w;
     for (double w : weights) {
         m_triangle_prob.push_back(w / total);
-        m_triangle_cdf.push_back((m_triangle_cdf.empty() ? 0.0 : m_triangle_cdf.back()) + w / total);
+        m_triangle_cdf.push_back((m_triangle_cdf.empty() ? 0.0 : m_triangle_cdf.back()) +
+                                 w / total);
     }
     if (!m_triangle_cdf.empty()) m_triangle_cdf.back() = 1.0;
 }
 
 Spectrum Emitters::intensity(std::size_t light_index, const Vec3d& out) const {
     const auto& light = std::get<PointLight>(m_desc.lights[light_index]);
-    return light.power_w *
-           (profile_value(light.profile, out.dot(light.profile.axis)) / m_profile_integral[light_index]);
+    return light.power_w * (profile_value(light.profile, out.dot(light.profile.axis)) /
+                            m_profile_integral[light_index]);
 }
 
 int Emitters::strategy_source(int index) const {
     const Strategy& s = m_strategies[static_cast<std::size_t>(index)];
     switch (s.kind) {
-        case Kind::kAmbient: return -1;  // kSourceEnvironment
-        case Kind::kArea: return -2;     // kSourceSurface
-        default: return static_cast<int>(s.light);
+        case Kind::kAmbient:
+            return -1;  // kSourceEnvironment
+        case Kind::kArea:
+            return -2;  // kSourceSurface
+        default:
+            return static_cast<int>(s.light);
     }
 }
 
@@ -271,9 +275,12 @@ int Emitters::sample_dimensions(int index) const {
         case Kind::kProjector:
             return std::get<ProjectorLight>(m_desc.lights[s.light]).aperture_diameter_m > 0.0 ? 2
                                                                                               : 0;
-        case Kind::kAmbient: return 2;
-        case Kind::kArea: return 3;
-        default: return 0;
+        case Kind::kAmbient:
+            return 2;
+        case Kind::kArea:
+            return 3;
+        default:
+            return 0;
     }
 }
 
@@ -320,7 +327,7 @@ std::optional<LightSample> Emitters::sample(int index, const Vec3d& p, const Vec
 }
 
 std::optional<LightSample> Emitters::sample_projector(const ProjectorLight& light, const Vec3d& p,
-                                                     double u1, double u2) const {
+                                                      double u1, double u2) const {
     LightSample out;
     std::optional<ProjectorPixel> pixel;
     if (!(light.aperture_diameter_m > 0.0)) {
@@ -356,10 +363,11 @@ std::optional<LightSample> Emitters::sample_projector(const ProjectorLight& ligh
 
 std::optional<LightSample> Emitters::sample_area(const Vec3d& p, double u1, double u2,
                                                  double u3) const {
-    const std::size_t k = std::min<std::size_t>(
-        static_cast<std::size_t>(std::upper_bound(m_triangle_cdf.begin(), m_triangle_cdf.end(), u3) -
-                                 m_triangle_cdf.begin()),
-        m_triangles.size() - 1);
+    const std::size_t k =
+        std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(m_triangle_cdf.begin(),
+                                                                        m_triangle_cdf.end(), u3) -
+                                                       m_triangle_cdf.begin()),
+                              m_triangles.size() - 1);
     const EmissiveTriangle& t = m_triangles[k];
     const Vec2d b = sample_uniform_triangle(u1, u2);
     const Vec3d q = t.p0 + b.x() * t.e1 + b.y() * t.e2;

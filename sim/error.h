@@ -54,11 +54,11 @@ class InternalError : public Error {
 
 /// Always-on invariant check: throws InternalError naming file:line, the condition
 /// and an optional fmt-formatted explanation with the values involved.
-#define DS_CHECK(cond, ...)                                                              \
-    do {                                                                                 \
-        if (!(cond)) {                                                                   \
-            throw ::depthsim::sim::InternalError(                                        \
-                ::fmt::format("{}:{}: check failed: {} {}", __FILE__, __LINE__, #cond,   \
-                              ::fmt::format("" __VA_ARGS__)));                           \
-        }                                                                                \
+#define DS_CHECK(cond, ...)                                                                     \
+    do {                                                                                        \
+        if (!(cond)) {                                                                          \
+            throw ::depthsim::sim::InternalError(::fmt::format("{}:{}: check failed: {} {}",    \
+                                                               __FILE__, __LINE__, #cond,       \
+                                                               ::fmt::format("" __VA_ARGS__))); \
+        }                                                                                       \
     } while (false)

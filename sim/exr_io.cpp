@@ -1,5 +1,8 @@
 #include "sim/exr_io.h"
 
+#include "sim/atomic_file.h"
+#include "sim/error.h"
+
 #include <OpenEXR/Iex.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -16,9 +19,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include "sim/atomic_file.h"
-#include "sim/error.h"
 
 namespace depthsim::sim {
 

@@ -11,9 +11,9 @@
 // and the string vector depthsim/channels, the channel names in frame order
 // (OpenEXR itself lists channels alphabetically).
 
-#include <filesystem>
-
 #include "sim/frame.h"
+
+#include <filesystem>
 
 namespace depthsim::sim {
 

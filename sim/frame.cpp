@@ -21,8 +21,8 @@ std::span<std::uint32_t> Frame::add_uint(std::string name, std::string unit,
 void Frame::add(Channel channel) {
     DS_CHECK(find(channel.name) == nullptr, "duplicate channel '{}'", channel.name);
     const std::size_t size = std::visit([](const auto& v) { return v.size(); }, channel.data);
-    DS_CHECK(size == pixel_count(), "channel '{}' has {} pixels, frame has {}", channel.name,
-             size, pixel_count());
+    DS_CHECK(size == pixel_count(), "channel '{}' has {} pixels, frame has {}", channel.name, size,
+             pixel_count());
     m_channels.push_back(std::move(channel));
 }
 

@@ -41,8 +41,7 @@ class Frame {
     std::span<float> add_float(std::string name, std::string unit, std::string description,
                                float fill = 0.0f);
     /// Adds an unsigned integer channel filled with zero; returns its pixels.
-    std::span<std::uint32_t> add_uint(std::string name, std::string unit,
-                                      std::string description);
+    std::span<std::uint32_t> add_uint(std::string name, std::string unit, std::string description);
     /// Adds a ready channel (its size must match the frame).
     void add(Channel channel);
 

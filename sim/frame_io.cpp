@@ -24,8 +24,8 @@ nlohmann::json channel_list_json(const Frame& frame) {
     return list;
 }
 
-std::vector<fs::path> write_frame_files(Frame& frame, const fs::path& dir,
-                                        std::int64_t frame_index, const std::string& suffix) {
+std::vector<fs::path> write_frame_files(Frame& frame, const fs::path& dir, std::int64_t frame_index,
+                                        const std::string& suffix) {
     const std::string stem = frame_stem(frame_index) + suffix;
     std::vector<fs::path> written;
 

@@ -29,8 +29,7 @@ nlohmann::json channel_list_json(const Frame& frame);
 /// Writes `frame` into `dir` (created if needed), first recording its channel list
 /// in its metadata; returns the paths written. Throws IoError naming the file that
 /// could not be written.
-std::vector<std::filesystem::path> write_frame_files(Frame& frame,
-                                                     const std::filesystem::path& dir,
+std::vector<std::filesystem::path> write_frame_files(Frame& frame, const std::filesystem::path& dir,
                                                      std::int64_t frame_index,
                                                      const std::string& suffix = "");
 

@@ -19,8 +19,8 @@ struct Params::State {
     nlohmann::json document;
     std::string file;
     nlohmann::json resolved;
-    std::set<std::string> used;                                // leaves read whole
-    std::set<std::string> entered;                             // objects read key by key
+    std::set<std::string> used;                               // leaves read whole
+    std::set<std::string> entered;                            // objects read key by key
     std::map<std::string, std::set<std::string>> known_keys;  // per object path
 };
 
@@ -72,8 +72,10 @@ std::string similar_key(const nlohmann::json& object, std::string_view wanted,
     for (const auto& item : object.items()) {
         const std::string& key = item.key();
         if (known.count(key) != 0 || std::min(key.size(), wanted.size()) < 3) continue;
-        const bool prefix = key.rfind(wanted, 0) == 0 || std::string_view(wanted).rfind(key, 0) == 0;
-        const bool close = std::min(key.size(), wanted.size()) >= 5 && edit_distance(key, wanted) <= 2;
+        const bool prefix =
+            key.rfind(wanted, 0) == 0 || std::string_view(wanted).rfind(key, 0) == 0;
+        const bool close =
+            std::min(key.size(), wanted.size()) >= 5 && edit_distance(key, wanted) <= 2;
         if (prefix || close) return key;
     }
     return {};
@@ -92,7 +94,8 @@ std::string Range::describe() const {
     const bool has_lo = std::isfinite(lo);
     const bool has_hi = std::isfinite(hi);
     if (!has_lo && !has_hi) return "must be a finite number";
-    if (has_lo && !has_hi) return fmt::format("must be {} {}", lo_open ? ">" : ">=", format_number(lo));
+    if (has_lo && !has_hi)
+        return fmt::format("must be {} {}", lo_open ? ">" : ">=", format_number(lo));
     if (!has_lo) return fmt::format("must be {} {}", hi_open ? "<" : "<=", format_number(hi));
     return fmt::format("must be in {}{}, {}{}", lo_open ? "(" : "[", format_number(lo),
                        format_number(hi), hi_open ? ")" : "]");
@@ -149,9 +152,10 @@ void Params::fail(std::string_view key, const std::string& expectation) const {
 }
 
 void Params::fail_value(std::string_view key, const std::string& expectation) const {
-    const nlohmann::json* value = key.empty() ? m_node : m_node->contains(std::string(key))
-                                                             ? &m_node->at(std::string(key))
-                                                             : nullptr;
+    const nlohmann::json* value = key.empty() ? m_node
+                                  : m_node->contains(std::string(key))
+                                      ? &m_node->at(std::string(key))
+                                      : nullptr;
     if (value == nullptr) fail(key, expectation);
     fail(key, expectation + ", got " + short_dump(*value));
 }
@@ -190,8 +194,9 @@ std::int64_t Params::integer(std::string_view key, std::int64_t lo, std::int64_t
     const std::string expectation = fmt::format("must be an integer in [{}, {}]", lo, hi);
     if (value.is_number_integer()) {
         const bool is_unsigned = value.is_number_unsigned();
-        if (is_unsigned && value.get<std::uint64_t>() >
-                               static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+        if (is_unsigned &&
+            value.get<std::uint64_t>() >
+                static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
             fail_value(key, expectation);
         }
         const std::int64_t x = value.get<std::int64_t>();
@@ -264,11 +269,10 @@ std::string Params::choice(std::string_view key, std::initializer_list<std::stri
 
 std::vector<double> Params::numbers(std::string_view key, std::size_t count, Range range) const {
     const nlohmann::json& value = raw(key);
-    const std::string expectation =
-        fmt::format("must be an array of {} numbers{}", count,
-                    range.describe() == "must be a finite number"
-                        ? std::string()
-                        : ", each " + range.describe().substr(8));
+    const std::string expectation = fmt::format("must be an array of {} numbers{}", count,
+                                                range.describe() == "must be a finite number"
+                                                    ? std::string()
+                                                    : ", each " + range.describe().substr(8));
     if (!value.is_array() || value.size() != count) fail_value(key, expectation);
     std::vector<double> out;
     out.reserve(count);

@@ -40,9 +40,9 @@ void add(Spectrum& total, const Spectrum& contribution, double length_m, int bou
 // Next-event estimation at one vertex: every light strategy once, MIS-weighted
 // against BSDF sampling where the light is not a delta.
 void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_owned,
-                   const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo,
-                   const PathState& state, int bounce, RandomSequence& rng, Spectrum& total,
-                   PathRecorder* recorder, PathStats& stats) {
+                   const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, const PathState& state,
+                   int bounce, RandomSequence& rng, Spectrum& total, PathRecorder* recorder,
+                   PathStats& stats) {
     const Vec3d origin = hit.position + ray_offset(hit.position) * hit.geometric_normal;
     for (int s = 0; s < emitters.strategy_count(); ++s) {
         // Only as many random numbers as the strategy uses (none for delta lights).
@@ -60,9 +60,9 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
         ++stats.shadow_rays;
         if (scene.occluded(Ray{origin, light->wi, 0.0, t_max})) continue;
         const double weight = light->delta ? 1.0 : power_heuristic(light->pdf, bsdf_pdf);
-        const Spectrum contribution = state.beta * f * light->radiance *
-                                      (std::fabs(hit.shading_normal.dot(light->wi)) * weight /
-                                       light->pdf);
+        const Spectrum contribution =
+            state.beta * f * light->radiance *
+            (std::fabs(hit.shading_normal.dot(light->wi)) * weight / light->pdf);
         add(total, contribution, state.length_m + light->distance, bounce + 1,
             sensor_owned ? sensor_source(s) : emitters.strategy_source(s), recorder,
             light->emitter_pixel, light->emitter_uv);
@@ -89,11 +89,10 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
         if (!hit) {
             if (emitters.has_environment()) {
                 const double weight =
-                    state.after_delta
-                        ? 1.0
-                        : power_heuristic(state.bsdf_pdf,
-                                          emitters.environment_pdf(state.previous_normal,
-                                                                   ray.direction));
+                    state.after_delta ? 1.0
+                                      : power_heuristic(state.bsdf_pdf,
+                                                        emitters.environment_pdf(
+                                                            state.previous_normal, ray.direction));
                 add(total, state.beta * emitters.environment() * weight, kInf, bounce,
                     kSourceEnvironment, recorder);
             }
@@ -105,9 +104,8 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
             double weight = 1.0;
             if (!state.after_delta) {
                 const double cos_light = std::fabs(hit->geometric_normal.dot(ray.direction));
-                const double light_pdf =
-                    emitters.area_pdf(hit->instance, hit->geometry, hit->primitive, hit->t,
-                                      cos_light);
+                const double light_pdf = emitters.area_pdf(hit->instance, hit->geometry,
+                                                           hit->primitive, hit->t, cos_light);
                 if (light_pdf > 0.0) weight = power_heuristic(state.bsdf_pdf, light_pdf);
             }
             add(total, state.beta * material.emission * weight, state.length_m, bounce,

@@ -24,9 +24,9 @@ class Scene;
 struct SurfaceHit;
 
 struct PathTracerSettings {
-    int max_bounces = 3;        // surface interactions per path (1 = direct light only)
+    int max_bounces = 3;  // surface interactions per path (1 = direct light only)
     bool russian_roulette = true;
-    int roulette_after = 3;     // bounces before Russian roulette may end a path
+    int roulette_after = 3;  // bounces before Russian roulette may end a path
 };
 
 /// Where a contribution's light came from: an index into SceneDesc::lights for
@@ -49,8 +49,7 @@ class PathRecorder {
     /// projector's light comes from the pixels around it, sim::pattern_footprint); by
     /// default forwarded to record().
     virtual void record_projected(const Spectrum& radiance, double length_m, int bounces,
-                                  int source, std::int64_t pattern_pixel,
-                                  const Vec2d& pattern_uv) {
+                                  int source, std::int64_t pattern_pixel, const Vec2d& pattern_uv) {
         (void)pattern_pixel;
         (void)pattern_uv;
         record(radiance, length_m, bounces, source);
@@ -67,9 +66,9 @@ class Emitters;
 
 /// Optional parts of a path-tracing call.
 struct PathContext {
-    PathRecorder* recorder = nullptr;    // receives every contribution with its length
+    PathRecorder* recorder = nullptr;       // receives every contribution with its length
     const SurfaceHit* first_hit = nullptr;  // the ray's closest hit, if known already
-    PathStats* stats = nullptr;          // incremented with the rays traced
+    PathStats* stats = nullptr;             // incremented with the rays traced
     /// Emitters a sensor carries (a ToF illuminator, a projector), sampled at every
     /// vertex in addition to the scene's lights; delta emitters only. Their
     /// contributions are reported with source sensor_source(i).

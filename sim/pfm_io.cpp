@@ -1,5 +1,8 @@
 #include "sim/pfm_io.h"
 
+#include "sim/atomic_file.h"
+#include "sim/error.h"
+
 #include <bit>
 #include <cctype>
 #include <charconv>
@@ -9,9 +12,6 @@
 #include <limits>
 #include <string>
 #include <string_view>
-
-#include "sim/atomic_file.h"
-#include "sim/error.h"
 
 namespace depthsim::sim {
 

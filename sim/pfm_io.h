@@ -4,10 +4,10 @@
 // sign gives the byte order (negative: little-endian), then 32-bit floats with
 // the rows stored bottom to top. +inf marks unknown disparity.
 
+#include "sim/png_io.h"
+
 #include <filesystem>
 #include <span>
-
-#include "sim/png_io.h"
 
 namespace depthsim::sim {
 

@@ -1,5 +1,8 @@
 #include "sim/png_io.h"
 
+#include "sim/atomic_file.h"
+#include "sim/error.h"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
@@ -13,9 +16,6 @@
 #include <string_view>
 #include <system_error>
 #include <vector>
-
-#include "sim/atomic_file.h"
-#include "sim/error.h"
 
 namespace depthsim::sim {
 
@@ -34,8 +34,8 @@ std::string clean_reason(std::string message) {
 // Encodes in memory; `name` is only used by OpenImageIO for its messages. Throws IoError
 // "WHAT: REASON".
 std::vector<unsigned char> encode_png_any(const std::string& name, const std::string& what,
-                                          int width, int height, int channels,
-                                          OIIO::TypeDesc type, const void* pixels) {
+                                          int width, int height, int channels, OIIO::TypeDesc type,
+                                          const void* pixels) {
     const auto fail = [&](const std::string& reason) {
         return IoError(what + ": " + clean_reason(reason));
     };

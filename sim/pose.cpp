@@ -6,7 +6,6 @@
 
 namespace depthsim::sim {
 
-
 std::optional<Affine3d> look_at(const Vec3d& position, const Vec3d& target, const Vec3d& up) {
     const Vec3d forward = target - position;
     if (!(forward.norm() > 0.0)) return std::nullopt;
@@ -29,8 +28,8 @@ Affine3d Motion::at(const Affine3d& at_zero, double t_s) const {
     Affine3d out = at_zero;
     const Vec3d turn = angular_velocity_rad_s * t_s;
     if (turn.norm() > 0.0) {
-        out.linear() = Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix() *
-                       at_zero.linear();
+        out.linear() =
+            Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix() * at_zero.linear();
     }
     out.translation() = at_zero.translation() + velocity_m_s * t_s;
     return out;
@@ -40,8 +39,7 @@ Motion read_motion(const std::optional<Params>& block) {
     Motion m;
     if (!block) return m;
     m.velocity_m_s = block->vec3("velocity_m_s", Vec3d::Zero());
-    m.angular_velocity_rad_s =
-        block->vec3("angular_velocity_deg_s", Vec3d::Zero()) * (kPi / 180.0);
+    m.angular_velocity_rad_s = block->vec3("angular_velocity_deg_s", Vec3d::Zero()) * (kPi / 180.0);
     block->finish();
     return m;
 }

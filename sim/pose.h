@@ -22,8 +22,7 @@ Affine3d read_pose(const Params& pose, const char* matrix_key = "world_from_came
 
 /// world_from_camera for a camera at `position` looking at `target` with `up`
 /// appearing upward; nullopt if degenerate.
-std::optional<Affine3d> look_at(const Vec3d& position, const Vec3d& target,
-                                     const Vec3d& up);
+std::optional<Affine3d> look_at(const Vec3d& position, const Vec3d& target, const Vec3d& up);
 
 /// Rigid motion of a sensor: constant linear and angular velocity in the world
 /// frame, the rotation about the sensor's own centre. Frame times and sub-frame

@@ -1,13 +1,13 @@
 #include "sim/preview.h"
 
+#include "sim/colormap.h"
+#include "sim/error.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <iterator>
 #include <limits>
-
-#include "sim/colormap.h"
-#include "sim/error.h"
 
 namespace depthsim::sim {
 

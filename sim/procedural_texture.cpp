@@ -25,8 +25,8 @@ double noise_octave(const Vec3d& p, int octave, std::uint64_t seed) {
     double value = 0.0;
     for (int c = 0; c < 8; ++c) {
         const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
-        const double weight = (di ? w.x() : 1.0 - w.x()) * (dj ? w.y() : 1.0 - w.y()) *
-                              (dk ? w.z() : 1.0 - w.z());
+        const double weight =
+            (di ? w.x() : 1.0 - w.x()) * (dj ? w.y() : 1.0 - w.y()) * (dk ? w.z() : 1.0 - w.z());
         if (weight == 0.0) continue;
         value += weight * lattice_value(seed, octave, i0 + di, j0 + dj, k0 + dk);
     }
@@ -37,8 +37,7 @@ double noise_octave(const Vec3d& p, int octave, std::uint64_t seed) {
 
 double lattice_value(std::uint64_t seed, int octave, std::int64_t i, std::int64_t j,
                      std::int64_t k) {
-    const std::array<std::uint32_t, 4> counter = {lattice_word(i), lattice_word(j),
-                                                  lattice_word(k),
+    const std::array<std::uint32_t, 4> counter = {lattice_word(i), lattice_word(j), lattice_word(k),
                                                   static_cast<std::uint32_t>(octave)};
     const std::array<std::uint32_t, 2> key = {static_cast<std::uint32_t>(seed),
                                               static_cast<std::uint32_t>(seed >> 32)};

@@ -23,7 +23,7 @@ struct ProceduralTexture {
     Vec3d color0{0.1, 0.1, 0.1};  // linear RGB where t = 0
     Vec3d color1{0.9, 0.9, 0.9};  // linear RGB where t = 1
     bool mix_roughness = false;
-    Vec2d roughness{0.5, 0.5};    // at t = 0 and t = 1, if mix_roughness
+    Vec2d roughness{0.5, 0.5};  // at t = 0 and t = 1, if mix_roughness
     bool mix_nir = false;
     Vec2d nir_reflectance{0.5, 0.5};  // at t = 0 and t = 1, if mix_nir
     /// Checker cell side and stripe period (uv units, or metres in object/world space).
@@ -34,9 +34,9 @@ struct ProceduralTexture {
     double duty = 0.5;
     /// Value noise: lattice spacing of the first octave (uv units or metres).
     double scale = 0.05;
-    int octaves = 4;          // 1..16; octave k has spacing scale / 2^k
-    double gain = 0.5;        // amplitude ratio of successive octaves, (0, 1]
-    std::uint64_t seed = 0;   // lattice values are a pure function of (seed, octave, cell)
+    int octaves = 4;         // 1..16; octave k has spacing scale / 2^k
+    double gain = 0.5;       // amplitude ratio of successive octaves, (0, 1]
+    std::uint64_t seed = 0;  // lattice values are a pure function of (seed, octave, cell)
     bool active() const { return kind != Kind::kNone; }
 };
 

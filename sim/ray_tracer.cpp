@@ -17,13 +17,20 @@ namespace {
 
 const char* embree_error_name(RTCError code) {
     switch (code) {
-        case RTC_ERROR_NONE: return "no error";
-        case RTC_ERROR_UNKNOWN: return "unknown error";
-        case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-        case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-        case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-        case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-        case RTC_ERROR_CANCELLED: return "cancelled";
+        case RTC_ERROR_NONE:
+            return "no error";
+        case RTC_ERROR_UNKNOWN:
+            return "unknown error";
+        case RTC_ERROR_INVALID_ARGUMENT:
+            return "invalid argument";
+        case RTC_ERROR_INVALID_OPERATION:
+            return "invalid operation";
+        case RTC_ERROR_OUT_OF_MEMORY:
+            return "out of memory";
+        case RTC_ERROR_UNSUPPORTED_CPU:
+            return "unsupported CPU";
+        case RTC_ERROR_CANCELLED:
+            return "cancelled";
     }
     return "unknown error";
 }
@@ -110,18 +117,18 @@ struct RayTracer::Impl {
 void RayTracer::Impl::add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id) {
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Buffers from rtcSetNewGeometryBuffer are owned and padded by Embree.
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-        mesh.positions.size()));
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                3 * sizeof(float), mesh.positions.size()));
     check("rtcSetNewGeometryBuffer(vertex)");
     for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
         vertices[3 * i + 0] = mesh.positions[i].x();
         vertices[3 * i + 1] = mesh.positions[i].y();
         vertices[3 * i + 2] = mesh.positions[i].z();
     }
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-        mesh.triangles.size()));
+    auto* indices = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(unsigned), mesh.triangles.size()));
     check("rtcSetNewGeometryBuffer(index)");
     for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
         for (int k = 0; k < 3; ++k) indices[3 * i + k] = mesh.triangles[i][k];
@@ -213,13 +220,12 @@ RayHit RayTracer::intersect(const Ray& ray) const {
     return to_hit(rh);
 }
 
-void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits,
-                          bool coherent) const {
+void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits, bool coherent) const {
     DS_CHECK(rays.size() == hits.size(), "{} rays, {} hits", rays.size(), hits.size());
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                             : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     alignas(64) RTCRayHit batch[kBatch];
     for (std::size_t start = 0; start < rays.size(); start += kBatch) {
         const std::size_t n = std::min(kBatch, rays.size() - start);
@@ -231,8 +237,7 @@ void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits,
 
 void RayTracer::intersect_coherent(const Vec3d& origin, std::span<const Vec3d> directions,
                                    std::span<RayHit> hits) const {
-    DS_CHECK(directions.size() == hits.size(), "{} rays, {} hits", directions.size(),
-             hits.size());
+    DS_CHECK(directions.size() == hits.size(), "{} rays, {} hits", directions.size(), hits.size());
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;

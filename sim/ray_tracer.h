@@ -32,8 +32,8 @@ inline constexpr std::uint32_t kNoId = std::numeric_limits<std::uint32_t>::max()
 /// Embree's answer for one ray: float distance, barycentrics and ids.
 struct RayHit {
     float t = kInfF;
-    float b1 = 0.0f;  // barycentric weight of vertex 1 (Embree's u)
-    float b2 = 0.0f;  // barycentric weight of vertex 2 (Embree's v)
+    float b1 = 0.0f;                  // barycentric weight of vertex 1 (Embree's u)
+    float b2 = 0.0f;                  // barycentric weight of vertex 2 (Embree's v)
     std::uint32_t instance = kNoId;   // index into SceneDesc::instances
     std::uint32_t geometry = kNoId;   // index into the prototype's geometries
     std::uint32_t primitive = kNoId;  // triangle index (0 for spheres)

@@ -40,10 +40,10 @@ RandomSequence::RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uin
                                RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample) {
     // Mix the seed with (sensor, purpose) by one Philox block so that nearby seeds
     // and streams give unrelated keys.
-    const auto mixed = philox4x32(
-        {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), sensor,
-         static_cast<std::uint32_t>(purpose)},
-        {0x6A09E667u, 0x3C6EF372u});
+    const auto mixed =
+        philox4x32({static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    sensor, static_cast<std::uint32_t>(purpose)},
+                   {0x6A09E667u, 0x3C6EF372u});
     m_key = {mixed[0], mixed[1]};
     m_counter = {pixel, sample, frame, 0u};
 }

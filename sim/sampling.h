@@ -22,7 +22,9 @@ struct Frame3 {
 Vec2d sample_concentric_disc(double u1, double u2);
 /// Cosine-weighted direction in the +z hemisphere; density cos(theta) / pi.
 Vec3d sample_cosine_hemisphere(double u1, double u2);
-inline double cosine_hemisphere_pdf(double cos_theta) { return cos_theta > 0 ? cos_theta / kPi : 0; }
+inline double cosine_hemisphere_pdf(double cos_theta) {
+    return cos_theta > 0 ? cos_theta / kPi : 0;
+}
 /// Uniform direction on the unit sphere; density 1 / (4 pi).
 Vec3d sample_uniform_sphere(double u1, double u2);
 /// Uniform direction in a cone of half-angle acos(cos_max) around +z; density

@@ -122,10 +122,10 @@ SurfaceHit Scene::surface(const Ray& ray, const RayHit& hit, SurfaceDetail detai
     DS_CHECK(hit.geometry < prototype.geometries.size(), "geometry {}", hit.geometry);
     const Geometry& geometry = prototype.geometries[hit.geometry];
     const InstanceFrames& frames = m_frames[hit.instance];
-    SurfaceHit out = std::holds_alternative<TriangleMesh>(geometry)
-                         ? triangle_surface(ray, hit, std::get<TriangleMesh>(geometry), frames,
-                                            detail)
-                         : sphere_surface(ray, hit, std::get<Sphere>(geometry), frames);
+    SurfaceHit out =
+        std::holds_alternative<TriangleMesh>(geometry)
+            ? triangle_surface(ray, hit, std::get<TriangleMesh>(geometry), frames, detail)
+            : sphere_surface(ray, hit, std::get<Sphere>(geometry), frames);
     out.instance = hit.instance;
     out.geometry = hit.geometry;
     out.primitive = hit.primitive;
@@ -153,7 +153,7 @@ struct TriangleChunk {
     // vertex normal (the face normal again where the mesh has none).
     alignas(64) double gx[kChunk], gy[kChunk], gz[kChunk];
     alignas(64) double sx[kChunk], sy[kChunk], sz[kChunk];
-    std::uint32_t ray[kChunk];                 // index into the batch
+    std::uint32_t ray[kChunk];  // index into the batch
     const TriangleMesh* mesh[kChunk];
     const Mat3d* frame_normal_from_object[kChunk];
 };
@@ -225,10 +225,10 @@ void interpolate_chunk(TriangleChunk& c, std::span<const RayHit> hits,
         c.gx[m] = ng.x(), c.gy[m] = ng.y(), c.gz[m] = ng.z();
         c.sx[m] = ns.x(), c.sy[m] = ns.y(), c.sz[m] = ns.z();
         const auto& uv = mesh.texcoords[0];
-        g.texcoord = uv.empty() ? Vec2d(kNaN, kNaN)
-                                : Vec2d(b0 * uv[tri[0]].cast<double>() +
-                                        b1 * uv[tri[1]].cast<double>() +
-                                        b2 * uv[tri[2]].cast<double>());
+        g.texcoord = uv.empty()
+                         ? Vec2d(kNaN, kNaN)
+                         : Vec2d(b0 * uv[tri[0]].cast<double>() + b1 * uv[tri[1]].cast<double>() +
+                                 b2 * uv[tri[2]].cast<double>());
     }
 }
 
@@ -416,11 +416,9 @@ SurfaceHit Scene::sphere_surface(const Ray& ray, const RayHit& hit, const Sphere
         // Embree's float answer is off by float rounding of the coordinates it
         // saw (~6e-8 of their magnitude, even 10 km from the origin); accept the
         // exact root within 100 times that.
-        const double scale = std::max({1.0, ray.origin.cwiseAbs().maxCoeff(),
-                                       (frames.world_from_object * sphere.center)
-                                               .cwiseAbs()
-                                               .maxCoeff() +
-                                           sphere.radius});
+        const double scale = std::max(
+            {1.0, ray.origin.cwiseAbs().maxCoeff(),
+             (frames.world_from_object * sphere.center).cwiseAbs().maxCoeff() + sphere.radius});
         const double tolerance = 1e-4 * std::fabs(hit.t) + 1e-5 * scale / ray.direction.norm();
         if (std::fabs(nearest - hit.t) <= tolerance) t = nearest;
     }
@@ -467,15 +465,16 @@ SurfaceMaterial Scene::material_at(const SurfaceHit& hit) const {
         const double t = procedural_value(p, texture_point(hit, p.space));
         base.head<3>() = (1.0 - t) * p.color0 + t * p.color1;
         if (p.mix_roughness) roughness = (1.0 - t) * p.roughness.x() + t * p.roughness.y();
-        if (p.mix_nir) nir_reflectance = (1.0 - t) * p.nir_reflectance.x() + t * p.nir_reflectance.y();
+        if (p.mix_nir)
+            nir_reflectance = (1.0 - t) * p.nir_reflectance.x() + t * p.nir_reflectance.y();
     }
     base = base.cwiseProduct(hit.vertex_color);
     if (m.base_color_texture.valid()) base = base.cwiseProduct(lookup(m.base_color_texture));
     SurfaceMaterial out;
     out.bsdf.model = m.model;
     out.bsdf.base_color = make_spectrum(base.x(), base.y(), base.z(), 0.0);
-    out.bsdf.base_color[kNir] = std::isnan(nir_reflectance) ? luminance(out.bsdf.base_color)
-                                                            : nir_reflectance;
+    out.bsdf.base_color[kNir] =
+        std::isnan(nir_reflectance) ? luminance(out.bsdf.base_color) : nir_reflectance;
     out.alpha = base.w();
     out.bsdf.metallic = m.metallic;
     out.bsdf.roughness = roughness;

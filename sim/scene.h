@@ -19,24 +19,24 @@ namespace depthsim::sim {
 
 /// A completed ray-surface intersection in the world frame.
 struct SurfaceHit {
-    double t = kInf;                  // ray parameter (distance if the direction is unit)
-    Vec3d position{0.0, 0.0, 0.0};    // exactly origin + t * direction
-    Vec3d geometric_normal{0, 0, 1};  // unit, facing the ray's origin
-    Vec3d shading_normal{0, 0, 1};    // unit interpolated vertex normal, same side
-    std::array<Vec2d, 2> texcoords{}; // TEXCOORD_0/1; NaN where the mesh has none
+    double t = kInf;                   // ray parameter (distance if the direction is unit)
+    Vec3d position{0.0, 0.0, 0.0};     // exactly origin + t * direction
+    Vec3d geometric_normal{0, 0, 1};   // unit, facing the ray's origin
+    Vec3d shading_normal{0, 0, 1};     // unit interpolated vertex normal, same side
+    std::array<Vec2d, 2> texcoords{};  // TEXCOORD_0/1; NaN where the mesh has none
     Vec4d vertex_color{1.0, 1.0, 1.0, 1.0};
-    Vec2d barycentric{0.0, 0.0};      // weights of vertices 1 and 2 (triangles)
-    std::uint32_t instance = kNoId;   // index into SceneDesc::instances
-    std::uint32_t geometry = kNoId;   // index into the prototype's geometries
+    Vec2d barycentric{0.0, 0.0};     // weights of vertices 1 and 2 (triangles)
+    std::uint32_t instance = kNoId;  // index into SceneDesc::instances
+    std::uint32_t geometry = kNoId;  // index into the prototype's geometries
     std::uint32_t primitive = kNoId;
-    std::uint32_t material = kNoId;   // index into SceneDesc::materials
+    std::uint32_t material = kNoId;  // index into SceneDesc::materials
 };
 
 /// A material evaluated at a surface point (factors times textures).
 struct SurfaceMaterial {
-    BsdfParams bsdf;                      // base colour per band (R, G, B, NIR) included
-    double alpha = 1.0;                   // base colour alpha (coverage; not used yet)
-    Spectrum emission = Spectrum::Zero(); // emitted radiance, W/(m^2 sr) per band
+    BsdfParams bsdf;                       // base colour per band (R, G, B, NIR) included
+    double alpha = 1.0;                    // base colour alpha (coverage; not used yet)
+    Spectrum emission = Spectrum::Zero();  // emitted radiance, W/(m^2 sr) per band
 };
 
 /// The part of a SurfaceHit that ground truth uses (SurfaceDetail::kGroundTruth),
@@ -83,7 +83,6 @@ class Scene {
     /// Closest surface along `ray`, if any.
     std::optional<SurfaceHit> intersect(const Ray& ray) const;
     bool occluded(const Ray& ray) const { return m_tracer->occluded(ray); }
-
 
     /// Evaluates the hit's material and textures.
     SurfaceMaterial material_at(const SurfaceHit& hit) const;

@@ -14,9 +14,9 @@
 #include "sim/spectrum.h"
 
 #include <array>
-#include <memory>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
@@ -48,15 +48,15 @@ struct TextureRef {
 struct Material {
     std::string name;
     SurfaceModel model = SurfaceModel::kGltf;  // or the limiting cases for tests
-    Vec4d base_color{1.0, 1.0, 1.0, 1.0};  // linear RGBA
-    TextureRef base_color_texture;         // RGBA, multiplies base_color
+    Vec4d base_color{1.0, 1.0, 1.0, 1.0};      // linear RGBA
+    TextureRef base_color_texture;             // RGBA, multiplies base_color
     /// A procedural pattern (sim/procedural_texture.h); when active its colours replace
     /// the RGB of base_color (vertex colours and base_color_texture still multiply).
     ProceduralTexture procedural;
-    double metallic = 0.0;                 // [0, 1]
-    double roughness = 1.0;                // [0, 1], perceptual (alpha = roughness^2)
-    TextureRef metallic_roughness_texture; // G = roughness, B = metallic
-    TextureRef normal_texture;             // tangent-space normal map
+    double metallic = 0.0;                  // [0, 1]
+    double roughness = 1.0;                 // [0, 1], perceptual (alpha = roughness^2)
+    TextureRef metallic_roughness_texture;  // G = roughness, B = metallic
+    TextureRef normal_texture;              // tangent-space normal map
     double normal_scale = 1.0;
     /// Visible reflectance in the NIR band; NaN = the luminance of the visible
     /// base colour at the point (so IR sensors see plausible reflectances).
@@ -74,10 +74,10 @@ struct Material {
 /// Attribute arrays are empty or have one entry per vertex.
 struct TriangleMesh {
     std::vector<Vec3f> positions;
-    std::vector<Vec3f> normals;                  // unit; empty = use the geometric normal
-    std::vector<Vec4f> tangents;                 // xyz unit, w = handedness (+1/-1)
-    std::array<std::vector<Vec2f>, 2> texcoords; // TEXCOORD_0, TEXCOORD_1
-    std::vector<Vec4f> colors;                   // COLOR_0 as linear RGBA
+    std::vector<Vec3f> normals;                   // unit; empty = use the geometric normal
+    std::vector<Vec4f> tangents;                  // xyz unit, w = handedness (+1/-1)
+    std::array<std::vector<Vec2f>, 2> texcoords;  // TEXCOORD_0, TEXCOORD_1
+    std::vector<Vec4f> colors;                    // COLOR_0 as linear RGBA
     std::vector<std::array<std::uint32_t, 3>> triangles;
     std::uint32_t material = 0;  // index into SceneDesc::materials
 };

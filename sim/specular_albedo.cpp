@@ -13,10 +13,10 @@ namespace depthsim::sim {
 
 namespace {
 
-constexpr int kMu = 48;      // table rows: sqrt(mu) at (i + 0.5) / kMu, dense at grazing
-constexpr int kAlpha = 64;   // table columns: sqrt(alpha) at j / (kAlpha - 1)
-constexpr int kStrata = 24;  // kStrata^2 stratified samples per entry
-constexpr double kF0 = 0.04; // glTF dielectric (IOR 1.5)
+constexpr int kMu = 48;       // table rows: sqrt(mu) at (i + 0.5) / kMu, dense at grazing
+constexpr int kAlpha = 64;    // table columns: sqrt(alpha) at j / (kAlpha - 1)
+constexpr int kStrata = 24;   // kStrata^2 stratified samples per entry
+constexpr double kF0 = 0.04;  // glTF dielectric (IOR 1.5)
 
 double root_mu_of(int i) { return (i + 0.5) / kMu; }
 double mu_of(int i) { return root_mu_of(i) * root_mu_of(i); }
@@ -40,8 +40,8 @@ double integrate(double mu, double alpha) {
     double sum = 0.0;
     for (int a = 0; a < kStrata; ++a) {
         for (int b = 0; b < kStrata; ++b) {
-            const Vec3d h = ggx_sample_visible_normal(wo, alpha, (a + 0.5) / kStrata,
-                                                      (b + 0.5) / kStrata);
+            const Vec3d h =
+                ggx_sample_visible_normal(wo, alpha, (a + 0.5) / kStrata, (b + 0.5) / kStrata);
             const double o_dot_h = wo.dot(h);
             const Vec3d wi = 2.0 * o_dot_h * h - wo;
             if (wi.z() <= 0.0) continue;

@@ -7,9 +7,10 @@ include(GoogleTest)
 
 set(DEPTHSIM_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# One test executable per folder: tests/<folder>/*_test.cpp.
+# One test executable per top-level folder: tests/<folder>/**/*_test.cpp, laid out as the
+# sources are (tests/estimators/stereo/ for estimators/stereo/).
 function(depthsim_test_suite folder)
-    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+    file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
     if(NOT sources)
         return()
     endif()

@@ -14,8 +14,8 @@
 // scored against the ground truth of FRAME.exr beside it); every other type is refused
 // with a message naming /sensor_type.
 
-#include "estimators/tof/cw_tof_estimator.h"
 #include "estimators/estimate_files.h"
+#include "estimators/tof/cw_tof_estimator.h"
 #include "estimators/tof/pulsed_tof_estimator.h"
 #include "estimators/tof/range_error.h"
 #include "estimators/tof/tof_frame.h"
@@ -77,8 +77,8 @@ std::optional<double> given(const CLI::Option* option, double value) {
 void refuse(const std::vector<CLI::Option*>& options, const std::string& sensor_type) {
     for (const CLI::Option* o : options) {
         if (o->count() > 0) {
-            throw sim::UsageError(fmt::format("{}: does not apply to {} frames", o->get_name(),
-                                              sensor_type));
+            throw sim::UsageError(
+                fmt::format("{}: does not apply to {} frames", o->get_name(), sensor_type));
         }
     }
 }
@@ -107,10 +107,12 @@ std::optional<std::vector<float>> pulsed_truth(const tof::FrameFile& file) {
     const fs::path input(file.exr_name);
     const std::string stem = input.stem().string();
     const std::string suffix = "_histogram";
-    if (stem.size() <= suffix.size() || stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) != 0) {
+    if (stem.size() <= suffix.size() ||
+        stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) != 0) {
         return std::nullopt;
     }
-    const fs::path frame = input.parent_path() / (stem.substr(0, stem.size() - suffix.size()) + ".exr");
+    const fs::path frame =
+        input.parent_path() / (stem.substr(0, stem.size() - suffix.size()) + ".exr");
     std::error_code ec;
     if (!fs::exists(frame, ec)) return std::nullopt;
     const tof::FrameFile main = tof::read_frame_file(frame);
@@ -137,7 +139,8 @@ Estimate estimate_pulsed(tof::FrameFile file, const TofArgs& args) {
     options.half_window_bins = args.window_bins;
     options.confidence_tolerance_m = args.confidence_tolerance_m;
     std::optional<std::vector<float>> truth = pulsed_truth(file);
-    sim::Frame estimate = tof::estimate_pulsed(file.frame, file.metadata, file.metadata_name, options);
+    sim::Frame estimate =
+        tof::estimate_pulsed(file.frame, file.metadata, file.metadata_name, options);
     return {std::move(estimate), std::move(truth)};
 }
 
@@ -172,7 +175,9 @@ bool same_file(const fs::path& a, const fs::path& b) {
 // The output path, refusing one that would overwrite the input or its sidecar.
 fs::path output_path(const TofArgs& args) {
     const fs::path input(args.input);
-    const fs::path out = args.out.empty() ? estimators::default_estimate_path(input, "_tof_estimate") : fs::path(args.out);
+    const fs::path out = args.out.empty()
+                             ? estimators::default_estimate_path(input, "_tof_estimate")
+                             : fs::path(args.out);
     if (out.extension() != ".exr" || out.stem().empty()) {
         throw sim::UsageError(
             fmt::format("--out {}: must be a file name ending in .exr", args.out));
@@ -227,9 +232,9 @@ void add_tof_subcommand(CLI::App& estimate, int& exit_code) {
                         "Output EXR; also writes <stem>.json and <stem>_preview.png "
                         "(default: FRAME_tof_estimate.exr beside the input)");
     args->cw_only.push_back(tof_cmd
-        ->add_option("--min-amplitude", args->min_amplitude_e,
-                     "Invalid below this amplitude at any frequency (e-)")
-        ->capture_default_str());
+                                ->add_option("--min-amplitude", args->min_amplitude_e,
+                                             "Invalid below this amplitude at any frequency (e-)")
+                                ->capture_default_str());
     args->max_range = tof_cmd->add_option(
         "--max-range", args->max_range_m,
         "Largest half path unwrapped (m; default: the unambiguous range c/(2 gcd f))");
@@ -246,19 +251,25 @@ void add_tof_subcommand(CLI::App& estimate, int& exit_code) {
         ->add_option("--confidence-tolerance", args->confidence_tolerance_m,
                      "Confidence = probability that |error| <= this (m)")
         ->capture_default_str();
-    args->pulsed_only.push_back(tof_cmd->add_option("--min-signal", args->min_signal,
-                        "tof_pulsed: invalid below this signal (gated: e- in the gate pair, "
-                        "default 10; direct: counts above background in the peak, default 10)")
-        ->check(CLI::NonNegativeNumber));
-    args->pulsed_only.push_back(tof_cmd->add_flag("--no-pileup-correction", args->no_pileup_correction,
-                      "tof_pulsed direct: skip Coates' pile-up correction"));
-    args->pulsed_only.push_back(tof_cmd->add_option("--refine", args->refine,
-                        "tof_pulsed direct: sub-bin peak refinement")
-        ->check(CLI::IsMember({"none", "parabolic", "centroid"}))
-        ->capture_default_str());
-    args->pulsed_only.push_back(tof_cmd->add_option("--window", args->window_bins,
-                        "tof_pulsed direct: centroid half window in bins (default: from the pulse)")
-        ->check(CLI::Range(0, 1 << 20)));
+    args->pulsed_only.push_back(
+        tof_cmd
+            ->add_option("--min-signal", args->min_signal,
+                         "tof_pulsed: invalid below this signal (gated: e- in the gate pair, "
+                         "default 10; direct: counts above background in the peak, default 10)")
+            ->check(CLI::NonNegativeNumber));
+    args->pulsed_only.push_back(
+        tof_cmd->add_flag("--no-pileup-correction", args->no_pileup_correction,
+                          "tof_pulsed direct: skip Coates' pile-up correction"));
+    args->pulsed_only.push_back(
+        tof_cmd->add_option("--refine", args->refine, "tof_pulsed direct: sub-bin peak refinement")
+            ->check(CLI::IsMember({"none", "parabolic", "centroid"}))
+            ->capture_default_str());
+    args->pulsed_only.push_back(
+        tof_cmd
+            ->add_option(
+                "--window", args->window_bins,
+                "tof_pulsed direct: centroid half window in bins (default: from the pulse)")
+            ->check(CLI::Range(0, 1 << 20)));
     tof_cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(1, 4096));
     tof_cmd->callback([args, &exit_code] {

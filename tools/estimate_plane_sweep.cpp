@@ -10,9 +10,9 @@
 // go into DEPTH.json ("error_vs_ground_truth") and onto stdout. Every check runs before
 // anything is written.
 
+#include "estimators/estimate_files.h"
 #include "estimators/multiview/plane_sweep.h"
 #include "estimators/multiview/view_file.h"
-#include "estimators/estimate_files.h"
 #include "estimators/tof/range_error.h"
 #include "sim/error.h"
 #include "tools/commands.h"
@@ -57,11 +57,11 @@ sim::Vec3d parse_normal(const std::string& text) {
 
 fs::path output_path(const PlaneSweepArgs& args) {
     const fs::path ref(args.views.at(args.reference));
-    fs::path out = args.out.empty()
-                       ? ref.parent_path() / (ref.stem().string() + "_plane_sweep.exr")
-                       : fs::path(args.out);
+    fs::path out = args.out.empty() ? ref.parent_path() / (ref.stem().string() + "_plane_sweep.exr")
+                                    : fs::path(args.out);
     if (out.extension() != ".exr" || out.stem().empty()) {
-        throw sim::UsageError(fmt::format("--out {}: must be a file name ending in .exr", args.out));
+        throw sim::UsageError(
+            fmt::format("--out {}: must be a file name ending in .exr", args.out));
     }
     std::error_code ec;
     for (const std::string& v : args.views) {
@@ -70,9 +70,9 @@ fs::path output_path(const PlaneSweepArgs& args) {
         for (const fs::path& p : estimators::estimate_file_paths(out)) {
             if (fs::weakly_canonical(p, ec) == fs::weakly_canonical(v, ec) ||
                 fs::weakly_canonical(p, ec) == fs::weakly_canonical(sidecar, ec)) {
-                throw sim::UsageError(fmt::format(
-                    "--out {}: would overwrite the input {} (choose another name)", out.string(),
-                    p.string()));
+                throw sim::UsageError(
+                    fmt::format("--out {}: would overwrite the input {} (choose another name)",
+                                out.string(), p.string()));
             }
         }
     }
@@ -88,8 +88,8 @@ void run_plane_sweep(PlaneSweepArgs args) {
         throw sim::UsageError(fmt::format("--reference: must be in [0, {}], got {}",
                                           args.views.size() - 1, args.reference));
     }
-    args.options.cost = args.cost == "sad" ? estimators::SweepCost::kSad
-                                           : estimators::SweepCost::kNcc;
+    args.options.cost =
+        args.cost == "sad" ? estimators::SweepCost::kSad : estimators::SweepCost::kNcc;
     if (!args.normals.empty()) {
         args.options.normals.clear();
         for (const std::string& n : args.normals) args.options.normals.push_back(parse_normal(n));
@@ -117,9 +117,9 @@ void run_plane_sweep(PlaneSweepArgs args) {
                            result.cost});
     frame.add(sim::Channel{"normal_index", "id", "index of the winning plane normal",
                            result.normal_index});
-    frame.add(sim::Channel{"invalid_reason", "id",
-                           "0 valid, 1 no view, 2 textureless, 3 cost too high, 4 outside the sweep",
-                           result.invalid});
+    frame.add(sim::Channel{
+        "invalid_reason", "id",
+        "0 valid, 1 no view, 2 textureless, 3 cost too high, 4 outside the sweep", result.invalid});
     std::vector<std::uint32_t> valid(result.invalid.size());
     std::size_t valid_pixels = 0;
     for (std::size_t p = 0; p < valid.size(); ++p) {
@@ -150,10 +150,11 @@ void run_plane_sweep(PlaneSweepArgs args) {
         meta["error_vs_ground_truth"] = scored;
     }
     estimators::write_estimate_files(frame, out, "Z");
-    std::printf("depthsim: plane-sweep depth of %s from %zu views (%d x %d, %zu valid pixels) "
-                "into %s\n",
-                args.views[args.reference].c_str(), args.views.size(), result.width,
-                result.height, valid_pixels, out.string().c_str());
+    std::printf(
+        "depthsim: plane-sweep depth of %s from %zu views (%d x %d, %zu valid pixels) "
+        "into %s\n",
+        args.views[args.reference].c_str(), args.views.size(), result.width, result.height,
+        valid_pixels, out.string().c_str());
     if (stats) {
         std::printf("  vs ground-truth Z: %s\n", estimators::tof::summary(*stats).c_str());
     }
@@ -188,7 +189,8 @@ void add_plane_sweep_subcommand(CLI::App& estimate, int& exit_code) {
     cmd->add_option("--min-texture", args->options.min_texture,
                     "Invalid where the reference window's standard deviation is below this")
         ->capture_default_str();
-    cmd->add_option("--channel", args->channel, "Grey channel of the frames")->capture_default_str();
+    cmd->add_option("--channel", args->channel, "Grey channel of the frames")
+        ->capture_default_str();
     cmd->add_option("--out,-o", args->out,
                     "Output EXR; also writes <stem>.json and <stem>_preview.png "
                     "(default: REF_plane_sweep.exr beside the reference view)");

@@ -13,8 +13,8 @@
 
 #include "tools/estimate_structured_light.h"
 
-#include "estimators/structured_light/sl_capture.h"
 #include "estimators/estimate_files.h"
+#include "estimators/structured_light/sl_capture.h"
 #include "estimators/structured_light/sl_estimator.h"
 #include "estimators/structured_light/sl_score.h"
 #include "sim/error.h"
@@ -53,18 +53,20 @@ bool same_file(const fs::path& a, const fs::path& b) {
 // The output path, refusing one that would overwrite the input or its sidecar.
 fs::path output_path(const SlArgs& args) {
     const fs::path input(args.input);
-    const fs::path out = args.out.empty() ? estimators::default_estimate_path(input, "_sl_estimate") : fs::path(args.out);
+    const fs::path out = args.out.empty() ? estimators::default_estimate_path(input, "_sl_estimate")
+                                          : fs::path(args.out);
     if (out.extension() != ".exr" || out.stem().empty()) {
-        throw sim::UsageError(fmt::format("--out {}: must be a file name ending in .exr", args.out));
+        throw sim::UsageError(
+            fmt::format("--out {}: must be a file name ending in .exr", args.out));
     }
     fs::path sidecar = input;
     sidecar.replace_extension(".json");
     for (const fs::path& p : estimators::estimate_file_paths(out)) {
         if (same_file(p, input) || same_file(p, sidecar) ||
             (!args.calib.empty() && same_file(p, args.calib))) {
-            throw sim::UsageError(fmt::format(
-                "--out {}: would overwrite the input {} (choose another name)", out.string(),
-                p.string()));
+            throw sim::UsageError(
+                fmt::format("--out {}: would overwrite the input {} (choose another name)",
+                            out.string(), p.string()));
         }
     }
     return out;
@@ -103,7 +105,8 @@ void run(SlArgs args) {
     const sl::SlInput input = read_input(args);
     sim::Frame estimate;
     try {
-        estimate = sl::estimate_structured_light(input.plane_spans(), input.calibration, args.options);
+        estimate =
+            sl::estimate_structured_light(input.plane_spans(), input.calibration, args.options);
     } catch (const sim::InternalError&) {
         throw;
     } catch (const sim::Error& e) {
@@ -152,8 +155,9 @@ void add_structured_light_subcommand(CLI::App& estimate, int& exit_code) {
                     "Shadow: white - black below this (DN)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
-    cmd->add_option("--bit-sigmas", args->options.gray.bit_sigmas,
-                    "Ambiguous: |pattern - inverse| below this many noise sigma for any bit (0: off)")
+    cmd->add_option(
+           "--bit-sigmas", args->options.gray.bit_sigmas,
+           "Ambiguous: |pattern - inverse| below this many noise sigma for any bit (0: off)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     cmd->add_option("--min-bit-difference", args->options.gray.min_bit_difference_dn,

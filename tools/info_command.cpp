@@ -59,13 +59,12 @@ void print_channels(const sim::Frame& frame) {
     for (const sim::Channel& c : frame.channels()) {
         const ChannelStats s = std::visit([](const auto& v) { return stats_of(v); }, c.data);
         const bool any = s.finite > 0;
-        std::printf("%-12s %-8s %-12s %14s %14s %14s %10zu\n", c.name.c_str(),
-                    c.type() == sim::ChannelType::kFloat32 ? "float32" : "uint32",
-                    c.unit.empty() ? "-" : c.unit.c_str(),
-                    any ? fmt::format("{:.6g}", s.min).c_str() : "-",
-                    any ? fmt::format("{:.6g}", s.max).c_str() : "-",
-                    any ? fmt::format("{:.6g}", s.sum / s.finite).c_str() : "-",
-                    s.total - s.finite);
+        std::printf(
+            "%-12s %-8s %-12s %14s %14s %14s %10zu\n", c.name.c_str(),
+            c.type() == sim::ChannelType::kFloat32 ? "float32" : "uint32",
+            c.unit.empty() ? "-" : c.unit.c_str(), any ? fmt::format("{:.6g}", s.min).c_str() : "-",
+            any ? fmt::format("{:.6g}", s.max).c_str() : "-",
+            any ? fmt::format("{:.6g}", s.sum / s.finite).c_str() : "-", s.total - s.finite);
     }
 }
 
@@ -74,8 +73,8 @@ sim::Frame read_any(const fs::path& path) {
     std::string ext = path.extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".pfm" && ext != ".png" && ext != ".npy") return sim::read_exr(path);
-    const estimators::scoring::ScoreMap map =
-        estimators::scoring::read_score_map(path.string(), estimators::scoring::MapKind::kDepth, 1.0);
+    const estimators::scoring::ScoreMap map = estimators::scoring::read_score_map(
+        path.string(), estimators::scoring::MapKind::kDepth, 1.0);
     sim::Frame frame(map.width, map.height);
     frame.add(sim::Channel{"value", "", "the map (0 in integer files shown as +inf)", map.values});
     return frame;
@@ -106,7 +105,8 @@ void run_info(const std::string& file) {
 
 void add_info_command(CLI::App& app, int& exit_code) {
     auto file = std::make_shared<std::string>();
-    CLI::App* info = app.add_subcommand("info", "Describe a frame or prediction: channels, metadata and stored scores");
+    CLI::App* info = app.add_subcommand(
+        "info", "Describe a frame or prediction: channels, metadata and stored scores");
     info->add_option("file", *file, "An EXR frame (or any EXR), or a PFM / PNG / .npy map")
         ->required();
     info->callback([file, &exit_code] {

@@ -12,6 +12,7 @@ libopenexr-dev libimath-dev python3-imath
 libopenimageio-dev openimageio-tools libopencv-core-dev
 libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
 libgtest-dev libgmock-dev
+clang-format-14
 libopencv-dev
 python3 python3-jsonschema
 chromium
@@ -21,6 +22,7 @@ chromium
 # imported targets fail. libopencv-dev is used by tests only, as a reference
 # implementation; python3-jsonschema checks scene files against the schema; chromium
 # (headless) is used by the score report's browser test only.
+# clang-format-14 checks the formatting in .ci/run (tools/check_format.sh).
 
 missing=""
 for p in $PACKAGES; do

@@ -92,9 +92,9 @@ std::vector<ExternalRow> read_externals(const std::vector<std::string>& specs, c
     for (const std::string& spec : specs) {
         auto [name, dir] = parse_external_spec(spec);
         if (!names.insert(name).second) {
-            throw sim::UsageError(fmt::format(
-                "--external {}: the name {} is already a row (built-in: {})", spec, name,
-                fmt::join(builtin, ", ")));
+            throw sim::UsageError(
+                fmt::format("--external {}: the name {} is already a row (built-in: {})", spec,
+                            name, fmt::join(builtin, ", ")));
         }
         rows.push_back(read_external(name, dir, suite));
     }
@@ -141,8 +141,9 @@ void add_score(Cell& cell, const SuiteScene& scene, std::int64_t frame,
         if (masks.contains(scene.main_mask) && masks[scene.main_mask].contains(metric)) {
             v = &masks[scene.main_mask][metric];
         }
-        const double value = v != nullptr && v->is_number() ? v->get<double>()
-                                                            : std::numeric_limits<double>::quiet_NaN();
+        const double value = v != nullptr && v->is_number()
+                                 ? v->get<double>()
+                                 : std::numeric_limits<double>::quiet_NaN();
         cell.main[metric] += value;
     }
 }
@@ -191,8 +192,8 @@ void run_scene(Run& run, const SuiteScene& scene, LoadedScene loaded, Progress& 
             for (float& v : p.values) {
                 if (!std::isfinite(v)) v = std::numeric_limits<float>::infinity();
             }
-            const fs::path file = run.out / "predictions" / spec.id / scene.name /
-                                  (sim::frame_stem(f) + ".pfm");
+            const fs::path file =
+                run.out / "predictions" / spec.id / scene.name / (sim::frame_stem(f) + ".pfm");
             fs::create_directories(file.parent_path());
             sim::write_pfm(file, p.width, p.height, 1, p.values);
             scoring::ScoreMap pred;
@@ -265,10 +266,11 @@ void run_leaderboard(const LeaderboardArgs& args) {
     }
     progress.finish();
     write_outputs(suite, run.board, run.out);
-    std::printf("depthsim: leaderboard of suite %s (version %d, %zu scenes, %zu rows) into "
-                "%s: leaderboard.md, leaderboard.html, leaderboard.json\n",
-                suite.name.c_str(), suite.version, suite.scenes.size(), run.board.rows.size(),
-                run.out.string().c_str());
+    std::printf(
+        "depthsim: leaderboard of suite %s (version %d, %zu scenes, %zu rows) into "
+        "%s: leaderboard.md, leaderboard.html, leaderboard.json\n",
+        suite.name.c_str(), suite.version, suite.scenes.size(), run.board.rows.size(),
+        run.out.string().c_str());
 }
 
 }  // namespace

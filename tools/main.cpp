@@ -11,11 +11,10 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
-#include <string>
-#include <vector>
-
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 namespace {
 

@@ -1,7 +1,8 @@
 #include "tools/progress.h"
 
-#include <cstdio>
 #include <unistd.h>
+
+#include <cstdio>
 
 namespace depthsim::tools {
 

@@ -91,15 +91,12 @@ void run_render(const RenderArgs& args) {
     }
     const std::size_t sensor_count = loaded.sensors.size();
     const fs::path out(args.out);
-    const std::int64_t total =
-        (range.end - range.begin) * static_cast<std::int64_t>(sensor_count);
+    const std::int64_t total = (range.end - range.begin) * static_cast<std::int64_t>(sensor_count);
     Progress progress("render", total);
     progress.update(0, "");
-    const std::map<std::string, std::vector<fs::path>> written =
-        render_scene(std::move(loaded), out, range.begin, range.end, seed,
-                     [&](std::int64_t done, const std::string& detail) {
-                         progress.update(done, detail);
-                     });
+    const std::map<std::string, std::vector<fs::path>> written = render_scene(
+        std::move(loaded), out, range.begin, range.end, seed,
+        [&](std::int64_t done, const std::string& detail) { progress.update(done, detail); });
     progress.finish();
 
     std::printf("depthsim: rendered %lld frame(s) of %zu sensor(s) from %s (seed %llu) into %s\n",
@@ -129,9 +126,8 @@ void add_render_command(CLI::App& app, int& exit_code) {
                        "(default: all frames of the scene)");
     render->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(1, 4096));
-    args->seed_option =
-        render->add_option("--seed", args->seed, "Override the scene's seed")
-            ->check(CLI::NonNegativeNumber);
+    args->seed_option = render->add_option("--seed", args->seed, "Override the scene's seed")
+                            ->check(CLI::NonNegativeNumber);
     render->callback([args, &exit_code] {
         run_render(*args);
         exit_code = 0;

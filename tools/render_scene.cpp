@@ -48,13 +48,13 @@ LoadedScene load_scene(const fs::path& scene_path) {
     LoadedScene loaded;
     loaded.path = scene_path;
     std::map<std::string, std::size_t> names;
-    loaded.file = scenes::load_scene_file(
-        scene_path, [&](const sim::Params& block, std::size_t index) {
+    loaded.file =
+        scenes::load_scene_file(scene_path, [&](const sim::Params& block, std::size_t index) {
             auto sensor = sensors::make_sensor(block);
             const auto [it, inserted] = names.emplace(sensor->name(), index);
             if (!inserted) {
-                block.fail_value("name", fmt::format("must be unique (also used by /sensors/{})",
-                                                     it->second));
+                block.fail_value(
+                    "name", fmt::format("must be unique (also used by /sensors/{})", it->second));
             }
             loaded.sensors.push_back(std::move(sensor));
         });

@@ -75,11 +75,12 @@ std::pair<scoring::ScoreMap, scoring::MapKind> read_prediction(const ScoreArgs& 
         return {scoring::read_score_map(a.pred, k, a.pred_scale), k};
     }
     const scoring::MapSpec spec = scoring::parse_map_spec(a.pred);
-    if (lower_ext(spec.file) != ".exr") return {scoring::read_score_map(a.pred, target, a.pred_scale), target};
+    if (lower_ext(spec.file) != ".exr")
+        return {scoring::read_score_map(a.pred, target, a.pred_scale), target};
     if (!spec.channel.empty()) {
         scoring::MapKind k = target;
-        for (scoring::MapKind c : {scoring::MapKind::kDisparity, scoring::MapKind::kDepth,
-                                   scoring::MapKind::kRange}) {
+        for (scoring::MapKind c :
+             {scoring::MapKind::kDisparity, scoring::MapKind::kDepth, scoring::MapKind::kRange}) {
             for (const std::string& name : scoring::default_channels(c)) {
                 if (name == spec.channel) k = c;
             }
@@ -97,8 +98,8 @@ std::pair<scoring::ScoreMap, scoring::MapKind> read_prediction_any(const ScoreAr
     } catch (const sim::ConfigError&) {
         const scoring::MapSpec spec = scoring::parse_map_spec(a.pred);
         if (!a.pred_kind.empty() || !spec.channel.empty() || lower_ext(spec.file) != ".exr") throw;
-        for (scoring::MapKind k : {scoring::MapKind::kDisparity, scoring::MapKind::kDepth,
-                                   scoring::MapKind::kRange}) {
+        for (scoring::MapKind k :
+             {scoring::MapKind::kDisparity, scoring::MapKind::kDepth, scoring::MapKind::kRange}) {
             if (k == target) continue;
             try {
                 return {scoring::read_score_map(a.pred, k, a.pred_scale), k};
@@ -115,10 +116,10 @@ scoring::ScoreCalibration calibration(const ScoreArgs& a, const scoring::ScoreMa
                                       const scoring::ScoreMap& pred, scoring::MapKind from,
                                       scoring::MapKind to) {
     if (!a.calib.empty()) return scoring::read_calibration_file(a.calib);
-    const bool stereo = from != to && (from == scoring::MapKind::kDisparity ||
-                                       to == scoring::MapKind::kDisparity);
-    const bool camera = from != to && (from == scoring::MapKind::kRange ||
-                                       to == scoring::MapKind::kRange);
+    const bool stereo =
+        from != to && (from == scoring::MapKind::kDisparity || to == scoring::MapKind::kDisparity);
+    const bool camera =
+        from != to && (from == scoring::MapKind::kRange || to == scoring::MapKind::kRange);
     std::optional<scoring::ScoreCalibration> first;
     for (const scoring::ScoreMap* m : {&gt, &pred}) {
         auto c = scoring::calibration_from_sidecar(m->sidecar, m->source, m->width, m->height);
@@ -155,7 +156,8 @@ double ambiguity_range(const ScoreArgs& a, const scoring::ScoreMap& gt,
 }
 
 // The options that shape the scores, for the report's settings table.
-nlohmann::json report_settings(const ScoreArgs& a, scoring::MapKind kind, scoring::MapKind pred_kind) {
+nlohmann::json report_settings(const ScoreArgs& a, scoring::MapKind kind,
+                               scoring::MapKind pred_kind) {
     nlohmann::json s = nlohmann::json::object();
     s["--kind"] = scoring::to_string(kind);
     s["--pred-kind"] = scoring::to_string(pred_kind);
@@ -176,10 +178,11 @@ void run_score(const ScoreArgs& a) {
     scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, a.gt_scale);
     auto [pred, pred_kind] = read_prediction_any(a, kind);
     if (pred.width != gt.width || pred.height != gt.height) {
-        throw sim::ConfigError(pred.source, "",
-                               fmt::format("prediction is {} x {}, expected the ground truth's "
-                                           "{} x {} ({})",
-                                           pred.width, pred.height, gt.width, gt.height, gt.source));
+        throw sim::ConfigError(
+            pred.source, "",
+            fmt::format("prediction is {} x {}, expected the ground truth's "
+                        "{} x {} ({})",
+                        pred.width, pred.height, gt.width, gt.height, gt.source));
     }
     const scoring::ScoreCalibration calib = calibration(a, gt, pred, pred_kind, kind);
     scoring::convert_map(pred, pred_kind, kind, calib, "--pred " + pred.source);
@@ -187,7 +190,8 @@ void run_score(const ScoreArgs& a) {
     scoring::MaskOptions mask_options;
     mask_options.mpi_direct_fraction = a.mpi_threshold;
     std::vector<scoring::ScoreMask> masks;
-    for (const std::string& m : a.masks) masks.push_back(scoring::make_mask(m, gt, pred, mask_options));
+    for (const std::string& m : a.masks)
+        masks.push_back(scoring::make_mask(m, gt, pred, mask_options));
 
     scoring::ScoreOptions o;
     o.kind = kind;
@@ -248,8 +252,9 @@ void add_score_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--mask,-m", a->masks,
                     "Region: a GT channel name (nonocc, disc, proj_shadow, mpi, saturated, "
                     "low_signal, ...) or a mask file; repeatable");
-    cmd->add_option("--kind", a->kind, "What the ground truth is (default: disparity for .pfm, "
-                                       "else depth)")
+    cmd->add_option("--kind", a->kind,
+                    "What the ground truth is (default: disparity for .pfm, "
+                    "else depth)")
         ->check(CLI::IsMember({"depth", "range", "disparity"}));
     cmd->add_option("--pred-kind", a->pred_kind, "What the prediction is (default: see README)")
         ->check(CLI::IsMember({"depth", "range", "disparity"}));

@@ -40,8 +40,8 @@ void add_report_image(estimators::scoring::ReportInputs& in, const std::string& 
         for (std::size_t p = 0; p < static_cast<std::size_t>(img.width) * img.height; ++p) {
             for (int c = 0; c < colour; ++c) {
                 const double v = img.pixels[p * img.channels + c] / full;
-                in.image[p * colour + c] = encoded ? srgb_to_linear(std::clamp(v, 0.0, 1.0))
-                                                   : static_cast<float>(v);
+                in.image[p * colour + c] =
+                    encoded ? srgb_to_linear(std::clamp(v, 0.0, 1.0)) : static_cast<float>(v);
             }
         }
         in.image_width = img.width;

@@ -1,8 +1,8 @@
 #pragma once
 // The input image shown in `depthsim score --report`: --image FILE (any 8/16-bit image
 // OpenImageIO reads; sRGB-encoded values are decoded to linear), else the ground-truth
-// frame's own R, G, B radiance (exposed as the frame previews are: the 99th percentile of its luminance at 0.8),
-// else none.
+// frame's own R, G, B radiance (exposed as the frame previews are: the 99th percentile of its
+// luminance at 0.8), else none.
 
 #include "estimators/scoring/report_html.h"
 #include "estimators/scoring/score_map.h"

@@ -78,7 +78,8 @@ float bilinear(const std::vector<float>& image, int width, int height, const Vec
 void check(const std::vector<CalibratedView>& views, std::size_t reference,
            const PlaneSweepOptions& o) {
     if (views.size() < 2) {
-        throw sim::UsageError(fmt::format("plane sweep needs at least 2 views, got {}", views.size()));
+        throw sim::UsageError(
+            fmt::format("plane sweep needs at least 2 views, got {}", views.size()));
     }
     if (reference >= views.size()) {
         throw sim::UsageError(
@@ -125,7 +126,10 @@ struct Sweep {
     std::vector<double> best, prev, next, last;
     std::vector<int> index;
     explicit Sweep(std::size_t n)
-        : best(n, kInfCost), prev(n, kInfCost), next(n, kInfCost), last(n, kInfCost),
+        : best(n, kInfCost),
+          prev(n, kInfCost),
+          next(n, kInfCost),
+          last(n, kInfCost),
           index(n, -1) {}
     void update(std::size_t p, int k, double c) {
         if (index[p] == k - 1 && k > 0) next[p] = c;
@@ -175,7 +179,8 @@ PlaneSweepResult plane_sweep(const std::vector<CalibratedView>& views, std::size
     }
     std::vector<sim::Affine3d> view_from_ref(views.size());
     for (std::size_t v = 0; v < views.size(); ++v) {
-        view_from_ref[v] = views[v].world_from_camera.inverse(Eigen::Isometry) * ref.world_from_camera;
+        view_from_ref[v] =
+            views[v].world_from_camera.inverse(Eigen::Isometry) * ref.world_from_camera;
     }
 
     std::vector<double> warped(n), prod(n), sq(n), nan_count(n), absdiff(n);
@@ -231,7 +236,8 @@ PlaneSweepResult plane_sweep(const std::vector<CalibratedView>& views, std::size
                             const double var_r = sum_rr[p] - sum_r[p] * sum_r[p] / window;
                             const double var_w = sum_ww[p] - sum_w[p] * sum_w[p] / window;
                             const double cov = sum_rw[p] - sum_r[p] * sum_w[p] / window;
-                            const double denom = std::sqrt(std::max(var_r, 0.0) * std::max(var_w, 0.0));
+                            const double denom =
+                                std::sqrt(std::max(var_r, 0.0) * std::max(var_w, 0.0));
                             c = denom > 0.0 ? 1.0 - cov / denom : 1.0;
                         } else {
                             c = sum_abs[p] / window;

@@ -37,8 +37,8 @@ enum class SweepCost {
 struct PlaneSweepOptions {
     double depth_min_m = 0.5;
     double depth_max_m = 10.0;
-    int planes = 128;        // per normal, >= 3
-    int window_radius = 3;   // the window is (2r + 1)^2 pixels
+    int planes = 128;       // per normal, >= 3
+    int window_radius = 3;  // the window is (2r + 1)^2 pixels
     SweepCost cost = SweepCost::kNcc;
     /// Plane normals in the reference camera frame (unit after normalising, z < 0 so the
     /// plane faces the camera is not required: the sign is irrelevant). The default is
@@ -63,8 +63,8 @@ enum class SweepInvalid : std::uint32_t {
 struct PlaneSweepResult {
     int width = 0;
     int height = 0;
-    std::vector<float> depth_m;      // z-depth in the reference camera; +inf where invalid
-    std::vector<float> cost;         // best cost (before refinement); NaN where no view
+    std::vector<float> depth_m;               // z-depth in the reference camera; +inf where invalid
+    std::vector<float> cost;                  // best cost (before refinement); NaN where no view
     std::vector<std::uint32_t> normal_index;  // which normal won
     std::vector<std::uint32_t> invalid;       // SweepInvalid per pixel
 };

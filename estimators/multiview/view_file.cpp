@@ -18,10 +18,11 @@ sim::Affine3d rigid(const sim::Params& root, const char* key) {
     const sim::Mat4d m = root.matrix4(key);
     sim::Affine3d pose(m);
     const sim::Mat3d r = pose.linear();
-    const bool orthonormal = (r.transpose() * r - sim::Mat3d::Identity()).norm() < 1e-6 &&
-                             r.determinant() > 0.0;
+    const bool orthonormal =
+        (r.transpose() * r - sim::Mat3d::Identity()).norm() < 1e-6 && r.determinant() > 0.0;
     const bool affine = m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1));
-    if (!orthonormal || !affine) root.fail_value(key, "must be a rigid transform (rotation, translation)");
+    if (!orthonormal || !affine)
+        root.fail_value(key, "must be a rigid transform (rotation, translation)");
     return pose;
 }
 
@@ -38,7 +39,8 @@ ViewFile read_view_file(const std::filesystem::path& exr_path, const std::string
     }
     const sim::Intrinsics k = sim::read_intrinsics(root.object("intrinsics"), width, height);
     sim::Distortion d;
-    if (const auto distortion = root.optional_object("distortion")) d = sim::read_distortion(*distortion);
+    if (const auto distortion = root.optional_object("distortion"))
+        d = sim::read_distortion(*distortion);
     const sim::Affine3d pose = rigid(root, "world_from_camera");
     const double scale =
         1.0 / root.optional_number("adc_max_dn", sim::Range::positive()).value_or(1.0);
@@ -47,16 +49,18 @@ ViewFile read_view_file(const std::filesystem::path& exr_path, const std::string
     std::vector<float> grey(static_cast<std::size_t>(width) * height);
     const sim::Channel* grey_channel = frame.find(channel);
     if (!grey_channel) {
-        throw sim::ConfigError(file.exr_name, "",
-                               fmt::format("has no channel \"{}\" (choose one with --channel)",
-                                           channel));
+        throw sim::ConfigError(
+            file.exr_name, "",
+            fmt::format("has no channel \"{}\" (choose one with --channel)", channel));
     }
     if (grey_channel->type() == sim::ChannelType::kFloat32) {
         const auto values = frame.floats(channel);
-        for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<float>(values[i] * scale);
+        for (std::size_t i = 0; i < grey.size(); ++i)
+            grey[i] = static_cast<float>(values[i] * scale);
     } else {
         const auto values = frame.uints(channel);
-        for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<float>(values[i] * scale);
+        for (std::size_t i = 0; i < grey.size(); ++i)
+            grey[i] = static_cast<float>(values[i] * scale);
     }
     ViewFile out{CalibratedView{sim::CameraModel(width, height, k, d), pose, std::move(grey)},
                  file.exr_name, std::nullopt};

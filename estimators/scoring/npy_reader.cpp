@@ -145,8 +145,9 @@ NpyArray read_npy(const fs::path& path) {
     const std::size_t count = static_cast<std::size_t>(out.width) * out.height;
     const std::size_t need = count * descr.bytes;
     if (bytes.size() - data_at != need) {
-        malformed(path, fmt::format("a {} array of {}-byte samples needs {} bytes of data, found {}",
-                                    shape_text, descr.bytes, need, bytes.size() - data_at));
+        malformed(path,
+                  fmt::format("a {} array of {}-byte samples needs {} bytes of data, found {}",
+                              shape_text, descr.bytes, need, bytes.size() - data_at));
     }
     out.values.resize(count);
     const char* p = bytes.data() + data_at;

@@ -1,12 +1,12 @@
 #include "estimators/scoring/report_data.h"
 
+#include "sim/error.h"
+#include "sim/preview.h"
+
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
-
-#include "sim/error.h"
-#include "sim/preview.h"
 
 namespace depthsim::estimators::scoring {
 

@@ -1,11 +1,5 @@
 #include "estimators/scoring/report_html.h"
 
-#include <fmt/format.h>
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
 #include "estimators/scoring/report_data.h"
 #include "estimators/scoring/report_images.h"
 #include "estimators/scoring/report_png.h"
@@ -14,6 +8,12 @@
 #include "sim/atomic_file.h"
 #include "sim/error.h"
 #include "sim/preview.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace depthsim::estimators::scoring {
 
@@ -56,7 +56,8 @@ std::pair<int, int> display_size(int width, int height) {
         const int factor = (256 + width - 1) / width;
         return {width * factor, height * factor};
     }
-    if (width > 512) return {512, std::max(1, static_cast<int>(std::lround(512.0 * height / width)))};
+    if (width > 512)
+        return {512, std::max(1, static_cast<int>(std::lround(512.0 * height / width)))};
     return {width, height};
 }
 
@@ -73,9 +74,9 @@ struct Picture {
 std::string figure(const Picture& p) {
     const auto [w, h] = display_size(p.width, p.height);
     std::string s = "<figure>\n";
-    s += fmt::format("<img class=\"map\" id=\"{}\" alt=\"{}\" width=\"{}\" height=\"{}\" src=\"{}\">\n",
-                     html_escape(p.id), html_escape(p.heading), w, h,
-                     png_data_uri(p.width, p.height, 3, p.rgb));
+    s += fmt::format(
+        "<img class=\"map\" id=\"{}\" alt=\"{}\" width=\"{}\" height=\"{}\" src=\"{}\">\n",
+        html_escape(p.id), html_escape(p.heading), w, h, png_data_uri(p.width, p.height, 3, p.rgb));
     s += "<figcaption><b>" + html_escape(p.heading) + "</b>";
     if (!p.source.empty()) s += "<br>" + html_escape(p.source);
     s += "<br>" + fmt::format("{} x {} px", p.width, p.height) + "\n";
@@ -114,28 +115,28 @@ std::vector<Picture> pictures(const ReportInputs& in, double error_limit_value) 
     out.push_back({"img-gt", "ground truth", in.gt->source, w, h,
                    colour_map_values(in.gt->values, in.kind, lo, hi), value_bar("bar-gt"),
                    range_note(lo, hi, unit, basis)});
-    out.push_back({"img-error", "signed error (prediction - ground truth)", "", w, h,
-                   sim::error_preview(in.result->signed_error, w, h,
-                                      static_cast<float>(error_limit_value)),
-                   svg_colour_bar(error_stops, -error_limit_value, error_limit_value,
-                                  "error (" + unit + "), blue: too small, red: too large",
-                                  "bar-error"),
-                   range_note(-error_limit_value, error_limit_value, unit,
-                              "99th percentile of |error|, clamped beyond")});
+    out.push_back(
+        {"img-error", "signed error (prediction - ground truth)", "", w, h,
+         sim::error_preview(in.result->signed_error, w, h, static_cast<float>(error_limit_value)),
+         svg_colour_bar(error_stops, -error_limit_value, error_limit_value,
+                        "error (" + unit + "), blue: too small, red: too large", "bar-error"),
+         range_note(-error_limit_value, error_limit_value, unit,
+                    "99th percentile of |error|, clamped beyond")});
     return out;
 }
 
 std::string plots(const ReportInputs& in, double limit) {
     const std::string unit = unit_of(in.kind);
     std::string s = "<h2>Error</h2>\n<div class=\"row\">\n";
-    const Histogram histogram = make_histogram(in.result->signed_error, -limit, limit, kHistogramBins);
-    s += svg_histogram(histogram, {"Error histogram", "prediction - ground truth (" + unit + ")",
-                                   "pixels"});
+    const Histogram histogram =
+        make_histogram(in.result->signed_error, -limit, limit, kHistogramBins);
+    s += svg_histogram(histogram,
+                       {"Error histogram", "prediction - ground truth (" + unit + ")", "pixels"});
     std::vector<DistanceBin> bins = distance_bins_from_json(in.result->json);
     if (bins.empty()) bins = distance_bins(in.gt->values, in.result->signed_error, kDistanceBins);
     const std::string x_label = "ground-truth " + to_string(in.kind) + " (" + unit + ")";
-    std::vector<PlotSeries> series = {{"MAE", "#1f77b4", {}, {}}, {"bias", "#d62728", {}, {}},
-                                      {"RMSE", "#2ca02c", {}, {}}};
+    std::vector<PlotSeries> series = {
+        {"MAE", "#1f77b4", {}, {}}, {"bias", "#d62728", {}, {}}, {"RMSE", "#2ca02c", {}, {}}};
     for (const DistanceBin& bin : bins) {
         const double x = 0.5 * (bin.from + bin.to);
         const double values[3] = {bin.mae, bin.bias, bin.rmse};
@@ -174,7 +175,8 @@ std::vector<std::string> csv_metric_order(const std::string& csv_header) {
 // score's "mask_order", "all" first).
 std::string metrics_table(const nlohmann::json& score_json, const std::string& csv_header) {
     const auto masks = score_json.is_object() ? score_json.find("masks") : score_json.end();
-    if (!score_json.is_object() || masks == score_json.end() || !masks->is_object() || masks->empty()) {
+    if (!score_json.is_object() || masks == score_json.end() || !masks->is_object() ||
+        masks->empty()) {
         return "<p>No metrics.</p>\n";
     }
     std::vector<std::string> names;  // "all" first, then mask_order, then any others
@@ -207,8 +209,10 @@ std::string metrics_table(const nlohmann::json& score_json, const std::string& c
         s += "<tr><td>" + html_escape(metric) + "</td>";
         for (const std::string& name : names) {
             const nlohmann::json& mask = masks->at(name);
-            s += "<td>" + html_escape(mask.is_object() && mask.contains(metric)
-                                          ? cell_text(mask.at(metric)) : "") + "</td>";
+            s += "<td>" +
+                 html_escape(mask.is_object() && mask.contains(metric) ? cell_text(mask.at(metric))
+                                                                       : "") +
+                 "</td>";
         }
         s += "</tr>\n";
     }
@@ -238,8 +242,8 @@ std::string key_value_table(const std::string& id,
 }
 
 std::string sources_and_settings(const ReportInputs& in) {
-    std::vector<std::pair<std::string, std::string>> rows = {
-        {"prediction", in.pred->source}, {"ground truth", in.gt->source}};
+    std::vector<std::pair<std::string, std::string>> rows = {{"prediction", in.pred->source},
+                                                             {"ground truth", in.gt->source}};
     if (!in.image.empty()) rows.emplace_back("input image", in.image_source);
     rows.emplace_back("kind", to_string(in.kind));
     if (in.result->json.is_object()) {
@@ -263,8 +267,8 @@ void check_inputs(const ReportInputs& in) {
     if (!in.image.empty()) {
         DS_CHECK(in.image_width > 0 && in.image_height > 0 &&
                      (in.image_channels == 1 || in.image_channels == 3) &&
-                     in.image.size() == static_cast<std::size_t>(in.image_width) *
-                                            in.image_height * in.image_channels,
+                     in.image.size() == static_cast<std::size_t>(in.image_width) * in.image_height *
+                                            in.image_channels,
                  "input image {}x{}x{} with {} samples", in.image_width, in.image_height,
                  in.image_channels, in.image.size());
     }
@@ -280,7 +284,8 @@ std::string render_report_html(const ReportInputs& in) {
     s += "<h1>" + html_escape(title) + "</h1>\n";
     s += "<p class=\"note\">" +
          html_escape(fmt::format("{} scored against ground truth, {} x {} px; units: {}",
-                                 to_string(in.kind), in.gt->width, in.gt->height, unit_of(in.kind))) +
+                                 to_string(in.kind), in.gt->width, in.gt->height,
+                                 unit_of(in.kind))) +
          "</p>\n<h2>Pictures</h2>\n<div class=\"row\">\n";
     for (const Picture& p : pictures(in, limit)) s += figure(p);
     s += "</div>\n" + plots(in, limit);

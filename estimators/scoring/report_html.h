@@ -7,6 +7,10 @@
 // depthsim; the page has no script, and its Content-Security-Policy forbids every fetch, so
 // it never touches the network. All text from inputs is escaped.
 
+#include "estimators/scoring/score.h"
+#include "estimators/scoring/score_map.h"
+#include "sim/atomic_file.h"
+
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -14,25 +18,21 @@
 #include <string>
 #include <vector>
 
-#include "estimators/scoring/score.h"
-#include "estimators/scoring/score_map.h"
-#include "sim/atomic_file.h"
-
 namespace depthsim::estimators::scoring {
 
 /// What a report shows. pred, gt and result must be set; pred, gt and result->signed_error
 /// must have the same size.
 struct ReportInputs {
-    std::string title;                      // e.g. "sgm on stereo_textured/left/000000"
+    std::string title;  // e.g. "sgm on stereo_textured/left/000000"
     MapKind kind = MapKind::kDepth;
-    const ScoreMap* pred = nullptr;         // required
-    const ScoreMap* gt = nullptr;           // required
-    const ScoreResult* result = nullptr;    // required: metrics table, signed error
+    const ScoreMap* pred = nullptr;       // required
+    const ScoreMap* gt = nullptr;         // required
+    const ScoreResult* result = nullptr;  // required: metrics table, signed error
     /// Optional input image (e.g. the left view), grey (1) or RGB (3) channels interleaved,
     /// top row first; linear values in [0, 1] expected (clipped), shown sRGB-encoded.
     int image_width = 0, image_height = 0, image_channels = 0;
     std::vector<float> image;
-    std::string image_source;               // where the input image came from, shown if set
+    std::string image_source;  // where the input image came from, shown if set
     /// The command's settings (option -> value), shown in the settings table; null for none.
     nlohmann::json settings;
 };

@@ -1,12 +1,12 @@
 #include "estimators/scoring/report_images.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
 #include "sim/colormap.h"
 #include "sim/error.h"
 #include "sim/preview.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace depthsim::estimators::scoring {
 
@@ -21,8 +21,8 @@ Rgb8 value_colour(float v, MapKind kind, double lo, double hi) {
     return sim::turbo(kind == MapKind::kDisparity ? t : 1.0 - t);
 }
 
-std::vector<std::uint8_t> colour_map_values(std::span<const float> values, MapKind kind,
-                                            double lo, double hi) {
+std::vector<std::uint8_t> colour_map_values(std::span<const float> values, MapKind kind, double lo,
+                                            double hi) {
     std::vector<std::uint8_t> rgb(3 * values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         const Rgb8 c = value_colour(values[i], kind, lo, hi);

@@ -3,12 +3,12 @@
 // signed error, and the optional input image, as interleaved RGB8 (top row first), plus the
 // colour-bar stops of each map.
 
+#include "estimators/scoring/score_map.h"
+
 #include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
-
-#include "estimators/scoring/score_map.h"
 
 namespace depthsim::estimators::scoring {
 
@@ -21,8 +21,8 @@ using Rgb8 = std::array<std::uint8_t, 3>;
 Rgb8 value_colour(float v, MapKind kind, double lo, double hi);
 
 /// value_colour of every value: 3 * values.size() bytes.
-std::vector<std::uint8_t> colour_map_values(std::span<const float> values, MapKind kind,
-                                            double lo, double hi);
+std::vector<std::uint8_t> colour_map_values(std::span<const float> values, MapKind kind, double lo,
+                                            double hi);
 
 /// The shared scale of prediction and ground truth: the 1st and 99th percentile of the finite
 /// ground truth (sim::percentile); {NaN, NaN} if none is finite.

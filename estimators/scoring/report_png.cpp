@@ -1,8 +1,8 @@
 #include "estimators/scoring/report_png.h"
 
-#include <vector>
-
 #include "sim/png_io.h"
+
+#include <vector>
 
 namespace depthsim::estimators::scoring {
 

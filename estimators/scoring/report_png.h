@@ -15,7 +15,6 @@ std::string base64_encode(std::string_view bytes);
 
 /// "data:image/png;base64,..." of an 8-bit PNG of interleaved pixels (1 grey, 3 RGB or 4 RGBA
 /// channels, top row first; see sim::encode_png). Throws sim::IoError if encoding fails.
-std::string png_data_uri(int width, int height, int channels,
-                         std::span<const std::uint8_t> pixels);
+std::string png_data_uri(int width, int height, int channels, std::span<const std::uint8_t> pixels);
 
 }  // namespace depthsim::estimators::scoring

@@ -1,13 +1,13 @@
 #include "estimators/scoring/report_svg.h"
 
+#include "estimators/scoring/report_text.h"
+#include "sim/error.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include "estimators/scoring/report_text.h"
-#include "sim/error.h"
 
 namespace depthsim::estimators::scoring {
 
@@ -59,13 +59,15 @@ std::string text(double x, double y, const std::string& anchor, const std::strin
 std::string axes(const PlotLabels& labels, const Scale& x, const std::vector<double>& x_ticks,
                  const Scale& y, const std::vector<double>& y_ticks) {
     std::string s = fmt::format(
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" stroke=\"#444444\"/>\n",
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" "
+        "stroke=\"#444444\"/>\n",
         px(kLeft), px(kTop), px(kPlotWidth), px(kPlotHeight));
     s += text(kWidth / 2, 18, "middle", labels.title, " font-weight=\"bold\" font-size=\"14\"");
     s += text(kLeft + kPlotWidth / 2, kHeight - 10, "middle", labels.x_label);
-    s += fmt::format("<text x=\"16\" y=\"{0}\" text-anchor=\"middle\" "
-                     "transform=\"rotate(-90 16 {0})\">{1}</text>\n",
-                     px(kTop + kPlotHeight / 2), html_escape(labels.y_label));
+    s += fmt::format(
+        "<text x=\"16\" y=\"{0}\" text-anchor=\"middle\" "
+        "transform=\"rotate(-90 16 {0})\">{1}</text>\n",
+        px(kTop + kPlotHeight / 2), html_escape(labels.y_label));
     const double x_step = x_ticks.size() > 1 ? x_ticks[1] - x_ticks[0] : 0.0;
     for (const double t : x_ticks) {
         const double u = x(t);
@@ -101,9 +103,10 @@ std::string series_path(const PlotSeries& series, const Scale& x, const Scale& y
     std::string points;
     const auto flush = [&] {
         if (!points.empty()) {
-            s += fmt::format("<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"2\" "
-                             "points=\"{}\"/>\n",
-                             html_escape(series.colour), points);
+            s += fmt::format(
+                "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"2\" "
+                "points=\"{}\"/>\n",
+                html_escape(series.colour), points);
         }
         points.clear();
     };
@@ -165,7 +168,8 @@ double nice_step(double lo, double hi, int max_ticks) {
     // Start a decade below the average spacing and take the first candidate that fits.
     int exponent = static_cast<int>(std::floor(std::log10((hi - lo) / max_ticks))) - 1;
     for (;; ++exponent) {
-        const double decade = exponent >= 0 ? std::pow(10.0, exponent) : 1.0 / std::pow(10.0, -exponent);
+        const double decade =
+            exponent >= 0 ? std::pow(10.0, exponent) : 1.0 / std::pow(10.0, -exponent);
         for (const double mantissa : {1.0, 2.0, 5.0}) {
             const double step = mantissa * decade;
             const double first = std::ceil(lo / step - 1e-9);
@@ -208,17 +212,17 @@ std::string svg_histogram(const Histogram& histogram, const PlotLabels& labels) 
         const double left = x(histogram.lo + static_cast<double>(i) * w);
         const double right = x(histogram.lo + static_cast<double>(i + 1) * w);
         const double top = y(static_cast<double>(histogram.counts[i]));
-        s += fmt::format("<rect class=\"bar\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" "
-                         "fill=\"#4c72b0\"><title>{}</title></rect>\n",
-                         px(left), px(top), px(right - left), px(kTop + kPlotHeight - top),
-                         histogram.counts[i]);
+        s += fmt::format(
+            "<rect class=\"bar\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" "
+            "fill=\"#4c72b0\"><title>{}</title></rect>\n",
+            px(left), px(top), px(right - left), px(kTop + kPlotHeight - top), histogram.counts[i]);
     }
     if (histogram.below > 0 || histogram.above > 0) {
-        s += text(kWidth / 2, 33, "middle",
-                  fmt::format("{} below {}, {} above {} (not drawn)", histogram.below,
-                              format_number(histogram.lo), histogram.above,
-                              format_number(histogram.hi)),
-                  " font-size=\"11\" fill=\"#555555\"");
+        s += text(
+            kWidth / 2, 33, "middle",
+            fmt::format("{} below {}, {} above {} (not drawn)", histogram.below,
+                        format_number(histogram.lo), histogram.above, format_number(histogram.hi)),
+            " font-size=\"11\" fill=\"#555555\"");
     }
     return s + "</svg>\n";
 }
@@ -249,18 +253,21 @@ std::string svg_line_plot(std::span<const PlotSeries> series, const PlotLabels& 
     const Scale x{x_lo, x_hi, kLeft, kLeft + kPlotWidth};
     const Scale y{y_lo, y_hi, kTop + kPlotHeight, kTop};
     s += axes(labels, x, nice_ticks(x_lo, x_hi, 7), y, nice_ticks(y_lo, y_hi, 6));
-    if (!any) return s + text(kLeft + kPlotWidth / 2, kTop + kPlotHeight / 2, "middle", "no data") + "</svg>\n";
+    if (!any)
+        return s + text(kLeft + kPlotWidth / 2, kTop + kPlotHeight / 2, "middle", "no data") +
+               "</svg>\n";
     if (y_lo < 0.0 && y_hi > 0.0) {
-        s += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#888888\" "
-                         "stroke-dasharray=\"4 3\"/>\n",
-                         px(kLeft), px(y(0.0)), px(kLeft + kPlotWidth));
+        s += fmt::format(
+            "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#888888\" "
+            "stroke-dasharray=\"4 3\"/>\n",
+            px(kLeft), px(y(0.0)), px(kLeft + kPlotWidth));
     }
     for (const PlotSeries& one : series) s += series_path(one, x, y);
     return s + legend(series) + "</svg>\n";
 }
 
-std::string svg_colour_bar(std::span<const std::array<std::uint8_t, 3>> stops, double lo,
-                           double hi, const std::string& label, const std::string& id) {
+std::string svg_colour_bar(std::span<const std::array<std::uint8_t, 3>> stops, double lo, double hi,
+                           const std::string& label, const std::string& id) {
     DS_CHECK(stops.size() >= 2, "a colour bar needs 2 stops, got {}", stops.size());
     constexpr double kBarWidth = 300.0, kBarLeft = 20.0, kBarHeight = 16.0;
     std::string s = svg_open(kBarWidth + 2 * kBarLeft, 58.0, label);
@@ -272,17 +279,19 @@ std::string svg_colour_bar(std::span<const std::array<std::uint8_t, 3>> stops, d
                          stops[i][0], stops[i][1], stops[i][2]);
     }
     s += "</linearGradient></defs>\n";
-    s += fmt::format("<rect x=\"{}\" y=\"2\" width=\"{}\" height=\"{}\" fill=\"url(#{})\" "
-                     "stroke=\"#444444\"/>\n",
-                     px(kBarLeft), px(kBarWidth), px(kBarHeight), html_escape(id));
+    s += fmt::format(
+        "<rect x=\"{}\" y=\"2\" width=\"{}\" height=\"{}\" fill=\"url(#{})\" "
+        "stroke=\"#444444\"/>\n",
+        px(kBarLeft), px(kBarWidth), px(kBarHeight), html_escape(id));
     if (std::isfinite(lo) && std::isfinite(hi) && lo <= hi) {
         const Scale x{lo, hi, kBarLeft, kBarLeft + kBarWidth};
         const std::vector<double> ticks = nice_ticks(lo, hi, 5);
         const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 0.0;
         for (const double t : ticks) {
-            s += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" "
-                             "stroke=\"#444444\"/>\n",
-                             px(x(t)), px(2 + kBarHeight), px(6 + kBarHeight));
+            s += fmt::format(
+                "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" "
+                "stroke=\"#444444\"/>\n",
+                px(x(t)), px(2 + kBarHeight), px(6 + kBarHeight));
             s += text(x(t), 19 + kBarHeight, "middle",
                       step > 0.0 ? tick_label(t, step) : format_number(t));
         }

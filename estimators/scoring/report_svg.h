@@ -62,7 +62,7 @@ std::string svg_line_plot(std::span<const PlotSeries> series, const PlotLabels& 
 /// An <svg> horizontal colour bar: `stops` sampled evenly from `lo` (left) to `hi` (right),
 /// drawn as a linear gradient, with nice ticks between them and `label` below. `id` must be
 /// unique in the page (it names the gradient).
-std::string svg_colour_bar(std::span<const std::array<std::uint8_t, 3>> stops, double lo,
-                           double hi, const std::string& label, const std::string& id);
+std::string svg_colour_bar(std::span<const std::array<std::uint8_t, 3>> stops, double lo, double hi,
+                           const std::string& label, const std::string& id);
 
 }  // namespace depthsim::estimators::scoring

@@ -22,7 +22,8 @@ std::vector<std::uint8_t> frame_region(int width, int height, int border_px, int
     std::vector<std::uint8_t> out(static_cast<std::size_t>(width) * height, 0);
     const int x0 = std::max(border_px, strip_px);
     for (int y = border_px; y < height - border_px; ++y) {
-        for (int x = x0; x < width - border_px; ++x) out[static_cast<std::size_t>(y) * width + x] = 1;
+        for (int x = x0; x < width - border_px; ++x)
+            out[static_cast<std::size_t>(y) * width + x] = 1;
     }
     return out;
 }
@@ -77,8 +78,10 @@ nlohmann::json error_vs_distance(const ScoreMap& pred, const ScoreMap& gt, const
             sum += e;
             sum_sq += e * e;
         }
-        nlohmann::json bin = {{"from", edges[b]}, {"to", edges[b + 1]},
-                              {"from_" + unit, edges[b]}, {"to_" + unit, edges[b + 1]},
+        nlohmann::json bin = {{"from", edges[b]},
+                              {"to", edges[b + 1]},
+                              {"from_" + unit, edges[b]},
+                              {"to_" + unit, edges[b + 1]},
                               {"pixels", n}};
         bin["mae"] = n ? nlohmann::json(sum_abs / n) : nullptr;
         bin["bias"] = n ? nlohmann::json(sum / n) : nullptr;
@@ -114,17 +117,17 @@ void add_csv(const nlohmann::json& blocks, const std::vector<std::string>& order
 void check_inputs(const ScoreMap& pred, const ScoreMap& gt, std::span<const ScoreMask> masks,
                   const ScoreOptions& o) {
     if (pred.width != gt.width || pred.height != gt.height) {
-        throw sim::ConfigError(pred.source, "",
-                               fmt::format("prediction is {} x {}, expected the ground truth's "
-                                           "{} x {} ({})",
-                                           pred.width, pred.height, gt.width, gt.height,
-                                           gt.source));
+        throw sim::ConfigError(
+            pred.source, "",
+            fmt::format("prediction is {} x {}, expected the ground truth's "
+                        "{} x {} ({})",
+                        pred.width, pred.height, gt.width, gt.height, gt.source));
     }
     for (const ScoreMask& m : masks) {
         if (m.include.size() != gt.values.size()) {
             throw sim::ConfigError("--mask " + m.name, "",
-                                   fmt::format("has {} pixels, expected {} x {}",
-                                               m.include.size(), gt.width, gt.height));
+                                   fmt::format("has {} pixels, expected {} x {}", m.include.size(),
+                                               gt.width, gt.height));
         }
         if (m.name == "all") throw sim::ConfigError("--mask all", "", "\"all\" is always scored");
         for (const ScoreMask& other : masks) {
@@ -147,7 +150,8 @@ std::vector<std::string> metric_names(const ScoreOptions& o) {
         names.push_back("invalid");
         names.push_back("total_bad");
         for (double t : o.bad_thresholds_px) names.push_back("total_" + bad_key(t));
-        for (const char* n : {"avgerr", "rms", "A50", "A90", "A95", "A99", "bias_px"}) names.push_back(n);
+        for (const char* n : {"avgerr", "rms", "A50", "A90", "A95", "A99", "bias_px"})
+            names.push_back(n);
     } else {
         for (const char* n : {"invalid", "mae_m", "rmse_m", "abs_rel", "sq_rel_m", "rmse_log",
                               "delta_1.25", "delta_1.25^2", "delta_1.25^3", "bias_m", "A50_m",
@@ -180,7 +184,8 @@ ScoreResult score(const ScoreMap& pred, const ScoreMap& gt, std::span<const Scor
     j["options"] = {{"border_px", o.border_px}, {"max_disparity", o.max_disparity}};
     if (o.kind == MapKind::kDisparity) {
         j["options"]["bad_thresholds_px"] = o.bad_thresholds_px;
-        j["options"]["clip_disparity_px"] = o.clip_disparity_px > 0.0 ? o.clip_disparity_px : 99999.0;
+        j["options"]["clip_disparity_px"] =
+            o.clip_disparity_px > 0.0 ? o.clip_disparity_px : 99999.0;
         j["options"]["round_disparity"] = o.round_disparity;
     } else {
         j["options"]["flying_edge_gap_m"] = o.flying_edge_gap_m;

@@ -19,11 +19,11 @@ namespace depthsim::estimators::scoring {
 
 struct ScoreOptions {
     MapKind kind = MapKind::kDepth;
-    std::vector<double> bad_thresholds_px = {0.5, 1.0, 2.0, 4.0};   // disparity
-    int border_px = 0;                  // excluded on every side
-    int max_disparity = 0;              // > 0: also score without the left max_disparity columns
-    double ambiguity_range_m = 0.0;     // > 0: ToF wrap-around share
-    std::vector<double> distance_bin_edges_m;   // empty: automatic
+    std::vector<double> bad_thresholds_px = {0.5, 1.0, 2.0, 4.0};  // disparity
+    int border_px = 0;                                             // excluded on every side
+    int max_disparity = 0;           // > 0: also score without the left max_disparity columns
+    double ambiguity_range_m = 0.0;  // > 0: ToF wrap-around share
+    std::vector<double> distance_bin_edges_m;  // empty: automatic
     // Added by score-core:
     /// Disparity: valid predictions are clipped to [0, clip_disparity_px] as evaldisp does
     /// (its maxdisp; MiddEval3 passes calib.txt's ndisp). 0: the SDK's default 99999.
@@ -48,15 +48,15 @@ struct ScoreResult {
     /// Stable, documented metric names (e.g. "bad_1.0", "invalid", "total_bad", "avgerr",
     /// "rms", "A50", "mae_m", "rmse_m", "abs_rel", "delta_1.25", "completeness", "bias_m" ...).
     nlohmann::json json;
-    std::vector<float> signed_error;    // pred - gt per pixel; NaN where not evaluated
-    std::string csv_header, csv_row;    // one row for tables
+    std::vector<float> signed_error;  // pred - gt per pixel; NaN where not evaluated
+    std::string csv_header, csv_row;  // one row for tables
 };
 
 /// Scores `pred` against `gt` (same size, both of options.kind) over "all" pixels (first) and
 /// each of `masks`, each restricted to the pixels inside the border. Throws ConfigError naming
 /// pred.source / the mask when sizes differ; a bad option is an InternalError (the CLI checks).
 ScoreResult score(const ScoreMap& pred, const ScoreMap& gt, std::span<const ScoreMask> masks,
-                  const ScoreOptions& options);   // "all" is always scored, first
+                  const ScoreOptions& options);  // "all" is always scored, first
 
 /// The metric names of a region's block for `options`, in JSON/CSV order.
 std::vector<std::string> metric_names(const ScoreOptions& options);

@@ -25,7 +25,8 @@ constexpr float kInfF = std::numeric_limits<float>::infinity();
 double calib_number(const std::map<std::string, std::string>& keys, const fs::path& path,
                     const std::string& key) {
     const auto it = keys.find(key);
-    if (it == keys.end()) throw sim::ConfigError(path.string(), key, "missing (expected KEY=VALUE)");
+    if (it == keys.end())
+        throw sim::ConfigError(path.string(), key, "missing (expected KEY=VALUE)");
     std::istringstream in(it->second);
     double v = 0.0;
     if (!(in >> v) || !std::isfinite(v)) {
@@ -38,7 +39,8 @@ double calib_number(const std::map<std::string, std::string>& keys, const fs::pa
 std::vector<double> calib_matrix(const std::map<std::string, std::string>& keys,
                                  const fs::path& path, const std::string& key) {
     const auto it = keys.find(key);
-    if (it == keys.end()) throw sim::ConfigError(path.string(), key, "missing (expected KEY=[...])");
+    if (it == keys.end())
+        throw sim::ConfigError(path.string(), key, "missing (expected KEY=[...])");
     std::string text = it->second;
     for (char& c : text) {
         if (c == '[' || c == ']' || c == ';' || c == ',') c = ' ';
@@ -48,8 +50,9 @@ std::vector<double> calib_matrix(const std::map<std::string, std::string>& keys,
     double v = 0.0;
     while (in >> v) m.push_back(v);
     if (m.size() != 9 || !(m[0] > 0.0) || !(m[4] > 0.0)) {
-        throw sim::ConfigError(path.string(), key,
-                               "expected [f 0 cx; 0 f cy; 0 0 1] with f > 0, got '" + it->second + "'");
+        throw sim::ConfigError(
+            path.string(), key,
+            "expected [f 0 cx; 0 f cy; 0 0 1] with f > 0, got '" + it->second + "'");
     }
     return m;
 }
@@ -120,8 +123,8 @@ std::optional<ScoreCalibration> calibration_from_sidecar(const nlohmann::json& s
         }
         c.has_camera = true;
     }
-    if (const nlohmann::json* rig = find_block(sidecar, "rig"); rig && rig->is_object() &&
-                                                               rig->contains("focal_length_px")) {
+    if (const nlohmann::json* rig = find_block(sidecar, "rig");
+        rig && rig->is_object() && rig->contains("focal_length_px")) {
         const sim::Params p = params_of(*rig, source);
         c.focal_px = p.number("focal_length_px", sim::Range::positive());
         c.baseline_m = p.number("baseline_m", sim::Range::positive());
@@ -157,8 +160,9 @@ void convert_map(ScoreMap& map, MapKind from, MapKind to, const ScoreCalibration
             : fmt::format("converting {} to {} ({}) needs", to_string(from), to_string(to), what);
     if (needs_stereo && !calib.has_stereo) {
         throw sim::ConfigError(file, "",
-                               task + " a focal length and baseline (give --calib calib.txt or a "
-                                      "sidecar with rig.focal_length_px and rig.baseline_m)");
+                               task +
+                                   " a focal length and baseline (give --calib calib.txt or a "
+                                   "sidecar with rig.focal_length_px and rig.baseline_m)");
     }
     if (needs_camera && !calib.has_camera) {
         throw sim::ConfigError(file, "",
@@ -171,14 +175,16 @@ void convert_map(ScoreMap& map, MapKind from, MapKind to, const ScoreCalibration
     }
     std::vector<sim::Vec3d> rays;
     if (needs_camera) {
-        rays = sim::CameraModel(map.width, map.height, calib.intrinsics, calib.distortion).pixel_rays();
+        rays = sim::CameraModel(map.width, map.height, calib.intrinsics, calib.distortion)
+                   .pixel_rays();
     }
     const double fb = calib.focal_px * calib.baseline_m;
     for (std::size_t i = 0; i < map.values.size(); ++i) {
         double v = map.values[i];
         if (!std::isfinite(v)) continue;  // unknown / invalid stays as it is
         // To depth first.
-        if (from == MapKind::kDisparity) v = v + calib.doffs_px > 0.0 ? fb / (v + calib.doffs_px) : kInfF;
+        if (from == MapKind::kDisparity)
+            v = v + calib.doffs_px > 0.0 ? fb / (v + calib.doffs_px) : kInfF;
         if (from == MapKind::kRange) v = v * rays[i].z();
         // Then to the target.
         if (to == MapKind::kDisparity) v = v > 0.0 ? fb / v - calib.doffs_px : std::nan("");

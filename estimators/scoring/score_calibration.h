@@ -19,12 +19,12 @@
 namespace depthsim::estimators::scoring {
 
 struct ScoreCalibration {
-    std::string source;      // the file it came from, for messages
+    std::string source;  // the file it came from, for messages
     bool has_stereo = false;
     double focal_px = 0.0;
     double baseline_m = 0.0;
-    double doffs_px = 0.0;   // x-difference of the principal points (cx1 - cx0)
-    int ndisp = 0;           // calib.txt's disparity range (0: unknown)
+    double doffs_px = 0.0;  // x-difference of the principal points (cx1 - cx0)
+    int ndisp = 0;          // calib.txt's disparity range (0: unknown)
     bool has_camera = false;
     int width = 0;
     int height = 0;

@@ -73,9 +73,9 @@ ScoreMap read_exr_map(const MapSpec& spec, MapKind kind) {
                 ? fmt::format("{} (the default for {}; name one as FILE.exr:CHANNEL)",
                               fmt::join(tried, " or "), to_string(kind))
                 : spec.channel;
-        throw sim::ConfigError(spec.file, "",
-                               fmt::format("no channel {}; the file has: {}", wanted,
-                                           fmt::join(names, ", ")));
+        throw sim::ConfigError(
+            spec.file, "",
+            fmt::format("no channel {}; the file has: {}", wanted, fmt::join(names, ", ")));
     }
     ScoreMap map;
     map.width = frame->width();
@@ -91,9 +91,9 @@ ScoreMap read_exr_map(const MapSpec& spec, MapKind kind) {
 ScoreMap read_png_map(const fs::path& path, double scale) {
     sim::ImageF image = sim::read_image(path);
     if (image.channels != 1) {
-        throw sim::ConfigError(path.string(), "",
-                               fmt::format("expected a grey (1-channel) image, got {} channels",
-                                           image.channels));
+        throw sim::ConfigError(
+            path.string(), "",
+            fmt::format("expected a grey (1-channel) image, got {} channels", image.channels));
     }
     ScoreMap map;
     map.width = image.width;
@@ -107,9 +107,12 @@ ScoreMap read_png_map(const fs::path& path, double scale) {
 
 std::string to_string(MapKind kind) {
     switch (kind) {
-        case MapKind::kDepth: return "depth";
-        case MapKind::kRange: return "range";
-        case MapKind::kDisparity: return "disparity";
+        case MapKind::kDepth:
+            return "depth";
+        case MapKind::kRange:
+            return "range";
+        case MapKind::kDisparity:
+            return "disparity";
     }
     return "?";
 }
@@ -134,9 +137,12 @@ MapSpec parse_map_spec(const std::string& spec) {
 
 std::vector<std::string> default_channels(MapKind kind) {
     switch (kind) {
-        case MapKind::kDepth: return {"depth", "Z"};
-        case MapKind::kRange: return {"range"};
-        case MapKind::kDisparity: return {"disparity"};
+        case MapKind::kDepth:
+            return {"depth", "Z"};
+        case MapKind::kRange:
+            return {"range"};
+        case MapKind::kDisparity:
+            return {"disparity"};
     }
     return {};
 }

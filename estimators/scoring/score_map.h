@@ -34,10 +34,10 @@ struct ScoreMap {
     int width = 0;
     int height = 0;
     std::vector<float> values;
-    std::string source;                 // the spec it came from, for messages and the report
-    nlohmann::json sidecar;             // our JSON sidecar / Middlebury calib as JSON, or null
+    std::string source;      // the spec it came from, for messages and the report
+    nlohmann::json sidecar;  // our JSON sidecar / Middlebury calib as JSON, or null
     // Added by score-core:
-    std::string channel;                // the EXR channel read ("" for other formats)
+    std::string channel;  // the EXR channel read ("" for other formats)
     /// The whole EXR frame when the map came from one (masks by channel name), else null.
     std::shared_ptr<const sim::Frame> frame;
 };

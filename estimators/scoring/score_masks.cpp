@@ -80,8 +80,8 @@ std::vector<std::uint8_t> reason_mask(const std::string& spec, const ScoreMap& g
     if (const sim::Channel* c = find_in(gt, "mask." + spec)) return threshold(as_floats(*c), 0.5f);
     const sim::Channel* reason = find_in(pred, "invalid_reason");
     if (reason == nullptr || reason->type() != sim::ChannelType::kUint32) {
-        missing(spec, fmt::format("channel mask.{} (or a uint32 invalid_reason in the prediction)",
-                                  spec),
+        missing(spec,
+                fmt::format("channel mask.{} (or a uint32 invalid_reason in the prediction)", spec),
                 gt);
     }
     const auto& r = std::get<std::vector<std::uint32_t>>(reason->data);
@@ -131,9 +131,8 @@ ScoreMask read_mask_file(const std::string& spec, int width, int height) {
 ScoreMask make_mask(const std::string& spec, const ScoreMap& gt, const ScoreMap& pred,
                     const MaskOptions& options) {
     const std::string ext = extension_of(parse_map_spec(spec).file);
-    const bool is_file = fs::exists(parse_map_spec(spec).file) || ext == ".png" ||
-                         ext == ".exr" || ext == ".npy" || ext == ".pfm" ||
-                         spec.find('/') != std::string::npos;
+    const bool is_file = fs::exists(parse_map_spec(spec).file) || ext == ".png" || ext == ".exr" ||
+                         ext == ".npy" || ext == ".pfm" || spec.find('/') != std::string::npos;
     if (is_file) return read_mask_file(spec, gt.width, gt.height);
     ScoreMask mask;
     mask.name = spec;

@@ -40,7 +40,8 @@ std::vector<double> sorted_abs_errors(const RegionSamples& s) {
 
 void add_quantiles(const RegionSamples& s, const char* suffix, nlohmann::json& out) {
     const std::vector<double> e = sorted_abs_errors(s);
-    for (int q : {50, 90, 95, 99}) out[fmt::format("A{}{}", q, suffix)] = number(nearest_rank(e, q / 100.0));
+    for (int q : {50, 90, 95, 99})
+        out[fmt::format("A{}{}", q, suffix)] = number(nearest_rank(e, q / 100.0));
 }
 
 void add_disparity(const RegionSamples& s, const ScoreOptions& o, nlohmann::json& out) {
@@ -49,7 +50,8 @@ void add_disparity(const RegionSamples& s, const ScoreOptions& o, nlohmann::json
     for (std::size_t t = 0; t < o.bad_thresholds_px.size(); ++t) {
         const double delta = o.bad_thresholds_px[t];
         std::size_t bad = 0;
-        for (std::size_t i = 0; i < s.pred.size(); ++i) bad += std::abs(s.pred[i] - s.gt[i]) > delta;
+        for (std::size_t i = 0; i < s.pred.size(); ++i)
+            bad += std::abs(s.pred[i] - s.gt[i]) > delta;
         out[bad_key(delta)] = number(percent(bad, s.evaluated));
         const double total = percent(bad + s.invalid, s.evaluated);
         out["total_" + bad_key(delta)] = number(total);
@@ -58,14 +60,16 @@ void add_disparity(const RegionSamples& s, const ScoreOptions& o, nlohmann::json
     out["invalid"] = number(invalid);
     out["total_bad"] = number(main_total);
     out["avgerr"] = number(mean_of(s, [](double p, double g) { return std::abs(p - g); }));
-    out["rms"] = number(std::sqrt(mean_of(s, [](double p, double g) { return (p - g) * (p - g); })));
+    out["rms"] =
+        number(std::sqrt(mean_of(s, [](double p, double g) { return (p - g) * (p - g); })));
     add_quantiles(s, "", out);
     out["bias_px"] = number(mean_of(s, [](double p, double g) { return p - g; }));
 }
 
 void add_depth(const RegionSamples& s, nlohmann::json& out) {
     out["mae_m"] = number(mean_of(s, [](double p, double g) { return std::abs(p - g); }));
-    out["rmse_m"] = number(std::sqrt(mean_of(s, [](double p, double g) { return (p - g) * (p - g); })));
+    out["rmse_m"] =
+        number(std::sqrt(mean_of(s, [](double p, double g) { return (p - g) * (p - g); })));
     out["abs_rel"] = number(mean_of(s, [](double p, double g) { return std::abs(p - g) / g; }));
     out["sq_rel_m"] = number(mean_of(s, [](double p, double g) { return (p - g) * (p - g) / g; }));
     out["rmse_log"] = number(std::sqrt(mean_of(s, [](double p, double g) {

@@ -21,14 +21,16 @@ std::vector<std::string> headline(const nlohmann::json& score) {
         for (auto it = all.begin(); it != all.end(); ++it) {
             if (it.key().rfind("bad_", 0) == 0) rows.push_back(it.key());
         }
-        for (const char* k : {"invalid", "total_bad", "avgerr", "rms", "A50", "A90", "A95", "A99"}) {
+        for (const char* k :
+             {"invalid", "total_bad", "avgerr", "rms", "A50", "A90", "A95", "A99"}) {
             rows.push_back(k);
         }
         return rows;
     }
-    std::vector<std::string> rows = {"pixels", "completeness", "mae_m", "rmse_m", "abs_rel",
-                                     "sq_rel_m", "rmse_log", "delta_1.25", "delta_1.25^2",
-                                     "delta_1.25^3", "bias_m", "A50_m", "A90_m", "flying_pixels"};
+    std::vector<std::string> rows = {"pixels",       "completeness", "mae_m",    "rmse_m",
+                                     "abs_rel",      "sq_rel_m",     "rmse_log", "delta_1.25",
+                                     "delta_1.25^2", "delta_1.25^3", "bias_m",   "A50_m",
+                                     "A90_m",        "flying_pixels"};
     if (score["masks"]["all"].contains("wrap_around")) rows.push_back("wrap_around");
     return rows;
 }

@@ -69,7 +69,8 @@ CostVolume asw_aggregate(const CostVolume& cost, const GreyImage& left, const Gr
                     if (y + j < 0 || y + j >= h) continue;
                     for (int i = -radius; i <= radius; ++i) {
                         if (x + i < 0 || x + i >= w) continue;
-                        const std::size_t k = static_cast<std::size_t>(j + radius) * side + (i + radius);
+                        const std::size_t k =
+                            static_cast<std::size_t>(j + radius) * side + (i + radius);
                         const float* e = cost.at(x + i, y + j);
                         for (int d = 0; d < nd; ++d) {
                             // The right window is centred on max(x - d, 0), like the costs.
@@ -80,7 +81,8 @@ CostVolume asw_aggregate(const CostVolume& cost, const GreyImage& left, const Gr
                     }
                 }
                 float* o = out.at(x, y);
-                for (int d = 0; d < nd; ++d) o[d] = den[d] > 0.0 ? static_cast<float>(num[d] / den[d]) : 0.0f;
+                for (int d = 0; d < nd; ++d)
+                    o[d] = den[d] > 0.0 ? static_cast<float>(num[d] / den[d]) : 0.0f;
             }
         }
     });

@@ -16,9 +16,9 @@ namespace depthsim::estimators::stereo {
 
 /// ASW parameters; the paper's gamma_c = 5 (CIELab) and gamma_p = 17.5 at 35 x 35.
 struct AswParams {
-    int window = 21;         ///< odd, pixels
-    double gamma_c = 10.0;   ///< grey levels
-    double gamma_p = 10.5;   ///< pixels
+    int window = 21;        ///< odd, pixels
+    double gamma_c = 10.0;  ///< grey levels
+    double gamma_p = 10.5;  ///< pixels
 };
 
 /// The ASW-aggregated volume of `cost` (left reference; its raw per-pixel costs).

@@ -4,10 +4,9 @@
 
 #include "sim/error.h"
 
+#include <immintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-
-#include <immintrin.h>
 
 #include <algorithm>
 
@@ -23,7 +22,8 @@ void pad_image(const GreyImage& image, int rx, int ry, std::vector<float>& out) 
     for (int y = 0; y < ph; ++y) {
         const int sy = std::clamp(y - ry, 0, image.height - 1);
         for (int x = 0; x < pw; ++x) {
-            out[static_cast<std::size_t>(y) * pw + x] = image.at(std::clamp(x - rx, 0, image.width - 1), sy);
+            out[static_cast<std::size_t>(y) * pw + x] =
+                image.at(std::clamp(x - rx, 0, image.width - 1), sy);
         }
     }
 }
@@ -41,8 +41,8 @@ inline std::uint16_t popcount64(std::uint64_t v) {
 }
 
 // One row of Hamming costs; where x - d < 0 the right image's first column is used.
-void hamming_row(const std::uint64_t* l, const std::uint64_t* r, int w, int nd,
-                 std::uint16_t* out, std::size_t stride) {
+void hamming_row(const std::uint64_t* l, const std::uint64_t* r, int w, int nd, std::uint16_t* out,
+                 std::size_t stride) {
     for (int x = 0; x < w; ++x) {
         std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
         const int direct = std::min(nd, x + 1);
@@ -55,13 +55,13 @@ void hamming_row(const std::uint64_t* l, const std::uint64_t* r, int w, int nd,
 // The same with the POPCNT instruction (1 per cycle), where the CPU has it.
 __attribute__((target("popcnt"))) void hamming_row_popcnt(const std::uint64_t* l,
                                                           const std::uint64_t* r, int w, int nd,
-                                                          std::uint16_t* out,
-                                                          std::size_t stride) {
+                                                          std::uint16_t* out, std::size_t stride) {
     for (int x = 0; x < w; ++x) {
         std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
         const int direct = std::min(nd, x + 1);
         const std::uint64_t lx = l[x];
-        for (int d = 0; d < direct; ++d) c[d] = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[x - d]));
+        for (int d = 0; d < direct; ++d)
+            c[d] = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[x - d]));
         const auto edge = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[0]));
         for (int d = direct; d < nd; ++d) c[d] = edge;
     }
@@ -101,8 +101,9 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void census_row(
 // the window per block instead of one pass over the row per neighbour), the neighbours in
 // groups of 8 whose bits are gathered independently (short dependency chains) and then
 // placed: the same comparisons at the same bit positions, so the same codes.
-__attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int pw, int w, int rx, int ry,
-                                                         int n, int y, std::uint64_t* out) {
+__attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int pw, int w, int rx,
+                                                          int ry, int n, int y,
+                                                          std::uint64_t* out) {
     std::ptrdiff_t offset[kMaxCensusBits];  // neighbour b at centre + offset[b], row-major
     int b = 0;
     for (int j = -ry; j <= ry; ++j) {
@@ -114,7 +115,8 @@ __attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int 
     const __m512i one = _mm512_set1_epi32(1);
     const float* centre = pad + static_cast<std::size_t>(y + ry) * pw + rx;
     for (int x0 = 0; x0 < w; x0 += 16) {
-        const __mmask16 inside = static_cast<__mmask16>(w - x0 >= 16 ? 0xffff : (1u << (w - x0)) - 1);
+        const __mmask16 inside =
+            static_cast<__mmask16>(w - x0 >= 16 ? 0xffff : (1u << (w - x0)) - 1);
         const float* at = centre + x0;
         const __m512 c = _mm512_maskz_loadu_ps(inside, at);
         __m512i first = _mm512_setzero_si512(), rest = _mm512_setzero_si512();
@@ -122,8 +124,9 @@ __attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int 
             const int g1 = std::min(g0 + 8, n);
             __m512i v = _mm512_setzero_si512();  // neighbour k at bit g1 - 1 - k
             for (int k = g0; k < g1; ++k) {
-                const __m512 neighbour = inside == 0xffff ? _mm512_loadu_ps(at + offset[k])
-                                                          : _mm512_maskz_loadu_ps(inside, at + offset[k]);
+                const __m512 neighbour = inside == 0xffff
+                                             ? _mm512_loadu_ps(at + offset[k])
+                                             : _mm512_maskz_loadu_ps(inside, at + offset[k]);
                 const __mmask16 less = _mm512_cmp_ps_mask(neighbour, c, _CMP_LT_OQ);
                 const __m512i shifted = _mm512_slli_epi32(v, 1);
                 v = _mm512_mask_or_epi32(shifted, less, shifted, one);
@@ -131,7 +134,8 @@ __attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int 
             // As the scalar loop leaves them: neighbour k < 32 at bit in_first - 1 - k of the
             // first word, k >= 32 at bit n - 1 - k of the second.
             if (g0 < 32) {
-                first = _mm512_or_si512(first, _mm512_sll_epi32(v, _mm_cvtsi32_si128(in_first - g1)));
+                first =
+                    _mm512_or_si512(first, _mm512_sll_epi32(v, _mm_cvtsi32_si128(in_first - g1)));
             } else {
                 rest = _mm512_or_si512(rest, _mm512_sll_epi32(v, _mm_cvtsi32_si128(n - g1)));
             }
@@ -140,10 +144,14 @@ __attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int 
         for (int h = 0; h < 2; ++h) {
             const int count = std::clamp(w - x0 - 8 * h, 0, 8);
             if (count == 0) break;
-            const __m512i f = _mm512_cvtepu32_epi64(h == 0 ? _mm512_castsi512_si256(first) : _mm512_extracti64x4_epi64(first, 1));
-            const __m512i r = _mm512_cvtepu32_epi64(h == 0 ? _mm512_castsi512_si256(rest) : _mm512_extracti64x4_epi64(rest, 1));
-            const __m512i code = n > 32 ? _mm512_or_si512(_mm512_sll_epi64(f, _mm_cvtsi32_si128(high)), r) : f;
-            _mm512_mask_storeu_epi64(out + x0 + 8 * h, static_cast<__mmask8>((1u << count) - 1), code);
+            const __m512i f = _mm512_cvtepu32_epi64(h == 0 ? _mm512_castsi512_si256(first)
+                                                           : _mm512_extracti64x4_epi64(first, 1));
+            const __m512i r = _mm512_cvtepu32_epi64(h == 0 ? _mm512_castsi512_si256(rest)
+                                                           : _mm512_extracti64x4_epi64(rest, 1));
+            const __m512i code =
+                n > 32 ? _mm512_or_si512(_mm512_sll_epi64(f, _mm_cvtsi32_si128(high)), r) : f;
+            _mm512_mask_storeu_epi64(out + x0 + 8 * h, static_cast<__mmask8>((1u << count) - 1),
+                                     code);
         }
     }
 }
@@ -155,8 +163,8 @@ __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_
     std::size_t stride, std::uint64_t* reversed) {
     for (int i = 0; i < w; ++i) reversed[i] = r[w - 1 - i];
     // Word 0 of each 64-bit lane of the first source, then of the second (lanes 0-15).
-    const __m512i words = _mm512_set_epi16(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 60, 56, 52, 48, 44,
-                                           40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0);
+    const __m512i words = _mm512_set_epi16(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 60, 56,
+                                           52, 48, 44, 40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0);
     for (int x = 0; x < w; ++x) {
         std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
         const int direct = std::min(nd, x + 1);
@@ -168,15 +176,18 @@ __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_
         for (; d + 32 <= direct; d += 32) {
             __m512i count[4];
             for (int q = 0; q < 4; ++q) {
-                count[q] = _mm512_popcnt_epi64(_mm512_xor_si512(lv, _mm512_loadu_si512(rr + d + 8 * q)));
+                count[q] =
+                    _mm512_popcnt_epi64(_mm512_xor_si512(lv, _mm512_loadu_si512(rr + d + 8 * q)));
             }
             const __m512i pair01 = _mm512_permutex2var_epi16(count[0], words, count[1]);
             const __m512i pair23 = _mm512_permutex2var_epi16(count[2], words, count[3]);
-            _mm512_storeu_si512(c + d, _mm512_inserti64x4(pair01, _mm512_castsi512_si256(pair23), 1));
+            _mm512_storeu_si512(c + d,
+                                _mm512_inserti64x4(pair01, _mm512_castsi512_si256(pair23), 1));
         }
         for (; d + 8 <= direct; d += 8) {
             const __m512i v = _mm512_xor_si512(lv, _mm512_loadu_si512(rr + d));
-            _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d), _mm512_cvtepi64_epi16(_mm512_popcnt_epi64(v)));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d),
+                             _mm512_cvtepi64_epi16(_mm512_popcnt_epi64(v)));
         }
         for (; d < direct; ++d) c[d] = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ rr[d]));
         const auto edge = static_cast<std::uint16_t>(__builtin_popcountll(lx ^ r[0]));
@@ -229,7 +240,8 @@ void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right
     if (has_avx512) {
         thread_local std::vector<std::uint64_t> reversed;  // no allocation per row
         reversed.resize(static_cast<std::size_t>(width));
-        hamming_row_avx512(left_codes, right_codes, width, disparities, out, stride, reversed.data());
+        hamming_row_avx512(left_codes, right_codes, width, disparities, out, stride,
+                           reversed.data());
     } else if (has_popcnt) {
         hamming_row_popcnt(left_codes, right_codes, width, disparities, out, stride);
     } else {
@@ -245,12 +257,12 @@ CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disp
     CostVolume16 out(w, left.height, disparities);
     tbb::parallel_for(tbb::blocked_range<int>(0, left.height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const std::size_t i = static_cast<std::size_t>(y) * w;
-            census_cost_row(cl.data() + i, cr.data() + i, w, disparities, out.at(0, y),
-                            static_cast<std::size_t>(disparities));
-        }
-    });
+                          for (int y = rows.begin(); y != rows.end(); ++y) {
+                              const std::size_t i = static_cast<std::size_t>(y) * w;
+                              census_cost_row(cl.data() + i, cr.data() + i, w, disparities,
+                                              out.at(0, y), static_cast<std::size_t>(disparities));
+                          }
+                      });
     return out;
 }
 

@@ -32,11 +32,12 @@ struct Volume {
 
     Volume() = default;
     Volume(int w, int h, int d, T fill = T{})
-        : width(w), height(h), disparities(d),
-          data(static_cast<std::size_t>(w) * h * d, fill) {}
+        : width(w), height(h), disparities(d), data(static_cast<std::size_t>(w) * h * d, fill) {}
 
     /// The D costs of pixel (x, y).
-    T* at(int x, int y) { return data.data() + (static_cast<std::size_t>(y) * width + x) * disparities; }
+    T* at(int x, int y) {
+        return data.data() + (static_cast<std::size_t>(y) * width + x) * disparities;
+    }
     const T* at(int x, int y) const {
         return data.data() + (static_cast<std::size_t>(y) * width + x) * disparities;
     }

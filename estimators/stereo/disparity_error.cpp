@@ -46,10 +46,14 @@ DisparityErrorStats score_disparity(std::span<const float> estimate, std::span<c
 }
 
 nlohmann::json to_json(const DisparityErrorStats& s) {
-    return {{"scored_pixels", s.scored_pixels}, {"invalid_pixels", s.invalid_pixels},
-            {"bad_0.5", s.bad_0_5},           {"bad_1", s.bad_1},
-            {"bad_2", s.bad_2},               {"bad_4", s.bad_4},
-            {"average_error_px", s.average_error_px}, {"rms_error_px", s.rms_error_px}};
+    return {{"scored_pixels", s.scored_pixels},
+            {"invalid_pixels", s.invalid_pixels},
+            {"bad_0.5", s.bad_0_5},
+            {"bad_1", s.bad_1},
+            {"bad_2", s.bad_2},
+            {"bad_4", s.bad_4},
+            {"average_error_px", s.average_error_px},
+            {"rms_error_px", s.rms_error_px}};
 }
 
 std::string summary(const DisparityErrorStats& s) {

@@ -20,7 +20,7 @@ struct DisparityErrorStats {
     double bad_1 = 0.0;
     double bad_2 = 0.0;
     double bad_4 = 0.0;
-    double average_error_px = 0.0;   ///< mean |d - d_gt| over scored pixels with an estimate
+    double average_error_px = 0.0;  ///< mean |d - d_gt| over scored pixels with an estimate
     double rms_error_px = 0.0;
 };
 

@@ -5,10 +5,9 @@
 #include "estimators/stereo/simd_min.h"
 #include "estimators/stereo/simd_subpixel.h"
 
+#include <immintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-
-#include <immintrin.h>
 
 #include <algorithm>
 #include <bit>
@@ -67,8 +66,8 @@ struct WinnerBits {
 };
 
 template <int kVectors>
-__attribute__((target("avx512bw"), always_inline)) inline WinnerBits winner_bits_avx512(const std::uint16_t* c,
-                                                                                      int n) {
+__attribute__((target("avx512bw"), always_inline)) inline WinnerBits winner_bits_avx512(
+    const std::uint16_t* c, int n) {
     static_assert(kVectors == 2 || kVectors == 4);
     const __m512i ones = _mm512_set1_epi16(-1);
     __mmask32 live[kVectors];
@@ -84,8 +83,10 @@ __attribute__((target("avx512bw"), always_inline)) inline WinnerBits winner_bits
     // The first live lane at the minimum, from the masks of all vectors as 64-bit words.
     std::uint64_t eq[kVectors / 2];
     for (int j = 0; j < kVectors; j += 2) {
-        eq[j / 2] = _mm512_mask_cmpeq_epu16_mask(live[j], v[j], lowest) |
-                    static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live[j + 1], v[j + 1], lowest)) << 32;
+        eq[j / 2] =
+            _mm512_mask_cmpeq_epu16_mask(live[j], v[j], lowest) |
+            static_cast<std::uint64_t>(_mm512_mask_cmpeq_epu16_mask(live[j + 1], v[j + 1], lowest))
+                << 32;
     }
     WinnerBits w;
     if constexpr (kVectors == 2) {
@@ -118,32 +119,36 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_
     return w;
 }
 
-// find_winner on uint16 costs, 32 per AVX-512 register, for any n; lanes past n read as 0xFFFF (never
-// below a cost) and are out of every comparison mask, so the result is the same.
+// find_winner on uint16 costs, 32 per AVX-512 register, for any n; lanes past n read as 0xFFFF
+// (never below a cost) and are out of every comparison mask, so the result is the same.
 __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uint16_t* c, int n) {
     auto live = [n](int d0) -> __mmask32 {
         return n - d0 >= 32 ? ~__mmask32{0} : (__mmask32{1} << (n - d0)) - 1;
     };
     const __m512i ones = _mm512_set1_epi16(-1);
     __m512i lo = ones;
-    for (int d0 = 0; d0 < n; d0 += 32) lo = _mm512_min_epu16(lo, _mm512_mask_loadu_epi16(ones, live(d0), c + d0));
+    for (int d0 = 0; d0 < n; d0 += 32)
+        lo = _mm512_min_epu16(lo, _mm512_mask_loadu_epi16(ones, live(d0), c + d0));
     const __m512i lowest = _mm512_set1_epi16(static_cast<short>(hmin_epu16_avx512(lo)));
     Winner w;
     for (int d0 = 0; d0 < n; d0 += 32) {
-        const __mmask32 eq = _mm512_mask_cmpeq_epu16_mask(live(d0), _mm512_loadu_si512(c + d0), lowest);
+        const __mmask32 eq =
+            _mm512_mask_cmpeq_epu16_mask(live(d0), _mm512_loadu_si512(c + d0), lowest);
         if (eq != 0) {
             w.best = d0 + __builtin_ctz(eq);
             break;
         }
     }
-    const __m512i lane = _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16,
-                                          15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512i lane =
+        _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13,
+                         12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
     __m512i sec = ones;
     bool any = false;
     for (int d0 = 0; d0 < n; d0 += 32) {
         const __m512i idx = _mm512_add_epi16(lane, _mm512_set1_epi16(static_cast<short>(d0)));
-        const __mmask32 near = _mm512_cmpge_epi16_mask(idx, _mm512_set1_epi16(static_cast<short>(w.best - 1))) &
-                               _mm512_cmple_epi16_mask(idx, _mm512_set1_epi16(static_cast<short>(w.best + 1)));
+        const __mmask32 near =
+            _mm512_cmpge_epi16_mask(idx, _mm512_set1_epi16(static_cast<short>(w.best - 1))) &
+            _mm512_cmple_epi16_mask(idx, _mm512_set1_epi16(static_cast<short>(w.best + 1)));
         const __mmask32 keep = live(d0) & ~near;
         any = any || keep != 0;
         sec = _mm512_min_epu16(sec, _mm512_mask_loadu_epi16(ones, keep, c + d0));
@@ -186,7 +191,8 @@ void select_pixel(const T* c, int n, const SelectionOptions& options, float& dis
         return;
     }
     double d = best;
-    if (best > 0 && best < n - 1) d += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
+    if (best > 0 && best < n - 1)
+        d += subpixel_offset(c[best - 1], cb, c[best + 1], options.subpixel);
     disparity = static_cast<float>(d);
 }
 
@@ -202,7 +208,8 @@ constexpr int kBlock = 32;
 template <int kVectors>
 __attribute__((target("avx512f,avx512bw,avx512vl"))) void select_row_avx512(
     const std::uint16_t* row, std::size_t stride, int width, int disparities,
-    const SelectionOptions& options, float* disparity, float* confidence, const WinnerRow& winners) {
+    const SelectionOptions& options, float* disparity, float* confidence,
+    const WinnerRow& winners) {
     alignas(64) std::int32_t best[kBlock], cb[kBlock], cm[kBlock], cp[kBlock], second[kBlock];
     const __m512d one = _mm512_set1_pd(1.0);
     const __m512d keep = _mm512_set1_pd(1.0 - options.uniqueness);
@@ -237,27 +244,33 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) void select_row_avx512(
         for (int i = 0; i < n; i += 8) {
             const __mmask8 inside = static_cast<__mmask8>(n - i >= 8 ? 0xff : (1u << (n - i)) - 1);
             auto as_pd = [i](const std::int32_t* v) __attribute__((target("avx512f"))) {
-                return _mm512_cvtepi32_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(v + i)));
+                return _mm512_cvtepi32_pd(
+                    _mm256_load_si256(reinterpret_cast<const __m256i*>(v + i)));
             };
-            const __m256i second_i = _mm256_load_si256(reinterpret_cast<const __m256i*>(second + i));
+            const __m256i second_i =
+                _mm256_load_si256(reinterpret_cast<const __m256i*>(second + i));
             const __mmask8 finite = _mm256_cmpge_epi32_mask(second_i, _mm256_setzero_si256());
             const __mmask8 positive = _mm256_cmpgt_epi32_mask(second_i, _mm256_setzero_si256());
             const __m512d s = _mm512_cvtepi32_pd(second_i), c0 = as_pd(cb);
-            const __m512d ratio = _mm512_maskz_sub_pd(positive, one, _mm512_maskz_div_pd(positive, c0, s));
+            const __m512d ratio =
+                _mm512_maskz_sub_pd(positive, one, _mm512_maskz_div_pd(positive, c0, s));
             const __m256 conf = _mm256_max_ps(_mm512_cvtpd_ps(ratio), _mm256_setzero_ps());
             _mm256_mask_storeu_ps(confidence + x0 + i, inside, conf);
-            const __mmask8 rejected = options.uniqueness > 0.0
-                                          ? finite & _mm512_cmp_pd_mask(c0, _mm512_mul_pd(keep, s), _CMP_GE_OQ)
-                                          : __mmask8{0};
-            const __m512d delta = _mm512_maskz_mov_pd(static_cast<__mmask8>(fits >> i),
-                                                      subpixel_offset_avx512(as_pd(cm), c0, as_pd(cp), options.subpixel));
+            const __mmask8 rejected =
+                options.uniqueness > 0.0
+                    ? finite & _mm512_cmp_pd_mask(c0, _mm512_mul_pd(keep, s), _CMP_GE_OQ)
+                    : __mmask8{0};
+            const __m512d delta = _mm512_maskz_mov_pd(
+                static_cast<__mmask8>(fits >> i),
+                subpixel_offset_avx512(as_pd(cm), c0, as_pd(cp), options.subpixel));
             const __m256 d = _mm512_cvtpd_ps(_mm512_add_pd(as_pd(best), delta));
             _mm256_mask_storeu_ps(disparity + x0 + i, inside,
                                   _mm256_mask_blend_ps(rejected, d, _mm256_set1_ps(kInf)));
             if (winners.winner != nullptr) {
                 const __m256i b = _mm256_load_si256(reinterpret_cast<const __m256i*>(best + i));
-                _mm256_mask_storeu_epi32(winners.winner + x0 + i, inside,
-                                         _mm256_mask_blend_epi32(rejected, b, _mm256_set1_epi32(-1)));
+                _mm256_mask_storeu_epi32(
+                    winners.winner + x0 + i, inside,
+                    _mm256_mask_blend_epi32(rejected, b, _mm256_set1_epi32(-1)));
                 _mm512_mask_storeu_pd(winners.cost + x0 + i, inside,
                                       _mm512_maskz_mov_pd(static_cast<__mmask8>(~rejected), c0));
             }
@@ -273,11 +286,13 @@ void select_row(const T* row, std::size_t stride, int width, int disparities,
                 const SelectionOptions& options, float* disparity, float* confidence,
                 const WinnerRow& winners) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
-        static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+        static const bool avx512 = __builtin_cpu_supports("avx512f") &&
+                                   __builtin_cpu_supports("avx512bw") &&
                                    __builtin_cpu_supports("avx512vl");
         if (avx512 && disparities < 32768) {
-            const auto run = disparities <= 64 ? &select_row_avx512<2> : disparities <= 128 ? &select_row_avx512<4>
-                                                                                           : &select_row_avx512<0>;
+            const auto run = disparities <= 64    ? &select_row_avx512<2>
+                             : disparities <= 128 ? &select_row_avx512<4>
+                                                  : &select_row_avx512<0>;
             run(row, stride, width, disparities, options, disparity, confidence, winners);
             return;
         }
@@ -292,8 +307,8 @@ void select_row(const T* row, std::size_t stride, int width, int disparities,
 }
 
 template <typename T>
-void right_view_row(const T* row, std::size_t stride, int width, int disparities,
-                    Subpixel subpixel, float* disparity) {
+void right_view_row(const T* row, std::size_t stride, int width, int disparities, Subpixel subpixel,
+                    float* disparity) {
     // Left pixel x at disparity d is a candidate of right pixel x - d. Visiting the left
     // pixels in order gives each right pixel its candidates in increasing d, so a strict <
     // keeps the smaller d on ties; the running minima are stored at w - 1 - (x - d), which is

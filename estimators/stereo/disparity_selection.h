@@ -89,7 +89,7 @@ void select_row(const T* row, std::size_t stride, int width, int disparities,
 
 /// right_view_disparity on one row laid out as for select_row.
 template <typename T>
-void right_view_row(const T* row, std::size_t stride, int width, int disparities,
-                    Subpixel subpixel, float* disparity);
+void right_view_row(const T* row, std::size_t stride, int width, int disparities, Subpixel subpixel,
+                    float* disparity);
 
 }  // namespace depthsim::estimators::stereo

@@ -2,6 +2,8 @@
 
 #include "estimators/stereo/left_right_check.h"
 
+#include "sim/error.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -10,8 +12,6 @@
 #include <cstddef>
 #include <limits>
 #include <numeric>
-
-#include "sim/error.h"
 
 namespace depthsim::estimators::stereo {
 
@@ -75,21 +75,21 @@ std::vector<int> forward_right_view(const std::vector<int>& winner, const std::v
     return right;
 }
 
-void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
-                        int width, int height, std::vector<int>& right) {
+void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost, int width,
+                        int height, std::vector<int>& right) {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     DS_CHECK(winner.size() == n && cost.size() == n, "sizes {} {} for {}x{}", winner.size(),
              cost.size(), width, height);
     right.resize(n);
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
-            std::vector<double> best(width);
-            for (int y = rows.begin(); y != rows.end(); ++y) {
-                const std::size_t row = static_cast<std::size_t>(y) * width;
-                forward_right_view_row(winner.data() + row, cost.data() + row, width,
-                                       right.data() + row, best.data());
-            }
-        });
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 8),
+                      [&](const tbb::blocked_range<int>& rows) {
+                          std::vector<double> best(width);
+                          for (int y = rows.begin(); y != rows.end(); ++y) {
+                              const std::size_t row = static_cast<std::size_t>(y) * width;
+                              forward_right_view_row(winner.data() + row, cost.data() + row, width,
+                                                     right.data() + row, best.data());
+                          }
+                      });
 }
 
 int forward_left_right_check_row(float* left, const int* right, int width, double tolerance_px) {
@@ -110,13 +110,14 @@ int forward_left_right_check_row(float* left, const int* right, int width, doubl
 int forward_left_right_check(std::vector<float>& left, const std::vector<int>& right, int width,
                              int height, double tolerance_px) {
     std::vector<int> removed(static_cast<std::size_t>(height), 0);  // per row: an exact sum
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const std::size_t i0 = static_cast<std::size_t>(y) * width;
-            removed[y] = forward_left_right_check_row(left.data() + i0, right.data() + i0, width,
-                                                      tolerance_px);
-        }
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16),
+                      [&](const tbb::blocked_range<int>& rows) {
+                          for (int y = rows.begin(); y != rows.end(); ++y) {
+                              const std::size_t i0 = static_cast<std::size_t>(y) * width;
+                              removed[y] = forward_left_right_check_row(
+                                  left.data() + i0, right.data() + i0, width, tolerance_px);
+                          }
+                      });
     return std::accumulate(removed.begin(), removed.end(), 0);
 }
 

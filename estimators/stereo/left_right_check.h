@@ -36,8 +36,8 @@ std::vector<int> forward_right_view(const std::vector<int>& winner, const std::v
                                     int width, int height);
 
 /// forward_right_view into `right` (resized; its memory is kept for the next call).
-void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost,
-                        int width, int height, std::vector<int>& right);
+void forward_right_view(const std::vector<int>& winner, const std::vector<double>& cost, int width,
+                        int height, std::vector<int>& right);
 
 /// One row of each, for a caller that checks rows as they become ready: the same results.
 /// forward_right_view_row needs `best`, width doubles of scratch.

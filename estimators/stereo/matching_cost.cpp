@@ -115,7 +115,8 @@ CostVolume ncc_cost(const GreyImage& left, const GreyImage& right, int dispariti
                 if (vl < kMinVariance || vr < kMinVariance) {
                     c[d] = 1.0f;
                 } else {
-                    c[d] = static_cast<float>(1.0 - std::clamp(cov / std::sqrt(vl * vr), -1.0, 1.0));
+                    c[d] =
+                        static_cast<float>(1.0 - std::clamp(cov / std::sqrt(vl * vr), -1.0, 1.0));
                 }
             }
         }

@@ -83,7 +83,8 @@ void fill_occlusions(std::vector<float>& disparity, const GreyImage& image,
                     for (int k = std::max(x - r, 0); k <= std::min(x + r, w - 1); ++k) {
                         const double dg = std::abs(image.at(k, j) - image.at(x, y));
                         const double dp = std::hypot(k - x, j - y);
-                        const double wt = std::exp(-dg / options.sigma_grey - dp / options.sigma_px);
+                        const double wt =
+                            std::exp(-dg / options.sigma_grey - dp / options.sigma_px);
                         samples.emplace_back(propagated[static_cast<std::size_t>(j) * w + k],
                                              static_cast<float>(wt));
                     }

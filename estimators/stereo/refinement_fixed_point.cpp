@@ -11,16 +11,15 @@
 
 #include "estimators/stereo/simd_subpixel.h"
 
+#include <immintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <bit>
-#include <limits>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 namespace depthsim::estimators::stereo {
 
@@ -36,23 +35,28 @@ constexpr int kLanes = 16;
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // Pixels [0, end) of a row in sixteenths, 16 at a time with AVX-512 (the same double product
 // and rounding to nearest as the scalar loop); returns where the scalar loop goes on.
-__attribute__((target("avx512f,avx512vl"))) int quantise_avx512(const float* src, int end, std::int16_t* dst) {
+__attribute__((target("avx512f,avx512vl"))) int quantise_avx512(const float* src, int end,
+                                                                std::int16_t* dst) {
     const __m512d scale = _mm512_set1_pd(kFixedPointScale);
     int x = 0;
     for (; x + 16 <= end; x += 16) {
         const __m512 v = _mm512_loadu_ps(src + x);
-        const __m256i low = _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(v)), scale));
-        const __m256i high = _mm512_cvtpd_epi32(
-            _mm512_mul_pd(_mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1))), scale));
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + x),
-                            _mm512_cvtepi32_epi16(_mm512_inserti64x4(_mm512_castsi256_si512(low), high, 1)));
+        const __m256i low =
+            _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(v)), scale));
+        const __m256i high = _mm512_cvtpd_epi32(_mm512_mul_pd(
+            _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1))),
+            scale));
+        _mm256_storeu_si256(
+            reinterpret_cast<__m256i*>(dst + x),
+            _mm512_cvtepi32_epi16(_mm512_inserti64x4(_mm512_castsi256_si512(low), high, 1)));
     }
     return x;
 }
 
 // Whether all of `v` is finite, and its minimum and maximum (of the finite values), 16 at a
 // time with AVX-512.
-__attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<float>& v, float& lo, float& hi) {
+__attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<float>& v, float& lo,
+                                                            float& hi) {
     const std::size_t n = v.size();
     __m512 mn = _mm512_set1_ps(INFINITY), mx = _mm512_set1_ps(-INFINITY);
     __mmask16 finite = 0xffff;
@@ -79,18 +83,19 @@ __attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<fl
 void quantise_padded(const GreyImage& image, int pad, bool avx512, std::vector<std::int16_t>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
-    tbb::parallel_for(tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
-            std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * stride + pad;
-            for (int x = avx512 ? quantise_avx512(src, w, dst) : 0; x < w; ++x) {
-                const double units = static_cast<double>(src[x]) * kFixedPointScale;
-                dst[x] = static_cast<std::int16_t>(std::lrint(units));  // ties to even
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
+                std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * stride + pad;
+                for (int x = avx512 ? quantise_avx512(src, w, dst) : 0; x < w; ++x) {
+                    const double units = static_cast<double>(src[x]) * kFixedPointScale;
+                    dst[x] = static_cast<std::int16_t>(std::lrint(units));  // ties to even
+                }
+                std::fill(dst - pad, dst, dst[0]);
+                std::fill(dst + w, dst + w + pad, dst[w - 1]);
             }
-            std::fill(dst - pad, dst, dst[0]);
-            std::fill(dst + w, dst + w + pad, dst[w - 1]);
-        }
-    });
+        });
 }
 
 // The window sum at every pixel (rows clipped to the image, columns clamped): column sums
@@ -99,33 +104,36 @@ void window_sums(const std::vector<std::int16_t>& padded, int width, int height,
                  int radius, std::vector<std::int32_t>& out) {
     const int stride = width + 2 * pad;
     out.resize(static_cast<std::size_t>(width) * height);
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
-        std::vector<std::int32_t> columns(static_cast<std::size_t>(stride), 0);
-        int top = 0, bottom = -1;  // the rows summed in `columns`
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, height - 1);
-            if (y0 > bottom || y1 < top) {  // the first row of the block: start afresh
-                std::fill(columns.begin(), columns.end(), 0);
-                top = y0;
-                bottom = y0 - 1;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
+            std::vector<std::int32_t> columns(static_cast<std::size_t>(stride), 0);
+            int top = 0, bottom = -1;  // the rows summed in `columns`
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, height - 1);
+                if (y0 > bottom || y1 < top) {  // the first row of the block: start afresh
+                    std::fill(columns.begin(), columns.end(), 0);
+                    top = y0;
+                    bottom = y0 - 1;
+                }
+                for (; bottom < y1; ++bottom) {
+                    const std::int16_t* row =
+                        padded.data() + static_cast<std::size_t>(bottom + 1) * stride;
+                    for (int x = 0; x < stride; ++x) columns[x] += row[x];
+                }
+                for (; top < y0; ++top) {
+                    const std::int16_t* row =
+                        padded.data() + static_cast<std::size_t>(top) * stride;
+                    for (int x = 0; x < stride; ++x) columns[x] -= row[x];
+                }
+                std::int32_t sum = 0;
+                for (int i = -radius; i <= radius; ++i) sum += columns[pad + i];
+                std::int32_t* dst = out.data() + static_cast<std::size_t>(y) * width;
+                for (int x = 0; x < width; ++x) {
+                    dst[x] = sum;
+                    sum += columns[pad + x + radius + 1] - columns[pad + x - radius];
+                }
             }
-            for (; bottom < y1; ++bottom) {
-                const std::int16_t* row = padded.data() + static_cast<std::size_t>(bottom + 1) * stride;
-                for (int x = 0; x < stride; ++x) columns[x] += row[x];
-            }
-            for (; top < y0; ++top) {
-                const std::int16_t* row = padded.data() + static_cast<std::size_t>(top) * stride;
-                for (int x = 0; x < stride; ++x) columns[x] -= row[x];
-            }
-            std::int32_t sum = 0;
-            for (int i = -radius; i <= radius; ++i) sum += columns[pad + i];
-            std::int32_t* dst = out.data() + static_cast<std::size_t>(y) * width;
-            for (int x = 0; x < width; ++x) {
-                dst[x] = sum;
-                sum += columns[pad + x + radius + 1] - columns[pad + x - radius];
-            }
-        }
-    });
+        });
 }
 
 // (sum_l - sum_r) / n rounded to the nearest integer (ties to even, as cvtsd2si in the
@@ -171,7 +179,8 @@ inline bool setup_pixel(const FixedRow& r, int x, float d, PixelSetup& p) {
     p.left = top + (x - r.radius);
     p.right = top + (x - r.radius - (p.k - 1));
     for (int s = 0; s < 3; ++s) {
-        p.offset[s] = r.zero_mean ? offset_units(r.sum_l[x], r.sum_r[x - (p.k - 1 + s)], r.inverse_n) : 0;
+        p.offset[s] =
+            r.zero_mean ? offset_units(r.sum_l[x], r.sum_r[x - (p.k - 1 + s)], r.inverse_n) : 0;
     }
     return true;
 }
@@ -214,7 +223,8 @@ __attribute__((target("avx2"))) inline void pixel_costs_avx2(const FixedRow& r, 
     const int last = window - kLanes * (r.chunks - 1);
     const __m256i index = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m256i one = _mm256_set1_epi16(1);
-    const __m256i partial = _mm256_and_si256(_mm256_cmpgt_epi16(_mm256_set1_epi16(static_cast<short>(last)), index), one);
+    const __m256i partial = _mm256_and_si256(
+        _mm256_cmpgt_epi16(_mm256_set1_epi16(static_cast<short>(last)), index), one);
     __m256i offset[3], sum[3];
     for (int s = 0; s < 3; ++s) {
         offset[s] = _mm256_set1_epi16(p.offset[s]);
@@ -225,7 +235,8 @@ __attribute__((target("avx2"))) inline void pixel_costs_avx2(const FixedRow& r, 
         // Up to `flush` rows summed in int16 lanes (no overflow, see FixedRow), then
         // widened and masked by pmaddwd.
         for (int j0 = 0; j0 < r.rows; j0 += r.flush) {
-            __m256i part[3] = {_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256()};
+            __m256i part[3] = {_mm256_setzero_si256(), _mm256_setzero_si256(),
+                               _mm256_setzero_si256()};
             const int j1 = std::min(j0 + r.flush, r.rows);
             for (int j = j0; j < j1; ++j) {
                 const std::int16_t* l = r.left + p.left + j * r.stride + c * kLanes;
@@ -233,11 +244,13 @@ __attribute__((target("avx2"))) inline void pixel_costs_avx2(const FixedRow& r, 
                 const __m256i lv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l));
                 for (int s = 0; s < 3; ++s) {
                     const __m256i rv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q - s));
-                    const __m256i e = _mm256_abs_epi16(_mm256_sub_epi16(_mm256_sub_epi16(lv, rv), offset[s]));
+                    const __m256i e =
+                        _mm256_abs_epi16(_mm256_sub_epi16(_mm256_sub_epi16(lv, rv), offset[s]));
                     part[s] = _mm256_add_epi16(part[s], e);
                 }
             }
-            for (int s = 0; s < 3; ++s) sum[s] = _mm256_add_epi32(sum[s], _mm256_madd_epi16(part[s], mask));
+            for (int s = 0; s < 3; ++s)
+                sum[s] = _mm256_add_epi32(sum[s], _mm256_madd_epi16(part[s], mask));
         }
     }
     for (int s = 0; s < 3; ++s) cost[s] = lane_sum_avx2(sum[s]);
@@ -277,8 +290,10 @@ DS_AVX512 inline __m512i right_at(const std::int16_t* p, __m512i index) {
 // Adds the uint16 lane sums into the int32 ones and clears them.
 DS_AVX512 inline void widen(__m512i part[3], __m512i sum[3][2]) {
     for (int s = 0; s < 3; ++s) {
-        sum[s][0] = _mm512_add_epi32(sum[s][0], _mm512_cvtepu16_epi32(_mm512_castsi512_si256(part[s])));
-        sum[s][1] = _mm512_add_epi32(sum[s][1], _mm512_cvtepu16_epi32(_mm512_extracti64x4_epi64(part[s], 1)));
+        sum[s][0] =
+            _mm512_add_epi32(sum[s][0], _mm512_cvtepu16_epi32(_mm512_castsi512_si256(part[s])));
+        sum[s][1] = _mm512_add_epi32(sum[s][1],
+                                     _mm512_cvtepu16_epi32(_mm512_extracti64x4_epi64(part[s], 1)));
         part[s] = _mm512_setzero_si512();
     }
 }
@@ -293,7 +308,9 @@ struct BlockSetup {
 
 // Lanes 0-7 and 8-15 of `v` as doubles.
 DS_AVX512 inline __m512d low_pd(__m512i v) { return _mm512_cvtepi32_pd(_mm512_castsi512_si256(v)); }
-DS_AVX512 inline __m512d high_pd(__m512i v) { return _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(v, 1)); }
+DS_AVX512 inline __m512d high_pd(__m512i v) {
+    return _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(v, 1));
+}
 DS_AVX512 inline __m512i from_halves(__m256i low, __m256i high) {
     return _mm512_inserti64x4(_mm512_castsi256_si512(low), high, 1);
 }
@@ -311,7 +328,8 @@ DS_AVX512 inline __m512d eight_pd(const std::int32_t* v, int q) {
 
 // setup_pixel for the pixels x0 .. x0 + n - 1 of a block, 16 lanes at a time: its operations,
 // in double where it uses double, so the same values.
-DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* disparity, BlockSetup& b) {
+DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* disparity,
+                           BlockSetup& b) {
     b.valid = 0;
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m512d half = _mm512_set1_pd(0.5), inverse_n = _mm512_set1_pd(r.inverse_n);
@@ -321,8 +339,9 @@ DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* dispar
         const __m512 d = _mm512_maskz_loadu_ps(inside, disparity + first);
         const __mmask16 finite =
             _mm512_mask_cmp_ps_mask(inside, _mm512_abs_ps(d), _mm512_set1_ps(INFINITY), _CMP_LT_OQ);
-        const __m512i k = from_halves(shift_of(_mm512_castps512_ps256(d), half),
-                                      shift_of(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(d), 1)), half));
+        const __m512i k = from_halves(
+            shift_of(_mm512_castps512_ps256(d), half),
+            shift_of(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(d), 1)), half));
         const __m512i x = _mm512_add_epi32(_mm512_set1_epi32(first), iota);
         const __m512i one = _mm512_set1_epi32(1);
         const __mmask16 valid = _mm512_mask_cmp_epi32_mask(
@@ -334,11 +353,15 @@ DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* dispar
             __m256i offset = _mm256_setzero_si256();
             if (r.zero_mean) {
                 const __m512i sum_l = _mm512_maskz_loadu_epi32(valid, r.sum_l + first);
-                const __m512i at = _mm512_sub_epi32(x, _mm512_add_epi32(k, _mm512_set1_epi32(s - 1)));
-                const __m512i sum_r = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), valid, at, r.sum_r, 4);
+                const __m512i at =
+                    _mm512_sub_epi32(x, _mm512_add_epi32(k, _mm512_set1_epi32(s - 1)));
+                const __m512i sum_r =
+                    _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), valid, at, r.sum_r, 4);
                 // lrint((sum_l - sum_r) / n) (offset_units): the current rounding, to nearest.
-                const __m256i low = _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_sub_pd(low_pd(sum_l), low_pd(sum_r)), inverse_n));
-                const __m256i high = _mm512_cvtpd_epi32(_mm512_mul_pd(_mm512_sub_pd(high_pd(sum_l), high_pd(sum_r)), inverse_n));
+                const __m256i low = _mm512_cvtpd_epi32(
+                    _mm512_mul_pd(_mm512_sub_pd(low_pd(sum_l), low_pd(sum_r)), inverse_n));
+                const __m256i high = _mm512_cvtpd_epi32(
+                    _mm512_mul_pd(_mm512_sub_pd(high_pd(sum_l), high_pd(sum_r)), inverse_n));
                 offset = _mm512_cvtepi32_epi16(from_halves(low, high));
             }
             _mm256_store_si256(reinterpret_cast<__m256i*>(b.offset[s] + 16 * h), offset);
@@ -348,8 +371,8 @@ DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* dispar
 
 // fitted() for the pixels `lanes` of a block from their int32 costs, 8 lanes at a time in
 // double (subpixel_offset's operations in its order: the same bits).
-DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b, std::uint32_t lanes,
-                         Subpixel fit, float* disparity) {
+DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b,
+                         std::uint32_t lanes, Subpixel fit, float* disparity) {
     for (int q = 0; q < kBlock / 8; ++q) {
         const __m512d delta = subpixel_offset_avx512(eight_pd(cost[0], q), eight_pd(cost[1], q),
                                                      eight_pd(cost[2], q), fit);
@@ -425,7 +448,8 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
                 const __m512i lv = _mm512_loadu_si512(lrow + c);
                 const __m512i rv[3] = {here, behind1, behind2};
                 for (int s = 0; s < 3; ++s) {
-                    const __m512i e = _mm512_abs_epi16(_mm512_sub_epi16(_mm512_sub_epi16(lv, rv[s]), o[s]));
+                    const __m512i e =
+                        _mm512_abs_epi16(_mm512_sub_epi16(_mm512_sub_epi16(lv, rv[s]), o[s]));
                     part[s] = _mm512_add_epi16(part[s], e);
                 }
                 behind2 = behind1;
@@ -488,10 +512,12 @@ FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right
     quantise_padded(right, plan.pad, level == SimdLevel::kAvx512, scratch.right);
     if (zero_mean) {
         window_sums(scratch.left, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_left);
-        window_sums(scratch.right, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_right);
+        window_sums(scratch.right, plan.width, plan.height, plan.pad, plan.radius,
+                    scratch.sum_right);
     }
     // Every |l - r - offset| <= 2 * span units (|offset| <= span, the mean difference).
-    const int span = static_cast<int>(std::ceil((range.maximum - range.minimum) * kFixedPointScale)) + 1;
+    const int span =
+        static_cast<int>(std::ceil((range.maximum - range.minimum) * kFixedPointScale)) + 1;
     plan.flush = std::max(1, 32767 / std::max(1, 2 * span));
     plan.flush_lanes = std::max(1, 65535 / std::max(1, 2 * span));
     // The AVX-512 loop's int32 lane sums hold window^2 terms of up to 2 span (always, for
@@ -522,9 +548,12 @@ void refine_fixed_point_row(const FixedPointPlan& plan, int y, float* disparity)
                        plan.zero_mean,
                        plan.fit};
     switch (plan.level) {
-        case SimdLevel::kScalar: return refine_row_scalar(row, disparity);
-        case SimdLevel::kAvx2: return refine_row_avx2(row, disparity);
-        case SimdLevel::kAvx512: return refine_row_avx512(row, disparity);
+        case SimdLevel::kScalar:
+            return refine_row_scalar(row, disparity);
+        case SimdLevel::kAvx2:
+            return refine_row_avx2(row, disparity);
+        case SimdLevel::kAvx512:
+            return refine_row_avx512(row, disparity);
     }
 }
 

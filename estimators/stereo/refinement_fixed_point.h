@@ -33,7 +33,7 @@ inline constexpr float kFixedPointLimit = 2000.0f;
 
 /// The fixed-point path's buffers, kept between calls.
 struct FixedPointScratch {
-    std::vector<std::int16_t> left, right;       // quantised, columns padded
+    std::vector<std::int16_t> left, right;          // quantised, columns padded
     std::vector<std::int32_t> sum_left, sum_right;  // window sums per pixel
 };
 

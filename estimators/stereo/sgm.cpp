@@ -43,7 +43,11 @@ inline std::int16_t path_step(const std::int16_t* __restrict prev, std::int16_t 
 class Sweep {
   public:
     Sweep(const CostVolume16& cost, const GreyImage& left, const SgmParams& params, int step)
-        : m_cost(cost), m_left(left), m_params(params), m_step(step), m_nd(cost.disparities),
+        : m_cost(cost),
+          m_left(left),
+          m_params(params),
+          m_step(step),
+          m_nd(cost.disparities),
           m_stride(cost.disparities + 2) {}
 
     // The 4 directions whose predecessors lie on the previous row (in sweep order) or to the
@@ -83,14 +87,13 @@ class Sweep {
                     const int px = x - m_step * (1 - k);
                     const bool has = iy > 0 && px >= 0 && px < w;
                     const std::size_t slot = static_cast<std::size_t>(k) * (w + 2);
-                    const std::int16_t* pp =
-                        prev_rows.data() + k * row_size + static_cast<std::size_t>(px + 1) * m_stride;
+                    const std::int16_t* pp = prev_rows.data() + k * row_size +
+                                             static_cast<std::size_t>(px + 1) * m_stride;
                     const std::int16_t pm = has ? prev_min[slot + px + 1] : 0;
                     std::int16_t* out =
                         cur_rows.data() + k * row_size + static_cast<std::size_t>(x + 1) * m_stride;
-                    cur_min[slot + x + 1] =
-                        path_step(has ? pp : zero.data(), pm, c, out, s, m_nd, p1,
-                                  penalty(x, y, px, y - m_step, has));
+                    cur_min[slot + x + 1] = path_step(has ? pp : zero.data(), pm, c, out, s, m_nd,
+                                                      p1, penalty(x, y, px, y - m_step, has));
                 }
             }
             std::swap(prev_rows, cur_rows);
@@ -129,8 +132,7 @@ CostVolume16 sgm_aggregate(const CostVolume16& cost, const GreyImage& left,
                            const SgmParams& params) {
     const std::uint16_t max_cost =
         cost.data.empty() ? 0 : *std::max_element(cost.data.begin(), cost.data.end());
-    DS_CHECK(params.p1 >= 0 && params.p1 <= params.p2 &&
-                 max_cost + params.p2 <= kMaxSgmCostPlusP2,
+    DS_CHECK(params.p1 >= 0 && params.p1 <= params.p2 && max_cost + params.p2 <= kMaxSgmCostPlusP2,
              "P1 {} P2 {} max cost {}", params.p1, params.p2, max_cost);
     CostVolume16 forward(cost.width, cost.height, cost.disparities);
     CostVolume16 backward(cost.width, cost.height, cost.disparities);

@@ -19,8 +19,8 @@ namespace depthsim::estimators::stereo {
 
 /// SGM penalties; costs and penalties in the cost volume's integer units.
 struct SgmParams {
-    int p1 = 8;                  ///< penalty for a disparity change of 1 between neighbours
-    int p2 = 96;                 ///< penalty for larger changes (>= p1)
+    int p1 = 8;   ///< penalty for a disparity change of 1 between neighbours
+    int p2 = 96;  ///< penalty for larger changes (>= p1)
     /// When > 0, P2 adapts to the intensity step along the path (Hirschmueller's
     /// P2 = P2' / |I(p) - I(p-r)|, kept finite): P2 (p) = max(P1, P2 G / (G + |dI|)), with
     /// G in grey levels; 0 keeps P2 constant.

@@ -11,7 +11,6 @@
 #include "estimators/stereo/sgm_kernel.h"
 
 #include "estimators/stereo/simd_min.h"
-
 #include "sim/error.h"
 
 #include <immintrin.h>
@@ -60,8 +59,7 @@ inline PixelRefs pixel_refs(const PathRow& r, int ix, std::int16_t horiz_min) {
         const std::size_t base = k * per_direction;
         p.prev[k + 1] = r.prev + (base + slot) * r.stride + kSgmLead;
         p.prev_min[k + 1] = r.prev_min[base + slot];
-        p.jump[k + 1] = static_cast<std::int16_t>(
-            p.prev_min[k + 1] + r.p2[k + 1][p.x]);
+        p.jump[k + 1] = static_cast<std::int16_t>(p.prev_min[k + 1] + r.p2[k + 1][p.x]);
         p.out[k + 1] = r.cur + (base + p.x + 1) * r.stride + kSgmLead;
     }
     return p;
@@ -98,7 +96,6 @@ void path_row_scalar(const PathRow& r) {
         horiz_min = store_mins<kPaths>(r, p, best);
     }
 }
-
 
 // The neighbours of vector v in a path vector: lo[i] = lane i - 1 (lane 15 of `before` for
 // i = 0), hi[i] = lane i + 1 (lane 0 of `after` for i = 15), built in registers.
@@ -161,7 +158,8 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
             }
         }
         std::int16_t mins[4];
-        for (int k = 0; k < kPaths; ++k) mins[k] = static_cast<std::int16_t>(hmin_epu16_avx2(best[k]));
+        for (int k = 0; k < kPaths; ++k)
+            mins[k] = static_cast<std::int16_t>(hmin_epu16_avx2(best[k]));
         horiz_min = store_mins<kPaths>(r, p, mins);
     }
     if (r.stream) _mm_sfence();
@@ -175,7 +173,8 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
 
 // The 4 horizontal minima of b[0 .. 3] at once: the 128-bit quarters of all four gathered
 // pairwise (quarter k of the result is b[k]'s), then each quarter's 8 lanes folded.
-__attribute__((target("avx512bw"))) inline void hmin4_avx512(const __m512i b[4], std::int16_t out[4]) {
+__attribute__((target("avx512bw"))) inline void hmin4_avx512(const __m512i b[4],
+                                                             std::int16_t out[4]) {
     const __m512i m01 = _mm512_min_epu16(_mm512_shuffle_i64x2(b[0], b[1], 0x44),
                                          _mm512_shuffle_i64x2(b[0], b[1], 0xEE));
     const __m512i m23 = _mm512_min_epu16(_mm512_shuffle_i64x2(b[2], b[3], 0x44),
@@ -210,9 +209,8 @@ __attribute__((target("avx512bw"))) inline RowConstants row_constants_avx512(std
 // Pixel number ix of row r (in sweep order): its kPaths path vectors, the sum, and the
 // minima; `horiz_min` is the path along the row's minimum, of the previous pixel on entry.
 template <int kPaths>
-__attribute__((target("avx512bw"), always_inline)) inline void pixel_avx512(const PathRow& r, int ix,
-                                                                          std::int16_t& horiz_min,
-                                                                          const RowConstants& k0) {
+__attribute__((target("avx512bw"), always_inline)) inline void pixel_avx512(
+    const PathRow& r, int ix, std::int16_t& horiz_min, const RowConstants& k0) {
     const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
     __m512i pm[4], jump[4], best[4];
     for (int k = 0; k < kPaths; ++k) {
@@ -226,7 +224,8 @@ __attribute__((target("avx512bw"), always_inline)) inline void pixel_avx512(cons
     __m512i before = k0.sentinel, mid = _mm512_load_si512(hp);
     for (int d = 0; d < r.lanes; d += 32) {
         const __m512i c = _mm512_load_si512(p.cost + d);
-        __m512i total = p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
+        __m512i total =
+            p.sum_in != nullptr ? _mm512_load_si512(p.sum_in + d) : _mm512_setzero_si512();
         const __m512i after = d + 32 < r.lanes ? _mm512_load_si512(hp + d + 32) : k0.sentinel;
         for (int k = 0; k < kPaths; ++k) {
             const std::int16_t* q = p.prev[k] + d;
@@ -306,9 +305,12 @@ AlongRowsKernel along_rows_kernel(SimdLevel level) {
     DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
              "SIMD level {} not supported by this CPU", static_cast<int>(level));
     switch (level) {
-        case SimdLevel::kScalar: return along_rows<SimdLevel::kScalar>;
-        case SimdLevel::kAvx2: return along_rows<SimdLevel::kAvx2>;
-        case SimdLevel::kAvx512: return along_rows<SimdLevel::kAvx512>;
+        case SimdLevel::kScalar:
+            return along_rows<SimdLevel::kScalar>;
+        case SimdLevel::kAvx2:
+            return along_rows<SimdLevel::kAvx2>;
+        case SimdLevel::kAvx512:
+            return along_rows<SimdLevel::kAvx512>;
     }
     return along_rows<SimdLevel::kScalar>;
 }
@@ -319,9 +321,12 @@ PathRowKernel path_row_kernel(SimdLevel level, int paths) {
     DS_CHECK(paths == 1 || paths == 4, "paths {}", paths);
     const bool four = paths == 4;
     switch (level) {
-        case SimdLevel::kScalar: return four ? path_row_scalar<4> : path_row_scalar<1>;
-        case SimdLevel::kAvx2: return four ? path_row_avx2<4> : path_row_avx2<1>;
-        case SimdLevel::kAvx512: return four ? path_row_avx512<4> : path_row_avx512<1>;
+        case SimdLevel::kScalar:
+            return four ? path_row_scalar<4> : path_row_scalar<1>;
+        case SimdLevel::kAvx2:
+            return four ? path_row_avx2<4> : path_row_avx2<1>;
+        case SimdLevel::kAvx512:
+            return four ? path_row_avx512<4> : path_row_avx512<1>;
     }
     return path_row_scalar<4>;
 }

@@ -31,8 +31,9 @@ void SweepBuffers::prepare(int w, int lanes) {
         rows[b].assign(slots * stride + kSgmLead, kSgmPadCost);
         for (int k = 0; k < 3; ++k) {
             for (const std::size_t slot : {std::size_t{0}, static_cast<std::size_t>(w + 1)}) {
-                std::int16_t* lane0 =
-                    rows[b].data() + (k * static_cast<std::size_t>(w + 2) + slot) * stride + kSgmLead;
+                std::int16_t* lane0 = rows[b].data() +
+                                      (k * static_cast<std::size_t>(w + 2) + slot) * stride +
+                                      kSgmLead;
                 std::fill(lane0, lane0 + lanes, std::int16_t{0});
             }
         }
@@ -70,8 +71,8 @@ void check_sgm_problem(const SgmProblem& problem, const GreyImage& left, const S
              left.width, left.height);
 }
 
-CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
-                              const GreyImage& left, const SgmParams& params, SimdLevel level,
+CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost, const GreyImage& left,
+                              const SgmParams& params, SimdLevel level,
                               const SgmStripeLayout& stripes) {
     const int nd = cost.disparities;
     const std::uint16_t max_cost =
@@ -83,7 +84,8 @@ CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
     const SumRowFn collect = [&](int y, const std::uint16_t* row, std::size_t stride) {
         for (int x = 0; x < cost.width; ++x) std::copy_n(row + x * stride, nd, out.at(x, y));
     };
-    schedule({cost.width, cost.height, nd, max_cost, stripes}, rows, left, params, collect, nullptr, level);
+    schedule({cost.width, cost.height, nd, max_cost, stripes}, rows, left, params, collect, nullptr,
+             level);
     return out;
 }
 
@@ -108,19 +110,22 @@ namespace {
 // double: the operations of Penalty::compute in the same order (|a - b| in float, then
 // p2 g / (g + step), rounded to nearest even, at least P1), so the same bits; maxpd returns
 // its second operand (P1) for a NaN step, as std::max(P1, NaN) does.
-__attribute__((target("avx512f,avx512vl"))) void penalty_row_avx512(const float* a, const float* b, int begin,
-                                                          int end, const SgmParams& params,
-                                                          std::int16_t* out) {
+__attribute__((target("avx512f,avx512vl"))) void penalty_row_avx512(const float* a, const float* b,
+                                                                    int begin, int end,
+                                                                    const SgmParams& params,
+                                                                    std::int16_t* out) {
     const __m512d p2g = _mm512_set1_pd(params.p2 * params.p2_gradient);
     const __m512d g = _mm512_set1_pd(params.p2_gradient);
     const __m512d p1 = _mm512_set1_pd(params.p1);
     int x = begin;
     for (; x + 8 <= end; x += 8) {
-        const __m256 step = _mm256_andnot_ps(_mm256_set1_ps(-0.0f),
-                                             _mm256_sub_ps(_mm256_loadu_ps(a + x), _mm256_loadu_ps(b + x)));
+        const __m256 step = _mm256_andnot_ps(
+            _mm256_set1_ps(-0.0f), _mm256_sub_ps(_mm256_loadu_ps(a + x), _mm256_loadu_ps(b + x)));
         const __m512d q = _mm512_div_pd(p2g, _mm512_add_pd(g, _mm512_cvtps_pd(step)));
-        const __m512d r = _mm512_max_pd(_mm512_roundscale_pd(q, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC), p1);
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), _mm256_cvtepi32_epi16(_mm512_cvtpd_epi32(r)));
+        const __m512d r = _mm512_max_pd(
+            _mm512_roundscale_pd(q, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC), p1);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x),
+                         _mm256_cvtepi32_epi16(_mm512_cvtpd_epi32(r)));
     }
     const Penalty penalty(params);
     for (; x < end; ++x) out[x] = penalty(a[x], b[x]);
@@ -145,22 +150,24 @@ void PenaltyPlanes::compute(const SgmParams& params, const GreyImage& image) {
     const std::size_t n = static_cast<std::size_t>(width + 2) * (height + 2);
     for (auto* plane : {&left, &up, &up_left, &up_right}) plane->assign(n, penalty.constant());
     if (!penalty.adaptive()) return;
-    static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            auto* l = const_cast<std::int16_t*>(at(left, 0, y));
-            auto* u = const_cast<std::int16_t*>(at(up, 0, y));
-            auto* ul = const_cast<std::int16_t*>(at(up_left, 0, y));
-            auto* ur = const_cast<std::int16_t*>(at(up_right, 0, y));
-            const float* row = image.pixels.data() + static_cast<std::size_t>(y) * width;
-            penalty_row(penalty, params, avx512, row, row - 1, 1, width, l);
-            if (y == 0) continue;
-            const float* above = row - width;
-            penalty_row(penalty, params, avx512, row, above, 0, width, u);
-            penalty_row(penalty, params, avx512, row, above - 1, 1, width, ul);
-            penalty_row(penalty, params, avx512, row, above + 1, 0, width - 1, ur);
-        }
-    });
+    static const bool avx512 =
+        __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                auto* l = const_cast<std::int16_t*>(at(left, 0, y));
+                auto* u = const_cast<std::int16_t*>(at(up, 0, y));
+                auto* ul = const_cast<std::int16_t*>(at(up_left, 0, y));
+                auto* ur = const_cast<std::int16_t*>(at(up_right, 0, y));
+                const float* row = image.pixels.data() + static_cast<std::size_t>(y) * width;
+                penalty_row(penalty, params, avx512, row, row - 1, 1, width, l);
+                if (y == 0) continue;
+                const float* above = row - width;
+                penalty_row(penalty, params, avx512, row, above, 0, width, u);
+                penalty_row(penalty, params, avx512, row, above - 1, 1, width, ul);
+                penalty_row(penalty, params, avx512, row, above + 1, 0, width - 1, ur);
+            }
+        });
 }
 
 void PenaltyPlanes::rows_for(int step, int y, const std::int16_t* p2[4]) const {

@@ -106,8 +106,8 @@ using SgmSchedule = void (*)(const SgmProblem&, const CostRowFn&, const GreyImag
                              const SgmParams&, const SumRowFn&, SgmScratch*, SimdLevel);
 
 /// `schedule` on a stored cost volume, collected into the S volume (for tests).
-CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost,
-                              const GreyImage& left, const SgmParams& params, SimdLevel level,
+CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost, const GreyImage& left,
+                              const SgmParams& params, SimdLevel level,
                               const SgmStripeLayout& stripes = {});
 
 /// Row y's costs into `cost` (x * lanes), the padding lanes set to kSgmPadCost.

@@ -65,16 +65,21 @@ void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& sta
     const int w = c.problem.width, y0 = stripe.warmup, n = stripe.end - stripe.warmup;
     const int pairs = (n + 1) / 2;
     // Stage 1 runs on pairs of rows (2 q, 2 q + 1): their right-to-left paths together.
-    std::vector<Claim> costed(static_cast<std::size_t>(pairs)), selected(static_cast<std::size_t>(n));
+    std::vector<Claim> costed(static_cast<std::size_t>(pairs)),
+        selected(static_cast<std::size_t>(n));
     // Local row i lives in slot i % kRowsInFlight from its costs until on_row has seen it.
-    auto slot = [&](int i) -> PassSlot& { return slots[static_cast<std::size_t>(i % kRowsInFlight)]; };
+    auto slot = [&](int i) -> PassSlot& {
+        return slots[static_cast<std::size_t>(i % kRowsInFlight)];
+    };
     // A warm-up row (above the stripe's own rows) only carries the paths from above on: its
     // S is not wanted, so neither is its right-to-left path.
     auto warmup = [&](int i) { return y0 + i < stripe.begin; };
     // Whether pair q's slots are free: rows 2 q - kRowsInFlight and the next selected.
     auto slots_free = [&](int q) {
         for (int i = 2 * q; i < std::min(2 * q + 2, n); ++i) {
-            if (i >= kRowsInFlight && selected[i - kRowsInFlight].load(std::memory_order_acquire) != 2) return false;
+            if (i >= kRowsInFlight &&
+                selected[i - kRowsInFlight].load(std::memory_order_acquire) != 2)
+                return false;
         }
         return true;
     };
@@ -125,11 +130,15 @@ void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& sta
     // free, so neither thread idles while the other has two steps queued.
     auto help = [&](int i) {
         for (int r = i - 1; r >= std::max(0, i - kRowsInFlight + 1); --r) {
-            if (selected[r].load(std::memory_order_relaxed) == 0 && run_once(selected[r], [&] { select_row(r); })) return true;
+            if (selected[r].load(std::memory_order_relaxed) == 0 &&
+                run_once(selected[r], [&] { select_row(r); }))
+                return true;
         }
         for (int q = (i + 1) / 2; 2 * q < std::min(n, i + kRowsInFlight); ++q) {
             if (!slots_free(q)) break;
-            if (costed[q].load(std::memory_order_relaxed) == 0 && run_once(costed[q], [&] { cost_pair(q); })) return true;
+            if (costed[q].load(std::memory_order_relaxed) == 0 &&
+                run_once(costed[q], [&] { cost_pair(q); }))
+                return true;
         }
         return false;
     };
@@ -169,7 +178,8 @@ void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& sta
         prev = 1 - prev;
         helpers.run([&, i] { finish_row(i); });
     }
-    for (int i = std::max(0, n - kRowsInFlight); i < n; ++i) ensure(selected[i], [&] { select_row(i); });
+    for (int i = std::max(0, n - kRowsInFlight); i < n; ++i)
+        ensure(selected[i], [&] { select_row(i); });
     helpers.wait();
 }
 
@@ -177,9 +187,10 @@ void run_stripe(const PassContext& c, const SgmStripe& stripe, SweepBuffers& sta
 
 std::vector<SgmStripe> sgm_stripes(int height, const SgmStripeLayout& layout) {
     const int warmup = std::max(0, layout.warmup_rows);
-    const int count = layout.stripe_rows <= 0 ? 1
-                                               : std::max(1, static_cast<int>(std::lround(
-                                                                 static_cast<double>(height) / layout.stripe_rows)));
+    const int count = layout.stripe_rows <= 0
+                          ? 1
+                          : std::max(1, static_cast<int>(std::lround(static_cast<double>(height) /
+                                                                     layout.stripe_rows)));
     // A warm-up row costs about half an own row (no right-to-left path, no selection), so
     // stripe 0, which has none, owns that much more: equal work per stripe.
     const double share = (height + 0.5 * warmup * (count - 1)) / count;
@@ -187,17 +198,18 @@ std::vector<SgmStripe> sgm_stripes(int height, const SgmStripeLayout& layout) {
     std::vector<SgmStripe> stripes;
     int begin = 0;
     for (int k = 0; k < count; ++k) {
-        const int end = k + 1 == count ? height
-                                       : static_cast<int>(std::lround(share + k * (share - 0.5 * warmup)));
+        const int end = k + 1 == count
+                            ? height
+                            : static_cast<int>(std::lround(share + k * (share - 0.5 * warmup)));
         stripes.push_back({k == 0 ? 0 : std::max(0, begin - warmup), begin, end});
         begin = end;
     }
     return stripes;
 }
 
-void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
-                          const GreyImage& left, const SgmParams& params, const SumRowFn& on_row,
-                          SgmScratch* scratch, SimdLevel level) {
+void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
+                          const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
+                          SimdLevel level) {
     check_sgm_problem(problem, left, params);
     const int w = problem.width;
     const int lanes = sgm_lanes(problem.disparities);
@@ -226,12 +238,14 @@ void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs,
     }
     // The stripes are fixed by the image's height, not by the thread count: the same bits on
     // any number of threads.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, stripes.size(), 1),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t k = r.begin(); k != r.end(); ++k) {
-            run_stripe(context, stripes[k], buffers.stripes[k].state, buffers.stripes[k].slots);
-        }
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, stripes.size(), 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                run_stripe(context, stripes[k], buffers.stripes[k].state, buffers.stripes[k].slots);
+            }
+        },
+        tbb::simple_partitioner());
 }
 
 CostVolume16 sgm_aggregate_single_pass(const CostVolume16& cost, const GreyImage& left,

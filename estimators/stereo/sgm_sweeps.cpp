@@ -17,11 +17,16 @@ namespace {
 
 class LineSweep {
   public:
-    LineSweep(const SgmProblem& problem, const CostRowFn& costs, const SgmParams& params,
-              int step, PathRowKernel kernel, SgmScratch::Buffers& meeting, SweepBuffers& buffers)
-        : m_problem(problem), m_costs(costs),
-          m_p1(static_cast<std::int16_t>(params.p1)), m_step(step), m_kernel(kernel),
-          m_meeting(meeting), m_buffers(buffers), m_lanes(static_cast<int>(meeting.lanes)),
+    LineSweep(const SgmProblem& problem, const CostRowFn& costs, const SgmParams& params, int step,
+              PathRowKernel kernel, SgmScratch::Buffers& meeting, SweepBuffers& buffers)
+        : m_problem(problem),
+          m_costs(costs),
+          m_p1(static_cast<std::int16_t>(params.p1)),
+          m_step(step),
+          m_kernel(kernel),
+          m_meeting(meeting),
+          m_buffers(buffers),
+          m_lanes(static_cast<int>(meeting.lanes)),
           m_stride(static_cast<std::size_t>(m_lanes) + kSgmLead) {}
 
     void run(const SumRowFn& on_row) {
@@ -33,7 +38,8 @@ class LineSweep {
             load_cost_row(m_costs, m_problem, m_lanes, y, b.cost.data());
             const bool second = m_meeting.arrivals[y].fetch_add(1, std::memory_order_acq_rel) == 1;
             if (second) {
-                wait_until([&] { return m_meeting.finished[y].load(std::memory_order_acquire) != 0; });
+                wait_until(
+                    [&] { return m_meeting.finished[y].load(std::memory_order_acquire) != 0; });
             }
             PathRow row;
             row.width = w;

@@ -19,7 +19,8 @@ __attribute__((target("avx2"))) inline std::uint16_t hmin_epu16_avx2(__m256i v) 
 }
 
 __attribute__((target("avx512bw"))) inline std::uint16_t hmin_epu16_avx512(__m512i v) {
-    return hmin_epu16_avx2(_mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1)));
+    return hmin_epu16_avx2(
+        _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1)));
 }
 #pragma GCC diagnostic pop
 

@@ -12,14 +12,17 @@ namespace depthsim::estimators::stereo {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__attribute__((target("avx512f"))) inline __m512d subpixel_offset_avx512(__m512d cm, __m512d c0, __m512d cp,
-                                                                        Subpixel mode) {
+__attribute__((target("avx512f"))) inline __m512d subpixel_offset_avx512(__m512d cm, __m512d c0,
+                                                                         __m512d cp,
+                                                                         Subpixel mode) {
     const __m512d two = _mm512_set1_pd(2.0);
     __m512d den = _mm512_setzero_pd();
-    if (mode == Subpixel::kParabola) den = _mm512_add_pd(_mm512_sub_pd(cm, _mm512_mul_pd(two, c0)), cp);
+    if (mode == Subpixel::kParabola)
+        den = _mm512_add_pd(_mm512_sub_pd(cm, _mm512_mul_pd(two, c0)), cp);
     if (mode == Subpixel::kEquiangular) den = _mm512_sub_pd(_mm512_max_pd(cm, cp), c0);
     const __mmask8 positive = _mm512_cmp_pd_mask(den, _mm512_setzero_pd(), _CMP_GT_OQ);
-    const __m512d delta = _mm512_maskz_div_pd(positive, _mm512_sub_pd(cm, cp), _mm512_mul_pd(two, den));
+    const __m512d delta =
+        _mm512_maskz_div_pd(positive, _mm512_sub_pd(cm, cp), _mm512_mul_pd(two, den));
     return _mm512_min_pd(_mm512_max_pd(delta, _mm512_set1_pd(-0.5)), _mm512_set1_pd(0.5));
 }
 #pragma GCC diagnostic pop

@@ -26,8 +26,8 @@ sim::Frame as_frame(const StereoResult& result) {
     std::span<float> d = frame.add_float("disparity", "px",
                                          "left-view disparity, x_right = x_left - d; +inf unknown");
     std::copy(result.disparity.begin(), result.disparity.end(), d.begin());
-    std::span<float> c = frame.add_float("confidence", "",
-                                         "peak ratio 1 - best cost / second-best cost; 0 invalid");
+    std::span<float> c =
+        frame.add_float("confidence", "", "peak ratio 1 - best cost / second-best cost; 0 invalid");
     std::copy(result.confidence.begin(), result.confidence.end(), c.begin());
     std::span<std::uint32_t> v =
         frame.add_uint("valid", "", "1 where the disparity passed every check (filled: 0)");
@@ -66,9 +66,11 @@ void write_disparity_files(const StereoResult& result, nlohmann::json metadata,
     if (exr) {
         metadata["channels"] = sim::channel_list_json(frame);
     } else {
-        metadata["channels"] = nlohmann::json::array(
-            {{{"name", "disparity"}, {"type", "float32"}, {"unit", "px"},
-              {"description", "PFM, rows bottom to top, +inf unknown"}}});
+        metadata["channels"] =
+            nlohmann::json::array({{{"name", "disparity"},
+                                    {"type", "float32"},
+                                    {"unit", "px"},
+                                    {"description", "PFM, rows bottom to top, +inf unknown"}}});
     }
     std::vector<std::unique_ptr<sim::AtomicFile>> files;
     for (const fs::path& p : paths) files.push_back(std::make_unique<sim::AtomicFile>(p));

@@ -20,7 +20,8 @@ namespace {
 
 bool is_exr(const fs::path& path) {
     std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     return ext == ".exr";
 }
 
@@ -65,7 +66,8 @@ std::optional<std::vector<float>> float_channel(const sim::Frame& frame, const s
     const sim::Channel* c = frame.find(name);
     if (c == nullptr) return std::nullopt;
     if (c->type() != sim::ChannelType::kFloat32) {
-        throw sim::ConfigError(file, "", fmt::format("channel {}: must be float32, got uint32", name));
+        throw sim::ConfigError(file, "",
+                               fmt::format("channel {}: must be float32, got uint32", name));
     }
     const auto v = frame.floats(name);
     return std::vector<float>(v.begin(), v.end());
@@ -82,27 +84,32 @@ StereoView read_exr_view(const fs::path& path, const std::string& channel) {
     const sim::Channel* c = frame.find(view.channel);
     if (c == nullptr) {
         std::string names;
-        for (const sim::Channel& ch : frame.channels()) names += (names.empty() ? "" : ", ") + ch.name;
+        for (const sim::Channel& ch : frame.channels())
+            names += (names.empty() ? "" : ", ") + ch.name;
         throw sim::ConfigError(view.path, "",
                                fmt::format("has no channel \"{}\" (channels: {}; choose one with "
-                                           "--channel)", view.channel, names));
+                                           "--channel)",
+                                           view.channel, names));
     }
     view.image.width = frame.width();
     view.image.height = frame.height();
     view.image.pixels.resize(frame.pixel_count());
     if (c->type() == sim::ChannelType::kUint32) {
-        const nlohmann::json* max = view.metadata.is_object() && view.metadata.contains("adc_max_dn")
-                                        ? &view.metadata["adc_max_dn"]
-                                        : nullptr;
+        const nlohmann::json* max =
+            view.metadata.is_object() && view.metadata.contains("adc_max_dn")
+                ? &view.metadata["adc_max_dn"]
+                : nullptr;
         if (max == nullptr || !max->is_number() || !(max->get<double>() > 0.0)) {
-            throw sim::ConfigError(meta_name, "/adc_max_dn",
-                                   fmt::format("must be a number > 0 to normalise the uint32 "
-                                               "channel {}, got {}", view.channel,
-                                               max == nullptr ? "nothing" : max->dump()));
+            throw sim::ConfigError(
+                meta_name, "/adc_max_dn",
+                fmt::format("must be a number > 0 to normalise the uint32 "
+                            "channel {}, got {}",
+                            view.channel, max == nullptr ? "nothing" : max->dump()));
         }
         const double scale = 255.0 / max->get<double>();
         const auto dn = frame.uints(view.channel);
-        for (std::size_t i = 0; i < dn.size(); ++i) view.image.pixels[i] = static_cast<float>(dn[i] * scale);
+        for (std::size_t i = 0; i < dn.size(); ++i)
+            view.image.pixels[i] = static_cast<float>(dn[i] * scale);
     } else {
         const auto v = frame.floats(view.channel);
         std::copy(v.begin(), v.end(), view.image.pixels.begin());
@@ -122,8 +129,8 @@ StereoView read_stereo_view(const fs::path& path, const std::string& channel) {
     }
     if (is_exr(path)) return read_exr_view(path, channel);
     if (!channel.empty()) {
-        throw sim::UsageError(fmt::format("--channel {}: applies to EXR frames only, {} is an image",
-                                          channel, path.string()));
+        throw sim::UsageError(fmt::format(
+            "--channel {}: applies to EXR frames only, {} is an image", channel, path.string()));
     }
     return read_image_view(path);
 }

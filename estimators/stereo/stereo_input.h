@@ -35,7 +35,7 @@ struct StereoView {
     std::string channel;  ///< the EXR channel used ("" for images)
     /// True when the values are not yet on the grey scale (float data): see scale_to_grey().
     bool needs_scale = false;
-    nlohmann::json metadata;  ///< the EXR sidecar (null for images)
+    nlohmann::json metadata;                            ///< the EXR sidecar (null for images)
     std::optional<std::vector<float>> truth_disparity;  ///< EXR `disparity`, px
     std::optional<std::vector<float>> truth_nonocc;     ///< EXR `mask.nonocc`, 0/1
 };

@@ -7,15 +7,15 @@
 // | window          | bm, asw | bm 9, asw 21            | odd, 1 .. 101 px                     |
 // | census W x H    | census  | 9 x 7                   | odd, W H - 1 <= 64                   |
 // | truncation      | ad, bt  | 40 grey levels          | > 0                                  |
-// | P1, P2          | sgm     | census 8, 96 (5 paths: 16, 160); ad/bt 4, 48 | 0 <= P1 <= P2, C_max + P2 <= 8191 |
-// | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2)                |
-// | paths           | sgm     | 8                       | 8 (two sweeps) or 5 (one pass)       |
-// | subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      |
-// | refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   |
-// | refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) |
-// | uniqueness      | all     | 0 (off)                 | [0, 1)                               |
-// | lr_mode         | all     | forward (fill: diagonal)| forward, diagonal                    |
-// | lr_tolerance    | all     | 1 px                    | >= 0                                 |
+// | P1, P2          | sgm     | census 8, 96 (5 paths: 16, 160); ad/bt 4, 48 | 0 <= P1 <= P2, C_max
+// + P2 <= 8191 | | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2) | |
+// paths           | sgm     | 8                       | 8 (two sweeps) or 5 (one pass)       | |
+// subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      | |
+// refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   | |
+// refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) | |
+// uniqueness      | all     | 0 (off)                 | [0, 1)                               | |
+// lr_mode         | all     | forward (fill: diagonal)| forward, diagonal                    | |
+// lr_tolerance    | all     | 1 px                    | >= 0                                 |
 
 #include "estimators/stereo/stereo_matcher.h"
 
@@ -30,10 +30,9 @@
 #include "sim/error.h"
 
 #include <fmt/format.h>
-#include <tbb/parallel_invoke.h>
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -61,9 +60,12 @@ bool allowed(StereoMethod method, MatchingCost cost) {
 
 MatchingCost default_cost(StereoMethod method) {
     switch (method) {
-        case StereoMethod::kBm: return MatchingCost::kSad;
-        case StereoMethod::kAsw: return MatchingCost::kBt;
-        case StereoMethod::kSgm: return MatchingCost::kCensus;
+        case StereoMethod::kBm:
+            return MatchingCost::kSad;
+        case StereoMethod::kAsw:
+            return MatchingCost::kBt;
+        case StereoMethod::kSgm:
+            return MatchingCost::kCensus;
     }
     return MatchingCost::kCensus;
 }
@@ -73,11 +75,14 @@ CostVolume pixel_cost(const GreyImage& left, const GreyImage& right, const Stere
     const int nd = o.max_disparity;
     switch (*o.cost) {
         case MatchingCost::kAd:
-        case MatchingCost::kSad: return absolute_difference(left, right, nd, o.truncation);
-        case MatchingCost::kBt: return birchfield_tomasi(left, right, nd, o.truncation);
+        case MatchingCost::kSad:
+            return absolute_difference(left, right, nd, o.truncation);
+        case MatchingCost::kBt:
+            return birchfield_tomasi(left, right, nd, o.truncation);
         case MatchingCost::kCensus:
             return to_float(census_cost(left, right, nd, o.census_width, o.census_height));
-        case MatchingCost::kNcc: return ncc_cost(left, right, nd, *o.window);
+        case MatchingCost::kNcc:
+            return ncc_cost(left, right, nd, *o.window);
     }
     return {};
 }
@@ -113,7 +118,7 @@ struct StereoBuffers {
     std::vector<float> padded_l, padded_r;        // census scratch
     LrInputs lr;
     std::vector<int> right_forward;
-    std::vector<int> rejected;                    // per row, by the left-right check
+    std::vector<int> rejected;  // per row, by the left-right check
     RefinementScratch refinement;
     RefinementPlan plan;
     SgmScratch sgm;
@@ -172,7 +177,8 @@ void finish_row(int y, StereoResult& result, StereoBuffers& b, const StereoOptio
     }
     if (refine_on_images_enabled(o)) b.plan.refine_row(y, d);
     if (forward_check(o)) {
-        b.rejected[y] = forward_left_right_check_row(d, b.right_forward.data() + i0, w, o.lr_tolerance_px);
+        b.rejected[y] =
+            forward_left_right_check_row(d, b.right_forward.data() + i0, w, o.lr_tolerance_px);
     } else if (diagonal_check(o)) {
         b.rejected[y] = left_right_check_row(d, b.lr.right_view.data() + i0, w, o.lr_tolerance_px);
     }
@@ -203,11 +209,14 @@ void select_rows(const T* row, std::size_t stride, int y, const StereoOptions& o
     const int w = result.width, nd = o.max_disparity;
     const std::size_t i0 = static_cast<std::size_t>(y) * w;
     const bool fit = *o.subpixel != Subpixel::kNone && *o.refine_window == 0;
-    const WinnerRow winners = forward_check(o) ? WinnerRow{lr.winner.data() + i0, lr.winner_cost.data() + i0}
-                                               : WinnerRow{};
-    select_row(row, stride, w, nd, SelectionOptions{fit ? *o.subpixel : Subpixel::kNone, o.uniqueness},
+    const WinnerRow winners = forward_check(o)
+                                  ? WinnerRow{lr.winner.data() + i0, lr.winner_cost.data() + i0}
+                                  : WinnerRow{};
+    select_row(row, stride, w, nd,
+               SelectionOptions{fit ? *o.subpixel : Subpixel::kNone, o.uniqueness},
                result.disparity.data() + i0, result.confidence.data() + i0, winners);
-    if (diagonal_check(o)) right_view_row(row, stride, w, nd, *o.subpixel, lr.right_view.data() + i0);
+    if (diagonal_check(o))
+        right_view_row(row, stride, w, nd, *o.subpixel, lr.right_view.data() + i0);
 }
 
 template <typename T>
@@ -219,11 +228,11 @@ void finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& rig
     const std::size_t stride = static_cast<std::size_t>(volume.disparities);
     tbb::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            select_rows(volume.at(0, y), stride, y, o, result, b.lr);
-            finish_row(y, result, b, o);
-        }
-    });
+                          for (int y = rows.begin(); y != rows.end(); ++y) {
+                              select_rows(volume.at(0, y), stride, y, o, result, b.lr);
+                              finish_row(y, result, b, o);
+                          }
+                      });
     finish_map(result, b, left, o);
 }
 
@@ -239,7 +248,9 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     if (census) {
         tbb::parallel_invoke(
             [&] { census_transform(left, o.census_width, o.census_height, b.codes_l, b.padded_l); },
-            [&] { census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r); },
+            [&] {
+                census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r);
+            },
             [&] { prepare_finish(b, left, right, o); });
         max_cost = o.census_width * o.census_height - 1;
     } else {
@@ -273,20 +284,22 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
 
 void run_pipeline(const GreyImage& left, const GreyImage& right, const StereoOptions& o,
                   StereoBuffers& b, StereoResult& result) {
-    DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}",
-             left.width, left.height, right.width, right.height);
+    DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}", left.width,
+             left.height, right.width, right.height);
     DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
                  o.refine_cost && o.lr_mode && (o.method != StereoMethod::kSgm || o.paths),
              "options not resolved");
     switch (o.method) {
-        case StereoMethod::kBm: return finish(bm_volume(left, right, o), left, right, o, b, result);
+        case StereoMethod::kBm:
+            return finish(bm_volume(left, right, o), left, right, o, b, result);
         case StereoMethod::kAsw: {
             const CostVolume raw = pixel_cost(left, right, o);
             return finish(asw_aggregate(raw, left, right,
                                         AswParams{*o.window, o.asw_gamma_c, *o.asw_gamma_p}),
                           left, right, o, b, result);
         }
-        case StereoMethod::kSgm: return match_sgm(left, right, o, b, result);
+        case StereoMethod::kSgm:
+            return match_sgm(left, right, o, b, result);
     }
 }
 
@@ -306,8 +319,8 @@ StereoOptions resolve(const StereoOptions& options) {
         throw sim::UsageError("--window: does not apply to method sgm (its cost is per pixel)");
     }
     if (o.method != StereoMethod::kSgm && o.paths) {
-        throw sim::UsageError(fmt::format("--paths: applies to method sgm only, not {}",
-                                          to_string(o.method)));
+        throw sim::UsageError(
+            fmt::format("--paths: applies to method sgm only, not {}", to_string(o.method)));
     }
     if (o.method == StereoMethod::kSgm && !o.paths) o.paths = 8;
     if (o.paths && *o.paths != 8 && *o.paths != 5) {
@@ -331,23 +344,23 @@ StereoOptions resolve(const StereoOptions& options) {
     const bool five = o.paths && *o.paths == 5;
     if (!o.p1) o.p1 = census ? (five ? 16 : 8) : 4;
     if (!o.p2) o.p2 = std::max(*o.p1, census ? (five ? 160 : 96) : 48);
-    const int max_cost = census ? o.census_width * o.census_height - 1
-                                : static_cast<int>(std::ceil(o.truncation));
+    const int max_cost =
+        census ? o.census_width * o.census_height - 1 : static_cast<int>(std::ceil(o.truncation));
     if (*o.p1 < 0 || *o.p2 < *o.p1 || max_cost + *o.p2 > kMaxSgmCostPlusP2) {
         throw sim::UsageError(fmt::format(
             "--p1/--p2: must satisfy 0 <= P1 <= P2 <= {} (largest cost {}), got P1 {} P2 {}",
             kMaxSgmCostPlusP2 - max_cost, max_cost, *o.p1, *o.p2));
     }
     if (!(o.truncation > 0.0f) || o.truncation > 4096.0f) {
-        throw sim::UsageError(fmt::format("--truncation: must be in (0, 4096] grey levels, got {}",
-                                          o.truncation));
+        throw sim::UsageError(
+            fmt::format("--truncation: must be in (0, 4096] grey levels, got {}", o.truncation));
     }
     if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? kSgmRefineWindow : 0;
     if (!o.lr_mode) o.lr_mode = o.fill ? LrMode::kDiagonal : LrMode::kForward;
     if (*o.refine_window < 0 || *o.refine_window > 101 ||
         (*o.refine_window > 0 && *o.refine_window % 2 == 0)) {
-        throw sim::UsageError(fmt::format("--refine-window: must be 0 or odd in [1, 101], got {}",
-                                          *o.refine_window));
+        throw sim::UsageError(
+            fmt::format("--refine-window: must be 0 or odd in [1, 101], got {}", *o.refine_window));
     }
     if (!o.refine_cost) o.refine_cost = kDefaultRefineCost;
     if (!o.subpixel) {
@@ -362,16 +375,17 @@ StereoOptions resolve(const StereoOptions& options) {
         throw sim::UsageError(fmt::format("--uniqueness: must be in [0, 1), got {}", o.uniqueness));
     }
     if (!(o.lr_tolerance_px >= 0.0)) {
-        throw sim::UsageError(fmt::format("--lr-tolerance: must be >= 0 px, got {}", o.lr_tolerance_px));
+        throw sim::UsageError(
+            fmt::format("--lr-tolerance: must be >= 0 px, got {}", o.lr_tolerance_px));
     }
     if (!(o.p2_gradient >= 0.0)) {
-        throw sim::UsageError(fmt::format("--p2-gradient: must be >= 0 grey levels, got {}", o.p2_gradient));
+        throw sim::UsageError(
+            fmt::format("--p2-gradient: must be >= 0 grey levels, got {}", o.p2_gradient));
     }
     return o;
 }
 
-StereoResult match_stereo(const GreyImage& left, const GreyImage& right,
-                          const StereoOptions& o) {
+StereoResult match_stereo(const GreyImage& left, const GreyImage& right, const StereoOptions& o) {
     StereoBuffers buffers;
     StereoResult result;
     run_pipeline(left, right, o, buffers, result);
@@ -390,33 +404,42 @@ const StereoResult& StereoMatcher::match(const GreyImage& left, const GreyImage&
 
 std::string to_string(StereoMethod method) {
     switch (method) {
-        case StereoMethod::kBm: return "bm";
-        case StereoMethod::kAsw: return "asw";
-        case StereoMethod::kSgm: return "sgm";
+        case StereoMethod::kBm:
+            return "bm";
+        case StereoMethod::kAsw:
+            return "asw";
+        case StereoMethod::kSgm:
+            return "sgm";
     }
     return "?";
 }
 
 std::string to_string(MatchingCost cost) {
     switch (cost) {
-        case MatchingCost::kAd: return "ad";
-        case MatchingCost::kBt: return "bt";
-        case MatchingCost::kSad: return "sad";
-        case MatchingCost::kNcc: return "ncc";
-        case MatchingCost::kCensus: return "census";
+        case MatchingCost::kAd:
+            return "ad";
+        case MatchingCost::kBt:
+            return "bt";
+        case MatchingCost::kSad:
+            return "sad";
+        case MatchingCost::kNcc:
+            return "ncc";
+        case MatchingCost::kCensus:
+            return "census";
     }
     return "?";
 }
 
-std::string to_string(LrMode mode) {
-    return mode == LrMode::kForward ? "forward" : "diagonal";
-}
+std::string to_string(LrMode mode) { return mode == LrMode::kForward ? "forward" : "diagonal"; }
 
 std::string to_string(Subpixel subpixel) {
     switch (subpixel) {
-        case Subpixel::kNone: return "none";
-        case Subpixel::kParabola: return "parabola";
-        case Subpixel::kEquiangular: return "equiangular";
+        case Subpixel::kNone:
+            return "none";
+        case Subpixel::kParabola:
+            return "parabola";
+        case Subpixel::kEquiangular:
+            return "equiangular";
     }
     return "?";
 }
@@ -434,8 +457,10 @@ nlohmann::json to_json(const StereoOptions& o) {
                         {"lr_tolerance_px", o.lr_tolerance_px},
                         {"fill", o.fill}};
     const bool census = o.cost && *o.cost == MatchingCost::kCensus;
-    if (census) j["census_window"] = {o.census_width, o.census_height};
-    else j["truncation_grey"] = o.truncation;
+    if (census)
+        j["census_window"] = {o.census_width, o.census_height};
+    else
+        j["truncation_grey"] = o.truncation;
     if (o.method != StereoMethod::kSgm && o.window) j["window_px"] = *o.window;
     if (o.method == StereoMethod::kBm && o.cost && *o.cost != MatchingCost::kNcc) {
         j["aggregation"] = o.aggregation == Aggregation::kBox ? "box" : "gaussian";

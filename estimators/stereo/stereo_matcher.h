@@ -50,19 +50,19 @@ struct StereoOptions {
     /// bm: the matching window (default 9); asw: the support window (default 21); sgm: not
     /// used (refused).
     std::optional<int> window;
-    int census_width = 9;   ///< census window (odd; width * height - 1 <= 64)
+    int census_width = 9;  ///< census window (odd; width * height - 1 <= 64)
     int census_height = 7;
     Aggregation aggregation = Aggregation::kBox;  ///< bm only
     double gaussian_sigma_px = 0.0;               ///< bm gaussian; 0: window / 4
     float truncation = 40.0f;                     ///< AD/BT truncation, grey levels
-    std::optional<int> p1;  ///< sgm; default 8 (census; 16 with 5 paths), 4 (ad/bt)
-    std::optional<int> p2;  ///< sgm; default 96 (census; 160 with 5 paths), 48 (ad/bt)
-    double p2_gradient = 10.0;                    ///< sgm; see SgmParams (0: constant P2)
+    std::optional<int> p1;      ///< sgm; default 8 (census; 16 with 5 paths), 4 (ad/bt)
+    std::optional<int> p2;      ///< sgm; default 96 (census; 160 with 5 paths), 48 (ad/bt)
+    double p2_gradient = 10.0;  ///< sgm; see SgmParams (0: constant P2)
     /// sgm: 8 paths in two sweeps (sgm_sweeps.h, default) or 5 in one pass from the top
     /// (sgm_single_pass.h); other methods: not used (refused).
     std::optional<int> paths;
-    double asw_gamma_c = 10.0;                    ///< asw; grey levels
-    std::optional<double> asw_gamma_p;            ///< asw; default window / 2
+    double asw_gamma_c = 10.0;          ///< asw; grey levels
+    std::optional<double> asw_gamma_p;  ///< asw; default window / 2
     /// The sub-pixel fit; default equiangular for the L1-like costs (sad, ad, bt, census; on
     /// the images: sad, zsad), parabola for the L2-like ones (ncc; on the images: ssd, zncc)
     /// (see disparity_selection.h and subpixel_refinement.h).
@@ -97,8 +97,8 @@ struct StereoResult {
     std::vector<float> confidence;
     /// 1 where the disparity passed every check (filled pixels are 0).
     std::vector<std::uint8_t> valid;
-    int lr_rejected = 0;    ///< pixels removed by the left-right check
-    int filled = 0;         ///< pixels filled
+    int lr_rejected = 0;  ///< pixels removed by the left-right check
+    int filled = 0;       ///< pixels filled
 };
 
 /// Runs the pipeline on a rectified pair of the same size (checked: InternalError), with

@@ -13,10 +13,9 @@
 
 #include "sim/error.h"
 
+#include <immintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-
-#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -34,15 +33,16 @@ constexpr int kLanes = 16;
 void pad_columns(const GreyImage& image, int pad, std::vector<float>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
-    tbb::parallel_for(tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
-            float* dst = out.data() + static_cast<std::size_t>(y) * stride;
-            std::fill(dst, dst + pad, src[0]);
-            std::copy(src, src + w, dst + pad);
-            std::fill(dst + pad + w, dst + stride, src[w - 1]);
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
+                float* dst = out.data() + static_cast<std::size_t>(y) * stride;
+                std::fill(dst, dst + pad, src[0]);
+                std::copy(src, src + w, dst + pad);
+                std::fill(dst + pad + w, dst + stride, src[w - 1]);
+            }
+        });
 }
 
 // The window mean at every pixel (rows clipped to the image, columns clamped), from the
@@ -52,26 +52,27 @@ void window_means(const std::vector<float>& padded, int width, int height, int p
                   std::vector<float>& out) {
     const int stride = width + 2 * pad;
     out.resize(static_cast<std::size_t>(width) * height);
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
-        std::vector<double> columns(static_cast<std::size_t>(stride));
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, height - 1);
-            std::fill(columns.begin(), columns.end(), 0.0);
-            for (int j = y0; j <= y1; ++j) {
-                const float* row = padded.data() + static_cast<std::size_t>(j) * stride;
-                for (int x = 0; x < stride; ++x) columns[x] += row[x];
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
+            std::vector<double> columns(static_cast<std::size_t>(stride));
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                const int y0 = std::max(y - radius, 0), y1 = std::min(y + radius, height - 1);
+                std::fill(columns.begin(), columns.end(), 0.0);
+                for (int j = y0; j <= y1; ++j) {
+                    const float* row = padded.data() + static_cast<std::size_t>(j) * stride;
+                    for (int x = 0; x < stride; ++x) columns[x] += row[x];
+                }
+                const double n = (y1 - y0 + 1) * (2.0 * radius + 1);
+                // columns[pad + x + i] is column clamp(x + i) for |i| <= radius <= pad.
+                double sum = 0.0;
+                for (int i = -radius; i <= radius; ++i) sum += columns[pad + i];
+                float* mean = out.data() + static_cast<std::size_t>(y) * width;
+                for (int x = 0; x < width; ++x) {
+                    mean[x] = static_cast<float>(sum / n);
+                    sum += columns[pad + x + radius + 1] - columns[pad + x - radius];
+                }
             }
-            const double n = (y1 - y0 + 1) * (2.0 * radius + 1);
-            // columns[pad + x + i] is column clamp(x + i) for |i| <= radius <= pad.
-            double sum = 0.0;
-            for (int i = -radius; i <= radius; ++i) sum += columns[pad + i];
-            float* mean = out.data() + static_cast<std::size_t>(y) * width;
-            for (int x = 0; x < width; ++x) {
-                mean[x] = static_cast<float>(sum / n);
-                sum += columns[pad + x + radius + 1] - columns[pad + x - radius];
-            }
-        }
-    });
+        });
 }
 
 // One pixel's window sums at the three shifts, reduced over the lanes: sum[s] (|l - r|, |l -
@@ -185,7 +186,8 @@ __attribute__((target("avx2"))) PixelSums sums_avx2(const PixelWindow& win) {
             for (int h = 0; h < 2; ++h) {
                 const __m256 lv = _mm256_loadu_ps(l + 8 * h);
                 for (int s = 0; s < 3; ++s) {
-                    const __m256 rv = _mm256_loadu_ps(win.right + j * win.stride + c * kLanes - s + 8 * h);
+                    const __m256 rv =
+                        _mm256_loadu_ps(win.right + j * win.stride + c * kLanes - s + 8 * h);
                     __m256 v;
                     if constexpr (kCost == RefinementCost::kSad) {
                         v = _mm256_andnot_ps(sign, _mm256_sub_ps(lv, rv));
@@ -195,15 +197,18 @@ __attribute__((target("avx2"))) PixelSums sums_avx2(const PixelWindow& win) {
                         const __m256 e = _mm256_sub_ps(lv, rv);
                         v = _mm256_mul_ps(e, e);
                     } else {
-                        const __m256 lz = _mm256_sub_ps(lv, mean_l), rz = _mm256_sub_ps(rv, mean_r[s]);
+                        const __m256 lz = _mm256_sub_ps(lv, mean_l),
+                                     rz = _mm256_sub_ps(rv, mean_r[s]);
                         v = _mm256_mul_ps(lz, rz);
-                        sum_rr[s][h] = _mm256_add_ps(sum_rr[s][h], _mm256_and_ps(mask[h], _mm256_mul_ps(rz, rz)));
+                        sum_rr[s][h] = _mm256_add_ps(sum_rr[s][h],
+                                                     _mm256_and_ps(mask[h], _mm256_mul_ps(rz, rz)));
                     }
                     sum[s][h] = _mm256_add_ps(sum[s][h], _mm256_and_ps(mask[h], v));
                 }
                 if constexpr (kCost == RefinementCost::kZncc) {
                     const __m256 lz = _mm256_sub_ps(lv, mean_l);
-                    sum_ll[h] = _mm256_add_ps(sum_ll[h], _mm256_and_ps(mask[h], _mm256_mul_ps(lz, lz)));
+                    sum_ll[h] =
+                        _mm256_add_ps(sum_ll[h], _mm256_and_ps(mask[h], _mm256_mul_ps(lz, lz)));
                 }
             }
         }
@@ -292,9 +297,12 @@ using SumsFn = PixelSums (*)(const PixelWindow&);
 template <RefinementCost kCost>
 SumsFn<kCost> sums_of(SimdLevel level) {
     switch (level) {
-        case SimdLevel::kAvx512: return sums_avx512<kCost>;
-        case SimdLevel::kAvx2: return sums_avx2<kCost>;
-        case SimdLevel::kScalar: break;
+        case SimdLevel::kAvx512:
+            return sums_avx512<kCost>;
+        case SimdLevel::kAvx2:
+            return sums_avx2<kCost>;
+        case SimdLevel::kScalar:
+            break;
     }
     return sums_scalar<kCost>;
 }
@@ -307,8 +315,8 @@ struct RowJob {
     const float* mean_l;  // row y of the left window means
     const float* mean_r;  // row y of the right window means
     int width;
-    int y0, rows;         // the window rows (clipped)
-    int radius, chunks;   // window = 2 radius + 1 columns in `chunks` chunks of 16
+    int y0, rows;        // the window rows (clipped)
+    int radius, chunks;  // window = 2 radius + 1 columns in `chunks` chunks of 16
 };
 
 template <RefinementCost kCost>
@@ -336,7 +344,8 @@ void refine_row(const RowJob& job, float* disparity, Subpixel fit, SumsFn<kCost>
         for (int s = 0; s < 3; ++s) {
             if constexpr (kCost == RefinementCost::kZncc) {
                 const double den = std::sqrt(static_cast<double>(p.sum_ll) * p.sum_rr[s]);
-                cost[s] = den > 0.0 ? 1.0 - p.sum[s] / den : 1.0;  // 0 (same up to gain, offset) .. 2
+                cost[s] =
+                    den > 0.0 ? 1.0 - p.sum[s] / den : 1.0;  // 0 (same up to gain, offset) .. 2
             } else {
                 cost[s] = p.sum[s];
             }
@@ -357,8 +366,9 @@ void RefinementPlan::prepare(const GreyImage& left, const GreyImage& right, int 
                              SimdLevel level) {
     DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
              "SIMD level {} not supported by this CPU", static_cast<int>(level));
-    DS_CHECK(window >= 1 && window % 2 == 1 && left.width == right.width && left.height == right.height,
-             "window {} images {}x{} {}x{}", window, left.width, left.height, right.width, right.height);
+    DS_CHECK(
+        window >= 1 && window % 2 == 1 && left.width == right.width && left.height == right.height,
+        "window {} images {}x{} {}x{}", window, left.width, left.height, right.width, right.height);
     m_scratch = &scratch;
     m_cost = cost;
     m_fit = fit;
@@ -370,8 +380,8 @@ void RefinementPlan::prepare(const GreyImage& left, const GreyImage& right, int 
     m_fixed = (cost == RefinementCost::kSad || cost == RefinementCost::kZsad) &&
               fixed_point_applies(left, right, range, level);
     if (m_fixed) {
-        m_fixed_plan = prepare_fixed_point(left, right, range, window, cost == RefinementCost::kZsad,
-                                           fit, scratch.fixed, level);
+        m_fixed_plan = prepare_fixed_point(
+            left, right, range, window, cost == RefinementCost::kZsad, fit, scratch.fixed, level);
         return;
     }
     m_chunks = (window + kLanes - 1) / kLanes;
@@ -406,10 +416,18 @@ void RefinementPlan::refine_row(int y, float* disparity) const {
                      m_radius,
                      m_chunks};
     switch (m_cost) {
-        case RefinementCost::kSad: refine_rows<RefinementCost::kSad>(job, disparity, m_fit, m_level); break;
-        case RefinementCost::kSsd: refine_rows<RefinementCost::kSsd>(job, disparity, m_fit, m_level); break;
-        case RefinementCost::kZsad: refine_rows<RefinementCost::kZsad>(job, disparity, m_fit, m_level); break;
-        case RefinementCost::kZncc: refine_rows<RefinementCost::kZncc>(job, disparity, m_fit, m_level); break;
+        case RefinementCost::kSad:
+            refine_rows<RefinementCost::kSad>(job, disparity, m_fit, m_level);
+            break;
+        case RefinementCost::kSsd:
+            refine_rows<RefinementCost::kSsd>(job, disparity, m_fit, m_level);
+            break;
+        case RefinementCost::kZsad:
+            refine_rows<RefinementCost::kZsad>(job, disparity, m_fit, m_level);
+            break;
+        case RefinementCost::kZncc:
+            refine_rows<RefinementCost::kZncc>(job, disparity, m_fit, m_level);
+            break;
     }
 }
 
@@ -420,11 +438,12 @@ void refine_on_images(std::vector<float>& disparity, const GreyImage& left, cons
     RefinementPlan plan;
     plan.prepare(left, right, window, cost, fit, scratch != nullptr ? *scratch : local, level);
     const int w = left.width;
-    tbb::parallel_for(tbb::blocked_range<int>(0, left.height, 8), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y != rows.end(); ++y) {
-            plan.refine_row(y, disparity.data() + static_cast<std::size_t>(y) * w);
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, left.height, 8), [&](const tbb::blocked_range<int>& rows) {
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                plan.refine_row(y, disparity.data() + static_cast<std::size_t>(y) * w);
+            }
+        });
 }
 
 std::string to_string(RefinementCost cost) {

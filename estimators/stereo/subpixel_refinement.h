@@ -18,13 +18,13 @@
 // cross-correlation of the zero-mean windows (invariant to gain and offset; L2-like, so
 // use the parabola).
 
-#include <string>
-#include <vector>
-
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
 #include "estimators/stereo/refinement_fixed_point.h"
 #include "estimators/stereo/simd_level.h"
+
+#include <string>
+#include <vector>
 
 namespace depthsim::estimators::stereo {
 

@@ -26,7 +26,8 @@ GrayAxisLayout axis_layout(const sensors::PatternStack& stack, const char* axis,
         }
     }
     if (!layout.inverses.empty() && layout.inverses.size() != layout.bits.size()) {
-        throw sim::Error(fmt::format("pattern stack: gray.{} has inverses for only some bits", axis));
+        throw sim::Error(
+            fmt::format("pattern stack: gray.{} has inverses for only some bits", axis));
     }
     return layout;
 }
@@ -87,8 +88,8 @@ GrayDecoding decode_gray(std::span<const std::span<const float>> planes, int wid
             const auto min_d = static_cast<float>(options.min_bit_difference_dn);
             for (std::size_t k = 0; k < axis->bits.size(); ++k) {
                 const float* p = planes[axis->bits[k]].data() + row;
-                const float* q = axis->inverses.empty() ? nullptr
-                                                        : planes[axis->inverses[k]].data() + row;
+                const float* q =
+                    axis->inverses.empty() ? nullptr : planes[axis->inverses[k]].data() + row;
                 if (q != nullptr && options.bit_sigmas == 0.0) {
                     // The common case, kept branch-free so it vectorises.
                     for (int x = 0; x < width; ++x) {

@@ -57,8 +57,8 @@ struct GrayLayout {
 GrayLayout gray_layout(const sensors::PatternStack& stack);
 
 struct GrayDecodeOptions {
-    double contrast_sigmas = 5.0;      ///< white - black must exceed this many sigma
-    double min_contrast_dn = 0.0;      ///< and this many DN
+    double contrast_sigmas = 5.0;  ///< white - black must exceed this many sigma
+    double min_contrast_dn = 0.0;  ///< and this many DN
     /// |pattern - inverse| must exceed this many sigma. Off (0) by default: a pixel whose
     /// footprint straddles a column boundary decodes to one of the two columns it sees,
     /// which is all its footprint can tell; refusing such pixels costs more coverage than

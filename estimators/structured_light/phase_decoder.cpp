@@ -40,17 +40,17 @@ PhaseLayout phase_layout(const sensors::PatternStack& stack) {
         if (s->axes != sensors::PatternAxes::kColumns) add_axis(stack, *s, "row", layout.rows);
     }
     for (PhaseAxisLayout* a : {&layout.columns, &layout.rows}) {
-        std::sort(a->periods.begin(), a->periods.end(),
-                  [](const PhasePeriod& l, const PhasePeriod& r) { return l.period_px > r.period_px; });
+        std::sort(
+            a->periods.begin(), a->periods.end(),
+            [](const PhasePeriod& l, const PhasePeriod& r) { return l.period_px > r.period_px; });
     }
     return layout;
 }
 
 std::vector<float> decode_phase(std::span<const std::span<const float>> planes, int width,
                                 int height, const PhaseAxisLayout& layout,
-                                std::span<const std::int32_t> gray_index,
-                                const PixelNoise& noise, const PhaseDecodeOptions& options,
-                                std::span<DecodeReason> reason) {
+                                std::span<const std::int32_t> gray_index, const PixelNoise& noise,
+                                const PhaseDecodeOptions& options, std::span<DecodeReason> reason) {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     DS_CHECK(gray_index.size() == n && reason.size() == n, "sizes");
     std::vector<float> out(n, std::numeric_limits<float>::quiet_NaN());
@@ -60,7 +60,8 @@ std::vector<float> decode_phase(std::span<const std::span<const float>> planes, 
     for (std::size_t k = 0; k < layout.periods.size(); ++k) {
         const std::size_t steps = layout.periods[k].steps.size();
         for (std::size_t s = 0; s < steps; ++s) {
-            const double delta = 2.0 * sim::kPi * static_cast<double>(s) / static_cast<double>(steps);
+            const double delta =
+                2.0 * sim::kPi * static_cast<double>(s) / static_cast<double>(steps);
             sines[k].push_back(std::sin(delta));
             cosines[k].push_back(std::cos(delta));
         }
@@ -91,7 +92,8 @@ std::vector<float> decode_phase(std::span<const std::span<const float>> planes, 
             double phase = std::atan2(s, c);
             if (phase < 0.0) phase += 2.0 * sim::kPi;
             const double wrapped = period.period_px * phase / (2.0 * sim::kPi);
-            estimate = wrapped + period.period_px * std::round((estimate - wrapped) / period.period_px);
+            estimate =
+                wrapped + period.period_px * std::round((estimate - wrapped) / period.period_px);
         }
         if (!(std::abs(estimate - gray_index[p]) <= options.max_gray_mismatch_px)) {
             reason[p] = DecodeReason::kPhaseMismatch;

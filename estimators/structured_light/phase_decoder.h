@@ -45,7 +45,7 @@ struct PhaseLayout {
 PhaseLayout phase_layout(const sensors::PatternStack& stack);
 
 struct PhaseDecodeOptions {
-    double modulation_sigmas = 3.0;    ///< fringe amplitude must exceed this many sigma_B
+    double modulation_sigmas = 3.0;     ///< fringe amplitude must exceed this many sigma_B
     double max_gray_mismatch_px = 1.0;  ///< |unwrapped - Gray index| limit, projector px
 };
 
@@ -54,8 +54,7 @@ struct PhaseDecodeOptions {
 /// refused).
 std::vector<float> decode_phase(std::span<const std::span<const float>> planes, int width,
                                 int height, const PhaseAxisLayout& layout,
-                                std::span<const std::int32_t> gray_index,
-                                const PixelNoise& noise, const PhaseDecodeOptions& options,
-                                std::span<DecodeReason> reason);
+                                std::span<const std::int32_t> gray_index, const PixelNoise& noise,
+                                const PhaseDecodeOptions& options, std::span<DecodeReason> reason);
 
 }  // namespace depthsim::estimators::structured_light

@@ -27,18 +27,20 @@ std::vector<float> index_plane(const std::vector<std::int32_t>& index, std::size
 // The coordinate of one axis: phase-refined where available, else the Gray index.
 std::vector<float> axis_coordinate(std::span<const std::span<const float>> planes, int width,
                                    int height, const PhaseAxisLayout& phase,
-                                   const std::vector<std::int32_t>& gray,
-                                   const SlCalibration& cal, const SlEstimatorOptions& options,
-                                   bool primary, std::vector<DecodeReason>& reason) {
+                                   const std::vector<std::int32_t>& gray, const SlCalibration& cal,
+                                   const SlEstimatorOptions& options, bool primary,
+                                   std::vector<DecodeReason>& reason) {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     if (gray.empty()) return std::vector<float>(n, kNaN);
     if (options.use_phase && !phase.periods.empty()) {
         if (primary) {
-            return decode_phase(planes, width, height, phase, gray, cal.noise, options.phase, reason);
+            return decode_phase(planes, width, height, phase, gray, cal.noise, options.phase,
+                                reason);
         }
         // A row whose phase fails is dropped (NaN); the pixel keeps its column.
         std::vector<DecodeReason> row_reason = reason;
-        return decode_phase(planes, width, height, phase, gray, cal.noise, options.phase, row_reason);
+        return decode_phase(planes, width, height, phase, gray, cal.noise, options.phase,
+                            row_reason);
     }
     return index_plane(gray, n);
 }
@@ -62,11 +64,12 @@ sim::Frame estimate_structured_light(std::span<const std::span<const float>> pla
     const int height = cal.camera.height();
     const std::size_t n = static_cast<std::size_t>(width) * height;
     if (planes.size() != cal.patterns.size()) {
-        throw sim::Error(fmt::format("{} captured images for a stack of {} patterns",
-                                     planes.size(), cal.patterns.size()));
+        throw sim::Error(fmt::format("{} captured images for a stack of {} patterns", planes.size(),
+                                     cal.patterns.size()));
     }
     for (const auto& p : planes) {
-        if (p.size() != n) throw sim::Error(fmt::format("a captured image is not {}x{}", width, height));
+        if (p.size() != n)
+            throw sim::Error(fmt::format("a captured image is not {}x{}", width, height));
     }
     const GrayLayout layout = gray_layout(cal.patterns);
     if (layout.columns.bits.empty()) {
@@ -74,14 +77,15 @@ sim::Frame estimate_structured_light(std::span<const std::span<const float>> pla
     }
     GrayDecoding gray = decode_gray(planes, width, height, layout, cal.noise, options.gray);
     const PhaseLayout phase = phase_layout(cal.patterns);
-    const std::vector<float> u = axis_coordinate(planes, width, height, phase.columns,
-                                                 gray.columns.index, cal, options, true, gray.reason);
-    const std::vector<float> v = axis_coordinate(planes, width, height, phase.rows,
-                                                 gray.rows.index, cal, options, false, gray.reason);
+    const std::vector<float> u = axis_coordinate(
+        planes, width, height, phase.columns, gray.columns.index, cal, options, true, gray.reason);
+    const std::vector<float> v = axis_coordinate(planes, width, height, phase.rows, gray.rows.index,
+                                                 cal, options, false, gray.reason);
     const bool ray_ray = options.use_rows && !gray.rows.index.empty();
 
     sim::Frame out(width, height);
-    auto z = out.add_float("Z", "m", "camera z-depth of the triangulated point (NaN: invalid)", kNaN);
+    auto z =
+        out.add_float("Z", "m", "camera z-depth of the triangulated point (NaN: invalid)", kNaN);
     const Triangulator triangulator(cal);
     const std::vector<sim::Vec3d>& rays = cal.camera.pixel_rays();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& r) {
@@ -119,21 +123,22 @@ sim::Frame estimate_structured_light(std::span<const std::span<const float>> pla
     }
     out.add(sim::Channel{"proj.col", "px", "Gray-code projector column index (NaN: refused)",
                          index_plane(gray.columns.index, n)});
-    out.add(sim::Channel{"proj.row", "px", "Gray-code projector row index (NaN: refused)",
-                         gray.rows.index.empty() ? std::vector<float>(n, kNaN)
-                                                 : index_plane(gray.rows.index, n)});
+    out.add(sim::Channel{
+        "proj.row", "px", "Gray-code projector row index (NaN: refused)",
+        gray.rows.index.empty() ? std::vector<float>(n, kNaN) : index_plane(gray.rows.index, n)});
     nlohmann::json& meta = out.metadata();
     meta["sensor_type"] = "structured_light_estimate";
     meta["width"] = width;
     meta["height"] = height;
     meta["estimator"] = {{"method", "gray_code+phase_shift"},
                          {"triangulation", ray_ray ? "ray-ray (ray-sheet where the row is refused)"
-                                           : "ray-sheet (columns)"},
+                                                   : "ray-sheet (columns)"},
                          {"phase_columns", !phase.columns.periods.empty() && options.use_phase},
                          {"phase_rows", !phase.rows.periods.empty() && options.use_phase},
                          {"options", options_json(options)}};
-    meta["statistics"] = {{"valid_pixels", valid_count},
-                          {"valid_fraction", static_cast<double>(valid_count) / static_cast<double>(n)}};
+    meta["statistics"] = {
+        {"valid_pixels", valid_count},
+        {"valid_fraction", static_cast<double>(valid_count) / static_cast<double>(n)}};
     return out;
 }
 

@@ -23,7 +23,8 @@ double quantile(std::vector<double>& values, double q) {
 
 SlScore score_structured_light(const sim::Frame& estimate, const SlTruth& truth) {
     const std::size_t n = estimate.pixel_count();
-    DS_CHECK(truth.proj_u.size() == n && truth.z_m.size() == n && truth.shadow.size() == n, "sizes");
+    DS_CHECK(truth.proj_u.size() == n && truth.z_m.size() == n && truth.shadow.size() == n,
+             "sizes");
     const auto u = estimate.floats("proj.u");
     const auto col = estimate.floats("proj.col");
     const auto z = estimate.floats("Z");
@@ -35,7 +36,8 @@ SlScore score_structured_light(const sim::Frame& estimate, const SlTruth& truth)
     double z_sq = 0.0;
     std::vector<double> rel;
     for (std::size_t p = 0; p < n; ++p) {
-        if (truth.shadow[p] != 0.0f || !std::isfinite(truth.proj_u[p]) || !std::isfinite(truth.z_m[p])) {
+        if (truth.shadow[p] != 0.0f || !std::isfinite(truth.proj_u[p]) ||
+            !std::isfinite(truth.z_m[p])) {
             continue;
         }
         ++s.lit_pixels;

@@ -38,8 +38,8 @@ class Triangulator {
 
   private:
     const SlCalibration& m_cal;
-    sim::Mat3d m_rotation;   // camera_from_projector, linear part
-    sim::Vec3d m_centre;     // projector centre in the camera frame
+    sim::Mat3d m_rotation;  // camera_from_projector, linear part
+    sim::Vec3d m_centre;    // projector centre in the camera frame
     sim::Affine3d m_projector_from_camera;
 };
 

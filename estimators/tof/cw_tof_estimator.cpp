@@ -29,9 +29,8 @@
 
 #include "estimators/tof/cw_tof_estimator.h"
 
-#include "estimators/tof/offset_range.h"
-
 #include "estimators/tof/flying_pixels.h"
+#include "estimators/tof/offset_range.h"
 #include "sim/error.h"
 #include "sim/math.h"
 

@@ -30,8 +30,8 @@ double gate_ratio_model(const PulsedCalibration& cal, std::size_t j, double tau)
     return tau + cal.pulse.centre_s() < 0.5 * (a.start_s + b.end_s()) ? 0.0 : 1.0;
 }
 
-GatedEstimate gated_delay(std::span<const double> q, double background, const PulsedCalibration& cal,
-                          double quantisation_var) {
+GatedEstimate gated_delay(std::span<const double> q, double background,
+                          const PulsedCalibration& cal, double quantisation_var) {
     DS_CHECK(q.size() == cal.gates.size() && q.size() >= 2, "{} gates", q.size());
     GatedEstimate out;
     const auto net = [&](std::size_t k) {
@@ -74,8 +74,9 @@ GatedEstimate gated_delay(std::span<const double> q, double background, const Pu
     const double var_r = (q0 * q0 * v1 + q1 * q1 * v0) / (s2 * s2) + dbg * dbg * vb;
     // d tau / d r from the model, by a central difference over 1e-4 of the pulse.
     const double h = 1e-4 * cal.pulse.width_s();
-    const double slope = (gate_ratio_model(cal, j, out.delay_s + h) -
-                          gate_ratio_model(cal, j, out.delay_s - h)) / (2.0 * h);
+    const double slope =
+        (gate_ratio_model(cal, j, out.delay_s + h) - gate_ratio_model(cal, j, out.delay_s - h)) /
+        (2.0 * h);
     out.sigma_s = slope > 0.0 ? std::sqrt(var_r) / slope : kNaN;
     return out;
 }

@@ -29,10 +29,10 @@
 namespace depthsim::estimators::tof {
 
 struct GatedEstimate {
-    double delay_s = 0.0;  ///< tau, s (NaN if not in a window)
-    double sigma_s = 0.0;  ///< its standard deviation, s
-    double signal_e = 0.0; ///< Q'_j + Q'_{j+1}, e-
-    int pair = -1;         ///< j
+    double delay_s = 0.0;   ///< tau, s (NaN if not in a window)
+    double sigma_s = 0.0;   ///< its standard deviation, s
+    double signal_e = 0.0;  ///< Q'_j + Q'_{j+1}, e-
+    int pair = -1;          ///< j
     bool in_window = false;
 };
 

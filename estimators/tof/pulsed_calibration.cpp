@@ -72,9 +72,9 @@ void read_gated(const sim::Params& tof, PulsedCalibration& cal) {
     const std::optional<double> full_well = tof.optional_number("full_well_e", Range::positive());
     const double read_noise = tof.number("read_noise_e", 0.0, Range::non_negative());
     if (full_well && tof.boolean("saturation", true)) {
-        cal.saturation_dn = std::min(
-            cal.saturation_dn,
-            cal.black_level_dn + cal.gain_dn_per_e * (*full_well - 3.0 * read_noise));
+        cal.saturation_dn =
+            std::min(cal.saturation_dn,
+                     cal.black_level_dn + cal.gain_dn_per_e * (*full_well - 3.0 * read_noise));
     }
 }
 
@@ -91,14 +91,16 @@ void read_direct(const sim::Params& tof, PulsedCalibration& cal) {
 
 PulsedCalibration read_pulsed_calibration(const nlohmann::json& metadata, const std::string& file) {
     if (!metadata.is_object()) {
-        throw sim::ConfigError(file, "", "must be a JSON object (the sidecar of a tof_pulsed frame)");
+        throw sim::ConfigError(file, "",
+                               "must be a JSON object (the sidecar of a tof_pulsed frame)");
     }
     const sim::Params root = sim::Params::root(metadata, file);
     root.choice("sensor_type", {"tof_pulsed"});
     const sim::Params tof = root.object("tof");
     PulsedCalibration cal;
-    cal.mode = tof.choice("mode", {"gated", "direct"}) == "gated" ? PulsedCalibration::Mode::kGated
-                                                                  : PulsedCalibration::Mode::kDirect;
+    cal.mode = tof.choice("mode", {"gated", "direct"}) == "gated"
+                   ? PulsedCalibration::Mode::kGated
+                   : PulsedCalibration::Mode::kDirect;
     cal.pulse = read_pulse(tof);
     if (cal.mode == PulsedCalibration::Mode::kGated) {
         read_gated(tof, cal);

@@ -40,7 +40,7 @@ struct PulsedCalibration {
     double bin_width_s = 0.0;
     double histogram_start_s = 0.0;
     std::int64_t cycles = 0;
-    int dead_bins = 0;        ///< bins dead after a detection (bins: one per cycle)
+    int dead_bins = 0;  ///< bins dead after a detection (bins: one per cycle)
     double jitter_rms_s = 0.0;
     // both
     sim::Vec3d emitter_offset_m = sim::Vec3d::Zero();

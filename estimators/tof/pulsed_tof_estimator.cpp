@@ -12,9 +12,8 @@
 
 #include "estimators/tof/pulsed_tof_estimator.h"
 
-#include "estimators/tof/offset_range.h"
-
 #include "estimators/tof/gated_ratio.h"
+#include "estimators/tof/offset_range.h"
 #include "estimators/tof/pulsed_calibration.h"
 #include "sim/error.h"
 
@@ -42,16 +41,20 @@ void check_options(const PulsedEstimatorOptions& o) {
 }
 
 template <typename T>
-std::span<const T> channel(const sim::Frame& raw, const std::string& name, const std::string& file) {
+std::span<const T> channel(const sim::Frame& raw, const std::string& name,
+                           const std::string& file) {
     const sim::Channel* c = raw.find(name);
     constexpr bool want_uint = std::is_same_v<T, std::uint32_t>;
     if (c == nullptr) {
-        throw sim::ConfigError(file, "", fmt::format("the frame has no channel {} (the sidecar's "
-                                                     "/tof block asks for it)", name));
+        throw sim::ConfigError(file, "",
+                               fmt::format("the frame has no channel {} (the sidecar's "
+                                           "/tof block asks for it)",
+                                           name));
     }
     if ((c->type() == sim::ChannelType::kUint32) != want_uint) {
-        throw sim::ConfigError(file, "", fmt::format("channel {} must be {}", name,
-                                                     want_uint ? "uint32 (DN)" : "float32 (counts)"));
+        throw sim::ConfigError(file, "",
+                               fmt::format("channel {} must be {}", name,
+                                           want_uint ? "uint32 (DN)" : "float32 (counts)"));
     }
     return std::get<std::vector<T>>(c->data);
 }
@@ -70,8 +73,9 @@ Output add_channels(sim::Frame& out, bool gated) {
     o.background = out.add_float("background", gated ? "e-" : "counts",
                                  gated ? "background exposure" : "background per bin");
     o.valid = out.add_uint("valid", "", "1 where range was measured");
-    o.reason = out.add_uint("invalid_reason", "", "bits: 1 low signal, 2 saturated, "
-                                                  "4 out of window, 8 no ray");
+    o.reason = out.add_uint("invalid_reason", "",
+                            "bits: 1 low signal, 2 saturated, "
+                            "4 out of window, 8 no ray");
     return o;
 }
 
@@ -92,7 +96,8 @@ void finish_pixel(const PulsedCalibration& cal, const PulsedEstimatorOptions& op
             o.range[i] = static_cast<float>(r);
             o.sigma[i] = static_cast<float>(sigma);
             o.confidence[i] = static_cast<float>(
-                sigma > 0.0 ? std::erf(options.confidence_tolerance_m / (std::sqrt(2.0) * sigma)) : 1.0);
+                sigma > 0.0 ? std::erf(options.confidence_tolerance_m / (std::sqrt(2.0) * sigma))
+                            : 1.0);
             o.valid[i] = 1;
             return;
         }
@@ -123,8 +128,10 @@ void estimate_gated(const sim::Frame& raw, const PulsedCalibration& cal, const s
         const GatedEstimate e = gated_delay(q, b, cal, quantisation);
         o.signal[i] = static_cast<float>(e.signal_e);
         o.background[i] = static_cast<float>(b);
-        if (!(e.signal_e >= options.min_signal_e) || !(e.signal_e > 0.0)) reason |= kPulsedLowSignal;
-        else if (!e.in_window) reason |= kPulsedOutOfWindow;
+        if (!(e.signal_e >= options.min_signal_e) || !(e.signal_e > 0.0))
+            reason |= kPulsedLowSignal;
+        else if (!e.in_window)
+            reason |= kPulsedOutOfWindow;
         finish_pixel(cal, options, i, reason, c * e.delay_s, c * e.sigma_s, o);
     };
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, raw.pixel_count(), 256),
@@ -150,7 +157,8 @@ void estimate_direct(const sim::Frame& raw, const PulsedCalibration& cal, const 
         bins.push_back(channel<float>(raw, fmt::format("hist.b{:04d}", b), file));
     }
     const double cycles = static_cast<double>(cal.cycles);
-    const int window = options.half_window_bins > 0 ? options.half_window_bins : auto_half_window(cal);
+    const int window =
+        options.half_window_bins > 0 ? options.half_window_bins : auto_half_window(cal);
     const double c = cal.speed_of_light_m_s;
     const auto pixel = [&](std::size_t i) {
         std::vector<double> h(bins.size()), y(bins.size()), variance(bins.size());
@@ -161,7 +169,8 @@ void estimate_direct(const sim::Frame& raw, const PulsedCalibration& cal, const 
             scale = cycles;
         } else {
             y = h;
-            for (std::size_t b = 0; b < h.size(); ++b) variance[b] = std::max(h[b], 1.0);  // Poisson
+            for (std::size_t b = 0; b < h.size(); ++b)
+                variance[b] = std::max(h[b], 1.0);  // Poisson
         }
         const HistogramPeak p = find_peak(y, variance, options.refinement, window);
         o.signal[i] = static_cast<float>(p.signal * scale);
@@ -184,9 +193,12 @@ void estimate_direct(const sim::Frame& raw, const PulsedCalibration& cal, const 
 
 const char* refinement_name(PeakRefinement r) {
     switch (r) {
-        case PeakRefinement::kNone: return "none";
-        case PeakRefinement::kParabolic: return "parabolic";
-        case PeakRefinement::kCentroid: return "centroid";
+        case PeakRefinement::kNone:
+            return "none";
+        case PeakRefinement::kParabolic:
+            return "parabolic";
+        case PeakRefinement::kCentroid:
+            return "centroid";
     }
     return "none";
 }
@@ -199,12 +211,14 @@ sim::Frame estimate_pulsed(const sim::Frame& raw, const nlohmann::json& metadata
     const PulsedCalibration cal = read_pulsed_calibration(metadata, file);
     if (metadata.contains("width") && metadata.contains("height") &&
         (metadata["width"] != raw.width() || metadata["height"] != raw.height())) {
-        throw sim::ConfigError(file, "", fmt::format("width x height {} x {} must equal the "
-                                                     "frame's {} x {}",
-                                                     metadata["width"].dump(), metadata["height"].dump(),
-                                                     raw.width(), raw.height()));
+        throw sim::ConfigError(file, "",
+                               fmt::format("width x height {} x {} must equal the "
+                                           "frame's {} x {}",
+                                           metadata["width"].dump(), metadata["height"].dump(),
+                                           raw.width(), raw.height()));
     }
-    if (cal.camera && (cal.camera->width() != raw.width() || cal.camera->height() != raw.height())) {
+    if (cal.camera &&
+        (cal.camera->width() != raw.width() || cal.camera->height() != raw.height())) {
         throw sim::ConfigError(file, "", "intrinsics do not match the frame size");
     }
     const bool gated = cal.mode == PulsedCalibration::Mode::kGated;

@@ -30,11 +30,12 @@ namespace depthsim::estimators::tof {
 
 /// The estimator's options; each names the CLI flag it is meant for.
 struct PulsedEstimatorOptions {
-    double min_signal_e = 10.0;       ///< --min-signal (gated): background-subtracted e- in the pair
-    double min_signal_counts = 10.0;  ///< --min-signal (direct): counts above background in the peak
-    bool pileup_correction = true;    ///< --no-pileup-correction (direct): Coates off
+    double min_signal_e = 10.0;  ///< --min-signal (gated): background-subtracted e- in the pair
+    double min_signal_counts =
+        10.0;                       ///< --min-signal (direct): counts above background in the peak
+    bool pileup_correction = true;  ///< --no-pileup-correction (direct): Coates off
     PeakRefinement refinement = PeakRefinement::kCentroid;  ///< --refine none|parabolic|centroid
-    int half_window_bins = 0;         ///< --window (direct): centroid half window; 0 = from the pulse
+    int half_window_bins = 0;  ///< --window (direct): centroid half window; 0 = from the pulse
     double confidence_tolerance_m = 0.01;  ///< --confidence-tolerance tau, m
 };
 

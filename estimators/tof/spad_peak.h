@@ -35,11 +35,11 @@ void coates_correction(std::span<const double> h, double cycles, int dead_bins,
                        std::span<double> out, std::span<double> variance = {});
 
 struct HistogramPeak {
-    int bin = -1;              ///< argmax of the background-subtracted histogram
-    double position = 0.0;     ///< refined peak, in bins (bin centres at b + 1/2)
-    double sigma = 0.0;        ///< std of `position` (bins), from the bins' variances
-    double signal = 0.0;       ///< background-subtracted sum over the window
-    double background = 0.0;   ///< per bin (the median)
+    int bin = -1;             ///< argmax of the background-subtracted histogram
+    double position = 0.0;    ///< refined peak, in bins (bin centres at b + 1/2)
+    double sigma = 0.0;       ///< std of `position` (bins), from the bins' variances
+    double signal = 0.0;      ///< background-subtracted sum over the window
+    double background = 0.0;  ///< per bin (the median)
 };
 
 /// The peak of `y` (a histogram, or lambda after Coates) with `half_window` bins

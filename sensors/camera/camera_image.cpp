@@ -31,12 +31,11 @@ PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, co
     const auto pixel = static_cast<std::uint32_t>(static_cast<std::size_t>(j) * model.width() + i);
     PixelSum sum;
     for (int s = 0; s < settings.samples_per_pixel; ++s) {
-        const auto sample = camera_sample(model, lens, array, world_from_camera, settings.filter,
-                                          key, i, j, s);
+        const auto sample =
+            camera_sample(model, lens, array, world_from_camera, settings.filter, key, i, j, s);
         if (!sample) continue;  // no ray maps there (beyond the lens's fold)
-        sim::RandomSequence path_rng(key.seed, key.frame, key.sensor,
-                                     sim::RngPurpose::kPathTracing, pixel,
-                                     static_cast<std::uint32_t>(s));
+        sim::RandomSequence path_rng(key.seed, key.frame, key.sensor, sim::RngPurpose::kPathTracing,
+                                     pixel, static_cast<std::uint32_t>(s));
         const Spectrum radiance =
             sim::trace_path(scene, sample->ray, path_rng, settings.path,
                             {.stats = &stats, .sensor_emitters = sensor_emitters});
@@ -72,8 +71,8 @@ std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const L
         chief = model.ray(uv);
     }
     if (!chief) return std::nullopt;
-    const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief,
-                                 lens.aperture.sample(a1, a2));
+    const LensRay ray =
+        lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief, lens.aperture.sample(a1, a2));
     return CameraSample{sim::Ray{world_from_camera * ray.origin,
                                  world_from_camera.linear() * ray.direction, 0.0, sim::kInf},
                         ray.geometry};
@@ -106,8 +105,8 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
     image.signal_e.assign(image.radiance.size(), 0.0);
     // Power = A_pixel * A_aperture * <L * geometry> (sensors/camera/lens.h), then
     // energy over the exposure through the optics' transmission and fill factor.
-    const double pixel_area = array.pitch_m * (array.pitch_m * model.intrinsics().fx /
-                                               model.intrinsics().fy);
+    const double pixel_area =
+        array.pitch_m * (array.pitch_m * model.intrinsics().fx / model.intrinsics().fy);
     const double etendue_scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                                  array.fill_factor * settings.exposure_s /
                                  settings.samples_per_pixel;

@@ -14,8 +14,8 @@ std::string read_sensor_name(const sim::Params& block) {
     const std::string name = block.string("name");
     bool ok = !name.empty() && name.front() != '.' && name.size() <= 128;
     for (char c : name) {
-        const bool allowed = std::isalnum(static_cast<unsigned char>(c)) || c == '_' ||
-                             c == '-' || c == '.';
+        const bool allowed =
+            std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
         ok = ok && allowed;
     }
     if (!ok) {
@@ -31,7 +31,8 @@ CameraConfig read_camera_config(const sim::Params& block) {
     constexpr std::int64_t kMaxSide = 32768;
     config.width = static_cast<int>(block.integer("width", 1, kMaxSide));
     config.height = static_cast<int>(block.integer("height", 1, kMaxSide));
-    config.intrinsics = sim::read_intrinsics(block.object("intrinsics"), config.width, config.height);
+    config.intrinsics =
+        sim::read_intrinsics(block.object("intrinsics"), config.width, config.height);
     if (const auto d = block.optional_object("distortion")) {
         config.distortion = sim::read_distortion(*d);
     } else {

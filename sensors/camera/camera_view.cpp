@@ -82,9 +82,9 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
                            std::uint32_t stream, const sim::Emitters* sensor_emitters,
                            sim::Frame& frame) const {
     const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame), stream};
-    const CameraImage image = render_image(scene, m_model, m_s.lens, m_s.array,
-                                           m_s.camera.world_from_camera, m_s.image, key,
-                                           sensor_emitters);
+    const CameraImage image =
+        render_image(scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera, m_s.image,
+                     key, sensor_emitters);
     const char* descriptions[sim::kBandCount] = {"radiance, red band", "radiance, green band",
                                                  "radiance, blue band",
                                                  "radiance, near-infrared band"};
@@ -131,9 +131,8 @@ void CameraView::describe(const FrameRequest& request, nlohmann::json& meta) con
     meta["world_from_camera"] = sim::matrix4_json(m_s.camera.world_from_camera.matrix());
     meta["camera_frame"] = "opencv: x right, y down, z forward";
     meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
-    meta["units"] = {{"length", "m"},      {"time", "s"},  {"angle", "rad"},
-                     {"radiance", "W/(m^2 sr)"}, {"pixel", "px"}, {"raw", "DN"},
-                     {"charge", "e-"}};
+    meta["units"] = {{"length", "m"}, {"time", "s"}, {"angle", "rad"}, {"radiance", "W/(m^2 sr)"},
+                     {"pixel", "px"}, {"raw", "DN"}, {"charge", "e-"}};
     meta["lens"] = m_s.lens.to_json();
     meta["photosites"] = m_s.array.to_json();
     meta["exposure_s"] = m_s.image.exposure_s;

@@ -23,8 +23,8 @@ namespace {
 constexpr int kTilePixels = kTileSize * kTileSize;
 
 // The channels (ground_truth_render.h), in the order they are added.
-constexpr int kZ = 0, kRange = 1, kPx = 2, kPy = 3, kPz = 4, kNx = 5, kNy = 6, kNz = 7,
-              kU = 8, kV = 9, kFloatPlanes = 10;
+constexpr int kZ = 0, kRange = 1, kPx = 2, kPy = 3, kPz = 4, kNx = 5, kNy = 6, kNz = 7, kU = 8,
+              kV = 9, kFloatPlanes = 10;
 constexpr int kInstance = 0, kMaterial = 1, kIdPlanes = 2;
 
 struct PlaneSpec {
@@ -139,7 +139,8 @@ struct TilePlanes {
                 }
                 continue;
             }
-            for (int c = 0; c < kFloatPlanes; ++c) std::copy_n(f[c] + from, count, planes.f[c] + to);
+            for (int c = 0; c < kFloatPlanes; ++c)
+                std::copy_n(f[c] + from, count, planes.f[c] + to);
             for (int c = 0; c < kIdPlanes; ++c) std::copy_n(id[c] + from, count, planes.id[c] + to);
         }
     }

@@ -51,8 +51,8 @@ Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m,
     if (lens.model == LensModel::kThinLens) {
         lens.focus_distance_m = block->number("focus_distance_m", Range::positive());
         // 1/f = 1/s + 1/s'.
-        lens.focal_length_m = image_distance_m * lens.focus_distance_m /
-                              (lens.focus_distance_m + image_distance_m);
+        lens.focal_length_m =
+            image_distance_m * lens.focus_distance_m / (lens.focus_distance_m + image_distance_m);
     } else if (block->has("focus_distance_m")) {
         block->fail("focus_distance_m", "applies to model \"thin_lens\" only");
     }
@@ -69,7 +69,8 @@ Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m,
     }
     lens.transmission = block->number("transmission", 1.0, Range::closed(0.0, 1.0));
     lens.vignetting = block->boolean("vignetting", true);
-    lens.aperture = read_aperture(block->optional_object("aperture"), focal_length_m / lens.f_number);
+    lens.aperture =
+        read_aperture(block->optional_object("aperture"), focal_length_m / lens.f_number);
     block->finish();
     return lens;
 }

@@ -32,12 +32,12 @@ enum class LensModel { kPinhole, kThinLens };
 
 struct Lens {
     LensModel model = LensModel::kPinhole;
-    double image_distance_m = 0.0;    // s' = fx * pixel pitch
-    double focal_length_m = 0.0;      // f (thin lens: s' s / (s + s'))
-    double f_number = 2.8;            // f / aperture diameter
-    double focus_distance_m = 0.0;    // thin lens: z-depth in focus (m); pinhole: infinity
-    double transmission = 1.0;        // fraction of light the optics pass, [0, 1]
-    bool vignetting = true;           // false: every pixel gets the on-axis etendue
+    double image_distance_m = 0.0;  // s' = fx * pixel pitch
+    double focal_length_m = 0.0;    // f (thin lens: s' s / (s + s'))
+    double f_number = 2.8;          // f / aperture diameter
+    double focus_distance_m = 0.0;  // thin lens: z-depth in focus (m); pinhole: infinity
+    double transmission = 1.0;      // fraction of light the optics pass, [0, 1]
+    bool vignetting = true;         // false: every pixel gets the on-axis etendue
     Aperture aperture = Aperture::disc(1e-3);
 
     /// The resolved lens block for sidecars.

@@ -30,7 +30,6 @@
 #include "sim/rng.h"
 
 #include <fmt/format.h>
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -99,8 +98,8 @@ PixelModelParams read_pixel_model(const sim::Params& block) {
     p.noise = block.boolean("noise", p.noise);
     p.shot_noise = block.boolean("shot_noise", p.shot_noise);
     p.saturation = block.boolean("saturation", p.saturation);
-    p.serial_number = static_cast<std::uint64_t>(block.integer(
-        "serial_number", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    p.serial_number = static_cast<std::uint64_t>(
+        block.integer("serial_number", 1, 0, std::numeric_limits<std::int64_t>::max()));
     if (datasheet) datasheet->finish();
     return p;
 }
@@ -144,8 +143,8 @@ PixelReadout PixelModel::read_out(std::span<const double> signal_e, double expos
 PixelReadout PixelModel::read_out(std::span<const double> signal_e, double exposure_s,
                                   const NoiseKey& key, std::span<const float> offset_e) const {
     const std::size_t n = static_cast<std::size_t>(m_width) * m_height;
-    DS_CHECK(offset_e.empty() || offset_e.size() == n, "{} offsets for {} pixels",
-             offset_e.size(), n);
+    DS_CHECK(offset_e.empty() || offset_e.size() == n, "{} offsets for {} pixels", offset_e.size(),
+             n);
     DS_CHECK(signal_e.size() == n, "{} values for {} pixels", signal_e.size(), n);
     PixelReadout out;
     out.raw_dn.resize(n);

@@ -24,18 +24,18 @@
 namespace depthsim::sensors {
 
 struct PixelModelParams {
-    double dark_current_e_s = 0.0;  // mean dark electrons per second
-    double read_noise_e = 0.0;      // temporal dark noise, e- rms (EMVA sigma_d)
-    double dsnu_e = 0.0;            // spatial std of the dark offset, e- (DSNU1288)
-    double prnu = 0.0;              // spatial std of the gain, fraction (PRNU1288 / 100)
-    double column_fpn_e = 0.0;      // spatial std of a per-column offset, e-
-    double full_well_e = 20000.0;   // saturation capacity, e-
-    double gain_dn_per_e = 0.25;    // system gain K, DN/e-
-    double black_level_dn = 0.0;    // offset added before the ADC, DN
-    int adc_bits = 12;              // DN range [0, 2^bits - 1]
-    bool noise = true;              // false: expected values (no shot or read noise)
-    bool shot_noise = true;         // Poisson statistics of signal and dark electrons
-    bool saturation = true;         // clip collected electrons at full_well_e
+    double dark_current_e_s = 0.0;    // mean dark electrons per second
+    double read_noise_e = 0.0;        // temporal dark noise, e- rms (EMVA sigma_d)
+    double dsnu_e = 0.0;              // spatial std of the dark offset, e- (DSNU1288)
+    double prnu = 0.0;                // spatial std of the gain, fraction (PRNU1288 / 100)
+    double column_fpn_e = 0.0;        // spatial std of a per-column offset, e-
+    double full_well_e = 20000.0;     // saturation capacity, e-
+    double gain_dn_per_e = 0.25;      // system gain K, DN/e-
+    double black_level_dn = 0.0;      // offset added before the ADC, DN
+    int adc_bits = 12;                // DN range [0, 2^bits - 1]
+    bool noise = true;                // false: expected values (no shot or read noise)
+    bool shot_noise = true;           // Poisson statistics of signal and dark electrons
+    bool saturation = true;           // clip collected electrons at full_well_e
     std::uint64_t serial_number = 1;  // seed of the fixed-pattern maps
 };
 
@@ -54,8 +54,8 @@ struct NoiseKey {
 
 /// One frame's output of the pixel model.
 struct PixelReadout {
-    std::vector<std::uint32_t> raw_dn;   // digital numbers
-    std::vector<float> electrons_mean;   // noise-free expected electrons (before the ADC)
+    std::vector<std::uint32_t> raw_dn;  // digital numbers
+    std::vector<float> electrons_mean;  // noise-free expected electrons (before the ADC)
 };
 
 class PixelModel {
@@ -85,8 +85,8 @@ class PixelModel {
     PixelModelParams m_params;
     int m_width;
     int m_height;
-    std::vector<float> m_dsnu;    // e-, includes the column offset
-    std::vector<float> m_prnu;    // gain factor
+    std::vector<float> m_dsnu;  // e-, includes the column offset
+    std::vector<float> m_prnu;  // gain factor
 };
 
 }  // namespace depthsim::sensors

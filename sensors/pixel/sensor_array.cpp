@@ -27,14 +27,15 @@ using sim::Spectrum;
 
 namespace {
 
-constexpr double kPlanck = 6.62607015e-34;        // J s (exact, SI 2019)
+constexpr double kPlanck = 6.62607015e-34;  // J s (exact, SI 2019)
 
 Spectrum band_values(const sim::Params& block, const char* key, const Spectrum& fallback,
                      Range range) {
     const auto object = block.optional_object(key);
     if (!object) {
-        block.record(key, {{"R", fallback[0]}, {"G", fallback[1]}, {"B", fallback[2]},
-                           {"NIR", fallback[3]}});
+        block.record(
+            key,
+            {{"R", fallback[0]}, {"G", fallback[1]}, {"B", fallback[2]}, {"NIR", fallback[3]}});
         return fallback;
     }
     Spectrum out;
@@ -54,11 +55,16 @@ Spectrum qe_array(const sim::Params& block, const char* key) {
 
 const char* color_filter_name(ColorFilter cfa) {
     switch (cfa) {
-        case ColorFilter::kMono: return "mono";
-        case ColorFilter::kRggb: return "RGGB";
-        case ColorFilter::kBggr: return "BGGR";
-        case ColorFilter::kGrbg: return "GRBG";
-        case ColorFilter::kGbrg: return "GBRG";
+        case ColorFilter::kMono:
+            return "mono";
+        case ColorFilter::kRggb:
+            return "RGGB";
+        case ColorFilter::kBggr:
+            return "BGGR";
+        case ColorFilter::kGrbg:
+            return "GRBG";
+        case ColorFilter::kGbrg:
+            return "GBRG";
     }
     return "mono";
 }

@@ -26,9 +26,9 @@ struct SensorArray {
     ColorFilter color_filter = ColorFilter::kMono;
     /// QE per band (R, G, B, NIR) of a pixel under a red, green and blue filter;
     /// a monochrome sensor uses the first.
-    std::array<sim::Spectrum, 3> quantum_efficiency = {
-        sim::make_spectrum(0.55, 0.65, 0.50, 0.25), sim::make_spectrum(0.08, 0.60, 0.10, 0.25),
-        sim::make_spectrum(0.03, 0.12, 0.48, 0.25)};
+    std::array<sim::Spectrum, 3> quantum_efficiency = {sim::make_spectrum(0.55, 0.65, 0.50, 0.25),
+                                                       sim::make_spectrum(0.08, 0.60, 0.10, 0.25),
+                                                       sim::make_spectrum(0.03, 0.12, 0.48, 0.25)};
     sim::Spectrum wavelength_m = sim::make_spectrum(610e-9, 540e-9, 465e-9, 850e-9);
 
     /// The filter over pixel (x, y): 0 red, 1 green, 2 blue (0 for mono).

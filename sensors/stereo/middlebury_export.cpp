@@ -81,8 +81,8 @@ void write_image(const fs::path& path, const sim::Frame& frame, const Middlebury
 
 fs::path temporary_sibling(const fs::path& dir) {
     static std::atomic<std::uint64_t> counter{0};
-    return dir.parent_path() / fmt::format(".{}.tmp-{}-{}", dir.filename().string(), ::getpid(),
-                                           counter.fetch_add(1));
+    return dir.parent_path() /
+           fmt::format(".{}.tmp-{}-{}", dir.filename().string(), ::getpid(), counter.fetch_add(1));
 }
 
 // Writes every file into `tmp`; the caller renames it.
@@ -97,17 +97,17 @@ void write_all(const fs::path& tmp, const MiddleburyPair& pair) {
     sim::write_pfm(tmp / "disp1GT.pfm", r.width(), r.height(), 1, r.floats("disparity"));
     sim::write_png(tmp / "mask0nocc.png", l.width(), l.height(), 1, nocc_png(l));
     sim::write_png(tmp / "mask1nocc.png", r.width(), r.height(), 1, nocc_png(r));
-    const std::string calib = middlebury_calib(pair.cam0, pair.cam1, pair.baseline_m, l.width(),
-                                               l.height(), l.floats("disparity"),
-                                               r.floats("disparity"));
+    const std::string calib =
+        middlebury_calib(pair.cam0, pair.cam1, pair.baseline_m, l.width(), l.height(),
+                         l.floats("disparity"), r.floats("disparity"));
     sim::write_file_atomic(tmp / "calib.txt", calib);
 }
 
 }  // namespace
 
 std::string middlebury_calib(const sim::Intrinsics& cam0, const sim::Intrinsics& cam1,
-                             double baseline_m, int width, int height,
-                             std::span<const float> disp0, std::span<const float> disp1) {
+                             double baseline_m, int width, int height, std::span<const float> disp0,
+                             std::span<const float> disp1) {
     double lo = sim::kInf, hi = -sim::kInf;
     for (auto disp : {disp0, disp1}) {
         for (float d : disp) {
@@ -123,8 +123,8 @@ std::string middlebury_calib(const sim::Intrinsics& cam0, const sim::Intrinsics&
     return fmt::format(
         "cam0={}\ncam1={}\ndoffs={}\nbaseline={}\nwidth={}\nheight={}\nndisp={}\nisint=0\n"
         "vmin={}\nvmax={}\ndyavg=0\ndymax=0\n",
-        matrix_text(cam0), matrix_text(cam1), cam1.cx - cam0.cx, baseline_m * 1000.0, width,
-        height, ndisp, vmin, vmax);
+        matrix_text(cam0), matrix_text(cam1), cam1.cx - cam0.cx, baseline_m * 1000.0, width, height,
+        ndisp, vmin, vmax);
 }
 
 std::vector<fs::path> write_middlebury(const fs::path& dir, const MiddleburyPair& pair) {
@@ -132,7 +132,8 @@ std::vector<fs::path> write_middlebury(const fs::path& dir, const MiddleburyPair
     const fs::path tmp = temporary_sibling(dir);
     std::error_code ec;
     fs::create_directories(tmp, ec);
-    if (ec) throw sim::IoError(fmt::format("{}: cannot create folder: {}", tmp.string(), ec.message()));
+    if (ec)
+        throw sim::IoError(fmt::format("{}: cannot create folder: {}", tmp.string(), ec.message()));
     try {
         write_all(tmp, pair);
         fs::remove_all(dir, ec);  // replace an earlier export of this frame

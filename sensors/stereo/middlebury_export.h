@@ -27,7 +27,7 @@ namespace depthsim::sensors {
 enum class MiddleburyImage { kRaw, kRadiance };
 
 struct MiddleburyPair {
-    const sim::Frame* left = nullptr;   // channels raw or R, G, B; disparity; mask.nonocc
+    const sim::Frame* left = nullptr;  // channels raw or R, G, B; disparity; mask.nonocc
     const sim::Frame* right = nullptr;
     sim::Intrinsics cam0;
     sim::Intrinsics cam1;
@@ -41,8 +41,8 @@ struct MiddleburyPair {
 /// of the finite disparities of both views; isint = 0; dyavg = dymax = 0, a rendered
 /// rig being exactly rectified).
 std::string middlebury_calib(const sim::Intrinsics& cam0, const sim::Intrinsics& cam1,
-                             double baseline_m, int width, int height,
-                             std::span<const float> disp0, std::span<const float> disp1);
+                             double baseline_m, int width, int height, std::span<const float> disp0,
+                             std::span<const float> disp1);
 
 /// Writes the files above into `dir` all or none: into a temporary sibling folder,
 /// renamed onto `dir` when complete (an existing `dir` is replaced). Returns the

@@ -17,7 +17,8 @@ std::vector<float> rectified_disparity(std::span<const Vec3d> points_cam, double
     std::vector<float> out(points_cam.size(), sim::kInfF);
     for (std::size_t i = 0; i < points_cam.size(); ++i) {
         const Vec3d& p = points_cam[i];
-        if (p.allFinite() && p.z() > 0.0) out[i] = static_cast<float>(focal_px * baseline_m / p.z());
+        if (p.allFinite() && p.z() > 0.0)
+            out[i] = static_cast<float>(focal_px * baseline_m / p.z());
     }
     return out;
 }
@@ -33,27 +34,28 @@ std::vector<float> visibility_mask(const sim::Scene& scene, std::span<const Vec3
     // the split does not change the result.
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points_cam.size(), 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-            if (!points_cam[i].allFinite()) continue;
-            const Vec3d p = world_from_a * points_cam[i];
-            const auto uv = b.project(b_from_world * p);
-            if (!uv || !(uv->x() >= -0.5 && uv->x() < w - 0.5 && uv->y() >= -0.5 &&
-                         uv->y() < h - 0.5)) {
-                continue;
-            }
-            const Vec3d to_b = centre_b - p;
-            const double length = to_b.norm();
-            if (!(length > 0.0)) continue;
-            // Embree intersects in float: a ray starting on a surface can hit it again
-            // within ~1e-7 of the coordinates' magnitude; 1e-5 leaves a factor 100.
-            const double scale = std::max({1.0, p.cwiseAbs().maxCoeff(),
-                                           centre_b.cwiseAbs().maxCoeff()});
-            const double margin = 1e-5 * scale / length;
-            if (margin >= 0.5) continue;
-            const sim::Ray ray{p, to_b, margin, 1.0 - margin};
-            out[i] = scene.occluded(ray) ? 0.0f : 1.0f;
-        }
-    });
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              if (!points_cam[i].allFinite()) continue;
+                              const Vec3d p = world_from_a * points_cam[i];
+                              const auto uv = b.project(b_from_world * p);
+                              if (!uv || !(uv->x() >= -0.5 && uv->x() < w - 0.5 &&
+                                           uv->y() >= -0.5 && uv->y() < h - 0.5)) {
+                                  continue;
+                              }
+                              const Vec3d to_b = centre_b - p;
+                              const double length = to_b.norm();
+                              if (!(length > 0.0)) continue;
+                              // Embree intersects in float: a ray starting on a surface can hit it
+                              // again within ~1e-7 of the coordinates' magnitude; 1e-5 leaves a
+                              // factor 100.
+                              const double scale = std::max(
+                                  {1.0, p.cwiseAbs().maxCoeff(), centre_b.cwiseAbs().maxCoeff()});
+                              const double margin = 1e-5 * scale / length;
+                              if (margin >= 0.5) continue;
+                              const sim::Ray ray{p, to_b, margin, 1.0 - margin};
+                              out[i] = scene.occluded(ray) ? 0.0f : 1.0f;
+                          }
+                      });
     return out;
 }
 

@@ -114,7 +114,8 @@ class StereoSensor final : public Sensor {
         std::vector<std::vector<Vec3d>> points(n);
         std::vector<SensorFrame> out;
         for (int k = 0; k < n; ++k) {
-            const std::uint32_t stream = request.sensor_index + 65536u * static_cast<std::uint32_t>(k);
+            const std::uint32_t stream =
+                request.sensor_index + 65536u * static_cast<std::uint32_t>(k);
             out.push_back({view_name(k),
                            m_views[k].render(scene, request, stream, truth ? &points[k] : nullptr,
                                              m_projector_emitters.get()),
@@ -151,8 +152,8 @@ class StereoSensor final : public Sensor {
         const CameraView& other = m_views[pair_of(k)];
         const int w = frame.width(), h = frame.height();
         if (m_rig.rectified) {
-            std::vector<float> d = rectified_disparity(points, view.settings().camera.intrinsics.fx,
-                                                       m_rig.baseline_m);
+            std::vector<float> d =
+                rectified_disparity(points, view.settings().camera.intrinsics.fx, m_rig.baseline_m);
             std::vector<float> disc =
                 discontinuity_mask(d, w, h, m_rig.disc_gap_px, m_rig.disc_width_px);
             frame.add(sim::Channel{"disparity", "px",
@@ -174,15 +175,15 @@ class StereoSensor final : public Sensor {
         meta["sensor_type"] = "stereo";
         nlohmann::json views = nlohmann::json::array();
         for (int v = 0; v < m_rig.cameras; ++v) views.push_back(view_name(v));
-        nlohmann::json rig = {{"view", view_name(k)},
-                              {"views", views},
-                              {"baseline_m", m_rig.baseline_m},
-                              {"rectified", m_rig.rectified},
-                              {"pair_view", view_name(pair_of(k))},
-                              {"view_index", k},
-                              {"left_from_view", sim::matrix4_json(left_from_view(m_rig, k).matrix())},
-                              {"disc", {{"gap_px", m_rig.disc_gap_px},
-                                        {"width_px", m_rig.disc_width_px}}}};
+        nlohmann::json rig = {
+            {"view", view_name(k)},
+            {"views", views},
+            {"baseline_m", m_rig.baseline_m},
+            {"rectified", m_rig.rectified},
+            {"pair_view", view_name(pair_of(k))},
+            {"view_index", k},
+            {"left_from_view", sim::matrix4_json(left_from_view(m_rig, k).matrix())},
+            {"disc", {{"gap_px", m_rig.disc_gap_px}, {"width_px", m_rig.disc_width_px}}}};
         if (m_rig.rectified) {
             rig["focal_length_px"] = m_views[k].settings().camera.intrinsics.fx;
             rig["doffs_px"] = m_views[pair_of(k)].settings().camera.intrinsics.cx -
@@ -229,7 +230,8 @@ RigSettings read_rig(const sim::Params& block, const CameraSettings& camera) {
     if (block.has("projector")) {
         rig.projector = read_projector(block.object("projector"));
         if (!block.has("patterns")) {
-            block.fail("patterns", "is required with a projector: one pattern, e.g. [{\"type\": \"dots\"}]");
+            block.fail("patterns",
+                       "is required with a projector: one pattern, e.g. [{\"type\": \"dots\"}]");
         }
         rig.patterns = read_pattern_stack(block, rig.projector->width, rig.projector->height);
         if (rig.patterns->size() != 1) {
@@ -240,7 +242,8 @@ RigSettings read_rig(const sim::Params& block, const CameraSettings& camera) {
     }
     if (rig.middlebury) {
         if (!rig.rectified) {
-            block.fail("middlebury", "needs a rectified rig (zero distortion, no right_rotation_deg)");
+            block.fail("middlebury",
+                       "needs a rectified rig (zero distortion, no right_rotation_deg)");
         }
         if (!camera.render_image || !camera.ground_truth) {
             block.fail("middlebury", "needs \"image\" and \"ground_truth\" true");

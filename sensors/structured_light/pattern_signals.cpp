@@ -114,14 +114,12 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                                                       settings.filter, key, i, j, s);
                     if (!sample) continue;
                     recorder.set_scale(scale * sample->geometry);
-                    sim::RandomSequence path_rng(key.seed, key.frame, key.sensor,
-                                                 sim::RngPurpose::kPathTracing,
-                                                 static_cast<std::uint32_t>(index),
-                                                 static_cast<std::uint32_t>(s));
-                    sim::trace_path(scene, sample->ray, path_rng, settings.path,
-                                    {.recorder = &recorder,
-                                     .stats = &stats,
-                                     .sensor_emitters = &projector});
+                    sim::RandomSequence path_rng(
+                        key.seed, key.frame, key.sensor, sim::RngPurpose::kPathTracing,
+                        static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
+                    sim::trace_path(
+                        scene, sample->ray, path_rng, settings.path,
+                        {.recorder = &recorder, .stats = &stats, .sensor_emitters = &projector});
                 }
                 if (sigma_px > 0.0) {
                     footprints.clear();

@@ -30,9 +30,12 @@ Overloaded(Ts...) -> Overloaded<Ts...>;
 
 const char* axes_name(PatternAxes axes) {
     switch (axes) {
-        case PatternAxes::kColumns: return "columns";
-        case PatternAxes::kRows: return "rows";
-        case PatternAxes::kBoth: return "both";
+        case PatternAxes::kColumns:
+            return "columns";
+        case PatternAxes::kRows:
+            return "rows";
+        case PatternAxes::kBoth:
+            return "both";
     }
     return "both";
 }
@@ -67,8 +70,7 @@ std::vector<double> read_periods(const Params& block) {
 
 std::vector<float> load_image(const Params& block, const std::string& relative, int width,
                               int height) {
-    const std::filesystem::path path =
-        std::filesystem::path(block.file()).parent_path() / relative;
+    const std::filesystem::path path = std::filesystem::path(block.file()).parent_path() / relative;
     sim::ImageF image;
     try {
         image = sim::read_image(path);
@@ -83,8 +85,8 @@ std::vector<float> load_image(const Params& block, const std::string& relative, 
     const double scale = image.bits == 8 ? 1.0 / 255.0 : image.bits == 16 ? 1.0 / 65535.0 : 1.0;
     std::vector<float> values(static_cast<std::size_t>(width) * height);
     for (std::size_t i = 0; i < values.size(); ++i) {
-        values[i] = static_cast<float>(
-            std::clamp(image.pixels[i * image.channels] * scale, 0.0, 1.0));
+        values[i] =
+            static_cast<float>(std::clamp(image.pixels[i * image.channels] * scale, 0.0, 1.0));
     }
     return values;
 }
@@ -235,9 +237,8 @@ struct Renderer {
                 for (int j = 0; j < height; ++j) {
                     for (int i = 0; i < width; ++i) {
                         const double x = columns ? i : j;
-                        image.values[static_cast<std::size_t>(j) * width + i] =
-                            static_cast<float>(
-                                0.5 + 0.5 * std::cos(2.0 * sim::kPi * x / period - shift));
+                        image.values[static_cast<std::size_t>(j) * width + i] = static_cast<float>(
+                            0.5 + 0.5 * std::cos(2.0 * sim::kPi * x / period - shift));
                     }
                 }
                 out.push_back(std::move(image));
@@ -273,43 +274,42 @@ struct Renderer {
 
     void image(const ImageSequence& s, int k) const {
         if (s.values.size() != pixels()) {
-            throw sim::Error(fmt::format(
-                "pattern image \"{}\" is {} (not loaded or not {}x{} pixels)", s.path,
-                s.values.empty() ? "empty" : "of another size", width, height));
+            throw sim::Error(
+                fmt::format("pattern image \"{}\" is {} (not loaded or not {}x{} pixels)", s.path,
+                            s.values.empty() ? "empty" : "of another size", width, height));
         }
         out.push_back({fmt::format("image.{}", k), s.values});
     }
 };
 
 nlohmann::json sequence_json(const PatternSequence& sequence) {
-    return std::visit(
-        Overloaded{
-            [](const GrayCodeSequence& s) -> nlohmann::json {
-                return {{"type", "gray_code"},
-                        {"axes", axes_name(s.axes)},
-                        {"inverted", s.inverted},
-                        {"white_black", s.white_black}};
-            },
-            [](const PhaseShiftSequence& s) -> nlohmann::json {
-                return {{"type", "phase_shift"},
-                        {"steps", s.steps},
-                        {"periods_px", s.periods_px},
-                        {"axes", axes_name(s.axes)}};
-            },
-            [](const DotsSequence& s) -> nlohmann::json {
-                return {{"type", "dots"},
-                        {"density", s.density},
-                        {"radius_px", s.radius_px},
-                        {"seed", s.seed}};
-            },
-            [](const ImageSequence& s) -> nlohmann::json {
-                return {{"type", "image"}, {"path", s.path}};
-            },
-            [](const UniformSequence& s) -> nlohmann::json {
-                return {{"type", "uniform"}, {"value", s.value}};
-            },
-        },
-        sequence);
+    return std::visit(Overloaded{
+                          [](const GrayCodeSequence& s) -> nlohmann::json {
+                              return {{"type", "gray_code"},
+                                      {"axes", axes_name(s.axes)},
+                                      {"inverted", s.inverted},
+                                      {"white_black", s.white_black}};
+                          },
+                          [](const PhaseShiftSequence& s) -> nlohmann::json {
+                              return {{"type", "phase_shift"},
+                                      {"steps", s.steps},
+                                      {"periods_px", s.periods_px},
+                                      {"axes", axes_name(s.axes)}};
+                          },
+                          [](const DotsSequence& s) -> nlohmann::json {
+                              return {{"type", "dots"},
+                                      {"density", s.density},
+                                      {"radius_px", s.radius_px},
+                                      {"seed", s.seed}};
+                          },
+                          [](const ImageSequence& s) -> nlohmann::json {
+                              return {{"type", "image"}, {"path", s.path}};
+                          },
+                          [](const UniformSequence& s) -> nlohmann::json {
+                              return {{"type", "uniform"}, {"value", s.value}};
+                          },
+                      },
+                      sequence);
 }
 
 }  // namespace
@@ -375,8 +375,9 @@ PatternStack read_pattern_stack(const sim::Params& parent, int width, int height
                             width, height);
     }
     if (!raw.is_object()) {
-        parent.fail_value("patterns", "must be an array of pattern sequences or an object "
-                                      "with \"sequences\" and \"names\"");
+        parent.fail_value("patterns",
+                          "must be an array of pattern sequences or an object "
+                          "with \"sequences\" and \"names\"");
     }
     const Params block = parent.object("patterns");
     block.allow_only({"sequences", "names"});
@@ -389,8 +390,7 @@ PatternStack read_pattern_stack(const sim::Params& parent, int width, int height
     if (names != nlohmann::json(stack.names())) {
         block.fail_value("names", fmt::format("must match the sequences for a {}x{} projector, "
                                               "expected {}",
-                                              width, height,
-                                              nlohmann::json(stack.names()).dump()));
+                                              width, height, nlohmann::json(stack.names()).dump()));
     }
     return stack;
 }

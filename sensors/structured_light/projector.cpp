@@ -136,10 +136,10 @@ nlohmann::json Projector::to_json(const sim::Affine3d& world_from_camera) const 
                        ? nlohmann::json{{"aperture_diameter_m", aperture_diameter_m},
                                         {"focus_distance_m", focus_distance_m}}
                        : nlohmann::json(nullptr);
-    j["psf"] = psf_sigma_px > 0.0
-                   ? nlohmann::json{{"type", "gaussian"}, {"sigma_px", psf_sigma_px},
-                                    {"truncated_at_sigmas", 4}}
-                   : nlohmann::json(nullptr);
+    j["psf"] = psf_sigma_px > 0.0 ? nlohmann::json{{"type", "gaussian"},
+                                                   {"sigma_px", psf_sigma_px},
+                                                   {"truncated_at_sigmas", 4}}
+                                  : nlohmann::json(nullptr);
     return j;
 }
 
@@ -158,8 +158,8 @@ Projector read_projector(const sim::Params& block) {
     read_band(block, p);
     if (const auto defocus = block.optional_object("defocus")) read_defocus(*defocus, p);
     if (const auto psf = block.optional_object("psf")) read_psf(*psf, p);
-    p.lens = std::make_shared<const sim::CameraModel>(p.width, p.height, p.intrinsics,
-                                                      p.distortion);
+    p.lens =
+        std::make_shared<const sim::CameraModel>(p.width, p.height, p.intrinsics, p.distortion);
     if (block.has("camera_from_projector")) {
         if (block.has("baseline_m") || block.has("rotation_deg")) {
             block.fail("camera_from_projector",

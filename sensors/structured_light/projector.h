@@ -2,8 +2,9 @@
 // A projector carried by a sensor (structured light, an active stereo rig's dot
 // projector): an inverse camera with its resolution, intrinsics, distortion and pose
 // relative to the sensor's camera, its power and band, an optional thin-lens
-// defocus and an optional pixel blur (the optics' point-spread function). The block reader is in projector.cpp with its parameter table; the
-// emission model is sim::ProjectorLight (sim/scene_desc.h, sim/emitters.h).
+// defocus and an optional pixel blur (the optics' point-spread function). The block reader is in
+// projector.cpp with its parameter table; the emission model is sim::ProjectorLight
+// (sim/scene_desc.h, sim/emitters.h).
 
 #include "sim/camera_model.h"
 #include "sim/math.h"
@@ -26,13 +27,13 @@ struct Projector {
     sim::Distortion distortion;
     /// Maps projector-frame points to camera-frame points (both OpenCV frames).
     sim::Affine3d camera_from_projector = sim::Affine3d::Identity();
-    double power_w = 1.0;                   // radiant power of an all-white pattern, W
-    std::string band = "visible";           // "visible" or "nir"
-    sim::Vec3d color{1.0, 1.0, 1.0};        // visible band: relative power in R, G, B
-    double wavelength_nm = 850.0;           // nir band
-    double aperture_diameter_m = 0.0;       // 0: pinhole (no defocus)
-    double focus_distance_m = sim::kInf;    // z-depth in focus, projector frame, m
-    double psf_sigma_px = 0.0;              // Gaussian pixel blur, px; 0: box pixels
+    double power_w = 1.0;                          // radiant power of an all-white pattern, W
+    std::string band = "visible";                  // "visible" or "nir"
+    sim::Vec3d color{1.0, 1.0, 1.0};               // visible band: relative power in R, G, B
+    double wavelength_nm = 850.0;                  // nir band
+    double aperture_diameter_m = 0.0;              // 0: pinhole (no defocus)
+    double focus_distance_m = sim::kInf;           // z-depth in focus, projector frame, m
+    double psf_sigma_px = 0.0;                     // Gaussian pixel blur, px; 0: box pixels
     std::shared_ptr<const sim::CameraModel> lens;  // the pinhole model of the above
 
     /// Power per band of an all-white pattern (W).

@@ -27,8 +27,8 @@ double ray_offset(const Vec3d& p) { return 1e-5 * std::max(1.0, p.cwiseAbs().max
 void add_projector_ground_truth(const sim::Scene& scene, const Projector& projector,
                                 const sim::Affine3d& world_from_camera,
                                 const std::vector<Vec3d>& points_cam, sim::Frame& frame) {
-    DS_CHECK(points_cam.size() == frame.pixel_count(), "{} points for {} pixels",
-             points_cam.size(), frame.pixel_count());
+    DS_CHECK(points_cam.size() == frame.pixel_count(), "{} points for {} pixels", points_cam.size(),
+             frame.pixel_count());
     const auto nx = frame.floats("N.X");
     const auto ny = frame.floats("N.Y");
     const auto nz = frame.floats("N.Z");
@@ -68,10 +68,9 @@ void add_projector_ground_truth(const sim::Scene& scene, const Projector& projec
         }
     };
     // Every pixel is independent: the result does not depend on the split.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, frame.pixel_count(), 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          pixel_range(r.begin(), r.end());
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, frame.pixel_count(), 4096),
+        [&](const tbb::blocked_range<std::size_t>& r) { pixel_range(r.begin(), r.end()); });
 }
 
 }  // namespace depthsim::sensors

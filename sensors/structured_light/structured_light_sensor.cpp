@@ -117,10 +117,9 @@ class StructuredLightSensor final : public Sensor {
             *m_projector_emitters, m_pattern_values);
         for (std::size_t k = 0; k < m_images.size(); ++k) {
             // Each pattern is its own exposure: its own temporal noise (readout k).
-            const PixelReadout readout =
-                m_pixel_model.read_out(signals.signal_e[k], m_s.image.exposure_s,
-                                       {key.seed, key.frame, key.sensor,
-                                        static_cast<std::uint32_t>(k)});
+            const PixelReadout readout = m_pixel_model.read_out(
+                signals.signal_e[k], m_s.image.exposure_s,
+                {key.seed, key.frame, key.sensor, static_cast<std::uint32_t>(k)});
             auto channel = frame.add_float(
                 fmt::format("pattern.{}", k), "DN",
                 fmt::format("camera image of pattern \"{}\" (EMVA 1288 pixel model)",
@@ -154,9 +153,9 @@ class StructuredLightSensor final : public Sensor {
         meta["world_from_camera"] = sim::matrix4_json(m_s.camera.world_from_camera.matrix());
         meta["camera_frame"] = "opencv: x right, y down, z forward";
         meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
-        meta["units"] = {{"length", "m"},  {"time", "s"},  {"angle", "rad"},
-                         {"radiance", "W/(m^2 sr)"}, {"pixel", "px"}, {"raw", "DN"},
-                         {"charge", "e-"}, {"power", "W"}};
+        meta["units"] = {
+            {"length", "m"}, {"time", "s"}, {"angle", "rad"}, {"radiance", "W/(m^2 sr)"},
+            {"pixel", "px"}, {"raw", "DN"}, {"charge", "e-"}, {"power", "W"}};
         meta["lens"] = m_s.lens.to_json();
         meta["photosites"] = m_s.array.to_json();
         meta["exposure_s"] = m_s.image.exposure_s;

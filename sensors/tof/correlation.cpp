@@ -46,7 +46,7 @@ Correlation Correlation::trapezoid(double rise_fraction) {
     // circular cross-correlation, sampled at 4096 phases (Riemann sum over 4096).
     constexpr int kN = 4096;
     const double edge = rise_fraction * 0.5;  // fraction of a period per edge
-    const auto light = [&](double u) {          // u in [0, 1): one period
+    const auto light = [&](double u) {        // u in [0, 1): one period
         if (u < edge) return -1.0 + 2.0 * u / edge;
         if (u < 0.5) return 1.0;
         if (u < 0.5 + edge) return 1.0 - 2.0 * (u - 0.5) / edge;
@@ -93,10 +93,14 @@ double Correlation::operator()(double x) const {
 
 std::string Correlation::name() const {
     switch (m_kind) {
-        case Kind::kSine: return "sine";
-        case Kind::kSquare: return "square";
-        case Kind::kTrapezoid: return "trapezoid";
-        case Kind::kTable: return "table";
+        case Kind::kSine:
+            return "sine";
+        case Kind::kSquare:
+            return "square";
+        case Kind::kTrapezoid:
+            return "trapezoid";
+        case Kind::kTable:
+            return "table";
     }
     return "sine";
 }

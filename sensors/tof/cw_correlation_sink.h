@@ -31,8 +31,8 @@ using sim::kSpeedOfLight;
 class CwCorrelationSink final : public TransientSink {
   public:
     /// `pixel_phase_offset_rad` (per pixel, may be empty) shifts every return's phase
-    /// by the same angle at every frequency (a pixel's phase offset). `bins` x `bin_width_m` (0 bins: none) also bins the
-    /// returns' rates by optical path length, for the transient export.
+    /// by the same angle at every frequency (a pixel's phase offset). `bins` x `bin_width_m` (0
+    /// bins: none) also bins the returns' rates by optical path length, for the transient export.
     /// `track_direct` false skips the direct-only sums (correlated_direct() and
     /// signal_direct() are then 0): they serve the multipath ground truth only.
     CwCorrelationSink(std::size_t pixels, std::vector<CorrelationTarget> targets,
@@ -62,8 +62,8 @@ class CwCorrelationSink final : public TransientSink {
     std::vector<float> m_phase_offset;
     bool m_track_direct;
     std::vector<double> m_cos_theta, m_sin_theta;  // per target
-    std::vector<double> m_all;     // pixels x targets
-    std::vector<double> m_direct;  // pixels x targets
+    std::vector<double> m_all;                     // pixels x targets
+    std::vector<double> m_direct;                  // pixels x targets
     std::vector<double> m_signal, m_signal_direct, m_ambient;
     int m_bin_count;
     double m_bin_width_m;

@@ -4,32 +4,31 @@
 // |---------------------|-------------|------|---------------|----------------------------------|
 // | name, width, height, intrinsics, distortion, pose, lens: as for "camera", but   |
 // | lens f_number defaults to 1.2 and pixel pitch_m to 10e-6                        |
-// | motion              | object      |      | none          | velocity_m_s, angular_velocity_deg_s |
-// | pixel               | object      |      | NIR-only QE   | as for "camera"; quantum_efficiency |
-// |                     |             |      |               | defaults to 0.35 in NIR, 0 else  |
-// | emitter             | object      |      | 1 W, 850 nm   | sensors/tof/tof_emitter.h        |
-// | modulation_hz       | num or list | Hz   | 20e6          | > 0, one or more frequencies     |
-// | exposure_s          | num or list | s    | 1e-3          | > 0, per frequency               |
-// | taps                | int         |      | 4             | 2, 3 or 4 storage nodes          |
-// | tap_phase_deg       | list        | deg  | even spacing  | one per correlation sample       |
-// | waveform            | string      |      | "sine"        | sine, square, trapezoid, table   |
-// | rise_fraction       | number      |      | 0.25          | (0, 1], trapezoid edges          |
-// | correlation         | list        |      |               | table: >= 8 samples of C(x)      |
-// | modulation_contrast | number      |      | 0.8           | (0, 1]                           |
-// | tap_sequence        | string      |      | simultaneous  | or "sequential": one sample per  |
-// |                     |             |      |               | exposure                         |
-// | readout_s, idle_s   | number      | s    | 0             | >= 0: after each exposure, after |
-// |                     |             |      |               | each frequency                   |
-// | render              | object      |      |               | samples_per_pixel (4),           |
-// |                     |             |      |               | max_bounces (2), russian_roulette|
-// |                     |             |      |               | roulette_after, pixel_filter     |
-// | fpn                 | object      |      | all 0         | tap_gain_mismatch (std, fraction)|
-// |                     |             |      |               | tap_offset_mismatch_e (std, e-), |
-// |                     |             |      |               | phase_offset_deg (std per pixel) |
-// | transient           | object      |      | none          | bins (1..4096), bin_width_m: a   |
-// |                     |             |      |               | per-pixel histogram of path      |
-// |                     |             |      |               | lengths, <frame>_transient.exr   |
-// | ground_truth        | bool        |      | true          |                                  |
+// | motion              | object      |      | none          | velocity_m_s, angular_velocity_deg_s
+// | | pixel               | object      |      | NIR-only QE   | as for "camera";
+// quantum_efficiency | |                     |             |      |               | defaults to
+// 0.35 in NIR, 0 else  | | emitter             | object      |      | 1 W, 850 nm   |
+// sensors/tof/tof_emitter.h        | | modulation_hz       | num or list | Hz   | 20e6          | >
+// 0, one or more frequencies     | | exposure_s          | num or list | s    | 1e-3          | >
+// 0, per frequency               | | taps                | int         |      | 4             | 2,
+// 3 or 4 storage nodes          | | tap_phase_deg       | list        | deg  | even spacing  | one
+// per correlation sample       | | waveform            | string      |      | "sine"        | sine,
+// square, trapezoid, table   | | rise_fraction       | number      |      | 0.25          | (0, 1],
+// trapezoid edges          | | correlation         | list        |      |               | table: >=
+// 8 samples of C(x)      | | modulation_contrast | number      |      | 0.8           | (0, 1] | |
+// tap_sequence        | string      |      | simultaneous  | or "sequential": one sample per  | |
+// |             |      |               | exposure                         | | readout_s, idle_s   |
+// number      | s    | 0             | >= 0: after each exposure, after | |                     |
+// |      |               | each frequency                   | | render              | object      |
+// |               | samples_per_pixel (4),           | |                     |             |      |
+// | max_bounces (2), russian_roulette| |                     |             |      |               |
+// roulette_after, pixel_filter     | | fpn                 | object      |      | all 0         |
+// tap_gain_mismatch (std, fraction)| |                     |             |      |               |
+// tap_offset_mismatch_e (std, e-), | |                     |             |      |               |
+// phase_offset_deg (std per pixel) | | transient           | object      |      | none          |
+// bins (1..4096), bin_width_m: a   | |                     |             |      |               |
+// per-pixel histogram of path      | |                     |             |      |               |
+// lengths, <frame>_transient.exr   | | ground_truth        | bool        |      | true          | |
 //
 // Correlation samples per frequency: `taps` of them for 3 or 4 taps (phases 360/N
 // apart, all in one exposure); 4 for a 2-tap pixel, captured as two exposures of
@@ -53,7 +52,6 @@ namespace depthsim::sensors {
 using sim::Range;
 
 namespace {
-
 
 // A number or a list of numbers at `key`, each in `range`; `count` (if non-zero)
 // broadcasts a single number to that many entries or requires that many.
@@ -134,24 +132,27 @@ nlohmann::json CwTofConfig::tof_json(const PixelModel& pixel_model) const {
     for (double p : tap_phase_rad) phases.push_back(p * 180.0 / sim::kPi);
     nlohmann::json timing = nlohmann::json::array();
     for (const SubFrame& s : subframes()) {
-        timing.push_back({{"frequency", s.frequency}, {"samples", s.samples}, {"start_s", s.start_s},
+        timing.push_back({{"frequency", s.frequency},
+                          {"samples", s.samples},
+                          {"start_s", s.start_s},
                           {"exposure_s", exposure_s[s.frequency]}});
     }
-    return {{"modulation_hz", modulation_hz},
-            {"exposure_s", exposure_s},
-            {"taps", tap_phase_rad.size()},
-            {"pixel_taps", taps},
-            {"tap_phase_deg", phases},
-            {"waveform", correlation.name()},
-            {"modulation_contrast", modulation_contrast},
-            {"tap_sequence", sequential ? "sequential" : "simultaneous"},
-            {"subframes", timing},
-            {"black_level_dn", pixel.black_level_dn},
-            {"gain_dn_per_e", pixel.gain_dn_per_e},
-            {"adc_max_dn", pixel_model.max_dn()},
-            {"emitter_offset_m", {emitter.offset_m.x(), emitter.offset_m.y(), emitter.offset_m.z()}},
-            {"emitter", emitter.to_json()},
-            {"speed_of_light_m_s", kSpeedOfLight}};
+    return {
+        {"modulation_hz", modulation_hz},
+        {"exposure_s", exposure_s},
+        {"taps", tap_phase_rad.size()},
+        {"pixel_taps", taps},
+        {"tap_phase_deg", phases},
+        {"waveform", correlation.name()},
+        {"modulation_contrast", modulation_contrast},
+        {"tap_sequence", sequential ? "sequential" : "simultaneous"},
+        {"subframes", timing},
+        {"black_level_dn", pixel.black_level_dn},
+        {"gain_dn_per_e", pixel.gain_dn_per_e},
+        {"adc_max_dn", pixel_model.max_dn()},
+        {"emitter_offset_m", {emitter.offset_m.x(), emitter.offset_m.y(), emitter.offset_m.z()}},
+        {"emitter", emitter.to_json()},
+        {"speed_of_light_m_s", kSpeedOfLight}};
 }
 
 CwTofConfig read_cw_tof_config(const sim::Params& block) {
@@ -162,9 +163,10 @@ CwTofConfig read_cw_tof_config(const sim::Params& block) {
     read_tof_pixel(block, c.emitter.wavelength_nm, c.array, c.pixel);
     c.lens = read_lens(block.optional_object("lens"), c.camera.intrinsics.fx * c.array.pitch_m,
                        kTofFNumber);
-    c.modulation_hz = number_or_list(block, "modulation_hz", 20e6, Range{0.0, 1e10, true, false}, 0);
-    c.exposure_s = number_or_list(block, "exposure_s", 1e-3, Range::positive(),
-                                  c.modulation_hz.size());
+    c.modulation_hz =
+        number_or_list(block, "modulation_hz", 20e6, Range{0.0, 1e10, true, false}, 0);
+    c.exposure_s =
+        number_or_list(block, "exposure_s", 1e-3, Range::positive(), c.modulation_hz.size());
     c.taps = static_cast<int>(block.integer("taps", 4, 2, 4));
     const std::size_t samples = c.taps == 2 ? 4 : static_cast<std::size_t>(c.taps);
     if (block.has("tap_phase_deg")) {
@@ -186,8 +188,7 @@ CwTofConfig read_cw_tof_config(const sim::Params& block) {
         c.tap_phase_rad = default_phases(c.taps);
     }
     c.correlation = read_correlation(block);
-    c.modulation_contrast =
-        block.number("modulation_contrast", 0.8, Range{0.0, 1.0, true, false});
+    c.modulation_contrast = block.number("modulation_contrast", 0.8, Range{0.0, 1.0, true, false});
     c.sequential = block.choice("tap_sequence", {"simultaneous", "sequential"}, "simultaneous") ==
                    "sequential";
     c.readout_s = block.number("readout_s", 0.0, Range::non_negative());
@@ -196,7 +197,8 @@ CwTofConfig read_cw_tof_config(const sim::Params& block) {
     if (const auto fpn = block.optional_object("fpn")) {
         c.tap_gain_mismatch = fpn->number("tap_gain_mismatch", 0.0, Range::closed(0.0, 1.0));
         c.tap_offset_mismatch_e = fpn->number("tap_offset_mismatch_e", 0.0, Range::non_negative());
-        c.phase_offset_rad = sim::radians(fpn->number("phase_offset_deg", 0.0, Range::non_negative()));
+        c.phase_offset_rad =
+            sim::radians(fpn->number("phase_offset_deg", 0.0, Range::non_negative()));
         fpn->finish();
     }
     if (const auto transient = block.optional_object("transient")) {

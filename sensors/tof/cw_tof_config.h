@@ -35,8 +35,8 @@ struct CwTofConfig {
     PixelModelParams pixel;
     TofEmitter emitter;
     std::vector<double> modulation_hz;
-    std::vector<double> exposure_s;  // per frequency
-    int taps = 4;                    // storage nodes per pixel
+    std::vector<double> exposure_s;     // per frequency
+    int taps = 4;                       // storage nodes per pixel
     std::vector<double> tap_phase_rad;  // correlation samples per frequency
     Correlation correlation = Correlation::sine();
     double modulation_contrast = 0.8;

@@ -63,7 +63,8 @@ TofPatterns draw_patterns(const CwTofConfig& c, std::size_t pixels) {
         if (c.tap_gain_mismatch > 0.0 || c.tap_offset_mismatch_e > 0.0) {
             sim::RandomSequence r(serial, 0, 0, sim::RngPurpose::kFixedPattern, pixel, 17);
             for (std::size_t t = 0; t < samples; ++t) {
-                p.gain[t][i] = static_cast<float>(std::max(0.0, 1.0 + c.tap_gain_mismatch * r.normal()));
+                p.gain[t][i] =
+                    static_cast<float>(std::max(0.0, 1.0 + c.tap_gain_mismatch * r.normal()));
                 p.offset[t][i] = static_cast<float>(c.tap_offset_mismatch_e * r.normal());
             }
         }
@@ -107,9 +108,11 @@ class CwTofSensor final : public Sensor {
   public:
     CwTofSensor(CwTofConfig config, nlohmann::json resolved)
         : m_c(std::move(config)),
-          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics, m_c.camera.distortion),
+          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics,
+                  m_c.camera.distortion),
           m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
-          m_patterns(draw_patterns(m_c, static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height)),
+          m_patterns(
+              draw_patterns(m_c, static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height)),
           m_resolved(std::move(resolved)) {}
 
     std::string_view type_name() const override { return "tof_cw"; }
@@ -129,7 +132,9 @@ class CwTofSensor final : public Sensor {
     }
 
   private:
-    std::size_t pixels() const { return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height; }
+    std::size_t pixels() const {
+        return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height;
+    }
     std::size_t sample_count() const { return m_c.modulation_hz.size() * m_c.tap_phase_rad.size(); }
     std::size_t sample_index(std::size_t f, std::size_t k) const {
         return f * m_c.tap_phase_rad.size() + k;
@@ -170,7 +175,8 @@ class CwTofSensor final : public Sensor {
             for (std::size_t s : exposures) {
                 for (std::size_t k : subframes[s].samples) {
                     out.source[sample_index(subframes[s].frequency, k)] = {pass, targets.size()};
-                    targets.push_back({m_c.modulation_hz[subframes[s].frequency], m_c.tap_phase_rad[k]});
+                    targets.push_back(
+                        {m_c.modulation_hz[subframes[s].frequency], m_c.tap_phase_rad[k]});
                 }
             }
             const SubFrame& first = subframes[exposures.front()];
@@ -199,14 +205,16 @@ class CwTofSensor final : public Sensor {
         std::vector<double>& mean = out.mean_e[sample];
         mean.resize(pixels());
         for_each_pixel(pixels(), [&](std::size_t i) {
-            const double q = exposure * (0.5 * (sink.signal(i) + m_c.modulation_contrast *
-                                                                     sink.correlated(i, t)) +
-                                         0.5 * sink.ambient(i));
+            const double q =
+                exposure *
+                (0.5 * (sink.signal(i) + m_c.modulation_contrast * sink.correlated(i, t)) +
+                 0.5 * sink.ambient(i));
             mean[i] = q * gain[i];
         });
     }
 
-    void read_out(const FrameRequest& request, const Collected& collected, sim::Frame& frame) const {
+    void read_out(const FrameRequest& request, const Collected& collected,
+                  sim::Frame& frame) const {
         for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
             for (std::size_t k = 0; k < m_c.tap_phase_rad.size(); ++k) {
                 const std::size_t sample = sample_index(f, k);
@@ -224,13 +232,12 @@ class CwTofSensor final : public Sensor {
         }
     }
 
-    void add_ground_truth(const sim::Scene& scene, const FrameRequest& request,
-                          const Collected& c, sim::Frame& frame) const {
-        add_tof_ground_truth(scene, m_model,
-                             m_c.motion.at(m_c.camera.world_from_camera, request.time_s),
-                             m_c.emitter.offset_m,
-                             [&](std::size_t i) { return std::pair(c.signal(i), c.signal_direct(i)); },
-                             frame);
+    void add_ground_truth(const sim::Scene& scene, const FrameRequest& request, const Collected& c,
+                          sim::Frame& frame) const {
+        add_tof_ground_truth(
+            scene, m_model, m_c.motion.at(m_c.camera.world_from_camera, request.time_s),
+            m_c.emitter.offset_m,
+            [&](std::size_t i) { return std::pair(c.signal(i), c.signal_direct(i)); }, frame);
         const std::size_t n = m_c.tap_phase_rad.size();
         for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
             auto error = frame.add_float(fmt::format("mpi.f{}.error_m", f), "m",
@@ -262,12 +269,12 @@ class CwTofSensor final : public Sensor {
         for (std::size_t b = 0; b < bins; ++b) {
             std::vector<float> values(pixels());
             for (std::size_t i = 0; i < pixels(); ++i) values[i] = binned[i * bins + b];
-            frame.add(sim::Channel{fmt::format("transient.b{:04d}", b), "e-/s",
-                                   fmt::format("own-light photo-electron rate over optical path "
-                                               "[{:.6g}, {:.6g}) m",
-                                               b * m_c.transient_bin_width_m,
-                                               (b + 1) * m_c.transient_bin_width_m),
-                                   std::move(values)});
+            frame.add(sim::Channel{
+                fmt::format("transient.b{:04d}", b), "e-/s",
+                fmt::format("own-light photo-electron rate over optical path "
+                            "[{:.6g}, {:.6g}) m",
+                            b * m_c.transient_bin_width_m, (b + 1) * m_c.transient_bin_width_m),
+                std::move(values)});
         }
         nlohmann::json& meta = frame.metadata();
         meta["sensor_type"] = "tof_cw_transient";

@@ -32,7 +32,9 @@ class GateCorrelationSink final : public TransientSink {
 
     std::size_t gate_count() const { return m_gates.size(); }
     /// G_k of every return: e- per pulse.
-    double gated(std::size_t pixel, std::size_t gate) const { return m_all[pixel * m_gates.size() + gate]; }
+    double gated(std::size_t pixel, std::size_t gate) const {
+        return m_all[pixel * m_gates.size() + gate];
+    }
     /// Sum of the return rates (e-/s at peak power), all and direct; ambient (e-/s).
     double signal(std::size_t pixel) const { return m_signal[pixel]; }
     double signal_direct(std::size_t pixel) const { return m_signal_direct[pixel]; }

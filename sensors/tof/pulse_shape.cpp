@@ -31,11 +31,14 @@ PulseShape PulseShape::trapezoid(double width_s, double rise_s) {
     return PulseShape(Kind::kTrapezoid, width_s, rise_s);
 }
 
-double PulseShape::sigma_s() const { return m_kind == Kind::kGaussian ? m_width / kFwhmPerSigma : 0.0; }
+double PulseShape::sigma_s() const {
+    return m_kind == Kind::kGaussian ? m_width / kFwhmPerSigma : 0.0;
+}
 
 double PulseShape::operator()(double t) const {
     switch (m_kind) {
-        case Kind::kRectangular: return t >= 0.0 && t < m_width ? 1.0 : 0.0;
+        case Kind::kRectangular:
+            return t >= 0.0 && t < m_width ? 1.0 : 0.0;
         case Kind::kGaussian: {
             const double x = (t - centre_s()) / sigma_s();
             return std::exp(-0.5 * x * x);
@@ -54,7 +57,8 @@ double PulseShape::operator()(double t) const {
 
 double PulseShape::cumulative(double x) const {
     switch (m_kind) {
-        case Kind::kRectangular: return std::clamp(x, 0.0, m_width);
+        case Kind::kRectangular:
+            return std::clamp(x, 0.0, m_width);
         case Kind::kGaussian: {
             const double sigma = sigma_s();
             const double z = (x - centre_s()) / sigma;
@@ -79,9 +83,12 @@ double PulseShape::energy_s() const {
 
 double PulseShape::support_begin_s() const {
     switch (m_kind) {
-        case Kind::kRectangular: return 0.0;
-        case Kind::kGaussian: return centre_s() - kGaussianReach * sigma_s();
-        case Kind::kTrapezoid: return -0.5 * m_rise;
+        case Kind::kRectangular:
+            return 0.0;
+        case Kind::kGaussian:
+            return centre_s() - kGaussianReach * sigma_s();
+        case Kind::kTrapezoid:
+            return -0.5 * m_rise;
     }
     return 0.0;
 }
@@ -90,9 +97,12 @@ double PulseShape::support_end_s() const { return m_width - support_begin_s(); }
 
 std::string PulseShape::name() const {
     switch (m_kind) {
-        case Kind::kRectangular: return "rectangular";
-        case Kind::kGaussian: return "gaussian";
-        case Kind::kTrapezoid: return "trapezoid";
+        case Kind::kRectangular:
+            return "rectangular";
+        case Kind::kGaussian:
+            return "gaussian";
+        case Kind::kTrapezoid:
+            return "trapezoid";
     }
     return "rectangular";
 }

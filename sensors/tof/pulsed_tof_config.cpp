@@ -41,9 +41,8 @@
 
 #include "sensors/tof/pulsed_tof_config.h"
 
-#include "sensors/tof/tof_blocks.h"
-
 #include "sensors/tof/cw_correlation_sink.h"
+#include "sensors/tof/tof_blocks.h"
 
 #include <fmt/format.h>
 
@@ -63,10 +62,9 @@ constexpr std::int64_t kMaxHistogramValues = std::int64_t{1} << 27;  // 1 GiB of
 // Counts are stored as float32, exact up to 2^24.
 constexpr std::int64_t kMaxCycles = std::int64_t{1} << 24;
 
-constexpr std::string_view kGatedKeys[] = {
-    "gates", "gate_delays_s", "gate_width_s", "background_width_s", "repetitions"};
-constexpr std::string_view kDirectKeys[] = {"bins", "bin_width_s", "cycles",
-                                                                 "cycle_s", "spad"};
+constexpr std::string_view kGatedKeys[] = {"gates", "gate_delays_s", "gate_width_s",
+                                           "background_width_s", "repetitions"};
+constexpr std::string_view kDirectKeys[] = {"bins", "bin_width_s", "cycles", "cycle_s", "spad"};
 
 void reject_keys(const sim::Params& block, std::span<const std::string_view> keys,
                  const char* mode) {
@@ -86,7 +84,8 @@ PulseShape read_pulse(const sim::Params& block, double default_width) {
         return PulseShape::trapezoid(
             width, block.number("pulse_rise_s", 0.25 * width, Range{0.0, width, true, false}));
     }
-    if (block.has("pulse_rise_s")) block.fail("pulse_rise_s", "only allowed for pulse_shape \"trapezoid\"");
+    if (block.has("pulse_rise_s"))
+        block.fail("pulse_rise_s", "only allowed for pulse_shape \"trapezoid\"");
     return PulseShape::rectangular(width);
 }
 
@@ -129,8 +128,10 @@ void read_gated(const sim::Params& block, PulsedTofConfig& c) {
                              fmt::format("must be a list of 2 to {} gate starts (s)", kMaxGates));
         }
         n = delays.size();
-        if (block.has("gates") && block.integer("gates", 2, kMaxGates) != static_cast<std::int64_t>(n)) {
-            block.fail_value("gates", fmt::format("must equal the length of gate_delays_s ({})", n));
+        if (block.has("gates") &&
+            block.integer("gates", 2, kMaxGates) != static_cast<std::int64_t>(n)) {
+            block.fail_value("gates",
+                             fmt::format("must equal the length of gate_delays_s ({})", n));
         }
     } else {
         n = static_cast<std::size_t>(block.integer("gates", 2, 2, kMaxGates));
@@ -155,14 +156,13 @@ void read_direct(const sim::Params& block, PulsedTofConfig& c) {
     const std::int64_t pixels = std::int64_t{c.camera.width} * c.camera.height;
     s.bins = static_cast<int>(block.integer("bins", 256, 1, kMaxBins));
     if (pixels * s.bins > kMaxHistogramValues) {
-        block.fail_value("bins", fmt::format("width x height x bins must be <= 2^27 ({} pixels)",
-                                             pixels));
+        block.fail_value("bins",
+                         fmt::format("width x height x bins must be <= 2^27 ({} pixels)", pixels));
     }
     s.bin_width_s = block.number("bin_width_s", 250e-12, Range::positive());
     s.cycles = block.integer("cycles", 1000, 1, kMaxCycles);
     const double window = s.bins * s.bin_width_s;
-    s.cycle_s = block.number("cycle_s", window,
-                             Range{window, sim::kInf, false, false});
+    s.cycle_s = block.number("cycle_s", window, Range{window, sim::kInf, false, false});
     if (const auto spad = block.optional_object("spad")) {
         s.pde = spad->number("pde", 0.2, Range{0.0, 1.0, true, false});
         s.dark_count_rate_hz = spad->number("dark_count_rate_hz", 100.0, Range::non_negative());
@@ -175,8 +175,10 @@ void read_direct(const sim::Params& block, PulsedTofConfig& c) {
         s.dark_count_rate_hz = 100.0;
         s.dead_time_s = 20e-9;
         s.jitter_rms_s = 50e-12;
-        block.record("spad", {{"pde", s.pde}, {"dark_count_rate_hz", s.dark_count_rate_hz},
-                              {"dead_time_s", s.dead_time_s}, {"jitter_rms_s", s.jitter_rms_s},
+        block.record("spad", {{"pde", s.pde},
+                              {"dark_count_rate_hz", s.dark_count_rate_hz},
+                              {"dead_time_s", s.dead_time_s},
+                              {"jitter_rms_s", s.jitter_rms_s},
                               {"noise", s.noise}});
     }
     read_spad_pixel(block, c);

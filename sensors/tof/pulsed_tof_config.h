@@ -36,7 +36,7 @@ struct SpadParams {
     double pde = 0.0;                 // photon detection efficiency at the emitter's wavelength
     double dark_count_rate_hz = 0.0;  // primary dark counts per second
     double dead_time_s = 0.0;
-    bool noise = true;                // false: expected counts
+    bool noise = true;  // false: expected counts
 
     /// Dead time in whole bins after the detection bin (rounded up); `bins` when the
     /// detector can fire at most once per cycle (dead time >= cycle_s).

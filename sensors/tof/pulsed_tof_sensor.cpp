@@ -33,9 +33,9 @@
 #include "sensors/pixel/pixel_model.h"
 #include "sensors/tof/gate_correlation_sink.h"
 #include "sensors/tof/pulsed_tof_config.h"
-#include "sensors/tof/tof_frame_parts.h"
 #include "sensors/tof/spad_counting.h"
 #include "sensors/tof/spad_histogram_sink.h"
+#include "sensors/tof/tof_frame_parts.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
 #include "sim/rng.h"
@@ -52,7 +52,6 @@ namespace depthsim::sensors {
 
 namespace {
 
-
 // What the transient pass leaves for the ground truth: received own light, all and direct.
 struct Received {
     std::vector<double> signal, signal_direct;
@@ -62,7 +61,8 @@ class PulsedTofSensor final : public Sensor {
   public:
     PulsedTofSensor(PulsedTofConfig config, nlohmann::json resolved)
         : m_c(std::move(config)),
-          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics, m_c.camera.distortion),
+          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics,
+                  m_c.camera.distortion),
           m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
           m_profile(m_c.pulse, m_c.spad.jitter_rms_s),
           m_resolved(std::move(resolved)) {}
@@ -91,7 +91,9 @@ class PulsedTofSensor final : public Sensor {
     }
 
   private:
-    std::size_t pixels() const { return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height; }
+    std::size_t pixels() const {
+        return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height;
+    }
 
     void trace(const sim::Scene& scene, const FrameRequest& request, TransientSink& sink) const {
         sim::SceneDesc desc;
@@ -104,8 +106,8 @@ class PulsedTofSensor final : public Sensor {
     }
 
     NoiseKey noise_key(const FrameRequest& request, std::size_t readout) const {
-        return NoiseKey{request.seed, static_cast<std::uint32_t>(request.frame), request.sensor_index,
-                        static_cast<std::uint32_t>(readout)};
+        return NoiseKey{request.seed, static_cast<std::uint32_t>(request.frame),
+                        request.sensor_index, static_cast<std::uint32_t>(readout)};
     }
 
     Received capture_gated(const sim::Scene& scene, const FrameRequest& request,
@@ -121,20 +123,22 @@ class PulsedTofSensor final : public Sensor {
                 const double own = background ? 0.0 : sink.gated(i, k);
                 mean[i] = reps * (own + sink.ambient(i) * gate.width_s);
             }
-            PixelReadout r = m_pixel_model.read_out(mean, reps * gate.width_s, noise_key(request, k));
+            PixelReadout r =
+                m_pixel_model.read_out(mean, reps * gate.width_s, noise_key(request, k));
             frame.add(sim::Channel{
                 background ? std::string("tof.background") : fmt::format("tof.gate{}", k), "DN",
-                background ? fmt::format("emitter off, window of {:.6g} ns, {} repetitions",
-                                         gate.width_s * 1e9, m_c.repetitions)
-                           : fmt::format("gate [{:.6g}, {:.6g}) ns after the trigger, {} repetitions",
-                                         gate.start_s * 1e9, gate.end_s() * 1e9, m_c.repetitions),
+                background
+                    ? fmt::format("emitter off, window of {:.6g} ns, {} repetitions",
+                                  gate.width_s * 1e9, m_c.repetitions)
+                    : fmt::format("gate [{:.6g}, {:.6g}) ns after the trigger, {} repetitions",
+                                  gate.start_s * 1e9, gate.end_s() * 1e9, m_c.repetitions),
                 std::move(r.raw_dn)});
         }
         return received_of(sink);
     }
 
-    Received capture_direct(const sim::Scene& scene, const FrameRequest& request,
-                            sim::Frame& frame, sim::Frame& histogram) const {
+    Received capture_direct(const sim::Scene& scene, const FrameRequest& request, sim::Frame& frame,
+                            sim::Frame& histogram) const {
         const SpadParams& s = m_c.spad;
         SpadHistogramSink sink(pixels(), s.bins, s.bin_width_s, m_profile);
         trace(scene, request, sink);
@@ -160,27 +164,29 @@ class PulsedTofSensor final : public Sensor {
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i < r.end(); ++i) pixel_counts(i);
                           });
-        auto total = frame.add_float("spad.total_counts", "counts",
-                                     fmt::format("detections in the histogram over {} cycles", s.cycles));
+        auto total =
+            frame.add_float("spad.total_counts", "counts",
+                            fmt::format("detections in the histogram over {} cycles", s.cycles));
         for (std::size_t b = 0; b < bins; ++b) {
             std::vector<float> values(pixels());
             for (std::size_t i = 0; i < pixels(); ++i) {
                 values[i] = static_cast<float>(counts[i * bins + b]);
                 total[i] += values[i];  // in bin order: the same sum on every run
             }
-            histogram.add(sim::Channel{fmt::format("hist.b{:04d}", b), "counts",
-                                       fmt::format("detections in [{:.6g}, {:.6g}) ns after the "
-                                                   "trigger over {} cycles",
-                                                   b * s.bin_width_s * 1e9,
-                                                   (b + 1) * s.bin_width_s * 1e9, s.cycles),
-                                       std::move(values)});
+            histogram.add(sim::Channel{
+                fmt::format("hist.b{:04d}", b), "counts",
+                fmt::format("detections in [{:.6g}, {:.6g}) ns after the "
+                            "trigger over {} cycles",
+                            b * s.bin_width_s * 1e9, (b + 1) * s.bin_width_s * 1e9, s.cycles),
+                std::move(values)});
         }
         if (m_c.ground_truth) {
             auto signal = frame.add_float("spad.signal_per_cycle", "photons",
                                           "own-light photons detected per cycle by a never-dead "
                                           "detector (ground truth)");
-            auto background = frame.add_float("spad.background_per_bin", "photons",
-                                              "ambient + dark photons per bin per cycle (ground truth)");
+            auto background =
+                frame.add_float("spad.background_per_bin", "photons",
+                                "ambient + dark photons per bin per cycle (ground truth)");
             for (std::size_t i = 0; i < pixels(); ++i) {
                 double sum = 0.0;
                 for (double l : sink.returns(i)) sum += l;
@@ -204,12 +210,12 @@ class PulsedTofSensor final : public Sensor {
         return r;
     }
 
-    void add_ground_truth(const sim::Scene& scene, const Received& received, sim::Frame& frame) const {
-        add_tof_ground_truth(scene, m_model, m_c.camera.world_from_camera, m_c.emitter.offset_m,
-                             [&](std::size_t i) {
-                                 return std::pair(received.signal[i], received.signal_direct[i]);
-                             },
-                             frame);
+    void add_ground_truth(const sim::Scene& scene, const Received& received,
+                          sim::Frame& frame) const {
+        add_tof_ground_truth(
+            scene, m_model, m_c.camera.world_from_camera, m_c.emitter.offset_m,
+            [&](std::size_t i) { return std::pair(received.signal[i], received.signal_direct[i]); },
+            frame);
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {

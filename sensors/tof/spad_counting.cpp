@@ -48,7 +48,8 @@ std::uint64_t binomial_btrs(sim::RandomSequence& rng, std::uint64_t n_int, doubl
         if (k < 0.0 || k > n) continue;
         if (us >= 0.07 && v <= vr) return static_cast<std::uint64_t>(k);
         v = std::log(v * alpha / (a / (us * us) + b));
-        const double bound = -std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) - log_fm + (k - m) * lpq;
+        const double bound =
+            -std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) - log_fm + (k - m) * lpq;
         if (v <= bound) return static_cast<std::uint64_t>(k);
     }
 }

@@ -43,7 +43,8 @@ class ArrivalProfile {
 
 class SpadHistogramSink final : public TransientSink {
   public:
-    SpadHistogramSink(std::size_t pixels, int bins, double bin_width_s, const ArrivalProfile& profile);
+    SpadHistogramSink(std::size_t pixels, int bins, double bin_width_s,
+                      const ArrivalProfile& profile);
 
     void add_return(std::size_t pixel, double detections_per_s, double length_m,
                     int bounces) override;

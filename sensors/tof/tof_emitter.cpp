@@ -44,7 +44,8 @@ TofEmitter read_tof_emitter(const std::optional<sim::Params>& block) {
     e.wavelength_nm = block->number("wavelength_nm", 850.0, Range::closed(700.0, 1700.0));
     e.offset_m = block->vec3("offset_m", sim::Vec3d::Zero());
     if (const auto profile = block->optional_object("profile")) {
-        if (block->has("fov_deg")) block->fail("fov_deg", "give either fov_deg or profile, not both");
+        if (block->has("fov_deg"))
+            block->fail("fov_deg", "give either fov_deg or profile, not both");
         e.profile.axis = sim::Vec3d::UnitZ();
         const std::string type = profile->choice("type", {"cosine", "table"});
         if (type == "cosine") {

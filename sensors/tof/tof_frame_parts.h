@@ -26,7 +26,8 @@ namespace depthsim::sensors {
 /// Renders the ground truth of `model` at `world_from_camera` into `frame` and adds the
 /// two ToF channels above; `signal(i)` gives pixel i's (all, direct) own-light signal.
 void add_tof_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
-                          const sim::Affine3d& world_from_camera, const sim::Vec3d& emitter_offset_m,
+                          const sim::Affine3d& world_from_camera,
+                          const sim::Vec3d& emitter_offset_m,
                           const std::function<std::pair<double, double>(std::size_t)>& signal,
                           sim::Frame& frame);
 

@@ -81,7 +81,8 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
                     Vec2d uv(i, j);
                     std::optional<Vec3d> chief;
                     if (settings.filter == PixelFilter::kPoint) {
-                        if (model.pixel_rays()[index].allFinite()) chief = model.pixel_rays()[index];
+                        if (model.pixel_rays()[index].allFinite())
+                            chief = model.pixel_rays()[index];
                     } else {
                         uv = Vec2d(i + du - 0.5, j + dv - 0.5);
                         chief = model.ray(uv);
@@ -95,8 +96,9 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
                                          sim::kInf};
                     sim::RandomSequence path_rng(key.seed, key.frame, key.sensor,
                                                  sim::RngPurpose::kPathTracing, pixel, sample);
-                    sim::trace_path(scene, world, path_rng, settings.path,
-                                    {.recorder = &recorder, .stats = &stats, .sensor_emitters = &own});
+                    sim::trace_path(
+                        scene, world, path_rng, settings.path,
+                        {.recorder = &recorder, .stats = &stats, .sensor_emitters = &own});
                 }
             }
         }

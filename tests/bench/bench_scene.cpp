@@ -1,5 +1,10 @@
 #include "tests/bench/bench_scene.h"
 
+#include "scenes/gltf_import.h"
+#include "scenes/shapes.h"
+#include "sim/error.h"
+#include "sim/pose.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -8,11 +13,6 @@
 #include <optional>
 #include <string>
 #include <vector>
-
-#include "scenes/gltf_import.h"
-#include "scenes/shapes.h"
-#include "sim/pose.h"
-#include "sim/error.h"
 
 namespace depthsim::bench {
 
@@ -181,8 +181,8 @@ void add_single_instance(sim::SceneDesc& desc, std::string name, sim::Geometry g
 }  // namespace
 
 sim::CameraModel make_left_camera() {
-    const sim::Intrinsics k{535.915733961632, 535.915733961632, 342.283154733084,
-                                235.570829097882, 0.0};
+    const sim::Intrinsics k{535.915733961632, 535.915733961632, 342.283154733084, 235.570829097882,
+                            0.0};
     sim::Distortion d;
     d.k1 = -0.266372609096607;
     d.k2 = -0.0385888989223047;

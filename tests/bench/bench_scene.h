@@ -4,13 +4,13 @@
 // fills the whole view, with nine instances of three glTF sample models standing on it
 // and a large ground plane underneath, so that every pixel's ray hits a triangle.
 
-#include <cstddef>
-#include <cstdint>
-#include <filesystem>
-
 #include "sim/camera_model.h"
 #include "sim/math.h"
 #include "sim/scene_desc.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
 
 namespace depthsim::bench {
 

@@ -29,6 +29,17 @@
 // arguments or if depthsim's ray counts change between runs (then the comparison
 // would be between different amounts of work).
 
+#include "sensors/camera/camera_image.h"
+#include "sensors/camera/lens.h"
+#include "sensors/pixel/sensor_array.h"
+#include "sim/error.h"
+#include "sim/params.h"
+#include "sim/scene.h"
+#include "tests/bench/bench_scene.h"
+#include "tests/bench/bench_timing.h"
+#include "tests/bench/path_rays.h"
+#include "tests/bench/raw_embree_trace.h"
+
 #include <fmt/format.h>
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
@@ -41,17 +52,6 @@
 #include <optional>
 #include <string>
 #include <vector>
-
-#include "sensors/camera/camera_image.h"
-#include "sensors/camera/lens.h"
-#include "sensors/pixel/sensor_array.h"
-#include "sim/error.h"
-#include "sim/params.h"
-#include "sim/scene.h"
-#include "tests/bench/bench_scene.h"
-#include "tests/bench/bench_timing.h"
-#include "tests/bench/path_rays.h"
-#include "tests/bench/raw_embree_trace.h"
 
 namespace depthsim::bench {
 namespace {

@@ -1,5 +1,10 @@
 #include "tests/bench/path_rays.h"
 
+#include "sensors/camera/ground_truth_render.h"
+#include "sim/error.h"
+#include "sim/rng.h"
+#include "sim/sampling.h"
+
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -7,11 +12,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
-#include "sensors/camera/ground_truth_render.h"
-#include "sim/error.h"
-#include "sim/rng.h"
-#include "sim/sampling.h"
 
 namespace depthsim::bench {
 

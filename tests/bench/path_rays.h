@@ -5,15 +5,15 @@
 // toward the sky), generated once before timing, and loops that do nothing but
 // hand them to Embree on the RTCScene that sim::RayTracer built.
 
+#include "sim/camera_model.h"
+#include "sim/math.h"
+#include "sim/scene.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string_view>
 #include <vector>
-
-#include "sim/camera_model.h"
-#include "sim/math.h"
-#include "sim/scene.h"
 
 namespace depthsim::bench {
 

@@ -1,15 +1,15 @@
 #include "tests/bench/raw_embree_trace.h"
 
+#include "sensors/camera/ground_truth_render.h"
+#include "sim/error.h"
+#include "sim/ray_tracer.h"
+
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <limits>
-
-#include "sensors/camera/ground_truth_render.h"
-#include "sim/error.h"
-#include "sim/ray_tracer.h"
 
 namespace depthsim::bench {
 
@@ -200,8 +200,7 @@ void trace_tile(RTCScene scene, const FloatRays& rays, RawMethod method, const T
 
 }  // namespace
 
-FloatRays make_float_rays(const sim::CameraModel& model,
-                          const sim::Affine3d& world_from_camera) {
+FloatRays make_float_rays(const sim::CameraModel& model, const sim::Affine3d& world_from_camera) {
     FloatRays rays;
     rays.width = model.width();
     rays.height = model.height();

@@ -4,14 +4,14 @@
 // rays are converted to float once, exactly as sim::RayTracer converts sim::Ray, so
 // the baselines trace bit-identical rays to depthsim's render_ground_truth.
 
+#include "sim/camera_model.h"
+#include "sim/math.h"
+
 #include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include "sim/camera_model.h"
-#include "sim/math.h"
 
 namespace depthsim::bench {
 
@@ -27,8 +27,7 @@ struct FloatRays {
 
 /// The rays render_ground_truth traces: world_from_camera's rotation times model.pixel_rays(),
 /// in double, then rounded to float component by component.
-FloatRays make_float_rays(const sim::CameraModel& model,
-                          const sim::Affine3d& world_from_camera);
+FloatRays make_float_rays(const sim::CameraModel& model, const sim::Affine3d& world_from_camera);
 
 /// How the baseline hands rays to Embree.
 enum class RawMethod {

@@ -23,6 +23,14 @@
 // different work), a reused frame renders other bytes than a new one, or on bad
 // arguments.
 
+#include "sensors/camera/ground_truth_render.h"
+#include "sim/error.h"
+#include "sim/frame.h"
+#include "sim/scene.h"
+#include "tests/bench/bench_scene.h"
+#include "tests/bench/bench_timing.h"
+#include "tests/bench/raw_embree_trace.h"
+
 #include <fmt/format.h>
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
@@ -37,14 +45,6 @@
 #include <type_traits>
 #include <variant>
 #include <vector>
-
-#include "sensors/camera/ground_truth_render.h"
-#include "sim/error.h"
-#include "sim/frame.h"
-#include "sim/scene.h"
-#include "tests/bench/bench_scene.h"
-#include "tests/bench/bench_timing.h"
-#include "tests/bench/raw_embree_trace.h"
 
 namespace depthsim::bench {
 namespace {
@@ -179,8 +179,8 @@ struct Agreement {
 // surface shows far above it.
 constexpr double kZRelTolerance = 1e-5;
 
-Agreement compare(const sim::Frame& frame, const sim::CameraModel& model,
-                  std::span<const float> t, std::span<const std::uint32_t> instance) {
+Agreement compare(const sim::Frame& frame, const sim::CameraModel& model, std::span<const float> t,
+                  std::span<const std::uint32_t> instance) {
     Agreement a;
     const auto z = frame.floats("Z");
     const auto ids = frame.uints("instance");
@@ -213,14 +213,16 @@ std::size_t frame_differences(const sim::Frame& a, const sim::Frame& b) {
         const sim::Channel* other = b.find(c.name);
         if (other == nullptr || other->data != c.data) {
             // Compare bytes, not values: NaN planes must compare equal to themselves.
-            const bool same = other != nullptr && std::visit(
-                [&](const auto& x) {
-                    using V = std::decay_t<decltype(x)>;
-                    const auto* y = std::get_if<V>(&other->data);
-                    return y != nullptr && y->size() == x.size() &&
-                           std::memcmp(x.data(), y->data(), x.size() * sizeof(x[0])) == 0;
-                },
-                c.data);
+            const bool same =
+                other != nullptr &&
+                std::visit(
+                    [&](const auto& x) {
+                        using V = std::decay_t<decltype(x)>;
+                        const auto* y = std::get_if<V>(&other->data);
+                        return y != nullptr && y->size() == x.size() &&
+                               std::memcmp(x.data(), y->data(), x.size() * sizeof(x[0])) == 0;
+                    },
+                    c.data);
             if (!same) ++differences;
         }
     }

@@ -7,9 +7,9 @@
 //   bounces    320x240 camera, 4 samples per pixel, max_bounces 3;
 //
 // both with a 1024x768 projector showing Gray code of columns and rows with inverses
-// plus white and black (42 patterns; --quick: 256x192, 34 patterns), and the structured_light sensor's whole capture
-// (pixel model with noise for every pattern, ground truth with proj.u/v and the
-// shadow mask) of the direct configuration, in frames per second.
+// plus white and black (42 patterns; --quick: 256x192, 34 patterns), and the structured_light
+// sensor's whole capture (pixel model with noise for every pattern, ground truth with proj.u/v and
+// the shadow mask) of the direct configuration, in frames per second.
 //
 //   depthsim_bench_sl [--quick] [--reps N] [--warmup N]
 //
@@ -18,16 +18,6 @@
 // The exit status is non-zero only on bad arguments or if the one-pass stack differs
 // from the per-pattern renders by more than rounding (1e-12 relative): then the
 // timings would not compare the same work. It never fails on time.
-
-#include <fmt/format.h>
-#include <tbb/info.h>
-#include <tbb/task_arena.h>
-
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <string>
-#include <vector>
 
 #include "sensors/camera/camera_image.h"
 #include "sensors/camera/lens.h"
@@ -43,6 +33,16 @@
 #include "sim/scene.h"
 #include "tests/bench/bench_scene.h"
 #include "tests/bench/bench_timing.h"
+
+#include <fmt/format.h>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
 namespace depthsim::bench {
 namespace {
@@ -91,8 +91,8 @@ sim::CameraModel scaled_camera(double scale) {
 
 // The projector 15 cm beside the camera, toed in, covering the camera's view.
 nlohmann::json projector_json(int width, int height) {
-    return {{"width", width},     {"height", height},         {"intrinsics", {{"hfov_deg", 60}}},
-            {"power_w", 20.0},    {"baseline_m", 0.15},       {"rotation_deg", {0, -2, 0}}};
+    return {{"width", width},  {"height", height},   {"intrinsics", {{"hfov_deg", 60}}},
+            {"power_w", 20.0}, {"baseline_m", 0.15}, {"rotation_deg", {0, -2, 0}}};
 }
 
 nlohmann::json patterns_json() {
@@ -111,7 +111,8 @@ bool compare(const sim::Scene& scene, const sim::CameraModel& model, const Proje
              const std::vector<PatternImage>& images, const Config& c, const Options& o) {
     const sim::Params empty = sim::Params::root(nlohmann::json::object(), "bench");
     const sensors::SensorArray array = sensors::read_sensor_array(empty);
-    const sensors::Lens lens = sensors::read_lens(std::nullopt, model.intrinsics().fx * array.pitch_m);
+    const sensors::Lens lens =
+        sensors::read_lens(std::nullopt, model.intrinsics().fx * array.pitch_m);
     sensors::ImageSettings settings;
     settings.samples_per_pixel = c.spp;
     settings.path.max_bounces = c.bounces;
@@ -137,8 +138,8 @@ bool compare(const sim::Scene& scene, const sim::CameraModel& model, const Proje
     };
     const auto run_each = [&] {
         for (std::size_t k = 0; k < images.size(); ++k) {
-            direct[k] = sensors::render_image(scene, model, lens, array, pose, settings, key,
-                                              own[k].get());
+            direct[k] =
+                sensors::render_image(scene, model, lens, array, pose, settings, key, own[k].get());
         }
     };
     bool same = true;
@@ -153,10 +154,11 @@ bool compare(const sim::Scene& scene, const sim::CameraModel& model, const Proje
                 for (int r = 0; r < o.reps; ++r) ms.push_back(time_ms(run));
             });
             const Timing t = summarize(ms);
-            std::printf("%-8s %dx%d spp %d bounces %d, %zu patterns, %-11s %d thread(s): "
-                        "%9.1f ms median, %9.1f min\n",
-                        c.label, model.width(), model.height(), c.spp, c.bounces, images.size(),
-                        name, threads, t.median_ms, t.min_ms);
+            std::printf(
+                "%-8s %dx%d spp %d bounces %d, %zu patterns, %-11s %d thread(s): "
+                "%9.1f ms median, %9.1f min\n",
+                c.label, model.width(), model.height(), c.spp, c.bounces, images.size(), name,
+                threads, t.median_ms, t.min_ms);
         }
         double worst = 0.0;
         for (std::size_t k = 0; k < images.size(); ++k) {
@@ -167,17 +169,22 @@ bool compare(const sim::Scene& scene, const sim::CameraModel& model, const Proje
         }
         std::printf("%-8s one pass vs per pattern: largest relative difference %.2e\n", c.label,
                     worst);
-        same = same && worst <= 1e-12;  // rounding only (tests/sensors/pattern_signals_test.cpp)
+        same =
+            same &&
+            worst <=
+                1e-12;  // rounding only (tests/sensors/structured_light/pattern_signals_test.cpp)
     }
     return same;
 }
 
-void time_capture(const sim::Scene& scene, const sim::CameraModel& model, const Projector& projector,
-                  std::size_t patterns, const Options& o) {
+void time_capture(const sim::Scene& scene, const sim::CameraModel& model,
+                  const Projector& projector, std::size_t patterns, const Options& o) {
     const sim::Intrinsics& k = model.intrinsics();
     const sim::Distortion& d = model.distortion();
     const nlohmann::json block = {
-        {"name", "sl"}, {"type", "structured_light"}, {"width", model.width()},
+        {"name", "sl"},
+        {"type", "structured_light"},
+        {"width", model.width()},
         {"height", model.height()},
         {"intrinsics", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
         {"distortion", sim::distortion_json(d)},
@@ -197,10 +204,11 @@ void time_capture(const sim::Scene& scene, const sim::CameraModel& model, const 
             }
         });
         const Timing t = summarize(ms);
-        std::printf("capture  %dx%d, %zu patterns, noise and ground truth, %d thread(s): %.1f ms "
-                    "median (%.2f fps), %.1f min\n",
-                    model.width(), model.height(), patterns, threads, t.median_ms,
-                    1000.0 / t.median_ms, t.min_ms);
+        std::printf(
+            "capture  %dx%d, %zu patterns, noise and ground truth, %d thread(s): %.1f ms "
+            "median (%.2f fps), %.1f min\n",
+            model.width(), model.height(), patterns, threads, t.median_ms, 1000.0 / t.median_ms,
+            t.min_ms);
     }
 }
 
@@ -217,7 +225,7 @@ int run(int argc, char** argv) {
         projector_json(static_cast<int>(1024 * q), static_cast<int>(768 * q)), "bench"));
     const std::vector<PatternImage> images =
         sensors::read_pattern_stack(sim::Params::root({{"patterns", patterns_json()}}, "bench"),
-                           projector.width, projector.height)
+                                    projector.width, projector.height)
             .render(projector.width, projector.height);
     std::printf("scene: %zu triangles; %d threads available\n", stats.total_triangles(),
                 tbb::info::default_concurrency());

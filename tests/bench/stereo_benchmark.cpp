@@ -17,7 +17,7 @@
 // Each runs as a StereoMatcher, which keeps its buffers from frame to frame (as OpenCV's
 // matcher object keeps its own); an untimed first run allocates them.
 //
-// The pair is synthetic (tests/estimators/stereo_pairs.h): a value-noise textured plane at
+// The pair is synthetic (tests/support/stereo_pairs.h): a value-noise textured plane at
 // a fractional disparity with a textured box in front of it, uniform noise of +/- 3 grey
 // levels, rounded to 8 bits; the ground truth is exact.
 //
@@ -35,7 +35,7 @@
 #include "estimators/stereo/stereo_matcher.h"
 #include "sim/error.h"
 #include "tests/bench/bench_timing.h"
-#include "tests/estimators/stereo_pairs.h"
+#include "tests/support/stereo_pairs.h"
 
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
@@ -69,7 +69,8 @@ StereoPair bench_pair(int width, int height, int disparities) {
     p.left = testing::quantise8(p.left);
     p.right = testing::quantise8(p.right);
     for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < disparities && x < width; ++x) p.nonocc[static_cast<std::size_t>(y) * width + x] = 0.0f;
+        for (int x = 0; x < disparities && x < width; ++x)
+            p.nonocc[static_cast<std::size_t>(y) * width + x] = 0.0f;
     }
     return p;
 }
@@ -77,7 +78,8 @@ StereoPair bench_pair(int width, int height, int disparities) {
 cv::Mat to_mat(const st::GreyImage& image) {
     cv::Mat m(image.height, image.width, CV_8UC1);
     for (int y = 0; y < image.height; ++y) {
-        for (int x = 0; x < image.width; ++x) m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(image.at(x, y));
+        for (int x = 0; x < image.width; ++x)
+            m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(image.at(x, y));
     }
     return m;
 }
@@ -102,8 +104,9 @@ struct Row {
 };
 
 void print(const Row& r) {
-    std::printf("  %-22s %2d thr  median %8.1f ms  min %8.1f ms  bad-1.0 %6.2f%%  avg err %.3f px\n",
-                r.name.c_str(), r.threads, r.timing.median_ms, r.timing.min_ms, 100 * r.bad1, r.avg);
+    std::printf(
+        "  %-22s %2d thr  median %8.1f ms  min %8.1f ms  bad-1.0 %6.2f%%  avg err %.3f px\n",
+        r.name.c_str(), r.threads, r.timing.median_ms, r.timing.min_ms, 100 * r.bad1, r.avg);
     std::fflush(stdout);
 }
 
@@ -116,13 +119,13 @@ void print_comparison(const std::vector<Row>& rows) {
         for (const Row& ref : rows) {
             if (ref.name.rfind("opencv", 0) != 0 || ref.threads != ours.threads) continue;
             const std::string pair = ours.name.substr(9) + "/" + ref.name.substr(7);
-            std::printf("  %-16s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
-                        pair.c_str(), ours.threads,
-                        ours.timing.median_ms / ref.timing.median_ms, ours.timing.median_ms,
-                        ref.timing.median_ms, 100 * ours.bad1, 100 * ref.bad1,
-                        ours.timing.median_ms < ref.timing.median_ms && ours.bad1 < ref.bad1
-                            ? "faster, lower error"
-                            : "target not met");
+            std::printf(
+                "  %-16s %2d thr  time x%.2f (%.1f vs %.1f ms)  bad-1.0 %.2f%% vs %.2f%%  %s\n",
+                pair.c_str(), ours.threads, ours.timing.median_ms / ref.timing.median_ms,
+                ours.timing.median_ms, ref.timing.median_ms, 100 * ours.bad1, 100 * ref.bad1,
+                ours.timing.median_ms < ref.timing.median_ms && ours.bad1 < ref.bad1
+                    ? "faster, lower error"
+                    : "target not met");
         }
     }
     std::fflush(stdout);
@@ -156,32 +159,42 @@ bool run_case(int width, int height, int disparities, int reps, bool ours_only,
         std::vector<Variant> variants;
         std::vector<float> cv_result;
         cv::Mat disp;
-        for (const auto& [name, profile] : {std::pair{"depthsim sgm", st::StereoOptions{}},
-                                            std::pair{"depthsim sgm5", fast}}) {
+        for (const auto& [name, profile] :
+             {std::pair{"depthsim sgm", st::StereoOptions{}}, std::pair{"depthsim sgm5", fast}}) {
             if (!only.empty() && only != std::string(name).substr(9)) continue;
             st::StereoOptions o = profile;
             o.max_disparity = disparities;
             matchers.push_back(std::make_unique<st::StereoMatcher>(st::resolve(o)));
             st::StereoMatcher* m = matchers.back().get();
-            variants.push_back({name, threads, [&, m]() -> const std::vector<float>& {
+            variants.push_back({name,
+                                threads,
+                                [&, m]() -> const std::vector<float>& {
                                     const st::StereoResult* result = nullptr;
                                     arena.execute([&] { result = &m->match(p.left, p.right); });
                                     return result->disparity;
-                                }, {}, {}});
+                                },
+                                {},
+                                {}});
         }
         std::vector<cv::Ptr<cv::StereoSGBM>> sgbm;
         if (!ours_only) {
-            for (const auto& [mode, name] : {std::pair{int(cv::StereoSGBM::MODE_SGBM_3WAY), "opencv SGBM_3WAY"},
-                                             std::pair{int(cv::StereoSGBM::MODE_HH), "opencv HH"}}) {
-                if (mode == cv::StereoSGBM::MODE_HH && threads > 1) continue;  // HH runs on one thread in OpenCV
+            for (const auto& [mode, name] :
+                 {std::pair{int(cv::StereoSGBM::MODE_SGBM_3WAY), "opencv SGBM_3WAY"},
+                  std::pair{int(cv::StereoSGBM::MODE_HH), "opencv HH"}}) {
+                if (mode == cv::StereoSGBM::MODE_HH && threads > 1)
+                    continue;  // HH runs on one thread in OpenCV
                 sgbm.push_back(cv::StereoSGBM::create(0, disparities, block, 8 * block * block,
                                                       32 * block * block, 1, 63, 10, 0, 0, mode));
                 cv::StereoSGBM* m = sgbm.back().get();
-                variants.push_back({name, threads, [&, m]() -> const std::vector<float>& {
+                variants.push_back({name,
+                                    threads,
+                                    [&, m]() -> const std::vector<float>& {
                                         m->compute(l, r, disp);
                                         cv_result = from_cv(disp);
                                         return cv_result;
-                                    }, {}, {}});
+                                    },
+                                    {},
+                                    {}});
             }
         }
         cv::setNumThreads(threads);
@@ -214,10 +227,14 @@ bool run_case(int width, int height, int disparities, int reps, bool ours_only,
     // Grouped by variant, in the order they ran.
     std::vector<std::string> order;
     for (const Row& row : rows) {
-        if (std::find(order.begin(), order.end(), row.name) == order.end()) order.push_back(row.name);
+        if (std::find(order.begin(), order.end(), row.name) == order.end())
+            order.push_back(row.name);
     }
-    auto rank = [&](const Row& row) { return std::find(order.begin(), order.end(), row.name) - order.begin(); };
-    std::stable_sort(rows.begin(), rows.end(), [&](const Row& a, const Row& b) { return rank(a) < rank(b); });
+    auto rank = [&](const Row& row) {
+        return std::find(order.begin(), order.end(), row.name) - order.begin();
+    };
+    std::stable_sort(rows.begin(), rows.end(),
+                     [&](const Row& a, const Row& b) { return rank(a) < rank(b); });
     for (const Row& row : rows) print(row);
     if (!ours_only) print_comparison(rows);
     return ok;
@@ -241,7 +258,8 @@ int main(int argc, char** argv) {
             } else if (a == "--profile" && i + 1 < argc) {
                 only = argv[++i];
                 if (only != "sgm" && only != "sgm5") {
-                    throw depthsim::sim::UsageError(fmt::format("--profile: sgm or sgm5, got {}", only));
+                    throw depthsim::sim::UsageError(
+                        fmt::format("--profile: sgm or sgm5, got {}", only));
                 }
             } else if (a == "--reps" && i + 1 < argc) {
                 reps = parse_count("--reps", argv[++i]);

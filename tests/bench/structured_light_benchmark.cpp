@@ -70,14 +70,15 @@ Images make_images(int width, int height) {
     Images im;
     im.width = width;
     im.height = height;
-    im.stack = sensors::pattern_stack_from_json({{"patterns", rig.patterns}}, "bench", width, height);
+    im.stack =
+        sensors::pattern_stack_from_json({{"patterns", rig.patterns}}, "bench", width, height);
     im.planes = capture.planes;
     const auto to_mat = [&](int k) {
         cv::Mat m(height, width, CV_8U);
         for (int j = 0; j < height; ++j) {
             for (int i = 0; i < width; ++i) {
-                m.at<std::uint8_t>(j, i) =
-                    static_cast<std::uint8_t>(im.planes[k][static_cast<std::size_t>(j) * width + i]);
+                m.at<std::uint8_t>(j, i) = static_cast<std::uint8_t>(
+                    im.planes[k][static_cast<std::size_t>(j) * width + i]);
             }
         }
         return m;
@@ -140,7 +141,8 @@ Agreement compare(const sl::GrayDecoding& ours, const std::vector<cv::Point>& cv
     std::size_t same = 0;
     for (std::size_t p = 0; p < cv.size(); ++p) {
         // OpenCV refuses a pixel whose row fails; ours keeps its column (the row is -1).
-        const bool ours_valid = ours.reason[p] == sl::DecodeReason::kValid && ours.rows.index[p] >= 0;
+        const bool ours_valid =
+            ours.reason[p] == sl::DecodeReason::kValid && ours.rows.index[p] >= 0;
         const bool cv_valid = cv[p].x >= 0;
         same_mask += ours_valid == cv_valid;
         if (!ours_valid || !cv_valid) continue;
@@ -157,9 +159,10 @@ bool run_size(int width, int height, int reps) {
     const Images im = make_images(width, height);
     const auto opencv = make_opencv(im);
     const Agreement a = compare(decode_ours(im), decode_opencv_camera(im, *opencv));
-    std::printf("%dx%d (%zu images, %zu pixels decoded by both): valid masks agree on %.4f%%, "
-                "columns and rows on %.4f%%\n",
-                width, height, im.planes.size(), a.valid, 100.0 * a.mask, 100.0 * a.values);
+    std::printf(
+        "%dx%d (%zu images, %zu pixels decoded by both): valid masks agree on %.4f%%, "
+        "columns and rows on %.4f%%\n",
+        width, height, im.planes.size(), a.valid, 100.0 * a.mask, 100.0 * a.values);
 
     const std::vector<std::vector<cv::Mat>> pair = {im.cv_patterns, im.cv_patterns};
     const std::vector<cv::Mat> whites = {im.white, im.white};
@@ -184,14 +187,14 @@ bool run_size(int width, int height, int reps) {
         }
         const Timing op = summarize(ours_pair), cp = summarize(cv_pair);
         const Timing o1 = summarize(ours_one), c1 = summarize(cv_one);
-        std::printf("  %d thread(s): decode() pair: ours %.2f ms (min %.2f), OpenCV %.1f ms "
-                    "(min %.1f), ratio %.0fx\n",
-                    threads, op.median_ms, op.min_ms, cp.median_ms, cp.min_ms,
-                    cp.median_ms / op.median_ms);
-        std::printf("  %d thread(s): per camera:   ours %.2f ms (min %.2f), OpenCV %.1f ms "
-                    "(min %.1f), ratio %.0fx\n",
-                    threads, o1.median_ms, o1.min_ms, c1.median_ms, c1.min_ms,
-                    c1.median_ms / o1.median_ms);
+        std::printf(
+            "  %d thread(s): decode() pair: ours %.2f ms (min %.2f), OpenCV %.1f ms "
+            "(min %.1f), ratio %.0fx\n",
+            threads, op.median_ms, op.min_ms, cp.median_ms, cp.min_ms, cp.median_ms / op.median_ms);
+        std::printf(
+            "  %d thread(s): per camera:   ours %.2f ms (min %.2f), OpenCV %.1f ms "
+            "(min %.1f), ratio %.0fx\n",
+            threads, o1.median_ms, o1.min_ms, c1.median_ms, c1.min_ms, c1.median_ms / o1.median_ms);
     }
     return a.mask >= 0.9999 && a.values >= 0.9999;
 }
@@ -206,7 +209,8 @@ int run(int argc, char** argv) {
         } else if (arg == "--reps" && i + 1 < argc) {
             reps = parse_count(arg, argv[++i]);
         } else {
-            throw sim::UsageError(fmt::format("unknown argument '{}' (expected --quick, --reps N)", arg));
+            throw sim::UsageError(
+                fmt::format("unknown argument '{}' (expected --quick, --reps N)", arg));
         }
     }
     bool ok = true;
@@ -216,7 +220,8 @@ int run(int argc, char** argv) {
         ok = run_size(640, 480, reps) && ok;
         ok = run_size(1280, 720, reps) && ok;
     }
-    if (!ok) std::printf("FAILED: the decoders disagree, the timings do not compare the same work\n");
+    if (!ok)
+        std::printf("FAILED: the decoders disagree, the timings do not compare the same work\n");
     return ok ? 0 : 1;
 }
 

@@ -27,18 +27,6 @@
 // The exit status is non-zero only on bad arguments or if a repeated capture gives
 // different taps (then the timings would not compare the same work).
 
-#include <fmt/format.h>
-#include <tbb/info.h>
-#include <tbb/task_arena.h>
-
-#include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <functional>
-#include <optional>
-#include <string>
-#include <vector>
-
 #include "sensors/registry.h"
 #include "sensors/tof/cw_correlation_sink.h"
 #include "sensors/tof/cw_tof_config.h"
@@ -52,6 +40,18 @@
 #include "tests/bench/bench_timing.h"
 #include "tests/bench/path_rays.h"
 #include "tests/bench/raw_embree_trace.h"
+
+#include <fmt/format.h>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace depthsim::bench {
 namespace {
@@ -82,9 +82,10 @@ Options parse_options(int argc, char** argv) {
         } else if (flag == "--only" && has_value) {
             o.only = argv[++a];
         } else {
-            throw sim::UsageError(fmt::format(
-                "unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, --only TEXT)",
-                flag));
+            throw sim::UsageError(
+                fmt::format("unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, "
+                            "--only TEXT)",
+                            flag));
         }
     }
     return o;
@@ -195,8 +196,8 @@ int run(const Options& options) {
         fmt::print("\n== {} ({}x{}) ==\n", c.name, model.width(), model.height());
         std::vector<std::unique_ptr<sensors::Sensor>> sensors;
         for (bool gt : {false, true}) {
-            sensors.push_back(sensors::make_sensor(sim::Params::root(
-                tof_block(model, pose, c.bounces, c.spp, gt), "benchmark")));
+            sensors.push_back(sensors::make_sensor(
+                sim::Params::root(tof_block(model, pose, c.bounces, c.spp, gt), "benchmark")));
         }
         sensors::FrameRequest request;
         request.seed = kSeed;
@@ -226,10 +227,14 @@ int run(const Options& options) {
                    path_stats.rays, path_stats.shadow_rays, double(total_rays) / pixels);
 
         std::vector<Variant> variants;
-        variants.push_back({"capture, no ground truth", [&] {
-                                if (first_tap(sensors[0]->capture(scene, request)) != reference) changed = true;
-                            }, total_rays});
-        variants.push_back({"capture with ground truth", [&] { sensors[1]->capture(scene, request); }, 0});
+        variants.push_back({"capture, no ground truth",
+                            [&] {
+                                if (first_tap(sensors[0]->capture(scene, request)) != reference)
+                                    changed = true;
+                            },
+                            total_rays});
+        variants.push_back(
+            {"capture with ground truth", [&] { sensors[1]->capture(scene, request); }, 0});
         variants.push_back({"transient pass only", [&] { transient(); }, total_rays});
         RawRaySet raw;
         void* native = scene.tracer().native_scene();
@@ -242,14 +247,18 @@ int run(const Options& options) {
             rr.shadow_rays = path_stats.shadow_rays;
             rr.seed = kSeed;
             raw = make_path_rays(scene, model, pose, rr);
-            variants.push_back({"raw Embree rtcIntersect1 + rtcOccluded1", [&, native] {
+            variants.push_back({"raw Embree rtcIntersect1 + rtcOccluded1",
+                                [&, native] {
                                     trace_closest_raw(native, raw.closest, RawCall::kSingle);
                                     trace_shadow_raw(native, raw.shadow, RawCall::kSingle);
-                                }, total_rays});
-            variants.push_back({"raw Embree 1M + 1M streams (64)", [&, native] {
+                                },
+                                total_rays});
+            variants.push_back({"raw Embree 1M + 1M streams (64)",
+                                [&, native] {
                                     trace_closest_raw(native, raw.closest, RawCall::kStream64);
                                     trace_shadow_raw(native, raw.shadow, RawCall::kStream64);
-                                }, total_rays});
+                                },
+                                total_rays});
         }
         if (!options.only.empty()) {
             std::erase_if(variants, [&](const Variant& v) {
@@ -264,8 +273,9 @@ int run(const Options& options) {
             for (std::size_t k = 0; k < variants.size(); ++k) {
                 fmt::print("  {:<42} {:>10.1f} {:>10.1f} {:>8.1f} {:>9}\n", variants[k].label,
                            t[k].median_ms, t[k].min_ms, 1e3 / t[k].min_ms,
-                           variants[k].rays ? fmt::format("{:.2f}", variants[k].rays / (t[k].min_ms * 1e3))
-                                            : std::string("-"));
+                           variants[k].rays
+                               ? fmt::format("{:.2f}", variants[k].rays / (t[k].min_ms * 1e3))
+                               : std::string("-"));
             }
             double best_raw = 0.0;
             std::optional<double> capture_ms;

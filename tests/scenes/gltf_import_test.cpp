@@ -1,7 +1,12 @@
 #include "scenes/gltf_import.h"
 
+#include "scenes/asset_error.h"
+#include "sim/scene_desc.h"
+#include "tests/support/test_support.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>  // only to decode the sample PNGs, independently of the importer
 
 #include <cmath>
@@ -9,14 +14,9 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <variant>
 #include <vector>
-
-#include "scenes/asset_error.h"
-#include "sim/scene_desc.h"
-#include "tests/support/test_support.h"
 
 namespace depthsim::scenes {
 namespace {
@@ -727,10 +727,10 @@ TEST(GltfImport, MaterialFactorsTexturesAndSamplersAreRead) {
 
 TEST(GltfImport, EmissiveStrengthScalesTheEmission) {
     ScratchDir dir;
-    const json material = {{"name", "lamp"},
-                           {"emissiveFactor", {1.0, 0.5, 0.25}},
-                           {"extensions", {{"KHR_materials_emissive_strength",
-                                            {{"emissiveStrength", 40.0}}}}}};
+    const json material = {
+        {"name", "lamp"},
+        {"emissiveFactor", {1.0, 0.5, 0.25}},
+        {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 40.0}}}}}};
     TinyFile file = textured_file(material, json::array(), json::array());
     file.doc.erase("images");
     file.doc.erase("textures");

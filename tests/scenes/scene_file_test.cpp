@@ -2,9 +2,10 @@
 // and one test per rejected input.
 
 #include "scenes/scene_file.h"
+
 #include "sensors/registry.h"
-#include "sim/png_io.h"
 #include "sim/error.h"
+#include "sim/png_io.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -16,8 +17,8 @@
 namespace depthsim::scenes {
 namespace {
 
-using ::testing::HasSubstr;
 using sim::Vec3d;
+using ::testing::HasSubstr;
 
 const char* kExampleScene = R"({
   "seed": 7,
@@ -69,9 +70,7 @@ std::string with_objects(const std::string& objects) {
         "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}}]})";
 }
 
-std::string with_sensor(const std::string& sensor) {
-    return R"({"sensors": [)" + sensor + "]}";
-}
+std::string with_sensor(const std::string& sensor) { return R"({"sensors": [)" + sensor + "]}"; }
 
 TEST(SceneFile, LoadsTheIssueExampleShape) {
     testing::ScratchDir dir;
@@ -89,8 +88,7 @@ TEST(SceneFile, LoadsTheIssueExampleShape) {
 
 TEST(SceneFile, RotationIsAppliedXThenYThenZ) {
     testing::ScratchDir dir;
-    const SceneFile scene = load_text(
-        dir, with_objects(R"([{"shape": "sphere", "radius_m": 1,
+    const SceneFile scene = load_text(dir, with_objects(R"([{"shape": "sphere", "radius_m": 1,
                                "transform": {"rotation_deg": [90, 90, 0]}}])"));
     const sim::Affine3d& xf = scene.world.instances[0].world_from_object;
     // Rx(90) takes +y to +z, then Ry(90) takes +z to +x. (The other order would
@@ -100,8 +98,7 @@ TEST(SceneFile, RotationIsAppliedXThenYThenZ) {
 
 TEST(SceneFile, MatrixTransformIsRowMajorAndEqualsTrs) {
     testing::ScratchDir dir;
-    const SceneFile scene = load_text(
-        dir, with_objects(R"([
+    const SceneFile scene = load_text(dir, with_objects(R"([
             {"shape": "sphere", "radius_m": 1,
              "transform": {"translation_m": [1, 2, 3], "rotation_deg": [0, 0, 90], "scale": 2}},
             {"shape": "sphere", "radius_m": 1,
@@ -113,7 +110,8 @@ TEST(SceneFile, MatrixTransformIsRowMajorAndEqualsTrs) {
 
 TEST(SceneFile, PlaneSpansLocalXyWithNormalAlongZ) {
     testing::ScratchDir dir;
-    const SceneFile scene = load_text(dir, with_objects(R"([{"shape": "plane", "size_m": [4, 3]}])"));
+    const SceneFile scene =
+        load_text(dir, with_objects(R"([{"shape": "plane", "size_m": [4, 3]}])"));
     const auto& mesh = std::get<sim::TriangleMesh>(scene.world.prototypes[0].geometries[0]);
     for (const auto& p : mesh.positions) {
         EXPECT_FLOAT_EQ(std::abs(p.x()), 2.0f);
@@ -135,7 +133,8 @@ TEST(SceneFile, BoxFacesPointOutward) {
     const auto& mesh = std::get<sim::TriangleMesh>(scene.world.prototypes[0].geometries[0]);
     ASSERT_EQ(mesh.triangles.size(), 12u);
     for (const auto& t : mesh.triangles) {
-        const sim::Vec3f a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        const sim::Vec3f a = mesh.positions[t[0]], b = mesh.positions[t[1]],
+                         c = mesh.positions[t[2]];
         const sim::Vec3f centre = (a + b + c) / 3.0f;
         EXPECT_GT((b - a).cross(c - a).dot(centre), 0.0f) << "winding faces outward";
         EXPECT_GT(mesh.normals[t[0]].dot(centre), 0.0f) << "normal faces outward";
@@ -215,7 +214,8 @@ TEST(SceneFileErrors, MatrixTogetherWithTrsAndSingularMatrix) {
 TEST(SceneFileErrors, SensorsRequired) {
     EXPECT_EQ(load_error(R"({"objects": []})"),
               "scene.json: /sensors: is required (an array of sensor objects)");
-    EXPECT_EQ(load_error(R"({"sensors": []})"), "scene.json: /sensors: must list at least one sensor");
+    EXPECT_EQ(load_error(R"({"sensors": []})"),
+              "scene.json: /sensors: must list at least one sensor");
 }
 
 TEST(SceneFileErrors, UnknownSensorType) {
@@ -227,7 +227,9 @@ TEST(SceneFileErrors, UnknownSensorType) {
 TEST(SceneFileErrors, BadIntrinsics) {
     const auto camera = [](const std::string& intrinsics) {
         return with_sensor(R"({"name": "c", "type": "camera", "width": 8, "height": 8,
-            "intrinsics": )" + intrinsics + R"(, "pose": {"position_m": [0,0,0], "look_at_m": [0,0,1]}})");
+            "intrinsics": )" +
+                           intrinsics +
+                           R"(, "pose": {"position_m": [0,0,0], "look_at_m": [0,0,1]}})");
     };
     EXPECT_EQ(load_error(camera(R"({"fx": -5, "fy": 5, "cx": 3.5, "cy": 3.5})")),
               "scene.json: /sensors/0/intrinsics/fx: must be > 0, got -5");
@@ -251,14 +253,16 @@ TEST(SceneFileErrors, BadImageSizeAndName) {
 TEST(SceneFileErrors, DegeneratePose) {
     const auto camera = [](const std::string& pose) {
         return with_sensor(R"({"name": "c", "type": "camera", "width": 8, "height": 8,
-            "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5}, "pose": )" + pose + "}");
+            "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5}, "pose": )" +
+                           pose + "}");
     };
     EXPECT_EQ(load_error(camera(R"({"position_m": [1,2,3], "look_at_m": [1,2,3]})")),
               "scene.json: /sensors/0/pose/look_at_m: must differ from position_m");
     EXPECT_EQ(load_error(camera(R"({"position_m": [0,0,0], "look_at_m": [0,5,0]})")),
               "scene.json: /sensors/0/pose/up: must not be parallel to the view direction");
-    EXPECT_THAT(load_error(camera(R"({"world_from_camera": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]})")),
-                HasSubstr("/sensors/0/pose/world_from_camera: must be a rigid transform"));
+    EXPECT_THAT(
+        load_error(camera(R"({"world_from_camera": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]})")),
+        HasSubstr("/sensors/0/pose/world_from_camera: must be a rigid transform"));
 }
 
 std::string with_light(const std::string& light) {
@@ -313,8 +317,9 @@ TEST(SceneFileErrors, BadLights) {
     EXPECT_EQ(load_error(with_light(R"({"type": "spot", "position_m": [0, 0, 0],
         "direction": [0, 0, 1], "power_w": 1, "inner_angle_deg": 30, "outer_angle_deg": 20})")),
               "scene.json: /lights/0/inner_angle_deg: must be < outer_angle_deg (20), got 30");
-    EXPECT_EQ(load_error(with_light(R"({"type": "point", "position_m": [0, 0, 0], "power_w": -1})")),
-              "scene.json: /lights/0/power_w: must be >= 0, got -1");
+    EXPECT_EQ(
+        load_error(with_light(R"({"type": "point", "position_m": [0, 0, 0], "power_w": -1})")),
+        "scene.json: /lights/0/power_w: must be >= 0, got -1");
     EXPECT_EQ(load_error(with_light(R"({"type": "point", "position_m": [0, 0, 0], "power_w": 1,
         "band": "nir", "color": [1, 0, 0]})")),
               "scene.json: /lights/0/color: applies to the visible band only");
@@ -376,7 +381,8 @@ TEST(SceneFileErrors, BadCameraOpticsAndSensor) {
     const auto camera = [](const std::string& extra) {
         return with_sensor(R"({"name": "c", "type": "camera", "width": 8, "height": 8,
             "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},
-            "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, )" + extra + "}");
+            "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, )" +
+                           extra + "}");
     };
     EXPECT_EQ(load_error(camera(R"("lens": {"model": "thin_lens"})")),
               "scene.json: /sensors/0/lens/focus_distance_m: is required");

@@ -63,22 +63,24 @@ TEST(SceneSchema, RejectsWhatTheLoaderRejects) {
         {"valid", R"({"sensors": [)" + camera + "]}"},
         {"unknown_top_key", R"({"sensor": [], "sensors": [)" + camera + "]}"},
         {"no_sensors", R"({"objects": []})"},
-        {"negative_radius", R"({"objects": [{"shape": "sphere", "radius_m": -1}], "sensors": [)" +
-                                camera + "]}"},
-        {"plane_size_3", R"({"objects": [{"shape": "plane", "size_m": [1, 2, 3]}], "sensors": [)" +
-                             camera + "]}"},
+        {"negative_radius",
+         R"({"objects": [{"shape": "sphere", "radius_m": -1}], "sensors": [)" + camera + "]}"},
+        {"plane_size_3",
+         R"({"objects": [{"shape": "plane", "size_m": [1, 2, 3]}], "sensors": [)" + camera + "]}"},
         {"unknown_object_key",
          R"({"objects": [{"shape": "box", "size_m": [1, 1, 1], "colour": 1}], "sensors": [)" +
              camera + "]}"},
         {"matrix_and_scale",
          R"({"objects": [{"shape": "box", "size_m": [1, 1, 1], "transform": {"scale": 2,
-            "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}], "sensors": [)" + camera + "]}"},
+            "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}], "sensors": [)" +
+             camera + "]}"},
         {"unknown_sensor_type", R"({"sensors": [{"name": "l", "type": "lidar"}]})"},
         {"negative_fx", R"({"sensors": [)" +
                             std::string(camera).replace(camera.find("\"fx\": 5"), 7, "\"fx\": -5") +
                             "]}"},
         {"point_light_without_power",
-         R"({"lights": [{"type": "point", "position_m": [0, 0, 0]}], "sensors": [)" + camera + "]}"},
+         R"({"lights": [{"type": "point", "position_m": [0, 0, 0]}], "sensors": [)" + camera +
+             "]}"},
     };
     const std::string rig = R"({"name": "r", "type": "stereo", "width": 8, "height": 8,
         "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},
@@ -86,15 +88,18 @@ TEST(SceneSchema, RejectsWhatTheLoaderRejects) {
     const std::vector<std::pair<std::string, std::string>> stereo_cases = {
         {"valid_rig", R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "middlebury": true}]})"},
         {"valid_texture", R"({"objects": [{"shape": "plane", "size_m": [1, 1], "material":
-            {"texture": {"type": "stripes", "axis": "v", "duty": 0.2}}}], "sensors": [)" + camera + "]}"},
+            {"texture": {"type": "stripes", "axis": "v", "duty": 0.2}}}], "sensors": [)" +
+                              camera + "]}"},
         {"rig_without_baseline", R"({"sensors": [)" + rig + "}]}"},
         {"rig_unknown_key", R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "verge": 1}]})"},
         {"rig_disc_unknown_key",
          R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "disc": {"gap": 1}}]})"},
         {"texture_with_base_color", R"({"objects": [{"shape": "plane", "size_m": [1, 1], "material":
-            {"base_color": [1, 1, 1], "texture": {"type": "checker"}}}], "sensors": [)" + camera + "]}"},
+            {"base_color": [1, 1, 1], "texture": {"type": "checker"}}}], "sensors": [)" +
+                                        camera + "]}"},
         {"texture_unknown_type", R"({"objects": [{"shape": "plane", "size_m": [1, 1], "material":
-            {"texture": {"type": "dots"}}}], "sensors": [)" + camera + "]}"},
+            {"texture": {"type": "dots"}}}], "sensors": [)" +
+                                     camera + "]}"},
     };
     for (const auto& [name, text] : stereo_cases) cases.emplace_back(name, text);
     for (const auto& [name, text] : cases) {

@@ -63,7 +63,8 @@ TEST(TextureBlock, RejectsBadKeysWithTheirPath) {
     const std::string at = "/objects/0/material/texture/";
     EXPECT_THAT(error_of(R"({"texture": {"type": "checker", "duty": 0.5}})"),
                 HasSubstr(at + "duty: unknown key"));
-    EXPECT_THAT(error_of(R"({"texture": {"type": "dots"}})"), HasSubstr(at + "type: must be one of"));
+    EXPECT_THAT(error_of(R"({"texture": {"type": "dots"}})"),
+                HasSubstr(at + "type: must be one of"));
     EXPECT_THAT(error_of(R"({"texture": {"type": "stripes", "axis": "z"}})"),
                 HasSubstr(at + "axis: must be one of"));
     EXPECT_THAT(error_of(R"({"texture": {"type": "stripes", "duty": 1}})"),

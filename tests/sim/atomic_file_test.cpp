@@ -1,10 +1,10 @@
 #include "sim/atomic_file.h"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "sim/error.h"
 #include "tests/support/test_support.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 namespace depthsim::sim {
 namespace {

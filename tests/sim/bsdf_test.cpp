@@ -7,6 +7,9 @@
 
 #include "sim/bsdf.h"
 
+#include "sim/rng.h"
+#include "sim/specular_albedo.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,9 +19,6 @@
 #include <numeric>
 #include <string>
 #include <vector>
-
-#include "sim/specular_albedo.h"
-#include "sim/rng.h"
 
 namespace depthsim::sim {
 namespace {

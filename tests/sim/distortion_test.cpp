@@ -1,7 +1,8 @@
 // The lens model against OpenCV's cv::projectPoints, the reference it must match.
 
-#include "sim/camera_model.h"
 #include "sim/distortion.h"
+
+#include "sim/camera_model.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -12,7 +13,6 @@
 
 namespace depthsim::sim {
 namespace {
-
 
 struct Lens {
     Intrinsics k;
@@ -57,8 +57,8 @@ std::vector<double> opencv_coefficients(const Distortion& d) {
 std::vector<Vec2d> opencv_project(const Lens& lens, const std::vector<Vec3d>& points) {
     std::vector<cv::Point3d> object;
     for (const Vec3d& p : points) object.emplace_back(p.x(), p.y(), p.z());
-    const cv::Mat k = (cv::Mat_<double>(3, 3) << lens.k.fx, 0, lens.k.cx, 0, lens.k.fy,
-                       lens.k.cy, 0, 0, 1);
+    const cv::Mat k =
+        (cv::Mat_<double>(3, 3) << lens.k.fx, 0, lens.k.cx, 0, lens.k.fy, lens.k.cy, 0, 0, 1);
     std::vector<cv::Point2d> image;
     cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k,
                       opencv_coefficients(lens.d), image);
@@ -90,7 +90,9 @@ void expect_forward_matches_opencv(const Lens& lens) {
     }
 }
 
-TEST(Distortion, ForwardModelEqualsOpenCvForRealLens) { expect_forward_matches_opencv(opencv_left_lens()); }
+TEST(Distortion, ForwardModelEqualsOpenCvForRealLens) {
+    expect_forward_matches_opencv(opencv_left_lens());
+}
 
 TEST(Distortion, ForwardModelEqualsOpenCvForAllTwelveCoefficients) {
     expect_forward_matches_opencv(full_model_lens());

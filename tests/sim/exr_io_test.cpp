@@ -1,5 +1,9 @@
 #include "sim/exr_io.h"
 
+#include "sim/error.h"
+#include "sim/png_io.h"
+#include "tests/support/test_support.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,10 +13,6 @@
 #include <limits>
 #include <string>
 #include <vector>
-
-#include "sim/error.h"
-#include "sim/png_io.h"
-#include "tests/support/test_support.h"
 
 namespace depthsim::sim {
 namespace {

@@ -1,5 +1,6 @@
-#include "sim/error.h"
 #include "sim/params.h"
+
+#include "sim/error.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,7 +13,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
-Params parse(const std::string& text) { return Params::root(nlohmann::json::parse(text), "s.json"); }
+Params parse(const std::string& text) {
+    return Params::root(nlohmann::json::parse(text), "s.json");
+}
 
 std::string error_of(const std::function<void()>& f) {
     try {
@@ -25,9 +28,8 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(Params, ErrorNamesFilePathExpectationAndValue) {
     const Params p = parse(R"({"sensors": [{"intrinsics": {"fx": -5}}]})");
-    const std::string message = error_of([&] {
-        p.objects("sensors")[0].object("intrinsics").number("fx", Range::positive());
-    });
+    const std::string message = error_of(
+        [&] { p.objects("sensors")[0].object("intrinsics").number("fx", Range::positive()); });
     EXPECT_EQ(message, "s.json: /sensors/0/intrinsics/fx: must be > 0, got -5");
 }
 
@@ -54,9 +56,7 @@ TEST(Params, RejectsWrongTypes) {
 TEST(Params, OverflowingNumberIsNamedByItsPath) {
     // JSON has no infinity; the nearest a file can come is a literal that overflows.
     const std::string path = ::testing::TempDir() + "/overflow.json";
-    {
-        std::ofstream(path) << R"({"sensors": [{"w": 1}, {"intrinsics": {"fx": 1e999}}]})";
-    }
+    { std::ofstream(path) << R"({"sensors": [{"w": 1}, {"intrinsics": {"fx": 1e999}}]})"; }
     EXPECT_EQ(error_of([&] { read_json_file(path); }),
               path + ": /sensors/1/intrinsics/fx: must be a finite number, got '1e999'");
 }
@@ -84,12 +84,15 @@ TEST(Params, FinishRejectsUnknownKeysListingKnownOnes) {
 TEST(Params, FinishRecursesIntoArraysOfObjects) {
     const Params p = parse(R"({"list": [{"a": 1}, {"a": 2, "typo": 3}]})");
     for (const Params& e : p.objects("list")) e.number("a");
-    EXPECT_EQ(error_of([&] { p.finish(); }), "s.json: /list/1/typo: unknown key, expected one of: a");
+    EXPECT_EQ(error_of([&] { p.finish(); }),
+              "s.json: /list/1/typo: unknown key, expected one of: a");
 }
 
 TEST(Params, ChoiceListsOptions) {
     const Params p = parse(R"({"shape": "cone"})");
-    EXPECT_EQ(error_of([&] { p.choice("shape", {"plane", "box"}); }),
+    EXPECT_EQ(error_of([&] {
+                  p.choice("shape", {"plane", "box"});
+              }),
               "s.json: /shape: must be one of \"plane\", \"box\", got \"cone\"");
 }
 
@@ -113,9 +116,7 @@ TEST(Params, Matrix4IsRowMajor) {
 
 TEST(Params, MalformedJsonNamesLineAndColumn) {
     const std::string path = ::testing::TempDir() + "/malformed.json";
-    {
-        std::ofstream(path) << "{\n  \"seed\": 7,\n  \"objects\": [\n}\n";
-    }
+    { std::ofstream(path) << "{\n  \"seed\": 7,\n  \"objects\": [\n}\n"; }
     const std::string message = error_of([&] { read_json_file(path); });
     EXPECT_THAT(message, HasSubstr(path + ": malformed JSON at line 4, column 1"));
 }

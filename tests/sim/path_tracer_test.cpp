@@ -2,8 +2,9 @@
 // enclosure (Le / (1 - rho)), the inverse-square and cosine laws for every kind of
 // delta emitter, and emission profiles that keep their total power.
 
-#include "sim/emitters.h"
 #include "sim/path_tracer.h"
+
+#include "sim/emitters.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
 
@@ -69,7 +70,8 @@ Estimate average(const Scene& scene, const Vec3d& origin, int n, const PathTrace
                  std::uint64_t seed) {
     Spectrum sum = Spectrum::Zero(), sum2 = Spectrum::Zero();
     for (int k = 0; k < n; ++k) {
-        RandomSequence dir_rng(seed, 0, 0, RngPurpose::kPixelSamples, static_cast<std::uint32_t>(k), 0);
+        RandomSequence dir_rng(seed, 0, 0, RngPurpose::kPixelSamples, static_cast<std::uint32_t>(k),
+                               0);
         const double z = 1.0 - 2.0 * dir_rng.uniform();
         const double phi = 2.0 * kPi * dir_rng.uniform();
         const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -200,7 +202,8 @@ TEST(PathTracer, PointLightFollowsInverseSquareAndCosineLaws) {
             const double d2 = to_light.squaredNorm();
             const double cos_theta = to_light.z() / std::sqrt(d2);
             // L = rho / pi * I cos(theta) / d^2 with I = P / (4 pi).
-            const Spectrum expected = LitPlane::kAlbedo / kPi * power / (4.0 * kPi) * cos_theta / d2;
+            const Spectrum expected =
+                LitPlane::kAlbedo / kPi * power / (4.0 * kPi) * cos_theta / d2;
             const Spectrum got = plane.radiance(x, y, eye);
             for (int b = 0; b < kBandCount; ++b) {
                 // The issue allows 0.5%; a delta light's estimate is exact up to rounding
@@ -237,9 +240,8 @@ TEST(PathTracer, RecordsEachContributionWithItsOpticalPathLength) {
     settings.max_bounces = 1;
     RandomSequence rng(1, 0, 0, RngPurpose::kPathTracing, 0, 0);
     Recorded recorded;
-    const Spectrum total =
-        trace_path(*plane.scene, Ray{eye, (target - eye).normalized()}, rng, settings,
-                   {.recorder = &recorded});
+    const Spectrum total = trace_path(*plane.scene, Ray{eye, (target - eye).normalized()}, rng,
+                                      settings, {.recorder = &recorded});
     ASSERT_EQ(recorded.entries.size(), 1u) << "one direct path";
     const auto& e = recorded.entries[0];
     // Camera to surface plus surface to emitter, in double precision: 1e-9 m.
@@ -316,7 +318,8 @@ TEST(PathTracer, LedProfileSpreadsItsPowerAsCosinePower) {
         const Vec3d to_point = Vec3d(x, 0.0, 0.0) - led.position_m;
         const double d2 = to_point.squaredNorm();
         const double cos_alpha = -to_point.z() / std::sqrt(d2);  // from the axis, = cos(theta)
-        const double intensity = 3.0 * (kExponent + 1.0) / (2.0 * kPi) * std::pow(cos_alpha, kExponent);
+        const double intensity =
+            3.0 * (kExponent + 1.0) / (2.0 * kPi) * std::pow(cos_alpha, kExponent);
         const double expected = LitPlane::kAlbedo / kPi * intensity * cos_alpha / d2;
         // The profile's normalisation is a quadrature (sim/emitters.cpp): 1e-6 relative.
         EXPECT_NEAR(plane.radiance(x, 0.0, Vec3d(0, 0, 3))[kRed], expected, 1e-6 * expected) << x;

@@ -1,5 +1,8 @@
 #include "sim/pfm_io.h"
 
+#include "sim/error.h"
+#include "tests/support/test_support.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -8,9 +11,6 @@
 #include <limits>
 #include <string>
 #include <vector>
-
-#include "sim/error.h"
-#include "tests/support/test_support.h"
 
 namespace depthsim::sim {
 namespace {

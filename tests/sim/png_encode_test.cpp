@@ -1,14 +1,14 @@
-#include <gtest/gtest.h>
-
-#include <cstdint>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <string>
-#include <vector>
-
 #include "sim/error.h"
 #include "sim/png_io.h"
 #include "tests/support/test_support.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace depthsim::sim {
 namespace {
@@ -23,7 +23,8 @@ TEST(EncodePng, DecodesBackToTheSamePixelsWithOpenCv) {
     // OpenCV's libpng decoder is independent of the OpenImageIO encoder under test.
     const int w = 9, h = 4;
     for (const int channels : {1, 3, 4}) {
-        const std::vector<std::uint8_t> pixels = pattern(static_cast<std::size_t>(w) * h * channels);
+        const std::vector<std::uint8_t> pixels =
+            pattern(static_cast<std::size_t>(w) * h * channels);
         const std::vector<std::uint8_t> png = encode_png(w, h, channels, pixels);
         const cv::Mat decoded = cv::imdecode(png, cv::IMREAD_UNCHANGED);
         ASSERT_EQ(decoded.cols, w) << channels;

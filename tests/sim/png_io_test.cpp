@@ -1,14 +1,14 @@
 #include "sim/png_io.h"
 
+#include "sim/error.h"
+#include "tests/support/test_support.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include "sim/error.h"
-#include "tests/support/test_support.h"
 
 namespace depthsim::sim {
 namespace {

@@ -1,18 +1,18 @@
 #include "sim/preview.h"
 
+#include "sim/colormap.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <vector>
-
-#include "sim/colormap.h"
 
 namespace depthsim::sim {
 namespace {

@@ -59,7 +59,8 @@ TEST(ProceduralTexture, StripesSwitchAtThePeriodAndTheDuty) {
         EXPECT_EQ(procedural_value(t, Vec3d(7.0, start - 1e-9, 0.0)), 0.0) << i;
     }
     // Along the other axes nothing changes.
-    EXPECT_EQ(procedural_value(t, Vec3d(0.0, 0.01, 0.0)), procedural_value(t, Vec3d(5.3, 0.01, 9.0)));
+    EXPECT_EQ(procedural_value(t, Vec3d(0.0, 0.01, 0.0)),
+              procedural_value(t, Vec3d(5.3, 0.01, 9.0)));
 }
 
 TEST(ProceduralTexture, ValueNoiseIsDeterministicAndInterpolatesItsLattice) {

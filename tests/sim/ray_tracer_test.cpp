@@ -5,6 +5,11 @@
 
 #include "sim/ray_tracer.h"
 
+#include "sim/rng.h"
+#include "sim/scene.h"
+#include "sim/scene_desc.h"
+#include "sim/texture.h"
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -16,11 +21,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include "sim/rng.h"
-#include "sim/scene.h"
-#include "sim/scene_desc.h"
-#include "sim/texture.h"
 
 namespace depthsim::sim {
 namespace {

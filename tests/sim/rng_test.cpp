@@ -47,7 +47,8 @@ TEST(RandomSequence, DifferentKeysGiveDifferentNumbers) {
 TEST(RandomSequence, SkipToReachesTheSameDraw) {
     RandomSequence a(1, 0, 0, RngPurpose::kPathTracing, 5, 0);
     std::vector<std::uint32_t> words;
-    for (int i = 0; i < 10; ++i) words.push_back(static_cast<std::uint32_t>(a.uniform32() * 0x1p32));
+    for (int i = 0; i < 10; ++i)
+        words.push_back(static_cast<std::uint32_t>(a.uniform32() * 0x1p32));
     RandomSequence b(1, 0, 0, RngPurpose::kPathTracing, 5, 0);
     b.skip_to(7);
     EXPECT_EQ(static_cast<std::uint32_t>(b.uniform32() * 0x1p32), words[7]);

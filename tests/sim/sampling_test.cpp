@@ -5,6 +5,8 @@
 
 #include "sim/sampling.h"
 
+#include "sim/rng.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,8 +14,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include "sim/rng.h"
 
 namespace depthsim::sim {
 namespace {

@@ -44,13 +44,15 @@ struct SlRig {
 
     sim::Affine3d camera_from_projector() const {
         sim::Affine3d t = sim::Affine3d::Identity();
-        t.linear() = Eigen::AngleAxisd(-sim::radians(verge_deg), sim::Vec3d::UnitY()).toRotationMatrix();
+        t.linear() =
+            Eigen::AngleAxisd(-sim::radians(verge_deg), sim::Vec3d::UnitY()).toRotationMatrix();
         t.translation() = sim::Vec3d(baseline_m, 0.0, 0.0);
         return t;
     }
 
     /// The calibration / sidecar keys of this rig.
-    nlohmann::json sidecar(double gain = 0.4, double read_noise_e = 5.0, double black = 64.0) const {
+    nlohmann::json sidecar(double gain = 0.4, double read_noise_e = 5.0,
+                           double black = 64.0) const {
         const sim::CameraModel proj(projector_width, projector_height, projector_k, projector_d);
         const sensors::PatternStack stack = sensors::pattern_stack_from_json(
             {{"patterns", patterns}}, "rig.json", projector_width, projector_height);
@@ -60,23 +62,25 @@ struct SlRig {
                 {"intrinsics", sim::intrinsics_json(camera_k)},
                 {"distortion", sim::distortion_json(camera_d)},
                 {"adc_max_dn", 4095},
-                {"sensor", {{"pixel", {{"gain_dn_per_e", gain},
-                                       {"read_noise_e", read_noise_e},
-                                       {"black_level_dn", black}}}}},
-                {"projector", {{"width", projector_width},
-                               {"height", projector_height},
-                               {"intrinsics", sim::intrinsics_json(projector_k)},
-                               {"distortion", sim::distortion_json(projector_d)},
-                               {"camera_from_projector",
-                                sim::matrix4_json(camera_from_projector().matrix())}}},
+                {"sensor",
+                 {{"pixel",
+                   {{"gain_dn_per_e", gain},
+                    {"read_noise_e", read_noise_e},
+                    {"black_level_dn", black}}}}},
+                {"projector",
+                 {{"width", projector_width},
+                  {"height", projector_height},
+                  {"intrinsics", sim::intrinsics_json(projector_k)},
+                  {"distortion", sim::distortion_json(projector_d)},
+                  {"camera_from_projector", sim::matrix4_json(camera_from_projector().matrix())}}},
                 {"patterns", stack.to_json()}};
     }
 };
 
 struct SlNoise {
     bool enabled = false;
-    double white_e = 6000.0;    // lit signal of albedo 1 at pattern value 1, electrons
-    double ambient_e = 300.0;   // unpatterned light, electrons
+    double white_e = 6000.0;   // lit signal of albedo 1 at pattern value 1, electrons
+    double ambient_e = 300.0;  // unpatterned light, electrons
     double gain_dn_per_e = 0.4;
     double read_noise_e = 5.0;
     double black_level_dn = 64.0;
@@ -98,7 +102,9 @@ inline float bilinear(const std::vector<float>& image, int w, int h, double u, d
     const int y1 = std::min(y0 + 1, h - 1);
     const double fx = x - x0;
     const double fy = y - y0;
-    const auto at = [&](int i, int j) { return static_cast<double>(image[static_cast<std::size_t>(j) * w + i]); };
+    const auto at = [&](int i, int j) {
+        return static_cast<double>(image[static_cast<std::size_t>(j) * w + i]);
+    };
     return static_cast<float>((1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x1, y0)) +
                               fy * ((1 - fx) * at(x0, y1) + fx * at(x1, y1)));
 }
@@ -128,7 +134,9 @@ inline SlSynthetic render_plane(const SlRig& rig, const SlNoise& noise) {
         out.z_m[p] = static_cast<float>(point.z());
         // Chequered albedo, 5 cm squares, so the decoder cannot rely on uniform reflectance.
         const bool dark = (static_cast<int>(std::floor(point.x() / 0.05)) +
-                           static_cast<int>(std::floor(point.y() / 0.05))) % 2 != 0;
+                           static_cast<int>(std::floor(point.y() / 0.05))) %
+                              2 !=
+                          0;
         const double albedo = dark ? 0.35 : 0.9;
         const std::optional<sim::Vec2d> uv = projector.project(projector_from_camera * point);
         // Lit between the outermost pixel centres: beyond them bilinear sampling has no
@@ -148,9 +156,11 @@ inline SlSynthetic render_plane(const SlRig& rig, const SlNoise& noise) {
             double electrons = mean_e;
             if (noise.enabled) {
                 sim::RandomSequence rng(noise.seed, static_cast<std::uint32_t>(k), 0,
-                                        sim::RngPurpose::kSensorNoise, static_cast<std::uint32_t>(p), 0);
+                                        sim::RngPurpose::kSensorNoise,
+                                        static_cast<std::uint32_t>(p), 0);
                 electrons += std::sqrt(mean_e) * rng.normal() + noise.read_noise_e * rng.normal();
-                const double dn = std::round(noise.black_level_dn + noise.gain_dn_per_e * electrons);
+                const double dn =
+                    std::round(noise.black_level_dn + noise.gain_dn_per_e * electrons);
                 out.planes[k][p] = static_cast<float>(std::clamp(dn, 0.0, noise.adc_max_dn));
             } else {
                 out.planes[k][p] =

@@ -2,8 +2,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -11,15 +11,18 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 namespace depthsim::testing {
 
 namespace fs = std::filesystem;
 
-fs::path data_path(const std::string& relative) { return fs::path(DEPTHSIM_TEST_DATA_DIR) / relative; }
+fs::path data_path(const std::string& relative) {
+    return fs::path(DEPTHSIM_TEST_DATA_DIR) / relative;
+}
 
-fs::path source_path(const std::string& relative) { return fs::path(DEPTHSIM_SOURCE_DIR) / relative; }
+fs::path source_path(const std::string& relative) {
+    return fs::path(DEPTHSIM_SOURCE_DIR) / relative;
+}
 
 ScratchDir::ScratchDir() {
     static std::atomic<int> counter{0};
@@ -28,9 +31,8 @@ ScratchDir::ScratchDir() {
     for (char& c : name) {
         if (c == '/') c = '_';
     }
-    m_path = fs::temp_directory_path() /
-             ("depthsim-" + name + "-" + std::to_string(::getpid()) + "-" +
-              std::to_string(counter++));
+    m_path = fs::temp_directory_path() / ("depthsim-" + name + "-" + std::to_string(::getpid()) +
+                                          "-" + std::to_string(counter++));
     fs::remove_all(m_path);
     fs::create_directories(m_path);
 }
@@ -64,15 +66,15 @@ std::string read_file(const fs::path& path) {
 
 CommandResult run_depthsim(const std::string& args, const fs::path& cwd) {
     static std::atomic<int> counter{0};
-    const fs::path base = fs::temp_directory_path() /
-                          ("depthsim-run-" + std::to_string(::getpid()) + "-" +
-                           std::to_string(counter++));
+    const fs::path base =
+        fs::temp_directory_path() /
+        ("depthsim-run-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
     const fs::path out = base.string() + ".out";
     const fs::path err = base.string() + ".err";
     std::string command;
     if (!cwd.empty()) command += "cd '" + cwd.string() + "' && ";
-    command += std::string("'") + DEPTHSIM_BINARY + "' " + args + " >'" + out.string() +
-               "' 2>'" + err.string() + "' </dev/null";
+    command += std::string("'") + DEPTHSIM_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
+               err.string() + "' </dev/null";
     const int status = std::system(command.c_str());
     CommandResult result;
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

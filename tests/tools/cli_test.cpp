@@ -196,9 +196,9 @@ class CliBadScene : public ::testing::Test {
     // Renders `text` as scene.json and expects `message` after "error: <scene>: ".
     void expect_error(const std::string& text, const std::string& message) {
         SceneDir scene(text);
-        expect_bad_input("render '" + scene.scene.string() + "' --out '" +
-                             (scene.dir / "out").string() + "'",
-                         scene.scene.string() + ": " + message, scene.dir / "out");
+        expect_bad_input(
+            "render '" + scene.scene.string() + "' --out '" + (scene.dir / "out").string() + "'",
+            scene.scene.string() + ": " + message, scene.dir / "out");
     }
     static std::string replace(std::string text, const std::string& from, const std::string& to) {
         const std::size_t at = text.find(from);
@@ -263,7 +263,8 @@ TEST_F(CliBadScene, NonFiniteIntrinsics) {
 
 TEST_F(CliBadScene, UnknownSensorType) {
     expect_error(replace(kSmallScene, "\"type\": \"camera\"", "\"type\": \"lidar\""),
-                 "/sensors/0/type: unknown sensor type, expected one of \"camera\", \"stereo\", \"tof_cw\", \"tof_pulsed\", \"structured_light\", got \"lidar\"");
+                 "/sensors/0/type: unknown sensor type, expected one of \"camera\", \"stereo\", "
+                 "\"tof_cw\", \"tof_pulsed\", \"structured_light\", got \"lidar\"");
 }
 
 TEST_F(CliBadScene, DuplicateSensorName) {
@@ -276,9 +277,9 @@ TEST_F(CliBadScene, DuplicateSensorName) {
 
 TEST(CliErrors, MissingSceneFile) {
     ScratchDir dir;
-    expect_bad_input("render '" + (dir / "nope.json").string() + "' --out '" +
-                         (dir / "out").string() + "'",
-                     "nope.json: cannot read: No such file or directory", dir / "out");
+    expect_bad_input(
+        "render '" + (dir / "nope.json").string() + "' --out '" + (dir / "out").string() + "'",
+        "nope.json: cannot read: No such file or directory", dir / "out");
 }
 
 TEST(CliErrors, BadFramesAndThreads) {

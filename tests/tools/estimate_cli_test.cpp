@@ -199,7 +199,7 @@ fs::path edited_case(const ScratchDir& dir, const fs::path& input, const json& s
 
 // One case per kind of sidecar check (presence, type, range, sensor_type dispatch, size,
 // the pixel block, the emitter's camera); every check is tested with its exact message in
-// tests/estimators/cw_tof_frame_test.cpp, without the cost of a process per case.
+// tests/estimators/tof/cw_tof_frame_test.cpp, without the cost of a process per case.
 TEST_F(EstimateCli, RejectsBadSidecars) {
     ScratchDir dir;
     const json original = input_sidecar();
@@ -253,8 +253,8 @@ TEST_F(EstimateCli, RejectsBadSidecars) {
 
 TEST_F(EstimateCli, RefusesOptionsOfThePulsedEstimators) {
     ScratchDir dir;
-    expect_bad_input("estimate tof --input " + quoted(input()) + " --out " +
-                         quoted(dir / "e.exr") + " --refine parabolic",
+    expect_bad_input("estimate tof --input " + quoted(input()) + " --out " + quoted(dir / "e.exr") +
+                         " --refine parabolic",
                      "--refine: does not apply to tof_cw frames", dir.path());
 }
 
@@ -371,15 +371,17 @@ TEST(EstimateCliPulsed, EstimatesGatedAndDirectFramesAndScoresThem) {
       "objects": [{"shape": "plane", "size_m": [40, 40], "transform": {"translation_m": [0, 0, 3]},
                    "material": {"base_color": [0.6, 0.6, 0.6], "roughness": 1}}],
       "sensors": [
-        {"name": "gated", "type": "tof_pulsed", "mode": "gated", "repetitions": 5000, )" + camera + R"(,
+        {"name": "gated", "type": "tof_pulsed", "mode": "gated", "repetitions": 5000, )" +
+                                                       camera + R"(,
          "pixel": {"noise": false, "gain_dn_per_e": 1, "adc_bits": 32, "full_well_e": 1e12, "pitch_m": 100e-6}},
         {"name": "spad", "type": "tof_pulsed", "mode": "direct", "bins": 256, "bin_width_s": 1e-10,
-         "cycles": 2000, "pixel": {"pitch_m": 100e-6}, "spad": {"noise": false}, )" + camera + "}]}");
-    const CommandResult render = run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out"));
+         "cycles": 2000, "pixel": {"pitch_m": 100e-6}, "spad": {"noise": false}, )" +
+                                                       camera + "}]}");
+    const CommandResult render =
+        run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out"));
     ASSERT_EQ(render.exit_code, 0) << render.err;
-    for (const auto& [input, name] :
-         {std::pair{dir / "out/gated/000000.exr", "gated"},
-          std::pair{dir / "out/spad/000000_histogram.exr", "direct"}}) {
+    for (const auto& [input, name] : {std::pair{dir / "out/gated/000000.exr", "gated"},
+                                      std::pair{dir / "out/spad/000000_histogram.exr", "direct"}}) {
         const fs::path out = dir / (std::string(name) + "_depth.exr");
         const CommandResult r =
             run_depthsim("estimate tof --input " + quoted(input) + " --out " + quoted(out));
@@ -390,9 +392,9 @@ TEST(EstimateCliPulsed, EstimatesGatedAndDirectFramesAndScoresThem) {
                              quoted(dir / "refused.exr") + " --flying-pixels 0.05",
                          "--flying-pixels: does not apply to tof_pulsed frames", dir.path());
         const sim::Frame estimate = sim::read_exr(out);
-        const sim::Frame truth = sim::read_exr(dir / (std::string("out/") +
-                                                      (std::string(name) == "gated" ? "gated" : "spad") +
-                                                      "/000000.exr"));
+        const sim::Frame truth = sim::read_exr(
+            dir / (std::string("out/") + (std::string(name) == "gated" ? "gated" : "spad") +
+                   "/000000.exr"));
         const auto range = estimate.floats("range");
         const auto gt = truth.floats("range");
         int valid = 0;

@@ -8,7 +8,7 @@
 #include "sim/frame.h"
 #include "sim/pfm_io.h"
 #include "sim/png_io.h"
-#include "tests/estimators/stereo_pairs.h"
+#include "tests/support/stereo_pairs.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -61,7 +61,8 @@ PairSpec spec() {
 
 void write_grey8(const fs::path& path, const estimators::stereo::GreyImage& image) {
     std::vector<std::uint8_t> px(image.pixels.size());
-    for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(std::lround(image.pixels[i]));
+    for (std::size_t i = 0; i < px.size(); ++i)
+        px[i] = static_cast<std::uint8_t>(std::lround(image.pixels[i]));
     sim::write_png(path, image.width, image.height, 1, px);
 }
 
@@ -80,14 +81,17 @@ void write_frame(const fs::path& path, const estimators::stereo::GreyImage& imag
                  const StereoPair* truth, bool with_adc_max = true) {
     sim::Frame frame(image.width, image.height);
     auto raw = frame.add_uint("raw", "DN", "digital numbers");
-    for (std::size_t i = 0; i < raw.size(); ++i) raw[i] = static_cast<std::uint32_t>(std::lround(image.pixels[i] * 16.0));
+    for (std::size_t i = 0; i < raw.size(); ++i)
+        raw[i] = static_cast<std::uint32_t>(std::lround(image.pixels[i] * 16.0));
     if (truth != nullptr) {
         auto d = frame.add_float("disparity", "px", "ground truth");
         std::copy(truth->truth.begin(), truth->truth.end(), d.begin());
         auto m = frame.add_float("mask.nonocc", "", "visible in both");
         std::copy(truth->nonocc.begin(), truth->nonocc.end(), m.begin());
     }
-    json meta = {{"sensor_type", "stereo"}, {"width", image.width}, {"height", image.height},
+    json meta = {{"sensor_type", "stereo"},
+                 {"width", image.width},
+                 {"height", image.height},
                  {"rig", {{"view", truth ? "left" : "right"}, {"rectified", true}}}};
     if (with_adc_max) meta["adc_max_dn"] = 4095;
     frame.metadata() = meta;
@@ -112,9 +116,9 @@ class EstimateStereoCli : public ::testing::Test {
 
 TEST_F(EstimateStereoCli, PngPairToPfm) {
     const fs::path d = out / "d.pfm";
-    const CommandResult r = run_depthsim("estimate stereo --left " + quoted(in / "im0.png") +
-                                         " --right " + quoted(in / "im1.png") +
-                                         " --max-disp 24 --out " + quoted(d));
+    const CommandResult r =
+        run_depthsim("estimate stereo --left " + quoted(in / "im0.png") + " --right " +
+                     quoted(in / "im1.png") + " --max-disp 24 --out " + quoted(d));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_THAT(r.out, StartsWith("depthsim: sgm disparity of "));
     EXPECT_EQ(files_in(out.path()),
@@ -138,9 +142,9 @@ TEST_F(EstimateStereoCli, PngPairToPfm) {
 // 5 paths in one pass with the fit on the aggregated costs (--refine-window 0).
 TEST_F(EstimateStereoCli, FivePathSinglePass) {
     const fs::path d = out / "d.pfm";
-    const CommandResult r = run_depthsim("estimate stereo --left " + quoted(in / "im0.png") +
-                                         " --right " + quoted(in / "im1.png") +
-                                         " --max-disp 24 --paths 5 --refine-window 0 --out " + quoted(d));
+    const CommandResult r = run_depthsim(
+        "estimate stereo --left " + quoted(in / "im0.png") + " --right " + quoted(in / "im1.png") +
+        " --max-disp 24 --paths 5 --refine-window 0 --out " + quoted(d));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const sim::ImageF pfm = sim::read_pfm(d);
     // As PngPairToPfm, a little looser: no support from below the pixel, and the fit on the
@@ -155,9 +159,9 @@ TEST_F(EstimateStereoCli, SixteenBitRgbPairToExrWithFill) {
     write_rgb16(in / "l16.png", pair.left);
     write_rgb16(in / "r16.png", pair.right);
     const fs::path d = out / "d.exr";
-    const CommandResult r = run_depthsim("estimate stereo --method bm --cost census --fill --left " +
-                                         quoted(in / "l16.png") + " --right " + quoted(in / "r16.png") +
-                                         " --max-disp 24 --out " + quoted(d));
+    const CommandResult r = run_depthsim(
+        "estimate stereo --method bm --cost census --fill --left " + quoted(in / "l16.png") +
+        " --right " + quoted(in / "r16.png") + " --max-disp 24 --out " + quoted(d));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const sim::Frame f = sim::read_exr(d);
     ASSERT_NE(f.find("confidence"), nullptr);
@@ -173,9 +177,9 @@ TEST_F(EstimateStereoCli, FrameExrsAreScoredOnNonOccludedPixels) {
     write_frame(in / "left.exr", pair.left, &pair);
     write_frame(in / "right.exr", pair.right, nullptr);
     const fs::path d = out / "d.pfm";
-    const CommandResult r = run_depthsim("estimate stereo --left " + quoted(in / "left.exr") +
-                                         " --right " + quoted(in / "right.exr") +
-                                         " --max-disp 24 --out " + quoted(d));
+    const CommandResult r =
+        run_depthsim("estimate stereo --left " + quoted(in / "left.exr") + " --right " +
+                     quoted(in / "right.exr") + " --max-disp 24 --out " + quoted(d));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_THAT(r.out, HasSubstr("vs ground-truth disparity on mask.nonocc: bad-0.5 "));
     const json meta = json::parse(read_file(out / "d.json"));
@@ -199,10 +203,10 @@ TEST_F(EstimateStereoCli, SameBytesOnOneAndTwoThreads) {
     std::string bytes[2];
     for (int t = 1; t <= 2; ++t) {
         const fs::path d = out / cat(cat("t", std::to_string(t)), ".pfm");
-        const CommandResult r = run_depthsim("estimate stereo --left " + quoted(in / "im0.png") +
-                                             " --right " + quoted(in / "im1.png") +
-                                             " --max-disp 24 --fill --threads " + std::to_string(t) +
-                                             " --out " + quoted(d));
+        const CommandResult r =
+            run_depthsim("estimate stereo --left " + quoted(in / "im0.png") + " --right " +
+                         quoted(in / "im1.png") + " --max-disp 24 --fill --threads " +
+                         std::to_string(t) + " --out " + quoted(d));
         ASSERT_EQ(r.exit_code, 0) << r.err;
         bytes[t - 1] = read_file(d);
     }
@@ -216,10 +220,12 @@ struct BadCase {
 };
 
 // Every bad input: exit status 2, one line "error: ...", nothing on stdout, no file written.
-class EstimateStereoBadInput : public EstimateStereoCli, public ::testing::WithParamInterface<BadCase> {};
+class EstimateStereoBadInput : public EstimateStereoCli,
+                               public ::testing::WithParamInterface<BadCase> {};
 
 std::string expand(std::string text, const fs::path& in, const fs::path& out) {
-    for (const auto& [key, value] : {std::pair{std::string("{in}"), in}, std::pair{std::string("{out}"), out}}) {
+    for (const auto& [key, value] :
+         {std::pair{std::string("{in}"), in}, std::pair{std::string("{out}"), out}}) {
         for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key)) {
             text.replace(at, key.size(), value.string());
         }
@@ -250,9 +256,11 @@ const std::string kOut = " --out '{out}/d.pfm'";
 INSTANTIATE_TEST_SUITE_P(
     All, EstimateStereoBadInput,
     ::testing::Values(
-        BadCase{"MissingFile", cat("--left '{in}/im0.png' --right '{in}/missing.png' --max-disp 24", kOut),
+        BadCase{"MissingFile",
+                cat("--left '{in}/im0.png' --right '{in}/missing.png' --max-disp 24", kOut),
                 "missing.png: cannot read image: no such file"},
-        BadCase{"SizeMismatch", cat("--left '{in}/im0.png' --right '{in}/small.png' --max-disp 24", kOut),
+        BadCase{"SizeMismatch",
+                cat("--left '{in}/im0.png' --right '{in}/small.png' --max-disp 24", kOut),
                 "is 60 x 90, the left view"},
         BadCase{"MaxDispZero", kPng + cat("--max-disp 0", kOut),
                 "--max-disp: must be in [1, 120] (the image width), got 0"},
@@ -284,14 +292,17 @@ INSTANTIATE_TEST_SUITE_P(
                 "--channel raw: applies to EXR frames only"},
         BadCase{"OutputExtension", kPng + "--max-disp 24 --out '{out}/d.png'",
                 "must be a file name ending in .pfm or .exr"},
-        BadCase{"MissingChannel",
-                cat("--left '{in}/left.exr' --right '{in}/left.exr' --max-disp 24 --channel NIR", kOut),
-                "has no channel \"NIR\""},
-        BadCase{"NoAdcMax", cat("--left '{in}/left.exr' --right '{in}/noadc.exr' --max-disp 24", kOut),
+        BadCase{
+            "MissingChannel",
+            cat("--left '{in}/left.exr' --right '{in}/left.exr' --max-disp 24 --channel NIR", kOut),
+            "has no channel \"NIR\""},
+        BadCase{"NoAdcMax",
+                cat("--left '{in}/left.exr' --right '{in}/noadc.exr' --max-disp 24", kOut),
                 "noadc.json: /adc_max_dn: must be a number > 0"},
-        BadCase{"OverwritesInput",
-                "--left '{in}/left.exr' --right '{in}/noadc.exr' --max-disp 24 --out '{in}/left.exr'",
-                "would overwrite the input"}),
+        BadCase{
+            "OverwritesInput",
+            "--left '{in}/left.exr' --right '{in}/noadc.exr' --max-disp 24 --out '{in}/left.exr'",
+            "would overwrite the input"}),
     [](const auto& test_info) { return std::string(test_info.param.name); });
 
 }  // namespace

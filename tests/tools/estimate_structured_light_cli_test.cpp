@@ -76,7 +76,9 @@ fs::path write_folder(const ScratchDir& dir, const SlRig& rig, const SlSynthetic
     return folder;
 }
 
-int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int count_lines(const std::string& s) {
+    return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 TEST(EstimateStructuredLightCli, FrameIsDecodedScoredAndWrittenAllTogether) {
     ScratchDir dir;
@@ -88,14 +90,17 @@ TEST(EstimateStructuredLightCli, FrameIsDecodedScoredAndWrittenAllTogether) {
                                          " --out " + quoted(dir / "est.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_THAT(r.out, HasSubstr("vs ground truth:"));
-    for (const char* f : {"est.exr", "est.json", "est_preview.png"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+    for (const char* f : {"est.exr", "est.json", "est_preview.png"})
+        EXPECT_TRUE(fs::exists(dir / f)) << f;
     const json meta = json::parse(read_file(dir / "est.json"));
     const json& score = meta["error_vs_ground_truth"];
-    // Same bounds as the library tests (tests/estimators/structured_light_estimator_test.cpp).
+    // Same bounds as the library tests
+    // (tests/estimators/structured_light/structured_light_estimator_test.cpp).
     EXPECT_GE(score["gray_column_accuracy"].get<double>(), 0.99);
     EXPECT_LT(score["z_median_abs_rel"].get<double>(), 1e-3);
     const sim::Frame est = sim::read_exr(dir / "est.exr");
-    for (const char* c : {"Z", "proj.u", "proj.v", "proj.col", "proj.row", "valid", "decode.reason"}) {
+    for (const char* c :
+         {"Z", "proj.u", "proj.v", "proj.col", "proj.row", "valid", "decode.reason"}) {
         EXPECT_NE(est.find(c), nullptr) << c;
     }
 }
@@ -106,9 +111,8 @@ TEST(EstimateStructuredLightCli, FolderOfPngsWithCalibration) {
     SlNoise noise;
     noise.enabled = true;
     const fs::path folder = write_folder(dir, rig, render_plane(rig, noise));
-    const CommandResult r =
-        run_depthsim("estimate structured-light --input " + quoted(folder) + " --calib " +
-                     quoted(dir / "calib.json"));
+    const CommandResult r = run_depthsim("estimate structured-light --input " + quoted(folder) +
+                                         " --calib " + quoted(dir / "calib.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(dir / "captures_sl_estimate.exr"));
     const json meta = json::parse(read_file(dir / "captures_sl_estimate.json"));
@@ -134,9 +138,9 @@ TEST(EstimateStructuredLightCli, MissingChannelIsOneLineAndExitTwo) {
     const int before = dir.file_count();
     expect_bad_input(run_depthsim("estimate structured-light -i " + quoted(exr)),
                      "000000.exr: has no channel pattern.3", dir, before);
-    expect_bad_input(run_depthsim("estimate structured-light -i " + quoted(exr) + " --out " +
-                                  quoted(exr)),
-                     "would overwrite the input", dir, before);
+    expect_bad_input(
+        run_depthsim("estimate structured-light -i " + quoted(exr) + " --out " + quoted(exr)),
+        "would overwrite the input", dir, before);
 }
 
 TEST(EstimateStructuredLightCli, BadFolderIsOneLineAndExitTwo) {

@@ -38,9 +38,9 @@ class LeaderboardBadInput : public ::testing::Test {
 TEST_F(LeaderboardBadInput, UnknownSuiteNamesTheBuiltInOnes) {
     expect_bad_input("leaderboard --suite nosuch --out " + quoted(dir / "out"),
                      "--suite nosuch: unknown suite, expected one of: smoke, v1", dir.path());
-    expect_bad_input("leaderboard --suite " + quoted(dir / "missing.json") + " --out " +
-                         quoted(dir / "out"),
-                     "missing.json: no such suite file", dir.path());
+    expect_bad_input(
+        "leaderboard --suite " + quoted(dir / "missing.json") + " --out " + quoted(dir / "out"),
+        "missing.json: no such suite file", dir.path());
 }
 
 TEST_F(LeaderboardBadInput, UnknownEstimatorListsTheSuitesRows) {
@@ -62,8 +62,8 @@ TEST_F(LeaderboardBadInput, MalformedExternalSpecs) {
 
 TEST_F(LeaderboardBadInput, ExternalNamesMustBeNewRows) {
     const fs::path good = external("good", "stereo_textured", 64, 48);
-    expect_bad_input(smoke("--external sgm=" + quoted(good)),
-                     "the name sgm is already a row", dir.path());
+    expect_bad_input(smoke("--external sgm=" + quoted(good)), "the name sgm is already a row",
+                     dir.path());
     expect_bad_input(smoke("--external a=" + quoted(good) + " --external a=" + quoted(good)),
                      "the name a is already a row", dir.path());
 }
@@ -131,7 +131,8 @@ TEST_F(LeaderboardBadManifest, EstimatorMustFitTheSensorAndKind) {
 TEST_F(LeaderboardBadManifest, KeysAreChecked) {
     expect_bad_input(run_entry("tof", R"("kind": "range", "main_mask": "mpi", "masks": [],
         "estimators": [])"),
-                     "/scenes/0/main_mask: must be \"all\" or one of the scene's masks", dir.path());
+                     "/scenes/0/main_mask: must be \"all\" or one of the scene's masks",
+                     dir.path());
     expect_bad_input(run_entry("tof", R"("kind": "range", "main_mask": "all", "masks": [],
         "estimators": [{"id": "cw", "type": "tof_cw", "options": {"min_amplitude": 3}}])"),
                      "/scenes/0/estimators/0/options/min_amplitude: unknown key", dir.path());
@@ -143,8 +144,8 @@ TEST_F(LeaderboardBadManifest, KeysAreChecked) {
 TEST_F(LeaderboardBadInput, EverySceneOfSuiteV1LoadsBeforeTheExternalsAreChecked) {
     // The external folder is checked after every scene file of v1 has been loaded and
     // validated (with its sensors), so reaching its message proves v1 is well formed.
-    expect_bad_input("leaderboard --suite v1 --out " + quoted(dir / "out") + " --external x=" +
-                         quoted(dir / "absent"),
+    expect_bad_input("leaderboard --suite v1 --out " + quoted(dir / "out") +
+                         " --external x=" + quoted(dir / "absent"),
                      "--external x=", dir.path());
 }
 

@@ -38,8 +38,8 @@ constexpr TruthFile kTruth[] = {
     {"tof_cw_corner", "tof_cw_corner/tof/000000.exr", "range"},
     {"tof_gated_corner", "tof_gated_corner/tof/000000.exr", "range"},
 };
-const char* const kBuiltinRows[] = {"bm",          "asw",              "sgm",   "plane_sweep",
-                                    "structured_light", "tof_cw", "tof_pulsed"};
+const char* const kBuiltinRows[] = {"bm",     "asw",       "sgm", "plane_sweep", "structured_light",
+                                    "tof_cw", "tof_pulsed"};
 
 // Offsets added to the ground truth for the "offset" row: 2 px of disparity (every pixel
 // then fails bad-1 and passes bad-4), 5 cm of depth or range.
@@ -69,10 +69,11 @@ class LeaderboardSmoke : public ::testing::Test {
             sim::write_pfm(*dir / "gt" / name, frame.width(), frame.height(), 1, exact);
             sim::write_pfm(*dir / "offset" / name, frame.width(), frame.height(), 1, shifted);
         }
-        run_b = run_depthsim("leaderboard --suite smoke --threads 1 --estimators sgm,tof_cw --out " +
-                             quoted(*dir / "b") + " --external gt=" + quoted(*dir / "gt") +
-                             " --external offset=" + quoted(*dir / "offset") +
-                             " --external sgm_copy=" + quoted(*dir / "a/predictions/sgm"));
+        run_b =
+            run_depthsim("leaderboard --suite smoke --threads 1 --estimators sgm,tof_cw --out " +
+                         quoted(*dir / "b") + " --external gt=" + quoted(*dir / "gt") +
+                         " --external offset=" + quoted(*dir / "offset") +
+                         " --external sgm_copy=" + quoted(*dir / "a/predictions/sgm"));
     }
     static void TearDownTestSuite() { dir.reset(); }
 
@@ -134,15 +135,17 @@ TEST_F(LeaderboardSmoke, EveryEstimatorHasFinitePlausibleScores) {
     // size (the older 5 x 5 SAD refinement with the diagonal check: 51 %). Random
     // disparities in 0..15 would be ~90 % bad; 45 % fails any real regression.
     EXPECT_LT(b["scores"]["sgm"]["stereo_textured"]["frames"][0]["score"]["masks"]["nonocc"]
-                  ["total_bad_1.0"].get<double>(),
+               ["total_bad_1.0"]
+                   .get<double>(),
               45.0);
     // Structured light decodes every lit pixel: the box's projector shadow and the walls
     // outside the projector's field cover about a third of the view (66 % complete
     // measured). The median depth error (4.6 cm measured at 1.5-2 m) is about one
     // projector column of this 64-column projector; a wrong Gray bit costs decimetres.
     EXPECT_GT(main_metric(b, "structured_light", "sl_box_shadow", "completeness"), 50.0);
-    EXPECT_LT(b["scores"]["structured_light"]["sl_box_shadow"]["frames"][0]["score"]["masks"]
-                  ["all"]["A50_m"].get<double>(),
+    EXPECT_LT(b["scores"]["structured_light"]["sl_box_shadow"]["frames"][0]["score"]["masks"]["all"]
+               ["A50_m"]
+                   .get<double>(),
               0.1);
     // ToF at 2-4 m: multipath in the corner biases the range by centimetres (CW 7 cm, gated
     // 17 cm mean error measured); 0.3 m (CW) and 0.5 m (gated) would mean broken decoding.
@@ -215,8 +218,8 @@ TEST_F(LeaderboardSmoke, ScoresAndPredictionsDoNotDependOnTheThreadCount) {
     const json a = board("a");
     const json b = board("b");
     ASSERT_EQ(b.at("rows").size(), 5u);  // sgm, tof_cw and the three external folders
-    for (const auto& [row, scene] : {std::pair{"sgm", "stereo_textured"},
-                                     std::pair{"tof_cw", "tof_cw_corner"}}) {
+    for (const auto& [row, scene] :
+         {std::pair{"sgm", "stereo_textured"}, std::pair{"tof_cw", "tof_cw_corner"}}) {
         EXPECT_EQ(b.at("scores").at(row), a.at("scores").at(row)) << row;
         const fs::path pfm = fs::path("predictions") / row / scene / "000000.pfm";
         EXPECT_EQ(read_file(*dir / "a" / pfm), read_file(*dir / "b" / pfm)) << pfm;

@@ -106,9 +106,9 @@ class PlaneSweepCli : public ::testing::Test {
 
 TEST_F(PlaneSweepCli, EstimatesThePlaneAndScoresIt) {
     const fs::path out = dir / "est/depth.exr";
-    const CommandResult r = run_depthsim("estimate plane-sweep " + views() +
-                                         " --depth-min 0.8 --depth-max 4 --planes 64 --out " +
-                                         quoted(out));
+    const CommandResult r =
+        run_depthsim("estimate plane-sweep " + views() +
+                     " --depth-min 0.8 --depth-max 4 --planes 64 --out " + quoted(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_THAT(r.out, StartsWith("depthsim: plane-sweep depth of "));
     EXPECT_THAT(r.out, HasSubstr("vs ground-truth Z: "));
@@ -147,8 +147,7 @@ TEST_F(PlaneSweepCli, RefusesBadInput) {
                      "--normal 1,0: must be three numbers X,Y,Z");
     expect_bad_input("estimate plane-sweep " + views() + range + " --channel R",
                      "ref.exr: has no channel \"R\"");
-    expect_bad_input("estimate plane-sweep " + views() + range + " --out " +
-                         quoted(dir / "x.png"),
+    expect_bad_input("estimate plane-sweep " + views() + range + " --out " + quoted(dir / "x.png"),
                      "must be a file name ending in .exr");
     // A sidecar without intrinsics names the file and the key.
     json meta = json::parse(read_file(dir / "right.json"));

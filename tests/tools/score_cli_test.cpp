@@ -38,16 +38,17 @@ struct Files {
         sim::write_pfm(gt, 4, 2, 1, std::vector<float>{10, 10, 10, kInf, 20, 20, 20, 20});
         sim::write_pfm(pred, 4, 2, 1, std::vector<float>{10.4f, 11.5f, 13, 5, 20, 20, kInf, 20});
         // 255 = evaluated; 128 (occluded) and 0 are not, as in evaldisp.
-        sim::write_png(mask, 4, 2, 1, std::vector<std::uint8_t>{255, 255, 128, 255, 255, 0, 255, 255});
+        sim::write_png(mask, 4, 2, 1,
+                       std::vector<std::uint8_t>{255, 255, 128, 255, 255, 0, 255, 255});
     }
 };
 
 TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
     Files f;
     const fs::path out = f.dir / "out/score.json", csv = f.dir / "out/score.csv";
-    const CommandResult r = run_depthsim("score --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) +
-                                         " --mask " + quoted(f.mask) + " --json " + quoted(out) +
-                                         " --csv " + quoted(csv));
+    const CommandResult r =
+        run_depthsim("score --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) + " --mask " +
+                     quoted(f.mask) + " --json " + quoted(out) + " --csv " + quoted(csv));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(read_file(out));
     EXPECT_EQ(j["kind"], "disparity");  // a .pfm ground truth is disparity by default
@@ -68,7 +69,8 @@ TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
     const std::string header = text.substr(0, text.find('\n'));
     const std::string row = text.substr(text.find('\n') + 1);
     EXPECT_THAT(header, StartsWith("prediction,ground_truth,kind,all.pixels,"));
-    EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','));
+    EXPECT_EQ(std::count(header.begin(), header.end(), ','),
+              std::count(row.begin(), row.end(), ','));
     // The table on stdout, and the stored score beside the prediction.
     EXPECT_THAT(r.out, HasSubstr("bad_2.0"));
     EXPECT_THAT(r.out, HasSubstr("mask0nocc"));
@@ -82,7 +84,8 @@ TEST(ScoreCli, MiddleburyPfmWithAMaskFile) {
 
 TEST(ScoreCli, NoStoreWritesOnlyWhatIsAskedFor) {
     Files f;
-    const CommandResult r = run_depthsim("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt));
+    const CommandResult r =
+        run_depthsim("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(files_in(f.dir.path()).size(), 3u);
     EXPECT_THAT(r.out, HasSubstr("avgerr"));
@@ -101,9 +104,9 @@ TEST(ScoreCli, ExrGroundTruthMasksByChannelName) {
     sim::write_exr(frame, dir / "left.exr");
     sim::write_pfm(dir / "d.pfm", 3, 1, 1, std::vector<float>{5, 9, 8});
     const fs::path out = dir / "s.json";
-    const CommandResult r = run_depthsim("score --kind disparity --pred " + quoted(dir / "d.pfm") +
-                                         " --gt " + quoted(dir / "left.exr") +
-                                         " --mask nonocc --json " + quoted(out));
+    const CommandResult r =
+        run_depthsim("score --kind disparity --pred " + quoted(dir / "d.pfm") + " --gt " +
+                     quoted(dir / "left.exr") + " --mask nonocc --json " + quoted(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(read_file(out));
     EXPECT_NEAR(j["masks"]["all"]["avgerr"].get<double>(), 4.0 / 3, 1e-9);
@@ -122,9 +125,9 @@ TEST(ScoreCli, DepthPredictionAgainstDisparityThroughCalibTxt) {
     sim::write_pfm(f.dir / "depth.pfm", 4, 2, 1,
                    std::vector<float>{5, 5, 5, 5, 100.0f / 30, 100.0f / 30, 100.0f / 30, kInf});
     const fs::path out = f.dir / "s.json";
-    const CommandResult r = run_depthsim("score --pred-kind depth --pred " + quoted(f.dir / "depth.pfm") +
-                                         " --gt " + quoted(f.gt) + " --calib " + quoted(f.dir / "calib.txt") +
-                                         " --json " + quoted(out) + " --no-store");
+    const CommandResult r = run_depthsim(
+        "score --pred-kind depth --pred " + quoted(f.dir / "depth.pfm") + " --gt " + quoted(f.gt) +
+        " --calib " + quoted(f.dir / "calib.txt") + " --json " + quoted(out) + " --no-store");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(read_file(out));
     EXPECT_EQ(j["prediction_kind"], "depth");
@@ -155,12 +158,15 @@ TEST(ScoreCli, AgreesWithTheToFEstimatorsOwnStatistics) {
                "modulation_hz": [80e6, 16e6, 120e6], "exposure_s": 2e-3,
                "render": {"max_bounces": 2, "samples_per_pixel": 2}}]
 })");
-    ASSERT_EQ(run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out")).exit_code, 0);
+    ASSERT_EQ(run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out")).exit_code,
+              0);
     const fs::path frame = dir / "out/tof/000000.exr", est = dir / "est/depth.exr";
-    const CommandResult e = run_depthsim("estimate tof --input " + quoted(frame) + " --out " + quoted(est));
+    const CommandResult e =
+        run_depthsim("estimate tof --input " + quoted(frame) + " --out " + quoted(est));
     ASSERT_EQ(e.exit_code, 0) << e.err;
-    const CommandResult r = run_depthsim("score --kind range --mask mpi --pred " + quoted(est) +
-                                         " --gt " + quoted(frame) + " --json " + quoted(dir / "s.json"));
+    const CommandResult r =
+        run_depthsim("score --kind range --mask mpi --pred " + quoted(est) + " --gt " +
+                     quoted(frame) + " --json " + quoted(dir / "s.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json own = json::parse(read_file(dir / "est/depth.json"))["error_vs_ground_truth"];
     const json j = json::parse(read_file(dir / "s.json"));
@@ -181,10 +187,10 @@ TEST(ScoreCli, BadFilesAreOneLineAndWriteNothing) {
     Files f;
     const std::string base = " --gt " + quoted(f.gt) + " --json " + quoted(f.dir / "x.json");
     sim::write_pfm(f.dir / "small.pfm", 3, 2, 1, std::vector<float>(6, 1.0f));
-    expect_bad_input("score --pred " + quoted(f.dir / "small.pfm") + base,
-                     (f.dir / "small.pfm").string() +
-                         ": prediction is 3 x 2, expected the ground truth's 4 x 2",
-                     f.dir.path());
+    expect_bad_input(
+        "score --pred " + quoted(f.dir / "small.pfm") + base,
+        (f.dir / "small.pfm").string() + ": prediction is 3 x 2, expected the ground truth's 4 x 2",
+        f.dir.path());
     expect_bad_input("score --pred " + quoted(f.dir / "missing.pfm") + base,
                      (f.dir / "missing.pfm").string() + ": cannot read PFM: No such file",
                      f.dir.path());
@@ -203,12 +209,15 @@ TEST(ScoreCli, BadMasksAndOptionsAreOneLineAndWriteNothing) {
     Files f;
     const std::string base = " --gt " + quoted(f.gt) + " --json " + quoted(f.dir / "x.json");
     sim::write_png(f.dir / "m3.png", 3, 2, 1, std::vector<std::uint8_t>(6, 255));
-    expect_bad_input("score --pred " + quoted(f.pred) + " --mask " + quoted(f.dir / "m3.png") + base,
-                     (f.dir / "m3.png").string() + ": mask is 3 x 2, expected the ground truth's 4 x 2",
-                     f.dir.path());
+    expect_bad_input(
+        "score --pred " + quoted(f.pred) + " --mask " + quoted(f.dir / "m3.png") + base,
+        (f.dir / "m3.png").string() + ": mask is 3 x 2, expected the ground truth's 4 x 2",
+        f.dir.path());
     expect_bad_input("score --pred " + quoted(f.pred) + " --mask nonocc" + base,
-                     "--mask nonocc: needs channel mask.nonocc, but the ground truth", f.dir.path());
-    expect_bad_input("score --pred " + quoted(f.pred) + " --kind volume" + base, "--kind", f.dir.path());
+                     "--mask nonocc: needs channel mask.nonocc, but the ground truth",
+                     f.dir.path());
+    expect_bad_input("score --pred " + quoted(f.pred) + " --kind volume" + base, "--kind",
+                     f.dir.path());
     expect_bad_input("score --pred " + quoted(f.pred) + " --bin-edges 3,2" + base,
                      "--bin-edges: must increase, got 2 after 3", f.dir.path());
 }
@@ -219,14 +228,16 @@ TEST(ScoreCli, BadMasksAndOptionsAreOneLineAndWriteNothing) {
 TEST(ScoreCli, ReportIsWrittenWithTheScores) {
     Files f;
     const fs::path report = f.dir / "report";
-    const CommandResult r = run_depthsim("score --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) +
-                                         " --mask " + quoted(f.mask) + " --report " + quoted(report) +
-                                         " --json " + quoted(f.dir / "s.json"));
+    const CommandResult r = run_depthsim("score --pred " + quoted(f.pred) + " --gt " +
+                                         quoted(f.gt) + " --mask " + quoted(f.mask) + " --report " +
+                                         quoted(report) + " --json " + quoted(f.dir / "s.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string html = read_file(report / "report.html");
     const auto count = [&](const std::string& what) {
         std::size_t n = 0;
-        for (std::size_t at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+        for (std::size_t at = html.find(what); at != std::string::npos;
+             at = html.find(what, at + 1))
+            ++n;
         return n;
     };
     // Prediction, ground truth, signed error; no input image without one.
@@ -256,14 +267,14 @@ TEST(ScoreCli, ReportIsWrittenWithTheScores) {
 
     // Bad input: --image without --report, or of another size: one line, nothing written.
     sim::write_png(f.dir / "small.png", 3, 2, 1, std::vector<std::uint8_t>(6, 9));
-    expect_bad_input("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) + " --image " +
-                         quoted(f.dir / "im0.png"),
+    expect_bad_input("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) +
+                         " --image " + quoted(f.dir / "im0.png"),
                      "--image: only used with --report DIR", f.dir.path());
-    expect_bad_input("score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) + " --report " +
-                         quoted(f.dir / "report3") + " --image " + quoted(f.dir / "small.png"),
-                     (f.dir / "small.png").string() +
-                         ": --image is 3 x 2, expected the ground truth's 4 x 2",
-                     f.dir.path());
+    expect_bad_input(
+        "score --no-store --pred " + quoted(f.pred) + " --gt " + quoted(f.gt) + " --report " +
+            quoted(f.dir / "report3") + " --image " + quoted(f.dir / "small.png"),
+        (f.dir / "small.png").string() + ": --image is 3 x 2, expected the ground truth's 4 x 2",
+        f.dir.path());
 }
 
 }  // namespace

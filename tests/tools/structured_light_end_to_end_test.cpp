@@ -69,8 +69,7 @@ class StructuredLightEndToEnd : public ::testing::Test {
         const CommandResult r = run_depthsim("estimate structured-light --input '" +
                                              input.string() + "' --out '" + out.string() + "'");
         EXPECT_EQ(r.exit_code, 0) << r.err;
-        const json sidecar =
-            json::parse(read_file(s_dir->path() / (name + "_estimate.json")));
+        const json sidecar = json::parse(read_file(s_dir->path() / (name + "_estimate.json")));
         EXPECT_TRUE(sidecar.contains("error_vs_ground_truth"));
         return sidecar.value("error_vs_ground_truth", json::object());
     }
@@ -107,11 +106,11 @@ TEST_F(StructuredLightEndToEnd, PhaseShiftDepthOnAPlane) {
     // The criterion: triangulated Z within 0.1% of the truth on a plane, asserted
     // for 99% of valid pixels. Measured: median 0.020%, 99th percentile 0.076%, proj.u
     // rms 0.026 px. Error budget: one projector pixel is ~1 cm of depth here (Z / (fx_p
-    // b) = 1 / (317 x 0.3) ~ 1%), so 0.1% needs ~0.1 projector px. The blur removes the pixel staircase (box pixels,
-    // pixel-centre sampling: the decoded coordinate is the pixel index, rms 0.29 px,
-    // median 0.28%); with 0.6 px its aliases at 1 -+ 1/16 cycles/px keep < 2e-4 of the
-    // fringe amplitude (tests/sensors/projector_test.cpp), a phase error < 1e-3 px. What
-    // is left is the Monte Carlo noise of the camera's box filter: each of the 64 samples
+    // b) = 1 / (317 x 0.3) ~ 1%), so 0.1% needs ~0.1 projector px. The blur removes the pixel
+    // staircase (box pixels, pixel-centre sampling: the decoded coordinate is the pixel index, rms
+    // 0.29 px, median 0.28%); with 0.6 px its aliases at 1 -+ 1/16 cycles/px keep < 2e-4 of the
+    // fringe amplitude (tests/sensors/structured_light/projector_test.cpp), a phase error < 1e-3
+    // px. What is left is the Monte Carlo noise of the camera's box filter: each of the 64 samples
     // is uniform over a pixel (0.29 camera px rms), so the pixel's mean sight line jitters
     // by 0.29 / 8 = 0.036 camera px rms, 0.036 / 137 px of disparity = 2.6e-4 of Z rms,
     // 99th percentile ~2.6 x that = 6.8e-4 (as measured, 7.6e-4): the asserted 1e-3

@@ -44,9 +44,13 @@ struct TypeInfo {
 const std::vector<TypeInfo>& type_table() {
     static const std::vector<TypeInfo> table = {
         {EstimatorType::kStereo, "stereo", "stereo", {scoring::MapKind::kDisparity}},
-        {EstimatorType::kPlaneSweep, "plane_sweep", "stereo",
+        {EstimatorType::kPlaneSweep,
+         "plane_sweep",
+         "stereo",
          {scoring::MapKind::kDisparity, scoring::MapKind::kDepth}},
-        {EstimatorType::kStructuredLight, "structured_light", "structured_light",
+        {EstimatorType::kStructuredLight,
+         "structured_light",
+         "structured_light",
          {scoring::MapKind::kDepth}},
         {EstimatorType::kTofCw, "tof_cw", "tof_cw", {scoring::MapKind::kRange}},
         {EstimatorType::kTofPulsed, "tof_pulsed", "tof_pulsed", {scoring::MapKind::kRange}},
@@ -60,8 +64,10 @@ void parse_stereo(const sim::Params& o, const SuiteScene& scene, EstimatorSpec& 
         {"asw", stereo::StereoMethod::kAsw},
         {"sgm", stereo::StereoMethod::kSgm}};
     static const std::map<std::string, stereo::MatchingCost> costs = {
-        {"ad", stereo::MatchingCost::kAd},   {"bt", stereo::MatchingCost::kBt},
-        {"sad", stereo::MatchingCost::kSad}, {"ncc", stereo::MatchingCost::kNcc},
+        {"ad", stereo::MatchingCost::kAd},
+        {"bt", stereo::MatchingCost::kBt},
+        {"sad", stereo::MatchingCost::kSad},
+        {"ncc", stereo::MatchingCost::kNcc},
         {"census", stereo::MatchingCost::kCensus}};
     stereo::StereoOptions s;
     s.method = methods.at(o.choice("method", {"bm", "asw", "sgm"}));
@@ -97,9 +103,12 @@ void parse_plane_sweep(const sim::Params& o, EstimatorSpec& spec) {
     p.cost = o.choice("cost", {"ncc", "sad"}, "ncc") == "sad" ? estimators::SweepCost::kSad
                                                               : estimators::SweepCost::kNcc;
     p.max_cost = o.number("max_cost", p.max_cost, sim::Range::positive());
-    spec.options = {{"views", spec.sweep_views},        {"depth_min_m", p.depth_min_m},
-                    {"depth_max_m", p.depth_max_m},     {"planes", p.planes},
-                    {"window_radius", p.window_radius}, {"max_cost", p.max_cost},
+    spec.options = {{"views", spec.sweep_views},
+                    {"depth_min_m", p.depth_min_m},
+                    {"depth_max_m", p.depth_max_m},
+                    {"planes", p.planes},
+                    {"window_radius", p.window_radius},
+                    {"max_cost", p.max_cost},
                     {"cost", p.cost == estimators::SweepCost::kSad ? "sad" : "ncc"}};
 }
 

@@ -75,10 +75,10 @@ void read_scene_folder(const fs::path& folder, const SuiteScene& scene, External
     for (const auto& [frame, file] : files) {
         scoring::ScoreMap map = scoring::read_score_map(file.string(), scene.kind, 1.0);
         if (map.width != scene.width || map.height != scene.height) {
-            throw sim::ConfigError(file.string(), "",
-                                   fmt::format("is {} x {}, the frames of scene {} are {} x {}",
-                                               map.width, map.height, scene.name, scene.width,
-                                               scene.height));
+            throw sim::ConfigError(
+                file.string(), "",
+                fmt::format("is {} x {}, the frames of scene {} are {} x {}", map.width, map.height,
+                            scene.name, scene.width, scene.height));
         }
         maps.emplace(frame, std::move(map));
     }
@@ -101,8 +101,7 @@ ExternalRow read_external(const std::string& name, const fs::path& dir, const Su
     ExternalRow row{name, dir, {}};
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) {
-        throw sim::UsageError(
-            fmt::format("--external {}={}: no such folder", name, dir.string()));
+        throw sim::UsageError(fmt::format("--external {}={}: no such folder", name, dir.string()));
     }
     std::vector<fs::path> entries;
     for (const auto& e : fs::directory_iterator(dir)) entries.push_back(e.path());

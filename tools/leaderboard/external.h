@@ -7,11 +7,11 @@
 // one file per scene and frame, holding the map in the scene's kind: disparity (px, of the
 // left view, x_right = x_left - d), depth (camera z-depth, m) or range (distance from the
 // camera centre, m); a non-finite value (NaN or +-inf) means "no estimate". PNG is not
-// accepted (its integer scale would be a guess). An EXR's channel is the kind's default ("disparity"; "depth" then "Z";
-// "range"); "F.exr" may not name another. Other files in a scene folder: *.json is ignored
-// (sidecars); anything else is an error, as is a folder that is not a suite scene, two files
-// for one frame, a frame index outside the scene's frames, or a map of the wrong size.
-// A scene or frame with no file is "missing" in the tables (not an error).
+// accepted (its integer scale would be a guess). An EXR's channel is the kind's default
+// ("disparity"; "depth" then "Z"; "range"); "F.exr" may not name another. Other files in a scene
+// folder: *.json is ignored (sidecars); anything else is an error, as is a folder that is not a
+// suite scene, two files for one frame, a frame index outside the scene's frames, or a map of the
+// wrong size. A scene or frame with no file is "missing" in the tables (not an error).
 //
 // Every file is read when the row is parsed, before anything is rendered or written.
 

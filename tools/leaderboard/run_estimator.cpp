@@ -51,12 +51,14 @@ std::vector<float> copy_channel(const sim::Frame& frame, const std::string& chan
 Prediction run_stereo(const EstimatorSpec& spec, const SuiteScene& scene, const fs::path& dir,
                       std::int64_t frame) {
     stereo::StereoView left = stereo::read_stereo_view(view_frame(scene, dir, "left", frame), "");
-    stereo::StereoView right =
-        stereo::read_stereo_view(view_frame(scene, dir, "right", frame), "");
+    stereo::StereoView right = stereo::read_stereo_view(view_frame(scene, dir, "right", frame), "");
     stereo::scale_to_grey(left, right);
     const Clock::time_point start = Clock::now();
     stereo::StereoResult result = stereo::match_stereo(left.image, right.image, spec.stereo);
-    Prediction p{result.width, result.height, std::move(result.disparity), seconds_since(start),
+    Prediction p{result.width,
+                 result.height,
+                 std::move(result.disparity),
+                 seconds_since(start),
                  {{"lr_rejected_pixels", result.lr_rejected}, {"filled_pixels", result.filled}}};
     return p;
 }
@@ -67,13 +69,14 @@ void depth_to_disparity(std::vector<float>& values, const nlohmann::json& sideca
                         const std::string& file) {
     const nlohmann::json& rig = sidecar.value("rig", nlohmann::json::object());
     if (!rig.contains("focal_length_px") || !rig.contains("baseline_m")) {
-        throw sim::ConfigError(file, "/rig", "must hold focal_length_px and baseline_m (a "
-                                             "rectified rig) to convert depth to disparity");
+        throw sim::ConfigError(file, "/rig",
+                               "must hold focal_length_px and baseline_m (a "
+                               "rectified rig) to convert depth to disparity");
     }
     const double fb = rig["focal_length_px"].get<double>() * rig["baseline_m"].get<double>();
     for (float& v : values) {
         v = std::isfinite(v) && v > 0.0f ? static_cast<float>(fb / v)
-                                          : std::numeric_limits<float>::quiet_NaN();
+                                         : std::numeric_limits<float>::quiet_NaN();
     }
 }
 
@@ -101,8 +104,8 @@ Prediction run_structured_light(const EstimatorSpec& spec, const SuiteScene& sce
     const Clock::time_point start = Clock::now();
     const sim::Frame estimate = sl::estimate_structured_light(
         input.plane_spans(), input.calibration, spec.structured_light);
-    return {estimate.width(), estimate.height(), copy_channel(estimate, "Z"),
-            seconds_since(start), estimate.metadata().value("statistics", nlohmann::json())};
+    return {estimate.width(), estimate.height(), copy_channel(estimate, "Z"), seconds_since(start),
+            estimate.metadata().value("statistics", nlohmann::json())};
 }
 
 Prediction run_tof_cw(const EstimatorSpec& spec, const SuiteScene& scene, const fs::path& dir,

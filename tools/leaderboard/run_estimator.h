@@ -18,8 +18,8 @@ struct Prediction {
     int width = 0;
     int height = 0;
     std::vector<float> values;
-    double seconds = 0.0;        ///< the estimator's own run time (reading files excluded)
-    nlohmann::json statistics;   ///< the estimator's statistics (valid pixels ...), if any
+    double seconds = 0.0;       ///< the estimator's own run time (reading files excluded)
+    nlohmann::json statistics;  ///< the estimator's statistics (valid pixels ...), if any
 };
 
 /// Runs `spec` on frame `frame` of `scene` rendered into `frames_dir` (the files a real

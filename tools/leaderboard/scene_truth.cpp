@@ -23,12 +23,12 @@ const char* truth_channel(scoring::MapKind kind) {
 
 }  // namespace
 
-SceneTruth read_scene_truth(const SuiteScene& scene, const fs::path& frames_dir,
-                            std::int64_t frame, const std::string& relative_name) {
+SceneTruth read_scene_truth(const SuiteScene& scene, const fs::path& frames_dir, std::int64_t frame,
+                            const std::string& relative_name) {
     const fs::path file = truth_frame_path(scene, frames_dir, frame);
     SceneTruth truth;
-    truth.gt = scoring::read_score_map(file.string() + ":" + truth_channel(scene.kind),
-                                       scene.kind, 1.0);
+    truth.gt =
+        scoring::read_score_map(file.string() + ":" + truth_channel(scene.kind), scene.kind, 1.0);
     truth.gt.source = relative_name;
     // The suite's masks (nonocc, disc, proj_shadow, mpi) come from the ground truth alone;
     // the prediction make_mask() takes is only consulted for saturated and low_signal.

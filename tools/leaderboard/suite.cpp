@@ -42,8 +42,8 @@ void read_scene_facts(const sim::Params& entry, SuiteScene& scene) {
     }
     const auto dimension = [&](const char* key) {
         if (!sensor->contains(key) || !(*sensor)[key].is_number_integer()) {
-            entry.fail("sensor", fmt::format("sensor \"{}\" of {} has no integer {}",
-                                             scene.sensor, scene.file.string(), key));
+            entry.fail("sensor", fmt::format("sensor \"{}\" of {} has no integer {}", scene.sensor,
+                                             scene.file.string(), key));
         }
         return (*sensor)[key].get<int>();
     };
@@ -121,8 +121,7 @@ fs::path suite_manifest(const std::string& name_or_path) {
     std::error_code ec;
     if (name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".json")) {
         if (!fs::is_regular_file(name_or_path, ec)) {
-            throw sim::UsageError(
-                fmt::format("--suite {}: no such suite file", name_or_path));
+            throw sim::UsageError(fmt::format("--suite {}: no such suite file", name_or_path));
         }
         return fs::path(name_or_path);
     }
@@ -155,8 +154,7 @@ Suite load_suite(const fs::path& manifest) {
     return suite;
 }
 
-fs::path truth_frame_path(const SuiteScene& scene, const fs::path& frames_dir,
-                          std::int64_t frame) {
+fs::path truth_frame_path(const SuiteScene& scene, const fs::path& frames_dir, std::int64_t frame) {
     const fs::path dir = scene.sensor_type == "stereo" ? frames_dir / scene.sensor / "left"
                                                        : frames_dir / scene.sensor;
     return dir / (sim::frame_stem(frame) + ".exr");

@@ -45,9 +45,9 @@ std::string to_string(EstimatorType type);
 struct EstimatorSpec {
     std::string id;
     EstimatorType type = EstimatorType::kStereo;
-    estimators::stereo::StereoOptions stereo;          ///< kStereo
-    std::vector<std::string> sweep_views;              ///< kPlaneSweep: rig views, reference first
-    estimators::PlaneSweepOptions sweep;               ///< kPlaneSweep
+    estimators::stereo::StereoOptions stereo;  ///< kStereo
+    std::vector<std::string> sweep_views;      ///< kPlaneSweep: rig views, reference first
+    estimators::PlaneSweepOptions sweep;       ///< kPlaneSweep
     estimators::structured_light::SlEstimatorOptions structured_light;
     estimators::tof::TofEstimatorOptions tof_cw;
     estimators::tof::PulsedEstimatorOptions tof_pulsed;
@@ -59,14 +59,14 @@ struct SuiteScene {
     std::string name;
     std::filesystem::path file;  ///< the scene file (absolute)
     std::string sensor;
-    std::string sensor_type;     ///< the sensor block's "type"
+    std::string sensor_type;  ///< the sensor block's "type"
     estimators::scoring::MapKind kind = estimators::scoring::MapKind::kDisparity;
     std::string main_mask = "all";
     std::vector<std::string> masks;
     std::vector<EstimatorSpec> estimators;
-    int width = 0;               ///< the sensor's image size, px
+    int width = 0;  ///< the sensor's image size, px
     int height = 0;
-    std::int64_t frames = 1;     ///< the scene file's frames.count
+    std::int64_t frames = 1;  ///< the scene file's frames.count
 };
 
 struct Suite {
@@ -90,7 +90,6 @@ Suite load_suite(const std::filesystem::path& manifest);
 /// The rendered frame the scene is scored on, under the render folder `frames_dir`:
 /// <sensor>/left/<frame>.exr for stereo rigs, <sensor>/<frame>.exr otherwise.
 std::filesystem::path truth_frame_path(const SuiteScene& scene,
-                                       const std::filesystem::path& frames_dir,
-                                       std::int64_t frame);
+                                       const std::filesystem::path& frames_dir, std::int64_t frame);
 
 }  // namespace depthsim::tools::leaderboard

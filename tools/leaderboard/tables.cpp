@@ -96,11 +96,20 @@ std::string html_escape(const std::string& text) {
     std::string out;
     for (char c : text) {
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -154,13 +163,12 @@ void html_table(const Board& board, const std::vector<const SuiteScene*>& scenes
                 scoring::MapKind kind, std::string& out) {
     const std::vector<const Row*> rows = rows_of(board, scenes);
     const std::vector<std::string> metrics = main_metrics(kind);
-    out += fmt::format("<h2>{}</h2>\n<p>{}</p>\n<table>\n<tr><th rowspan=\"2\">"
-                       "estimator</th>",
-                       html_escape(kind_title(kind)),
-                       main_mask_note(scenes, kind, "<code>", "</code>"));
+    out += fmt::format(
+        "<h2>{}</h2>\n<p>{}</p>\n<table>\n<tr><th rowspan=\"2\">"
+        "estimator</th>",
+        html_escape(kind_title(kind)), main_mask_note(scenes, kind, "<code>", "</code>"));
     for (const SuiteScene* s : scenes) {
-        out += fmt::format("<th colspan=\"{}\">{}</th>", metrics.size() + 1,
-                           html_escape(s->name));
+        out += fmt::format("<th colspan=\"{}\">{}</th>", metrics.size() + 1, html_escape(s->name));
     }
     out += "</tr>\n<tr>";
     for (std::size_t i = 0; i < scenes.size(); ++i) {
@@ -190,7 +198,8 @@ nlohmann::json suite_json(const Suite& suite) {
     for (const SuiteScene& s : suite.scenes) {
         nlohmann::json estimators = nlohmann::json::array();
         for (const EstimatorSpec& e : s.estimators) {
-            estimators.push_back({{"id", e.id}, {"type", to_string(e.type)}, {"options", e.options}});
+            estimators.push_back(
+                {{"id", e.id}, {"type", to_string(e.type)}, {"options", e.options}});
         }
         scenes.push_back({{"name", s.name},
                           {"file", s.file.filename().string()},
@@ -232,8 +241,8 @@ nlohmann::json board_json(const Suite& suite, const Board& board) {
         for (const auto& [scene, cell] : row.cells) {
             nlohmann::json main = nlohmann::json::object();
             for (const auto& [metric, value] : cell.main) main[metric] = value;
-            scores[row.name][scene] = {{"status", cell.status}, {"main", main},
-                                       {"frames", cell.frames}};
+            scores[row.name][scene] = {
+                {"status", cell.status}, {"main", main}, {"frames", cell.frames}};
             if (cell.seconds_per_frame) {
                 timing[row.name][scene] = {{"seconds_per_frame", *cell.seconds_per_frame}};
             }

@@ -35,7 +35,7 @@ struct Cell {
 struct Row {
     std::string name;
     bool external = false;
-    std::string source;  ///< "built-in" or the external folder as given
+    std::string source;                 ///< "built-in" or the external folder as given
     std::map<std::string, Cell> cells;  ///< by scene name
 };
 
