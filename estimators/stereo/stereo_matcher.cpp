@@ -7,15 +7,15 @@
 // | window          | bm, asw | bm 9, asw 21            | odd, 1 .. 101 px                     |
 // | census W x H    | census  | 9 x 7                   | odd, W H - 1 <= 64                   |
 // | truncation      | ad, bt  | 40 grey levels          | > 0                                  |
-// | P1, P2          | sgm     | census 8, 96 (5 paths: 16, 160); ad/bt 4, 48 | 0 <= P1 <= P2, C_max
-// + P2 <= 8191 | | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2) | |
-// paths           | sgm     | 8                       | 8 (two sweeps) or 5 (one pass)       | |
-// subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      | |
-// refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   | |
-// refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) | |
-// uniqueness      | all     | 0 (off)                 | [0, 1)                               | |
-// lr_mode         | all     | forward (fill: diagonal)| forward, diagonal                    | |
-// lr_tolerance    | all     | 1 px                    | >= 0                                 |
+// | P1, P2          | sgm     | census 8, 96 (5 paths: 16, 160); ad/bt 4, 48 | 0 <= P1 <= P2, C_max + P2 <= 8191 |
+// | p2_gradient     | sgm     | 10 grey levels          | >= 0 (0: constant P2)                |
+// | paths           | sgm     | 8                       | 8 (two sweeps) or 5 (one pass)       |
+// | subpixel        | all     | equiangular (ncc: parabola) | none, parabola, equiangular      |
+// | refine_window   | all     | sgm 13, else 0          | 0 (fit on aggregated costs) or odd   |
+// | refine_cost     | all     | zsad                    | sad, ssd, zsad, zncc (on the images) |
+// | uniqueness      | all     | 0 (off)                 | [0, 1)                               |
+// | lr_mode         | all     | forward (fill: diagonal)| forward, diagonal                    |
+// | lr_tolerance    | all     | 1 px                    | >= 0                                 |
 
 #include "estimators/stereo/stereo_matcher.h"
 

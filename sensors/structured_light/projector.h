@@ -2,9 +2,8 @@
 // A projector carried by a sensor (structured light, an active stereo rig's dot
 // projector): an inverse camera with its resolution, intrinsics, distortion and pose
 // relative to the sensor's camera, its power and band, an optional thin-lens
-// defocus and an optional pixel blur (the optics' point-spread function). The block reader is in
-// projector.cpp with its parameter table; the emission model is sim::ProjectorLight
-// (sim/scene_desc.h, sim/emitters.h).
+// defocus and an optional pixel blur (the optics' point-spread function). The block reader is in projector.cpp with its parameter table; the
+// emission model is sim::ProjectorLight (sim/scene_desc.h, sim/emitters.h).
 
 #include "sim/camera_model.h"
 #include "sim/math.h"

@@ -4,31 +4,32 @@
 // |---------------------|-------------|------|---------------|----------------------------------|
 // | name, width, height, intrinsics, distortion, pose, lens: as for "camera", but   |
 // | lens f_number defaults to 1.2 and pixel pitch_m to 10e-6                        |
-// | motion              | object      |      | none          | velocity_m_s, angular_velocity_deg_s
-// | | pixel               | object      |      | NIR-only QE   | as for "camera";
-// quantum_efficiency | |                     |             |      |               | defaults to
-// 0.35 in NIR, 0 else  | | emitter             | object      |      | 1 W, 850 nm   |
-// sensors/tof/tof_emitter.h        | | modulation_hz       | num or list | Hz   | 20e6          | >
-// 0, one or more frequencies     | | exposure_s          | num or list | s    | 1e-3          | >
-// 0, per frequency               | | taps                | int         |      | 4             | 2,
-// 3 or 4 storage nodes          | | tap_phase_deg       | list        | deg  | even spacing  | one
-// per correlation sample       | | waveform            | string      |      | "sine"        | sine,
-// square, trapezoid, table   | | rise_fraction       | number      |      | 0.25          | (0, 1],
-// trapezoid edges          | | correlation         | list        |      |               | table: >=
-// 8 samples of C(x)      | | modulation_contrast | number      |      | 0.8           | (0, 1] | |
-// tap_sequence        | string      |      | simultaneous  | or "sequential": one sample per  | |
-// |             |      |               | exposure                         | | readout_s, idle_s   |
-// number      | s    | 0             | >= 0: after each exposure, after | |                     |
-// |      |               | each frequency                   | | render              | object      |
-// |               | samples_per_pixel (4),           | |                     |             |      |
-// | max_bounces (2), russian_roulette| |                     |             |      |               |
-// roulette_after, pixel_filter     | | fpn                 | object      |      | all 0         |
-// tap_gain_mismatch (std, fraction)| |                     |             |      |               |
-// tap_offset_mismatch_e (std, e-), | |                     |             |      |               |
-// phase_offset_deg (std per pixel) | | transient           | object      |      | none          |
-// bins (1..4096), bin_width_m: a   | |                     |             |      |               |
-// per-pixel histogram of path      | |                     |             |      |               |
-// lengths, <frame>_transient.exr   | | ground_truth        | bool        |      | true          | |
+// | motion              | object      |      | none          | velocity_m_s, angular_velocity_deg_s |
+// | pixel               | object      |      | NIR-only QE   | as for "camera"; quantum_efficiency |
+// |                     |             |      |               | defaults to 0.35 in NIR, 0 else  |
+// | emitter             | object      |      | 1 W, 850 nm   | sensors/tof/tof_emitter.h        |
+// | modulation_hz       | num or list | Hz   | 20e6          | > 0, one or more frequencies     |
+// | exposure_s          | num or list | s    | 1e-3          | > 0, per frequency               |
+// | taps                | int         |      | 4             | 2, 3 or 4 storage nodes          |
+// | tap_phase_deg       | list        | deg  | even spacing  | one per correlation sample       |
+// | waveform            | string      |      | "sine"        | sine, square, trapezoid, table   |
+// | rise_fraction       | number      |      | 0.25          | (0, 1], trapezoid edges          |
+// | correlation         | list        |      |               | table: >= 8 samples of C(x)      |
+// | modulation_contrast | number      |      | 0.8           | (0, 1]                           |
+// | tap_sequence        | string      |      | simultaneous  | or "sequential": one sample per  |
+// |                     |             |      |               | exposure                         |
+// | readout_s, idle_s   | number      | s    | 0             | >= 0: after each exposure, after |
+// |                     |             |      |               | each frequency                   |
+// | render              | object      |      |               | samples_per_pixel (4),           |
+// |                     |             |      |               | max_bounces (2), russian_roulette|
+// |                     |             |      |               | roulette_after, pixel_filter     |
+// | fpn                 | object      |      | all 0         | tap_gain_mismatch (std, fraction)|
+// |                     |             |      |               | tap_offset_mismatch_e (std, e-), |
+// |                     |             |      |               | phase_offset_deg (std per pixel) |
+// | transient           | object      |      | none          | bins (1..4096), bin_width_m: a   |
+// |                     |             |      |               | per-pixel histogram of path      |
+// |                     |             |      |               | lengths, <frame>_transient.exr   |
+// | ground_truth        | bool        |      | true          |                                  |
 //
 // Correlation samples per frequency: `taps` of them for 3 or 4 taps (phases 360/N
 // apart, all in one exposure); 4 for a 2-tap pixel, captured as two exposures of
