@@ -35,6 +35,7 @@ add_subdirectory(sim)
 add_subdirectory(scenes)
 add_subdirectory(sensors)
 add_subdirectory(estimators)
+add_subdirectory(tools/pipeline)
 add_subdirectory(tools)
 add_subdirectory(examples)
 

@@ -15,7 +15,8 @@ function(depthsim_test_suite folder)
         return()
     endif()
     set(target depthsim_${folder}_tests)
-    add_executable(${target} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+    add_executable(${target} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
+        ${CMAKE_CURRENT_SOURCE_DIR}/support/leaderboard_digest.cpp)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
     target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock
         ${OpenCV_LIBS} depthsim_warnings)
@@ -33,6 +34,19 @@ depthsim_test_suite(sim depthsim_sim)
 depthsim_test_suite(scenes depthsim_scenes depthsim_sensors depthsim_sim)
 depthsim_test_suite(sensors depthsim_sensors depthsim_scenes depthsim_sim)
 depthsim_test_suite(estimators depthsim_estimators depthsim_sensors depthsim_scenes depthsim_sim)
-depthsim_test_suite(tools depthsim_scenes depthsim_sensors depthsim_sim)
+depthsim_test_suite(tools depthsim_pipeline depthsim_scenes depthsim_sensors depthsim_sim)
+
+# Prints the digest of a leaderboard's outputs, to record the run that
+# tests/tools/leaderboard_golden_test.cpp compares with (tests/data/leaderboard_smoke/).
+add_executable(depthsim_leaderboard_digest support/leaderboard_digest_main.cpp
+    support/leaderboard_digest.cpp support/test_support.cpp)
+target_include_directories(depthsim_leaderboard_digest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(depthsim_leaderboard_digest PRIVATE nlohmann_json::nlohmann_json fmt::fmt
+    GTest::gtest GTest::gmock
+    depthsim_warnings)
+target_compile_definitions(depthsim_leaderboard_digest PRIVATE
+    DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}"
+    DEPTHSIM_SOURCE_DIR="${DEPTHSIM_SOURCE_ROOT}"
+    DEPTHSIM_BINARY="$<TARGET_FILE:depthsim>")
 
 add_subdirectory(bench)

@@ -13,7 +13,4 @@ void add_estimate_command(CLI::App& app, int& exit_code);
 void add_score_command(CLI::App& app, int& exit_code);
 void add_leaderboard_command(CLI::App& app, int& exit_code);
 
-// Subcommands of `depthsim estimate`, one file each (tools/estimate_*.cpp).
-void add_plane_sweep_subcommand(CLI::App& estimate, int& exit_code);
-
 }  // namespace depthsim::tools

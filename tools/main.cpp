@@ -32,18 +32,27 @@ std::vector<std::string> names_of(const CLI::App& app) {
     return names;
 }
 
+// True when a subcommand of `app` answers to `name` (its aliases, "plane_sweep" for
+// "plane-sweep", included).
+bool has_subcommand(const CLI::App& app, const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands({})) {
+        if (sub->check_name(name)) return true;
+    }
+    return false;
+}
+
 // CLI11 would report a mistyped command ("rendr", "estimate stero") as a missing one; name
 // it instead.
 void check_command_names(CLI::App& app, int argc, char** argv) {
     if (argc < 2 || argv[1][0] == '-') return;
-    const std::vector<std::string> known = names_of(app);
-    if (std::find(known.begin(), known.end(), argv[1]) == known.end()) {
+    if (!has_subcommand(app, argv[1])) {
         throw depthsim::sim::UsageError(fmt::format("unknown command \"{}\", expected one of: {}",
-                                                    argv[1], fmt::join(known, ", ")));
+                                                    argv[1], fmt::join(names_of(app), ", ")));
     }
-    const std::vector<std::string> kinds = names_of(*app.get_subcommand(argv[1]));
+    const CLI::App& command = *app.get_subcommand(argv[1]);
+    const std::vector<std::string> kinds = names_of(command);
     if (argc < 3 || argv[2][0] == '-' || kinds.empty()) return;
-    if (std::find(kinds.begin(), kinds.end(), argv[2]) == kinds.end()) {
+    if (!has_subcommand(command, argv[2])) {
         throw depthsim::sim::UsageError(
             fmt::format("unknown command \"{} {}\", expected one of: {}", argv[1], argv[2],
                         fmt::join(kinds, ", ")));

@@ -11,6 +11,8 @@ class Progress {
     /// `total` units of work, described by `label` ("render").
     Progress(std::string label, std::int64_t total);
     ~Progress();
+    /// Sets the total when it is known only once the work has begun.
+    void set_total(std::int64_t total) { m_total = total; }
     /// Marks `done` units finished; `detail` names the current item.
     void update(std::int64_t done, const std::string& detail);
     /// Ends the line (no-op when not shown).

@@ -105,27 +105,6 @@ ScoreMap read_png_map(const fs::path& path, double scale) {
 
 }  // namespace
 
-std::string to_string(MapKind kind) {
-    switch (kind) {
-        case MapKind::kDepth:
-            return "depth";
-        case MapKind::kRange:
-            return "range";
-        case MapKind::kDisparity:
-            return "disparity";
-    }
-    return "?";
-}
-
-std::optional<MapKind> parse_map_kind(std::string_view name) {
-    if (name == "depth") return MapKind::kDepth;
-    if (name == "range") return MapKind::kRange;
-    if (name == "disparity") return MapKind::kDisparity;
-    return std::nullopt;
-}
-
-std::string unit_of(MapKind kind) { return kind == MapKind::kDisparity ? "px" : "m"; }
-
 MapSpec parse_map_spec(const std::string& spec) {
     const std::size_t colon = spec.rfind(':');
     if (colon != std::string::npos) {
@@ -143,6 +122,8 @@ std::vector<std::string> default_channels(MapKind kind) {
             return {"range"};
         case MapKind::kDisparity:
             return {"disparity"};
+        case MapKind::kFlow:
+            return {"flow"};
     }
     return {};
 }

@@ -4,6 +4,7 @@
 // frames, NumPy .npy). Values are in the map's unit (m for depth and range, px for
 // disparity), row-major, top row first.
 
+#include "estimators/map_kind.h"
 #include "sim/frame.h"
 
 #include <nlohmann/json.hpp>
@@ -16,16 +17,11 @@
 
 namespace depthsim::estimators::scoring {
 
-/// What a map holds (sim/conventions.h): z-depth (m), range from the camera centre (m) or
-/// rectified disparity (px).
-enum class MapKind { kDepth, kRange, kDisparity };
-
-/// "depth", "range", "disparity".
-std::string to_string(MapKind kind);
-/// The kind named `name` ("depth", "range", "disparity"), or nullopt.
-std::optional<MapKind> parse_map_kind(std::string_view name);
-/// The unit of a map of `kind`: "m" or "px".
-std::string unit_of(MapKind kind);
+// What a map holds, its name and unit: estimators/map_kind.h, shared with the estimators.
+using estimators::MapKind;
+using estimators::parse_map_kind;
+using estimators::to_string;
+using estimators::unit_of;
 
 /// A map to score or to score against: row-major, top row first. In a prediction, a non-finite
 /// value (NaN or ±inf) or, for PNG inputs, 0 is "no estimate" (invalid). In ground truth,

@@ -84,7 +84,7 @@ TEST_F(EstimateCli, EstimatesRangeAndScoresItAgainstTheGroundTruth) {
     // The three files and their folder, no temporaries left.
     EXPECT_EQ(files_in(dir.path()), (std::vector<fs::path>{"est", "est/depth.exr", "est/depth.json",
                                                            "est/depth_preview.png"}));
-    EXPECT_THAT(r.out, StartsWith("depthsim: estimated range of " + input().string()));
+    EXPECT_THAT(r.out, StartsWith("depthsim: tof_cw range of " + input().string()));
     EXPECT_THAT(r.out, HasSubstr("vs ground-truth range: median |error| "));
 
     const sim::Frame estimate = sim::read_exr(out);
@@ -214,7 +214,7 @@ TEST_F(EstimateCli, RejectsBadSidecars) {
         {"type_number", [](json& j) { j["sensor_type"] = 3; },
          "frame.json: /sensor_type: must be a string, got 3"},
         {"type_camera", [](json& j) { j["sensor_type"] = "camera"; },
-         "frame.json: /sensor_type: must be a ToF frame type with an estimator (\"tof_cw\", "
+         "frame.json: /sensor_type: must be a frame type that estimate tof takes (\"tof_cw\", "
          "\"tof_pulsed\"), got \"camera\""},
         {"type_pulsed", [](json& j) { j["sensor_type"] = "tof_pulsed"; }, "frame.json: /tof/"},
         {"no_tof", [](json& j) { j.erase("tof"); }, "frame.json: /tof: is required (an object)"},
@@ -317,7 +317,7 @@ TEST_F(EstimateCli, RejectsBadFlags) {
     ScratchDir dir;
     const std::string in =
         "estimate tof --input " + quoted(input()) + " --out " + quoted(dir / "e.exr");
-    expect_bad_input(in + " --min-amplitude -1", "--min-amplitude -1: must be >= 0 (electrons)",
+    expect_bad_input(in + " --min-amplitude -1", "--min-amplitude: must be >= 0, got -1",
                      dir.path());
     expect_bad_input(in + " --min-amplitude abc", "--min-amplitude", dir.path());
     expect_bad_input(in + " --max-range 0", "--max-range 0: must be in (0, 18.737029] m",
@@ -326,13 +326,12 @@ TEST_F(EstimateCli, RejectsBadFlags) {
                      dir.path());
     expect_bad_input(in + " --max-residual 0", "--max-residual 0: must be > 0 (metres)",
                      dir.path());
-    expect_bad_input(in + " --flying-pixels 0", "--flying-pixels 0: must be > 0 (metres)",
-                     dir.path());
+    expect_bad_input(in + " --flying-pixels 0", "--flying-pixels: must be > 0, got 0", dir.path());
     expect_bad_input(in + " --confidence-tolerance -1",
                      "--confidence-tolerance -1: must be > 0 (metres)", dir.path());
     expect_bad_input(in + " --threads 0", "--threads", dir.path());
     expect_bad_input("estimate tof --input " + quoted(input()) + " --out " + quoted(dir / "e.png"),
-                     "must be a file name ending in .exr", dir.path());
+                     "must be a file name ending in .exr or .pfm", dir.path());
     expect_bad_input("estimate tof --input " + quoted(input()) + " --out " + quoted(input()),
                      "would overwrite the input", dir.path());
     // DEPTH.json of --out 000000.exr in another folder would be fine; the input's own
@@ -343,9 +342,12 @@ TEST_F(EstimateCli, RejectsBadFlags) {
     expect_bad_input("estimate tof --out " + quoted(dir / "e.exr"), "--input", dir.path());
     expect_bad_input(in + " --bogus 1", "--bogus", dir.path());
     expect_bad_input(in + " stray", "stray", dir.path());
-    expect_bad_input("estimate", "A subcommand is required", dir.path());
+    expect_bad_input("estimate",
+                     "estimate: name an estimator (depthsim estimate --list shows them)",
+                     dir.path());
     expect_bad_input("estimate sonar --input " + quoted(input()),
-                     "unknown command \"estimate sonar\", expected one of: tof", dir.path());
+                     "unknown command \"estimate sonar\", expected one of: bm, sgm, asw",
+                     dir.path());
     // exr, json, raw and depth previews
     EXPECT_EQ(files_in(input().parent_path()).size(), 4u) << "the render's own files are untouched";
 }

@@ -282,7 +282,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"PathsNotFiveOrEight", kPng + cat("--max-disp 24 --paths 4", kOut),
                 "--paths: must be 8 or 5, got 4"},
         BadCase{"PathsForBm", kPng + cat("--max-disp 24 --method bm --paths 5", kOut),
-                "--paths: applies to method sgm only, not bm"},
+                "--paths: does not apply to method bm"},
         BadCase{"RefineWindowEven", kPng + cat("--max-disp 24 --refine-window 4", kOut),
                 "--refine-window: must be 0 or odd in [1, 101], got 4"},
         BadCase{"UnknownRefineCost", kPng + cat("--max-disp 24 --refine-cost census", kOut),
@@ -291,7 +291,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"ChannelOnPng", kPng + cat("--max-disp 24 --channel raw", kOut),
                 "--channel raw: applies to EXR frames only"},
         BadCase{"OutputExtension", kPng + "--max-disp 24 --out '{out}/d.png'",
-                "must be a file name ending in .pfm or .exr"},
+                "must be a file name ending in .exr or .pfm"},
         BadCase{
             "MissingChannel",
             cat("--left '{in}/left.exr' --right '{in}/left.exr' --max-disp 24 --channel NIR", kOut),

@@ -110,7 +110,7 @@ TEST_F(PlaneSweepCli, EstimatesThePlaneAndScoresIt) {
         run_depthsim("estimate plane-sweep " + views() +
                      " --depth-min 0.8 --depth-max 4 --planes 64 --out " + quoted(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_THAT(r.out, StartsWith("depthsim: plane-sweep depth of "));
+    EXPECT_THAT(r.out, StartsWith("depthsim: plane_sweep depth of "));
     EXPECT_THAT(r.out, HasSubstr("vs ground-truth Z: "));
     for (const char* f : {"est/depth.exr", "est/depth.json", "est/depth_preview.png"}) {
         EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
@@ -142,7 +142,7 @@ TEST_F(PlaneSweepCli, RefusesBadInput) {
     expect_bad_input("estimate plane-sweep " + views() + range + " --reference 3",
                      "--reference: must be in [0, 2], got 3");
     expect_bad_input("estimate plane-sweep " + views() + " --depth-min 2 --depth-max 1",
-                     "--depth-min, --depth-max");
+                     "--depth-max: must be > 2, got 1");
     expect_bad_input("estimate plane-sweep " + views() + range + " --normal 1,0",
                      "--normal 1,0: must be three numbers X,Y,Z");
     expect_bad_input("estimate plane-sweep " + views() + range + " --channel R",

@@ -1,6 +1,6 @@
 // The library calls behind `depthsim render` (see render_scene.h).
 
-#include "tools/render_scene.h"
+#include "tools/pipeline/render_scene.h"
 
 #include "sensors/registry.h"
 #include "sim/frame_io.h"
@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace depthsim::tools {
+namespace depthsim::pipeline {
 
 namespace fs = std::filesystem;
 
@@ -106,4 +106,4 @@ std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, co
     return written;
 }
 
-}  // namespace depthsim::tools
+}  // namespace depthsim::pipeline

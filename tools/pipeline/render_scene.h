@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace depthsim::tools {
+namespace depthsim::pipeline {
 
 /// A scene file read and validated together with every sensor it declares.
 struct LoadedScene {
@@ -37,4 +37,4 @@ std::map<std::string, std::vector<std::filesystem::path>> render_scene(
     LoadedScene loaded, const std::filesystem::path& out, std::int64_t frame_begin,
     std::int64_t frame_end, std::uint64_t seed, const RenderStep& on_step = {});
 
-}  // namespace depthsim::tools
+}  // namespace depthsim::pipeline

@@ -1,4 +1,4 @@
-#include "tools/score_report_image.h"
+#include "tools/pipeline/score_report_image.h"
 
 #include "sim/error.h"
 #include "sim/png_io.h"
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <vector>
 
-namespace depthsim::tools {
+namespace depthsim::pipeline {
 
 namespace {
 
@@ -71,4 +71,4 @@ void add_report_image(estimators::scoring::ReportInputs& in, const std::string& 
     in.image_source = gt.source + " (R, G, B)";
 }
 
-}  // namespace depthsim::tools
+}  // namespace depthsim::pipeline

@@ -9,7 +9,7 @@
 
 #include <string>
 
-namespace depthsim::tools {
+namespace depthsim::pipeline {
 
 /// Fills in.image_* from `image_file` (when not empty) or from `gt`'s frame. Throws
 /// sim::IoError naming the file if it cannot be read, sim::ConfigError if its size differs
@@ -17,4 +17,4 @@ namespace depthsim::tools {
 void add_report_image(estimators::scoring::ReportInputs& in, const std::string& image_file,
                       const estimators::scoring::ScoreMap& gt);
 
-}  // namespace depthsim::tools
+}  // namespace depthsim::pipeline

@@ -1,6 +1,6 @@
 // External prediction folders (see external.h).
 
-#include "tools/leaderboard/external.h"
+#include "tools/pipeline/leaderboard/external.h"
 
 #include "sim/error.h"
 
@@ -13,7 +13,7 @@
 #include <regex>
 #include <set>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 namespace fs = std::filesystem;
 namespace scoring = estimators::scoring;
@@ -120,4 +120,4 @@ ExternalRow read_external(const std::string& name, const fs::path& dir, const Su
     return row;
 }
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

@@ -16,14 +16,14 @@
 // Every file is read when the row is parsed, before anything is rendered or written.
 
 #include "estimators/scoring/score_map.h"
-#include "tools/leaderboard/suite.h"
+#include "tools/pipeline/leaderboard/suite.h"
 
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 struct ExternalRow {
     std::string name;
@@ -40,4 +40,4 @@ std::pair<std::string, std::filesystem::path> parse_external_spec(const std::str
 ExternalRow read_external(const std::string& name, const std::filesystem::path& dir,
                           const Suite& suite);
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

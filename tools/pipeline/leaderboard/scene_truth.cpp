@@ -1,8 +1,8 @@
 // Ground truth and masks of a suite scene (see scene_truth.h).
 
-#include "tools/leaderboard/scene_truth.h"
+#include "tools/pipeline/leaderboard/scene_truth.h"
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 namespace fs = std::filesystem;
 namespace scoring = estimators::scoring;
@@ -17,6 +17,8 @@ const char* truth_channel(scoring::MapKind kind) {
             return "Z";
         case scoring::MapKind::kRange:
             return "range";
+        case scoring::MapKind::kFlow:
+            return "flow";
     }
     return "";
 }
@@ -40,4 +42,4 @@ SceneTruth read_scene_truth(const SuiteScene& scene, const fs::path& frames_dir,
     return truth;
 }
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

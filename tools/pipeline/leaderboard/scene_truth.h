@@ -3,14 +3,14 @@
 
 #include "estimators/scoring/score_map.h"
 #include "estimators/scoring/score_masks.h"
-#include "tools/leaderboard/suite.h"
+#include "tools/pipeline/leaderboard/suite.h"
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 struct SceneTruth {
     estimators::scoring::ScoreMap gt;
@@ -25,4 +25,4 @@ struct SceneTruth {
 SceneTruth read_scene_truth(const SuiteScene& scene, const std::filesystem::path& frames_dir,
                             std::int64_t frame, const std::string& relative_name);
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

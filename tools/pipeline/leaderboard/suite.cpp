@@ -1,12 +1,12 @@
 // Reading a suite manifest (see suite.h).
 
-#include "tools/leaderboard/suite.h"
+#include "tools/pipeline/leaderboard/suite.h"
 
 #include "scenes/scene_file.h"
 #include "sim/error.h"
 #include "sim/frame_io.h"
 #include "sim/params.h"
-#include "tools/leaderboard/estimator_options.h"
+#include "tools/pipeline/leaderboard/suite_estimator.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -15,7 +15,7 @@
 #include <regex>
 #include <set>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 namespace fs = std::filesystem;
 namespace scoring = estimators::scoring;
@@ -78,7 +78,8 @@ void parse_masks(const sim::Params& entry, SuiteScene& scene) {
     }
 }
 
-SuiteScene parse_scene(const sim::Params& entry, const fs::path& manifest) {
+SuiteScene parse_scene(const sim::Params& entry, const fs::path& manifest,
+                       const estimators::EstimatorRegistry& registry) {
     entry.allow_only({"name", "file", "sensor", "kind", "main_mask", "masks", "estimators"});
     SuiteScene scene;
     scene.name = entry.string("name");
@@ -96,7 +97,7 @@ SuiteScene parse_scene(const sim::Params& entry, const fs::path& manifest) {
     parse_masks(entry, scene);
     std::set<std::string> ids;
     for (const sim::Params& e : entry.objects("estimators")) {
-        EstimatorSpec spec = parse_estimator(e, scene);
+        EstimatorSpec spec = parse_estimator(e, scene, registry);
         if (!ids.insert(spec.id).second) e.fail_value("id", "must be unique within the scene");
         scene.estimators.push_back(std::move(spec));
     }
@@ -134,7 +135,7 @@ fs::path suite_manifest(const std::string& name_or_path) {
     return suites_dir() / name_or_path / "suite.json";
 }
 
-Suite load_suite(const fs::path& manifest) {
+Suite load_suite(const fs::path& manifest, const estimators::EstimatorRegistry& registry) {
     const std::string file = manifest.string();
     const sim::Params root = sim::Params::root(sim::read_json_file(file), file);
     root.allow_only({"name", "version", "description", "scenes"});
@@ -145,7 +146,7 @@ Suite load_suite(const fs::path& manifest) {
     suite.description = root.string("description", "");
     std::set<std::string> names;
     for (const sim::Params& entry : root.objects("scenes")) {
-        SuiteScene scene = parse_scene(entry, manifest);
+        SuiteScene scene = parse_scene(entry, manifest, registry);
         if (!names.insert(scene.name).second) entry.fail_value("name", "must be unique");
         suite.scenes.push_back(std::move(scene));
     }
@@ -160,4 +161,4 @@ fs::path truth_frame_path(const SuiteScene& scene, const fs::path& frames_dir, s
     return dir / (sim::frame_stem(frame) + ".exr");
 }
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

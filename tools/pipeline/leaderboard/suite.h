@@ -14,43 +14,35 @@
 //     kind        "disparity" (stereo rigs, px), "depth" (z-depth, m) or "range" (m)
 //     main_mask   mask the table's numbers are computed on ("all" or one of masks)
 //     masks       further masks scored into the JSON: nonocc, disc, proj_shadow, mpi
-//     estimators  array of {id, type, options}: id [a-z0-9_]+ (the table row), type one
-//                 of stereo, plane_sweep, structured_light, tof_cw, tof_pulsed, options
-//                 the estimator's settings (see estimator_options.cpp)
+//     estimators  array of {id, type, options}: id [a-z0-9_]+ (the table row), type an
+//                 estimator of the registry or a family (estimators/registry.h), options
+//                 its parameter block (see suite_estimator.h)
 //
 // Errors: sim::ConfigError naming the manifest, the JSON path and what was expected.
 
-#include "estimators/multiview/plane_sweep.h"
+#include "estimators/estimator.h"
+#include "estimators/registry.h"
 #include "estimators/scoring/score_map.h"
-#include "estimators/stereo/stereo_matcher.h"
-#include "estimators/structured_light/sl_estimator.h"
-#include "estimators/tof/cw_tof_estimator.h"
-#include "estimators/tof/pulsed_tof_estimator.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
-enum class EstimatorType { kStereo, kPlaneSweep, kStructuredLight, kTofCw, kTofPulsed };
-
-/// "stereo", "plane_sweep", "structured_light", "tof_cw", "tof_pulsed".
-std::string to_string(EstimatorType type);
-
-/// One estimator run on one scene, with its options resolved.
+/// One estimator run on one scene, built from its entry.
 struct EstimatorSpec {
     std::string id;
-    EstimatorType type = EstimatorType::kStereo;
-    estimators::stereo::StereoOptions stereo;  ///< kStereo
-    std::vector<std::string> sweep_views;      ///< kPlaneSweep: rig views, reference first
-    estimators::PlaneSweepOptions sweep;       ///< kPlaneSweep
-    estimators::structured_light::SlEstimatorOptions structured_light;
-    estimators::tof::TofEstimatorOptions tof_cw;
-    estimators::tof::PulsedEstimatorOptions tof_pulsed;
+    std::string type;  ///< as the manifest names it: an estimator or a family
+    const estimators::EstimatorInfo* info = nullptr;  ///< the estimator chosen
+    std::shared_ptr<const estimators::Estimator> estimator;
+    /// Input name -> the rig views the entry names for it; absent: the input's default.
+    std::map<std::string, std::vector<std::string>> views;
     nlohmann::json options;  ///< the options as resolved, for leaderboard.json
 };
 
@@ -84,12 +76,14 @@ std::vector<std::string> builtin_suites();
 /// Throws sim::UsageError naming --suite and the built-in suites when there is none.
 std::filesystem::path suite_manifest(const std::string& name_or_path);
 
-/// Reads and validates the manifest (and the sensor blocks it refers to).
-Suite load_suite(const std::filesystem::path& manifest);
+/// Reads and validates the manifest (and the sensor blocks it refers to), building its
+/// estimators from `registry`.
+Suite load_suite(const std::filesystem::path& manifest,
+                 const estimators::EstimatorRegistry& registry);
 
 /// The rendered frame the scene is scored on, under the render folder `frames_dir`:
 /// <sensor>/left/<frame>.exr for stereo rigs, <sensor>/<frame>.exr otherwise.
 std::filesystem::path truth_frame_path(const SuiteScene& scene,
                                        const std::filesystem::path& frames_dir, std::int64_t frame);
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

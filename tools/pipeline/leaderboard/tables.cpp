@@ -1,13 +1,13 @@
 // The leaderboard's JSON, Markdown and HTML (see tables.h).
 
-#include "tools/leaderboard/tables.h"
+#include "tools/pipeline/leaderboard/tables.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <limits>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 namespace scoring = estimators::scoring;
 
@@ -24,6 +24,8 @@ std::string kind_title(scoring::MapKind kind) {
             return "Depth (camera z-depth; m)";
         case scoring::MapKind::kRange:
             return "Range (distance from the camera centre; m)";
+        case scoring::MapKind::kFlow:
+            return "Optical flow (px)";
     }
     return "";
 }
@@ -198,8 +200,7 @@ nlohmann::json suite_json(const Suite& suite) {
     for (const SuiteScene& s : suite.scenes) {
         nlohmann::json estimators = nlohmann::json::array();
         for (const EstimatorSpec& e : s.estimators) {
-            estimators.push_back(
-                {{"id", e.id}, {"type", to_string(e.type)}, {"options", e.options}});
+            estimators.push_back({{"id", e.id}, {"type", e.type}, {"options", e.options}});
         }
         scenes.push_back({{"name", s.name},
                           {"file", s.file.filename().string()},
@@ -285,4 +286,4 @@ std::string board_html(const Suite& suite, const Board& board) {
     return out;
 }
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard

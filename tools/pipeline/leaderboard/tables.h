@@ -14,7 +14,7 @@
 // the scene) or "n/a" (the estimator does not run on that scene's sensor).
 
 #include "estimators/scoring/score_map.h"
-#include "tools/leaderboard/suite.h"
+#include "tools/pipeline/leaderboard/suite.h"
 
 #include <nlohmann/json.hpp>
 
@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-namespace depthsim::tools::leaderboard {
+namespace depthsim::pipeline::leaderboard {
 
 struct Cell {
     std::string status = "n/a";
@@ -54,4 +54,4 @@ nlohmann::json board_json(const Suite& suite, const Board& board);
 std::string board_markdown(const Suite& suite, const Board& board);
 std::string board_html(const Suite& suite, const Board& board);
 
-}  // namespace depthsim::tools::leaderboard
+}  // namespace depthsim::pipeline::leaderboard
