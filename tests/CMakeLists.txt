@@ -34,5 +34,6 @@ depthsim_test_suite(scenes depthsim_scenes depthsim_sensors depthsim_sim)
 depthsim_test_suite(sensors depthsim_sensors depthsim_scenes depthsim_sim)
 depthsim_test_suite(estimators depthsim_estimators depthsim_sensors depthsim_scenes depthsim_sim)
 depthsim_test_suite(tools depthsim_scenes depthsim_sensors depthsim_sim)
+depthsim_test_suite(docs depthsim_sim)
 
 add_subdirectory(bench)
