@@ -36,11 +36,11 @@ char32_t next_code_point(const std::string& s, std::size_t& i) {
 /// Whether GitHub keeps a non-ASCII code point in a heading id: letters and digits stay,
 /// punctuation and symbols (dashes, quotes, arrows, maths, ×, ·) go.
 bool kept_in_id(char32_t cp) {
-    if (cp == 0xD7 || cp == 0xF7 || cp == 0xB7) return false;         // × ÷ ·
-    if (cp >= 0xC0 && cp <= 0x24F) return true;                       // Latin letters
-    if (cp >= 0x370 && cp <= 0x3FF) return true;                      // Greek
-    if (cp >= 0x400 && cp <= 0x4FF) return true;                      // Cyrillic
-    if (cp >= 0x2070 && cp <= 0x209F) return true;                    // super/subscripts
+    if (cp == 0xD7 || cp == 0xF7 || cp == 0xB7) return false;  // × ÷ ·
+    if (cp >= 0xC0 && cp <= 0x24F) return true;                // Latin letters
+    if (cp >= 0x370 && cp <= 0x3FF) return true;               // Greek
+    if (cp >= 0x400 && cp <= 0x4FF) return true;               // Cyrillic
+    if (cp >= 0x2070 && cp <= 0x209F) return true;             // super/subscripts
     return false;
 }
 
@@ -100,7 +100,7 @@ std::set<std::string> heading_ids(const std::string& text) {
         if (start == std::string::npos || line[start] != ' ') continue;
         std::string id = heading_id(line.substr(start + 1));
         const int n = seen[id]++;
-        if (n > 0) id += "-" + std::to_string(n);
+        if (n > 0) id.append("-").append(std::to_string(n));
         ids.insert(id);
     }
     return ids;
@@ -113,8 +113,8 @@ struct Link {
 
 /// The links of a page, outside code blocks and inline code.
 std::vector<Link> links_of(const std::string& text) {
-    static const std::regex markdown(R"(\]\(([^)\s]+)(\s+"[^"]*")?\))");
-    static const std::regex html(R"((?:src|href)\s*=\s*"([^"]+)")");
+    static const std::regex markdown(R"re(\]\(([^)\s]+)(\s+"[^"]*")?\))re");
+    static const std::regex html(R"re((?:src|href)\s*=\s*"([^"]+)")re");
     static const std::regex inline_code("`[^`]*`");
     std::vector<Link> out;
     bool in_code = false;
@@ -192,8 +192,8 @@ TEST(DocsLinks, HeadingIdsAreGitHubs) {
 }
 
 TEST(DocsLinks, FindsLinksOutsideCode) {
-    const std::vector<Link> links =
-        links_of("see [x](a.md#b) and `[y](not.md)`\n<img src=\"i.png\" alt=\"\">\n```\n[z](c.md)\n```\n");
+    const std::vector<Link> links = links_of(
+        "see [x](a.md#b) and `[y](not.md)`\n<img src=\"i.png\" alt=\"\">\n```\n[z](c.md)\n```\n");
     ASSERT_EQ(links.size(), 2u);
     EXPECT_EQ(links[0].target, "a.md#b");
     EXPECT_EQ(links[1].target, "i.png");

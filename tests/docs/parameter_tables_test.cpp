@@ -47,7 +47,7 @@ using nlohmann::json;
 
 /// One object of the schema whose keys a docs table lists.
 struct SchemaBlock {
-    std::string pointer;  // where it is in the schema (JSON pointer)
+    std::string pointer;  // where it is in the schema: "#/$defs/camera"
     std::set<std::string> keys;
 };
 
@@ -191,7 +191,7 @@ class SchemaWalker {
     void add(const std::string& name, const std::string& pointer,
              const std::set<std::string>& keys) {
         SchemaBlock& b = m_blocks[name];
-        if (b.pointer.empty()) b.pointer = pointer.empty() ? "/" : pointer;
+        if (b.pointer.empty()) b.pointer = "#" + pointer;  // "#" alone: the top level
         b.keys.insert(keys.begin(), keys.end());
     }
 
@@ -329,7 +329,8 @@ DocTables read_doc_tables(const std::string& text, const std::string& file,
         std::smatch m;
         if (!std::regex_match(line, m, kMarker)) {
             // A table that starts here without a marker above it.
-            const bool starts_table = is_table_line(line) && (i == 0 || !is_table_line(lines[i - 1]));
+            const bool starts_table =
+                is_table_line(line) && (i == 0 || !is_table_line(lines[i - 1]));
             if (require_markers && starts_table) {
                 const std::vector<std::string> header = cells(line);
                 if (!header.empty() && header[0] == "key") {
@@ -432,9 +433,7 @@ std::vector<std::string> compare(const SchemaBlocks& blocks, const std::vector<D
     return out;
 }
 
-json read_schema() {
-    return json::parse(read_file(source_path("scenes/scene.schema.json")));
-}
+json read_schema() { return json::parse(read_file(source_path("scenes/scene.schema.json"))); }
 
 /// Every Markdown file below docs/, relative to the repository root.
 std::vector<std::string> docs_pages() {
@@ -456,8 +455,8 @@ bool is_scene_file_page(const std::string& page) {
 DocTables read_all_doc_tables(const SchemaBlocks& blocks) {
     DocTables all;
     for (const std::string& page : docs_pages()) {
-        DocTables t = read_doc_tables(read_file(source_path(page)), page, blocks,
-                                      is_scene_file_page(page));
+        DocTables t =
+            read_doc_tables(read_file(source_path(page)), page, blocks, is_scene_file_page(page));
         all.keys.insert(all.keys.end(), t.keys.begin(), t.keys.end());
         all.problems.insert(all.problems.end(), t.problems.begin(), t.problems.end());
     }
@@ -477,16 +476,16 @@ TEST(ParameterTables, SchemaWalkFindsEveryKindOfBlock) {
     using ::testing::Contains;
     using ::testing::Not;
     EXPECT_THAT(keys_of(b, "/"), Contains("sensors"));
-    EXPECT_THAT(keys_of(b, "/frames"), Contains("rate_hz"));                        // nested
-    EXPECT_THAT(keys_of(b, "asset"), Contains("gltf"));                             // items $ref
-    EXPECT_THAT(keys_of(b, "camera"), Contains("fpn_maps"));                        // if/then $ref
-    EXPECT_THAT(keys_of(b, "camera"), Contains("name"));                            // base keys
-    EXPECT_THAT(keys_of(b, "camera/lens/aperture"), Contains("blades"));            // two deep
-    EXPECT_THAT(keys_of(b, "pixel/quantum_efficiency"), Contains("NIR"));           // oneOf
+    EXPECT_THAT(keys_of(b, "/frames"), Contains("rate_hz"));               // nested
+    EXPECT_THAT(keys_of(b, "asset"), Contains("gltf"));                    // items $ref
+    EXPECT_THAT(keys_of(b, "camera"), Contains("fpn_maps"));               // if/then $ref
+    EXPECT_THAT(keys_of(b, "camera"), Contains("name"));                   // base keys
+    EXPECT_THAT(keys_of(b, "camera/lens/aperture"), Contains("blades"));   // two deep
+    EXPECT_THAT(keys_of(b, "pixel/quantum_efficiency"), Contains("NIR"));  // oneOf
     EXPECT_THAT(keys_of(b, "pattern_sequence[type=phase_shift]"), Contains("steps"));  // oneOf
-    EXPECT_THAT(keys_of(b, "light[type=spot]"), Contains("outer_angle_deg"));       // if/then
-    EXPECT_THAT(keys_of(b, "light[type=spot]"), Not(Contains("profile")));          // false
-    EXPECT_THAT(keys_of(b, "object[shape=sphere]"), Not(Contains("size_m")));       // not
+    EXPECT_THAT(keys_of(b, "light[type=spot]"), Contains("outer_angle_deg"));          // if/then
+    EXPECT_THAT(keys_of(b, "light[type=spot]"), Not(Contains("profile")));             // false
+    EXPECT_THAT(keys_of(b, "object[shape=sphere]"), Not(Contains("size_m")));          // not
     EXPECT_THAT(keys_of(b, "sensor_projector/psf"), Contains("sigma_px"));
     EXPECT_THAT(keys_of(b, "stereo"), Contains("lens"));
     EXPECT_FALSE(b.contains("stereo/lens"));  // a $ref to camera's lens: documented there
@@ -562,7 +561,7 @@ TEST(ParameterTables, ReportsEachDifferenceByKeyAndPlace) {
     const std::vector<std::string> differences = compare(walker.blocks(), docs.keys);
     EXPECT_THAT(differences,
                 ::testing::UnorderedElementsAre(
-                    ::testing::HasSubstr("`lights` of / (/properties/lights) is in no docs table"),
+                    ::testing::HasSubstr("`lights` of / (#/properties/lights) is in no docs table"),
                     ::testing::HasSubstr("page.md:6: `colour` is in the docs' table of /"),
                     ::testing::HasSubstr("`angle_deg` of light[type=spot]"),
                     ::testing::HasSubstr("page.md:17: `power_w` of light[type=spot] is "
