@@ -36,7 +36,7 @@ depthsim_test_suite(sensors depthsim_sensors depthsim_scenes depthsim_sim)
 depthsim_test_suite(estimators depthsim_estimators depthsim_sensors depthsim_scenes depthsim_sim)
 depthsim_test_suite(tools depthsim_pipeline depthsim_scenes depthsim_sensors depthsim_sim)
 # The reference in docs/ against its sources: the scene schema, the estimator registry.
-depthsim_test_suite(docs depthsim_estimators depthsim_sim)
+depthsim_test_suite(docs depthsim_pipeline depthsim_estimators depthsim_sim)
 
 # Prints the digest of a leaderboard's outputs, to record the run that
 # tests/tools/leaderboard_golden_test.cpp compares with (tests/data/leaderboard_smoke/).
