@@ -1,8 +1,8 @@
 #pragma once
 // The scene file: JSON describing the world (glTF assets, procedural objects,
-// lights) and the sensors. Format: README "Scene file", schema in
+// lights) and the sensors. Format: docs/scene-file.md, schema in
 // scenes/scene.schema.json. Sensor blocks are not interpreted here: each is handed,
-// with its location, to a callback (tools/ passes them to sensors::make_sensor).
+// with its location, to a callback (tools/pipeline passes them to sensors::make_sensor).
 
 #include "sim/params.h"
 #include "sim/scene_desc.h"

@@ -1,5 +1,5 @@
 #pragma once
-// Writing a frame as the files a render produces (README "Output files"):
+// Writing a frame as the files a render produces (docs/output-files.md):
 //
 //   DIR/<frame:06d>.exr                 every channel (float32, ids uint32)
 //   DIR/<frame:06d>.json                sidecar: metadata + channel list

@@ -4,7 +4,7 @@
 // average error, RMS, error quantiles), the monocular-depth set (MAE, RMSE, AbsRel, SqRel,
 // RMSE(log), δ < 1.25^k) for depth and range, and ToF-specific counts (wrap-around,
 // multipath bias, flying pixels). Every metric's exact definition is in score_metrics.h and
-// the README ("depthsim score").
+// docs/cli/score.md.
 
 #include "estimators/scoring/score_map.h"
 #include "estimators/scoring/score_masks.h"

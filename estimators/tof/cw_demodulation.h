@@ -1,7 +1,7 @@
 #pragma once
 // N-tap demodulation of one continuous-wave ToF modulation frequency.
 //
-// Model (the CW-ToF sensor's, README "CW-ToF frames"): a return whose optical path
+// Model (the CW-ToF sensor's, docs/sensors/tof_cw.md): a return whose optical path
 // (emitter -> surface -> pixel) is l has phase phi = 2 pi f l / c, and correlation
 // sample k, taken at reference phase theta_k, collects
 //

@@ -1,7 +1,7 @@
 #pragma once
 // The continuous-wave ToF range estimator: raw taps of a tof_cw frame in, range,
 // amplitude, confidence and validity out (channels listed in cw_tof_estimator.cpp and
-// the README, "depthsim estimate tof").
+// docs/cli/estimate.md, "tof-cw").
 //
 // Per pixel: DN -> electrons q = (DN - black_level) / K; per frequency the least-squares
 // demodulation (cw_demodulation.h) gives phase phi_i, amplitude A_i and offset B_i, and the
