@@ -31,7 +31,8 @@ void add_score_command(CLI::App& app, int& exit_code) {
                     "What the ground truth is (default: disparity for .pfm, "
                     "else depth)")
         ->check(CLI::IsMember({"depth", "range", "disparity"}));
-    cmd->add_option("--pred-kind", a->pred_kind, "What the prediction is (default: see docs/cli/score.md)")
+    cmd->add_option("--pred-kind", a->pred_kind,
+                    "What the prediction is (default: see docs/cli/score.md)")
         ->check(CLI::IsMember({"depth", "range", "disparity"}));
     cmd->add_option("--pred-scale", a->pred_scale, "Divide the prediction by S (KITTI PNG: 256)")
         ->check(CLI::PositiveNumber);

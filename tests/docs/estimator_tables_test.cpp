@@ -98,10 +98,13 @@ std::vector<std::string> differences(const DocTables& docs,
             found == docs.options.end() ? std::set<Option>{} : found->second;
         const std::set<Option> actual = registry_options(*e);
         for (const Option& o : actual) {
-            if (documented.count(o) == 0) out.push_back(name + ": " + o.first + " (" + o.second + ") is not in the docs");
+            if (documented.count(o) == 0)
+                out.push_back(name + ": " + o.first + " (" + o.second + ") is not in the docs");
         }
         for (const Option& o : documented) {
-            if (actual.count(o) == 0) out.push_back(name + ": " + o.first + " (" + o.second + ") is in the docs, not in the registry");
+            if (actual.count(o) == 0)
+                out.push_back(name + ": " + o.first + " (" + o.second +
+                              ") is in the docs, not in the registry");
         }
     }
     for (const auto& [name, options] : docs.options) {
@@ -123,20 +126,22 @@ TEST(EstimatorTables, ReportsAMissingAndAStrayRow) {
         "| --- | --- | --- | --- | --- |\n| `--max-disp N` | `max_disp` | integer | | d |\n"
         "| `--bogus X` | `bogus` | number | | x |\n\n<!-- estimator-options: sonar -->\n"
         "| `--ping` | `ping` | boolean | false | p |\n";
-    const std::vector<std::string> found = differences(read_tables(page, "page.md"),
-                                                       estimators::builtin_estimators());
+    const std::vector<std::string> found =
+        differences(read_tables(page, "page.md"), estimators::builtin_estimators());
     EXPECT_THAT(found, ::testing::Contains("sgm: --paths (paths) is not in the docs"));
-    EXPECT_THAT(found, ::testing::Contains("bm: --bogus (bogus) is in the docs, not in the registry"));
+    EXPECT_THAT(found,
+                ::testing::Contains("bm: --bogus (bogus) is in the docs, not in the registry"));
     EXPECT_THAT(found, ::testing::Contains("sonar: documented, not in the registry"));
-    EXPECT_THAT(found, ::testing::Contains("tof-cw: --min-amplitude (min_amplitude_e) is not in the docs"));
-    EXPECT_THAT(found, ::testing::Not(::testing::Contains("sgm: --max-disp (max_disp) is not in the docs")));
+    EXPECT_THAT(
+        found, ::testing::Contains("tof-cw: --min-amplitude (min_amplitude_e) is not in the docs"));
+    EXPECT_THAT(found, ::testing::Not(
+                           ::testing::Contains("sgm: --max-disp (max_disp) is not in the docs")));
 }
 
 TEST(EstimatorTables, ListSampleIsTheCommandsOutput) {
     const std::string page = read_file(source_path(kPage));
     const std::string sample = "```\n$ depthsim estimate --list\n" +
-                               pipeline::estimator_list(estimators::builtin_estimators()) +
-                               "```\n";
+                               pipeline::estimator_list(estimators::builtin_estimators()) + "```\n";
     EXPECT_NE(page.find(sample), std::string::npos)
         << "the --list sample of " << kPage << " should read:\n"
         << sample;

@@ -57,6 +57,11 @@ int ScratchDir::file_count() const {
     return count;
 }
 
+CommandResult render_into(const ScratchDir& dir, const std::string& scene_json) {
+    const fs::path scene = dir.write("scene.json", scene_json);
+    return run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out"));
+}
+
 std::string read_file(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream s;

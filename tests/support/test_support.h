@@ -41,6 +41,10 @@ struct CommandResult {
 /// in working directory `cwd`.
 CommandResult run_depthsim(const std::string& args, const std::filesystem::path& cwd = {});
 
+/// Writes `scene_json` as `dir`/scene.json and renders it with the binary into `dir`/out;
+/// returns the render's result (exit_code 0 when it worked).
+CommandResult render_into(const ScratchDir& dir, const std::string& scene_json);
+
 /// Reads a whole file as bytes.
 std::string read_file(const std::filesystem::path& path);
 

@@ -6,6 +6,7 @@
 
 #include "sim/exr_io.h"
 #include "sim/frame.h"
+#include "tests/support/test_scenes.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -27,30 +28,15 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using json = nlohmann::json;
 
-// A wall at 3 m and a ball in front of it (depth edges), three frequencies, default
-// (noisy) pixels.
-const char* kScene = R"({
-  "seed": 11,
-  "objects": [
-    {"shape": "plane", "size_m": [40, 40], "transform": {"translation_m": [0, 0, 3]},
-     "material": {"model": "lambertian", "base_color": [0.8, 0.8, 0.8]}},
-    {"shape": "sphere", "radius_m": 0.3, "transform": {"translation_m": [0.3, 0, 1.5]},
-     "material": {"model": "lambertian", "base_color": [0.6, 0.6, 0.6]}}],
-  "sensors": [{"name": "tof", "type": "tof_cw", "width": 32, "height": 24,
-               "intrinsics": {"fx": 30, "fy": 30, "cx": 15.5, "cy": 11.5},
-               "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
-               "modulation_hz": [80e6, 16e6, 120e6], "exposure_s": 2e-3,
-               "render": {"max_bounces": 1, "samples_per_pixel": 2}}]
-})";
+// The wall and ball of tests/support/test_scenes.h, direct light only.
+const std::string kScene = tof_wall_and_ball_scene(1);
 
 // One render shared by every test of the suite (rendering is the slow part).
 class EstimateCli : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
         s_dir = std::make_unique<ScratchDir>();
-        const fs::path scene = s_dir->write("scene.json", kScene);
-        const CommandResult r = run_depthsim("render '" + scene.string() + "' --out '" +
-                                             (s_dir->path() / "out").string() + "'");
+        const CommandResult r = render_into(*s_dir, kScene);
         ASSERT_EQ(r.exit_code, 0) << r.err;
     }
     static void TearDownTestSuite() { s_dir.reset(); }

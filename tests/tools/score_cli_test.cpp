@@ -8,6 +8,7 @@
 #include "sim/frame.h"
 #include "sim/pfm_io.h"
 #include "sim/png_io.h"
+#include "tests/support/test_scenes.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -145,19 +146,7 @@ TEST(ScoreCli, DepthPredictionAgainstDisparityThroughCalibTxt) {
 // (tools/estimate_command.cpp, error_vs_ground_truth) over the same valid pixels.
 TEST(ScoreCli, AgreesWithTheToFEstimatorsOwnStatistics) {
     ScratchDir dir;
-    const fs::path scene = dir.write("scene.json", R"({
-  "seed": 11,
-  "objects": [
-    {"shape": "plane", "size_m": [40, 40], "transform": {"translation_m": [0, 0, 3]},
-     "material": {"model": "lambertian", "base_color": [0.8, 0.8, 0.8]}},
-    {"shape": "sphere", "radius_m": 0.3, "transform": {"translation_m": [0.3, 0, 1.5]},
-     "material": {"model": "lambertian", "base_color": [0.6, 0.6, 0.6]}}],
-  "sensors": [{"name": "tof", "type": "tof_cw", "width": 32, "height": 24,
-               "intrinsics": {"fx": 30, "fy": 30, "cx": 15.5, "cy": 11.5},
-               "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
-               "modulation_hz": [80e6, 16e6, 120e6], "exposure_s": 2e-3,
-               "render": {"max_bounces": 2, "samples_per_pixel": 2}}]
-})");
+    const fs::path scene = dir.write("scene.json", tof_wall_and_ball_scene(2));
     ASSERT_EQ(run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "out")).exit_code,
               0);
     const fs::path frame = dir / "out/tof/000000.exr", est = dir / "est/depth.exr";

@@ -55,9 +55,7 @@ class StructuredLightEndToEnd : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
         s_dir = std::make_unique<ScratchDir>();
-        const fs::path scene = s_dir->write("scene.json", kScene);
-        const CommandResult r = run_depthsim("render '" + scene.string() + "' --out '" +
-                                             (s_dir->path() / "out").string() + "'");
+        const CommandResult r = render_into(*s_dir, kScene);
         ASSERT_EQ(r.exit_code, 0) << r.err;
     }
     static void TearDownTestSuite() { s_dir.reset(); }

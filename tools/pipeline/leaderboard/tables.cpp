@@ -2,6 +2,8 @@
 
 #include "tools/pipeline/leaderboard/tables.h"
 
+#include "estimators/scoring/report_text.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -10,6 +12,7 @@
 namespace depthsim::pipeline::leaderboard {
 
 namespace scoring = estimators::scoring;
+using scoring::html_escape;
 
 namespace {
 
@@ -92,29 +95,6 @@ CellText metric_text(const Cell* cell, const std::string& metric, double best) {
 std::string time_text(const Cell* cell) {
     if (cell == nullptr || !cell->seconds_per_frame) return "";
     return fmt::format("{:.1f}", *cell->seconds_per_frame * 1e3);
-}
-
-std::string html_escape(const std::string& text) {
-    std::string out;
-    for (char c : text) {
-        switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            default:
-                out += c;
-        }
-    }
-    return out;
 }
 
 // "Scored A on mask `m`, B on mask `n`." with the mask names between `open` and `close`
