@@ -1,14 +1,8 @@
 #include "sensors/camera/camera_image.h"
 
-#include "sensors/camera/ground_truth_render.h"
+#include "sensors/camera/pixel_tiles.h"
 #include "sim/error.h"
 #include "sim/rng.h"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
-#include <algorithm>
-#include <atomic>
 
 namespace depthsim::sensors {
 
@@ -110,15 +104,11 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
     const double etendue_scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                                  array.fill_factor * settings.exposure_s /
                                  settings.samples_per_pixel;
-    const int tiles_x = (width + kTileSize - 1) / kTileSize;
-    const int tiles_y = (height + kTileSize - 1) / kTileSize;
-    std::atomic<std::uint64_t> rays{0}, shadow_rays{0};
-    const auto render_tile = [&](int tile) {
-        sim::PathStats stats;
-        const int x0 = (tile % tiles_x) * kTileSize;
-        const int y0 = (tile / tiles_x) * kTileSize;
-        for (int j = y0; j < std::min(y0 + kTileSize, height); ++j) {
-            for (int i = x0; i < std::min(x0 + kTileSize, width); ++i) {
+    // A fixed tile grid; every pixel is a pure function of its key, so neither the
+    // thread count nor the order of tiles changes a result.
+    image.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
+        for (int j = t.y0; j < t.y1; ++j) {
+            for (int i = t.x0; i < t.x1; ++i) {
                 const PixelSum sum = render_pixel(scene, model, lens, array, world_from_camera,
                                                   settings, key, sensor_emitters, i, j, stats);
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
@@ -127,17 +117,7 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
                 image.signal_e[index] = (joules * array.electrons_per_joule(i, j)).sum();
             }
         }
-        rays += stats.rays;  // integer sums: the same whatever the order
-        shadow_rays += stats.shadow_rays;
-    };
-    // A fixed tile grid; every pixel is a pure function of its key, so neither the
-    // thread count nor the order of tiles changes a result.
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
-                      [&](const tbb::blocked_range<int>& r) {
-                          for (int t = r.begin(); t < r.end(); ++t) render_tile(t);
-                      });
-    image.stats.rays = rays;
-    image.stats.shadow_rays = shadow_rays;
+    });
     return image;
 }
 

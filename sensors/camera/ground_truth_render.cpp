@@ -2,7 +2,6 @@
 
 #include "sim/error.h"
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -157,6 +156,67 @@ struct TileWork {
     TilePlanes planes;
 };
 
+// What every tile of one render reads and where it writes.
+struct GroundTruthPass {
+    const sim::Scene& scene;
+    const std::vector<Vec3d>& pixel_rays;  // camera frame
+    Vec3d origin;                          // the camera centre, world frame
+    sim::Mat3d world_from_camera_rotation;
+    sim::Mat3d camera_from_world_rotation;
+    int width = 0;
+    bool channels = false;    // write the channels
+    Planes planes{};          // written when `channels`
+    Vec3d* points = nullptr;  // camera-frame points, if asked for
+};
+
+// Gathers the world rays of the tile's pixels that have one into `w`, in 4x4 blocks
+// in row order within the tile: the tracer packs 16 consecutive rays into one packet,
+// and square blocks are more coherent than row strips. Returns how many.
+std::size_t gather_rays(const GroundTruthPass& pass, const PixelTile& t, TileWork& w) {
+    std::size_t n = 0;
+    for (int by = t.y0; by < t.y1; by += 4) {
+        for (int bx = t.x0; bx < t.x1; bx += 4) {
+            for (int j = by; j < std::min(by + 4, t.y1); ++j) {
+                for (int i = bx; i < std::min(bx + 4, t.x1); ++i) {
+                    const std::size_t index = static_cast<std::size_t>(j) * pass.width + i;
+                    const Vec3d& d_cam = pass.pixel_rays[index];
+                    if (!d_cam.allFinite()) {  // no ray maps onto this pixel
+                        if (pass.points) pass.points[index] = Vec3d::Constant(sim::kInf);
+                        continue;
+                    }
+                    w.directions[n] = pass.world_from_camera_rotation * d_cam;
+                    w.pixel[n] = index;
+                    w.local[n] = (j - t.y0) * kTileSize + (i - t.x0);
+                    ++n;
+                }
+            }
+        }
+    }
+    return n;
+}
+
+// Traces one tile's rays, completes their hits, and writes the tile's channels and points.
+void render_tile(const GroundTruthPass& pass, const PixelTile& t) {
+    TileWork w;
+    const std::size_t n = gather_rays(pass, t, w);
+    const std::span directions(w.directions.data(), n);
+    const std::span hits(w.hits.data(), n);
+    pass.scene.tracer().intersect_coherent(pass.origin, directions, hits);
+    if (!pass.channels && pass.points == nullptr) return;
+    const std::span truth(w.truth.data(), n);
+    pass.scene.ground_truth_hits(pass.origin, directions, hits, pass.camera_from_world_rotation,
+                                 truth);
+    if (pass.channels) w.planes.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t index = w.pixel[k];
+        const bool hit = truth[k].instance != sim::kNoId;
+        const Vec3d p = truth[k].t * pass.pixel_rays[index];
+        if (pass.channels && hit) w.planes.set(w.local[k], truth[k], p);
+        if (pass.points) pass.points[index] = hit ? p : Vec3d::Constant(sim::kInf);
+    }
+    if (pass.channels) w.planes.store(pass.planes, pass.width, t.x0, t.x1, t.y0, t.y1);
+}
+
 }  // namespace
 
 void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
@@ -166,73 +226,33 @@ void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
     const int height = model.height();
     DS_CHECK(frame.width() == width && frame.height() == height, "frame {}x{}, camera {}x{}",
              frame.width(), frame.height(), width, height);
-    Planes planes;
-    if (options.channels) planes = frame_planes(frame);
-    // Every pixel is written below; resize() leaves Eigen vectors uninitialised, so the
-    // pages are first touched by the tiles, in parallel.
-    Vec3d* points = nullptr;
+    GroundTruthPass pass{.scene = scene,
+                         .pixel_rays = model.pixel_rays(),
+                         .origin = world_from_camera.translation(),
+                         .world_from_camera_rotation = world_from_camera.linear(),
+                         .camera_from_world_rotation = world_from_camera.linear().transpose(),
+                         .width = width,
+                         .channels = options.channels};
+    if (options.channels) pass.planes = frame_planes(frame);
+    // Every pixel is written by the tiles; resize() leaves Eigen vectors uninitialised,
+    // so the pages are first touched by the tiles, in parallel.
     if (options.points_cam) {
         options.points_cam->resize(frame.pixel_count());
-        points = options.points_cam->data();
+        pass.points = options.points_cam->data();
     }
+    // Pixels are independent, so the order tiles run in cannot change any result.
+    for_each_tile(width, height, [&](const PixelTile& tile) { render_tile(pass, tile); });
+}
 
-    const Vec3d origin = world_from_camera.translation();
-    const sim::Mat3d world_from_camera_rotation = world_from_camera.linear();
-    const sim::Mat3d camera_from_world_rotation = world_from_camera_rotation.transpose();
-    const std::vector<Vec3d>& pixel_rays = model.pixel_rays();
-
-    const bool need_surface = options.channels || points != nullptr;
-    const int tiles_x = (width + kTileSize - 1) / kTileSize;
-    const int tiles_y = (height + kTileSize - 1) / kTileSize;
-    const auto render_tile = [&](int tile) {
-        const int x0 = (tile % tiles_x) * kTileSize;
-        const int y0 = (tile / tiles_x) * kTileSize;
-        const int x1 = std::min(x0 + kTileSize, width);
-        const int y1 = std::min(y0 + kTileSize, height);
-        TileWork w;
-        std::size_t n = 0;
-        // 4x4 blocks in row order within the tile: the tracer packs 16 consecutive
-        // rays into one packet, and square blocks are more coherent than row strips.
-        for (int by = y0; by < y1; by += 4) {
-            for (int bx = x0; bx < x1; bx += 4) {
-                for (int j = by; j < std::min(by + 4, y1); ++j) {
-                    for (int i = bx; i < std::min(bx + 4, x1); ++i) {
-                        const std::size_t index = static_cast<std::size_t>(j) * width + i;
-                        const Vec3d& d_cam = pixel_rays[index];
-                        if (!d_cam.allFinite()) {  // no ray maps onto this pixel
-                            if (points) points[index] = Vec3d::Constant(sim::kInf);
-                            continue;
-                        }
-                        w.directions[n] = world_from_camera_rotation * d_cam;
-                        w.pixel[n] = index;
-                        w.local[n] = (j - y0) * kTileSize + (i - x0);
-                        ++n;
-                    }
-                }
-            }
-        }
-        const std::span directions(w.directions.data(), n);
-        const std::span hits(w.hits.data(), n);
-        scene.tracer().intersect_coherent(origin, directions, hits);
-        if (!need_surface) return;
-        const std::span truth(w.truth.data(), n);
-        scene.ground_truth_hits(origin, directions, hits, camera_from_world_rotation, truth);
-        if (options.channels) w.planes.clear();
-        for (std::size_t k = 0; k < n; ++k) {
-            const std::size_t index = w.pixel[k];
-            const bool hit = truth[k].instance != sim::kNoId;
-            const Vec3d p = truth[k].t * pixel_rays[index];
-            if (options.channels && hit) w.planes.set(w.local[k], truth[k], p);
-            if (points) points[index] = hit ? p : Vec3d::Constant(sim::kInf);
-        }
-        if (options.channels) w.planes.store(planes, width, x0, x1, y0, y1);
-    };
-    // A fixed grid of tiles, independent of the thread count; pixels are
-    // independent, so the order tiles run in cannot change any result.
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
-                      [&](const tbb::blocked_range<int>& r) {
-                          for (int t = r.begin(); t < r.end(); ++t) render_tile(t);
-                      });
+void add_circle_of_confusion(const Lens& lens, double pitch_m, sim::Frame& frame) {
+    const auto z = frame.floats("Z");
+    std::vector<float> coc(z.size());
+    for (std::size_t i = 0; i < z.size(); ++i) {
+        coc[i] = static_cast<float>(circle_of_confusion_px(lens, pitch_m, z[i]));
+    }
+    frame.add(sim::Channel{"coc_px", "px",
+                           "thin-lens circle-of-confusion diameter at the ground-truth depth",
+                           std::move(coc)});
 }
 
 }  // namespace depthsim::sensors

@@ -12,7 +12,13 @@
 //   u v            1    texture coordinates (TEXCOORD_0); NaN where none
 //   instance       id   1-based instance index; 0 where no surface
 //   material       id   1-based material index; 0 where no surface
+//
+// and, for a thin lens, add_circle_of_confusion()'s channel:
+//
+//   coc_px         px   circle-of-confusion diameter at the ground-truth depth Z
 
+#include "sensors/camera/lens.h"
+#include "sensors/camera/pixel_tiles.h"
 #include "sim/camera_model.h"
 #include "sim/frame.h"
 #include "sim/math.h"
@@ -32,15 +38,15 @@ struct GroundTruthOptions {
     std::vector<sim::Vec3d>* points_cam = nullptr;
 };
 
-/// Side of the square pixel tiles every camera pass splits its work into; fixed, so
-/// the split never depends on the thread count.
-inline constexpr int kTileSize = 16;
-
 /// Renders the ground truth of `model` at `world_from_camera` into `frame` (sized
 /// like the model); every pixel of every channel written is set. Thread-safe; uses TBB.
 /// Throws InternalError if the frame has a channel of that name of another type.
 void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
                          const sim::Affine3d& world_from_camera, const GroundTruthOptions& options,
                          sim::Frame& frame);
+
+/// Adds the thin-lens channel coc_px (px, photosites of `pitch_m` metres) from the
+/// frame's ground-truth Z, which render_ground_truth() wrote.
+void add_circle_of_confusion(const Lens& lens, double pitch_m, sim::Frame& frame);
 
 }  // namespace depthsim::sensors

@@ -1,14 +1,9 @@
 #include "sensors/structured_light/pattern_signals.h"
 
-#include "sensors/camera/ground_truth_render.h"
+#include "sensors/camera/pixel_tiles.h"
 #include "sim/error.h"
 #include "sim/rng.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
-#include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <variant>
 
@@ -62,6 +57,77 @@ double footprint_weight(const sim::PatternFootprint& f) {
     return columns * rows;
 }
 
+// What every pixel of one pass reads: render_pattern_signals()'s arguments and the
+// projector's blur.
+struct StackPass {
+    const sim::Scene& scene;
+    const sim::CameraModel& model;
+    const Lens& lens;
+    const SensorArray& array;
+    const sim::Affine3d& world_from_camera;
+    const ImageSettings& settings;
+    const SampleKey& key;
+    const sim::Emitters& projector;
+    const std::vector<const std::vector<float>*>& patterns;
+    double scale = 0.0;  // joules per unit radiance and unit lens geometry, per sample
+    double sigma_px = 0.0;
+    int projector_width = 0;
+    int projector_height = 0;
+};
+
+// One pixel's projector connections and, for a blurred projector, their footprints
+// and white values; reused from pixel to pixel of a tile.
+struct PixelScratch {
+    std::vector<Connection> connections;
+    std::vector<sim::PatternFootprint> footprints;
+    std::vector<double> white;  // per connection: the white pattern's footprint value
+};
+
+// Traces the samples of pixel (i, j) into `recorder`.
+void trace_pixel(const StackPass& pass, int i, int j, std::size_t index, StackRecorder& recorder,
+                 sim::PathStats& stats) {
+    for (int s = 0; s < pass.settings.samples_per_pixel; ++s) {
+        const auto sample = camera_sample(pass.model, pass.lens, pass.array, pass.world_from_camera,
+                                          pass.settings.filter, pass.key, i, j, s);
+        if (!sample) continue;
+        recorder.set_scale(pass.scale * sample->geometry);
+        sim::RandomSequence path_rng(
+            pass.key.seed, pass.key.frame, pass.key.sensor, sim::RngPurpose::kPathTracing,
+            static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
+        sim::trace_path(
+            pass.scene, sample->ray, path_rng, pass.settings.path,
+            {.recorder = &recorder, .stats = &stats, .sensor_emitters = &pass.projector});
+    }
+}
+
+// The pixel's electrons under every pattern: its ambient electrons plus each
+// connection's, scaled by the pattern's value where the connection left the projector.
+void weigh_patterns(const StackPass& pass, double ambient_e, PixelScratch& p, std::size_t index,
+                    PatternSignals& out) {
+    if (pass.sigma_px > 0.0) {
+        p.footprints.clear();
+        p.white.clear();
+        for (const Connection& c : p.connections) {
+            p.footprints.push_back(sim::pattern_footprint(pass.sigma_px, pass.projector_width,
+                                                          pass.projector_height, c.uv));
+            p.white.push_back(footprint_weight(p.footprints.back()));
+        }
+    }
+    for (std::size_t k = 0; k < pass.patterns.size(); ++k) {
+        const std::vector<float>& pattern = *pass.patterns[k];
+        double sum = ambient_e;
+        for (std::size_t c = 0; c < p.connections.size(); ++c) {
+            const double value =
+                pass.sigma_px > 0.0
+                    ? sim::footprint_value(p.footprints[c], pattern, pass.projector_width) /
+                          p.white[c]
+                    : pattern[static_cast<std::size_t>(p.connections[c].pattern_pixel)];
+            sum += p.connections[c].electrons * value;
+        }
+        out.signal_e[k][index] = sum;
+    }
+}
+
 }  // namespace
 
 PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::CameraModel& model,
@@ -71,89 +137,52 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                                       const sim::Emitters& projector,
                                       const std::vector<const std::vector<float>*>& patterns) {
     DS_CHECK(settings.samples_per_pixel >= 1, "{} samples", settings.samples_per_pixel);
+    DS_CHECK(projector.desc().lights.size() == 1 &&
+                 std::holds_alternative<sim::ProjectorLight>(projector.desc().lights[0]),
+             "the sensor's emitters must be one projector");
     const int width = model.width();
     const int height = model.height();
-    const std::size_t pixels = static_cast<std::size_t>(width) * height;
     PatternSignals out;
-    out.signal_e.assign(patterns.size(), std::vector<double>(pixels, 0.0));
+    out.signal_e.assign(patterns.size(),
+                        std::vector<double>(static_cast<std::size_t>(width) * height, 0.0));
     // Energy = A_pixel A_aperture <L geometry> x transmission x fill factor x exposure
     // (as render_image).
     const double pixel_area =
         array.pitch_m * (array.pitch_m * model.intrinsics().fx / model.intrinsics().fy);
-    const double scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
-                         array.fill_factor * settings.exposure_s / settings.samples_per_pixel;
     // A blurred projector's light at an image point is a weighted sum of the pixels
     // around it (sim::pattern_footprint), linear in the pattern like a box pixel's. The
     // white pattern's value there is the footprint's weight sum (1 inside the image,
     // less where part of the blur falls beyond it), which the connection's electrons
     // already hold, so pattern k scales them by value_k / weight sum.
-    DS_CHECK(projector.desc().lights.size() == 1 &&
-                 std::holds_alternative<sim::ProjectorLight>(projector.desc().lights[0]),
-             "the sensor's emitters must be one projector");
     const auto& light = std::get<sim::ProjectorLight>(projector.desc().lights[0]);
-    const double sigma_px = light.psf_sigma_px;
-    const int projector_width = light.lens->width();
-    const int projector_height = light.lens->height();
-    std::atomic<std::uint64_t> rays{0}, shadow_rays{0};
-    const int tiles_x = (width + kTileSize - 1) / kTileSize;
-    const int tiles_y = (height + kTileSize - 1) / kTileSize;
-    const auto render_tile = [&](int tile) {
-        sim::PathStats stats;
-        std::vector<Connection> connections;
-        std::vector<sim::PatternFootprint> footprints;
-        std::vector<double> white;  // per connection: the white pattern's footprint value
-        const int x0 = (tile % tiles_x) * kTileSize;
-        const int y0 = (tile / tiles_x) * kTileSize;
-        for (int j = y0; j < std::min(y0 + kTileSize, height); ++j) {
-            for (int i = x0; i < std::min(x0 + kTileSize, width); ++i) {
+    const StackPass pass{.scene = scene,
+                         .model = model,
+                         .lens = lens,
+                         .array = array,
+                         .world_from_camera = world_from_camera,
+                         .settings = settings,
+                         .key = key,
+                         .projector = projector,
+                         .patterns = patterns,
+                         .scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
+                                  array.fill_factor * settings.exposure_s /
+                                  settings.samples_per_pixel,
+                         .sigma_px = light.psf_sigma_px,
+                         .projector_width = light.lens->width(),
+                         .projector_height = light.lens->height()};
+    // A fixed tile grid; every pixel is a pure function of its key.
+    out.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
+        PixelScratch scratch;
+        for (int j = t.y0; j < t.y1; ++j) {
+            for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
-                connections.clear();
-                StackRecorder recorder(connections, array.electrons_per_joule(i, j));
-                for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                    const auto sample = camera_sample(model, lens, array, world_from_camera,
-                                                      settings.filter, key, i, j, s);
-                    if (!sample) continue;
-                    recorder.set_scale(scale * sample->geometry);
-                    sim::RandomSequence path_rng(
-                        key.seed, key.frame, key.sensor, sim::RngPurpose::kPathTracing,
-                        static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
-                    sim::trace_path(
-                        scene, sample->ray, path_rng, settings.path,
-                        {.recorder = &recorder, .stats = &stats, .sensor_emitters = &projector});
-                }
-                if (sigma_px > 0.0) {
-                    footprints.clear();
-                    white.clear();
-                    for (const Connection& c : connections) {
-                        footprints.push_back(sim::pattern_footprint(sigma_px, projector_width,
-                                                                    projector_height, c.uv));
-                        white.push_back(footprint_weight(footprints.back()));
-                    }
-                }
-                for (std::size_t k = 0; k < patterns.size(); ++k) {
-                    const std::vector<float>& pattern = *patterns[k];
-                    double sum = recorder.ambient_e();
-                    for (std::size_t c = 0; c < connections.size(); ++c) {
-                        const double value =
-                            sigma_px > 0.0
-                                ? sim::footprint_value(footprints[c], pattern, projector_width) /
-                                      white[c]
-                                : pattern[static_cast<std::size_t>(connections[c].pattern_pixel)];
-                        sum += connections[c].electrons * value;
-                    }
-                    out.signal_e[k][index] = sum;
-                }
+                scratch.connections.clear();
+                StackRecorder recorder(scratch.connections, array.electrons_per_joule(i, j));
+                trace_pixel(pass, i, j, index, recorder, stats);
+                weigh_patterns(pass, recorder.ambient_e(), scratch, index, out);
             }
         }
-        rays += stats.rays;  // integer sums: the same whatever the order
-        shadow_rays += stats.shadow_rays;
-    };
-    // A fixed tile grid; every pixel is a pure function of its key.
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
-                      [&](const tbb::blocked_range<int>& r) {
-                          for (int t = r.begin(); t < r.end(); ++t) render_tile(t);
-                      });
-    out.stats = {rays.load(), shadow_rays.load()};
+    });
     return out;
 }
 

@@ -142,6 +142,16 @@ class PulsedTofSensor final : public Sensor {
         const SpadParams& s = m_c.spad;
         SpadHistogramSink sink(pixels(), s.bins, s.bin_width_s, m_profile);
         trace(scene, request, sink);
+        add_histogram(count_detections(request, sink), frame, histogram);
+        if (m_c.ground_truth) add_spad_ground_truth(sink, frame);
+        return received_of(sink);
+    }
+
+    // The detections of every pixel and bin over the frame's cycles (pixel-major):
+    // dead-time limited counts of the mean arrivals returns + (ambient + dark) x bin width.
+    std::vector<double> count_detections(const FrameRequest& request,
+                                         const SpadHistogramSink& sink) const {
+        const SpadParams& s = m_c.spad;
         const std::size_t bins = static_cast<std::size_t>(s.bins);
         std::vector<double> counts(pixels() * bins);
         const int dead = s.dead_bins();
@@ -164,6 +174,14 @@ class PulsedTofSensor final : public Sensor {
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i < r.end(); ++i) pixel_counts(i);
                           });
+        return counts;
+    }
+
+    // The histogram's bins as channels of `histogram`, and their sum in `frame`.
+    void add_histogram(const std::vector<double>& counts, sim::Frame& frame,
+                       sim::Frame& histogram) const {
+        const SpadParams& s = m_c.spad;
+        const std::size_t bins = static_cast<std::size_t>(s.bins);
         auto total =
             frame.add_float("spad.total_counts", "counts",
                             fmt::format("detections in the histogram over {} cycles", s.cycles));
@@ -180,22 +198,23 @@ class PulsedTofSensor final : public Sensor {
                             b * s.bin_width_s * 1e9, (b + 1) * s.bin_width_s * 1e9, s.cycles),
                 std::move(values)});
         }
-        if (m_c.ground_truth) {
-            auto signal = frame.add_float("spad.signal_per_cycle", "photons",
-                                          "own-light photons detected per cycle by a never-dead "
-                                          "detector (ground truth)");
-            auto background =
-                frame.add_float("spad.background_per_bin", "photons",
-                                "ambient + dark photons per bin per cycle (ground truth)");
-            for (std::size_t i = 0; i < pixels(); ++i) {
-                double sum = 0.0;
-                for (double l : sink.returns(i)) sum += l;
-                signal[i] = static_cast<float>(sum);
-                background[i] =
-                    static_cast<float>((sink.ambient(i) + s.dark_count_rate_hz) * s.bin_width_s);
-            }
+    }
+
+    void add_spad_ground_truth(const SpadHistogramSink& sink, sim::Frame& frame) const {
+        const SpadParams& s = m_c.spad;
+        auto signal = frame.add_float("spad.signal_per_cycle", "photons",
+                                      "own-light photons detected per cycle by a never-dead "
+                                      "detector (ground truth)");
+        auto background =
+            frame.add_float("spad.background_per_bin", "photons",
+                            "ambient + dark photons per bin per cycle (ground truth)");
+        for (std::size_t i = 0; i < pixels(); ++i) {
+            double sum = 0.0;
+            for (double l : sink.returns(i)) sum += l;
+            signal[i] = static_cast<float>(sum);
+            background[i] =
+                static_cast<float>((sink.ambient(i) + s.dark_count_rate_hz) * s.bin_width_s);
         }
-        return received_of(sink);
     }
 
     template <typename Sink>

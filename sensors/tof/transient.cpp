@@ -1,21 +1,13 @@
 #include "sensors/tof/transient.h"
 
-#include "sensors/camera/ground_truth_render.h"
+#include "sensors/camera/pixel_tiles.h"
 #include "sim/error.h"
 #include "sim/path_tracer.h"
 #include "sim/rng.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
-#include <algorithm>
-#include <atomic>
-
 namespace depthsim::sensors {
 
 using sim::Spectrum;
-using sim::Vec2d;
-using sim::Vec3d;
 
 namespace {
 
@@ -53,63 +45,32 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
                                 const sim::Emitters& own, TransientSink& sink) {
     DS_CHECK(settings.samples_per_pixel >= 1, "{} samples", settings.samples_per_pixel);
     const int width = model.width();
-    const int height = model.height();
     // Power = A_pixel A_aperture <L geometry> (sensors/camera/lens.h), through the
     // optics' transmission and the fill factor; per second of exposure.
     const double pixel_area =
         array.pitch_m * (array.pitch_m * model.intrinsics().fx / model.intrinsics().fy);
     const double scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                          array.fill_factor / settings.samples_per_pixel;
-    std::atomic<std::uint64_t> rays{0}, shadow_rays{0};
-    const int tiles_x = (width + kTileSize - 1) / kTileSize;
-    const int tiles_y = (height + kTileSize - 1) / kTileSize;
-    const auto render_tile = [&](int tile) {
-        sim::PathStats stats;
-        const int x0 = (tile % tiles_x) * kTileSize;
-        const int y0 = (tile / tiles_x) * kTileSize;
-        for (int j = y0; j < std::min(y0 + kTileSize, height); ++j) {
-            for (int i = x0; i < std::min(x0 + kTileSize, width); ++i) {
+    return trace_tiles(width, model.height(), [&](const PixelTile& t, sim::PathStats& stats) {
+        for (int j = t.y0; j < t.y1; ++j) {
+            for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
-                const auto pixel = static_cast<std::uint32_t>(index);
                 PixelRecorder recorder(sink, index, array.electrons_per_joule(i, j));
                 for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                    const auto sample = static_cast<std::uint32_t>(s);
-                    sim::RandomSequence camera_rng(key.seed, key.frame, key.sensor,
-                                                   sim::RngPurpose::kPixelSamples, pixel, sample);
-                    const double du = camera_rng.uniform(), dv = camera_rng.uniform();
-                    const double a1 = camera_rng.uniform(), a2 = camera_rng.uniform();
-                    Vec2d uv(i, j);
-                    std::optional<Vec3d> chief;
-                    if (settings.filter == PixelFilter::kPoint) {
-                        if (model.pixel_rays()[index].allFinite())
-                            chief = model.pixel_rays()[index];
-                    } else {
-                        uv = Vec2d(i + du - 0.5, j + dv - 0.5);
-                        chief = model.ray(uv);
-                    }
-                    if (!chief) continue;
-                    const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, uv,
-                                                 *chief, lens.aperture.sample(a1, a2));
-                    recorder.set_scale(scale * ray.geometry);
-                    const sim::Ray world{world_from_camera * ray.origin,
-                                         world_from_camera.linear() * ray.direction, 0.0,
-                                         sim::kInf};
-                    sim::RandomSequence path_rng(key.seed, key.frame, key.sensor,
-                                                 sim::RngPurpose::kPathTracing, pixel, sample);
+                    const auto sample = camera_sample(model, lens, array, world_from_camera,
+                                                      settings.filter, key, i, j, s);
+                    if (!sample) continue;
+                    recorder.set_scale(scale * sample->geometry);
+                    sim::RandomSequence path_rng(
+                        key.seed, key.frame, key.sensor, sim::RngPurpose::kPathTracing,
+                        static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
                     sim::trace_path(
-                        scene, world, path_rng, settings.path,
+                        scene, sample->ray, path_rng, settings.path,
                         {.recorder = &recorder, .stats = &stats, .sensor_emitters = &own});
                 }
             }
         }
-        rays += stats.rays;  // integer sums: the same whatever the order
-        shadow_rays += stats.shadow_rays;
-    };
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
-                      [&](const tbb::blocked_range<int>& r) {
-                          for (int t = r.begin(); t < r.end(); ++t) render_tile(t);
-                      });
-    return {rays.load(), shadow_rays.load()};
+    });
 }
 
 }  // namespace depthsim::sensors
