@@ -42,4 +42,8 @@ CameraConfig read_camera_config(const sim::Params& block) {
     return config;
 }
 
+sim::CameraModel camera_model(const CameraConfig& camera) {
+    return sim::CameraModel(camera.width, camera.height, camera.intrinsics, camera.distortion);
+}
+
 }  // namespace depthsim::sensors

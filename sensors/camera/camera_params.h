@@ -12,6 +12,7 @@
 
 namespace depthsim::sensors {
 
+/// A sensor block's name, image size (px), intrinsics, distortion and pose.
 struct CameraConfig {
     std::string name;
     int width = 0;
@@ -24,6 +25,9 @@ struct CameraConfig {
 /// Reads `name`, `width`, `height`, `intrinsics`, `distortion` and `pose` from a
 /// sensor block (other keys are left for the caller). Throws ConfigError.
 CameraConfig read_camera_config(const sim::Params& block);
+
+/// The camera model (size, intrinsics, distortion) of a camera block.
+sim::CameraModel camera_model(const CameraConfig& camera);
 
 /// Checks a sensor name: non-empty, letters, digits, '_', '-', '.', not starting
 /// with '.' (it becomes a folder name).

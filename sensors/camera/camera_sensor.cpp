@@ -24,6 +24,7 @@
 #include "sensors/camera/camera_sensor.h"
 
 #include "sensors/camera/camera_view.h"
+#include "sensors/sensor_block.h"
 
 namespace depthsim::sensors {
 
@@ -52,10 +53,7 @@ class CameraSensor final : public Sensor {
 }  // namespace
 
 std::unique_ptr<Sensor> make_camera_sensor(const sim::Params& block) {
-    CameraSettings s = read_camera_settings(block);
-    block.string("type");
-    block.finish();
-    return std::make_unique<CameraSensor>(std::move(s), block.resolved());
+    return build_sensor<CameraSensor>(block, read_camera_settings(block));
 }
 
 }  // namespace depthsim::sensors

@@ -4,11 +4,8 @@
 // camera sidecar keys. Shared by the "camera" sensor and every view of a
 // "stereo" rig (sensors/stereo/stereo_sensor.cpp).
 
-#include "sensors/camera/camera_image.h"
-#include "sensors/camera/camera_params.h"
-#include "sensors/camera/lens.h"
+#include "sensors/camera/camera_block.h"
 #include "sensors/pixel/pixel_model.h"
-#include "sensors/pixel/sensor_array.h"
 #include "sensors/sensor.h"
 #include "sim/camera_model.h"
 #include "sim/frame.h"
@@ -24,25 +21,16 @@
 namespace depthsim::sensors {
 
 /// A camera block read into values (sensors/camera/camera_sensor.cpp lists the keys).
-struct CameraSettings {
-    CameraConfig camera;
-    Lens lens;
-    SensorArray array;
-    PixelModelParams pixel;
-    ImageSettings image;
+struct CameraSettings : CameraBlock {
     bool render_image = true;
     bool ground_truth = true;
     bool fpn_maps = false;
 };
 
-/// Reads every key of a camera block except "type" (name, size, intrinsics,
-/// distortion, pose, lens, pixel, exposure_s, render, image, ground_truth, fpn_maps),
-/// recording the defaults; the caller reads its own keys and calls finish(). Throws
-/// ConfigError.
+/// Reads every key of a camera block except "type" (read_camera_block()'s, then image,
+/// ground_truth, fpn_maps), recording the defaults; the caller reads its own keys and
+/// calls finish(). Throws ConfigError.
 CameraSettings read_camera_settings(const sim::Params& block);
-
-/// The "render" block's values as the sidecar records them.
-nlohmann::json render_json(const ImageSettings& settings);
 
 /// Renders frames of one camera at a fixed pose. Immutable; thread-safe.
 class CameraView {
@@ -71,7 +59,6 @@ class CameraView {
   private:
     void add_image(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
                    const sim::Emitters* sensor_emitters, sim::Frame& frame) const;
-    void add_circle_of_confusion(sim::Frame& frame) const;
 
     CameraSettings m_s;
     sim::CameraModel m_model;

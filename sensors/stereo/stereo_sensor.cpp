@@ -28,6 +28,7 @@
 #include "sensors/stereo/stereo_sensor.h"
 
 #include "sensors/camera/camera_view.h"
+#include "sensors/sensor_block.h"
 #include "sensors/stereo/middlebury_export.h"
 #include "sensors/stereo/stereo_masks.h"
 #include "sensors/structured_light/patterns.h"
@@ -257,9 +258,7 @@ RigSettings read_rig(const sim::Params& block, const CameraSettings& camera) {
 std::unique_ptr<Sensor> make_stereo_sensor(const sim::Params& block) {
     const CameraSettings camera = read_camera_settings(block);
     RigSettings rig = read_rig(block, camera);
-    block.string("type");
-    block.finish();
-    return std::make_unique<StereoSensor>(camera, std::move(rig), block.resolved());
+    return build_sensor<StereoSensor>(block, camera, std::move(rig));
 }
 
 }  // namespace depthsim::sensors

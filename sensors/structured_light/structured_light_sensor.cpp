@@ -22,20 +22,16 @@
 
 #include "sensors/structured_light/structured_light_sensor.h"
 
-#include "sensors/camera/camera_image.h"
-#include "sensors/camera/camera_params.h"
+#include "sensors/camera/camera_block.h"
 #include "sensors/camera/ground_truth_render.h"
-#include "sensors/camera/lens.h"
 #include "sensors/pixel/pixel_model.h"
-#include "sensors/pixel/sensor_array.h"
+#include "sensors/sensor_block.h"
 #include "sensors/structured_light/pattern_signals.h"
 #include "sensors/structured_light/patterns.h"
 #include "sensors/structured_light/projector.h"
 #include "sensors/structured_light/projector_ground_truth.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
-#include "sim/lens_params.h"
-#include "sim/pose.h"
 #include "sim/scene.h"
 
 #include <fmt/format.h>
@@ -46,33 +42,17 @@ namespace depthsim::sensors {
 
 namespace {
 
-using sim::Range;
-
-struct StructuredLightSettings {
-    CameraConfig camera;
-    Lens lens;
-    SensorArray array;
-    PixelModelParams pixel;
-    ImageSettings image;
-    Projector projector;
-    PatternStack patterns;
+struct StructuredLightSettings : CameraBlock {
+    Projector projector{};
+    PatternStack patterns{};
     bool ground_truth = true;
 };
-
-nlohmann::json render_json(const ImageSettings& s) {
-    return {{"samples_per_pixel", s.samples_per_pixel},
-            {"max_bounces", s.path.max_bounces},
-            {"russian_roulette", s.path.russian_roulette},
-            {"roulette_after", s.path.roulette_after},
-            {"pixel_filter", s.filter == PixelFilter::kPoint ? "point" : "box"}};
-}
 
 class StructuredLightSensor final : public Sensor {
   public:
     StructuredLightSensor(StructuredLightSettings settings, nlohmann::json resolved)
         : m_s(std::move(settings)),
-          m_model(m_s.camera.width, m_s.camera.height, m_s.camera.intrinsics,
-                  m_s.camera.distortion),
+          m_model(camera_model(m_s.camera)),
           m_pixel_model(m_s.pixel, m_s.camera.width, m_s.camera.height),
           m_images(m_s.patterns.render(m_s.projector.width, m_s.projector.height)),
           m_resolved(std::move(resolved)) {
@@ -101,7 +81,9 @@ class StructuredLightSensor final : public Sensor {
             render_ground_truth(scene, m_model, m_s.camera.world_from_camera, options, frame);
             add_projector_ground_truth(scene, m_s.projector, m_s.camera.world_from_camera,
                                        points_cam, frame);
-            if (m_s.lens.model == LensModel::kThinLens) add_circle_of_confusion(frame);
+            if (m_s.lens.model == LensModel::kThinLens) {
+                add_circle_of_confusion(m_s.lens, m_s.array.pitch_m, frame);
+            }
         }
         describe(request, frame.metadata());
         return {SensorFrame{"", std::move(frame), ""}};
@@ -130,39 +112,10 @@ class StructuredLightSensor final : public Sensor {
         }
     }
 
-    void add_circle_of_confusion(sim::Frame& frame) const {
-        const auto z = frame.floats("Z");
-        std::vector<float> coc(z.size());
-        for (std::size_t i = 0; i < z.size(); ++i) {
-            coc[i] = static_cast<float>(circle_of_confusion_px(m_s.lens, m_s.array.pitch_m, z[i]));
-        }
-        frame.add(sim::Channel{"coc_px", "px",
-                               "thin-lens circle-of-confusion diameter at the ground-truth depth",
-                               std::move(coc)});
-    }
-
-    // The camera sensor's keys (camera_sensor.cpp describe()), then the projector's
-    // and the pattern stack's.
+    // The camera keys (camera_block.h), then the projector's and the pattern stack's.
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
-        meta["sensor_type"] = "structured_light";
-        meta["width"] = m_s.camera.width;
-        meta["height"] = m_s.camera.height;
-        meta["intrinsics"] = sim::intrinsics_json(m_s.camera.intrinsics);
-        meta["distortion"] = sim::distortion_json(m_s.camera.distortion);
-        meta["distortion_model"] = "opencv";  // cv::projectPoints, 12 coefficients
-        meta["world_from_camera"] = sim::matrix4_json(m_s.camera.world_from_camera.matrix());
-        meta["camera_frame"] = "opencv: x right, y down, z forward";
-        meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
-        meta["units"] = {
-            {"length", "m"}, {"time", "s"}, {"angle", "rad"}, {"radiance", "W/(m^2 sr)"},
-            {"pixel", "px"}, {"raw", "DN"}, {"charge", "e-"}, {"power", "W"}};
-        meta["lens"] = m_s.lens.to_json();
-        meta["photosites"] = m_s.array.to_json();
-        meta["exposure_s"] = m_s.image.exposure_s;
-        meta["render"] = render_json(m_s.image);
-        meta["adc_max_dn"] = m_pixel_model.max_dn();
-        meta["frame"] = request.frame;
-        meta["time_s"] = request.time_s;
+        describe_camera_block("structured_light", m_s, m_pixel_model.max_dn(), request, meta);
+        meta["units"]["power"] = "W";
         meta["projector"] = m_s.projector.to_json(m_s.camera.world_from_camera);
         meta["patterns"] = m_s.patterns.to_json();
         meta["sensor"] = m_resolved;
@@ -181,33 +134,11 @@ class StructuredLightSensor final : public Sensor {
 }  // namespace
 
 std::unique_ptr<Sensor> make_structured_light_sensor(const sim::Params& block) {
-    StructuredLightSettings s;
-    s.camera = read_camera_config(block);
-    const std::optional<sim::Params> pixel = block.optional_object("pixel");
-    if (pixel) {
-        s.array = read_sensor_array(*pixel);
-        s.pixel = read_pixel_model(*pixel);
-        pixel->finish();
-    } else {
-        const sim::Params empty = sim::Params::root(nlohmann::json::object(), block.file());
-        s.array = read_sensor_array(empty);
-        s.pixel = read_pixel_model(empty);
-        block.record("pixel", empty.resolved());
-    }
-    s.lens = read_lens(block.optional_object("lens"), s.camera.intrinsics.fx * s.array.pitch_m);
-    if (!block.has("lens")) block.record("lens", s.lens.to_json());
-    s.image.exposure_s = block.number("exposure_s", 0.01, Range::positive());
-    if (const auto render = block.optional_object("render")) {
-        read_render_sampling(*render, s.image.samples_per_pixel, s.image.filter, s.image.path);
-    } else {
-        block.record("render", render_json(s.image));
-    }
+    StructuredLightSettings s{read_camera_block(block)};
     s.projector = read_projector(block.object("projector"));
     s.patterns = read_pattern_stack(block, s.projector.width, s.projector.height);
     s.ground_truth = block.boolean("ground_truth", true);
-    block.string("type");
-    block.finish();
-    return std::make_unique<StructuredLightSensor>(std::move(s), block.resolved());
+    return build_sensor<StructuredLightSensor>(block, std::move(s));
 }
 
 }  // namespace depthsim::sensors

@@ -16,9 +16,11 @@
 
 #include "sensors/tof/cw_tof_sensor.h"
 
+#include "sensors/sensor_block.h"
 #include "sensors/tof/cw_correlation_sink.h"
 #include "sensors/tof/cw_tof_config.h"
-#include "sensors/tof/tof_frame_parts.h"
+#include "sensors/tof/tof_ground_truth.h"
+#include "sensors/tof/tof_sidecar.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
 #include "sim/rng.h"
@@ -108,8 +110,7 @@ class CwTofSensor final : public Sensor {
   public:
     CwTofSensor(CwTofConfig config, nlohmann::json resolved)
         : m_c(std::move(config)),
-          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics,
-                  m_c.camera.distortion),
+          m_model(camera_model(m_c.camera)),
           m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
           m_patterns(
               draw_patterns(m_c, static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height)),
@@ -286,13 +287,9 @@ class CwTofSensor final : public Sensor {
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
-        describe_tof_camera("tof_cw", m_c.camera,
-                            m_c.motion.at(m_c.camera.world_from_camera, request.time_s), m_c.lens,
-                            m_c.array, "DN", request, meta);
-        meta["tof"] = m_c.tof_json(m_pixel_model);
-        meta["adc_max_dn"] = m_pixel_model.max_dn();
-        meta["preview_raw_channel"] = "tof.f0.tap0";
-        meta["sensor"] = m_resolved;
+        describe_tof_sensor({"tof_cw", m_c.tof_json(m_pixel_model), &m_pixel_model, "tof.f0.tap0"},
+                            m_c.camera, m_c.motion.at(m_c.camera.world_from_camera, request.time_s),
+                            m_c.lens, m_c.array, m_resolved, request, meta);
     }
 
     CwTofConfig m_c;
@@ -305,10 +302,7 @@ class CwTofSensor final : public Sensor {
 }  // namespace
 
 std::unique_ptr<Sensor> make_cw_tof_sensor(const sim::Params& block) {
-    CwTofConfig config = read_cw_tof_config(block);
-    block.string("type");
-    block.finish();
-    return std::make_unique<CwTofSensor>(std::move(config), block.resolved());
+    return build_sensor<CwTofSensor>(block, read_cw_tof_config(block));
 }
 
 }  // namespace depthsim::sensors

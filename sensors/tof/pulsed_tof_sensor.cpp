@@ -31,11 +31,13 @@
 #include "sensors/tof/pulsed_tof_sensor.h"
 
 #include "sensors/pixel/pixel_model.h"
+#include "sensors/sensor_block.h"
 #include "sensors/tof/gate_correlation_sink.h"
 #include "sensors/tof/pulsed_tof_config.h"
 #include "sensors/tof/spad_counting.h"
 #include "sensors/tof/spad_histogram_sink.h"
-#include "sensors/tof/tof_frame_parts.h"
+#include "sensors/tof/tof_ground_truth.h"
+#include "sensors/tof/tof_sidecar.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
 #include "sim/rng.h"
@@ -61,8 +63,7 @@ class PulsedTofSensor final : public Sensor {
   public:
     PulsedTofSensor(PulsedTofConfig config, nlohmann::json resolved)
         : m_c(std::move(config)),
-          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics,
-                  m_c.camera.distortion),
+          m_model(camera_model(m_c.camera)),
           m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
           m_profile(m_c.pulse, m_c.spad.jitter_rms_s),
           m_resolved(std::move(resolved)) {}
@@ -238,15 +239,12 @@ class PulsedTofSensor final : public Sensor {
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
-        const bool gated = m_c.mode == PulsedTofConfig::Mode::kGated;
-        describe_tof_camera("tof_pulsed", m_c.camera, m_c.camera.world_from_camera, m_c.lens,
-                            m_c.array, gated ? "DN" : "counts", request, meta);
-        meta["tof"] = m_c.tof_json(gated ? &m_pixel_model : nullptr);
-        if (gated) {
-            meta["adc_max_dn"] = m_pixel_model.max_dn();
-            meta["preview_raw_channel"] = "tof.gate0";
-        }
-        meta["sensor"] = m_resolved;
+        // Gates are read out in DN; a SPAD's histogram is counted.
+        const PixelModel* dn_readout =
+            m_c.mode == PulsedTofConfig::Mode::kGated ? &m_pixel_model : nullptr;
+        describe_tof_sensor({"tof_pulsed", m_c.tof_json(dn_readout), dn_readout, "tof.gate0"},
+                            m_c.camera, m_c.camera.world_from_camera, m_c.lens, m_c.array,
+                            m_resolved, request, meta);
     }
 
     PulsedTofConfig m_c;
@@ -259,10 +257,7 @@ class PulsedTofSensor final : public Sensor {
 }  // namespace
 
 std::unique_ptr<Sensor> make_pulsed_tof_sensor(const sim::Params& block) {
-    PulsedTofConfig config = read_pulsed_tof_config(block);
-    block.string("type");
-    block.finish();
-    return std::make_unique<PulsedTofSensor>(std::move(config), block.resolved());
+    return build_sensor<PulsedTofSensor>(block, read_pulsed_tof_config(block));
 }
 
 }  // namespace depthsim::sensors

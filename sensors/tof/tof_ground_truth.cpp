@@ -1,8 +1,6 @@
-#include "sensors/tof/tof_frame_parts.h"
+#include "sensors/tof/tof_ground_truth.h"
 
 #include "sensors/camera/ground_truth_render.h"
-#include "sim/lens_params.h"
-#include "sim/pose.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -37,26 +35,6 @@ void add_tof_ground_truth(const sim::Scene& scene, const sim::CameraModel& model
                               if (all > 0.0) fraction[i] = static_cast<float>(direct / all);
                           }
                       });
-}
-
-void describe_tof_camera(const char* sensor_type, const CameraConfig& camera,
-                         const sim::Affine3d& world_from_camera, const Lens& lens,
-                         const SensorArray& array, const char* raw_unit,
-                         const FrameRequest& request, nlohmann::json& meta) {
-    meta["sensor_type"] = sensor_type;
-    meta["width"] = camera.width;
-    meta["height"] = camera.height;
-    meta["intrinsics"] = sim::intrinsics_json(camera.intrinsics);
-    meta["distortion"] = sim::distortion_json(camera.distortion);
-    meta["distortion_model"] = "opencv";
-    meta["world_from_camera"] = sim::matrix4_json(world_from_camera.matrix());
-    meta["camera_frame"] = "opencv: x right, y down, z forward";
-    meta["pixel_convention"] = "centre of pixel (i, j) at (u, v) = (i, j)";
-    meta["units"] = {{"length", "m"}, {"time", "s"}, {"raw", raw_unit}, {"charge", "e-"}};
-    meta["lens"] = lens.to_json();
-    meta["photosites"] = array.to_json();
-    meta["frame"] = request.frame;
-    meta["time_s"] = request.time_s;
 }
 
 }  // namespace depthsim::sensors
