@@ -143,131 +143,188 @@ struct Sweep {
     }
 };
 
-}  // namespace
+// What every plane of the sweep reads: the reference view's rays and window sums, the
+// other views' poses, the inverse-depth spacing of the planes and the unit normals.
+struct SweepSetup {
+    int width = 0;
+    int height = 0;
+    std::size_t n = 0;    // pixels
+    int r = 0;            // window radius
+    double window = 0.0;  // pixels in a window
+    const std::vector<Vec3d>* rays = nullptr;
+    std::vector<double> ref_values, sum_r, sum_rr;  // reference values and window sums
+    std::vector<sim::Affine3d> view_from_ref;
+    double inv_far = 0.0;        // 1 / depth_max_m
+    double step = 0.0;           // inverse depth between planes
+    std::vector<Vec3d> normals;  // unit, z >= 0
+};
 
-PlaneSweepResult plane_sweep(const std::vector<CalibratedView>& views, std::size_t reference,
-                             const PlaneSweepOptions& o) {
-    check(views, reference, o);
+SweepSetup setup_sweep(const std::vector<CalibratedView>& views, std::size_t reference,
+                       const PlaneSweepOptions& o) {
     const CalibratedView& ref = views[reference];
-    const int width = ref.model.width();
-    const int height = ref.model.height();
-    const std::size_t n = static_cast<std::size_t>(width) * height;
-    const int r = o.window_radius;
-    const double window = static_cast<double>((2 * r + 1) * (2 * r + 1));
-    const std::vector<Vec3d>& rays = ref.model.pixel_rays();
-
+    SweepSetup setup;
+    setup.width = ref.model.width();
+    setup.height = ref.model.height();
+    setup.n = static_cast<std::size_t>(setup.width) * setup.height;
+    setup.r = o.window_radius;
+    setup.window = static_cast<double>((2 * setup.r + 1) * (2 * setup.r + 1));
+    setup.rays = &ref.model.pixel_rays();
     // Reference window statistics, once.
-    std::vector<double> ref_values(n), ref_sq(n), sum_r, sum_rr, scratch;
-    for (std::size_t p = 0; p < n; ++p) {
-        ref_values[p] = ref.image[p];
-        ref_sq[p] = ref_values[p] * ref_values[p];
+    std::vector<double> ref_sq(setup.n), scratch;
+    setup.ref_values.resize(setup.n);
+    for (std::size_t p = 0; p < setup.n; ++p) {
+        setup.ref_values[p] = ref.image[p];
+        ref_sq[p] = setup.ref_values[p] * setup.ref_values[p];
     }
-    box_sum(ref_values, width, height, r, sum_r, scratch);
-    box_sum(ref_sq, width, height, r, sum_rr, scratch);
-
+    box_sum(setup.ref_values, setup.width, setup.height, setup.r, setup.sum_r, scratch);
+    box_sum(ref_sq, setup.width, setup.height, setup.r, setup.sum_rr, scratch);
+    for (const CalibratedView& view : views) {
+        setup.view_from_ref.push_back(view.world_from_camera.inverse(Eigen::Isometry) *
+                                      ref.world_from_camera);
+    }
     const double inv_near = 1.0 / o.depth_min_m;
-    const double inv_far = 1.0 / o.depth_max_m;
-    const double step = (inv_near - inv_far) / (o.planes - 1);
-
-    std::vector<Sweep> sweeps;
-    std::vector<Vec3d> normals;
+    setup.inv_far = 1.0 / o.depth_max_m;
+    setup.step = (inv_near - setup.inv_far) / (o.planes - 1);
     for (const Vec3d& given : o.normals) {
         Vec3d unit = given.normalized();
         if (unit.z() < 0.0) unit = -unit;
-        normals.push_back(unit);
-        sweeps.emplace_back(n);
+        setup.normals.push_back(unit);
     }
-    std::vector<sim::Affine3d> view_from_ref(views.size());
-    for (std::size_t v = 0; v < views.size(); ++v) {
-        view_from_ref[v] =
-            views[v].world_from_camera.inverse(Eigen::Isometry) * ref.world_from_camera;
-    }
+    return setup;
+}
 
-    std::vector<double> warped(n), prod(n), sq(n), nan_count(n), absdiff(n);
-    std::vector<double> sum_w, sum_ww, sum_rw, sum_nan, sum_abs;
-    std::vector<double> cost_sum(n), cost_views(n);
-    for (std::size_t s = 0; s < normals.size(); ++s) {
-        const Vec3d& normal = normals[s];
-        for (int k = 0; k < o.planes; ++k) {
-            // The plane through the axis point at depth 1 / inverse_depth.
-            const double plane_d = normal.z() / (inv_far + k * step);
-            std::fill(cost_sum.begin(), cost_sum.end(), 0.0);
-            std::fill(cost_views.begin(), cost_views.end(), 0.0);
-            for (std::size_t v = 0; v < views.size(); ++v) {
-                if (v == reference) continue;
-                const CalibratedView& view = views[v];
-                const sim::Affine3d& t = view_from_ref[v];
-                for_rows(height, [&](int y) {
-                    for (int x = 0; x < width; ++x) {
-                        const std::size_t p = static_cast<std::size_t>(y) * width + x;
-                        const Vec3d& ray = rays[p];
-                        const double along = normal.dot(ray);
-                        float value = kNaN;
-                        if (along > 0.0) {
-                            const Vec3d point = t * (ray * (plane_d / along));
-                            if (const auto uv = view.model.project(point)) {
-                                value = bilinear(view.image, view.model.width(),
-                                                 view.model.height(), *uv);
-                            }
-                        }
-                        const bool missing = !std::isfinite(value);
-                        const double w = missing ? 0.0 : value;
-                        warped[p] = w;
-                        sq[p] = w * w;
-                        prod[p] = w * ref_values[p];
-                        absdiff[p] = missing ? 0.0 : std::fabs(w - ref_values[p]);
-                        nan_count[p] = missing ? 1.0 : 0.0;
-                    }
-                });
-                box_sum(nan_count, width, height, r, sum_nan, scratch);
-                if (o.cost == SweepCost::kNcc) {
-                    box_sum(warped, width, height, r, sum_w, scratch);
-                    box_sum(sq, width, height, r, sum_ww, scratch);
-                    box_sum(prod, width, height, r, sum_rw, scratch);
-                } else {
-                    box_sum(absdiff, width, height, r, sum_abs, scratch);
+// The buffers of one view's matching cost at one plane, reused for every plane.
+struct CostBuffers {
+    std::vector<double> warped, prod, sq, nan_count, absdiff;
+    std::vector<double> sum_w, sum_ww, sum_rw, sum_nan, sum_abs, scratch;
+    std::vector<double> cost_sum, cost_views;  // over the views that see the window
+    explicit CostBuffers(std::size_t n)
+        : warped(n), prod(n), sq(n), nan_count(n), absdiff(n), cost_sum(n), cost_views(n) {}
+};
+
+// Warps `view` onto the reference through the plane n . X = plane_d: per reference
+// pixel, the value the view sees where the pixel's ray meets the plane (0 and counted
+// missing where it sees none), with its square, its product with the reference value
+// and its absolute difference from it.
+void warp_view(const SweepSetup& setup, const CalibratedView& view, const sim::Affine3d& t,
+               const Vec3d& normal, double plane_d, CostBuffers& b) {
+    for_rows(setup.height, [&](int y) {
+        for (int x = 0; x < setup.width; ++x) {
+            const std::size_t p = static_cast<std::size_t>(y) * setup.width + x;
+            const Vec3d& ray = (*setup.rays)[p];
+            const double along = normal.dot(ray);
+            float value = kNaN;
+            if (along > 0.0) {
+                const Vec3d point = t * (ray * (plane_d / along));
+                if (const auto uv = view.model.project(point)) {
+                    value = bilinear(view.image, view.model.width(), view.model.height(), *uv);
                 }
-                for_rows(height, [&](int y) {
-                    for (int x = 0; x < width; ++x) {
-                        const std::size_t p = static_cast<std::size_t>(y) * width + x;
-                        if (!(sum_nan[p] == 0.0)) continue;  // NaN at the border, or missing data
-                        double c;
-                        if (o.cost == SweepCost::kNcc) {
-                            const double var_r = sum_rr[p] - sum_r[p] * sum_r[p] / window;
-                            const double var_w = sum_ww[p] - sum_w[p] * sum_w[p] / window;
-                            const double cov = sum_rw[p] - sum_r[p] * sum_w[p] / window;
-                            const double denom =
-                                std::sqrt(std::max(var_r, 0.0) * std::max(var_w, 0.0));
-                            c = denom > 0.0 ? 1.0 - cov / denom : 1.0;
-                        } else {
-                            c = sum_abs[p] / window;
-                        }
-                        cost_sum[p] += c;
-                        cost_views[p] += 1.0;
-                    }
-                });
             }
-            Sweep& sweep = sweeps[s];
-            for_rows(height, [&](int y) {
-                for (int x = 0; x < width; ++x) {
-                    const std::size_t p = static_cast<std::size_t>(y) * width + x;
-                    const double c = cost_views[p] > 0.0 ? cost_sum[p] / cost_views[p] : kInfCost;
-                    sweep.update(p, k, c);
-                }
-            });
+            const bool missing = !std::isfinite(value);
+            const double w = missing ? 0.0 : value;
+            b.warped[p] = w;
+            b.sq[p] = w * w;
+            b.prod[p] = w * setup.ref_values[p];
+            b.absdiff[p] = missing ? 0.0 : std::fabs(w - setup.ref_values[p]);
+            b.nan_count[p] = missing ? 1.0 : 0.0;
         }
-    }
+    });
+}
 
+// Adds the warped view's window cost to every pixel whose window it sees whole.
+void add_view_cost(const SweepSetup& setup, SweepCost cost, CostBuffers& b) {
+    box_sum(b.nan_count, setup.width, setup.height, setup.r, b.sum_nan, b.scratch);
+    if (cost == SweepCost::kNcc) {
+        box_sum(b.warped, setup.width, setup.height, setup.r, b.sum_w, b.scratch);
+        box_sum(b.sq, setup.width, setup.height, setup.r, b.sum_ww, b.scratch);
+        box_sum(b.prod, setup.width, setup.height, setup.r, b.sum_rw, b.scratch);
+    } else {
+        box_sum(b.absdiff, setup.width, setup.height, setup.r, b.sum_abs, b.scratch);
+    }
+    for_rows(setup.height, [&](int y) {
+        for (int x = 0; x < setup.width; ++x) {
+            const std::size_t p = static_cast<std::size_t>(y) * setup.width + x;
+            if (!(b.sum_nan[p] == 0.0)) continue;  // NaN at the border, or missing data
+            double c;
+            if (cost == SweepCost::kNcc) {
+                const double var_r =
+                    setup.sum_rr[p] - setup.sum_r[p] * setup.sum_r[p] / setup.window;
+                const double var_w = b.sum_ww[p] - b.sum_w[p] * b.sum_w[p] / setup.window;
+                const double cov = b.sum_rw[p] - setup.sum_r[p] * b.sum_w[p] / setup.window;
+                const double denom = std::sqrt(std::max(var_r, 0.0) * std::max(var_w, 0.0));
+                c = denom > 0.0 ? 1.0 - cov / denom : 1.0;
+            } else {
+                c = b.sum_abs[p] / setup.window;
+            }
+            b.cost_sum[p] += c;
+            b.cost_views[p] += 1.0;
+        }
+    });
+}
+
+// Plane k of normal `normal`: the mean cost over the other views at every pixel, into
+// the normal's sweep.
+void sweep_plane(const SweepSetup& setup, const std::vector<CalibratedView>& views,
+                 std::size_t reference, const PlaneSweepOptions& o, const Vec3d& normal, int k,
+                 CostBuffers& b, Sweep& sweep) {
+    // The plane through the axis point at depth 1 / inverse_depth.
+    const double plane_d = normal.z() / (setup.inv_far + k * setup.step);
+    std::fill(b.cost_sum.begin(), b.cost_sum.end(), 0.0);
+    std::fill(b.cost_views.begin(), b.cost_views.end(), 0.0);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        if (v == reference) continue;
+        warp_view(setup, views[v], setup.view_from_ref[v], normal, plane_d, b);
+        add_view_cost(setup, o.cost, b);
+    }
+    for_rows(setup.height, [&](int y) {
+        for (int x = 0; x < setup.width; ++x) {
+            const std::size_t p = static_cast<std::size_t>(y) * setup.width + x;
+            const double c = b.cost_views[p] > 0.0 ? b.cost_sum[p] / b.cost_views[p] : kInfCost;
+            sweep.update(p, k, c);
+        }
+    });
+}
+
+// Why pixel p of the winning sweep has no depth (kValid if it has one).
+SweepInvalid invalid_reason(const SweepSetup& setup, const PlaneSweepOptions& o, const Sweep& sweep,
+                            std::size_t p) {
+    const double ref_var =
+        (setup.sum_rr[p] - setup.sum_r[p] * setup.sum_r[p] / setup.window) / setup.window;
+    const int k = sweep.index[p];
+    if (!(std::sqrt(std::max(ref_var, 0.0)) >= o.min_texture)) return SweepInvalid::kTextureless;
+    if (sweep.best[p] > o.max_cost) return SweepInvalid::kHighCost;
+    if (k == 0 || k == o.planes - 1 || !(sweep.prev[p] < kInfCost) || !(sweep.next[p] < kInfCost)) {
+        return SweepInvalid::kAtBoundary;
+    }
+    return SweepInvalid::kValid;
+}
+
+// Pixel p's depth along the reference axis from its winning plane k of `sweep`.
+double refined_depth(const SweepSetup& setup, const Sweep& sweep, const Vec3d& normal,
+                     std::size_t p) {
+    // Parabola through (k-1, k, k+1); its vertex is the refined plane.
+    const double a = sweep.prev[p], b = sweep.best[p], c = sweep.next[p];
+    const double curvature = a - 2.0 * b + c;
+    const double delta = curvature > 0.0 ? std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5) : 0.0;
+    const double inverse_depth = setup.inv_far + (sweep.index[p] + delta) * setup.step;
+    const Vec3d& ray = (*setup.rays)[p];
+    const double along = normal.dot(ray);
+    return ray.z() * (normal.z() / inverse_depth) / along;
+}
+
+// The winner over every normal's sweep at every pixel, refined, with its reason.
+PlaneSweepResult select_planes(const SweepSetup& setup, const PlaneSweepOptions& o,
+                               const std::vector<Sweep>& sweeps) {
     PlaneSweepResult out;
-    out.width = width;
-    out.height = height;
-    out.depth_m.assign(n, std::numeric_limits<float>::infinity());
-    out.cost.assign(n, kNaN);
-    out.normal_index.assign(n, 0);
-    out.invalid.assign(n, static_cast<std::uint32_t>(SweepInvalid::kNoViews));
-    for_rows(height, [&](int y) {
-        for (int x = 0; x < width; ++x) {
-            const std::size_t p = static_cast<std::size_t>(y) * width + x;
+    out.width = setup.width;
+    out.height = setup.height;
+    out.depth_m.assign(setup.n, std::numeric_limits<float>::infinity());
+    out.cost.assign(setup.n, kNaN);
+    out.normal_index.assign(setup.n, 0);
+    out.invalid.assign(setup.n, static_cast<std::uint32_t>(SweepInvalid::kNoViews));
+    for_rows(setup.height, [&](int y) {
+        for (int x = 0; x < setup.width; ++x) {
+            const std::size_t p = static_cast<std::size_t>(y) * setup.width + x;
             std::size_t s_best = 0;
             for (std::size_t s = 1; s < sweeps.size(); ++s) {
                 if (sweeps[s].best[p] < sweeps[s_best].best[p]) s_best = s;
@@ -276,33 +333,31 @@ PlaneSweepResult plane_sweep(const std::vector<CalibratedView>& views, std::size
             out.normal_index[p] = static_cast<std::uint32_t>(s_best);
             if (!(sweep.best[p] < kInfCost)) continue;
             out.cost[p] = static_cast<float>(sweep.best[p]);
-            const double ref_var = (sum_rr[p] - sum_r[p] * sum_r[p] / window) / window;
-            SweepInvalid reason = SweepInvalid::kValid;
-            const int k = sweep.index[p];
-            if (!(std::sqrt(std::max(ref_var, 0.0)) >= o.min_texture)) {
-                reason = SweepInvalid::kTextureless;
-            } else if (sweep.best[p] > o.max_cost) {
-                reason = SweepInvalid::kHighCost;
-            } else if (k == 0 || k == o.planes - 1 || !(sweep.prev[p] < kInfCost) ||
-                       !(sweep.next[p] < kInfCost)) {
-                reason = SweepInvalid::kAtBoundary;
-            }
+            const SweepInvalid reason = invalid_reason(setup, o, sweep, p);
             out.invalid[p] = static_cast<std::uint32_t>(reason);
             if (reason != SweepInvalid::kValid) continue;
-            // Parabola through (k-1, k, k+1); its vertex is the refined plane.
-            const double a = sweep.prev[p], b = sweep.best[p], c = sweep.next[p];
-            const double curvature = a - 2.0 * b + c;
-            const double delta =
-                curvature > 0.0 ? std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5) : 0.0;
-            const double inverse_depth = inv_far + (k + delta) * step;
-            const Vec3d& normal = normals[s_best];
-            const Vec3d& ray = rays[p];
-            const double along = normal.dot(ray);
-            const double depth = ray.z() * (normal.z() / inverse_depth) / along;
-            out.depth_m[p] = static_cast<float>(depth);
+            out.depth_m[p] =
+                static_cast<float>(refined_depth(setup, sweep, setup.normals[s_best], p));
         }
     });
     return out;
+}
+
+}  // namespace
+
+PlaneSweepResult plane_sweep(const std::vector<CalibratedView>& views, std::size_t reference,
+                             const PlaneSweepOptions& o) {
+    check(views, reference, o);
+    const SweepSetup setup = setup_sweep(views, reference, o);
+    std::vector<Sweep> sweeps;
+    for (std::size_t s = 0; s < setup.normals.size(); ++s) sweeps.emplace_back(setup.n);
+    CostBuffers buffers(setup.n);
+    for (std::size_t s = 0; s < setup.normals.size(); ++s) {
+        for (int k = 0; k < o.planes; ++k) {
+            sweep_plane(setup, views, reference, o, setup.normals[s], k, buffers, sweeps[s]);
+        }
+    }
+    return select_planes(setup, o, sweeps);
 }
 
 }  // namespace depthsim::estimators

@@ -114,6 +114,46 @@ void add_csv(const nlohmann::json& blocks, const std::vector<std::string>& order
     }
 }
 
+nlohmann::json options_json(const ScoreOptions& o) {
+    nlohmann::json out = {{"border_px", o.border_px}, {"max_disparity", o.max_disparity}};
+    if (o.kind == MapKind::kDisparity) {
+        out["bad_thresholds_px"] = o.bad_thresholds_px;
+        out["clip_disparity_px"] = o.clip_disparity_px > 0.0 ? o.clip_disparity_px : 99999.0;
+        out["round_disparity"] = o.round_disparity;
+    } else {
+        out["flying_edge_gap_m"] = o.flying_edge_gap_m;
+        out["flying_tolerance_m"] = o.flying_tolerance_m;
+    }
+    return out;
+}
+
+// The ToF summary: the ambiguity range and wrap tolerance scored against, and the bias
+// over the multipath mask "mpi".
+nlohmann::json tof_json(const nlohmann::json& masks, const ScoreOptions& o) {
+    nlohmann::json tof = nlohmann::json::object();
+    if (o.ambiguity_range_m > 0.0) {
+        tof["ambiguity_range_m"] = o.ambiguity_range_m;
+        tof["wrap_tolerance_m"] =
+            o.wrap_tolerance_m > 0.0 ? o.wrap_tolerance_m : 0.05 * o.ambiguity_range_m;
+    }
+    if (masks.contains("mpi")) {
+        tof["multipath_bias_m"] = masks.at("mpi").value("bias_m", nlohmann::json());
+        tof["multipath_pixels"] = masks.at("mpi").at("valid_pixels");
+    }
+    return tof;
+}
+
+// prediction - ground truth at the pixels scored in `region`, NaN elsewhere.
+std::vector<float> signed_error(const ScoreMap& pred, const ScoreMap& gt, const ScoreOptions& o,
+                                const std::vector<std::uint8_t>& region) {
+    std::vector<float> out(gt.values.size(), kNaNF);
+    const RegionSamples all = collect(pred, gt, region, o);
+    for (std::size_t k = 0; k < all.index.size(); ++k) {
+        out[all.index[k]] = static_cast<float>(all.pred[k] - all.gt[k]);
+    }
+    return out;
+}
+
 void check_inputs(const ScoreMap& pred, const ScoreMap& gt, std::span<const ScoreMask> masks,
                   const ScoreOptions& o) {
     if (pred.width != gt.width || pred.height != gt.height) {
@@ -181,16 +221,7 @@ ScoreResult score(const ScoreMap& pred, const ScoreMap& gt, std::span<const Scor
     j["height"] = gt.height;
     j["pixels"] = gt.values.size();
     j["mask_order"] = order;
-    j["options"] = {{"border_px", o.border_px}, {"max_disparity", o.max_disparity}};
-    if (o.kind == MapKind::kDisparity) {
-        j["options"]["bad_thresholds_px"] = o.bad_thresholds_px;
-        j["options"]["clip_disparity_px"] =
-            o.clip_disparity_px > 0.0 ? o.clip_disparity_px : 99999.0;
-        j["options"]["round_disparity"] = o.round_disparity;
-    } else {
-        j["options"]["flying_edge_gap_m"] = o.flying_edge_gap_m;
-        j["options"]["flying_tolerance_m"] = o.flying_tolerance_m;
-    }
+    j["options"] = options_json(o);
     j["masks"] = score_regions(pred, gt, masks, o, region);
     if (o.max_disparity > 0) {
         const auto no_strip = frame_region(gt.width, gt.height, o.border_px, o.max_disparity);
@@ -198,25 +229,8 @@ ScoreResult score(const ScoreMap& pred, const ScoreMap& gt, std::span<const Scor
                                    {"masks", score_regions(pred, gt, masks, o, no_strip)}};
     }
     j["error_vs_distance"] = error_vs_distance(pred, gt, o, region);
-    if (o.ambiguity_range_m > 0.0 || j["masks"].contains("mpi")) {
-        nlohmann::json tof = nlohmann::json::object();
-        if (o.ambiguity_range_m > 0.0) {
-            tof["ambiguity_range_m"] = o.ambiguity_range_m;
-            tof["wrap_tolerance_m"] =
-                o.wrap_tolerance_m > 0.0 ? o.wrap_tolerance_m : 0.05 * o.ambiguity_range_m;
-        }
-        if (j["masks"].contains("mpi")) {
-            tof["multipath_bias_m"] = j["masks"]["mpi"].value("bias_m", nlohmann::json());
-            tof["multipath_pixels"] = j["masks"]["mpi"]["valid_pixels"];
-        }
-        j["tof"] = tof;
-    }
-
-    r.signed_error.assign(gt.values.size(), kNaNF);
-    const RegionSamples all = collect(pred, gt, region, o);
-    for (std::size_t k = 0; k < all.index.size(); ++k) {
-        r.signed_error[all.index[k]] = static_cast<float>(all.pred[k] - all.gt[k]);
-    }
+    if (o.ambiguity_range_m > 0.0 || j["masks"].contains("mpi")) j["tof"] = tof_json(j["masks"], o);
+    r.signed_error = signed_error(pred, gt, o, region);
 
     r.csv_header = "prediction,ground_truth,kind";
     r.csv_row = csv_field(pred.source) + "," + csv_field(gt.source) + "," + to_string(o.kind);

@@ -99,6 +99,32 @@ nlohmann::json optional_json(const std::optional<double>& x) {
     return x ? nlohmann::json(*x) : nlohmann::json();
 }
 
+// Adds a float channel holding value(result) of every pixel.
+template <typename Result, typename Value>
+void add_result_channel(sim::Frame& out, const std::vector<Result>& results,
+                        const std::string& name, const char* unit, const char* description,
+                        const Value& value) {
+    std::span<float> c = out.add_float(name, unit, description);
+    for (std::size_t p = 0; p < results.size(); ++p) c[p] = static_cast<float>(value(results[p]));
+}
+
+// The sidecar's "statistics": pixel counts, valid and per reason (a pixel may have
+// several).
+nlohmann::json statistics_json(std::span<const std::uint32_t> valid,
+                               std::span<const std::uint32_t> reason) {
+    nlohmann::json counts = nlohmann::json::object();
+    std::size_t valid_count = 0;
+    for (std::size_t p = 0; p < valid.size(); ++p) valid_count += valid[p];
+    for (std::uint32_t bit : kReasons) {
+        std::size_t count = 0;
+        for (std::size_t p = 0; p < reason.size(); ++p) count += (reason[p] & bit) != 0 ? 1 : 0;
+        counts[reason_name(bit)] = count;
+    }
+    return {{"pixels", valid.size()},
+            {"valid_pixels", valid_count},
+            {"invalid_pixels_by_reason", counts}};
+}
+
 }  // namespace
 
 struct CwTofEstimator::PixelResult {
@@ -182,6 +208,16 @@ sim::Frame CwTofEstimator::estimate(const TofFrame& frame) const {
                  frame.calibration.tap_phase_rad == cal.tap_phase_rad &&
                  frame.taps.size() == cal.frequency_count() * cal.tap_count(),
              "frame {} does not have the estimator's calibration", frame.exr_name);
+    std::vector<PixelResult> results = estimate_pixels(frame);
+    if (m_options.flying_pixel_threshold_m) remove_flying_pixels(frame, results);
+    sim::Frame out(frame.width, frame.height);
+    out.metadata() = describe(frame);
+    add_channels(results, out);
+    return out;
+}
+
+std::vector<CwTofEstimator::PixelResult> CwTofEstimator::estimate_pixels(
+    const TofFrame& frame) const {
     const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;
     std::vector<PixelResult> results(pixels);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 256),
@@ -190,29 +226,34 @@ sim::Frame CwTofEstimator::estimate(const TofFrame& frame) const {
                               results[p] = estimate_pixel(frame, p);
                           }
                       });
-    if (m_options.flying_pixel_threshold_m) {
-        std::vector<double> range(pixels);
-        std::vector<std::uint8_t> valid(pixels);
-        for (std::size_t p = 0; p < pixels; ++p) {
-            range[p] = results[p].range_m;
-            valid[p] = results[p].reason == 0 ? 1 : 0;
-        }
-        const std::vector<std::uint8_t> flying = find_flying_pixels(
-            range, valid, frame.width, frame.height, *m_options.flying_pixel_threshold_m);
-        for (std::size_t p = 0; p < pixels; ++p) {
-            if (flying[p] == 0) continue;
-            results[p].reason |= kFlyingPixel;
-            results[p].range_m = results[p].sigma_m = kNaN;
-            results[p].confidence = 0.0;
-        }
-    }
+    return results;
+}
 
-    sim::Frame out(frame.width, frame.height);
-    out.metadata() = describe(frame);
+void CwTofEstimator::remove_flying_pixels(const TofFrame& frame,
+                                          std::vector<PixelResult>& results) const {
+    const std::size_t pixels = results.size();
+    std::vector<double> range(pixels);
+    std::vector<std::uint8_t> valid(pixels);
+    for (std::size_t p = 0; p < pixels; ++p) {
+        range[p] = results[p].range_m;
+        valid[p] = results[p].reason == 0 ? 1 : 0;
+    }
+    const std::vector<std::uint8_t> flying = find_flying_pixels(
+        range, valid, frame.width, frame.height, *m_options.flying_pixel_threshold_m);
+    for (std::size_t p = 0; p < pixels; ++p) {
+        if (flying[p] == 0) continue;
+        results[p].reason |= kFlyingPixel;
+        results[p].range_m = results[p].sigma_m = kNaN;
+        results[p].confidence = 0.0;
+    }
+}
+
+void CwTofEstimator::add_channels(const std::vector<PixelResult>& results, sim::Frame& out) const {
+    const TofCalibration& cal = m_calibration;
+    const std::size_t pixels = results.size();
     const auto fill = [&](const std::string& name, const char* unit, const char* description,
                           auto value) {
-        std::span<float> c = out.add_float(name, unit, description);
-        for (std::size_t p = 0; p < pixels; ++p) c[p] = static_cast<float>(value(results[p]));
+        add_result_channel(out, results, name, unit, description, value);
     };
     const double f_count = static_cast<double>(cal.frequency_count());
     fill("range", "m", "unwrapped range from the camera centre (NaN: invalid)",
@@ -246,28 +287,26 @@ sim::Frame CwTofEstimator::estimate(const TofFrame& frame) const {
     fill("unwrap_residual", "m",
          "weighted RMS disagreement of the frequencies with the unwrapped half path",
          [](const PixelResult& r) { return r.residual_m; });
+    add_frequency_channels(results, out);
+    out.metadata()["statistics"] = statistics_json(valid, reason);
+}
+
+void CwTofEstimator::add_frequency_channels(const std::vector<PixelResult>& results,
+                                            sim::Frame& out) const {
+    const TofCalibration& cal = m_calibration;
     for (std::size_t i = 0; i < cal.frequency_count(); ++i) {
         const std::string f = fmt::format("f{}.", i);
         const std::string mhz = fmt::format("{:.6g} MHz", cal.modulation_hz[i] * 1e-6);
-        fill(f + "phase", "rad", ("demodulated phase in [0, 2 pi) at " + mhz).c_str(),
-             [i](const PixelResult& r) { return r.phasors[i].phase_rad; });
-        fill(f + "range_wrapped", "m", ("half optical path modulo c / (2 f) at " + mhz).c_str(),
-             [i](const PixelResult& r) { return r.wrapped_m[i]; });
-        fill(f + "amplitude", "e-", ("demodulated amplitude at " + mhz).c_str(),
-             [i](const PixelResult& r) { return r.phasors[i].amplitude_e; });
+        add_result_channel(out, results, f + "phase", "rad",
+                           ("demodulated phase in [0, 2 pi) at " + mhz).c_str(),
+                           [i](const PixelResult& r) { return r.phasors[i].phase_rad; });
+        add_result_channel(out, results, f + "range_wrapped", "m",
+                           ("half optical path modulo c / (2 f) at " + mhz).c_str(),
+                           [i](const PixelResult& r) { return r.wrapped_m[i]; });
+        add_result_channel(out, results, f + "amplitude", "e-",
+                           ("demodulated amplitude at " + mhz).c_str(),
+                           [i](const PixelResult& r) { return r.phasors[i].amplitude_e; });
     }
-
-    nlohmann::json counts = nlohmann::json::object();
-    std::size_t valid_count = 0;
-    for (std::size_t p = 0; p < pixels; ++p) valid_count += valid[p];
-    for (std::uint32_t bit : kReasons) {
-        std::size_t count = 0;
-        for (std::size_t p = 0; p < pixels; ++p) count += (reason[p] & bit) != 0 ? 1 : 0;
-        counts[reason_name(bit)] = count;
-    }
-    out.metadata()["statistics"] = {
-        {"pixels", pixels}, {"valid_pixels", valid_count}, {"invalid_pixels_by_reason", counts}};
-    return out;
 }
 
 nlohmann::json CwTofEstimator::describe(const TofFrame& frame) const {

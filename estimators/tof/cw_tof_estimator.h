@@ -30,6 +30,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace depthsim::estimators::tof {
 
@@ -72,6 +73,12 @@ class CwTofEstimator {
   private:
     struct PixelResult;
     PixelResult estimate_pixel(const TofFrame& frame, std::size_t pixel) const;
+    std::vector<PixelResult> estimate_pixels(const TofFrame& frame) const;
+    /// Invalidates the pixels the flying-pixel filter finds (a serial pass).
+    void remove_flying_pixels(const TofFrame& frame, std::vector<PixelResult>& results) const;
+    /// Adds the channels listed in cw_tof_estimator.cpp, in that order, and the statistics.
+    void add_channels(const std::vector<PixelResult>& results, sim::Frame& out) const;
+    void add_frequency_channels(const std::vector<PixelResult>& results, sim::Frame& out) const;
     nlohmann::json describe(const TofFrame& frame) const;
 
     TofCalibration m_calibration;

@@ -125,12 +125,16 @@ Unwrapped PhaseUnwrapper::unwrap(std::span<const double> wrapped_m,
     DS_CHECK(wrapped_m.size() == f_count && sigma_m.size() == f_count, "{} / {} values for {}",
              wrapped_m.size(), sigma_m.size(), f_count);
     if (f_count == 1) return single(wrapped_m[0], sigma_m[0]);
-
-    std::array<double, kMaxFrequencies> w{};
+    Weights w{};
     for (std::size_t i = 0; i < f_count; ++i) w[i] = 1.0 / (sigma_m[i] * sigma_m[i]);
+    return combine(wrapped_m, w, best_wraps(wrapped_m, w));
+}
 
-    std::array<int, kMaxFrequencies> n{};  // odometer over every frequency but m_last
-    std::array<int, kMaxFrequencies> best_n{};
+PhaseUnwrapper::Wraps PhaseUnwrapper::best_wraps(std::span<const double> wrapped_m,
+                                                 const Weights& w) const {
+    const std::size_t f_count = m_wrap_m.size();
+    Wraps n{};  // odometer over every frequency but m_last
+    Wraps best_n{};
     double best_cost = sim::kInf;
     while (true) {
         Spread s;
@@ -155,15 +159,23 @@ Unwrapped PhaseUnwrapper::unwrap(std::span<const double> wrapped_m,
             best_cost = s.cost;
             best_n = n;
         }
-        std::size_t i = 0;
-        for (; i < f_count; ++i) {
-            if (i == m_last) continue;
-            if (++n[i] <= m_max_wraps[i]) break;
-            n[i] = 0;
-        }
-        if (i == f_count) break;
+        if (!advance(n)) return best_n;
     }
+}
 
+bool PhaseUnwrapper::advance(Wraps& n) const {
+    const std::size_t f_count = m_wrap_m.size();
+    for (std::size_t i = 0; i < f_count; ++i) {
+        if (i == m_last) continue;
+        if (++n[i] <= m_max_wraps[i]) return true;
+        n[i] = 0;
+    }
+    return false;
+}
+
+Unwrapped PhaseUnwrapper::combine(std::span<const double> wrapped_m, const Weights& w,
+                                  Wraps best_n) const {
+    const std::size_t f_count = m_wrap_m.size();
     Unwrapped out;
     double weight = 0.0;
     for (std::size_t i = 0; i < f_count; ++i) {

@@ -89,7 +89,16 @@ class PhaseUnwrapper {
     Unwrapped unwrap(std::span<const double> wrapped_m, std::span<const double> sigma_m) const;
 
   private:
+    using Wraps = std::array<int, kMaxFrequencies>;       // n_i
+    using Weights = std::array<double, kMaxFrequencies>;  // w_i = 1 / sigma_i^2
+
     Unwrapped single(double wrapped_m, double sigma_m) const;
+    /// The n of the least spread (the first found among equals).
+    Wraps best_wraps(std::span<const double> wrapped_m, const Weights& w) const;
+    /// Steps the odometer n over every frequency but m_last; false after the last.
+    bool advance(Wraps& n) const;
+    /// The weighted mean, its sigma and the residual at wraps `n`, modulo R_u if periodic.
+    Unwrapped combine(std::span<const double> wrapped_m, const Weights& w, Wraps n) const;
 
     std::vector<double> m_wrap_m;
     std::vector<int> m_max_wraps;     // ceil(M / R_i)
