@@ -69,48 +69,82 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
     }
 }
 
+// Light from the environment along a ray that left the scene, MIS-weighted against
+// the environment's light sampling unless the ray left a delta lobe (or the camera).
+void add_environment(const Emitters& emitters, const PathState& state, const Ray& ray, int bounce,
+                     Spectrum& total, PathRecorder* recorder) {
+    if (!emitters.has_environment()) return;
+    const double weight =
+        state.after_delta
+            ? 1.0
+            : power_heuristic(state.bsdf_pdf,
+                              emitters.environment_pdf(state.previous_normal, ray.direction));
+    add(total, state.beta * emitters.environment() * weight, kInf, bounce, kSourceEnvironment,
+        recorder);
+}
+
+// Light emitted by the surface the ray hit, MIS-weighted against area-light sampling
+// unless the ray left a delta lobe (or the camera).
+void add_emission(const Emitters& emitters, const PathState& state, const SurfaceHit& hit,
+                  const Spectrum& emission, const Ray& ray, int bounce, Spectrum& total,
+                  PathRecorder* recorder) {
+    if (!(emission.maxCoeff() > 0.0)) return;
+    double weight = 1.0;
+    if (!state.after_delta) {
+        const double cos_light = std::fabs(hit.geometric_normal.dot(ray.direction));
+        const double light_pdf =
+            emitters.area_pdf(hit.instance, hit.geometry, hit.primitive, hit.t, cos_light);
+        if (light_pdf > 0.0) weight = power_heuristic(state.bsdf_pdf, light_pdf);
+    }
+    add(total, state.beta * emission * weight, state.length_m, bounce, kSourceSurface, recorder);
+}
+
+// Samples the BSDF for the next ray from `hit` and updates the throughput, then plays
+// Russian roulette; false when the path ends.
+bool continue_path(const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, int bounce,
+                   const PathTracerSettings& settings, RandomSequence& rng, PathState& state,
+                   Ray& ray) {
+    const double u_lobe = rng.uniform();
+    const double u1 = rng.uniform();
+    const double u2 = rng.uniform();
+    const std::optional<BsdfSample> next = bsdf.sample(wo, u_lobe, u1, u2);
+    if (!next) return false;
+    state.beta *= next->weight;
+    state.after_delta = next->delta;
+    state.bsdf_pdf = next->pdf;
+    state.previous_normal = hit.shading_normal;
+    ray = Ray{hit.position + ray_offset(hit.position) * hit.geometric_normal, next->wi, 0.0, kInf};
+    if (settings.russian_roulette && bounce + 1 >= settings.roulette_after) {
+        // Continue with probability q, reweighting survivors by 1/q (unbiased).
+        const double q = std::min(0.95, state.beta.maxCoeff());
+        if (!(q > 0.0) || rng.uniform() >= q) return false;
+        state.beta /= q;
+    }
+    return true;
+}
+
 }  // namespace
 
 Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& rng,
                     const PathTracerSettings& settings, const PathContext& context) {
     const Emitters& emitters = scene.emitters();
     PathRecorder* recorder = context.recorder;
-    const SurfaceHit* first_hit = context.first_hit;
-    PathStats* stats_out = context.stats;
     PathStats stats;
     Spectrum total = Spectrum::Zero();
     PathState state;
     Ray ray = camera_ray;
     for (int bounce = 0;; ++bounce) {
-        const bool reuse = bounce == 0 && first_hit != nullptr;
+        const bool reuse = bounce == 0 && context.first_hit != nullptr;
         if (!reuse) ++stats.rays;
         const std::optional<SurfaceHit> hit =
-            reuse ? std::optional<SurfaceHit>(*first_hit) : scene.intersect(ray);
+            reuse ? std::optional<SurfaceHit>(*context.first_hit) : scene.intersect(ray);
         if (!hit) {
-            if (emitters.has_environment()) {
-                const double weight =
-                    state.after_delta ? 1.0
-                                      : power_heuristic(state.bsdf_pdf,
-                                                        emitters.environment_pdf(
-                                                            state.previous_normal, ray.direction));
-                add(total, state.beta * emitters.environment() * weight, kInf, bounce,
-                    kSourceEnvironment, recorder);
-            }
+            add_environment(emitters, state, ray, bounce, total, recorder);
             break;
         }
         state.length_m += hit->t * ray.direction.norm();
         const SurfaceMaterial material = scene.material_at(*hit);
-        if (material.emission.maxCoeff() > 0.0) {
-            double weight = 1.0;
-            if (!state.after_delta) {
-                const double cos_light = std::fabs(hit->geometric_normal.dot(ray.direction));
-                const double light_pdf = emitters.area_pdf(hit->instance, hit->geometry,
-                                                           hit->primitive, hit->t, cos_light);
-                if (light_pdf > 0.0) weight = power_heuristic(state.bsdf_pdf, light_pdf);
-            }
-            add(total, state.beta * material.emission * weight, state.length_m, bounce,
-                kSourceSurface, recorder);
-        }
+        add_emission(emitters, state, *hit, material.emission, ray, bounce, total, recorder);
         if (bounce >= settings.max_bounces) break;
 
         const Bsdf bsdf(material.bsdf, hit->shading_normal, hit->geometric_normal);
@@ -128,27 +162,11 @@ Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& r
         // The last vertex's continuation can only add emission it hits (MIS with area
         // lights, emissive spheres, the environment); without any, it is not traced.
         if (bounce + 1 >= settings.max_bounces && !emitters.has_hittable_emission()) break;
-        const double u_lobe = rng.uniform();
-        const double u1 = rng.uniform();
-        const double u2 = rng.uniform();
-        const std::optional<BsdfSample> next = bsdf.sample(wo, u_lobe, u1, u2);
-        if (!next) break;
-        state.beta *= next->weight;
-        state.after_delta = next->delta;
-        state.bsdf_pdf = next->pdf;
-        state.previous_normal = hit->shading_normal;
-        ray = Ray{hit->position + ray_offset(hit->position) * hit->geometric_normal, next->wi, 0.0,
-                  kInf};
-        if (settings.russian_roulette && bounce + 1 >= settings.roulette_after) {
-            // Continue with probability q, reweighting survivors by 1/q (unbiased).
-            const double q = std::min(0.95, state.beta.maxCoeff());
-            if (!(q > 0.0) || rng.uniform() >= q) break;
-            state.beta /= q;
-        }
+        if (!continue_path(bsdf, *hit, wo, bounce, settings, rng, state, ray)) break;
     }
-    if (stats_out != nullptr) {
-        stats_out->rays += stats.rays;
-        stats_out->shadow_rays += stats.shadow_rays;
+    if (context.stats != nullptr) {
+        context.stats->rays += stats.rays;
+        context.stats->shadow_rays += stats.shadow_rays;
     }
     return total;
 }

@@ -251,6 +251,47 @@ void orient_chunk(TriangleChunk& c) {
     }
 }
 
+// Adds ray k of a batch, which hit `mesh`, to the chunk, in the mesh's object frame
+// (`origin_object`, `direction_object`).
+void push_triangle(const TriangleMesh& mesh, const RayHit& hit, const Vec3d& origin_object,
+                   const Vec3d& direction_object, std::size_t k,
+                   const Mat3d& frame_normal_from_object, TriangleChunk& chunk) {
+    const auto& tri = mesh.triangles[hit.primitive];
+    const Vec3d p0 = mesh.positions[tri[0]].cast<double>();
+    const Vec3d e1 = mesh.positions[tri[1]].cast<double>() - p0;
+    const Vec3d e2 = mesh.positions[tri[2]].cast<double>() - p0;
+    const Vec3d tvec = origin_object - p0;
+    const Vec3d& d = direction_object;
+    const std::size_t m = chunk.n++;
+    chunk.e1x[m] = e1.x(), chunk.e1y[m] = e1.y(), chunk.e1z[m] = e1.z();
+    chunk.e2x[m] = e2.x(), chunk.e2y[m] = e2.y(), chunk.e2z[m] = e2.z();
+    chunk.tx[m] = tvec.x(), chunk.ty[m] = tvec.y(), chunk.tz[m] = tvec.z();
+    chunk.dx[m] = d.x(), chunk.dy[m] = d.y(), chunk.dz[m] = d.z();
+    chunk.t0[m] = hit.t, chunk.b10[m] = hit.b1, chunk.b20[m] = hit.b2;
+    chunk.ray[m] = static_cast<std::uint32_t>(k);
+    chunk.mesh[m] = &mesh;
+    chunk.frame_normal_from_object[m] = &frame_normal_from_object;
+}
+
+// Completes every ray of the chunk into `out` and empties it.
+void finish_chunk(std::span<const Vec3d> directions, std::span<const RayHit> hits,
+                  const Mat3d& frame_from_world, TriangleChunk& chunk,
+                  std::span<GroundTruthHit> out) {
+    refine_chunk(chunk);
+    interpolate_chunk(chunk, hits, out);
+    orient_chunk(chunk);
+    for (std::size_t m = 0; m < chunk.n; ++m) {
+        Vec3d& n = out[chunk.ray[m]].shading_normal;
+        n = Vec3d(chunk.sx[m], chunk.sy[m], chunk.sz[m]);
+        if (n.allFinite()) continue;
+        // Vertex normals that cancel: the face normal; a degenerate triangle has
+        // none either: face the ray's origin.
+        n = unit(Vec3d(chunk.gx[m], chunk.gy[m], chunk.gz[m]));
+        if (!n.allFinite()) n = unit(-(frame_from_world * directions[chunk.ray[m]]));
+    }
+    chunk.n = 0;
+}
+
 }  // namespace
 
 void Scene::ground_truth_hits(const Vec3d& origin, std::span<const Vec3d> directions,
@@ -270,21 +311,6 @@ void Scene::ground_truth_hits(const Vec3d& origin, std::span<const Vec3d> direct
     std::vector<Mat3d> normal_matrices;
     normal_matrices.reserve(hits.size());
     TriangleChunk chunk;
-    const auto flush = [&] {
-        refine_chunk(chunk);
-        interpolate_chunk(chunk, hits, out);
-        orient_chunk(chunk);
-        for (std::size_t m = 0; m < chunk.n; ++m) {
-            Vec3d& n = out[chunk.ray[m]].shading_normal;
-            n = Vec3d(chunk.sx[m], chunk.sy[m], chunk.sz[m]);
-            if (n.allFinite()) continue;
-            // Vertex normals that cancel: the face normal; a degenerate triangle has
-            // none either: face the ray's origin.
-            n = unit(Vec3d(chunk.gx[m], chunk.gy[m], chunk.gz[m]));
-            if (!n.allFinite()) n = unit(-(frame_from_world * directions[chunk.ray[m]]));
-        }
-        chunk.n = 0;
-    };
     for (std::size_t k = 0; k < hits.size(); ++k) {
         const RayHit& hit = hits[k];
         if (!hit.hit()) {
@@ -313,24 +339,11 @@ void Scene::ground_truth_hits(const Vec3d& origin, std::span<const Vec3d> direct
                       s.material};
             continue;
         }
-        const auto& tri = mesh->triangles[hit.primitive];
-        const Vec3d p0 = mesh->positions[tri[0]].cast<double>();
-        const Vec3d e1 = mesh->positions[tri[1]].cast<double>() - p0;
-        const Vec3d e2 = mesh->positions[tri[2]].cast<double>() - p0;
-        const Vec3d tvec = origin_object - p0;
-        const Vec3d d = object_from_world * directions[k];
-        const std::size_t m = chunk.n++;
-        chunk.e1x[m] = e1.x(), chunk.e1y[m] = e1.y(), chunk.e1z[m] = e1.z();
-        chunk.e2x[m] = e2.x(), chunk.e2y[m] = e2.y(), chunk.e2z[m] = e2.z();
-        chunk.tx[m] = tvec.x(), chunk.ty[m] = tvec.y(), chunk.tz[m] = tvec.z();
-        chunk.dx[m] = d.x(), chunk.dy[m] = d.y(), chunk.dz[m] = d.z();
-        chunk.t0[m] = hit.t, chunk.b10[m] = hit.b1, chunk.b20[m] = hit.b2;
-        chunk.ray[m] = static_cast<std::uint32_t>(k);
-        chunk.mesh[m] = mesh;
-        chunk.frame_normal_from_object[m] = &normal_matrices.back();
-        if (chunk.n == kChunk) flush();
+        push_triangle(*mesh, hit, origin_object, object_from_world * directions[k], k,
+                      normal_matrices.back(), chunk);
+        if (chunk.n == kChunk) finish_chunk(directions, hits, frame_from_world, chunk, out);
     }
-    flush();
+    finish_chunk(directions, hits, frame_from_world, chunk, out);
 }
 
 // Möller–Trumbore in double precision in the object frame. An affine map keeps the
