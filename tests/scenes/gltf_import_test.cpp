@@ -2,6 +2,7 @@
 
 #include "scenes/asset_error.h"
 #include "sim/scene_desc.h"
+#include "tests/support/gltf_reference.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -22,6 +23,7 @@ namespace depthsim::scenes {
 namespace {
 
 namespace fs = std::filesystem;
+using depthsim::testing::Aabb;
 using depthsim::testing::data_path;
 using depthsim::testing::ScratchDir;
 using json = nlohmann::json;
@@ -190,85 +192,6 @@ double srgb_to_linear(double c) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
-struct Aabb {
-    Vec3d lo = Vec3d::Constant(sim::kInf);
-    Vec3d hi = Vec3d::Constant(-sim::kInf);
-    void add(const Vec3d& p) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
-    double size() const { return (hi - lo).maxCoeff(); }
-};
-
-// The glTF JSON of a .gltf, or the JSON chunk of a .glb (12-byte header, then chunk 0).
-json read_gltf_json(const fs::path& path) {
-    const std::string bytes = depthsim::testing::read_file(path);
-    if (path.extension() != ".glb") return json::parse(bytes);
-    std::uint32_t length = 0, type = 0;
-    std::memcpy(&length, bytes.data() + 12, 4);
-    std::memcpy(&type, bytes.data() + 16, 4);
-    EXPECT_EQ(type, 0x4E4F534Au) << "chunk 0 must be JSON";
-    return json::parse(bytes.substr(20, length));
-}
-
-// The BIN chunk of a .glb, which follows the JSON chunk.
-std::string read_glb_bin(const fs::path& path) {
-    const std::string bytes = depthsim::testing::read_file(path);
-    std::uint32_t json_length = 0, bin_length = 0;
-    std::memcpy(&json_length, bytes.data() + 12, 4);
-    std::memcpy(&bin_length, bytes.data() + 20 + json_length, 4);
-    return bytes.substr(28 + json_length, bin_length);
-}
-
-// A node's local transform written out from the glTF spec, independent of the importer.
-sim::Mat4d local_matrix(const json& node) {
-    sim::Mat4d m = sim::Mat4d::Identity();
-    if (node.contains("matrix")) {
-        for (int i = 0; i < 16; ++i) m(i % 4, i / 4) = node["matrix"][i].get<double>();
-        return m;
-    }
-    sim::Mat4d t = sim::Mat4d::Identity(), r = sim::Mat4d::Identity(), s = sim::Mat4d::Identity();
-    if (node.contains("translation")) {
-        for (int i = 0; i < 3; ++i) t(i, 3) = node["translation"][i].get<double>();
-    }
-    if (node.contains("rotation")) {
-        const auto& q = node["rotation"];
-        double x = q[0], y = q[1], z = q[2], w = q[3];
-        const double n = std::sqrt(x * x + y * y + z * z + w * w);
-        x /= n, y /= n, z /= n, w /= n;
-        r.topLeftCorner<3, 3>() << 1 - 2 * (y * y + z * z), 2 * (x * y - z * w),
-            2 * (x * z + y * w), 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-            2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y);
-    }
-    if (node.contains("scale")) {
-        for (int i = 0; i < 3; ++i) s(i, i) = node["scale"][i].get<double>();
-    }
-    return t * r * s;
-}
-
-// The AABB of the 8 corners of every POSITION accessor's min/max box, through the global
-// transforms of the nodes of the default scene.
-void add_expected(const json& doc, int node_index, const sim::Mat4d& world_from_parent, Aabb& box) {
-    const json& node = doc["nodes"][node_index];
-    const sim::Mat4d world_from_node = world_from_parent * local_matrix(node);
-    if (node.contains("mesh")) {
-        for (const json& primitive : doc["meshes"][node["mesh"].get<int>()]["primitives"]) {
-            const json& accessor = doc["accessors"][primitive["attributes"]["POSITION"].get<int>()];
-            for (int corner = 0; corner < 8; ++corner) {
-                Eigen::Vector4d p(0, 0, 0, 1);
-                for (int i = 0; i < 3; ++i) {
-                    p[i] = (corner >> i & 1) ? accessor["max"][i].get<double>()
-                                             : accessor["min"][i].get<double>();
-                }
-                box.add((world_from_node * p).head<3>());
-            }
-        }
-    }
-    for (const json& child : node.value("children", json::array())) {
-        add_expected(doc, child.get<int>(), world_from_node, box);
-    }
-}
-
 const sim::TriangleMesh& mesh_of(const sim::SceneDesc& scene, std::uint32_t instance,
                                  std::size_t geometry = 0) {
     const sim::Prototype& prototype = scene.prototypes.at(scene.instances.at(instance).prototype);
@@ -327,12 +250,7 @@ TEST_P(GltfImportModel, LoadsWithTheAccessorBoundsInWorldSpace) {
         EXPECT_LT(mesh.material, scene.materials.size());
     }
 
-    const json doc = read_gltf_json(path);
-    const int scene_index = doc.value("scene", 0);
-    Aabb expected;
-    for (const json& root : doc["scenes"][scene_index]["nodes"]) {
-        add_expected(doc, root.get<int>(), world_from_asset.matrix(), expected);
-    }
+    const Aabb expected = testing::expected_world_box(path, world_from_asset);
     const Aabb loaded = loaded_aabb(scene, result);
     // The accessor min/max are the float vertex extremes written in decimal (checked against
     // the binary data, see tests/data/README.md), rounded to >= 5 significant digits, i.e. at
@@ -394,13 +312,13 @@ TEST(GltfImport, BoxVertexColorsAreTheStoredLinearValues) {
     ASSERT_EQ(mesh.colors.size(), mesh.positions.size());
 
     // COLOR_0 read straight from the BIN chunk: FLOAT VEC4, tightly packed.
-    const json doc = read_gltf_json(path);
+    const json doc = testing::read_gltf_json(path);
     const json& accessor =
         doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"].get<int>()];
     ASSERT_EQ(accessor["type"], "VEC4");
     ASSERT_EQ(accessor["componentType"], kFloat);
     const json& view = doc["bufferViews"][accessor["bufferView"].get<int>()];
-    const std::string bin = read_glb_bin(path);
+    const std::string bin = testing::read_glb_bin(path);
     const std::size_t offset =
         view.value("byteOffset", std::size_t{0}) + accessor.value("byteOffset", std::size_t{0});
     bool any_not_white = false;
@@ -470,7 +388,7 @@ TEST(GltfImport, AvocadoTexturesAreDecodedInTheirColourSpaces) {
 
 TEST(GltfImport, FoxRendersTheBindPoseWithAWarning) {
     const fs::path path = data_path("gltf/Fox/glTF/Fox.gltf");
-    const json doc = read_gltf_json(path);
+    const json doc = testing::read_gltf_json(path);
     ASSERT_EQ(doc["skins"].size(), 1u);
     ASSERT_EQ(doc["animations"].size(), 3u);
     sim::SceneDesc scene;

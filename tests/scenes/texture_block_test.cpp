@@ -3,6 +3,7 @@
 
 #include "scenes/scene_file.h"
 #include "sim/error.h"
+#include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -21,12 +22,7 @@ SceneFile load_material(const std::string& material) {
 }
 
 std::string error_of(const std::string& material) {
-    try {
-        load_material(material);
-    } catch (const sim::ConfigError& e) {
-        return e.what();
-    }
-    return "(no error)";
+    return testing::message_of<sim::ConfigError>([&] { load_material(material); });
 }
 
 TEST(TextureBlock, ReadsEveryKey) {

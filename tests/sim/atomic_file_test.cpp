@@ -1,6 +1,7 @@
 #include "sim/atomic_file.h"
 
 #include "sim/error.h"
+#include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -14,17 +15,6 @@ using depthsim::testing::read_file;
 using depthsim::testing::ScratchDir;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
-
-// The message of the IoError `f` throws, or "" if it throws none.
-template <typename F>
-std::string io_error_message(F&& f) {
-    try {
-        f();
-    } catch (const IoError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 TEST(AtomicFile, TemporaryIsHiddenBesideTargetAndKeepsExtension) {
     ScratchDir dir;
@@ -84,7 +74,8 @@ TEST(WriteFileAtomic, ParentThatIsAFileThrowsNamingTargetAndLeavesNothing) {
     ScratchDir dir;
     dir.write("blocker", "a file, not a directory");
     const fs::path target = dir / "blocker/out.txt";
-    const std::string message = io_error_message([&] { write_file_atomic(target, "x"); });
+    const std::string message =
+        testing::message_of<IoError>([&] { write_file_atomic(target, "x"); });
     EXPECT_THAT(message, StartsWith(target.string() + ": cannot write: cannot create directory"));
     EXPECT_EQ(dir.file_count(), 1);
     EXPECT_EQ(read_file(dir / "blocker"), "a file, not a directory");
@@ -94,7 +85,8 @@ TEST(WriteFileAtomic, TargetThatIsADirectoryThrowsAndLeavesNoTemporary) {
     ScratchDir dir;
     dir.write("target/inside.txt", "keep");
     const fs::path target = dir / "target";
-    const std::string message = io_error_message([&] { write_file_atomic(target, "x"); });
+    const std::string message =
+        testing::message_of<IoError>([&] { write_file_atomic(target, "x"); });
     // The rename is what fails here, after the temporary was written.
     EXPECT_EQ(message, target.string() + ": cannot write: Is a directory");
     EXPECT_TRUE(fs::is_directory(target));
@@ -110,13 +102,13 @@ TEST(ReadFileBytes, ReturnsExactBytes) {
 TEST(ReadFileBytes, MissingFileNamesPathFormatAndReason) {
     ScratchDir dir;
     const fs::path path = dir / "missing.pfm";
-    EXPECT_EQ(io_error_message([&] { read_file_bytes(path, "PFM"); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { read_file_bytes(path, "PFM"); }),
               path.string() + ": cannot read PFM: No such file or directory");
 }
 
 TEST(ReadFileBytes, DirectoryIsAnError) {
     ScratchDir dir;
-    EXPECT_EQ(io_error_message([&] { read_file_bytes(dir.path()); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { read_file_bytes(dir.path()); }),
               dir.path().string() + ": cannot read file: Is a directory");
 }
 

@@ -2,6 +2,7 @@
 
 #include "sim/error.h"
 #include "sim/png_io.h"
+#include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -24,16 +25,6 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-template <typename F>
-std::string io_error_message(F&& f) {
-    try {
-        f();
-    } catch (const IoError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 // A 4x3 frame whose channels are deliberately not in alphabetical order and hold the
 // values an EXR writer most easily gets wrong.
@@ -158,7 +149,7 @@ TEST(ExrIo, FailedWriteLeavesNoTemporaryAndDirectoryAtTargetUntouched) {
     ScratchDir dir;
     dir.write("000000.exr/keep.txt", "keep");
     const fs::path target = dir / "000000.exr";
-    EXPECT_EQ(io_error_message([&] { write_exr(example_frame(), target); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { write_exr(example_frame(), target); }),
               target.string() + ": cannot write: Is a directory");
     EXPECT_EQ(dir.file_count(), 1);
     EXPECT_EQ(read_file(target / "keep.txt"), "keep");
@@ -168,7 +159,7 @@ TEST(ExrIo, FailedWriteIntoFileAsDirectoryNamesPath) {
     ScratchDir dir;
     dir.write("out", "not a directory");
     const fs::path target = dir / "out/000000.exr";
-    EXPECT_THAT(io_error_message([&] { write_exr(example_frame(), target); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { write_exr(example_frame(), target); }),
                 StartsWith(target.string() + ": cannot write: "));
     EXPECT_EQ(dir.file_count(), 1);
     EXPECT_EQ(read_file(dir / "out"), "not a directory");
@@ -179,7 +170,7 @@ TEST(ExrIo, FailedEncodeLeavesExistingFileUntouched) {
     const fs::path target = dir.write("000000.exr", "previous frame");
     Frame frame(2, 2);
     frame.add_float("", "", "");  // OpenEXR refuses an empty channel name
-    EXPECT_THAT(io_error_message([&] { write_exr(frame, target); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { write_exr(frame, target); }),
                 StartsWith(target.string() + ": cannot write EXR: "));
     EXPECT_EQ(read_file(target), "previous frame");
     EXPECT_EQ(dir.file_count(), 1);
@@ -189,7 +180,7 @@ TEST(ExrIo, RefusesChannelNamesOpenExrWouldTruncate) {
     ScratchDir dir;
     Frame frame(2, 2);
     frame.add_float(std::string(235, 'a'), "", "");  // 21 + 235 > 255 for depthsim/description/
-    EXPECT_THAT(io_error_message([&] { write_exr(frame, dir / "f.exr"); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { write_exr(frame, dir / "f.exr"); }),
                 HasSubstr("has 235 characters, at most 234 fit"));
     EXPECT_EQ(dir.file_count(), 0);
     Frame fits(2, 2);
@@ -202,14 +193,14 @@ TEST(ExrIo, RefusesChannelNamesOpenExrWouldTruncate) {
 TEST(ExrIo, MissingFileThrowsNamingPath) {
     ScratchDir dir;
     const fs::path path = dir / "missing.exr";
-    EXPECT_EQ(io_error_message([&] { read_exr(path); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { read_exr(path); }),
               path.string() + ": cannot read EXR: No such file or directory");
 }
 
 TEST(ExrIo, GarbageBytesThrowNamingPath) {
     ScratchDir dir;
     const fs::path path = dir.write("garbage.exr", "this is not an OpenEXR file at all");
-    EXPECT_THAT(io_error_message([&] { read_exr(path); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { read_exr(path); }),
                 StartsWith(path.string() + ": cannot read EXR: "));
 }
 
@@ -221,7 +212,7 @@ TEST(ExrIo, TruncatedFileThrowsNamingPath) {
     write_exr(frame, dir / "full.exr");
     const std::string bytes = read_file(dir / "full.exr");
     const fs::path path = dir.write("cut.exr", bytes.substr(0, bytes.size() / 2));
-    EXPECT_THAT(io_error_message([&] { read_exr(path); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { read_exr(path); }),
                 StartsWith(path.string() + ": cannot read EXR: "));
 }
 
@@ -347,7 +338,7 @@ TEST(ExrIo, RejectsDataWindowNotAtOrigin) {
     ScratchDir dir;
     const std::vector<std::uint32_t> floats(4, std::bit_cast<std::uint32_t>(1.0f));
     const fs::path path = dir.write("offset.exr", raw_exr(2, 3, 2, 2, {{"Y", 2, floats}}));
-    EXPECT_EQ(io_error_message([&] { read_exr(path); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { read_exr(path); }),
               path.string() +
                   ": cannot read EXR: data window starts at (2, 3); only (0, 0) is supported");
     // The same layout at the origin is read, so the rejection is about the window alone.

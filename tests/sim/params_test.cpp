@@ -1,6 +1,7 @@
 #include "sim/params.h"
 
 #include "sim/error.h"
+#include "tests/support/error_message.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -17,14 +18,8 @@ Params parse(const std::string& text) {
     return Params::root(nlohmann::json::parse(text), "s.json");
 }
 
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const ConfigError& e) {
-        return e.what();
-    }
-    return "no error";
-}
+// The message of the ConfigError `f` throws.
+std::string error_of(const std::function<void()>& f) { return testing::message_of<ConfigError>(f); }
 
 TEST(Params, ErrorNamesFilePathExpectationAndValue) {
     const Params p = parse(R"({"sensors": [{"intrinsics": {"fx": -5}}]})");

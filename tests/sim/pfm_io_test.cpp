@@ -1,6 +1,7 @@
 #include "sim/pfm_io.h"
 
 #include "sim/error.h"
+#include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -20,16 +21,6 @@ using depthsim::testing::read_file;
 using depthsim::testing::ScratchDir;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-template <typename F>
-std::string io_error_message(F&& f) {
-    try {
-        f();
-    } catch (const IoError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 std::string bytes(std::initializer_list<int> values) {
     std::string s;
@@ -111,7 +102,7 @@ TEST(PfmIo, MalformedFilesThrowNamingPathAndProblem) {
     };
     for (const auto& c : cases) {
         const fs::path path = dir.write("bad.pfm", c.contents);
-        EXPECT_EQ(io_error_message([&] { read_pfm(path); }),
+        EXPECT_EQ(testing::message_of<IoError>([&] { read_pfm(path); }),
                   path.string() + ": cannot read PFM: " + c.reason);
     }
 }
@@ -119,7 +110,7 @@ TEST(PfmIo, MalformedFilesThrowNamingPathAndProblem) {
 TEST(PfmIo, MissingFileThrowsNamingPath) {
     ScratchDir dir;
     const fs::path path = dir / "missing.pfm";
-    EXPECT_EQ(io_error_message([&] { read_pfm(path); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { read_pfm(path); }),
               path.string() + ": cannot read PFM: No such file or directory");
 }
 

@@ -1,6 +1,7 @@
 #include "sim/png_io.h"
 
 #include "sim/error.h"
+#include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -17,16 +18,6 @@ namespace fs = std::filesystem;
 using depthsim::testing::read_file;
 using depthsim::testing::ScratchDir;
 using ::testing::StartsWith;
-
-template <typename F>
-std::string io_error_message(F&& f) {
-    try {
-        f();
-    } catch (const IoError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 template <typename T>
 std::vector<float> as_floats(const std::vector<T>& v) {
@@ -102,7 +93,7 @@ TEST(PngIo, FailedWriteNamesPathAndLeavesExistingDirectory) {
     ScratchDir dir;
     dir.write("x.png/keep.txt", "keep");
     const fs::path target = dir / "x.png";
-    EXPECT_EQ(io_error_message([&] { write_png(target, 7, 5, 3, rgb_pattern(7, 5)); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { write_png(target, 7, 5, 3, rgb_pattern(7, 5)); }),
               target.string() + ": cannot write: Is a directory");
     EXPECT_EQ(dir.file_count(), 1);
 }
@@ -110,17 +101,17 @@ TEST(PngIo, FailedWriteNamesPathAndLeavesExistingDirectory) {
 TEST(ReadImage, MissingFileThrowsNamingPath) {
     ScratchDir dir;
     const fs::path path = dir / "missing.png";
-    EXPECT_EQ(io_error_message([&] { read_image(path); }),
+    EXPECT_EQ(testing::message_of<IoError>([&] { read_image(path); }),
               path.string() + ": cannot read image: No such file or directory");
 }
 
 TEST(ReadImage, GarbageBytesThrowNamingPath) {
     ScratchDir dir;
     const fs::path path = dir.write("garbage.png", "definitely not a PNG");
-    EXPECT_THAT(io_error_message([&] { read_image(path); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { read_image(path); }),
                 StartsWith(path.string() + ": cannot read image: "));
     const fs::path unknown = dir.write("garbage.unknown", "no reader for this");
-    EXPECT_THAT(io_error_message([&] { read_image(unknown); }),
+    EXPECT_THAT(testing::message_of<IoError>([&] { read_image(unknown); }),
                 StartsWith(unknown.string() + ": cannot read image: "));
 }
 

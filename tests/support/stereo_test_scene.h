@@ -4,10 +4,8 @@
 // (identity world_from_camera: x right, y down, z forward), so the right camera's
 // centre is at (baseline, 0, 0).
 
-#include "scenes/scene_file.h"
-#include "sensors/registry.h"
-#include "sim/scene.h"
-#include "tests/support/test_support.h"
+#include "sensors/sensor.h"
+#include "tests/support/scene_loading.h"
 
 #include <fmt/format.h>
 
@@ -17,20 +15,10 @@
 
 namespace depthsim::sensors::stereo_test {
 
-struct Loaded {
-    std::unique_ptr<sim::Scene> scene;
-    std::vector<std::unique_ptr<Sensor>> sensors;
-};
+using Loaded = testing::LoadedScene;
 
-inline Loaded load(const std::string& json) {
-    const testing::ScratchDir dir;
-    Loaded out;
-    scenes::SceneFile file = scenes::load_scene_file(
-        dir.write("scene.json", json),
-        [&](const sim::Params& block, std::size_t) { out.sensors.push_back(make_sensor(block)); });
-    out.scene = std::make_unique<sim::Scene>(std::move(file.world));
-    return out;
-}
+/// The scene file `json` with its sensors (testing::load_scene()).
+inline Loaded load(const std::string& json) { return testing::load_scene(json); }
 
 inline std::vector<SensorFrame> capture(const Loaded& l, std::uint64_t seed = 3) {
     FrameRequest request;

@@ -85,6 +85,13 @@ CommandResult run_depthsim(const std::string& args, const fs::path& cwd) {
     return result;
 }
 
+int count_of(const std::string& text, const std::string& what) {
+    int n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+        ++n;
+    return n;
+}
+
 // Built by appending: GCC 12 gives a false -Wrestrict for `"'" + std::string`.
 std::string quoted(const fs::path& path) {
     std::string out = "'";

@@ -44,6 +44,9 @@ CommandResult run_depthsim(const std::string& args, const std::filesystem::path&
 /// Reads a whole file as bytes.
 std::string read_file(const std::filesystem::path& path);
 
+/// How many times `what` occurs in `text`, overlaps included.
+int count_of(const std::string& text, const std::string& what);
+
 /// `path` in single quotes, for a run_depthsim argument string.
 std::string quoted(const std::filesystem::path& path);
 

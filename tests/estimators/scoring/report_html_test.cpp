@@ -23,17 +23,11 @@ namespace depthsim::estimators::scoring {
 namespace {
 
 namespace fs = std::filesystem;
+using depthsim::testing::count_of;
 using depthsim::testing::ReportCase;
 using depthsim::testing::ScratchDir;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-int count_of(const std::string& text, const std::string& what) {
-    int n = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
-        ++n;
-    return n;
-}
 
 // The src of the <img> with this id.
 std::string image_src(const std::string& html, const std::string& id) {

@@ -1,6 +1,7 @@
 #include "estimators/scoring/report_svg.h"
 
 #include "sim/error.h"
+#include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,16 +15,10 @@
 namespace depthsim::estimators::scoring {
 namespace {
 
+using depthsim::testing::count_of;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-int count_of(const std::string& text, const std::string& what) {
-    int n = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
-        ++n;
-    return n;
-}
 
 // The height attribute of every histogram bar, in order.
 std::vector<double> bar_heights(const std::string& svg) {

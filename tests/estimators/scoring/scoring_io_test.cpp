@@ -11,6 +11,7 @@
 #include "sim/exr_io.h"
 #include "sim/pfm_io.h"
 #include "sim/png_io.h"
+#include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -27,14 +28,10 @@ using depthsim::testing::ScratchDir;
 using ::testing::HasSubstr;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+// The message of the sim::Error `f` throws.
 template <class F>
 std::string message_of(F&& f) {
-    try {
-        f();
-    } catch (const sim::Error& e) {
-        return e.what();
-    }
-    return "(no error)";
+    return testing::message_of<sim::Error>(std::forward<F>(f));
 }
 
 // A .npy file: header dict padded so that the data starts at a multiple of 64 (NEP 1).

@@ -8,6 +8,7 @@
 #include "estimators/tof/tof_frame.h"
 #include "sim/error.h"
 #include "sim/math.h"
+#include "tests/support/frame_bytes.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -16,7 +17,6 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
-#include <variant>
 
 namespace depthsim::estimators::tof {
 namespace {
@@ -65,18 +65,6 @@ TofFrame synthetic(const nlohmann::json& meta, const std::function<double(int)>&
         }
     }
     return make_tof_frame(std::move(file));
-}
-
-// Bitwise equality (NaN == NaN).
-bool same_bytes(const sim::Channel& a, const sim::Channel& b) {
-    return std::visit(
-        [&](const auto& x) {
-            using V = std::decay_t<decltype(x)>;
-            const auto* y = std::get_if<V>(&b.data);
-            return y != nullptr && x.size() == y->size() &&
-                   std::memcmp(x.data(), y->data(), x.size() * sizeof(x[0])) == 0;
-        },
-        a.data);
 }
 
 // Distance of x and y on a circle of circumference `period`.
@@ -298,10 +286,7 @@ TEST(CwTofEstimator, OneAndTwoThreadsGiveIdenticalBits) {
     };
     const sim::Frame one = estimate(1);
     const sim::Frame two = estimate(2);
-    ASSERT_EQ(one.channels().size(), two.channels().size());
-    for (std::size_t c = 0; c < one.channels().size(); ++c) {
-        EXPECT_TRUE(same_bytes(one.channels()[c], two.channels()[c])) << one.channels()[c].name;
-    }
+    testing::expect_same_bytes(one, two);
     EXPECT_EQ(one.metadata().dump(), two.metadata().dump());
 }
 

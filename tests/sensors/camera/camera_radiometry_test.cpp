@@ -7,13 +7,13 @@
 #include "sensors/camera/lens.h"
 #include "sim/params.h"
 #include "sim/scene.h"
+#include "tests/support/sample_stats.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 
 namespace depthsim::sensors {
 namespace {
@@ -156,16 +156,8 @@ std::vector<double> raw_of(const sim::Frame& frame) {
     return std::vector<double>(raw.begin(), raw.end());
 }
 
-double mean_of(const std::vector<double>& v) {
-    return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-double variance_of(const std::vector<double>& v) {
-    const double m = mean_of(v);
-    double s = 0.0;
-    for (double x : v) s += (x - m) * (x - m);
-    return s / static_cast<double>(v.size() - 1);
-}
+using testing::mean_of;
+using testing::variance_of;
 
 TEST(CameraRadiometry, PhotonTransferThroughTheWholeCameraGivesTheSystemGain) {
     // EMVA 1288: a flat field at 10 exposure times, two frames each; mean and half the

@@ -13,17 +13,16 @@
 #include "sim/pose.h"
 #include "sim/scene.h"
 #include "sim/scene_desc.h"
+#include "tests/support/gltf_reference.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -34,100 +33,12 @@ namespace depthsim::sensors {
 namespace {
 
 namespace fs = std::filesystem;
+using depthsim::testing::Aabb;
 using depthsim::testing::data_path;
-using json = nlohmann::json;
 using sim::Vec3d;
 
 constexpr int kWidth = 160;
 constexpr int kHeight = 120;
-
-struct Aabb {
-    Vec3d lo = Vec3d::Constant(sim::kInf);
-    Vec3d hi = Vec3d::Constant(-sim::kInf);
-    void add(const Vec3d& p) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
-    Vec3d centre() const { return 0.5 * (lo + hi); }
-    double diagonal() const { return (hi - lo).norm(); }
-    // How far `p` lies outside the box (0 inside), per the worst axis.
-    double excess(const Vec3d& p) const {
-        return std::max((lo - p).maxCoeff(), (p - hi).maxCoeff());
-    }
-};
-
-// The glTF JSON of a .gltf, or the JSON chunk of a .glb (12-byte header, then chunk 0).
-// (From tests/scenes/gltf_import_test.cpp.)
-json read_gltf_json(const fs::path& path) {
-    const std::string bytes = depthsim::testing::read_file(path);
-    if (path.extension() != ".glb") return json::parse(bytes);
-    std::uint32_t length = 0, type = 0;
-    std::memcpy(&length, bytes.data() + 12, 4);
-    std::memcpy(&type, bytes.data() + 16, 4);
-    EXPECT_EQ(type, 0x4E4F534Au) << "chunk 0 must be JSON";
-    return json::parse(bytes.substr(20, length));
-}
-
-// A node's local transform written out from the glTF spec, independent of the importer.
-// (From tests/scenes/gltf_import_test.cpp.)
-sim::Mat4d local_matrix(const json& node) {
-    sim::Mat4d m = sim::Mat4d::Identity();
-    if (node.contains("matrix")) {
-        for (int i = 0; i < 16; ++i) m(i % 4, i / 4) = node["matrix"][i].get<double>();
-        return m;
-    }
-    sim::Mat4d t = sim::Mat4d::Identity(), r = sim::Mat4d::Identity(), s = sim::Mat4d::Identity();
-    if (node.contains("translation")) {
-        for (int i = 0; i < 3; ++i) t(i, 3) = node["translation"][i].get<double>();
-    }
-    if (node.contains("rotation")) {
-        const auto& q = node["rotation"];
-        double x = q[0], y = q[1], z = q[2], w = q[3];
-        const double n = std::sqrt(x * x + y * y + z * z + w * w);
-        x /= n, y /= n, z /= n, w /= n;
-        r.topLeftCorner<3, 3>() << 1 - 2 * (y * y + z * z), 2 * (x * y - z * w),
-            2 * (x * z + y * w), 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-            2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y);
-    }
-    if (node.contains("scale")) {
-        for (int i = 0; i < 3; ++i) s(i, i) = node["scale"][i].get<double>();
-    }
-    return t * r * s;
-}
-
-// Adds the 8 corners of every POSITION accessor's min/max box, through the global
-// transforms of the node tree below `node_index`. The box of the transformed corners
-// contains the transformed mesh for any affine map (the mesh lies in the convex hull of
-// the corners), so it bounds every surface point.
-void add_expected(const json& doc, int node_index, const sim::Mat4d& world_from_parent, Aabb& box) {
-    const json& node = doc["nodes"][node_index];
-    const sim::Mat4d world_from_node = world_from_parent * local_matrix(node);
-    if (node.contains("mesh")) {
-        for (const json& primitive : doc["meshes"][node["mesh"].get<int>()]["primitives"]) {
-            const json& accessor = doc["accessors"][primitive["attributes"]["POSITION"].get<int>()];
-            for (int corner = 0; corner < 8; ++corner) {
-                Eigen::Vector4d p(0, 0, 0, 1);
-                for (int i = 0; i < 3; ++i) {
-                    p[i] = (corner >> i & 1) ? accessor["max"][i].get<double>()
-                                             : accessor["min"][i].get<double>();
-                }
-                box.add((world_from_node * p).head<3>());
-            }
-        }
-    }
-    for (const json& child : node.value("children", json::array())) {
-        add_expected(doc, child.get<int>(), world_from_node, box);
-    }
-}
-
-Aabb expected_world_box(const fs::path& path, const sim::Affine3d& world_from_asset) {
-    const json doc = read_gltf_json(path);
-    Aabb box;
-    for (const json& root : doc["scenes"][doc.value("scene", 0)]["nodes"]) {
-        add_expected(doc, root.get<int>(), world_from_asset.matrix(), box);
-    }
-    return box;
-}
 
 // A placement that is not axis-aligned, so a transform applied in the wrong order or
 // not at all moves the model out of the expected box: rotation of 0.8 rad about
@@ -267,7 +178,7 @@ TEST_P(GltfRenderModel, RenderedPointsLieOnTheModelInsideItsAccessorBounds) {
     const scenes::GltfImport import = scenes::import_gltf(path, world_from_asset, "model", desc);
     ASSERT_FALSE(import.instances.empty());
     const sim::Scene scene(std::move(desc));
-    const Aabb box = expected_world_box(path, world_from_asset);
+    const Aabb box = testing::expected_world_box(path, world_from_asset);
     const sim::Affine3d world_from_camera = framing(box);
     const Render r = render(scene, world_from_camera, false);
 
@@ -349,7 +260,7 @@ TEST(GltfRender, BoxFormsRenderIdenticalFrames) {
     const char* const forms[] = {"gltf/Box/glTF/Box.gltf", "gltf/Box/glTF-Binary/Box.glb",
                                  "gltf/Box/glTF-Embedded/Box.gltf"};
     const sim::Affine3d world_from_asset = asset_placement();
-    const Aabb box = expected_world_box(data_path(forms[0]), world_from_asset);
+    const Aabb box = testing::expected_world_box(data_path(forms[0]), world_from_asset);
     const sim::Affine3d world_from_camera = framing(box);
     std::vector<Render> renders;
     for (const char* form : forms) {
@@ -415,7 +326,7 @@ TEST(GltfRender, AvocadoBaseColourTextureIsVisible) {
     }
     ASSERT_EQ(removed, 1) << "the Avocado has one base-colour texture";
 
-    const Aabb box = expected_world_box(path, world_from_asset);
+    const Aabb box = testing::expected_world_box(path, world_from_asset);
     const sim::Affine3d world_from_camera = framing(box);
     const sim::Scene textured_scene(std::move(textured));
     const sim::Scene untextured_scene(std::move(untextured));

@@ -8,6 +8,7 @@
 #include "sim/camera_model.h"
 #include "sim/pose.h"
 #include "sim/scene.h"
+#include "tests/support/opencv_left_camera.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -21,21 +22,11 @@ namespace {
 using sim::Vec2d;
 using sim::Vec3d;
 
-// OpenCV's published calibration of its left01..14.jpg sample camera
-// (tests/data/calibration/opencv_left_intrinsics.yml).
-constexpr int kWidth = 640;
-constexpr int kHeight = 480;
-const sim::Intrinsics kLeftK{535.915733961632, 535.915733961632, 342.283154733084, 235.570829097882,
-                             0.0};
-sim::Distortion left_distortion() {
-    sim::Distortion d;
-    d.k1 = -0.266372609096607;
-    d.k2 = -0.0385888989223047;
-    d.p1 = 0.00178319470428530;
-    d.p2 = -0.000281221004411155;
-    d.k3 = 0.238391530808785;
-    return d;
-}
+// OpenCV's left sample camera (tests/support/opencv_left_camera.h).
+constexpr int kWidth = testing::kLeftWidth;
+constexpr int kHeight = testing::kLeftHeight;
+const sim::Intrinsics kLeftK = testing::left_intrinsics();
+using testing::left_distortion;
 
 std::uint32_t add_material(sim::SceneDesc& desc) {
     desc.materials.push_back(sim::Material{});

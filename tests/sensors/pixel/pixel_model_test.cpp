@@ -4,12 +4,12 @@
 #include "sensors/pixel/pixel_model.h"
 
 #include "sim/error.h"
+#include "tests/support/sample_stats.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numeric>
 
 namespace depthsim::sensors {
 namespace {
@@ -36,16 +36,8 @@ std::vector<double> as_double(const std::vector<std::uint32_t>& v) {
     return std::vector<double>(v.begin(), v.end());
 }
 
-double mean(const std::vector<double>& v) {
-    return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-double variance(const std::vector<double>& v) {
-    const double m = mean(v);
-    double s = 0.0;
-    for (double x : v) s += (x - m) * (x - m);
-    return s / static_cast<double>(v.size() - 1);
-}
+using testing::mean_of;
+using testing::variance_of;
 
 std::vector<double> frame(const PixelModel& model, double signal_e, double exposure_s,
                           std::uint32_t index) {
@@ -65,7 +57,7 @@ TEST(PixelModel, PhotonTransferSlopeEqualsSystemGain) {
     const auto mean_and_var = [](const std::vector<double>& a, const std::vector<double>& b) {
         std::vector<double> diff(a.size());
         for (std::size_t i = 0; i < a.size(); ++i) diff[i] = a[i] - b[i];
-        return std::pair{0.5 * (mean(a) + mean(b)), 0.5 * variance(diff)};
+        return std::pair{0.5 * (mean_of(a) + mean_of(b)), 0.5 * variance_of(diff)};
     };
     const auto [dark_mean, dark_var] = mean_and_var(dark_a, dark_b);
     std::vector<double> xs, ys;
@@ -116,7 +108,7 @@ TEST(PixelModel, DsnuAndPrnuMeasuredAcrossTheImageMatchTheParameters) {
     const double temporal_dark = p.gain_dn_per_e * p.gain_dn_per_e *
                                      (p.read_noise_e * p.read_noise_e + p.dark_current_e_s * 0.01) +
                                  1.0 / 12.0;
-    const double dsnu_dn = std::sqrt(variance(dark) - temporal_dark / kFrames);
+    const double dsnu_dn = std::sqrt(variance_of(dark) - temporal_dark / kFrames);
     // Spatial std over 65536 pixels: relative standard error 0.3%; 5% is the bound.
     EXPECT_NEAR(dsnu_dn / p.gain_dn_per_e / p.dsnu_e, 1.0, 0.05);
 
@@ -125,8 +117,8 @@ TEST(PixelModel, DsnuAndPrnuMeasuredAcrossTheImageMatchTheParameters) {
     std::vector<double> net(kN);
     for (std::size_t i = 0; i < kN; ++i) net[i] = bright[i] - dark[i];
     const double temporal_bright = p.gain_dn_per_e * p.gain_dn_per_e * signal + temporal_dark;
-    const double spatial = variance(net) - (temporal_bright + temporal_dark) / kFrames;
-    const double prnu = std::sqrt(spatial) / mean(net);
+    const double spatial = variance_of(net) - (temporal_bright + temporal_dark) / kFrames;
+    const double prnu = std::sqrt(spatial) / mean_of(net);
     EXPECT_NEAR(prnu / p.prnu, 1.0, 0.05);
 }
 
@@ -148,7 +140,7 @@ TEST(PixelModel, FixedPatternIsTheSameEveryFrameAndDiffersBetweenSerialNumbers) 
     const auto f0 = quiet.read_out(signal, 0.01, {5, 0, 0});
     const auto f1 = quiet.read_out(signal, 0.01, {5, 1, 0});
     EXPECT_EQ(f0.raw_dn, f1.raw_dn);
-    EXPECT_GT(variance(as_double(f0.raw_dn)), 1.0) << "PRNU and DSNU are visible";
+    EXPECT_GT(variance_of(as_double(f0.raw_dn)), 1.0) << "PRNU and DSNU are visible";
 }
 
 TEST(PixelModel, NoiseOffGivesTheRoundedExpectedValue) {
@@ -206,19 +198,19 @@ TEST(PixelModel, EachTemporalTermCanBeSwitchedOff) {
     // Shot noise off, read noise on: the variance is read noise^2 + 1/12 (quantization).
     p.shot_noise = false;
     const PixelModel read_only(p, kW, kH);
-    const double var_read = variance(frame(read_only, 1000.0, 0.01, 0));
+    const double var_read = variance_of(frame(read_only, 1000.0, 0.01, 0));
     EXPECT_NEAR(var_read / (p.read_noise_e * p.read_noise_e + 1.0 / 12.0), 1.0, 0.03);
     // Read noise off, shot noise on: Poisson, variance = mean.
     p.shot_noise = true;
     p.read_noise_e = 0.0;
     const PixelModel shot_only(p, kW, kH);
-    const double var_shot = variance(frame(shot_only, 1000.0, 0.01, 0));
+    const double var_shot = variance_of(frame(shot_only, 1000.0, 0.01, 0));
     // 65536 samples: relative standard error of a variance sqrt(2/N) = 0.55%.
     EXPECT_NEAR(var_shot / (1000.0 + 1.0 / 12.0), 1.0, 0.03);
     // Both off: exact.
     p.shot_noise = false;
     const PixelModel silent(p, kW, kH);
-    EXPECT_EQ(variance(frame(silent, 1000.0, 0.01, 0)), 0.0);
+    EXPECT_EQ(variance_of(frame(silent, 1000.0, 0.01, 0)), 0.0);
 }
 
 TEST(PixelModel, TemporalNoiseIsKeyedBySeedFrameAndSensor) {
@@ -242,7 +234,7 @@ TEST(PixelModel, ColumnPatternIsConstantDownEachColumn) {
     }
     std::vector<double> first_row(model.dsnu_map().begin(), model.dsnu_map().begin() + kW);
     // Std of 256 column offsets: relative standard error 4.4%; 5 sigma = 22%.
-    EXPECT_NEAR(std::sqrt(variance(first_row)) / p.column_fpn_e, 1.0, 0.22);
+    EXPECT_NEAR(std::sqrt(variance_of(first_row)) / p.column_fpn_e, 1.0, 0.22);
 }
 
 std::string read_error(const std::string& text) {

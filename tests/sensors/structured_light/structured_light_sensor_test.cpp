@@ -9,6 +9,9 @@
 #include "sim/error.h"
 #include "sim/params.h"
 #include "sim/scene.h"
+#include "tests/support/error_message.h"
+#include "tests/support/frame_bytes.h"
+#include "tests/support/scene_loading.h"
 #include "tests/support/test_support.h"
 
 #include <fmt/format.h>
@@ -26,22 +29,10 @@ using sim::Vec3d;
 using ::testing::HasSubstr;
 constexpr double kPi = 3.14159265358979323846;
 
-struct Loaded {
-    std::unique_ptr<sim::Scene> scene;
-    std::vector<std::unique_ptr<Sensor>> sensors;
-};
+using testing::load_scene;
+using testing::LoadedScene;
 
-Loaded load(const std::string& json) {
-    const testing::ScratchDir dir;
-    Loaded out;
-    scenes::SceneFile file = scenes::load_scene_file(
-        dir.write("scene.json", json),
-        [&](const sim::Params& block, std::size_t) { out.sensors.push_back(make_sensor(block)); });
-    out.scene = std::make_unique<sim::Scene>(std::move(file.world));
-    return out;
-}
-
-sim::Frame capture(const Loaded& l, std::uint64_t seed = 3) {
+sim::Frame capture(const LoadedScene& l, std::uint64_t seed = 3) {
     FrameRequest request;
     request.seed = seed;
     return std::move(l.sensors.at(0)->capture(*l.scene, request).front().frame);
@@ -105,9 +96,9 @@ ProjectorGeometry geometry(const sim::Frame& frame) {
 }
 
 TEST(StructuredLightSensor, ProjectorCoordinatesAreTheAnalyticProjectionOfThePlane) {
-    const Loaded l =
-        load(scene(plane(0, 1.5, 6), sl_sensor(projector_block(0.1, -4.0, 40.0),
-                                               R"("patterns": [{"type": "uniform"}])")));
+    const LoadedScene l =
+        load_scene(scene(plane(0, 1.5, 6), sl_sensor(projector_block(0.1, -4.0, 40.0),
+                                                     R"("patterns": [{"type": "uniform"}])")));
     const sim::Frame frame = capture(l);
     const ProjectorGeometry g = geometry(frame);
     // The sidecar records the pose exactly as built: baseline along x, -4 deg about y.
@@ -150,7 +141,7 @@ TEST(StructuredLightSensor, ShadowMaskAgreesWithBruteForceVisibility) {
     const std::string box = R"({"shape": "box", "size_m": [0.3, 0.3, 0.3],
         "transform": {"translation_m": [0, 0, 1.4]},
         "material": {"model": "lambertian", "base_color": [0.5, 0.5, 0.5]}})";
-    const Loaded l = load(
+    const LoadedScene l = load_scene(
         scene(plane(0, 2.0, 8) + "," + box,
               sl_sensor(projector_block(0.25, 0.0, 70.0), R"("patterns": [{"type": "uniform"}])")));
     const sim::Frame frame = capture(l);
@@ -202,9 +193,9 @@ TEST(StructuredLightSensor, WhitePatternOnALambertianPlaneHasTheAnalyticRadiance
     // Projector and camera axes parallel, the plane fronto-parallel at z0 = 1.2 m: the
     // projector's irradiance is E = P fx fy / (W H z0^2) inside its image
     // (tests/sensors/structured_light/projector_test.cpp) and the plane's radiance rho E / pi.
-    const Loaded l =
-        load(scene(plane(0, 1.2, 6), sl_sensor(projector_block(0.05, 0.0, 50.0),
-                                               R"("patterns": [{"type": "uniform", "value": 1},
+    const LoadedScene l = load_scene(
+        scene(plane(0, 1.2, 6), sl_sensor(projector_block(0.05, 0.0, 50.0),
+                                          R"("patterns": [{"type": "uniform", "value": 1},
                                               {"type": "uniform", "value": 0.25}],
                                              "render": {"samples_per_pixel": 1,
                                                         "pixel_filter": "point"})")));
@@ -232,7 +223,7 @@ TEST(StructuredLightSensor, WhitePatternOnALambertianPlaneHasTheAnalyticRadiance
 }
 
 TEST(StructuredLightSensor, GrayCodeBitsLightExactlyTheColumnsTheCodeSays) {
-    const Loaded l = load(
+    const LoadedScene l = load_scene(
         scene(plane(0, 1.5, 6),
               sl_sensor(projector_block(0.1, -3.0, 45.0),
                         R"("patterns": [{"type": "gray_code", "axes": "columns", "inverted": false,
@@ -273,12 +264,12 @@ TEST(StructuredLightSensor, BouncesBringPatternLightWhereTheProjectorDoesNotReac
     // the point its mask is computed for.)
     const std::string objects = plane(0, 2.0, 6) + "," + plane(0.6, 1.2, 4, -90.0);
     const auto render = [&](int bounces) {
-        const Loaded l =
-            load(scene(objects, sl_sensor(projector_block(0.1, 30.0, 20.0),
-                                          fmt::format(R"("patterns": [{{"type": "uniform"}}],
+        const LoadedScene l =
+            load_scene(scene(objects, sl_sensor(projector_block(0.1, 30.0, 20.0),
+                                                fmt::format(R"("patterns": [{{"type": "uniform"}}],
                "render": {{"samples_per_pixel": 16, "max_bounces": {},
                            "pixel_filter": "point"}})",
-                                                      bounces))));
+                                                            bounces))));
         return capture(l);
     };
     const sim::Frame direct = render(1);
@@ -298,21 +289,13 @@ TEST(StructuredLightSensor, BouncesBringPatternLightWhereTheProjectorDoesNotReac
     EXPECT_GT(bounced_sum, 10.0 * pixels);
 }
 
-// Every channel of `one` and `two` has the same bytes (floats compared bitwise, NaN
-// included).
-void expect_same_bytes(const sim::Frame& one, const sim::Frame& two) {
-    ASSERT_EQ(one.channels().size(), two.channels().size());
-    for (std::size_t c = 0; c < one.channels().size(); ++c) {
-        std::visit(
-            [&](const auto& a) {
-                using Vector = std::decay_t<decltype(a)>;
-                const auto& b = std::get<Vector>(two.channels()[c].data);
-                ASSERT_EQ(a.size(), b.size());
-                EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])), 0)
-                    << one.channels()[c].name;
-            },
-            one.channels()[c].data);
-    }
+// The capture of `l` on one thread, expected to have the same bytes as on two.
+sim::Frame capture_checking_threads(const LoadedScene& l) {
+    sim::Frame one, two;
+    tbb::task_arena(1).execute([&] { one = capture(l); });
+    tbb::task_arena(2).execute([&] { two = capture(l); });
+    testing::expect_same_bytes(one, two);
+    return one;
 }
 
 TEST(StructuredLightSensor, BlurredDefocusedProjectorGivesTheSameBytesOnOneAndTwoThreads) {
@@ -322,45 +305,28 @@ TEST(StructuredLightSensor, BlurredDefocusedProjectorGivesTheSameBytesOnOneAndTw
         R"({"width": 64, "height": 48, "intrinsics": {"hfov_deg": 50}, "power_w": 20,
             "color": [1, 0, 0], "baseline_m": 0.1, "psf": {"type": "gaussian", "sigma_px": 0.8},
             "defocus": {"aperture_diameter_m": 0.003, "focus_distance_m": 1.0}})";
-    const Loaded l = load(
+    const LoadedScene l = load_scene(
         scene(plane(0, 1.5, 6),
               sl_sensor(projector,
                         R"("patterns": [{"type": "phase_shift", "steps": 3, "periods_px": [8]}],
                                    "render": {"samples_per_pixel": 2})",
                         true),
               R"({"type": "ambient", "radiance_w_m2_sr": 0.02})"));
-    sim::Frame one, two;
-    tbb::task_arena(1).execute([&] { one = capture(l); });
-    tbb::task_arena(2).execute([&] { two = capture(l); });
-    expect_same_bytes(one, two);
+    const sim::Frame one = capture_checking_threads(l);
     double sum = 0.0;
     for (float v : one.floats("pattern.0")) sum += v;
     EXPECT_GT(sum, 0.0);  // the fringes are lit
 }
 
 TEST(StructuredLightSensor, SameBytesForOneAndTwoThreadsAndIndependentNoisePerPattern) {
-    const Loaded l = load(scene(plane(0, 1.5, 6) + "," + plane(0.6, 1.2, 4, -90.0),
-                                sl_sensor(projector_block(0.1, 0.0),
-                                          R"("patterns": [{"type": "uniform"}, {"type": "uniform"}],
+    const LoadedScene l =
+        load_scene(scene(plane(0, 1.5, 6) + "," + plane(0.6, 1.2, 4, -90.0),
+                         sl_sensor(projector_block(0.1, 0.0),
+                                   R"("patterns": [{"type": "uniform"}, {"type": "uniform"}],
                                              "render": {"samples_per_pixel": 2})",
-                                          true),
-                                R"({"type": "ambient", "radiance_w_m2_sr": 0.02})"));
-    sim::Frame one, two;
-    tbb::task_arena(1).execute([&] { one = capture(l); });
-    tbb::task_arena(2).execute([&] { two = capture(l); });
-    ASSERT_EQ(one.channels().size(), two.channels().size());
-    for (std::size_t c = 0; c < one.channels().size(); ++c) {
-        // Same variant and same bytes (floats compared bitwise, NaN included).
-        std::visit(
-            [&](const auto& a) {
-                using Vector = std::decay_t<decltype(a)>;
-                const auto& b = std::get<Vector>(two.channels()[c].data);
-                ASSERT_EQ(a.size(), b.size());
-                EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])), 0)
-                    << one.channels()[c].name;
-            },
-            one.channels()[c].data);
-    }
+                                   true),
+                         R"({"type": "ambient", "radiance_w_m2_sr": 0.02})"));
+    const sim::Frame one = capture_checking_threads(l);
     // Two identical patterns are two exposures: the same expected signal, different
     // shot noise (a shared noise key would make them equal everywhere).
     const auto p0 = one.floats("pattern.0");
@@ -371,12 +337,7 @@ TEST(StructuredLightSensor, SameBytesForOneAndTwoThreadsAndIndependentNoisePerPa
 }
 
 std::string error_of(const std::string& json) {
-    try {
-        load(json);
-    } catch (const sim::ConfigError& e) {
-        return e.what();
-    }
-    return "no error";
+    return testing::message_of<sim::ConfigError>([&] { load_scene(json); });
 }
 
 TEST(StructuredLightSensor, RejectsBadKeysWithOneLineNamingThePath) {

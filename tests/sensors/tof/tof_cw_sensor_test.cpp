@@ -13,6 +13,7 @@
 #include "sim/error.h"
 #include "sim/params.h"
 #include "sim/scene.h"
+#include "tests/support/scene_loading.h"
 #include "tests/support/test_support.h"
 
 #include <fmt/format.h>
@@ -30,23 +31,11 @@ namespace {
 using ::testing::HasSubstr;
 constexpr double kPi = 3.14159265358979323846;
 
-struct Loaded {
-    std::unique_ptr<sim::Scene> scene;
-    std::vector<std::unique_ptr<Sensor>> sensors;
-};
+using testing::load_scene;
+using testing::LoadedScene;
 
-// A scene file from JSON text (no assets), with its sensors.
-Loaded load(const std::string& json) {
-    const testing::ScratchDir dir;
-    Loaded out;
-    scenes::SceneFile file = scenes::load_scene_file(
-        dir.write("scene.json", json),
-        [&](const sim::Params& block, std::size_t) { out.sensors.push_back(make_sensor(block)); });
-    out.scene = std::make_unique<sim::Scene>(std::move(file.world));
-    return out;
-}
-
-std::vector<SensorFrame> capture_all(const Loaded& l, std::int64_t frame = 0, double time_s = 0.0) {
+std::vector<SensorFrame> capture_all(const LoadedScene& l, std::int64_t frame = 0,
+                                     double time_s = 0.0) {
     FrameRequest request;
     request.frame = frame;
     request.time_s = time_s;
@@ -54,7 +43,7 @@ std::vector<SensorFrame> capture_all(const Loaded& l, std::int64_t frame = 0, do
     return l.sensors.at(0)->capture(*l.scene, request);
 }
 
-sim::Frame capture(const Loaded& l, std::int64_t frame = 0) {
+sim::Frame capture(const LoadedScene& l, std::int64_t frame = 0) {
     return std::move(capture_all(l, frame).front().frame);
 }
 
@@ -129,9 +118,9 @@ TEST(CwTofSensor, TwoReturnsDecodeToThePhaseOfTheirPhasorSum) {
         "render": {"max_bounces": 1, "samples_per_pixel": 64})");
     const std::string near = plane(1.0, 1.0, 1.0, -0.5);
     const std::string far = plane(1.6, 1.0, 1.0, 0.5, "", 0.5);
-    const sim::Frame both = capture(load(scene_with(near + "," + far, sensor)));
-    const sim::Frame near_only = capture(load(scene_with(near, sensor)));
-    const sim::Frame far_only = capture(load(scene_with(far, sensor)));
+    const sim::Frame both = capture(load_scene(scene_with(near + "," + far, sensor)));
+    const sim::Frame near_only = capture(load_scene(scene_with(near, sensor)));
+    const sim::Frame far_only = capture(load_scene(scene_with(far, sensor)));
     const double f = 80e6;
     const std::size_t centre = 2 * 15 + 7;  // row 2, column 7: u = cx, straddles x = 0
 
@@ -187,7 +176,7 @@ TEST(CwTofSensor, ConcaveCornerShowsAPositiveMultipathBiasThatItsGroundTruthRepr
     // to the taps' rounding (A ~ 1e5 e-: ~1e-5 rad, ~1e-5 m at 20 MHz) and float
     // storage of the channels (1e-6 m).
     const sim::Frame frame =
-        capture(load(corner_scene(R"("max_bounces": 4, "russian_roulette": false)")));
+        capture(load_scene(corner_scene(R"("max_bounces": 4, "russian_roulette": false)")));
     const auto range = frame.floats("range");
     const auto mpi = frame.floats("mpi.f0.error_m");
     const auto fraction = frame.floats("tof.direct_fraction");
@@ -209,7 +198,7 @@ TEST(CwTofSensor, ConcaveCornerShowsAPositiveMultipathBiasThatItsGroundTruthRepr
     EXPECT_GT(mean_bias, 0.01);
 
     // Direct light only: no multipath, no error, the true range.
-    const sim::Frame direct = capture(load(corner_scene(R"("max_bounces": 1)")));
+    const sim::Frame direct = capture(load_scene(corner_scene(R"("max_bounces": 1)")));
     const auto direct_range = direct.floats("range");
     const auto direct_mpi = direct.floats("mpi.f0.error_m");
     const auto direct_fraction = direct.floats("tof.direct_fraction");
@@ -247,8 +236,8 @@ double square_wave_wiggling(double phi) {
 }
 
 TEST(CwTofSensor, SquareWaveModulationShowsTheWigglingErrorHarmonicAnalysisPredicts) {
-    const sim::Frame square = capture(load(slant_scene("square")));
-    const sim::Frame sine = capture(load(slant_scene("sine")));
+    const sim::Frame square = capture(load_scene(slant_scene("square")));
+    const sim::Frame sine = capture(load_scene(slant_scene("sine")));
     const auto path = square.floats("tof.path_direct_m");
     const double f = 80e6;
     double max_error = 0.0, max_sine_error = 0.0;
@@ -283,9 +272,9 @@ TEST(CwTofSensor, FlyingPixelsAppearAtADepthEdgeWithValuesBetweenTheSurfaces) {
     // A near plane (z = 1 m) covers the left half of the view in front of a far one
     // (z = 2 m); pixels on the edge integrate both over their footprint (box filter)
     // and decode to a range in between: a flying pixel, from the physics alone.
-    const Loaded l =
-        load(scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
-                        tof_sensor(15, 4, 30, R"("modulation_hz": 20e6, "emitter": {"power_w": 50},
+    const LoadedScene l = load_scene(
+        scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
+                   tof_sensor(15, 4, 30, R"("modulation_hz": 20e6, "emitter": {"power_w": 50},
         "render": {"max_bounces": 1, "samples_per_pixel": 256}, "lens": {"f_number": 1.2})")));
     const sim::Frame frame = capture(l);
     int flying = 0;
@@ -318,7 +307,7 @@ TEST(CwTofSensor, SequentialTapsOfAMovingSensorAreEachTracedAtTheirOwnTime) {
                                           R"("tap_sequence": "sequential", "exposure_s": 1e-3,
         "readout_s": 5e-4, "motion": {"velocity_m_s": [0, 0, -2]}, )" +
                                               render);
-    const sim::Frame frame = capture(load(scene_with(plane(1.5, 4.0, 4.0), moving)));
+    const sim::Frame frame = capture(load_scene(scene_with(plane(1.5, 4.0, 4.0), moving)));
     for (int k = 0; k < 4; ++k) {
         const double t = 1.5e-3 * k + 0.5e-3;
         std::string still = tof_sensor(8, 6, 8, R"("tap_sequence": "sequential", )" + render);
@@ -326,7 +315,7 @@ TEST(CwTofSensor, SequentialTapsOfAMovingSensorAreEachTracedAtTheirOwnTime) {
                       fmt::format("\"position_m\": [0, 0, {}]", -2.0 * t));
         still.replace(still.find("\"look_at_m\": [0, 0, 1]"), 22,
                       fmt::format("\"look_at_m\": [0, 0, {}]", 1.0 - 2.0 * t));
-        const sim::Frame reference = capture(load(scene_with(plane(1.5, 4.0, 4.0), still)));
+        const sim::Frame reference = capture(load_scene(scene_with(plane(1.5, 4.0, 4.0), still)));
         const auto a = frame.uints(fmt::format("tof.f0.tap{}", k));
         const auto b = reference.uints(fmt::format("tof.f0.tap{}", k));
         for (std::size_t i = 0; i < a.size(); ++i) {
@@ -337,7 +326,7 @@ TEST(CwTofSensor, SequentialTapsOfAMovingSensorAreEachTracedAtTheirOwnTime) {
     // ...and the motion is visible: the plane recedes 9 mm between tap 0 and tap 3
     // (4.5 ms at 2 m/s), a phase change of 4 pi f dz / c = 0.0075 rad at 20 MHz, so the
     // moving sensor's last tap differs from a still sensor's by more than rounding.
-    const sim::Frame still = capture(load(scene_with(
+    const sim::Frame still = capture(load_scene(scene_with(
         plane(1.5, 4.0, 4.0), tof_sensor(8, 6, 8, R"("tap_sequence": "sequential", )" + render))));
     int differing = 0;
     for (std::size_t i = 0; i < still.pixel_count(); ++i) {
@@ -350,9 +339,10 @@ TEST(CwTofSensor, PhaseOffsetAndTapMismatchFixedPatternsHaveTheirStatistics) {
     const std::string render = R"("modulation_hz": 20e6, "emitter": {"power_w": 50},
         "render": {"pixel_filter": "point", "max_bounces": 1, "samples_per_pixel": 1})";
     const std::string objects = plane(2.0, 10.0, 10.0);
-    const sim::Frame clean = capture(load(scene_with(objects, tof_sensor(40, 30, 40, render))));
+    const sim::Frame clean =
+        capture(load_scene(scene_with(objects, tof_sensor(40, 30, 40, render))));
     // Per-pixel phase offset alone: the decoded phase moves by it.
-    const sim::Frame phase_only = capture(load(scene_with(
+    const sim::Frame phase_only = capture(load_scene(scene_with(
         objects, tof_sensor(40, 30, 40, render + R"(, "fpn": {"phase_offset_deg": 2})"))));
     std::vector<double> d;
     for (std::size_t i = 0; i < clean.pixel_count(); ++i) {
@@ -368,9 +358,9 @@ TEST(CwTofSensor, PhaseOffsetAndTapMismatchFixedPatternsHaveTheirStatistics) {
 
     // Gain mismatch alone: the ratio of a tap to its clean value; offset mismatch
     // alone: the difference, in electrons.
-    const sim::Frame gain_only = capture(load(scene_with(
+    const sim::Frame gain_only = capture(load_scene(scene_with(
         objects, tof_sensor(40, 30, 40, render + R"(, "fpn": {"tap_gain_mismatch": 0.01})"))));
-    const sim::Frame offset_only = capture(load(scene_with(
+    const sim::Frame offset_only = capture(load_scene(scene_with(
         objects, tof_sensor(40, 30, 40, render + R"(, "fpn": {"tap_offset_mismatch_e": 30})"))));
     std::vector<double> ratio, offset;
     for (std::size_t k = 0; k < 4; ++k) {
@@ -401,9 +391,9 @@ TEST(CwTofSensor, PhaseOffsetAndTapMismatchFixedPatternsHaveTheirStatistics) {
     // taps' rounding, ~1e-4 rad); others for another serial number.
     const auto offsets = [&](const std::string& fpn_block, std::int64_t index) {
         const sim::Frame c =
-            capture(load(scene_with(objects, tof_sensor(40, 30, 40, render))), index);
-        const sim::Frame p =
-            capture(load(scene_with(objects, tof_sensor(40, 30, 40, render + fpn_block))), index);
+            capture(load_scene(scene_with(objects, tof_sensor(40, 30, 40, render))), index);
+        const sim::Frame p = capture(
+            load_scene(scene_with(objects, tof_sensor(40, 30, 40, render + fpn_block))), index);
         std::vector<double> out;
         for (std::size_t i = 0; i < c.pixel_count(); ++i) {
             out.push_back(wrap_pi(phase_at(p, 0, i) - phase_at(c, 0, i)));
@@ -416,7 +406,7 @@ TEST(CwTofSensor, PhaseOffsetAndTapMismatchFixedPatternsHaveTheirStatistics) {
         tof_sensor(40, 30, 40, render + R"(, "fpn": {"phase_offset_deg": 2})");
     other_serial.replace(other_serial.find("\"full_well_e\": 1e12"), 19,
                          "\"full_well_e\": 1e12, \"serial_number\": 2");
-    const sim::Frame o = capture(load(scene_with(objects, other_serial)));
+    const sim::Frame o = capture(load_scene(scene_with(objects, other_serial)));
     int same = 0, different = 0;
     for (std::size_t i = 0; i < d.size(); ++i) {
         same += std::fabs(frame5[i] - d[i]) < 2e-4;
@@ -431,11 +421,11 @@ TEST(CwTofSensor, AmbientLightInTheBandRaisesEveryTapAlikeAndOtherBandsAreFilter
         tof_sensor(8, 6, 8, R"("modulation_hz": 20e6, "emitter": {"power_w": 50},
         "render": {"pixel_filter": "point", "max_bounces": 1, "samples_per_pixel": 1})");
     const std::string objects = plane(2.0, 10.0, 10.0);
-    const sim::Frame dark = capture(load(scene_with(objects, sensor)));
-    const sim::Frame nir_sun = capture(load(scene_with(
+    const sim::Frame dark = capture(load_scene(scene_with(objects, sensor)));
+    const sim::Frame nir_sun = capture(load_scene(scene_with(
         objects, sensor,
         R"({"type": "directional", "direction": [0, 0, 1], "irradiance_w_m2": 20, "band": "nir"})")));
-    const sim::Frame red_sun = capture(load(scene_with(
+    const sim::Frame red_sun = capture(load_scene(scene_with(
         objects, sensor,
         R"({"type": "directional", "direction": [0, 0, 1], "irradiance_w_m2": 20, "color": [1, 0, 0]})")));
     for (std::size_t i = 0; i < dark.pixel_count(); ++i) {
@@ -458,7 +448,7 @@ TEST(CwTofSensor, TransientExportBinsTheReturnsByPathLength) {
     // bins; the bins of a pixel sum to its whole own-light signal D, which the taps
     // also give: sum_k q_k = N T D / 2 for evenly spaced taps (the correlation sums to
     // zero over them) and no ambient.
-    const Loaded l = load(scene_with(
+    const LoadedScene l = load_scene(scene_with(
         plane(1.51, 10.0, 10.0),
         tof_sensor(8, 6, 200,
                    R"("modulation_hz": 20e6, "exposure_s": 1e-3, "emitter": {"power_w": 50},
@@ -486,7 +476,7 @@ TEST(CwTofSensor, TransientExportBinsTheReturnsByPathLength) {
 TEST(CwTofSensor, TwoAndThreeTapPixelsAndCustomTapPhasesDecodeTheRange) {
     for (const std::string taps :
          {R"("taps": 2)", R"("taps": 3)", R"("taps": 3, "tap_phase_deg": [10, 100, 250])"}) {
-        const sim::Frame frame = capture(load(scene_with(
+        const sim::Frame frame = capture(load_scene(scene_with(
             plane(2.0, 10.0, 10.0),
             tof_sensor(8, 6, 8, taps + R"(, "modulation_hz": 20e6, "emitter": {"power_w": 50},
             "render": {"pixel_filter": "point", "max_bounces": 1, "samples_per_pixel": 1})"))));
@@ -504,8 +494,9 @@ TEST(CwTofSensor, TwoAndThreeTapPixelsAndCustomTapPhasesDecodeTheRange) {
 }
 
 TEST(CwTofSensor, SameSeedGivesIdenticalTapsWhateverTheThreadCount) {
-    const Loaded l = load(scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
-                                     R"({"name": "tof", "type": "tof_cw", "width": 40, "height": 30,
+    const LoadedScene l =
+        load_scene(scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
+                              R"({"name": "tof", "type": "tof_cw", "width": 40, "height": 30,
             "intrinsics": {"fx": 40, "fy": 40, "cx": 19.5, "cy": 14.5},
             "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
             "modulation_hz": [80e6, 16e6], "fpn": {"phase_offset_deg": 1, "tap_gain_mismatch": 0.01},

@@ -8,6 +8,7 @@
 #include "sim/error.h"
 #include "sim/exr_io.h"
 #include "sim/scene.h"
+#include "tests/support/scene_loading.h"
 #include "tests/support/test_support.h"
 
 #include <fmt/format.h>
@@ -24,28 +25,14 @@ namespace {
 
 constexpr double kC = 299792458.0;
 
-struct Loaded {
-    std::unique_ptr<sim::Scene> scene;
-    std::unique_ptr<Sensor> sensor;
-    std::uint64_t seed = 0;
-};
+using testing::load_scene;
+using testing::LoadedScene;
 
-Loaded load(const std::string& text) {
-    testing::ScratchDir dir;
-    const auto path = dir.write("scene.json", text);
-    Loaded out;
-    scenes::SceneFile file = scenes::load_scene_file(
-        path, [&](const sim::Params& block, std::size_t) { out.sensor = make_sensor(block); });
-    out.scene = std::make_unique<sim::Scene>(std::move(file.world));
-    out.seed = file.seed;
-    return out;
-}
-
-std::vector<SensorFrame> capture(const Loaded& l, std::int64_t frame = 0) {
+std::vector<SensorFrame> capture(const LoadedScene& l, std::int64_t frame = 0) {
     FrameRequest request;
     request.frame = frame;
     request.seed = l.seed;
-    return l.sensor->capture(*l.scene, request);
+    return l.sensors.at(0)->capture(*l.scene, request);
 }
 
 // 16x12 pixels, 3 m from a matte plane (or nothing: `objects` "[]"), one bounce,
@@ -75,7 +62,7 @@ std::string noise_free_gated(const std::string& extra = "") {
 }
 
 TEST(TofPulsedGated, GatesFollowTheClosedFormOfARectangularPulse) {
-    const Loaded l = load(scene(noise_free_gated(), kNirAmbient));
+    const LoadedScene l = load_scene(scene(noise_free_gated(), kNirAmbient));
     const std::vector<SensorFrame> frames = capture(l);
     ASSERT_EQ(frames.size(), 1u);
     const sim::Frame& f = frames[0].frame;
@@ -105,10 +92,10 @@ TEST(TofPulsedGated, NoisyGatesAverageToTheExpectedValues) {
     // Expected DN (noise off) against 20 noisy frames of the same scene: the mean
     // difference over 192 pixels x 20 frames x 3 channels, and the variance against
     // shot noise K^2 q + 1/12 (DN rounding), K = 1.
-    const Loaded expected = load(scene(noise_free_gated(), kNirAmbient));
+    const LoadedScene expected = load_scene(scene(noise_free_gated(), kNirAmbient));
     std::string noisy_text = scene(noise_free_gated(), kNirAmbient);
     noisy_text.replace(noisy_text.find("\"noise\": false"), 14, "\"noise\": true");
-    const Loaded noisy = load(noisy_text);
+    const LoadedScene noisy = load_scene(noisy_text);
     double sum_z = 0.0, sum_z2 = 0.0;
     int n = 0;
     for (int frame = 0; frame < 20; ++frame) {
@@ -151,9 +138,9 @@ std::vector<double> histogram_of(const sim::Frame& h, std::size_t pixel, int bin
 
 TEST(TofPulsedDirect, DarkCountsAloneGiveAGeometricHistogram) {
     // Nothing in view, no ambient: only dark counts, 2e7 /s = 0.02 per 1 ns bin.
-    const Loaded l = load(scene(spad(R"("pde": 0.3, "dark_count_rate_hz": 2e7,
+    const LoadedScene l = load_scene(scene(spad(R"("pde": 0.3, "dark_count_rate_hz": 2e7,
         "dead_time_s": 1e-6, "jitter_rms_s": 0, "noise": false)"),
-                                "[]", "[]"));
+                                           "[]", "[]"));
     const std::vector<SensorFrame> frames = capture(l);
     ASSERT_EQ(frames.size(), 2u);
     EXPECT_EQ(frames[1].suffix, "_histogram");
@@ -174,10 +161,10 @@ TEST(TofPulsedDirect, DarkCountsAloneGiveAGeometricHistogram) {
 TEST(TofPulsedDirect, AmbientAndDarkCountsAddAndAreGeometricWithoutDeadTimeEffects) {
     // A plane lit by NIR ambient, emitter barely on: ambient + dark flat per bin. With
     // no dead time (0 bins) each bin is independent: N (1 - e^-lambda).
-    const Loaded l = load(scene(spad(R"("pde": 0.3, "dark_count_rate_hz": 1e6,
+    const LoadedScene l = load_scene(scene(spad(R"("pde": 0.3, "dark_count_rate_hz": 1e6,
         "dead_time_s": 0, "jitter_rms_s": 0, "noise": false)",
-                                     1e-12),
-                                kNirAmbient));
+                                                1e-12),
+                                           kNirAmbient));
     const std::vector<SensorFrame> frames = capture(l);
     const auto background = frames[0].frame.floats("spad.background_per_bin");
     const std::vector<double> h = histogram_of(frames[1].frame, 77, 64);
@@ -189,9 +176,10 @@ TEST(TofPulsedDirect, AmbientAndDarkCountsAddAndAreGeometricWithoutDeadTimeEffec
 
 TEST(TofPulsedDirect, SignalScalesWithPhotonDetectionEfficiency) {
     const auto signal = [](double pde) {
-        const Loaded l = load(scene(spad(fmt::format(R"("pde": {}, "dark_count_rate_hz": 0,
+        const LoadedScene l =
+            load_scene(scene(spad(fmt::format(R"("pde": {}, "dark_count_rate_hz": 0,
             "dead_time_s": 1e-6, "jitter_rms_s": 0, "noise": false)",
-                                                     pde))));
+                                              pde))));
         const sim::Frame f = std::move(capture(l)[0].frame);
         return std::vector<float>(f.floats("spad.signal_per_cycle").begin(),
                                   f.floats("spad.signal_per_cycle").end());
@@ -207,8 +195,8 @@ TEST(TofPulsedDirect, NoisyTotalsAreBinomialAroundTheExpectation) {
     // First-photon: a pixel's total is Binomial(N, P), P = total_expected / N.
     const std::string keys = R"("pde": 0.3, "dark_count_rate_hz": 1e6, "dead_time_s": 1e-6,
         "jitter_rms_s": 1e-10, "noise": )";
-    const Loaded expected = load(scene(spad(keys + "false"), kNirAmbient));
-    const Loaded noisy = load(scene(spad(keys + "true"), kNirAmbient));
+    const LoadedScene expected = load_scene(scene(spad(keys + "false"), kNirAmbient));
+    const LoadedScene noisy = load_scene(scene(spad(keys + "true"), kNirAmbient));
     double sum_z = 0.0, sum_z2 = 0.0;
     int n = 0;
     for (int frame = 0; frame < 10; ++frame) {
@@ -246,7 +234,7 @@ TEST(TofPulsed, SameSeedGivesIdenticalBytesWithOneAndTwoThreads) {
                                           kNirAmbient);
     testing::ScratchDir dir;
     for (const std::string& text : {gated_text, direct_text}) {
-        const Loaded l = load(text);
+        const LoadedScene l = load_scene(text);
         std::vector<std::string> bytes[2];
         for (int threads : {1, 2}) {
             tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
