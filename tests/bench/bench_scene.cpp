@@ -4,6 +4,7 @@
 #include "scenes/shapes.h"
 #include "sim/error.h"
 #include "sim/pose.h"
+#include "tests/support/opencv_left_camera.h"
 
 #include <fmt/format.h>
 
@@ -180,16 +181,17 @@ void add_single_instance(sim::SceneDesc& desc, std::string name, sim::Geometry g
 
 }  // namespace
 
-sim::CameraModel make_left_camera() {
-    const sim::Intrinsics k{535.915733961632, 535.915733961632, 342.283154733084, 235.570829097882,
-                            0.0};
-    sim::Distortion d;
-    d.k1 = -0.266372609096607;
-    d.k2 = -0.0385888989223047;
-    d.p1 = 0.00178319470428530;
-    d.p2 = -0.000281221004411155;
-    d.k3 = 0.238391530808785;
-    return sim::CameraModel(640, 480, k, d);
+sim::CameraModel make_left_camera() { return testing::left_camera(); }
+
+sim::CameraModel scaled_left_camera(double scale) {
+    const sim::CameraModel full = make_left_camera();
+    sim::Intrinsics k = full.intrinsics();
+    k.fx *= scale;
+    k.fy *= scale;
+    k.cx = (k.cx + 0.5) * scale - 0.5;
+    k.cy = (k.cy + 0.5) * scale - 0.5;
+    return sim::CameraModel(static_cast<int>(full.width() * scale),
+                            static_cast<int>(full.height() * scale), k, full.distortion());
 }
 
 sim::Affine3d benchmark_pose() {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <exception>
 
 namespace depthsim::bench {
@@ -19,6 +20,30 @@ int parse_count(const std::string& flag, const char* value) {
     } catch (const std::exception&) {
     }
     throw sim::UsageError(fmt::format("{}: expected an integer >= 1, got '{}'", flag, value));
+}
+
+bool read_timing_flag(int argc, char** argv, int& a, const TimingFlags& flags) {
+    const std::string flag = argv[a];
+    if (a + 1 >= argc) return false;
+    if (flag == "--reps") {
+        flags.reps = parse_count(flag, argv[++a]);
+    } else if (flag == "--warmup") {
+        flags.warmup = parse_count(flag, argv[++a]);
+    } else if (flag == "--only") {
+        flags.only = argv[++a];
+    } else {
+        return false;
+    }
+    return true;
+}
+
+int run_benchmark(const char* name, const std::function<int()>& run) {
+    try {
+        return run();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", name, e.what());
+        return 2;
+    }
 }
 
 Timing summarize(std::vector<double> ms) {

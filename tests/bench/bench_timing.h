@@ -1,15 +1,35 @@
 #pragma once
-// What every benchmark in tests/bench/ times alike: integer flags, one timed run,
-// median and minimum over repetitions, and the thread counts to compare.
+// What every benchmark in tests/bench/ does alike: the timing flags, one timed run,
+// median and minimum over repetitions, the thread counts to compare, the timed rounds
+// of a set of variants, and main()'s error handling.
 
+#include <tbb/task_arena.h>
+
+#include <cstddef>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace depthsim::bench {
 
 /// The value of integer flag `flag`, >= 1; throws sim::UsageError naming the flag.
 int parse_count(const std::string& flag, const char* value);
+
+/// The timing flags of the benchmarks: --reps N, --warmup N and --only TEXT.
+struct TimingFlags {
+    int& reps;
+    int& warmup;
+    std::string& only;
+};
+
+/// Reads argv[a] into `flags` if it is a timing flag with its value (moving `a` to the
+/// value); false for any other flag. Throws sim::UsageError for a bad count.
+bool read_timing_flag(int argc, char** argv, int& a, const TimingFlags& flags);
+
+/// A benchmark's main(): `run()`'s exit status, or 2 after printing "<name>: <what>" to
+/// stderr if it throws (bad flags, a missing file).
+int run_benchmark(const char* name, const std::function<int()>& run);
 
 struct Timing {
     double median_ms = 0.0;
@@ -24,5 +44,28 @@ double time_ms(const std::function<void()>& run);
 
 /// 1 and, on a machine with more, TBB's default concurrency.
 std::vector<int> one_and_all_threads();
+
+/// Times every variant's `run()`: `warmup` untimed runs, then `reps` rounds of one timed run
+/// of each, all inside an arena of `threads` threads (TBB work started inside it runs on at
+/// most that many threads); returns each variant's Timing, in order.
+template <typename Variant>
+std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads, int warmup,
+                                  int reps) {
+    std::vector<std::vector<double>> ms(variants.size());
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        for (int w = 0; w < warmup; ++w) {
+            for (const Variant& v : variants) v.run();
+        }
+        for (int r = 0; r < reps; ++r) {
+            for (std::size_t k = 0; k < variants.size(); ++k) {
+                ms[k].push_back(time_ms(variants[k].run));
+            }
+        }
+    });
+    std::vector<Timing> timings;
+    for (auto& m : ms) timings.push_back(summarize(std::move(m)));
+    return timings;
+}
 
 }  // namespace depthsim::bench

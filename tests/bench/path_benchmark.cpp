@@ -87,19 +87,13 @@ Options parse_options(int argc, char** argv) {
             options.quick = true;
             options.reps = 1;
             options.warmup = 1;
-        } else if (flag == "--reps" && has_value) {
-            options.reps = parse_count(flag, argv[++a]);
-        } else if (flag == "--warmup" && has_value) {
-            options.warmup = parse_count(flag, argv[++a]);
         } else if (flag == "--spp" && has_value) {
             spp = parse_count(flag, argv[++a]);
         } else if (flag == "--bounces" && has_value) {
             options.bounces = parse_count(flag, argv[++a]);
         } else if (flag == "--threads" && has_value) {
             options.threads = parse_count(flag, argv[++a]);
-        } else if (flag == "--only" && has_value) {
-            options.only = argv[++a];
-        } else {
+        } else if (!read_timing_flag(argc, argv, a, {options.reps, options.warmup, options.only})) {
             throw sim::UsageError(fmt::format(
                 "unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, --spp N, "
                 "--bounces N, --threads N, --only TEXT)",
@@ -110,20 +104,9 @@ Options parse_options(int argc, char** argv) {
     return options;
 }
 
-// The benchmark camera, or for --quick the same lens at a quarter of the resolution
-// (focal lengths and principal point scaled; pixel centres at integers, so c' =
-// (c + 0.5) / 4 - 0.5).
+// The benchmark camera, or for --quick the same lens at a quarter of the resolution.
 sim::CameraModel make_camera(bool quick) {
-    const sim::CameraModel full = make_left_camera();
-    if (!quick) return full;
-    constexpr double kScale = 0.25;
-    sim::Intrinsics k = full.intrinsics();
-    k.fx *= kScale;
-    k.fy *= kScale;
-    k.cx = (k.cx + 0.5) * kScale - 0.5;
-    k.cy = (k.cy + 0.5) * kScale - 0.5;
-    return sim::CameraModel(static_cast<int>(full.width() * kScale),
-                            static_cast<int>(full.height() * kScale), k, full.distortion());
+    return quick ? scaled_left_camera(0.25) : make_left_camera();
 }
 
 // The benchmark scene, lit, with the terrain (and ground plane) a rough dielectric.
@@ -153,28 +136,6 @@ struct Variant {
     std::optional<RawCall> call;  // raw variants
     std::function<void()> run;
 };
-
-// Warm-up runs, then `reps` rounds of one timed run of each variant, all inside an
-// arena of `threads` threads (render_image's and the raw loops' parallel_for alike run
-// on at most that many threads).
-std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads,
-                                  const Options& options) {
-    std::vector<std::vector<double>> ms(variants.size());
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        for (int w = 0; w < options.warmup; ++w) {
-            for (const Variant& v : variants) v.run();
-        }
-        for (int r = 0; r < options.reps; ++r) {
-            for (std::size_t k = 0; k < variants.size(); ++k) {
-                ms[k].push_back(time_ms(variants[k].run));
-            }
-        }
-    });
-    std::vector<Timing> timings;
-    for (auto& m : ms) timings.push_back(summarize(std::move(m)));
-    return timings;
-}
 
 // One configuration: the frame's settings, its ray counts and the raw rays.
 struct Config {
@@ -430,8 +391,9 @@ int run(const Options& options) {
             add_raw_rays(setup, config);
         }
         for (int threads : thread_counts(options)) {
-            const auto result =
-                print_table(config, variants, time_variants(variants, threads, options), threads);
+            const auto result = print_table(
+                config, variants, time_variants(variants, threads, options.warmup, options.reps),
+                threads);
             if (result) results.push_back(*result);
         }
     }
@@ -450,10 +412,7 @@ int run(const Options& options) {
 }  // namespace depthsim::bench
 
 int main(int argc, char** argv) {
-    try {
+    return depthsim::bench::run_benchmark("depthsim_bench_path", [&] {
         return depthsim::bench::run(depthsim::bench::parse_options(argc, argv));
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "depthsim_bench_path: %s\n", e.what());
-        return 2;
-    }
+    });
 }

@@ -62,17 +62,10 @@ Options parse_options(int argc, char** argv) {
     Options options;
     for (int a = 1; a < argc; ++a) {
         const std::string flag = argv[a];
-        const bool has_value = a + 1 < argc;
         if (flag == "--quick") {
             options.reps = 1;
             options.warmup = 1;
-        } else if (flag == "--reps" && has_value) {
-            options.reps = parse_count(flag, argv[++a]);
-        } else if (flag == "--warmup" && has_value) {
-            options.warmup = parse_count(flag, argv[++a]);
-        } else if (flag == "--only" && has_value) {
-            options.only = argv[++a];
-        } else {
+        } else if (!read_timing_flag(argc, argv, a, {options.reps, options.warmup, options.only})) {
             throw sim::UsageError(
                 fmt::format("unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, "
                             "--only TEXT)",
@@ -92,28 +85,6 @@ struct Variant {
     Kind kind;
     std::function<void()> run;
 };
-
-// Warm-up runs, then `reps` rounds of one timed run of each variant, all inside an
-// arena of `threads` threads (TBB work started inside it, render_ground_truth's and the
-// baselines' parallel_for alike, runs on at most that many threads).
-std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads,
-                                  const Options& options) {
-    std::vector<std::vector<double>> ms(variants.size());
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        for (int w = 0; w < options.warmup; ++w) {
-            for (const Variant& v : variants) v.run();
-        }
-        for (int r = 0; r < options.reps; ++r) {
-            for (std::size_t k = 0; k < variants.size(); ++k) {
-                ms[k].push_back(time_ms(variants[k].run));
-            }
-        }
-    });
-    std::vector<Timing> timings;
-    for (auto& m : ms) timings.push_back(summarize(std::move(m)));
-    return timings;
-}
 
 void print_table(const std::vector<Variant>& variants, const std::vector<Timing>& timings,
                  int threads, std::size_t rays) {
@@ -333,7 +304,8 @@ int run(const Options& options) {
         });
     }
     for (int threads : one_and_all_threads()) {
-        print_table(variants, time_variants(variants, threads, options), threads, rays.valid_count);
+        print_table(variants, time_variants(variants, threads, options.warmup, options.reps),
+                    threads, rays.valid_count);
     }
     std::fflush(stdout);
     const bool identical = agreement.hit_mismatches == 0 && agreement.instance_mismatches == 0 &&
@@ -346,10 +318,7 @@ int run(const Options& options) {
 }  // namespace depthsim::bench
 
 int main(int argc, char** argv) {
-    try {
+    return depthsim::bench::run_benchmark("depthsim_bench_render", [&] {
         return depthsim::bench::run(depthsim::bench::parse_options(argc, argv));
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "depthsim_bench_render: %s\n", e.what());
-        return 2;
-    }
+    });
 }

@@ -78,17 +78,6 @@ Options parse_options(int argc, char** argv) {
     return o;
 }
 
-sim::CameraModel scaled_camera(double scale) {
-    const sim::CameraModel full = make_left_camera();
-    sim::Intrinsics k = full.intrinsics();
-    k.fx *= scale;
-    k.fy *= scale;
-    k.cx = (k.cx + 0.5) * scale - 0.5;
-    k.cy = (k.cy + 0.5) * scale - 0.5;
-    return sim::CameraModel(static_cast<int>(full.width() * scale),
-                            static_cast<int>(full.height() * scale), k, full.distortion());
-}
-
 // The projector 15 cm beside the camera, toed in, covering the camera's view.
 nlohmann::json projector_json(int width, int height) {
     return {{"width", width},  {"height", height},   {"intrinsics", {{"hfov_deg", 60}}},
@@ -231,10 +220,10 @@ int run(int argc, char** argv) {
                 tbb::info::default_concurrency());
     bool same = true;
     for (const Config& c : {Config{"direct", 1.0, 1, 1}, Config{"bounces", 0.5, 4, 3}}) {
-        const sim::CameraModel model = scaled_camera(c.scale * q);
+        const sim::CameraModel model = scaled_left_camera(c.scale * q);
         same = compare(scene, model, projector, images, c, o) && same;
     }
-    time_capture(scene, scaled_camera(q), projector, images.size(), o);
+    time_capture(scene, scaled_left_camera(q), projector, images.size(), o);
     if (!same) {
         std::fprintf(stderr, "depthsim_bench_sl: one pass and per-pattern renders differ\n");
         return 1;

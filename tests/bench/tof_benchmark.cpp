@@ -70,18 +70,11 @@ Options parse_options(int argc, char** argv) {
     Options o;
     for (int a = 1; a < argc; ++a) {
         const std::string flag = argv[a];
-        const bool has_value = a + 1 < argc;
         if (flag == "--quick") {
             o.quick = true;
             o.reps = 1;
             o.warmup = 0;
-        } else if (flag == "--reps" && has_value) {
-            o.reps = parse_count(flag, argv[++a]);
-        } else if (flag == "--warmup" && has_value) {
-            o.warmup = parse_count(flag, argv[++a]);
-        } else if (flag == "--only" && has_value) {
-            o.only = argv[++a];
-        } else {
+        } else if (!read_timing_flag(argc, argv, a, {o.reps, o.warmup, o.only})) {
             throw sim::UsageError(
                 fmt::format("unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, "
                             "--only TEXT)",
@@ -89,18 +82,6 @@ Options parse_options(int argc, char** argv) {
         }
     }
     return o;
-}
-
-// The benchmark lens scaled to `scale` of 640x480 (pixel centres at integers).
-sim::CameraModel scaled_camera(double scale) {
-    const sim::CameraModel full = make_left_camera();
-    sim::Intrinsics k = full.intrinsics();
-    k.fx *= scale;
-    k.fy *= scale;
-    k.cx = (k.cx + 0.5) * scale - 0.5;
-    k.cy = (k.cy + 0.5) * scale - 0.5;
-    return sim::CameraModel(static_cast<int>(full.width() * scale),
-                            static_cast<int>(full.height() * scale), k, full.distortion());
 }
 
 // A tof_cw block for `model` at `pose`: 80, 16 and 120 MHz, 4 taps, 1 W at 850 nm,
@@ -130,25 +111,6 @@ struct Variant {
     std::function<void()> run;
     std::uint64_t rays = 0;  // rays per run (0: not counted)
 };
-
-std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads,
-                                  const Options& options) {
-    std::vector<std::vector<double>> ms(variants.size());
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        for (int w = 0; w < options.warmup; ++w) {
-            for (const Variant& v : variants) v.run();
-        }
-        for (int r = 0; r < options.reps; ++r) {
-            for (std::size_t k = 0; k < variants.size(); ++k) {
-                ms[k].push_back(time_ms(variants[k].run));
-            }
-        }
-    });
-    std::vector<Timing> out;
-    for (auto& m : ms) out.push_back(summarize(std::move(m)));
-    return out;
-}
 
 // The taps of a capture, for checking that repeated runs do the same work.
 std::vector<std::uint32_t> first_tap(const std::vector<sensors::SensorFrame>& frames) {
@@ -192,7 +154,7 @@ int run(const Options& options) {
         {"multipath: 320x240, 2 bounces, 16 spp", 0.5 * quick, 2, 16, true}};
     bool changed = false;
     for (const Configuration& c : configurations) {
-        const sim::CameraModel model = scaled_camera(c.scale);
+        const sim::CameraModel model = scaled_left_camera(c.scale);
         fmt::print("\n== {} ({}x{}) ==\n", c.name, model.width(), model.height());
         std::vector<std::unique_ptr<sensors::Sensor>> sensors;
         for (bool gt : {false, true}) {
@@ -266,7 +228,8 @@ int run(const Options& options) {
             });
         }
         for (int threads : one_and_all_threads()) {
-            const std::vector<Timing> t = time_variants(variants, threads, options);
+            const std::vector<Timing> t =
+                time_variants(variants, threads, options.warmup, options.reps);
             fmt::print("\n{} thread{}\n", threads, threads == 1 ? "" : "s");
             fmt::print("  {:<42} {:>10} {:>10} {:>8} {:>9}\n", "variant", "median ms", "min ms",
                        "fps", "Mrays/s");
@@ -307,10 +270,7 @@ int run(const Options& options) {
 }  // namespace depthsim::bench
 
 int main(int argc, char** argv) {
-    try {
+    return depthsim::bench::run_benchmark("depthsim_bench_tof", [&] {
         return depthsim::bench::run(depthsim::bench::parse_options(argc, argv));
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "depthsim_bench_tof: %s\n", e.what());
-        return 2;
-    }
+    });
 }
