@@ -17,8 +17,8 @@ namespace depthsim::bench {
 /// The 640x480 camera of tests/data/calibration/opencv_left_intrinsics.yml.
 sim::CameraModel make_left_camera();
 
-/// make_left_camera()'s lens at `scale` of its 640x480: focal lengths and principal point
-/// scaled, pixel centres at integers (c' = (c + 0.5) scale - 0.5).
+/// make_left_camera()'s lens at `scale` of its size (pixel centres at integers).
+// Focal lengths scale; the principal point as c' = (c + 0.5) scale - 0.5.
 sim::CameraModel scaled_left_camera(double scale);
 
 /// world_from_camera of the benchmark camera: 9 m up, looking down at 45 degrees.

@@ -23,12 +23,10 @@ struct TimingFlags {
     std::string& only;
 };
 
-/// Reads argv[a] into `flags` if it is a timing flag with its value (moving `a` to the
-/// value); false for any other flag. Throws sim::UsageError for a bad count.
+/// Reads argv[a] and its value (moving `a` on) into `flags`; false if it is no timing flag.
 bool read_timing_flag(int argc, char** argv, int& a, const TimingFlags& flags);
 
-/// A benchmark's main(): `run()`'s exit status, or 2 after printing "<name>: <what>" to
-/// stderr if it throws (bad flags, a missing file).
+/// A benchmark's main(): `run()`'s status, or 2 after printing "<name>: <what>" if it throws.
 int run_benchmark(const char* name, const std::function<int()>& run);
 
 struct Timing {
@@ -45,9 +43,9 @@ double time_ms(const std::function<void()>& run);
 /// 1 and, on a machine with more, TBB's default concurrency.
 std::vector<int> one_and_all_threads();
 
-/// Times every variant's `run()`: `warmup` untimed runs, then `reps` rounds of one timed run
-/// of each, all inside an arena of `threads` threads (TBB work started inside it runs on at
-/// most that many threads); returns each variant's Timing, in order.
+/// The Timing of each variant's `run()` over `reps` rounds after `warmup`, on `threads` threads.
+// All inside one arena of `threads` threads: TBB work started inside it (the renderers'
+// and the raw baselines' parallel_for alike) runs on at most that many threads.
 template <typename Variant>
 std::vector<Timing> time_variants(const std::vector<Variant>& variants, int threads, int warmup,
                                   int reps) {

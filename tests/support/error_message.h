@@ -7,8 +7,7 @@
 
 namespace depthsim::testing {
 
-/// The what() of the `E` that `f()` throws, or "(no error)" if it throws none; any other
-/// exception propagates, failing the test.
+/// The what() of the `E` that `f()` throws, or "(no error)"; other exceptions propagate.
 template <typename E, typename F>
 std::string message_of(F&& f) {
     try {

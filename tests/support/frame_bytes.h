@@ -24,8 +24,7 @@ inline bool same_bytes(const sim::Channel& a, const sim::Channel& b) {
         a.data);
 }
 
-/// Expects `one` and `two` to have as many channels, each with the same bytes as its
-/// counterpart (named in the failure).
+/// Expects `one` and `two` to have the same channels in order, each with the same bytes.
 inline void expect_same_bytes(const sim::Frame& one, const sim::Frame& two) {
     ASSERT_EQ(one.channels().size(), two.channels().size());
     for (std::size_t c = 0; c < one.channels().size(); ++c) {

@@ -82,10 +82,9 @@ inline sim::Mat4d local_matrix(const nlohmann::json& node) {
     return t * r * s;
 }
 
-/// Adds the 8 corners of every POSITION accessor's min/max box, through the global
-/// transforms of the node tree below `node_index`. The box of the transformed corners
-/// contains the transformed mesh for any affine map (the mesh lies in the convex hull
-/// of the corners), so it bounds every surface point.
+/// Adds every POSITION accessor's min/max corners below `node_index`, in the world, to `box`.
+// The box of the transformed corners contains the transformed mesh for any affine map (the
+// mesh lies in the convex hull of the corners), so it bounds every surface point.
 inline void add_accessor_corners(const nlohmann::json& doc, int node_index,
                                  const sim::Mat4d& world_from_parent, Aabb& box) {
     const nlohmann::json& node = doc["nodes"][node_index];
@@ -110,8 +109,7 @@ inline void add_accessor_corners(const nlohmann::json& doc, int node_index,
     }
 }
 
-/// The world box of the default scene of the file at `path` placed at `world_from_asset`
-/// (add_accessor_corners() over its root nodes).
+/// The accessor-bound box of the default scene of `path` placed at `world_from_asset`.
 inline Aabb expected_world_box(const std::filesystem::path& path,
                                const sim::Affine3d& world_from_asset) {
     const nlohmann::json doc = read_gltf_json(path);
