@@ -31,11 +31,13 @@
 #include "sensors/tof/pulsed_tof_sensor.h"
 
 #include "sensors/pixel/pixel_model.h"
+#include "sensors/sensor_block.h"
 #include "sensors/tof/gate_correlation_sink.h"
 #include "sensors/tof/pulsed_tof_config.h"
 #include "sensors/tof/spad_counting.h"
 #include "sensors/tof/spad_histogram_sink.h"
-#include "sensors/tof/tof_frame_parts.h"
+#include "sensors/tof/tof_ground_truth.h"
+#include "sensors/tof/tof_sidecar.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
 #include "sim/rng.h"
@@ -61,8 +63,7 @@ class PulsedTofSensor final : public Sensor {
   public:
     PulsedTofSensor(PulsedTofConfig config, nlohmann::json resolved)
         : m_c(std::move(config)),
-          m_model(m_c.camera.width, m_c.camera.height, m_c.camera.intrinsics,
-                  m_c.camera.distortion),
+          m_model(camera_model(m_c.camera)),
           m_pixel_model(m_c.pixel, m_c.camera.width, m_c.camera.height),
           m_profile(m_c.pulse, m_c.spad.jitter_rms_s),
           m_resolved(std::move(resolved)) {}
@@ -142,6 +143,16 @@ class PulsedTofSensor final : public Sensor {
         const SpadParams& s = m_c.spad;
         SpadHistogramSink sink(pixels(), s.bins, s.bin_width_s, m_profile);
         trace(scene, request, sink);
+        add_histogram(count_detections(request, sink), frame, histogram);
+        if (m_c.ground_truth) add_spad_ground_truth(sink, frame);
+        return received_of(sink);
+    }
+
+    // The detections of every pixel and bin over the frame's cycles (pixel-major):
+    // dead-time limited counts of the mean arrivals returns + (ambient + dark) x bin width.
+    std::vector<double> count_detections(const FrameRequest& request,
+                                         const SpadHistogramSink& sink) const {
+        const SpadParams& s = m_c.spad;
         const std::size_t bins = static_cast<std::size_t>(s.bins);
         std::vector<double> counts(pixels() * bins);
         const int dead = s.dead_bins();
@@ -164,6 +175,14 @@ class PulsedTofSensor final : public Sensor {
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i < r.end(); ++i) pixel_counts(i);
                           });
+        return counts;
+    }
+
+    // The histogram's bins as channels of `histogram`, and their sum in `frame`.
+    void add_histogram(const std::vector<double>& counts, sim::Frame& frame,
+                       sim::Frame& histogram) const {
+        const SpadParams& s = m_c.spad;
+        const std::size_t bins = static_cast<std::size_t>(s.bins);
         auto total =
             frame.add_float("spad.total_counts", "counts",
                             fmt::format("detections in the histogram over {} cycles", s.cycles));
@@ -180,22 +199,23 @@ class PulsedTofSensor final : public Sensor {
                             b * s.bin_width_s * 1e9, (b + 1) * s.bin_width_s * 1e9, s.cycles),
                 std::move(values)});
         }
-        if (m_c.ground_truth) {
-            auto signal = frame.add_float("spad.signal_per_cycle", "photons",
-                                          "own-light photons detected per cycle by a never-dead "
-                                          "detector (ground truth)");
-            auto background =
-                frame.add_float("spad.background_per_bin", "photons",
-                                "ambient + dark photons per bin per cycle (ground truth)");
-            for (std::size_t i = 0; i < pixels(); ++i) {
-                double sum = 0.0;
-                for (double l : sink.returns(i)) sum += l;
-                signal[i] = static_cast<float>(sum);
-                background[i] =
-                    static_cast<float>((sink.ambient(i) + s.dark_count_rate_hz) * s.bin_width_s);
-            }
+    }
+
+    void add_spad_ground_truth(const SpadHistogramSink& sink, sim::Frame& frame) const {
+        const SpadParams& s = m_c.spad;
+        auto signal = frame.add_float("spad.signal_per_cycle", "photons",
+                                      "own-light photons detected per cycle by a never-dead "
+                                      "detector (ground truth)");
+        auto background =
+            frame.add_float("spad.background_per_bin", "photons",
+                            "ambient + dark photons per bin per cycle (ground truth)");
+        for (std::size_t i = 0; i < pixels(); ++i) {
+            double sum = 0.0;
+            for (double l : sink.returns(i)) sum += l;
+            signal[i] = static_cast<float>(sum);
+            background[i] =
+                static_cast<float>((sink.ambient(i) + s.dark_count_rate_hz) * s.bin_width_s);
         }
-        return received_of(sink);
     }
 
     template <typename Sink>
@@ -219,15 +239,12 @@ class PulsedTofSensor final : public Sensor {
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
-        const bool gated = m_c.mode == PulsedTofConfig::Mode::kGated;
-        describe_tof_camera("tof_pulsed", m_c.camera, m_c.camera.world_from_camera, m_c.lens,
-                            m_c.array, gated ? "DN" : "counts", request, meta);
-        meta["tof"] = m_c.tof_json(gated ? &m_pixel_model : nullptr);
-        if (gated) {
-            meta["adc_max_dn"] = m_pixel_model.max_dn();
-            meta["preview_raw_channel"] = "tof.gate0";
-        }
-        meta["sensor"] = m_resolved;
+        // Gates are read out in DN; a SPAD's histogram is counted.
+        const PixelModel* dn_readout =
+            m_c.mode == PulsedTofConfig::Mode::kGated ? &m_pixel_model : nullptr;
+        describe_tof_sensor({"tof_pulsed", m_c.tof_json(dn_readout), dn_readout, "tof.gate0"},
+                            m_c.camera, m_c.camera.world_from_camera, m_c.lens, m_c.array,
+                            m_resolved, request, meta);
     }
 
     PulsedTofConfig m_c;
@@ -240,10 +257,7 @@ class PulsedTofSensor final : public Sensor {
 }  // namespace
 
 std::unique_ptr<Sensor> make_pulsed_tof_sensor(const sim::Params& block) {
-    PulsedTofConfig config = read_pulsed_tof_config(block);
-    block.string("type");
-    block.finish();
-    return std::make_unique<PulsedTofSensor>(std::move(config), block.resolved());
+    return build_sensor<PulsedTofSensor>(block, read_pulsed_tof_config(block));
 }
 
 }  // namespace depthsim::sensors

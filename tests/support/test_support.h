@@ -48,6 +48,9 @@ CommandResult render_into(const ScratchDir& dir, const std::string& scene_json);
 /// Reads a whole file as bytes.
 std::string read_file(const std::filesystem::path& path);
 
+/// How many times `what` occurs in `text`, overlaps included.
+int count_of(const std::string& text, const std::string& what);
+
 /// `path` in single quotes, for a run_depthsim argument string.
 std::string quoted(const std::filesystem::path& path);
 
