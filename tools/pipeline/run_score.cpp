@@ -163,29 +163,10 @@ void check_options(const ScoreRequest& a) {
     }
 }
 
-}  // namespace
-
-std::string run_score(const ScoreRequest& a) {
-    check_options(a);
-    const scoring::MapKind kind = gt_kind(a);
-    scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, a.gt_scale);
-    auto [pred, pred_kind] = read_prediction_any(a, kind);
-    if (pred.width != gt.width || pred.height != gt.height) {
-        throw sim::ConfigError(
-            pred.source, "",
-            fmt::format("prediction is {} x {}, expected the ground truth's "
-                        "{} x {} ({})",
-                        pred.width, pred.height, gt.width, gt.height, gt.source));
-    }
-    const scoring::ScoreCalibration calib = calibration(a, gt, pred, pred_kind, kind);
-    scoring::convert_map(pred, pred_kind, kind, calib, "--pred " + pred.source);
-
-    scoring::MaskOptions mask_options;
-    mask_options.mpi_direct_fraction = a.mpi_threshold;
-    std::vector<scoring::ScoreMask> masks;
-    for (const std::string& m : a.masks)
-        masks.push_back(scoring::make_mask(m, gt, pred, mask_options));
-
+// The score's options from the request, the calibration and the maps.
+scoring::ScoreOptions score_options(const ScoreRequest& a, scoring::MapKind kind,
+                                    const scoring::ScoreCalibration& calib,
+                                    const scoring::ScoreMap& gt, const scoring::ScoreMap& pred) {
     scoring::ScoreOptions o;
     o.kind = kind;
     o.bad_thresholds_px = a.bad;
@@ -199,11 +180,14 @@ std::string run_score(const ScoreRequest& a) {
     o.flying_edge_gap_m = a.flying_edge_m;
     o.flying_tolerance_m = a.flying_tolerance_m;
     if (kind != scoring::MapKind::kDisparity) o.ambiguity_range_m = ambiguity_range(a, gt, pred);
+    return o;
+}
 
-    scoring::ScoreResult result = scoring::score(pred, gt, masks, o);
-    result.json["prediction_kind"] = scoring::to_string(pred_kind);
-    if (pred_kind != kind) result.json["calibration"] = calib.source;
-
+// The files the request asks for, each on its temporary name: --json, --csv, the stored
+// score beside the prediction, the report.
+std::vector<std::unique_ptr<sim::AtomicFile>> stage_outputs(
+    const ScoreRequest& a, const scoring::ScoreResult& result, const scoring::ScoreMap& pred,
+    const scoring::ScoreMap& gt, scoring::MapKind kind, scoring::MapKind pred_kind) {
     std::vector<std::unique_ptr<sim::AtomicFile>> files;
     const std::string json_text = result.json.dump(2) + "\n";
     if (!a.json_out.empty()) files.push_back(std::make_unique<sim::AtomicFile>(a.json_out));
@@ -228,6 +212,37 @@ std::string run_score(const ScoreRequest& a) {
         in.settings = report_settings(a, kind, pred_kind);
         files.push_back(scoring::stage_report(a.report_dir, in));
     }
+    return files;
+}
+
+}  // namespace
+
+std::string run_score(const ScoreRequest& a) {
+    check_options(a);
+    const scoring::MapKind kind = gt_kind(a);
+    scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, a.gt_scale);
+    auto [pred, pred_kind] = read_prediction_any(a, kind);
+    if (pred.width != gt.width || pred.height != gt.height) {
+        throw sim::ConfigError(
+            pred.source, "",
+            fmt::format("prediction is {} x {}, expected the ground truth's "
+                        "{} x {} ({})",
+                        pred.width, pred.height, gt.width, gt.height, gt.source));
+    }
+    const scoring::ScoreCalibration calib = calibration(a, gt, pred, pred_kind, kind);
+    scoring::convert_map(pred, pred_kind, kind, calib, "--pred " + pred.source);
+    scoring::MaskOptions mask_options;
+    mask_options.mpi_direct_fraction = a.mpi_threshold;
+    std::vector<scoring::ScoreMask> masks;
+    for (const std::string& m : a.masks) {
+        masks.push_back(scoring::make_mask(m, gt, pred, mask_options));
+    }
+    scoring::ScoreResult result =
+        scoring::score(pred, gt, masks, score_options(a, kind, calib, gt, pred));
+    result.json["prediction_kind"] = scoring::to_string(pred_kind);
+    if (pred_kind != kind) result.json["calibration"] = calib.source;
+    std::vector<std::unique_ptr<sim::AtomicFile>> files =
+        stage_outputs(a, result, pred, gt, kind, pred_kind);
     sim::commit_all(files);
     return scoring::score_table(result.json);
 }
