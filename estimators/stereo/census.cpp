@@ -41,8 +41,8 @@ inline std::uint16_t popcount64(std::uint64_t v) {
 }
 
 // One row of Hamming costs; where x - d < 0 the right image's first column is used.
-void hamming_row(const std::uint64_t* l, const std::uint64_t* r, int w, int nd, std::uint16_t* out,
-                 std::size_t stride) {
+void hamming_row_scalar(const std::uint64_t* l, const std::uint64_t* r, int w, int nd,
+                        std::uint16_t* out, std::size_t stride) {
     for (int x = 0; x < w; ++x) {
         std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
         const int direct = std::min(nd, x + 1);
@@ -52,10 +52,9 @@ void hamming_row(const std::uint64_t* l, const std::uint64_t* r, int w, int nd, 
     }
 }
 
-// The same with the POPCNT instruction (1 per cycle), where the CPU has it.
-__attribute__((target("popcnt"))) void hamming_row_popcnt(const std::uint64_t* l,
-                                                          const std::uint64_t* r, int w, int nd,
-                                                          std::uint16_t* out, std::size_t stride) {
+// The same with the POPCNT instruction (1 per cycle), for the AVX2 level.
+DEPTHSIM_TARGET_AVX2 void hamming_row_avx2(const std::uint64_t* l, const std::uint64_t* r, int w,
+                                           int nd, std::uint16_t* out, std::size_t stride) {
     for (int x = 0; x < w; ++x) {
         std::uint16_t* c = out + static_cast<std::size_t>(x) * stride;
         const int direct = std::min(nd, x + 1);
@@ -69,11 +68,12 @@ __attribute__((target("popcnt"))) void hamming_row_popcnt(const std::uint64_t* l
 
 // Row y of the census transform of the padded image `pad` (pw wide), in `first` and `rest`
 // (w each, scratch). The first 32 neighbours go into `first`, the rest into `rest`, 32-bit
-// lanes that vectorise with the float comparisons (compiled for AVX-512, AVX2 and the
-// baseline: exact comparisons, the same bits); joined, the first neighbour is bit n - 1.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void census_row(
-    const float* pad, int pw, int w, int rx, int ry, int n, int y, std::uint32_t* first,
-    std::uint32_t* rest, std::uint64_t* out) {
+// lanes that vectorise with the float comparisons (inlined into census_row_scalar and
+// census_row_avx2, compiled for their levels: exact comparisons, the same bits); joined, the
+// first neighbour is bit n - 1.
+__attribute__((always_inline)) inline void census_row(const float* pad, int pw, int w, int rx,
+                                                      int ry, int n, int y, std::uint32_t* first,
+                                                      std::uint32_t* rest, std::uint64_t* out) {
     std::fill(first, first + w, 0u);
     std::fill(rest, rest + w, 0u);
     const float* centre = pad + static_cast<std::size_t>(y + ry) * pw + rx;
@@ -92,6 +92,17 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void census_row(
     }
 }
 
+void census_row_scalar(const float* pad, int pw, int w, int rx, int ry, int n, int y,
+                       std::uint32_t* first, std::uint32_t* rest, std::uint64_t* out) {
+    census_row(pad, pw, w, rx, ry, n, y, first, rest, out);
+}
+
+DEPTHSIM_TARGET_AVX2 void census_row_avx2(const float* pad, int pw, int w, int rx, int ry, int n,
+                                          int y, std::uint32_t* first, std::uint32_t* rest,
+                                          std::uint64_t* out) {
+    census_row(pad, pw, w, rx, ry, n, y, first, rest, out);
+}
+
 // GCC 12's AVX-512 headers trip its own uninitialised-value warnings (the "undefined"
 // pass-through operand of the unmasked intrinsics).
 #pragma GCC diagnostic push
@@ -101,9 +112,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void census_row(
 // the window per block instead of one pass over the row per neighbour), the neighbours in
 // groups of 8 whose bits are gathered independently (short dependency chains) and then
 // placed: the same comparisons at the same bit positions, so the same codes.
-__attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int pw, int w, int rx,
-                                                          int ry, int n, int y,
-                                                          std::uint64_t* out) {
+DEPTHSIM_TARGET_AVX512 void census_row_avx512(const float* pad, int pw, int w, int rx, int ry,
+                                              int n, int y, std::uint64_t* out) {
     std::ptrdiff_t offset[kMaxCensusBits];  // neighbour b at centre + offset[b], row-major
     int b = 0;
     for (int j = -ry; j <= ry; ++j) {
@@ -158,9 +168,9 @@ __attribute__((target("avx512f"))) void census_row_avx512(const float* pad, int 
 
 // The same, 8 disparities per AVX-512 VPOPCNTQ (32 per store): with the right row reversed
 // (rr[i] = r[w - 1 - i]), r[x - d] = rr[w - 1 - x + d] is unit-stride in d.
-__attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_row_avx512(
-    const std::uint64_t* l, const std::uint64_t* r, int w, int nd, std::uint16_t* out,
-    std::size_t stride, std::uint64_t* reversed) {
+DEPTHSIM_TARGET_AVX512 void hamming_row_avx512(const std::uint64_t* l, const std::uint64_t* r,
+                                               int w, int nd, std::uint16_t* out,
+                                               std::size_t stride, std::uint64_t* reversed) {
     for (int i = 0; i < w; ++i) reversed[i] = r[w - 1 - i];
     // Word 0 of each 64-bit lane of the first source, then of the second (lanes 0-15).
     const __m512i words = _mm512_set_epi16(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 60, 56,
@@ -199,15 +209,16 @@ __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,popcnt"))) void hamming_
 }  // namespace
 
 std::vector<std::uint64_t> census_transform(const GreyImage& image, int window_width,
-                                            int window_height) {
+                                            int window_height, sim::SimdLevel level) {
     std::vector<std::uint64_t> out;
     std::vector<float> padded;
-    census_transform(image, window_width, window_height, out, padded);
+    census_transform(image, window_width, window_height, out, padded, level);
     return out;
 }
 
 void census_transform(const GreyImage& image, int window_width, int window_height,
-                      std::vector<std::uint64_t>& out, std::vector<float>& pad, SimdLevel level) {
+                      std::vector<std::uint64_t>& out, std::vector<float>& pad,
+                      sim::SimdLevel level) {
     DS_CHECK(window_width % 2 == 1 && window_height % 2 == 1 &&
                  window_width * window_height - 1 <= kMaxCensusBits,
              "census window {}x{}", window_width, window_height);
@@ -217,52 +228,62 @@ void census_transform(const GreyImage& image, int window_width, int window_heigh
     const int n = window_width * window_height - 1;
     pad_image(image, rx, ry, pad);
     out.resize(static_cast<std::size_t>(w) * h);
-    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
-             "SIMD level {} not supported by this CPU", static_cast<int>(level));
+    sim::require_simd_level(level);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         std::vector<std::uint32_t> first(w), rest(w);
         for (int y = rows.begin(); y != rows.end(); ++y) {
             std::uint64_t* codes = out.data() + static_cast<std::size_t>(y) * w;
-            if (level == SimdLevel::kAvx512) {
-                census_row_avx512(pad.data(), pw, w, rx, ry, n, y, codes);
-            } else {
-                census_row(pad.data(), pw, w, rx, ry, n, y, first.data(), rest.data(), codes);
+            switch (level) {
+                case sim::SimdLevel::kAvx512:
+                    census_row_avx512(pad.data(), pw, w, rx, ry, n, y, codes);
+                    break;
+                case sim::SimdLevel::kAvx2:
+                    census_row_avx2(pad.data(), pw, w, rx, ry, n, y, first.data(), rest.data(),
+                                    codes);
+                    break;
+                case sim::SimdLevel::kScalar:
+                    census_row_scalar(pad.data(), pw, w, rx, ry, n, y, first.data(), rest.data(),
+                                      codes);
+                    break;
             }
         }
     });
 }
 
 void census_cost_row(const std::uint64_t* left_codes, const std::uint64_t* right_codes, int width,
-                     int disparities, std::uint16_t* out, std::size_t stride) {
-    static const bool has_popcnt = __builtin_cpu_supports("popcnt");
-    static const bool has_avx512 =
-        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vpopcntdq");
-    if (has_avx512) {
-        thread_local std::vector<std::uint64_t> reversed;  // no allocation per row
-        reversed.resize(static_cast<std::size_t>(width));
-        hamming_row_avx512(left_codes, right_codes, width, disparities, out, stride,
-                           reversed.data());
-    } else if (has_popcnt) {
-        hamming_row_popcnt(left_codes, right_codes, width, disparities, out, stride);
-    } else {
-        hamming_row(left_codes, right_codes, width, disparities, out, stride);
+                     int disparities, std::uint16_t* out, std::size_t stride,
+                     sim::SimdLevel level) {
+    switch (level) {
+        case sim::SimdLevel::kAvx512: {
+            thread_local std::vector<std::uint64_t> reversed;  // no allocation per row
+            reversed.resize(static_cast<std::size_t>(width));
+            hamming_row_avx512(left_codes, right_codes, width, disparities, out, stride,
+                               reversed.data());
+            return;
+        }
+        case sim::SimdLevel::kAvx2:
+            return hamming_row_avx2(left_codes, right_codes, width, disparities, out, stride);
+        case sim::SimdLevel::kScalar:
+            return hamming_row_scalar(left_codes, right_codes, width, disparities, out, stride);
     }
 }
 
 CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disparities,
-                         int window_width, int window_height) {
-    const std::vector<std::uint64_t> cl = census_transform(left, window_width, window_height);
-    const std::vector<std::uint64_t> cr = census_transform(right, window_width, window_height);
+                         int window_width, int window_height, sim::SimdLevel level) {
+    const std::vector<std::uint64_t> cl =
+        census_transform(left, window_width, window_height, level);
+    const std::vector<std::uint64_t> cr =
+        census_transform(right, window_width, window_height, level);
     const int w = left.width;
     CostVolume16 out(w, left.height, disparities);
-    tbb::parallel_for(tbb::blocked_range<int>(0, left.height, 8),
-                      [&](const tbb::blocked_range<int>& rows) {
-                          for (int y = rows.begin(); y != rows.end(); ++y) {
-                              const std::size_t i = static_cast<std::size_t>(y) * w;
-                              census_cost_row(cl.data() + i, cr.data() + i, w, disparities,
-                                              out.at(0, y), static_cast<std::size_t>(disparities));
-                          }
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, left.height, 8), [&](const tbb::blocked_range<int>& rows) {
+            for (int y = rows.begin(); y != rows.end(); ++y) {
+                const std::size_t i = static_cast<std::size_t>(y) * w;
+                census_cost_row(cl.data() + i, cr.data() + i, w, disparities, out.at(0, y),
+                                static_cast<std::size_t>(disparities), level);
+            }
+        });
     return out;
 }
 

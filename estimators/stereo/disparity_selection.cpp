@@ -66,7 +66,7 @@ struct WinnerBits {
 };
 
 template <int kVectors>
-__attribute__((target("avx512bw"), always_inline)) inline WinnerBits winner_bits_avx512(
+DEPTHSIM_TARGET_AVX512 __attribute__((always_inline)) inline WinnerBits winner_bits_avx512(
     const std::uint16_t* c, int n) {
     static_assert(kVectors == 2 || kVectors == 4);
     const __m512i ones = _mm512_set1_epi16(-1);
@@ -111,7 +111,7 @@ __attribute__((target("avx512bw"), always_inline)) inline WinnerBits winner_bits
 }
 
 template <int kVectors>
-__attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_t* c, int n) {
+DEPTHSIM_TARGET_AVX512 Winner find_winner_avx512(const std::uint16_t* c, int n) {
     const WinnerBits b = winner_bits_avx512<kVectors>(c, n);
     Winner w;
     w.best = b.best;
@@ -121,7 +121,7 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512(const std::uint16_
 
 // find_winner on uint16 costs, 32 per AVX-512 register, for any n; lanes past n read as 0xFFFF
 // (never below a cost) and are out of every comparison mask, so the result is the same.
-__attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uint16_t* c, int n) {
+DEPTHSIM_TARGET_AVX512 Winner find_winner_avx512_any(const std::uint16_t* c, int n) {
     auto live = [n](int d0) -> __mmask32 {
         return n - d0 >= 32 ? ~__mmask32{0} : (__mmask32{1} << (n - d0)) - 1;
     };
@@ -159,9 +159,9 @@ __attribute__((target("avx512bw"))) Winner find_winner_avx512_any(const std::uin
 #pragma GCC diagnostic pop
 
 template <typename T>
-Winner winner_of(const T* c, int n) {
+Winner winner_of(const T* c, int n, sim::SimdLevel level) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
-        static const bool avx512 = __builtin_cpu_supports("avx512bw");
+        const bool avx512 = level == sim::SimdLevel::kAvx512;
         if (avx512 && n <= 64) return find_winner_avx512<2>(c, n);
         if (avx512 && n <= 128) return find_winner_avx512<4>(c, n);
         if (avx512 && n < 32768) return find_winner_avx512_any(c, n);
@@ -171,9 +171,9 @@ Winner winner_of(const T* c, int n) {
 
 // One pixel's selection (pixel x, its n candidates): the scalar form of everything below.
 template <typename T>
-void select_pixel(const T* c, int n, const SelectionOptions& options, float& disparity,
-                  float& confidence, int* winner, double* winner_cost) {
-    const Winner win = winner_of(c, n);
+void select_pixel(const T* c, int n, const SelectionOptions& options, sim::SimdLevel level,
+                  float& disparity, float& confidence, int* winner, double* winner_cost) {
+    const Winner win = winner_of(c, n, level);
     const int best = win.best;
     const double second = win.second;
     const double cb = c[best];
@@ -197,84 +197,109 @@ void select_pixel(const T* c, int n, const SelectionOptions& options, float& dis
 }
 
 // select_row on uint16 costs, 32 pixels at a time: the winner searches one pixel after the
-// other, then the confidence, the uniqueness test and the fit 8 pixels at a time in double,
-// with select_pixel's operations in its order (the same bits).
+// other (block_winners), then the confidence, the uniqueness test and the fit 8 pixels at a
+// time in double (block_outputs), with select_pixel's operations in its order (the same
+// bits).
 constexpr int kBlock = 32;
+
+// The winners of a block's pixels t: the integer winner, its cost, its neighbours' costs
+// (0 where there is no fit), the lowest cost at least 2 from it (-1: none); bit t of `fits`
+// set where the fit applies. Lanes past the row are inert (never stored).
+struct BlockWinners {
+    alignas(64) std::int32_t best[kBlock];
+    alignas(64) std::int32_t cb[kBlock];
+    alignas(64) std::int32_t cm[kBlock];
+    alignas(64) std::int32_t cp[kBlock];
+    alignas(64) std::int32_t second[kBlock];
+    std::uint32_t fits = 0;
+};
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// kVectors 2 or 4: D <= 64 or 128; 0: any D.
+// The winners of pixels x0 .. x0 + n - 1 (n <= kBlock). kVectors 2 or 4: D <= 64 or 128; 0:
+// any D.
 template <int kVectors>
-__attribute__((target("avx512f,avx512bw,avx512vl"))) void select_row_avx512(
-    const std::uint16_t* row, std::size_t stride, int width, int disparities,
-    const SelectionOptions& options, float* disparity, float* confidence,
-    const WinnerRow& winners) {
-    alignas(64) std::int32_t best[kBlock], cb[kBlock], cm[kBlock], cp[kBlock], second[kBlock];
+DEPTHSIM_TARGET_AVX512 void block_winners(const std::uint16_t* row, std::size_t stride,
+                                          int disparities, int x0, int n, BlockWinners& b) {
+    b.fits = 0;
+    for (int t = 0; t < kBlock; ++t) {
+        if (t >= n) {
+            b.best[t] = b.cb[t] = b.cm[t] = b.cp[t] = 0;
+            b.second[t] = -1;
+            continue;
+        }
+        const int x = x0 + t;
+        const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
+        const int candidates = std::min(disparities, x + 1);
+        WinnerBits win;
+        if constexpr (kVectors > 0) {
+            win = winner_bits_avx512<kVectors>(c, candidates);
+        } else {
+            const Winner any = find_winner_avx512_any(c, candidates);
+            win.best = any.best;
+            win.second = std::isfinite(any.second) ? static_cast<int>(any.second) : -1;
+        }
+        b.best[t] = win.best;
+        b.second[t] = win.second;
+        b.cb[t] = c[win.best];
+        const bool fit = win.best > 0 && win.best < candidates - 1;
+        b.cm[t] = fit ? c[win.best - 1] : 0;
+        b.cp[t] = fit ? c[win.best + 1] : 0;
+        b.fits |= static_cast<std::uint32_t>(fit) << t;
+    }
+}
+
+// Lanes 0 .. 7 of `v` as doubles.
+DEPTHSIM_TARGET_AVX512 inline __m512d eight_pd(const std::int32_t* v) {
+    return _mm512_cvtepi32_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(v)));
+}
+
+// select_pixel's outputs for pixels x0 + i .. x0 + i + 7 of the block (those < n), from
+// their winners.
+DEPTHSIM_TARGET_AVX512 void eight_outputs(const BlockWinners& b, int i, int n,
+                                          const SelectionOptions& options, int x0, float* disparity,
+                                          float* confidence, const WinnerRow& winners) {
     const __m512d one = _mm512_set1_pd(1.0);
     const __m512d keep = _mm512_set1_pd(1.0 - options.uniqueness);
+    const __mmask8 inside = static_cast<__mmask8>(n - i >= 8 ? 0xff : (1u << (n - i)) - 1);
+    const __m256i second_i = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.second + i));
+    const __mmask8 finite = _mm256_cmpge_epi32_mask(second_i, _mm256_setzero_si256());
+    const __mmask8 positive = _mm256_cmpgt_epi32_mask(second_i, _mm256_setzero_si256());
+    const __m512d s = _mm512_cvtepi32_pd(second_i), c0 = eight_pd(b.cb + i);
+    const __m512d ratio = _mm512_maskz_sub_pd(positive, one, _mm512_maskz_div_pd(positive, c0, s));
+    const __m256 conf = _mm256_max_ps(_mm512_cvtpd_ps(ratio), _mm256_setzero_ps());
+    _mm256_mask_storeu_ps(confidence + x0 + i, inside, conf);
+    const __mmask8 rejected =
+        options.uniqueness > 0.0
+            ? finite & _mm512_cmp_pd_mask(c0, _mm512_mul_pd(keep, s), _CMP_GE_OQ)
+            : __mmask8{0};
+    const __m512d delta = _mm512_maskz_mov_pd(
+        static_cast<__mmask8>(b.fits >> i),
+        subpixel_offset_avx512(eight_pd(b.cm + i), c0, eight_pd(b.cp + i), options.subpixel));
+    const __m256 d = _mm512_cvtpd_ps(_mm512_add_pd(eight_pd(b.best + i), delta));
+    _mm256_mask_storeu_ps(disparity + x0 + i, inside,
+                          _mm256_mask_blend_ps(rejected, d, _mm256_set1_ps(kInf)));
+    if (winners.winner != nullptr) {
+        const __m256i best = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.best + i));
+        _mm256_mask_storeu_epi32(winners.winner + x0 + i, inside,
+                                 _mm256_mask_blend_epi32(rejected, best, _mm256_set1_epi32(-1)));
+        _mm512_mask_storeu_pd(winners.cost + x0 + i, inside,
+                              _mm512_maskz_mov_pd(static_cast<__mmask8>(~rejected), c0));
+    }
+}
+
+template <int kVectors>
+DEPTHSIM_TARGET_AVX512 void select_row_avx512(const std::uint16_t* row, std::size_t stride,
+                                              int width, int disparities,
+                                              const SelectionOptions& options, float* disparity,
+                                              float* confidence, const WinnerRow& winners) {
+    BlockWinners b;
     for (int x0 = 0; x0 < width; x0 += kBlock) {
         const int n = std::min(kBlock, width - x0);
-        std::uint32_t fits = 0;
-        for (int t = 0; t < kBlock; ++t) {
-            if (t >= n) {  // past the row: inert lanes, not stored
-                best[t] = cb[t] = cm[t] = cp[t] = 0;
-                second[t] = -1;
-                continue;
-            }
-            const int x = x0 + t;
-            const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
-            const int candidates = std::min(disparities, x + 1);
-            WinnerBits win;
-            if constexpr (kVectors > 0) {
-                win = winner_bits_avx512<kVectors>(c, candidates);
-            } else {
-                const Winner any = find_winner_avx512_any(c, candidates);
-                win.best = any.best;
-                win.second = std::isfinite(any.second) ? static_cast<int>(any.second) : -1;
-            }
-            best[t] = win.best;
-            second[t] = win.second;
-            cb[t] = c[win.best];
-            const bool fit = win.best > 0 && win.best < candidates - 1;
-            cm[t] = fit ? c[win.best - 1] : 0;
-            cp[t] = fit ? c[win.best + 1] : 0;
-            fits |= static_cast<std::uint32_t>(fit) << t;
-        }
-        for (int i = 0; i < n; i += 8) {
-            const __mmask8 inside = static_cast<__mmask8>(n - i >= 8 ? 0xff : (1u << (n - i)) - 1);
-            auto as_pd = [i](const std::int32_t* v) __attribute__((target("avx512f"))) {
-                return _mm512_cvtepi32_pd(
-                    _mm256_load_si256(reinterpret_cast<const __m256i*>(v + i)));
-            };
-            const __m256i second_i =
-                _mm256_load_si256(reinterpret_cast<const __m256i*>(second + i));
-            const __mmask8 finite = _mm256_cmpge_epi32_mask(second_i, _mm256_setzero_si256());
-            const __mmask8 positive = _mm256_cmpgt_epi32_mask(second_i, _mm256_setzero_si256());
-            const __m512d s = _mm512_cvtepi32_pd(second_i), c0 = as_pd(cb);
-            const __m512d ratio =
-                _mm512_maskz_sub_pd(positive, one, _mm512_maskz_div_pd(positive, c0, s));
-            const __m256 conf = _mm256_max_ps(_mm512_cvtpd_ps(ratio), _mm256_setzero_ps());
-            _mm256_mask_storeu_ps(confidence + x0 + i, inside, conf);
-            const __mmask8 rejected =
-                options.uniqueness > 0.0
-                    ? finite & _mm512_cmp_pd_mask(c0, _mm512_mul_pd(keep, s), _CMP_GE_OQ)
-                    : __mmask8{0};
-            const __m512d delta = _mm512_maskz_mov_pd(
-                static_cast<__mmask8>(fits >> i),
-                subpixel_offset_avx512(as_pd(cm), c0, as_pd(cp), options.subpixel));
-            const __m256 d = _mm512_cvtpd_ps(_mm512_add_pd(as_pd(best), delta));
-            _mm256_mask_storeu_ps(disparity + x0 + i, inside,
-                                  _mm256_mask_blend_ps(rejected, d, _mm256_set1_ps(kInf)));
-            if (winners.winner != nullptr) {
-                const __m256i b = _mm256_load_si256(reinterpret_cast<const __m256i*>(best + i));
-                _mm256_mask_storeu_epi32(
-                    winners.winner + x0 + i, inside,
-                    _mm256_mask_blend_epi32(rejected, b, _mm256_set1_epi32(-1)));
-                _mm512_mask_storeu_pd(winners.cost + x0 + i, inside,
-                                      _mm512_maskz_mov_pd(static_cast<__mmask8>(~rejected), c0));
-            }
-        }
+        block_winners<kVectors>(row, stride, disparities, x0, n, b);
+        for (int i = 0; i < n; i += 8)
+            eight_outputs(b, i, n, options, x0, disparity, confidence, winners);
     }
 }
 #pragma GCC diagnostic pop
@@ -283,13 +308,10 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) void select_row_avx512(
 
 template <typename T>
 void select_row(const T* row, std::size_t stride, int width, int disparities,
-                const SelectionOptions& options, float* disparity, float* confidence,
-                const WinnerRow& winners) {
+                const SelectionOptions& options, sim::SimdLevel level, float* disparity,
+                float* confidence, const WinnerRow& winners) {
     if constexpr (std::is_same_v<T, std::uint16_t>) {
-        static const bool avx512 = __builtin_cpu_supports("avx512f") &&
-                                   __builtin_cpu_supports("avx512bw") &&
-                                   __builtin_cpu_supports("avx512vl");
-        if (avx512 && disparities < 32768) {
+        if (level == sim::SimdLevel::kAvx512 && disparities < 32768) {
             const auto run = disparities <= 64    ? &select_row_avx512<2>
                              : disparities <= 128 ? &select_row_avx512<4>
                                                   : &select_row_avx512<0>;
@@ -300,7 +322,7 @@ void select_row(const T* row, std::size_t stride, int width, int disparities,
     for (int x = 0; x < width; ++x) {
         const T* c = row + static_cast<std::size_t>(x) * stride;
         const int n = std::min(disparities, x + 1);  // d <= x: the match is inside the image
-        select_pixel(c, n, options, disparity[x], confidence[x],
+        select_pixel(c, n, options, level, disparity[x], confidence[x],
                      winners.winner != nullptr ? winners.winner + x : nullptr,
                      winners.cost != nullptr ? winners.cost + x : nullptr);
     }
@@ -337,14 +359,15 @@ void right_view_row(const T* row, std::size_t stride, int width, int disparities
 }
 
 template <typename T>
-DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options) {
+DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options,
+                              sim::SimdLevel level) {
     const int w = volume.width, h = volume.height, nd = volume.disparities;
     DisparityMap out{w, h, std::vector<float>(static_cast<std::size_t>(w) * h, kInf),
                      std::vector<float>(static_cast<std::size_t>(w) * h, 0.0f)};
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             const std::size_t i = static_cast<std::size_t>(y) * w;
-            select_row(volume.at(0, y), static_cast<std::size_t>(nd), w, nd, options,
+            select_row(volume.at(0, y), static_cast<std::size_t>(nd), w, nd, options, level,
                        out.disparity.data() + i, out.confidence.data() + i);
         }
     });
@@ -364,14 +387,16 @@ std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpix
     return out;
 }
 
-template void select_row(const float*, std::size_t, int, int, const SelectionOptions&, float*,
-                         float*, const WinnerRow&);
+template void select_row(const float*, std::size_t, int, int, const SelectionOptions&,
+                         sim::SimdLevel, float*, float*, const WinnerRow&);
 template void select_row(const std::uint16_t*, std::size_t, int, int, const SelectionOptions&,
-                         float*, float*, const WinnerRow&);
+                         sim::SimdLevel, float*, float*, const WinnerRow&);
 template void right_view_row(const float*, std::size_t, int, int, Subpixel, float*);
 template void right_view_row(const std::uint16_t*, std::size_t, int, int, Subpixel, float*);
-template DisparityMap select_disparity(const Volume<float>&, const SelectionOptions&);
-template DisparityMap select_disparity(const Volume<std::uint16_t>&, const SelectionOptions&);
+template DisparityMap select_disparity(const Volume<float>&, const SelectionOptions&,
+                                       sim::SimdLevel);
+template DisparityMap select_disparity(const Volume<std::uint16_t>&, const SelectionOptions&,
+                                       sim::SimdLevel);
 template std::vector<float> right_view_disparity(const Volume<float>&, Subpixel);
 template std::vector<float> right_view_disparity(const Volume<std::uint16_t>&, Subpixel);
 

@@ -17,6 +17,7 @@
 // other image) no refinement is done.
 
 #include "estimators/stereo/cost_volume.h"
+#include "sim/simd.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -62,9 +63,10 @@ struct SelectionOptions {
 };
 
 /// The left view's disparity: for each pixel the lowest-cost d among those whose match
-/// x - d is inside the right image (ties: the smaller d).
+/// x - d is inside the right image (ties: the smaller d). The same bits on every `level`.
 template <typename T>
-DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options);
+DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& options,
+                              sim::SimdLevel level);
 
 /// The right view's disparity from the left-reference volume: for right pixel x the d
 /// minimising S(x + d, d) with x + d inside the left image (Hirschmueller 2008, 3.5), refined
@@ -81,11 +83,12 @@ struct WinnerRow {
 
 /// select_disparity on one row: `row` + x * stride holds the D = `disparities` costs of
 /// pixel x; writes `width` disparities and confidences, and the by-products `winners` points
-/// to (both or neither).
+/// to (both or neither). On uint16 costs at kAvx512, 32 pixels at a time; float costs and
+/// the other levels run the scalar loop (the compiler's vectorisation for the baseline).
 template <typename T>
 void select_row(const T* row, std::size_t stride, int width, int disparities,
-                const SelectionOptions& options, float* disparity, float* confidence,
-                const WinnerRow& winners = {});
+                const SelectionOptions& options, sim::SimdLevel level, float* disparity,
+                float* confidence, const WinnerRow& winners = {});
 
 /// right_view_disparity on one row laid out as for select_row.
 template <typename T>

@@ -35,8 +35,7 @@ constexpr int kLanes = 16;
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // Pixels [0, end) of a row in sixteenths, 16 at a time with AVX-512 (the same double product
 // and rounding to nearest as the scalar loop); returns where the scalar loop goes on.
-__attribute__((target("avx512f,avx512vl"))) int quantise_avx512(const float* src, int end,
-                                                                std::int16_t* dst) {
+DEPTHSIM_TARGET_AVX512 int quantise_avx512(const float* src, int end, std::int16_t* dst) {
     const __m512d scale = _mm512_set1_pd(kFixedPointScale);
     int x = 0;
     for (; x + 16 <= end; x += 16) {
@@ -55,8 +54,7 @@ __attribute__((target("avx512f,avx512vl"))) int quantise_avx512(const float* src
 
 // Whether all of `v` is finite, and its minimum and maximum (of the finite values), 16 at a
 // time with AVX-512.
-__attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<float>& v, float& lo,
-                                                            float& hi) {
+DEPTHSIM_TARGET_AVX512 bool finite_range_avx512(const std::vector<float>& v, float& lo, float& hi) {
     const std::size_t n = v.size();
     __m512 mn = _mm512_set1_ps(INFINITY), mx = _mm512_set1_ps(-INFINITY);
     __mmask16 finite = 0xffff;
@@ -79,7 +77,8 @@ __attribute__((target("avx512f"))) bool finite_range_avx512(const std::vector<fl
 }
 #pragma GCC diagnostic pop
 
-// `avx512`: 16 pixels at a time (SimdLevel::kAvx512), else the scalar loop; the same values.
+// `avx512`: 16 pixels at a time (sim::SimdLevel::kAvx512), else the scalar loop; the same
+// values.
 void quantise_padded(const GreyImage& image, int pad, bool avx512, std::vector<std::int16_t>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
@@ -208,7 +207,7 @@ void refine_row_scalar(const FixedRow& r, float* disparity) {
     }
 }
 
-__attribute__((target("avx2"))) inline std::int64_t lane_sum_avx2(__m256i v) {
+DEPTHSIM_TARGET_AVX2 inline std::int64_t lane_sum_avx2(__m256i v) {
     alignas(32) std::int32_t lanes[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), v);
     std::int64_t sum = 0;
@@ -217,8 +216,8 @@ __attribute__((target("avx2"))) inline std::int64_t lane_sum_avx2(__m256i v) {
 }
 
 // One pixel's three window costs, 16 columns of a window row at a time.
-__attribute__((target("avx2"))) inline void pixel_costs_avx2(const FixedRow& r, const PixelSetup& p,
-                                                             std::int64_t cost[3]) {
+DEPTHSIM_TARGET_AVX2 inline void pixel_costs_avx2(const FixedRow& r, const PixelSetup& p,
+                                                  std::int64_t cost[3]) {
     const int window = 2 * r.radius + 1;
     const int last = window - kLanes * (r.chunks - 1);
     const __m256i index = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
@@ -256,7 +255,7 @@ __attribute__((target("avx2"))) inline void pixel_costs_avx2(const FixedRow& r, 
     for (int s = 0; s < 3; ++s) cost[s] = lane_sum_avx2(sum[s]);
 }
 
-__attribute__((target("avx2"))) void refine_row_avx2(const FixedRow& r, float* disparity) {
+DEPTHSIM_TARGET_AVX2 void refine_row_avx2(const FixedRow& r, float* disparity) {
     for (int x = 0; x < r.width; ++x) {
         PixelSetup p;
         if (!setup_pixel(r, x, disparity[x], p)) continue;
@@ -280,15 +279,14 @@ constexpr int kMaxSpread = kBlock;  // lane index t + spread <= 2 kBlock - 1
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#define DS_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl,avx2")))
 
 // Lane t of the pair at `p`, `p` + 32 that `index` picks: t + (k_max - k_t).
-DS_AVX512 inline __m512i right_at(const std::int16_t* p, __m512i index) {
+DEPTHSIM_TARGET_AVX512 inline __m512i right_at(const std::int16_t* p, __m512i index) {
     return _mm512_permutex2var_epi16(_mm512_loadu_si512(p), index, _mm512_loadu_si512(p + kBlock));
 }
 
 // Adds the uint16 lane sums into the int32 ones and clears them.
-DS_AVX512 inline void widen(__m512i part[3], __m512i sum[3][2]) {
+DEPTHSIM_TARGET_AVX512 inline void widen(__m512i part[3], __m512i sum[3][2]) {
     for (int s = 0; s < 3; ++s) {
         sum[s][0] =
             _mm512_add_epi32(sum[s][0], _mm512_cvtepu16_epi32(_mm512_castsi512_si256(part[s])));
@@ -307,29 +305,31 @@ struct BlockSetup {
 };
 
 // Lanes 0-7 and 8-15 of `v` as doubles.
-DS_AVX512 inline __m512d low_pd(__m512i v) { return _mm512_cvtepi32_pd(_mm512_castsi512_si256(v)); }
-DS_AVX512 inline __m512d high_pd(__m512i v) {
+DEPTHSIM_TARGET_AVX512 inline __m512d low_pd(__m512i v) {
+    return _mm512_cvtepi32_pd(_mm512_castsi512_si256(v));
+}
+DEPTHSIM_TARGET_AVX512 inline __m512d high_pd(__m512i v) {
     return _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(v, 1));
 }
-DS_AVX512 inline __m512i from_halves(__m256i low, __m256i high) {
+DEPTHSIM_TARGET_AVX512 inline __m512i from_halves(__m256i low, __m256i high) {
     return _mm512_inserti64x4(_mm512_castsi256_si512(low), high, 1);
 }
 
 // k = floor(d + 0.5) in double, as setup_pixel.
-DS_AVX512 inline __m256i shift_of(__m256 d, __m512d half) {
+DEPTHSIM_TARGET_AVX512 inline __m256i shift_of(__m256 d, __m512d half) {
     return _mm512_cvttpd_epi32(_mm512_roundscale_pd(_mm512_add_pd(_mm512_cvtps_pd(d), half),
                                                     _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
 }
 
 // Lanes 8 q .. 8 q + 7 of `v` as doubles.
-DS_AVX512 inline __m512d eight_pd(const std::int32_t* v, int q) {
+DEPTHSIM_TARGET_AVX512 inline __m512d eight_pd(const std::int32_t* v, int q) {
     return _mm512_cvtepi32_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(v + 8 * q)));
 }
 
 // setup_pixel for the pixels x0 .. x0 + n - 1 of a block, 16 lanes at a time: its operations,
 // in double where it uses double, so the same values.
-DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* disparity,
-                           BlockSetup& b) {
+DEPTHSIM_TARGET_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* disparity,
+                                        BlockSetup& b) {
     b.valid = 0;
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m512d half = _mm512_set1_pd(0.5), inverse_n = _mm512_set1_pd(r.inverse_n);
@@ -371,8 +371,8 @@ DS_AVX512 void setup_block(const FixedRow& r, int x0, int n, const float* dispar
 
 // fitted() for the pixels `lanes` of a block from their int32 costs, 8 lanes at a time in
 // double (subpixel_offset's operations in its order: the same bits).
-DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b,
-                         std::uint32_t lanes, Subpixel fit, float* disparity) {
+DEPTHSIM_TARGET_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b,
+                                      std::uint32_t lanes, Subpixel fit, float* disparity) {
     for (int q = 0; q < kBlock / 8; ++q) {
         const __m512d delta = subpixel_offset_avx512(eight_pd(cost[0], q), eight_pd(cost[1], q),
                                                      eight_pd(cost[2], q), fit);
@@ -381,7 +381,7 @@ DS_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const BlockSetup& b
     }
 }
 
-DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
+DEPTHSIM_TARGET_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
     const int window = 2 * r.radius + 1;
     BlockSetup b;
     for (int x0 = 0; x0 < r.width; x0 += kBlock) {
@@ -469,16 +469,15 @@ DS_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
         fit_block(cost, b, lanes, r.fit, disparity + x0);
     }
 }
-#undef DS_AVX512
 #pragma GCC diagnostic pop
 
 }  // namespace
 
 bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range,
-                         SimdLevel level) {
+                         sim::SimdLevel level) {
     float lo = INFINITY, hi = -INFINITY;
     for (const GreyImage* image : {&left, &right}) {
-        if (level == SimdLevel::kAvx512) {
+        if (level == sim::SimdLevel::kAvx512) {
             if (!finite_range_avx512(image->pixels, lo, hi)) return false;
             continue;
         }
@@ -494,7 +493,7 @@ bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPoi
 
 FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right,
                                    const FixedPointRange& range, int window, bool zero_mean,
-                                   Subpixel fit, FixedPointScratch& scratch, SimdLevel level) {
+                                   Subpixel fit, FixedPointScratch& scratch, sim::SimdLevel level) {
     FixedPointPlan plan;
     plan.scratch = &scratch;
     plan.width = left.width;
@@ -508,8 +507,8 @@ FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right
     plan.zero_mean = zero_mean;
     plan.fit = fit;
     plan.level = level;
-    quantise_padded(left, plan.pad, level == SimdLevel::kAvx512, scratch.left);
-    quantise_padded(right, plan.pad, level == SimdLevel::kAvx512, scratch.right);
+    quantise_padded(left, plan.pad, level == sim::SimdLevel::kAvx512, scratch.left);
+    quantise_padded(right, plan.pad, level == sim::SimdLevel::kAvx512, scratch.right);
     if (zero_mean) {
         window_sums(scratch.left, plan.width, plan.height, plan.pad, plan.radius, scratch.sum_left);
         window_sums(scratch.right, plan.width, plan.height, plan.pad, plan.radius,
@@ -523,7 +522,8 @@ FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right
     // The AVX-512 loop's int32 lane sums hold window^2 terms of up to 2 span (always, for
     // the windows the options allow: 101^2 x 2 x 16001 < 2^31).
     const double largest = static_cast<double>(window) * window * 2.0 * span;
-    if (level == SimdLevel::kAvx512 && largest > 2147483647.0) plan.level = SimdLevel::kAvx2;
+    if (level == sim::SimdLevel::kAvx512 && largest > 2147483647.0)
+        plan.level = sim::SimdLevel::kAvx2;
     return plan;
 }
 
@@ -548,11 +548,11 @@ void refine_fixed_point_row(const FixedPointPlan& plan, int y, float* disparity)
                        plan.zero_mean,
                        plan.fit};
     switch (plan.level) {
-        case SimdLevel::kScalar:
+        case sim::SimdLevel::kScalar:
             return refine_row_scalar(row, disparity);
-        case SimdLevel::kAvx2:
+        case sim::SimdLevel::kAvx2:
             return refine_row_avx2(row, disparity);
-        case SimdLevel::kAvx512:
+        case sim::SimdLevel::kAvx512:
             return refine_row_avx512(row, disparity);
     }
 }

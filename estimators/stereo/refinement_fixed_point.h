@@ -16,7 +16,7 @@
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
-#include "estimators/stereo/simd_level.h"
+#include "sim/simd.h"
 
 #include <cstdint>
 #include <vector>
@@ -46,7 +46,7 @@ struct FixedPointRange {
 /// Whether the fixed-point path applies to the pair; sets `range` where all pixels are
 /// finite. `level`: AVX-512 scans 16 pixels at a time, any other level the scalar loop.
 bool fixed_point_applies(const GreyImage& left, const GreyImage& right, FixedPointRange& range,
-                         SimdLevel level = best_simd_level());
+                         sim::SimdLevel level);
 
 /// The fixed-point refinement of one frame, prepared (images quantised, window sums).
 struct FixedPointPlan {
@@ -54,14 +54,14 @@ struct FixedPointPlan {
     int width = 0, height = 0, radius = 0, chunks = 0, pad = 0, flush = 1, flush_lanes = 1;
     bool zero_mean = false;
     Subpixel fit = Subpixel::kEquiangular;
-    SimdLevel level = SimdLevel::kScalar;
+    sim::SimdLevel level = sim::SimdLevel::kScalar;
 };
 
 /// Prepares refine_on_images for SAD (zero_mean false) or ZSAD (true) in fixed point, in
 /// `scratch`; the images must pass fixed_point_applies with `range`.
 FixedPointPlan prepare_fixed_point(const GreyImage& left, const GreyImage& right,
                                    const FixedPointRange& range, int window, bool zero_mean,
-                                   Subpixel fit, FixedPointScratch& scratch, SimdLevel level);
+                                   Subpixel fit, FixedPointScratch& scratch, sim::SimdLevel level);
 
 /// Refines row y (`disparity`: its width values) in place.
 void refine_fixed_point_row(const FixedPointPlan& plan, int y, float* disparity);

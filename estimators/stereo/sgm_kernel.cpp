@@ -99,15 +99,15 @@ void path_row_scalar(const PathRow& r) {
 
 // The neighbours of vector v in a path vector: lo[i] = lane i - 1 (lane 15 of `before` for
 // i = 0), hi[i] = lane i + 1 (lane 0 of `after` for i = 15), built in registers.
-__attribute__((target("avx2"))) inline __m256i lanes_down_avx2(__m256i before, __m256i v) {
+DEPTHSIM_TARGET_AVX2 inline __m256i lanes_down_avx2(__m256i before, __m256i v) {
     return _mm256_alignr_epi8(v, _mm256_permute2x128_si256(before, v, 0x21), 14);
 }
-__attribute__((target("avx2"))) inline __m256i lanes_up_avx2(__m256i v, __m256i after) {
+DEPTHSIM_TARGET_AVX2 inline __m256i lanes_up_avx2(__m256i v, __m256i after) {
     return _mm256_alignr_epi8(_mm256_permute2x128_si256(v, after, 0x21), v, 2);
 }
 
 template <int kPaths>
-__attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
+DEPTHSIM_TARGET_AVX2 void path_row_avx2(const PathRow& r) {
     const __m256i vp1 = _mm256_set1_epi16(r.p1);
     const __m256i sentinel = _mm256_set1_epi16(kSgmPadCost);
     std::int16_t horiz_min = 0;
@@ -173,8 +173,7 @@ __attribute__((target("avx2"))) void path_row_avx2(const PathRow& r) {
 
 // The 4 horizontal minima of b[0 .. 3] at once: the 128-bit quarters of all four gathered
 // pairwise (quarter k of the result is b[k]'s), then each quarter's 8 lanes folded.
-__attribute__((target("avx512bw"))) inline void hmin4_avx512(const __m512i b[4],
-                                                             std::int16_t out[4]) {
+DEPTHSIM_TARGET_AVX512 inline void hmin4_avx512(const __m512i b[4], std::int16_t out[4]) {
     const __m512i m01 = _mm512_min_epu16(_mm512_shuffle_i64x2(b[0], b[1], 0x44),
                                          _mm512_shuffle_i64x2(b[0], b[1], 0xEE));
     const __m512i m23 = _mm512_min_epu16(_mm512_shuffle_i64x2(b[2], b[3], 0x44),
@@ -196,7 +195,7 @@ struct RowConstants {
     __m512i vp1, sentinel, lanes_down, lanes_up;
 };
 
-__attribute__((target("avx512bw"))) inline RowConstants row_constants_avx512(std::int16_t p1) {
+DEPTHSIM_TARGET_AVX512 inline RowConstants row_constants_avx512(std::int16_t p1) {
     alignas(64) std::int16_t down[32], up[32];
     for (int i = 0; i < 32; ++i) {
         down[i] = static_cast<std::int16_t>(31 + i);  // lane i - 1: a[31], then b[i - 1]
@@ -209,7 +208,7 @@ __attribute__((target("avx512bw"))) inline RowConstants row_constants_avx512(std
 // Pixel number ix of row r (in sweep order): its kPaths path vectors, the sum, and the
 // minima; `horiz_min` is the path along the row's minimum, of the previous pixel on entry.
 template <int kPaths>
-__attribute__((target("avx512bw"), always_inline)) inline void pixel_avx512(
+DEPTHSIM_TARGET_AVX512 __attribute__((always_inline)) inline void pixel_avx512(
     const PathRow& r, int ix, std::int16_t& horiz_min, const RowConstants& k0) {
     const PixelRefs p = pixel_refs<kPaths>(r, ix, horiz_min);
     __m512i pm[4], jump[4], best[4];
@@ -264,7 +263,7 @@ __attribute__((target("avx512bw"), always_inline)) inline void pixel_avx512(
 }
 
 template <int kPaths>
-__attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
+DEPTHSIM_TARGET_AVX512 void path_row_avx512(const PathRow& r) {
     const RowConstants k0 = row_constants_avx512(r.p1);
     std::int16_t horiz_min = 0;
     for (int ix = 0; ix < r.width; ++ix) pixel_avx512<kPaths>(r, ix, horiz_min, k0);
@@ -272,7 +271,7 @@ __attribute__((target("avx512bw"))) void path_row_avx512(const PathRow& r) {
 }
 
 // path_row_avx512<1> on two rows (not streamed), their pixel steps in turn.
-__attribute__((target("avx512bw"))) void along_two_avx512(const PathRow* rows) {
+DEPTHSIM_TARGET_AVX512 void along_two_avx512(const PathRow* rows) {
     const RowConstants k0 = row_constants_avx512(rows[0].p1);
     std::int16_t horiz_min[2] = {0, 0};
     for (int ix = 0; ix < rows[0].width; ++ix) {
@@ -282,18 +281,18 @@ __attribute__((target("avx512bw"))) void along_two_avx512(const PathRow* rows) {
 }
 #pragma GCC diagnostic pop
 
-template <SimdLevel kLevel>
+template <sim::SimdLevel kLevel>
 void along_rows(const PathRow* rows, int count) {
-    const PathRowKernel one = kLevel == SimdLevel::kScalar ? path_row_scalar<1>
-                              : kLevel == SimdLevel::kAvx2 ? path_row_avx2<1>
-                                                           : path_row_avx512<1>;
+    const PathRowKernel one = kLevel == sim::SimdLevel::kScalar ? path_row_scalar<1>
+                              : kLevel == sim::SimdLevel::kAvx2 ? path_row_avx2<1>
+                                                                : path_row_avx512<1>;
     for (int i = 0; i < count; ++i) {
         DS_CHECK(!rows[i].stream && rows[i].step == -1 && rows[i].width == rows[0].width &&
                      rows[i].lanes == rows[0].lanes && rows[i].p1 == rows[0].p1,
                  "rows of one kind");
     }
     int i = 0;
-    if constexpr (kLevel == SimdLevel::kAvx512) {
+    if constexpr (kLevel == sim::SimdLevel::kAvx512) {
         for (; i + 2 <= count; i += 2) along_two_avx512(rows + i);
     }
     for (; i < count; ++i) one(rows[i]);
@@ -301,31 +300,29 @@ void along_rows(const PathRow* rows, int count) {
 
 }  // namespace
 
-AlongRowsKernel along_rows_kernel(SimdLevel level) {
-    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
-             "SIMD level {} not supported by this CPU", static_cast<int>(level));
+AlongRowsKernel along_rows_kernel(sim::SimdLevel level) {
+    sim::require_simd_level(level);
     switch (level) {
-        case SimdLevel::kScalar:
-            return along_rows<SimdLevel::kScalar>;
-        case SimdLevel::kAvx2:
-            return along_rows<SimdLevel::kAvx2>;
-        case SimdLevel::kAvx512:
-            return along_rows<SimdLevel::kAvx512>;
+        case sim::SimdLevel::kScalar:
+            return along_rows<sim::SimdLevel::kScalar>;
+        case sim::SimdLevel::kAvx2:
+            return along_rows<sim::SimdLevel::kAvx2>;
+        case sim::SimdLevel::kAvx512:
+            return along_rows<sim::SimdLevel::kAvx512>;
     }
-    return along_rows<SimdLevel::kScalar>;
+    return along_rows<sim::SimdLevel::kScalar>;
 }
 
-PathRowKernel path_row_kernel(SimdLevel level, int paths) {
-    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
-             "SIMD level {} not supported by this CPU", static_cast<int>(level));
+PathRowKernel path_row_kernel(sim::SimdLevel level, int paths) {
+    sim::require_simd_level(level);
     DS_CHECK(paths == 1 || paths == 4, "paths {}", paths);
     const bool four = paths == 4;
     switch (level) {
-        case SimdLevel::kScalar:
+        case sim::SimdLevel::kScalar:
             return four ? path_row_scalar<4> : path_row_scalar<1>;
-        case SimdLevel::kAvx2:
+        case sim::SimdLevel::kAvx2:
             return four ? path_row_avx2<4> : path_row_avx2<1>;
-        case SimdLevel::kAvx512:
+        case sim::SimdLevel::kAvx512:
             return four ? path_row_avx512<4> : path_row_avx512<1>;
     }
     return path_row_scalar<4>;

@@ -14,7 +14,7 @@
 // predecessor of a path entering the image: L_r = C there. Buffers of slots, cost and sum
 // rows are 64-byte aligned, so every lane 0 is.
 
-#include "estimators/stereo/simd_level.h"
+#include "sim/simd.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -71,9 +71,9 @@ struct PathRow {
 /// Computes one row.
 using PathRowKernel = void (*)(const PathRow& row);
 
-/// The kernel of `level` (InternalError if this CPU does not run it) for `paths` = 4 (along
+/// The kernel of `level` (UsageError if this CPU does not run it) for `paths` = 4 (along
 /// the row and the 3 from the previous row) or 1 (along the row).
-PathRowKernel path_row_kernel(SimdLevel level, int paths = 4);
+PathRowKernel path_row_kernel(sim::SimdLevel level, int paths = 4);
 
 /// The 1-path kernel on `count` rows of one width, lane count and P1 at once, none streamed:
 /// on AVX-512 two rows' pixel steps interleave, so that each row's chain of minima (every
@@ -81,7 +81,7 @@ PathRowKernel path_row_kernel(SimdLevel level, int paths = 4);
 /// by row.
 using AlongRowsKernel = void (*)(const PathRow* rows, int count);
 
-/// That kernel for `level` (InternalError if this CPU does not run it).
-AlongRowsKernel along_rows_kernel(SimdLevel level);
+/// That kernel for `level` (UsageError if this CPU does not run it).
+AlongRowsKernel along_rows_kernel(sim::SimdLevel level);
 
 }  // namespace depthsim::estimators::stereo

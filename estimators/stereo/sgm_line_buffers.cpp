@@ -72,7 +72,7 @@ void check_sgm_problem(const SgmProblem& problem, const GreyImage& left, const S
 }
 
 CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost, const GreyImage& left,
-                              const SgmParams& params, SimdLevel level,
+                              const SgmParams& params, sim::SimdLevel level,
                               const SgmStripeLayout& stripes) {
     const int nd = cost.disparities;
     const std::uint16_t max_cost =
@@ -110,10 +110,8 @@ namespace {
 // double: the operations of Penalty::compute in the same order (|a - b| in float, then
 // p2 g / (g + step), rounded to nearest even, at least P1), so the same bits; maxpd returns
 // its second operand (P1) for a NaN step, as std::max(P1, NaN) does.
-__attribute__((target("avx512f,avx512vl"))) void penalty_row_avx512(const float* a, const float* b,
-                                                                    int begin, int end,
-                                                                    const SgmParams& params,
-                                                                    std::int16_t* out) {
+DEPTHSIM_TARGET_AVX512 void penalty_row_avx512(const float* a, const float* b, int begin, int end,
+                                               const SgmParams& params, std::int16_t* out) {
     const __m512d p2g = _mm512_set1_pd(params.p2 * params.p2_gradient);
     const __m512d g = _mm512_set1_pd(params.p2_gradient);
     const __m512d p1 = _mm512_set1_pd(params.p1);
@@ -132,9 +130,9 @@ __attribute__((target("avx512f,avx512vl"))) void penalty_row_avx512(const float*
 }
 #pragma GCC diagnostic pop
 
-void penalty_row(const Penalty& penalty, const SgmParams& params, bool avx512, const float* a,
-                 const float* b, int begin, int end, std::int16_t* out) {
-    if (avx512) {
+void penalty_row(const Penalty& penalty, const SgmParams& params, sim::SimdLevel level,
+                 const float* a, const float* b, int begin, int end, std::int16_t* out) {
+    if (level == sim::SimdLevel::kAvx512) {
         penalty_row_avx512(a, b, begin, end, params, out);
         return;
     }
@@ -143,15 +141,13 @@ void penalty_row(const Penalty& penalty, const SgmParams& params, bool avx512, c
 
 }  // namespace
 
-void PenaltyPlanes::compute(const SgmParams& params, const GreyImage& image) {
+void PenaltyPlanes::compute(const SgmParams& params, const GreyImage& image, sim::SimdLevel level) {
     const Penalty penalty(params);
     width = image.width;
     height = image.height;
     const std::size_t n = static_cast<std::size_t>(width + 2) * (height + 2);
     for (auto* plane : {&left, &up, &up_left, &up_right}) plane->assign(n, penalty.constant());
     if (!penalty.adaptive()) return;
-    static const bool avx512 =
-        __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
     tbb::parallel_for(
         tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
             for (int y = rows.begin(); y != rows.end(); ++y) {
@@ -160,12 +156,12 @@ void PenaltyPlanes::compute(const SgmParams& params, const GreyImage& image) {
                 auto* ul = const_cast<std::int16_t*>(at(up_left, 0, y));
                 auto* ur = const_cast<std::int16_t*>(at(up_right, 0, y));
                 const float* row = image.pixels.data() + static_cast<std::size_t>(y) * width;
-                penalty_row(penalty, params, avx512, row, row - 1, 1, width, l);
+                penalty_row(penalty, params, level, row, row - 1, 1, width, l);
                 if (y == 0) continue;
                 const float* above = row - width;
-                penalty_row(penalty, params, avx512, row, above, 0, width, u);
-                penalty_row(penalty, params, avx512, row, above - 1, 1, width, ul);
-                penalty_row(penalty, params, avx512, row, above + 1, 0, width - 1, ur);
+                penalty_row(penalty, params, level, row, above, 0, width, u);
+                penalty_row(penalty, params, level, row, above - 1, 1, width, ul);
+                penalty_row(penalty, params, level, row, above + 1, 0, width - 1, ur);
             }
         });
 }

@@ -103,11 +103,11 @@ inline int sgm_lanes(int disparities) {
 
 /// A row schedule (sgm_rows or sgm_rows_single_pass).
 using SgmSchedule = void (*)(const SgmProblem&, const CostRowFn&, const GreyImage&,
-                             const SgmParams&, const SumRowFn&, SgmScratch*, SimdLevel);
+                             const SgmParams&, const SumRowFn&, SgmScratch*, sim::SimdLevel);
 
 /// `schedule` on a stored cost volume, collected into the S volume (for tests).
 CostVolume16 aggregate_volume(SgmSchedule schedule, const CostVolume16& cost, const GreyImage& left,
-                              const SgmParams& params, SimdLevel level,
+                              const SgmParams& params, sim::SimdLevel level,
                               const SgmStripeLayout& stripes = {});
 
 /// Row y's costs into `cost` (x * lanes), the padding lanes set to kSgmPadCost.
@@ -123,7 +123,9 @@ struct PenaltyPlanes {
     /// Between (x, y) and (x - 1, y), (x, y - 1), (x - 1, y - 1), (x + 1, y - 1).
     std::vector<std::int16_t> left, up, up_left, up_right;
 
-    void compute(const SgmParams& params, const GreyImage& image);
+    /// Fills the planes for `image`; the same values on every `level` (AVX-512: 8 steps at a
+    /// time in double).
+    void compute(const SgmParams& params, const GreyImage& image, sim::SimdLevel level);
 
     /// Pointer to (x, y) of `plane` (x in [-1, w], y in [-1, h]).
     const std::int16_t* at(const std::vector<std::int16_t>& plane, int x, int y) const {

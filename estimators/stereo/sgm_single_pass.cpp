@@ -209,13 +209,13 @@ std::vector<SgmStripe> sgm_stripes(int height, const SgmStripeLayout& layout) {
 
 void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
                           const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
-                          SimdLevel level) {
+                          sim::SimdLevel level) {
     check_sgm_problem(problem, left, params);
     const int w = problem.width;
     const int lanes = sgm_lanes(problem.disparities);
     SgmScratch local;
     SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
-    buffers.penalties.compute(params, left);
+    buffers.penalties.compute(params, left, level);
     // Lanes 0 .. lanes - 1 zero between sentinels: the predecessor of a path entering.
     AlignedVector<std::int16_t> zero(2 * kSgmLead + static_cast<std::size_t>(lanes), kSgmPadCost);
     std::fill(zero.begin() + kSgmLead, zero.begin() + kSgmLead + lanes, std::int16_t{0});
@@ -249,7 +249,7 @@ void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs, con
 }
 
 CostVolume16 sgm_aggregate_single_pass(const CostVolume16& cost, const GreyImage& left,
-                                       const SgmParams& params, SimdLevel level,
+                                       const SgmParams& params, sim::SimdLevel level,
                                        const SgmStripeLayout& stripes) {
     return aggregate_volume(sgm_rows_single_pass, cost, left, params, level, stripes);
 }

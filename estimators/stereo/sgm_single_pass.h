@@ -42,14 +42,14 @@ std::vector<SgmStripe> sgm_stripes(int height, const SgmStripeLayout& layout);
 /// Runs the 5-path single pass on the costs of `costs` (penalties `params`, `left` for the
 /// adaptive P2) and gives each finished S row to `on_row` (rows in any order, several at a
 /// time from different threads). problem.stripes sets the stripes.
-/// Requirements and `scratch` as sgm_rows.
+/// Requirements, `scratch` and `level` as sgm_rows.
 void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
-                          const SgmParams& params, const SumRowFn& on_row,
-                          SgmScratch* scratch = nullptr, SimdLevel level = best_simd_level());
+                          const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
+                          sim::SimdLevel level);
 
 /// sgm_rows_single_pass on a stored cost volume, collected into the S volume (for tests).
 CostVolume16 sgm_aggregate_single_pass(const CostVolume16& cost, const GreyImage& left,
-                                       const SgmParams& params, SimdLevel level = best_simd_level(),
+                                       const SgmParams& params, sim::SimdLevel level,
                                        const SgmStripeLayout& stripes = {});
 
 }  // namespace depthsim::estimators::stereo

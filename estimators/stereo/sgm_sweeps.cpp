@@ -85,21 +85,21 @@ class LineSweep {
 
 void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
               const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
-              SimdLevel level) {
+              sim::SimdLevel level) {
     check_sgm_problem(problem, left, params);
     const PathRowKernel kernel = path_row_kernel(level);
     const int lanes = sgm_lanes(problem.disparities);
     SgmScratch local;
     SgmScratch::Buffers& buffers = (scratch != nullptr ? *scratch : local).buffers();
     buffers.prepare(problem.width, problem.height, lanes);
-    buffers.penalties.compute(params, left);
+    buffers.penalties.compute(params, left, level);
     LineSweep down(problem, costs, params, 1, kernel, buffers, buffers.sweeps[0]);
     LineSweep up(problem, costs, params, -1, kernel, buffers, buffers.sweeps[1]);
     tbb::parallel_invoke([&] { down.run(on_row); }, [&] { up.run(on_row); });
 }
 
 CostVolume16 sgm_aggregate_fast(const CostVolume16& cost, const GreyImage& left,
-                                const SgmParams& params, SimdLevel level) {
+                                const SgmParams& params, sim::SimdLevel level) {
     return aggregate_volume(sgm_rows, cost, left, params, level);
 }
 

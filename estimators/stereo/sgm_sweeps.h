@@ -73,14 +73,14 @@ class SgmScratch {
 /// Runs SGM on the costs of `costs` with penalties `params` (`left`: the reference image,
 /// for the adaptive P2) and gives each finished S row to `on_row`. Requires max_cost + P2
 /// <= kMaxSgmCostPlusP2 and 0 <= P1 <= P2 (InternalError otherwise). `scratch`, if given,
-/// keeps the buffers for the next call.
+/// keeps the buffers for the next call. The same bits on every `level`.
 void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
-              const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch = nullptr,
-              SimdLevel level = best_simd_level());
+              const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
+              sim::SimdLevel level);
 
 /// sgm_rows on a stored cost volume, collected into the S volume: the same bits as
 /// sgm_aggregate.
 CostVolume16 sgm_aggregate_fast(const CostVolume16& cost, const GreyImage& left,
-                                const SgmParams& params, SimdLevel level = best_simd_level());
+                                const SgmParams& params, sim::SimdLevel level);
 
 }  // namespace depthsim::estimators::stereo

@@ -4,6 +4,7 @@
 // Internal to estimators/stereo.
 
 #include "estimators/stereo/disparity_selection.h"
+#include "sim/simd.h"
 
 #include <immintrin.h>
 
@@ -12,9 +13,8 @@ namespace depthsim::estimators::stereo {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__attribute__((target("avx512f"))) inline __m512d subpixel_offset_avx512(__m512d cm, __m512d c0,
-                                                                         __m512d cp,
-                                                                         Subpixel mode) {
+DEPTHSIM_TARGET_AVX512 inline __m512d subpixel_offset_avx512(__m512d cm, __m512d c0, __m512d cp,
+                                                             Subpixel mode) {
     const __m512d two = _mm512_set1_pd(2.0);
     __m512d den = _mm512_setzero_pd();
     if (mode == Subpixel::kParabola)

@@ -80,7 +80,7 @@ CostVolume pixel_cost(const GreyImage& left, const GreyImage& right, const Stere
         case MatchingCost::kBt:
             return birchfield_tomasi(left, right, nd, o.truncation);
         case MatchingCost::kCensus:
-            return to_float(census_cost(left, right, nd, o.census_width, o.census_height));
+            return to_float(census_cost(left, right, nd, o.census_width, o.census_height, *o.simd));
         case MatchingCost::kNcc:
             return ncc_cost(left, right, nd, *o.window);
     }
@@ -155,7 +155,8 @@ bool refine_on_images_enabled(const StereoOptions& o) {
 void prepare_finish(StereoBuffers& b, const GreyImage& left, const GreyImage& right,
                     const StereoOptions& o) {
     if (refine_on_images_enabled(o)) {
-        b.plan.prepare(left, right, *o.refine_window, *o.refine_cost, *o.subpixel, b.refinement);
+        b.plan.prepare(left, right, *o.refine_window, *o.refine_cost, *o.subpixel, b.refinement,
+                       *o.simd);
     }
     b.rejected.assign(static_cast<std::size_t>(left.height), 0);
     if (forward_check(o)) b.right_forward.resize(left.pixels.size());
@@ -213,7 +214,7 @@ void select_rows(const T* row, std::size_t stride, int y, const StereoOptions& o
                                   ? WinnerRow{lr.winner.data() + i0, lr.winner_cost.data() + i0}
                                   : WinnerRow{};
     select_row(row, stride, w, nd,
-               SelectionOptions{fit ? *o.subpixel : Subpixel::kNone, o.uniqueness},
+               SelectionOptions{fit ? *o.subpixel : Subpixel::kNone, o.uniqueness}, *o.simd,
                result.disparity.data() + i0, result.confidence.data() + i0, winners);
     if (diagonal_check(o))
         right_view_row(row, stride, w, nd, *o.subpixel, lr.right_view.data() + i0);
@@ -247,9 +248,13 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     int max_cost = 0;
     if (census) {
         tbb::parallel_invoke(
-            [&] { census_transform(left, o.census_width, o.census_height, b.codes_l, b.padded_l); },
             [&] {
-                census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r);
+                census_transform(left, o.census_width, o.census_height, b.codes_l, b.padded_l,
+                                 *o.simd);
+            },
+            [&] {
+                census_transform(right, o.census_width, o.census_height, b.codes_r, b.padded_r,
+                                 *o.simd);
             },
             [&] { prepare_finish(b, left, right, o); });
         max_cost = o.census_width * o.census_height - 1;
@@ -262,7 +267,8 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     const CostRowFn costs = [&](int y, std::uint16_t* row, std::size_t stride) {
         const std::size_t i = static_cast<std::size_t>(y) * w;
         if (census) {
-            census_cost_row(b.codes_l.data() + i, b.codes_r.data() + i, w, nd, row, stride);
+            census_cost_row(b.codes_l.data() + i, b.codes_r.data() + i, w, nd, row, stride,
+                            *o.simd);
         } else {
             for (int x = 0; x < w; ++x) std::copy_n(volume.at(x, y), nd, row + x * stride);
         }
@@ -275,9 +281,9 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     };
     const SgmParams params{*o.p1, *o.p2, o.p2_gradient};
     if (*o.paths == 5) {
-        sgm_rows_single_pass({w, h, nd, max_cost}, costs, left, params, select, &b.sgm);
+        sgm_rows_single_pass({w, h, nd, max_cost}, costs, left, params, select, &b.sgm, *o.simd);
     } else {
-        sgm_rows({w, h, nd, max_cost}, costs, left, params, select, &b.sgm);
+        sgm_rows({w, h, nd, max_cost}, costs, left, params, select, &b.sgm, *o.simd);
     }
     finish_map(result, b, left, o);
 }
@@ -287,7 +293,8 @@ void run_pipeline(const GreyImage& left, const GreyImage& right, const StereoOpt
     DS_CHECK(left.width == right.width && left.height == right.height, "{}x{} vs {}x{}", left.width,
              left.height, right.width, right.height);
     DS_CHECK(o.cost && o.window && o.p1 && o.p2 && o.asw_gamma_p && o.subpixel && o.refine_window &&
-                 o.refine_cost && o.lr_mode && (o.method != StereoMethod::kSgm || o.paths),
+                 o.refine_cost && o.lr_mode && o.simd &&
+                 (o.method != StereoMethod::kSgm || o.paths),
              "options not resolved");
     switch (o.method) {
         case StereoMethod::kBm:
@@ -381,6 +388,11 @@ StereoOptions resolve(const StereoOptions& options) {
     if (!(o.p2_gradient >= 0.0)) {
         throw sim::UsageError(
             fmt::format("--p2-gradient: must be >= 0 grey levels, got {}", o.p2_gradient));
+    }
+    if (o.simd) {
+        sim::require_simd_level(*o.simd);
+    } else {
+        o.simd = sim::simd_level();
     }
     return o;
 }

@@ -19,6 +19,7 @@
 #include "estimators/stereo/disparity_selection.h"
 #include "estimators/stereo/occlusion_fill.h"
 #include "estimators/stereo/subpixel_refinement.h"
+#include "sim/simd.h"
 
 #include <nlohmann/json.hpp>
 
@@ -80,11 +81,15 @@ struct StereoOptions {
     std::optional<LrMode> lr_mode;
     bool fill = false;
     FillOptions fill_options;
+    /// The instruction set of every kernel; default sim::simd_level() (DEPTHSIM_SIMD, or the
+    /// best this CPU runs). The same bits on every level, so not in to_json: the estimate's
+    /// sidecar records it separately.
+    std::optional<sim::SimdLevel> simd;
 };
 
 /// The options with every default resolved; throws sim::UsageError naming the option
 /// ("--cost census: not a cost of method asw (ad, bt)") for a combination that is not
-/// possible.
+/// possible, or a SIMD level (given or from DEPTHSIM_SIMD) this CPU cannot run.
 StereoOptions resolve(const StereoOptions& options);
 
 /// The result of matching.

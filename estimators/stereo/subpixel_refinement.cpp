@@ -6,7 +6,7 @@
 // AVX-512 register, two AVX2 ones, or a scalar loop, chosen at run time) per chunk, the
 // lanes beyond the window's last column left out; the 16 lane sums are added in a fixed
 // tree at the end. Every variant does the same IEEE operations per lane in the same order
-// (and the file is compiled without FMA contraction, see estimators/CMakeLists.txt), so
+// (and the library is compiled without FMA contraction, see estimators/CMakeLists.txt), so
 // they give the same bits.
 
 #include "estimators/stereo/subpixel_refinement.h"
@@ -150,7 +150,7 @@ PixelSums sums_scalar(const PixelWindow& win) {
     return out;
 }
 
-__attribute__((target("avx2"))) inline float lane_sum_avx2(__m256 lo, __m256 hi) {
+DEPTHSIM_TARGET_AVX2 inline float lane_sum_avx2(__m256 lo, __m256 hi) {
     const __m256 v8 = _mm256_add_ps(lo, hi);
     const __m128 v4 = _mm_add_ps(_mm256_castps256_ps128(v8), _mm256_extractf128_ps(v8, 1));
     const __m128 v2 = _mm_add_ps(v4, _mm_movehl_ps(v4, v4));
@@ -160,14 +160,14 @@ __attribute__((target("avx2"))) inline float lane_sum_avx2(__m256 lo, __m256 hi)
 
 // The lanes lo (0 .. 7) and hi (8 .. 15) of a chunk with `valid` lanes in the window: all
 // bits set, or zero (AND gives +0, which leaves a sum unchanged, as the scalar's skip).
-__attribute__((target("avx2"))) inline void lane_masks(int valid, __m256& lo, __m256& hi) {
+DEPTHSIM_TARGET_AVX2 inline void lane_masks(int valid, __m256& lo, __m256& hi) {
     const __m256i index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     lo = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(valid), index));
     hi = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(valid - 8), index));
 }
 
 template <RefinementCost kCost>
-__attribute__((target("avx2"))) PixelSums sums_avx2(const PixelWindow& win) {
+DEPTHSIM_TARGET_AVX2 PixelSums sums_avx2(const PixelWindow& win) {
     __m256 sum[3][2], sum_rr[3][2], sum_ll[2], offset[3], mean_r[3];
     const __m256 sign = _mm256_set1_ps(-0.0f), mean_l = _mm256_set1_ps(win.mean_l);
     for (int s = 0; s < 3; ++s) {
@@ -227,13 +227,13 @@ __attribute__((target("avx2"))) PixelSums sums_avx2(const PixelWindow& win) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__attribute__((target("avx512f"))) inline float lane_sum_avx512(__m512 v) {
+DEPTHSIM_TARGET_AVX512 inline float lane_sum_avx512(__m512 v) {
     return lane_sum_avx2(_mm512_castps512_ps256(v),
                          _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
 }
 
 template <RefinementCost kCost>
-__attribute__((target("avx512f"))) PixelSums sums_avx512(const PixelWindow& win) {
+DEPTHSIM_TARGET_AVX512 PixelSums sums_avx512(const PixelWindow& win) {
     __m512 sum[3], sum_rr[3], offset[3], mean_r[3];
     __m512 sum_ll = _mm512_setzero_ps();
     const __m512 mean_l = _mm512_set1_ps(win.mean_l);
@@ -295,13 +295,13 @@ template <RefinementCost kCost>
 using SumsFn = PixelSums (*)(const PixelWindow&);
 
 template <RefinementCost kCost>
-SumsFn<kCost> sums_of(SimdLevel level) {
+SumsFn<kCost> sums_of(sim::SimdLevel level) {
     switch (level) {
-        case SimdLevel::kAvx512:
+        case sim::SimdLevel::kAvx512:
             return sums_avx512<kCost>;
-        case SimdLevel::kAvx2:
+        case sim::SimdLevel::kAvx2:
             return sums_avx2<kCost>;
-        case SimdLevel::kScalar:
+        case sim::SimdLevel::kScalar:
             break;
     }
     return sums_scalar<kCost>;
@@ -355,7 +355,7 @@ void refine_row(const RowJob& job, float* disparity, Subpixel fit, SumsFn<kCost>
 }
 
 template <RefinementCost kCost>
-void refine_rows(const RowJob& job, float* disparity, Subpixel fit, SimdLevel level) {
+void refine_rows(const RowJob& job, float* disparity, Subpixel fit, sim::SimdLevel level) {
     refine_row<kCost>(job, disparity, fit, sums_of<kCost>(level));
 }
 
@@ -363,9 +363,8 @@ void refine_rows(const RowJob& job, float* disparity, Subpixel fit, SimdLevel le
 
 void RefinementPlan::prepare(const GreyImage& left, const GreyImage& right, int window,
                              RefinementCost cost, Subpixel fit, RefinementScratch& scratch,
-                             SimdLevel level) {
-    DS_CHECK(static_cast<int>(level) <= static_cast<int>(best_simd_level()),
-             "SIMD level {} not supported by this CPU", static_cast<int>(level));
+                             sim::SimdLevel level) {
+    sim::require_simd_level(level);
     DS_CHECK(
         window >= 1 && window % 2 == 1 && left.width == right.width && left.height == right.height,
         "window {} images {}x{} {}x{}", window, left.width, left.height, right.width, right.height);
@@ -432,8 +431,8 @@ void RefinementPlan::refine_row(int y, float* disparity) const {
 }
 
 void refine_on_images(std::vector<float>& disparity, const GreyImage& left, const GreyImage& right,
-                      int window, RefinementCost cost, Subpixel fit, RefinementScratch* scratch,
-                      SimdLevel level) {
+                      int window, RefinementCost cost, Subpixel fit, sim::SimdLevel level,
+                      RefinementScratch* scratch) {
     RefinementScratch local;
     RefinementPlan plan;
     plan.prepare(left, right, window, cost, fit, scratch != nullptr ? *scratch : local, level);

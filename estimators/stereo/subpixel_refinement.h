@@ -21,7 +21,7 @@
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/disparity_selection.h"
 #include "estimators/stereo/refinement_fixed_point.h"
-#include "estimators/stereo/simd_level.h"
+#include "sim/simd.h"
 
 #include <string>
 #include <vector>
@@ -45,8 +45,9 @@ struct RefinementScratch {
 /// any threads (rows are independent). The same bits as refine_on_images.
 class RefinementPlan {
   public:
+    /// Prepares a frame for refine_row at `level` (UsageError if this CPU does not run it).
     void prepare(const GreyImage& left, const GreyImage& right, int window, RefinementCost cost,
-                 Subpixel fit, RefinementScratch& scratch, SimdLevel level = best_simd_level());
+                 Subpixel fit, RefinementScratch& scratch, sim::SimdLevel level);
     /// Refines the `width` disparities of row y in place.
     void refine_row(int y, float* disparity) const;
 
@@ -54,7 +55,7 @@ class RefinementPlan {
     const RefinementScratch* m_scratch = nullptr;
     RefinementCost m_cost = RefinementCost::kZsad;
     Subpixel m_fit = Subpixel::kEquiangular;
-    SimdLevel m_level = SimdLevel::kScalar;
+    sim::SimdLevel m_level = sim::SimdLevel::kScalar;
     int m_width = 0, m_height = 0, m_radius = 0, m_chunks = 0, m_pad = 0;
     bool m_fixed = false;
     FixedPointPlan m_fixed_plan;
@@ -73,7 +74,7 @@ std::string to_string(RefinementCost cost);
 /// and the rest in float. The same bits on every instruction set `level` and thread
 /// count. `scratch`, if given, keeps the buffers for the next call (see RefinementScratch).
 void refine_on_images(std::vector<float>& disparity, const GreyImage& left, const GreyImage& right,
-                      int window, RefinementCost cost, Subpixel fit,
-                      RefinementScratch* scratch = nullptr, SimdLevel level = best_simd_level());
+                      int window, RefinementCost cost, Subpixel fit, sim::SimdLevel level,
+                      RefinementScratch* scratch = nullptr);
 
 }  // namespace depthsim::estimators::stereo

@@ -15,7 +15,9 @@
 //                   sub-pixel step
 //
 // Each runs as a StereoMatcher, which keeps its buffers from frame to frame (as OpenCV's
-// matcher object keeps its own); an untimed first run allocates them.
+// matcher object keeps its own); an untimed first run allocates them. Ours run at the SIMD
+// level of sim::simd_level() (DEPTHSIM_SIMD=scalar|avx2|avx512 to compare levels), printed
+// with each case.
 //
 // The pair is synthetic (tests/support/stereo_pairs.h): a value-noise textured plane at
 // a fractional disparity with a textured box in front of it, uniform noise of +/- 3 grey
@@ -34,6 +36,7 @@
 #include "estimators/stereo/disparity_error.h"
 #include "estimators/stereo/stereo_matcher.h"
 #include "sim/error.h"
+#include "sim/simd.h"
 #include "tests/bench/bench_timing.h"
 #include "tests/support/stereo_pairs.h"
 
@@ -144,7 +147,8 @@ struct Variant {
 bool run_case(int width, int height, int disparities, int reps, bool ours_only,
               const std::string& only) {
     const StereoPair p = bench_pair(width, height, disparities);
-    std::printf("%dx%d, %d disparities\n", width, height, disparities);
+    std::printf("%dx%d, %d disparities, SIMD level %s\n", width, height, disparities,
+                sim::to_string(sim::simd_level()).c_str());
     st::StereoOptions fast;
     fast.paths = 5;
     const cv::Mat l = to_mat(p.left), r = to_mat(p.right);
@@ -267,6 +271,7 @@ int main(int argc, char** argv) {
                 throw depthsim::sim::UsageError(fmt::format("unknown argument {}", a));
             }
         }
+        depthsim::sim::simd_level();  // a bad DEPTHSIM_SIMD is refused here, as an argument
     } catch (const depthsim::sim::Error& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 2;

@@ -5,6 +5,7 @@
 #include "estimators/stereo/census.h"
 #include "estimators/stereo/disparity_selection.h"
 #include "estimators/stereo/matching_cost.h"
+#include "sim/simd.h"
 #include "tests/support/stereo_pairs.h"
 
 #include <gtest/gtest.h>
@@ -25,7 +26,7 @@ StereoPair shifted_plane() {
 }
 
 std::vector<float> wta(const st::CostVolume& v) {
-    return st::select_disparity(v, {st::Subpixel::kNone, 0.0}).disparity;
+    return st::select_disparity(v, {st::Subpixel::kNone, 0.0}, sim::simd_level()).disparity;
 }
 
 // A window cost that works picks the true shift at nearly every interior pixel; 0.98 leaves
@@ -58,8 +59,8 @@ TEST(StereoCost, CensusRecoversIntegerShiftUnderMonotoneChange) {
     StereoPair p = shifted_plane();
     // Census depends only on the order of grey levels.
     for (float& v : p.right.pixels) v = 255.0f * std::pow(v / 255.0f, 0.5f);
-    const auto d = wta(
-        st::box_aggregate(st::to_float(st::census_cost(p.left, p.right, kDisparities, 7, 5)), 3));
+    const auto d = wta(st::box_aggregate(
+        st::to_float(st::census_cost(p.left, p.right, kDisparities, 7, 5, sim::simd_level())), 3));
     EXPECT_GT(fraction_within(d, p, 0.0, 4), kMinRecovered);
 }
 
@@ -74,9 +75,11 @@ TEST(StereoCost, CensusBitsAreDarkerNeighbours) {
     // 3x3 image, centre 5: neighbours row-major 1 9 2 / 8 _ 3 / 7 4 6; darker: 1 2 3 4, i.e.
     // every other neighbour.
     const st::GreyImage image{3, 3, {1, 9, 2, 8, 5, 3, 7, 4, 6}};
-    const auto bits = st::census_transform(image, 3, 3);
-    // Bit order: first neighbour is the most significant of the 8 bits.
-    EXPECT_EQ(bits[4], 0b10101010u);
+    for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+        const auto bits = st::census_transform(image, 3, 3, level);
+        // Bit order: first neighbour is the most significant of the 8 bits.
+        EXPECT_EQ(bits[4], 0b10101010u) << sim::to_string(level);
+    }
 }
 
 // Every SIMD level gives the same codes: windows of up to 32 neighbours and of more (two
@@ -93,13 +96,13 @@ TEST(StereoCost, CensusCodesAreTheSameOnEverySimdLevel) {
         for (const auto& [ww, wh] : {std::pair{3, 3}, std::pair{5, 5}, std::pair{9, 7},
                                      std::pair{11, 5}, std::pair{7, 9}}) {
             std::vector<std::uint64_t> reference;
-            for (const st::SimdLevel level : st::supported_simd_levels()) {
+            for (const sim::SimdLevel level : sim::supported_simd_levels()) {
                 std::vector<std::uint64_t> codes;
                 std::vector<float> padded;
                 st::census_transform(image, ww, wh, codes, padded, level);
                 if (reference.empty()) reference = codes;
                 EXPECT_EQ(codes, reference) << w << "x" << h << " window " << ww << "x" << wh
-                                            << " level " << static_cast<int>(level);
+                                            << " level " << sim::to_string(level);
             }
         }
     }
@@ -109,8 +112,10 @@ TEST(StereoCost, CensusHammingDistanceIsPopcount) {
     const st::GreyImage left{3, 1, {1, 5, 9}};
     const st::GreyImage right{3, 1, {9, 5, 1}};
     // 3x1 window at x = 1: left neighbours 1, 9 -> bits 10; right 9, 1 -> bits 01; distance 2.
-    const st::CostVolume16 c = st::census_cost(left, right, 1, 3, 1);
-    EXPECT_EQ(c.at(1, 0)[0], 2);
+    for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+        const st::CostVolume16 c = st::census_cost(left, right, 1, 3, 1, level);
+        EXPECT_EQ(c.at(1, 0)[0], 2) << sim::to_string(level);
+    }
 }
 
 TEST(StereoCost, BirchfieldTomasiIsZeroForHalfPixelShiftOfRamp) {

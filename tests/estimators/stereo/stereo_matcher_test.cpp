@@ -6,12 +6,15 @@
 
 #include "estimators/stereo/disparity_selection.h"
 #include "sim/error.h"
+#include "sim/simd.h"
 #include "tests/support/stereo_pairs.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
+#include <vector>
 
 namespace depthsim::testing {
 namespace {
@@ -106,6 +109,62 @@ TEST(StereoMatcher, ReusedBuffersGiveTheBitsOfAFreshRun) {
     }
 }
 
+// The options that reach every kernel: census SGM (8 paths; 5 paths with the diagonal check
+// and filling; the fit on the costs with uniqueness), AD SGM, census BM with the fit on the
+// images (fixed point), SAD BM with uniqueness and the float fit on the images (ZNCC), ASW.
+std::vector<st::StereoOptions> every_kernel_options() {
+    std::vector<st::StereoOptions> out(7);
+    out[1].paths = 5;
+    out[1].fill = true;
+    out[2].refine_window = 0;
+    out[2].uniqueness = 0.05;
+    out[3].cost = st::MatchingCost::kAd;
+    out[4].method = st::StereoMethod::kBm;
+    out[4].cost = st::MatchingCost::kCensus;
+    out[4].refine_window = 9;
+    out[5].method = st::StereoMethod::kBm;
+    out[5].uniqueness = 0.1;
+    out[5].refine_window = 7;
+    out[5].refine_cost = st::RefinementCost::kZncc;
+    out[6].method = st::StereoMethod::kAsw;
+    out[6].window = 9;
+    for (st::StereoOptions& o : out) o.max_disparity = 40;
+    return out;
+}
+
+// match_stereo on every level this CPU runs gives the bits of the scalar level, for options
+// that reach every kernel.
+TEST(StereoMatcher, SameBitsOnEverySimdLevel) {
+    PairSpec spec;
+    spec.background = 6.3;
+    spec.foreground = 17.6;
+    StereoPair p = make_pair(spec);
+    add_noise(p.left, 3.0, 1);
+    add_noise(p.right, 3.0, 2);
+    for (st::StereoOptions o : every_kernel_options()) {
+        o.simd = sim::SimdLevel::kScalar;
+        const st::StereoOptions scalar_options = st::resolve(o);
+        const std::string what = st::to_json(scalar_options).dump();
+        const st::StereoResult scalar = st::match_stereo(p.left, p.right, scalar_options);
+        EXPECT_GT(fraction_within(scalar.disparity, p, 1.0, 8), 0.7) << what;  // a real result
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+            o.simd = level;
+            const st::StereoResult r = st::match_stereo(p.left, p.right, st::resolve(o));
+            EXPECT_EQ(std::memcmp(r.disparity.data(), scalar.disparity.data(),
+                                  scalar.disparity.size() * sizeof(float)),
+                      0)
+                << what << " level " << sim::to_string(level);
+            EXPECT_EQ(std::memcmp(r.confidence.data(), scalar.confidence.data(),
+                                  scalar.confidence.size() * sizeof(float)),
+                      0)
+                << what << " level " << sim::to_string(level);
+            EXPECT_EQ(r.valid, scalar.valid);
+            EXPECT_EQ(r.lr_rejected, scalar.lr_rejected);
+            EXPECT_EQ(r.filled, scalar.filled);
+        }
+    }
+}
+
 // Mean |error| over the interior of a plane at disparity `d`.
 double plane_error(double d, const st::StereoOptions& o) {
     PairSpec spec;
@@ -152,7 +211,7 @@ TEST(StereoSubpixel, ParabolaIsExactOnQuadraticCosts) {
     st::CostVolume v(6, 1, 8);
     const double truth = 4.3;
     for (int d = 0; d < 8; ++d) v.at(5, 0)[d] = static_cast<float>((d - truth) * (d - truth) + 1.0);
-    const auto m = st::select_disparity(v, {st::Subpixel::kParabola, 0.0});
+    const auto m = st::select_disparity(v, {st::Subpixel::kParabola, 0.0}, sim::simd_level());
     EXPECT_NEAR(m.disparity[5], truth, 1e-5);  // float costs: rounding only
 }
 
@@ -160,9 +219,10 @@ TEST(StereoSubpixel, EquiangularIsExactOnVShapedCosts) {
     st::CostVolume v(6, 1, 8);
     const double truth = 4.3;
     for (int d = 0; d < 8; ++d) v.at(5, 0)[d] = static_cast<float>(std::abs(d - truth) + 1.0);
-    const auto m = st::select_disparity(v, {st::Subpixel::kEquiangular, 0.0});
+    const auto m = st::select_disparity(v, {st::Subpixel::kEquiangular, 0.0}, sim::simd_level());
     EXPECT_NEAR(m.disparity[5], truth, 1e-5);  // float costs: rounding only
-    const auto parabola = st::select_disparity(v, {st::Subpixel::kParabola, 0.0});
+    const auto parabola =
+        st::select_disparity(v, {st::Subpixel::kParabola, 0.0}, sim::simd_level());
     EXPECT_GT(std::abs(parabola.disparity[5] - truth), 0.05);  // the parabola's pixel locking
 }
 
@@ -171,7 +231,7 @@ TEST(StereoSelection, NoDisparityBeyondTheImage) {
     st::CostVolume v(4, 1, 6, 10.0f);
     v.at(2, 0)[5] = 0.0f;
     v.at(2, 0)[1] = 5.0f;
-    const auto m = st::select_disparity(v, {st::Subpixel::kNone, 0.0});
+    const auto m = st::select_disparity(v, {st::Subpixel::kNone, 0.0}, sim::simd_level());
     EXPECT_EQ(m.disparity[2], 1.0f);
 }
 
@@ -217,6 +277,21 @@ TEST(StereoOptions, RefusesImpossibleCombinations) {
     o.truncation = 0.0f;
     EXPECT_THAT([&] { st::resolve(o); }, ::testing::ThrowsMessage<sim::UsageError>(
                                              HasSubstr("--truncation: must be in (0, 4096]")));
+}
+
+// resolve() takes the level of DEPTHSIM_SIMD (sim::simd_level()) unless one is given, and
+// keeps a given one; to_json leaves it out (every level gives the same bits), so the record
+// of the options is the same on every machine.
+TEST(StereoOptions, SimdLevelIsResolvedButNotRecorded) {
+    st::StereoOptions o;
+    EXPECT_EQ(st::resolve(o).simd, sim::simd_level());
+    const std::string json = st::to_json(st::resolve(o)).dump();
+    EXPECT_EQ(json.find("simd"), std::string::npos) << json;
+    for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+        o.simd = level;
+        EXPECT_EQ(st::resolve(o).simd, level);
+        EXPECT_EQ(st::to_json(st::resolve(o)).dump(), json);
+    }
 }
 
 }  // namespace

@@ -3,8 +3,10 @@
 // left_right_check.h on hand-made rows.
 
 #include "estimators/stereo/left_right_check.h"
+#include "estimators/stereo/refinement_fixed_point.h"
 #include "estimators/stereo/stereo_matcher.h"
 #include "estimators/stereo/subpixel_refinement.h"
+#include "sim/simd.h"
 #include "tests/support/stereo_pairs.h"
 
 #include <gtest/gtest.h>
@@ -35,7 +37,7 @@ double mean_error(const StereoPair& p, const st::GreyImage& right, st::Refinemen
                   st::Subpixel fit) {
     std::vector<float> d(p.truth.size());
     for (std::size_t i = 0; i < d.size(); ++i) d[i] = std::round(p.truth[i]);
-    st::refine_on_images(d, p.left, right, 5, cost, fit);
+    st::refine_on_images(d, p.left, right, 5, cost, fit, sim::simd_level());
     double sum = 0.0;
     int n = 0;
     const int w = p.left.width, h = p.left.height;
@@ -96,9 +98,9 @@ TEST(StereoRefinement, ZnccIsInvariantToGainAndOffset) {
     for (std::size_t i = 0; i < plain.size(); ++i) plain[i] = std::round(p.truth[i]);
     scaled = plain;
     st::refine_on_images(plain, p.left, p.right, 5, st::RefinementCost::kZncc,
-                         st::Subpixel::kParabola);
+                         st::Subpixel::kParabola, sim::simd_level());
     st::refine_on_images(scaled, p.left, gain_offset(p.right, 0.7, 25.0), 5,
-                         st::RefinementCost::kZncc, st::Subpixel::kParabola);
+                         st::RefinementCost::kZncc, st::Subpixel::kParabola, sim::simd_level());
     // ZNCC(l, a r + b) = ZNCC(l, r) for a > 0; what remains is the rounding of a r + b to
     // float (~1e-5 grey levels relative), far below 1e-3 px.
     for (std::size_t i = 0; i < plain.size(); ++i) {
@@ -112,9 +114,9 @@ TEST(StereoRefinement, ZsadIsInvariantToAnOffset) {
     for (std::size_t i = 0; i < plain.size(); ++i) plain[i] = std::round(p.truth[i]);
     shifted = plain;
     st::refine_on_images(plain, p.left, p.right, 5, st::RefinementCost::kZsad,
-                         st::Subpixel::kEquiangular);
+                         st::Subpixel::kEquiangular, sim::simd_level());
     st::refine_on_images(shifted, p.left, gain_offset(p.right, 1.0, -12.0), 5,
-                         st::RefinementCost::kZsad, st::Subpixel::kEquiangular);
+                         st::RefinementCost::kZsad, st::Subpixel::kEquiangular, sim::simd_level());
     // The window means absorb the offset exactly up to float rounding of the images.
     for (std::size_t i = 0; i < plain.size(); ++i) {
         ASSERT_NEAR(plain[i], shifted[i], 1e-3) << "pixel " << i;
@@ -213,7 +215,7 @@ TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
                         ? st::Subpixel::kParabola
                         : st::Subpixel::kEquiangular;
                 std::vector<float> d = c.start;
-                st::refine_on_images(d, l, r, window, cost, fit);
+                st::refine_on_images(d, l, r, window, cost, fit, sim::simd_level());
                 const bool fixed = gain == 1.0 && (cost == st::RefinementCost::kSad ||
                                                    cost == st::RefinementCost::kZsad);
                 double worst = 0.0;
@@ -255,25 +257,92 @@ TEST(StereoRefinement, MatchesTheBruteForceWindowCosts) {
     }
 }
 
-// Every instruction-set level this CPU runs gives the same bits, on both paths.
+// Every instruction-set level this CPU runs gives the bits of the scalar loop, on both paths
+// (gain 1: SAD and ZSAD in fixed point; gain 9: all in float), with both fits (the AVX-512
+// fixed-point loop fits 8 pixels at a time).
 TEST(StereoRefinement, SameBitsOnEverySimdLevel) {
     for (const double gain : {1.0, 9.0}) {
         const RefinementCase c = refinement_case(gain);
         for (const st::RefinementCost cost :
              {st::RefinementCost::kSad, st::RefinementCost::kSsd, st::RefinementCost::kZsad,
               st::RefinementCost::kZncc}) {
-            for (const int window : {1, 7, 13, 21}) {
-                std::vector<float> reference;
-                for (const st::SimdLevel level : st::supported_simd_levels()) {
-                    std::vector<float> d = c.start;
-                    st::refine_on_images(d, c.pair.left, c.pair.right, window, cost,
-                                         st::Subpixel::kEquiangular, nullptr, level);
-                    if (reference.empty()) reference = d;
-                    EXPECT_EQ(std::memcmp(d.data(), reference.data(), d.size() * sizeof(float)), 0)
-                        << st::to_string(cost) << " window " << window << " level "
-                        << static_cast<int>(level) << " gain " << gain;
+            for (const st::Subpixel fit : {st::Subpixel::kEquiangular, st::Subpixel::kParabola}) {
+                for (const int window : {1, 7, 13, 21}) {
+                    std::vector<float> scalar = c.start;
+                    st::refine_on_images(scalar, c.pair.left, c.pair.right, window, cost, fit,
+                                         sim::SimdLevel::kScalar);
+                    EXPECT_NE(scalar, c.start);
+                    for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+                        std::vector<float> d = c.start;
+                        st::refine_on_images(d, c.pair.left, c.pair.right, window, cost, fit,
+                                             level);
+                        EXPECT_EQ(std::memcmp(d.data(), scalar.data(), d.size() * sizeof(float)), 0)
+                            << st::to_string(cost) << " fit " << st::to_string(fit) << " window "
+                            << window << " level " << sim::to_string(level) << " gain " << gain;
+                    }
                 }
             }
+        }
+    }
+}
+
+// Grey levels in [0, 125) on the 1/32 grid: half of them ties of the rounding to sixteenths
+// (to even), and a row that is not a whole number of 16-pixel blocks.
+st::GreyImage fixed_point_image(int w, int h, int seed) {
+    st::GreyImage im{w, h, std::vector<float>(static_cast<std::size_t>(w) * h)};
+    for (std::size_t i = 0; i < im.pixels.size(); ++i) {
+        im.pixels[i] = static_cast<float>((i * 7919 + seed * 104729) % 4000) / 32.0f;
+    }
+    return im;
+}
+
+// The fixed-point path's setup on every level (AVX-512: the range scan and the quantisation
+// 16 pixels at a time): the same decision and range, the same quantised images and window
+// sums as the scalar loops.
+TEST(StereoRefinement, FixedPointSetupIsTheSameOnEveryLevel) {
+    for (const int w : {37, 64}) {
+        const st::GreyImage l = fixed_point_image(w, 9, 1), r = fixed_point_image(w, 9, 2);
+        st::FixedPointRange scalar_range;
+        ASSERT_TRUE(st::fixed_point_applies(l, r, scalar_range, sim::SimdLevel::kScalar));
+        st::FixedPointScratch scalar;
+        st::prepare_fixed_point(l, r, scalar_range, 7, true, st::Subpixel::kEquiangular, scalar,
+                                sim::SimdLevel::kScalar);
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+            SCOPED_TRACE("width " + std::to_string(w) + " level " + sim::to_string(level));
+            st::FixedPointRange range;
+            ASSERT_TRUE(st::fixed_point_applies(l, r, range, level));
+            EXPECT_EQ(range.minimum, scalar_range.minimum);
+            EXPECT_EQ(range.maximum, scalar_range.maximum);
+            st::FixedPointScratch s;
+            const st::FixedPointPlan plan =
+                st::prepare_fixed_point(l, r, range, 7, true, st::Subpixel::kEquiangular, s, level);
+            EXPECT_EQ(plan.level, level);
+            EXPECT_EQ(s.left, scalar.left);
+            EXPECT_EQ(s.right, scalar.right);
+            EXPECT_EQ(s.sum_left, scalar.sum_left);
+            EXPECT_EQ(s.sum_right, scalar.sum_right);
+        }
+    }
+}
+
+// Images the fixed-point path refuses, on every level: a NaN or an infinity (in a whole
+// 16-pixel block and in the tail), a grey level beyond kFixedPointLimit, a span beyond
+// kFixedPointRange.
+TEST(StereoRefinement, FixedPointRefusesTheSameImagesOnEveryLevel) {
+    const st::GreyImage good = fixed_point_image(37, 3, 3);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (const auto& [index, value] :
+         {std::pair{5, nan}, std::pair{36, nan}, std::pair{20, kInf}, std::pair{110, -kInf},
+          std::pair{7, 2500.0f}, std::pair{9, -1100.0f}}) {
+        st::GreyImage bad = good;
+        bad.pixels[static_cast<std::size_t>(index)] = value;
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+            st::FixedPointRange range;
+            EXPECT_TRUE(st::fixed_point_applies(good, good, range, level));
+            EXPECT_FALSE(st::fixed_point_applies(good, bad, range, level))
+                << "pixel " << index << " = " << value << " level " << sim::to_string(level);
+            EXPECT_FALSE(st::fixed_point_applies(bad, good, range, level))
+                << "pixel " << index << " = " << value << " level " << sim::to_string(level);
         }
     }
 }

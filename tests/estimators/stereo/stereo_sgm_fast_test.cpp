@@ -6,9 +6,11 @@
 #include "estimators/stereo/census.h"
 #include "estimators/stereo/left_right_check.h"
 #include "estimators/stereo/sgm.h"
+#include "estimators/stereo/sgm_line_buffers.h"
 #include "estimators/stereo/sgm_single_pass.h"
 #include "estimators/stereo/sgm_sweeps.h"
 #include "estimators/stereo/stereo_matcher.h"
+#include "sim/simd.h"
 #include "tests/support/stereo_pairs.h"
 
 #include <gtest/gtest.h>
@@ -21,6 +23,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <tuple>
@@ -98,15 +101,24 @@ std::vector<int> brute_force(const st::CostVolume16& c, const st::GreyImage& im,
 
 std::vector<int> as_int(const st::CostVolume16& v) { return {v.data.begin(), v.data.end()}; }
 
+// Every pair of a value of `values` and a level this CPU runs.
+std::vector<std::pair<int, sim::SimdLevel>> every_level_with(std::initializer_list<int> values) {
+    std::vector<std::pair<int, sim::SimdLevel>> out;
+    for (const int v : values) {
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) out.emplace_back(v, level);
+    }
+    return out;
+}
+
 TEST(SgmFast, MatchesBruteForceOnATinyVolume) {
     const st::CostVolume16 c = random_volume(7, 5, 6, 40, 1);
     const st::GreyImage im = random_image(7, 5, 2);
     for (const st::SgmParams prm : {st::SgmParams{5, 30, 0.0}, st::SgmParams{5, 30, 10.0}}) {
         const std::vector<int> truth = brute_force(c, im, prm);
         EXPECT_EQ(as_int(st::sgm_aggregate(c, im, prm)), truth);
-        for (const st::SimdLevel level : st::supported_simd_levels()) {
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
             EXPECT_EQ(as_int(st::sgm_aggregate_fast(c, im, prm, level)), truth)
-                << "level " << static_cast<int>(level) << " p2_gradient " << prm.p2_gradient;
+                << "level " << sim::to_string(level) << " p2_gradient " << prm.p2_gradient;
         }
     }
 }
@@ -145,9 +157,9 @@ TEST(SgmFast, SameBitsAsTheReferenceOnRandomVolumes) {
     for_random_cases(10, [](const RandomCase& k, const st::CostVolume16& c, const st::GreyImage& im,
                             const std::string& what) {
         const st::CostVolume16 ref = st::sgm_aggregate(c, im, k.prm);
-        for (const st::SimdLevel level : st::supported_simd_levels()) {
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
             EXPECT_EQ(st::sgm_aggregate_fast(c, im, k.prm, level).data, ref.data)
-                << what << " level " << static_cast<int>(level);
+                << what << " level " << sim::to_string(level);
         }
     });
 }
@@ -160,9 +172,9 @@ TEST(SgmSinglePass, MatchesBruteForceOfItsFivePaths) {
     auto check = [](const RandomCase& k, const st::CostVolume16& c, const st::GreyImage& im,
                     const std::string& what) {
         const std::vector<int> truth = brute_force(c, im, k.prm, kSinglePassPaths);
-        for (const st::SimdLevel level : st::supported_simd_levels()) {
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
             EXPECT_EQ(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, level)), truth)
-                << what << " level " << static_cast<int>(level);
+                << what << " level " << sim::to_string(level);
         }
     };
     for (const st::SgmParams prm : {st::SgmParams{5, 30, 0.0}, st::SgmParams{5, 30, 10.0}}) {
@@ -226,15 +238,15 @@ TEST(SgmSinglePass, EachStripeIsTheBruteForceOfItsRows) {
             const std::size_t skip = static_cast<std::size_t>(s.begin - s.warmup) * k.w * k.nd;
             truth.insert(truth.end(), part.begin() + static_cast<std::ptrdiff_t>(skip), part.end());
         }
-        for (const st::SimdLevel level : st::supported_simd_levels()) {
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
             EXPECT_EQ(as_int(st::sgm_aggregate_single_pass(c, im, k.prm, level, layout)), truth)
-                << what << " level " << static_cast<int>(level);
+                << what << " level " << sim::to_string(level);
         }
         // The stripes change S (where a path carries anything from row to row: not with one
         // disparity or zero penalties, where L = C).
         if (k.nd > 1 && k.prm.p2 > 0) {
             EXPECT_NE(
-                as_int(st::sgm_aggregate_single_pass(c, im, k.prm, st::best_simd_level(), {0, 0})),
+                as_int(st::sgm_aggregate_single_pass(c, im, k.prm, sim::simd_level(), {0, 0})),
                 truth)
                 << what;
         }
@@ -249,12 +261,12 @@ TEST(SgmFast, BothSchedulesGiveTheSameBitsOnAnyThreadCount) {
     const st::SgmParams prm{8, 96, 10.0};
     using Aggregate = std::function<st::CostVolume16()>;
     const Aggregate schedules[] = {
-        [&] { return st::sgm_aggregate_fast(c, im, prm); },
+        [&] { return st::sgm_aggregate_fast(c, im, prm, sim::simd_level()); },
         [&] {
-            return st::sgm_aggregate_single_pass(c, im, prm, st::best_simd_level(), {0, 0});
+            return st::sgm_aggregate_single_pass(c, im, prm, sim::simd_level(), {0, 0});
         },
         [&] {
-            return st::sgm_aggregate_single_pass(c, im, prm, st::best_simd_level(), {12, 5});
+            return st::sgm_aggregate_single_pass(c, im, prm, sim::simd_level(), {12, 5});
         }};
     for (const Aggregate& aggregate : schedules) {
         auto run = [&](int threads) {
@@ -267,33 +279,76 @@ TEST(SgmFast, BothSchedulesGiveTheSameBitsOnAnyThreadCount) {
     }
 }
 
+// The P2 planes of the adaptive penalty on every level (AVX-512: 8 steps at a time in
+// double) against Penalty, the scalar form, at every step between neighbours: rows that are
+// not a whole number of 8 steps, integer and fractional grey levels, a NaN (P2 = P1 both
+// ways) and a step far beyond 255; and the same planes, margins included, as the scalar level.
+TEST(SgmFast, PenaltyPlanesAreTheSameOnEveryLevel) {
+    st::GreyImage im = random_image(29, 7, 61);
+    im.pixels[40] = std::numeric_limits<float>::quiet_NaN();
+    im.pixels[75] = 5000.0f;
+    for (const st::SgmParams prm :
+         {st::SgmParams{8, 96, 10.0}, st::SgmParams{300, 1191, 25.0}, st::SgmParams{8, 96, 0.0}}) {
+        const st::Penalty penalty(prm);
+        st::PenaltyPlanes scalar;
+        scalar.compute(prm, im, sim::SimdLevel::kScalar);
+        for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+            SCOPED_TRACE("P2 gradient " + std::to_string(prm.p2_gradient) + " level " +
+                         sim::to_string(level));
+            st::PenaltyPlanes planes;
+            planes.compute(prm, im, level);
+            int mismatches = 0;
+            auto expect = [&](const std::vector<std::int16_t>& plane, int x, int y, int qx,
+                              int qy) {
+                if (qx < 0 || qx >= im.width || qy < 0) return;  // from outside: not used
+                mismatches += *planes.at(plane, x, y) != penalty(im.at(x, y), im.at(qx, qy));
+            };
+            for (int y = 0; y < im.height; ++y) {
+                for (int x = 0; x < im.width; ++x) {
+                    expect(planes.left, x, y, x - 1, y);
+                    expect(planes.up, x, y, x, y - 1);
+                    expect(planes.up_left, x, y, x - 1, y - 1);
+                    expect(planes.up_right, x, y, x + 1, y - 1);
+                }
+            }
+            EXPECT_EQ(mismatches, 0);
+            EXPECT_EQ(planes.left, scalar.left);
+            EXPECT_EQ(planes.up, scalar.up);
+            EXPECT_EQ(planes.up_left, scalar.up_left);
+            EXPECT_EQ(planes.up_right, scalar.up_right);
+        }
+    }
+}
+
 TEST(SgmFast, RefusesPenaltiesThatCouldOverflow) {
     const st::CostVolume16 c = random_volume(4, 4, 4, 62, 7);
     const st::GreyImage im = random_image(4, 4, 8);
-    EXPECT_THROW(st::sgm_aggregate_fast(c, im, {8, 8191, 0.0}), std::exception);
-    EXPECT_THROW(st::sgm_aggregate_fast(c, im, {9, 8, 0.0}), std::exception);
+    EXPECT_THROW(st::sgm_aggregate_fast(c, im, {8, 8191, 0.0}, sim::simd_level()), std::exception);
+    EXPECT_THROW(st::sgm_aggregate_fast(c, im, {9, 8, 0.0}, sim::simd_level()), std::exception);
 }
 
-// The Hamming costs (POPCNT or AVX-512 VPOPCNTQ, whichever this CPU runs) against
+// The Hamming costs on every level (AVX-512 VPOPCNTQ, POPCNT, bit slicing) against
 // std::popcount of the census codes, with D below, at and above the 8- and 32-lane blocks,
 // not a multiple of either, and the columns x < d that use the right image's first column.
-TEST(SgmFast, CensusCostsArePopcountsOfTheCodes) {
+TEST(SgmFast, CensusCostsArePopcountsOfTheCodesOnEveryLevel) {
     const st::GreyImage l = random_image(80, 6, 21), r = random_image(80, 6, 22);
-    const std::vector<std::uint64_t> cl = st::census_transform(l, 9, 7),
-                                     cr = st::census_transform(r, 9, 7);
-    for (const int nd : {5, 21, 32, 45, 64, 100}) {
-        const st::CostVolume16 c = st::census_cost(l, r, nd, 9, 7);
-        int mismatches = 0;
-        for (int y = 0; y < l.height; ++y) {
-            for (int x = 0; x < l.width; ++x) {
-                const std::size_t i = static_cast<std::size_t>(y) * l.width;
-                for (int d = 0; d < nd; ++d) {
-                    mismatches +=
-                        c.at(x, y)[d] != std::popcount(cl[i + x] ^ cr[i + std::max(x - d, 0)]);
+    const std::vector<std::uint64_t> cl = st::census_transform(l, 9, 7, sim::SimdLevel::kScalar),
+                                     cr = st::census_transform(r, 9, 7, sim::SimdLevel::kScalar);
+    for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+        for (const int nd : {5, 21, 32, 45, 64, 100}) {
+            const st::CostVolume16 c = st::census_cost(l, r, nd, 9, 7, level);
+            int mismatches = 0;
+            for (int y = 0; y < l.height; ++y) {
+                for (int x = 0; x < l.width; ++x) {
+                    const std::size_t i = static_cast<std::size_t>(y) * l.width;
+                    for (int d = 0; d < nd; ++d) {
+                        mismatches +=
+                            c.at(x, y)[d] != std::popcount(cl[i + x] ^ cr[i + std::max(x - d, 0)]);
+                    }
                 }
             }
+            EXPECT_EQ(mismatches, 0) << "D " << nd << " level " << sim::to_string(level);
         }
-        EXPECT_EQ(mismatches, 0) << "D " << nd;
     }
 }
 
@@ -315,12 +370,12 @@ TEST(SgmFast, RightViewIsTheDiagonalMinimum) {
 }
 
 // The left view's winner and peak-ratio confidence against their definitions (the integer
-// winner: no sub-pixel fit), with many ties and D over one 32-lane block.
+// winner: no sub-pixel fit), with many ties and D over one 32-lane block, on every level.
 TEST(SgmFast, SelectionIsTheFirstMinimum) {
-    for (const int nd : {45, 64, 100, 128, 150}) {  // AVX-512 searches: D <= 64, <= 128, any
-        SCOPED_TRACE("D " + std::to_string(nd));
+    for (const auto& [nd, level] : every_level_with({45, 64, 100, 128, 150})) {
+        SCOPED_TRACE("D " + std::to_string(nd) + " level " + sim::to_string(level));
         const st::CostVolume16 v = random_volume(170, 3, nd, 6, 41);
-        const st::DisparityMap map = st::select_disparity(v, {st::Subpixel::kNone, 0.0});
+        const st::DisparityMap map = st::select_disparity(v, {st::Subpixel::kNone, 0.0}, level);
         for (int y = 0; y < v.height; ++y) {
             for (int x = 0; x < v.width; ++x) {
                 const std::uint16_t* c = v.at(x, y);
@@ -342,13 +397,14 @@ TEST(SgmFast, SelectionIsTheFirstMinimum) {
     }
 }
 
-// select_row on integer costs (with AVX-512: 32 pixels at a time, the confidence,
-// uniqueness and fit in vectors) gives the same bits as on the same costs in float (one
-// pixel at a time), by-products included: every fit, with and without the uniqueness test,
-// D from 1 to 150, a row that is not a whole number of 32-pixel blocks, costs with many ties
-// and with few.
-TEST(SgmFast, IntegerSelectionMatchesTheScalarOne) {
-    for (const int nd : {1, 2, 45, 64, 100, 128, 150}) {
+// select_row on integer costs on every level (AVX-512: 32 pixels at a time, the confidence,
+// uniqueness and fit in vectors; from D = 32768, pixel by pixel with the AVX-512 winner
+// searches for n <= 64, <= 128 and any n) gives the same bits as the scalar loop on the same
+// costs in float, by-products included: every fit, with and without the uniqueness test, D
+// from 1 to 150 and 32768, a row that is not a whole number of 32-pixel blocks, costs with
+// many ties and with few.
+TEST(SgmFast, IntegerSelectionMatchesTheScalarOneOnEveryLevel) {
+    for (const auto& [nd, level] : every_level_with({1, 2, 45, 64, 100, 128, 150, 32768})) {
         for (const int max_cost : {6, 4000}) {
             const st::CostVolume16 v = random_volume(170, 1, nd, max_cost, 43 + nd);
             const std::vector<float> f(v.data.begin(), v.data.end());
@@ -356,22 +412,23 @@ TEST(SgmFast, IntegerSelectionMatchesTheScalarOne) {
                  {st::Subpixel::kNone, st::Subpixel::kParabola, st::Subpixel::kEquiangular}) {
                 for (const double uniqueness : {0.0, 0.1}) {
                     SCOPED_TRACE("D " + std::to_string(nd) + " max " + std::to_string(max_cost) +
-                                 " fit " + std::to_string(static_cast<int>(fit)) + " uniqueness " +
-                                 std::to_string(uniqueness));
+                                 " fit " + st::to_string(fit) + " uniqueness " +
+                                 std::to_string(uniqueness) + " level " + sim::to_string(level));
                     struct Out {
                         std::vector<float> d, conf;
                         std::vector<int> winner;
                         std::vector<double> cost;
                     };
-                    auto run = [&](const auto* row) {
+                    auto run = [&](const auto* row, sim::SimdLevel at) {
                         Out o{std::vector<float>(170), std::vector<float>(170),
                               std::vector<int>(170), std::vector<double>(170)};
                         st::select_row(row, static_cast<std::size_t>(nd), 170, nd,
-                                       {fit, uniqueness}, o.d.data(), o.conf.data(),
+                                       {fit, uniqueness}, at, o.d.data(), o.conf.data(),
                                        st::WinnerRow{o.winner.data(), o.cost.data()});
                         return o;
                     };
-                    const Out a = run(v.data.data()), b = run(f.data());
+                    const Out a = run(v.data.data(), level),
+                              b = run(f.data(), sim::SimdLevel::kScalar);
                     EXPECT_EQ(a.d, b.d);
                     EXPECT_EQ(a.conf, b.conf);
                     EXPECT_EQ(a.winner, b.winner);
@@ -404,10 +461,12 @@ TEST(SgmFast, FusedPipelineMatchesTheVolumePipeline) {
         o.lr_mode = mode;
         o = st::resolve(o);
         const st::StereoResult fused = st::match_stereo(p.left, p.right, o);
-        const st::CostVolume16 s = st::sgm_aggregate(
-            st::census_cost(p.left, p.right, o.max_disparity, o.census_width, o.census_height),
-            p.left, {*o.p1, *o.p2, o.p2_gradient});
-        st::DisparityMap map = st::select_disparity(s, {st::Subpixel::kNone, o.uniqueness});
+        const st::CostVolume16 s =
+            st::sgm_aggregate(st::census_cost(p.left, p.right, o.max_disparity, o.census_width,
+                                              o.census_height, *o.simd),
+                              p.left, {*o.p1, *o.p2, o.p2_gradient});
+        st::DisparityMap map =
+            st::select_disparity(s, {st::Subpixel::kNone, o.uniqueness}, *o.simd);
         std::vector<int> right_forward;
         if (mode == st::LrMode::kForward) {
             std::vector<int> winner(map.disparity.size(), -1);
@@ -423,7 +482,7 @@ TEST(SgmFast, FusedPipelineMatchesTheVolumePipeline) {
             right_forward = st::forward_right_view(winner, cost, map.width, map.height);
         }
         st::refine_on_images(map.disparity, p.left, p.right, *o.refine_window, *o.refine_cost,
-                             *o.subpixel);
+                             *o.subpixel, *o.simd);
         const int rejected =
             mode == st::LrMode::kForward
                 ? st::forward_left_right_check(map.disparity, right_forward, map.width, map.height,
