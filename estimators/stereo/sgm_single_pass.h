@@ -12,11 +12,11 @@
 // the image. So S near a stripe's top differs slightly from that of one pass over the whole
 // image; the layout does not depend on the thread count, and neither do the bits.
 //
-// In a stripe, rows are pipelined, a few in flight: the costs and right-to-left paths of two
-// rows at a time (their dependency chains interleave), then each row's 4 paths from the left
-// and above (rows in order, always on the thread that runs the stripe, whose cache keeps their
-// line buffers), then `on_row`; the first and last steps go to tasks an idle thread may take.
-// Integer sums: the same bits on any thread count.
+// In a stripe, rows are pipelined (sgm_stripe_pipeline.h), a few in flight: the costs and
+// right-to-left paths of two rows at a time (their dependency chains interleave), then each
+// row's 4 paths from the left and above (rows in order, always on the thread that runs the
+// stripe, whose cache keeps their line buffers), then `on_row`; the first and last steps go
+// to tasks an idle thread may take. Integer sums: the same bits on any thread count.
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/sgm.h"
