@@ -381,91 +381,104 @@ DEPTHSIM_TARGET_AVX512 void fit_block(const std::int32_t cost[3][kBlock], const 
     }
 }
 
-DEPTHSIM_TARGET_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
+// A block's lanes for the vector pass and the largest shift among them (`kmax`): every
+// refined pixel, or where the shifts spread too far (a depth step, an outlier), those of
+// [kmin, kmin + spread] or of [kmax - spread, kmax], whichever holds more; the others are
+// refined here, pixel by pixel.
+DEPTHSIM_TARGET_AVX512 std::uint32_t block_lanes(const FixedRow& r, int x0, const BlockSetup& b,
+                                                 float* disparity, int& kmax) {
+    int kmin = std::numeric_limits<int>::max();
+    kmax = std::numeric_limits<int>::min();
+    for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
+        const int t = std::countr_zero(v);
+        kmin = std::min(kmin, b.k[t]);
+        kmax = std::max(kmax, b.k[t]);
+    }
+    if (kmax - kmin <= kMaxSpread) return b.valid;
+    std::uint32_t low = 0, high = 0;
+    int low_top = kmin;
+    for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
+        const int t = std::countr_zero(v);
+        if (b.k[t] <= kmin + kMaxSpread) {
+            low |= 1u << t;
+            low_top = std::max(low_top, b.k[t]);
+        }
+        if (b.k[t] >= kmax - kMaxSpread) high |= 1u << t;
+    }
+    const bool take_low = std::popcount(low) >= std::popcount(high);
+    const std::uint32_t lanes = take_low ? low : high;
+    if (take_low) kmax = low_top;
+    for (std::uint32_t v = b.valid & ~lanes; v != 0; v &= v - 1) {
+        const int x = x0 + std::countr_zero(v);
+        PixelSetup p;
+        setup_pixel(r, x, disparity[x], p);
+        std::int64_t cost[3];
+        pixel_costs_avx2(r, p, cost);
+        disparity[x] = fitted(p, cost, r.fit);
+    }
+    return lanes;
+}
+
+// The window costs of a block's `lanes` at the three shifts, kmax their largest shift: the
+// terms of all 32 pixels at once, summed in uint16 lanes and widened every flush_lanes terms.
+DEPTHSIM_TARGET_AVX512 void block_costs(const FixedRow& r, int x0, const BlockSetup& b,
+                                        std::uint32_t lanes, int kmax,
+                                        std::int32_t cost[3][kBlock]) {
+    // Lane t reads right column x0 + t - radius + c - (k_t - 1) - s for window column c and
+    // shift s: lane[t] of the pair loaded from `rrow` + c - s.
+    alignas(64) std::int16_t lane[kBlock];
+    for (int t = 0; t < kBlock; ++t) {
+        lane[t] = static_cast<std::int16_t>(t + ((lanes >> t & 1u) != 0 ? kmax - b.k[t] : 0));
+    }
+    const __m512i index = _mm512_load_si512(lane);
+    const __m512i o[3] = {_mm512_load_si512(b.offset[0]), _mm512_load_si512(b.offset[1]),
+                          _mm512_load_si512(b.offset[2])};
+    __m512i sum[3][2];
+    __m512i part[3];
+    for (int s = 0; s < 3; ++s) sum[s][0] = sum[s][1] = part[s] = _mm512_setzero_si512();
     const int window = 2 * r.radius + 1;
+    int terms = 0;
+    const std::ptrdiff_t left0 = x0 - r.radius;
+    const std::ptrdiff_t right0 = x0 - r.radius - (kmax - 1);
+    for (int j = 0; j < r.rows; ++j) {
+        const std::size_t row = static_cast<std::size_t>(r.y0 + j) * r.stride;
+        const std::int16_t* lrow = r.left + row + left0;
+        const std::int16_t* rrow = r.right + row + right0;
+        __m512i behind2 = right_at(rrow - 2, index), behind1 = right_at(rrow - 1, index);
+        for (int c = 0; c < window; ++c) {
+            const __m512i here = right_at(rrow + c, index);
+            const __m512i lv = _mm512_loadu_si512(lrow + c);
+            const __m512i rv[3] = {here, behind1, behind2};
+            for (int s = 0; s < 3; ++s) {
+                const __m512i e =
+                    _mm512_abs_epi16(_mm512_sub_epi16(_mm512_sub_epi16(lv, rv[s]), o[s]));
+                part[s] = _mm512_add_epi16(part[s], e);
+            }
+            behind2 = behind1;
+            behind1 = here;
+            if (++terms == r.flush_lanes) {
+                widen(part, sum);
+                terms = 0;
+            }
+        }
+    }
+    widen(part, sum);
+    for (int s = 0; s < 3; ++s) {
+        _mm512_store_si512(cost[s], sum[s][0]);
+        _mm512_store_si512(cost[s] + 16, sum[s][1]);
+    }
+}
+
+DEPTHSIM_TARGET_AVX512 void refine_row_avx512(const FixedRow& r, float* disparity) {
     BlockSetup b;
     for (int x0 = 0; x0 < r.width; x0 += kBlock) {
         const int n = std::min(kBlock, r.width - x0);
         setup_block(r, x0, n, disparity, b);
         if (b.valid == 0) continue;
-        int kmin = std::numeric_limits<int>::max(), kmax = std::numeric_limits<int>::min();
-        for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
-            const int t = std::countr_zero(v);
-            kmin = std::min(kmin, b.k[t]);
-            kmax = std::max(kmax, b.k[t]);
-        }
-        // The lanes of the vector pass: all, or where the shifts spread too far (a depth step,
-        // an outlier), those of [kmin, kmin + spread] or of [kmax - spread, kmax], whichever
-        // holds more; the others go pixel by pixel.
-        std::uint32_t lanes = b.valid;
-        if (kmax - kmin > kMaxSpread) {
-            std::uint32_t low = 0, high = 0;
-            int low_top = kmin;
-            for (std::uint32_t v = b.valid; v != 0; v &= v - 1) {
-                const int t = std::countr_zero(v);
-                if (b.k[t] <= kmin + kMaxSpread) {
-                    low |= 1u << t;
-                    low_top = std::max(low_top, b.k[t]);
-                }
-                if (b.k[t] >= kmax - kMaxSpread) high |= 1u << t;
-            }
-            const bool take_low = std::popcount(low) >= std::popcount(high);
-            lanes = take_low ? low : high;
-            if (take_low) kmax = low_top;
-            for (std::uint32_t v = b.valid & ~lanes; v != 0; v &= v - 1) {
-                const int x = x0 + std::countr_zero(v);
-                PixelSetup p;
-                setup_pixel(r, x, disparity[x], p);
-                std::int64_t cost[3];
-                pixel_costs_avx2(r, p, cost);
-                disparity[x] = fitted(p, cost, r.fit);
-            }
-        }
-        // Lane t reads right column x0 + t - radius + c - (k_t - 1) - s for window column c
-        // and shift s: lane[t] of the pair loaded from `rrow` + c - s.
-        alignas(64) std::int16_t lane[kBlock];
-        for (int t = 0; t < kBlock; ++t) {
-            lane[t] = static_cast<std::int16_t>(t + ((lanes >> t & 1u) != 0 ? kmax - b.k[t] : 0));
-        }
-        const __m512i index = _mm512_load_si512(lane);
-        const __m512i o[3] = {_mm512_load_si512(b.offset[0]), _mm512_load_si512(b.offset[1]),
-                              _mm512_load_si512(b.offset[2])};
-        __m512i sum[3][2];
-        __m512i part[3];
-        for (int s = 0; s < 3; ++s) {
-            sum[s][0] = sum[s][1] = part[s] = _mm512_setzero_si512();
-        }
-        int terms = 0;
-        const std::ptrdiff_t left0 = x0 - r.radius;
-        const std::ptrdiff_t right0 = x0 - r.radius - (kmax - 1);
-        for (int j = 0; j < r.rows; ++j) {
-            const std::size_t row = static_cast<std::size_t>(r.y0 + j) * r.stride;
-            const std::int16_t* lrow = r.left + row + left0;
-            const std::int16_t* rrow = r.right + row + right0;
-            __m512i behind2 = right_at(rrow - 2, index), behind1 = right_at(rrow - 1, index);
-            for (int c = 0; c < window; ++c) {
-                const __m512i here = right_at(rrow + c, index);
-                const __m512i lv = _mm512_loadu_si512(lrow + c);
-                const __m512i rv[3] = {here, behind1, behind2};
-                for (int s = 0; s < 3; ++s) {
-                    const __m512i e =
-                        _mm512_abs_epi16(_mm512_sub_epi16(_mm512_sub_epi16(lv, rv[s]), o[s]));
-                    part[s] = _mm512_add_epi16(part[s], e);
-                }
-                behind2 = behind1;
-                behind1 = here;
-                if (++terms == r.flush_lanes) {
-                    widen(part, sum);
-                    terms = 0;
-                }
-            }
-        }
-        widen(part, sum);
+        int kmax = 0;
+        const std::uint32_t lanes = block_lanes(r, x0, b, disparity, kmax);
         alignas(64) std::int32_t cost[3][kBlock];
-        for (int s = 0; s < 3; ++s) {
-            _mm512_store_si512(cost[s], sum[s][0]);
-            _mm512_store_si512(cost[s] + 16, sum[s][1]);
-        }
+        block_costs(r, x0, b, lanes, kmax, cost);
         fit_block(cost, b, lanes, r.fit, disparity + x0);
     }
 }

@@ -310,10 +310,8 @@ void run_pipeline(const GreyImage& left, const GreyImage& right, const StereoOpt
     }
 }
 
-}  // namespace
-
-StereoOptions resolve(const StereoOptions& options) {
-    StereoOptions o = options;
+// The method's cost, window and paths (defaults, then the combinations that are possible).
+void resolve_method(StereoOptions& o) {
     if (!o.cost) o.cost = default_cost(o.method);
     if (!allowed(o.method, *o.cost)) {
         throw sim::UsageError(fmt::format("--cost {}: not a cost of method {} ({})",
@@ -337,6 +335,10 @@ StereoOptions resolve(const StereoOptions& options) {
     if (*o.window < 1 || *o.window > 101 || *o.window % 2 == 0) {
         throw sim::UsageError(fmt::format("--window: must be odd in [1, 101], got {}", *o.window));
     }
+}
+
+// The census window, the SGM penalties and the AD/BT truncation.
+void resolve_costs(StereoOptions& o) {
     if (o.census_width % 2 == 0 || o.census_height % 2 == 0 || o.census_width < 1 ||
         o.census_height < 1 || o.census_width * o.census_height - 1 > kMaxCensusBits ||
         o.census_width * o.census_height < 2) {
@@ -362,6 +364,10 @@ StereoOptions resolve(const StereoOptions& options) {
         throw sim::UsageError(
             fmt::format("--truncation: must be in (0, 4096] grey levels, got {}", o.truncation));
     }
+}
+
+// The sub-pixel step and the left-right check's mode.
+void resolve_refinement(StereoOptions& o) {
     if (!o.refine_window) o.refine_window = o.method == StereoMethod::kSgm ? kSgmRefineWindow : 0;
     if (!o.lr_mode) o.lr_mode = o.fill ? LrMode::kDiagonal : LrMode::kForward;
     if (*o.refine_window < 0 || *o.refine_window > 101 ||
@@ -376,6 +382,10 @@ StereoOptions resolve(const StereoOptions& options) {
                                              : *o.cost == MatchingCost::kNcc;
         o.subpixel = l2 ? Subpixel::kParabola : Subpixel::kEquiangular;
     }
+}
+
+// The remaining defaults and ranges, and the SIMD level.
+void resolve_rest(StereoOptions& o) {
     if (o.gaussian_sigma_px <= 0.0) o.gaussian_sigma_px = *o.window / 4.0;
     if (!o.asw_gamma_p) o.asw_gamma_p = *o.window / 2.0;
     if (!(o.uniqueness >= 0.0 && o.uniqueness < 1.0)) {
@@ -394,6 +404,17 @@ StereoOptions resolve(const StereoOptions& options) {
     } else {
         o.simd = sim::simd_level();
     }
+}
+
+}  // namespace
+
+// The steps in this order: each error names the first option found wrong.
+StereoOptions resolve(const StereoOptions& options) {
+    StereoOptions o = options;
+    resolve_method(o);
+    resolve_costs(o);
+    resolve_refinement(o);
+    resolve_rest(o);
     return o;
 }
 
