@@ -198,7 +198,7 @@ void select_pixel(const T* c, int n, const SelectionOptions& options, sim::SimdL
 
 // select_row on uint16 costs, 32 pixels at a time: the winner searches one pixel after the
 // other (block_winners), then the confidence, the uniqueness test and the fit 8 pixels at a
-// time in double (block_outputs), with select_pixel's operations in its order (the same
+// time in double (eight_outputs), with select_pixel's operations in its order (the same
 // bits).
 constexpr int kBlock = 32;
 
@@ -220,8 +220,8 @@ struct BlockWinners {
 // The winners of pixels x0 .. x0 + n - 1 (n <= kBlock). kVectors 2 or 4: D <= 64 or 128; 0:
 // any D.
 template <int kVectors>
-DEPTHSIM_TARGET_AVX512 void block_winners(const std::uint16_t* row, std::size_t stride,
-                                          int disparities, int x0, int n, BlockWinners& b) {
+DEPTHSIM_TARGET_AVX512 __attribute__((always_inline)) inline void block_winners(
+    const std::uint16_t* row, std::size_t stride, int disparities, int x0, int n, BlockWinners& b) {
     b.fits = 0;
     for (int t = 0; t < kBlock; ++t) {
         if (t >= n) {
@@ -257,9 +257,9 @@ DEPTHSIM_TARGET_AVX512 inline __m512d eight_pd(const std::int32_t* v) {
 
 // select_pixel's outputs for pixels x0 + i .. x0 + i + 7 of the block (those < n), from
 // their winners.
-DEPTHSIM_TARGET_AVX512 void eight_outputs(const BlockWinners& b, int i, int n,
-                                          const SelectionOptions& options, int x0, float* disparity,
-                                          float* confidence, const WinnerRow& winners) {
+DEPTHSIM_TARGET_AVX512 __attribute__((always_inline)) inline void eight_outputs(
+    const BlockWinners& b, int i, int n, const SelectionOptions& options, int x0, float* disparity,
+    float* confidence, const WinnerRow& winners) {
     const __m512d one = _mm512_set1_pd(1.0);
     const __m512d keep = _mm512_set1_pd(1.0 - options.uniqueness);
     const __mmask8 inside = static_cast<__mmask8>(n - i >= 8 ? 0xff : (1u << (n - i)) - 1);
