@@ -82,8 +82,8 @@ struct StereoOptions {
     bool fill = false;
     FillOptions fill_options;
     /// The instruction set of every kernel; default sim::simd_level() (DEPTHSIM_SIMD, or the
-    /// best this CPU runs). The same bits on every level, so not in to_json: the estimate's
-    /// sidecar records it separately.
+    /// best this CPU runs). Every level gives the same bits, so to_json (which the leaderboard
+    /// records) leaves it out; a caller that wants it recorded writes it apart.
     std::optional<sim::SimdLevel> simd;
 };
 
