@@ -12,11 +12,11 @@
 // the image. So S near a stripe's top differs slightly from that of one pass over the whole
 // image; the layout does not depend on the thread count, and neither do the bits.
 //
-// In a stripe, rows are pipelined, a few in flight: the costs and right-to-left paths of two
-// rows at a time (their dependency chains interleave), then each row's 4 paths from the left
-// and above (rows in order, always on the thread that runs the stripe, whose cache keeps their
-// line buffers), then `on_row`; the first and last steps go to tasks an idle thread may take.
-// Integer sums: the same bits on any thread count.
+// In a stripe, rows are pipelined (sgm_stripe_pipeline.h), a few in flight: the costs and
+// right-to-left paths of two rows at a time (their dependency chains interleave), then each
+// row's 4 paths from the left and above (rows in order, always on the thread that runs the
+// stripe, whose cache keeps their line buffers), then `on_row`; the first and last steps go
+// to tasks an idle thread may take. Integer sums: the same bits on any thread count.
 
 #include "estimators/stereo/cost_volume.h"
 #include "estimators/stereo/sgm.h"
@@ -42,14 +42,14 @@ std::vector<SgmStripe> sgm_stripes(int height, const SgmStripeLayout& layout);
 /// Runs the 5-path single pass on the costs of `costs` (penalties `params`, `left` for the
 /// adaptive P2) and gives each finished S row to `on_row` (rows in any order, several at a
 /// time from different threads). problem.stripes sets the stripes.
-/// Requirements and `scratch` as sgm_rows.
+/// Requirements, `scratch` and `level` as sgm_rows.
 void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs, const GreyImage& left,
-                          const SgmParams& params, const SumRowFn& on_row,
-                          SgmScratch* scratch = nullptr, SimdLevel level = best_simd_level());
+                          const SgmParams& params, const SumRowFn& on_row, SgmScratch* scratch,
+                          sim::SimdLevel level);
 
 /// sgm_rows_single_pass on a stored cost volume, collected into the S volume (for tests).
 CostVolume16 sgm_aggregate_single_pass(const CostVolume16& cost, const GreyImage& left,
-                                       const SgmParams& params, SimdLevel level = best_simd_level(),
+                                       const SgmParams& params, sim::SimdLevel level,
                                        const SgmStripeLayout& stripes = {});
 
 }  // namespace depthsim::estimators::stereo
