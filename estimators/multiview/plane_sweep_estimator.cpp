@@ -129,6 +129,7 @@ class PlaneSweepEstimator final : public Estimator {
                    .kind = MapKind::kDepth,
                    .map_channel = "Z",
                    .valid_channel = "valid",
+                   .confidence_channel = "",  // no confidence
                    .reference = ref,
                    .seconds = seconds_since(start)};
         nlohmann::json& meta = e.maps.metadata();

@@ -29,7 +29,8 @@
 // | channel       | string  | raw                   | --channel       |
 //
 // Output: channels disparity (px, +inf unknown), confidence, valid; the sidecar records
-// the method, the resolved parameters, the inputs, statistics and the SIMD level used.
+// the method, the resolved parameters, the inputs, statistics and the SIMD level used
+// ("simd": sim/simd.h; DEPTHSIM_SIMD forces it).
 
 #include "estimators/stereo/stereo_estimators.h"
 
@@ -38,6 +39,7 @@
 #include "estimators/stereo/stereo_matcher.h"
 #include "sim/error.h"
 #include "sim/param_ref.h"
+#include "sim/simd.h"
 
 #include <fmt/format.h>
 
@@ -158,6 +160,7 @@ StereoOptions read_options(const sim::Params& block, StereoMethod method) {
             break;
     }
     read_finishing(block, o);
+    o.simd = sim::simd_level();  // DEPTHSIM_SIMD, else the CPU's best: refused on its own
     try {
         return resolve(o);
     } catch (const sim::UsageError& e) {
@@ -200,6 +203,7 @@ nlohmann::json sidecar(const StereoOptions& options, const StereoResult& result,
             {"height", result.height},
             {"method", to_string(options.method)},
             {"parameters", to_json(options)},
+            {"simd", sim::to_string(*options.simd)},
             {"input", {{"left", input_json(left)}, {"right", input_json(right)}}},
             {"statistics",
              {{"pixels", result.disparity.size()},

@@ -103,6 +103,7 @@ class StructuredLightEstimator final : public Estimator {
                 .kind = MapKind::kDepth,
                 .map_channel = "Z",
                 .valid_channel = "valid",
+                .confidence_channel = "",  // no confidence
                 .reference = inputs.file("input"),
                 .seconds = seconds};
     }

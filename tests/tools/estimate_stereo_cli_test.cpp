@@ -8,12 +8,14 @@
 #include "sim/frame.h"
 #include "sim/pfm_io.h"
 #include "sim/png_io.h"
+#include "sim/simd.h"
 #include "tests/support/stereo_pairs.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <stdlib.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -137,6 +139,31 @@ TEST_F(EstimateStereoCli, PngPairToPfm) {
     EXPECT_EQ(meta["parameters"]["max_disp"], 24);
     EXPECT_EQ(meta["parameters"]["paths"], 8);
     EXPECT_FALSE(meta.contains("error_vs_ground_truth"));  // a PNG pair has no ground truth
+}
+
+// The sidecar records the SIMD level the matcher ran with; DEPTHSIM_SIMD forces one, and
+// every level gives the same bytes. A level this CPU cannot run, or no level at all, is
+// refused in one line.
+TEST_F(EstimateStereoCli, SidecarRecordsTheSimdLevelThatEveryLevelGivesTheSameBytes) {
+    const std::string pair_args = "estimate sgm --left " + quoted(in / "im0.png") + " --right " +
+                                  quoted(in / "im1.png") + " --max-disp 24 --out ";
+    const CommandResult best = run_depthsim(pair_args + quoted(out / "best.pfm"));
+    ASSERT_EQ(best.exit_code, 0) << best.err;
+    const json meta = json::parse(read_file(out / "best.json"));
+    EXPECT_EQ(meta.at("simd"), sim::to_string(sim::detected_simd_level()));
+    for (const sim::SimdLevel level : sim::supported_simd_levels()) {
+        const std::string name = sim::to_string(level);
+        ::setenv("DEPTHSIM_SIMD", name.c_str(), 1);
+        const CommandResult r = run_depthsim(pair_args + quoted(out / (name + ".pfm")));
+        ::unsetenv("DEPTHSIM_SIMD");
+        ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+        EXPECT_EQ(json::parse(read_file(out / (name + ".json"))).at("simd"), name);
+        EXPECT_EQ(read_file(out / (name + ".pfm")), read_file(out / "best.pfm")) << name;
+    }
+    ::setenv("DEPTHSIM_SIMD", "avx3", 1);
+    expect_bad_input(pair_args + quoted(out / "bad.pfm"),
+                     "DEPTHSIM_SIMD=avx3: not a SIMD level (scalar, avx2, avx512)", out.path());
+    ::unsetenv("DEPTHSIM_SIMD");
 }
 
 // 5 paths in one pass with the fit on the aggregated costs (--refine-window 0).
