@@ -74,7 +74,9 @@ TEST(StereoRig, DisparityOfASphereMatchesTheAnalyticIntersection) {
             const double b = oc.dot(ray);
             const double disc = b * b - (oc.squaredNorm() - kRadius * kRadius);
             if (disc < 1e-6) {  // a miss, or too close to the silhouette to be sure
-                if (disc < -1e-6) EXPECT_FALSE(std::isfinite(d[i])) << i;
+                if (disc < -1e-6) {
+                    EXPECT_FALSE(std::isfinite(d[i])) << i;
+                }
                 continue;
             }
             const double z = (-b - std::sqrt(disc)) * ray.z();
