@@ -55,7 +55,7 @@ void write_map(const Estimate& estimate, const fs::path& final_path, const fs::p
             sim::write_exr(estimate.maps, temp);
         }
     } catch (const sim::IoError& e) {
-        throw sim::IoError(fmt::format("{}: cannot write ({})", final_path.string(), e.what()));
+        throw sim::OutputError(fmt::format("{}: cannot write ({})", final_path.string(), e.what()));
     }
 }
 
@@ -97,7 +97,8 @@ void write_estimate_files(Estimate& estimate, const fs::path& out) {
         sim::write_png(files[2]->temp_path(), estimate.maps.width(), estimate.maps.height(), 3,
                        preview(estimate));
     } catch (const sim::IoError& e) {
-        throw sim::IoError(fmt::format("{}: cannot write PNG ({})", paths[2].string(), e.what()));
+        throw sim::OutputError(
+            fmt::format("{}: cannot write PNG ({})", paths[2].string(), e.what()));
     }
     sim::commit_all(files);
 }

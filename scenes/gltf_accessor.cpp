@@ -2,6 +2,7 @@
 
 #include "scenes/asset_error.h"
 #include "sim/error.h"
+#include "sim/memory_limit.h"
 
 #include <fmt/format.h>
 
@@ -246,12 +247,28 @@ AccessorValues read_accessor(const tinygltf::Model& model, int index,
     out.components = component_count(accessor.type);
     out.count = accessor.count;
     const auto components = static_cast<std::size_t>(out.components);
-    out.values.assign(out.count * components, 0.0);  // no bufferView: zeros ("Accessors")
+    // The elements are checked against the buffer before anything is allocated, so a count
+    // the file does not hold is refused, not allocated.
+    Strided data;
     if (accessor.bufferView >= 0) {
         const std::size_t element_size =
             components * static_cast<std::size_t>(component_size(accessor.componentType));
-        const Strided data = locate(model, accessor.bufferView, accessor.byteOffset, out.count,
-                                    element_size, false, where);
+        data = locate(model, accessor.bufferView, accessor.byteOffset, out.count, element_size,
+                      false, where);
+    } else {
+        // No bufferView: zeros ("Accessors"), then the sparse values; the count is only
+        // bounded by the memory limit.
+        const std::uint64_t bytes = std::uint64_t{out.count} * components * sizeof(double);
+        if (bytes > sim::memory_limit()) {
+            throw AssetError(fmt::format(
+                "{}: count {} without a bufferView needs {}, above the memory limit of {} "
+                "(raise it with --memory-limit)",
+                where, accessor.count, sim::format_bytes(bytes),
+                sim::format_bytes(sim::memory_limit())));
+        }
+    }
+    out.values.assign(out.count * components, 0.0);
+    if (data.first != nullptr) {
         decode_elements(data.first, data.stride, out.count, out.components, accessor.componentType,
                         accessor.normalized, out.values.data());
     }

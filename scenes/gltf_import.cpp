@@ -2,7 +2,11 @@
 
 #include "scenes/asset_error.h"
 #include "scenes/gltf_accessor.h"
+#include "scenes/gltf_limits.h"
+#include "sim/atomic_file.h"
 #include "sim/error.h"
+#include "sim/memory_limit.h"
+#include "sim/params.h"
 
 #include <fmt/format.h>
 #include <tiny_gltf.h>
@@ -88,18 +92,51 @@ struct Loaded {
     std::string warnings;  // tinygltf's, multi-line
 };
 
+// tinygltf's base folder for external buffers and images, as its *FromFile functions set it.
+std::string base_dir(const std::string& path) {
+    const std::size_t slash = path.find_last_of("/\\");
+    return slash == std::string::npos ? std::string() : path.substr(0, slash);
+}
+
+// Reads the file once (a file replaced meanwhile is never half read), checks its size, the
+// .glb container and the JSON's nesting depth, then hands the bytes to tinygltf with
+// gltf::image_loader checking each image's size before it is decoded.
 Loaded load_model(const fs::path& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw AssetError("file not found");
     if (!fs::is_regular_file(path, ec)) throw AssetError("not a regular file");
     const bool binary = is_binary_path(path);
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (!ec && size > std::min<std::uintmax_t>(sim::memory_limit(), 0x7fffffff)) {
+        throw AssetError(fmt::format(
+            "the file has {}, more than depthsim reads ({})", sim::format_bytes(size),
+            sim::format_bytes(std::min<std::uintmax_t>(sim::memory_limit(), 0x7fffffff))));
+    }
+    std::string bytes;
+    try {
+        bytes = sim::read_file_bytes(path, binary ? "GLB" : "glTF");
+    } catch (const sim::IoError& e) {
+        throw AssetError(e.what());
+    }
+    if (bytes.empty()) throw AssetError("the file is empty");
+    if (binary) {
+        gltf::check_glb(bytes);
+    } else if (const int line = sim::line_too_deep(bytes); line != 0) {
+        throw AssetError(
+            fmt::format("JSON nests deeper than {} levels at line {}", sim::kMaxJsonDepth, line));
+    }
     tinygltf::TinyGLTF loader;
-    loader.SetPreserveImageChannels(true);  // grey and RGB images are expanded here, not by stb
+    gltf::ImageLoadContext images;
+    loader.SetImageLoader(gltf::image_loader, &images);
     Loaded loaded;
     std::string err;
-    const bool ok =
-        binary ? loader.LoadBinaryFromFile(&loaded.model, &err, &loaded.warnings, path.string())
-               : loader.LoadASCIIFromFile(&loaded.model, &err, &loaded.warnings, path.string());
+    const std::string dir = base_dir(path.string());
+    const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+    const auto length = static_cast<unsigned int>(bytes.size());
+    const bool ok = binary ? loader.LoadBinaryFromMemory(&loaded.model, &err, &loaded.warnings,
+                                                         data, length, dir)
+                           : loader.LoadASCIIFromString(&loaded.model, &err, &loaded.warnings,
+                                                        bytes.data(), length, dir);
     // tinygltf reports some problems in `err` and still returns true; both are errors here.
     if (!ok || !err.empty()) {
         throw AssetError("invalid glTF: " +

@@ -3,6 +3,7 @@
 // plus ground truth. Built once from its scene-file block by make_sensor()
 // (sensors/registry.h); capture() is const and may run on many threads.
 
+#include "sensors/memory_estimate.h"
 #include "sim/frame.h"
 
 #include <nlohmann/json.hpp>
@@ -44,6 +45,9 @@ class Sensor {
     virtual std::string_view type_name() const = 0;
     /// The sensor's unique name from the scene file (output folder name).
     virtual const std::string& name() const = 0;
+    /// What one capture() will allocate, from the configuration alone
+    /// (sensors/memory_estimate.h); checked against the memory limit before rendering.
+    virtual MemoryEstimate memory_estimate() const = 0;
     /// Renders one frame; throws sim::Error on failure. Thread-safe.
     virtual std::vector<SensorFrame> capture(const sim::Scene& scene,
                                              const FrameRequest& request) const = 0;

@@ -22,7 +22,7 @@ std::string errno_message(int error) {
 }
 
 [[noreturn]] void throw_write_error(const fs::path& path, const std::string& reason) {
-    throw IoError(path.string() + ": cannot write: " + reason);
+    throw OutputError(path.string() + ": cannot write: " + reason);
 }
 
 fs::path temp_path_for(const fs::path& path) {

@@ -38,6 +38,13 @@ class IoError : public Error {
     using Error::Error;
 };
 
+/// A file that cannot be written, or a folder that cannot be created (the disk is full,
+/// no permission, ...): not bad input, so `main()` exits with status 1, not 2.
+class OutputError : public IoError {
+  public:
+    using IoError::IoError;
+};
+
 /// A bad command-line argument: the message names the option and what was expected.
 class UsageError : public Error {
   public:

@@ -2,6 +2,7 @@
 
 #include "sim/atomic_file.h"
 #include "sim/error.h"
+#include "sim/params.h"
 
 #include <OpenEXR/Iex.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -124,9 +125,9 @@ void write_exr(const Frame& frame, const fs::path& path) {
              frame.width(), frame.height());
     for (const Channel& c : frame.channels()) {
         if (c.name.size() > kMaxChannelName) {
-            throw IoError(path.string() + ": cannot write EXR: channel name '" +
-                          c.name.substr(0, 32) + "...' has " + std::to_string(c.name.size()) +
-                          " characters, at most " + std::to_string(kMaxChannelName) + " fit");
+            throw OutputError(path.string() + ": cannot write EXR: channel name '" +
+                              c.name.substr(0, 32) + "...' has " + std::to_string(c.name.size()) +
+                              " characters, at most " + std::to_string(kMaxChannelName) + " fit");
         }
     }
     MemoryOStream stream(path.string());
@@ -137,7 +138,7 @@ void write_exr(const Frame& frame, const fs::path& path) {
         // The destructor writes the scanline offset table, so it must run before the bytes
         // are taken.
     } catch (const std::exception& e) {
-        throw IoError(path.string() + ": cannot write EXR: " + e.what());
+        throw OutputError(path.string() + ": cannot write EXR: " + e.what());
     }
     write_file_atomic(path, stream.bytes());
 }
@@ -213,6 +214,7 @@ nlohmann::json read_metadata(const fs::path& path, const Imf::Header& header) {
     const auto* attribute = header.findTypedAttribute<Imf::StringAttribute>(kMetadataAttribute);
     if (attribute == nullptr) return nlohmann::json::object();
     try {
+        check_json_depth(attribute->value(), path.string() + " (attribute depthsim/metadata)");
         return nlohmann::json::parse(attribute->value());
     } catch (const nlohmann::json::exception& e) {
         throw_read_error(path, std::string("attribute '") + kMetadataAttribute +

@@ -454,12 +454,40 @@ class PathTracker final : public nlohmann::json_sax<nlohmann::json> {
 
 }  // namespace
 
-nlohmann::json read_json_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    const std::string text = buffer.str();
+int line_too_deep(std::string_view text) {
+    int depth = 0;
+    int line = 1;
+    bool in_string = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') ++line;
+        if (in_string) {
+            if (c == '\\') {
+                ++i;  // the escaped character cannot end the string
+            } else if (c == '"') {
+                in_string = false;
+            }
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxJsonDepth) return line;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return 0;
+}
+
+void check_json_depth(std::string_view text, const std::string& source) {
+    if (const int line = line_too_deep(text); line != 0) {
+        throw ConfigError(source, "",
+                          fmt::format("arrays and objects nest deeper than {} levels at line {}",
+                                      kMaxJsonDepth, line));
+    }
+}
+
+nlohmann::json parse_json(const std::string& text, const std::string& source) {
+    check_json_depth(text, source);
     try {
         return nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
@@ -467,7 +495,7 @@ nlohmann::json read_json_file(const std::string& path) {
         const std::string marker = "parse error at ";
         const std::size_t at = reason.find(marker);
         if (at != std::string::npos) reason = reason.substr(at + marker.size());
-        throw ConfigError(path, "", "malformed JSON at " + reason);
+        throw ConfigError(source, "", "malformed JSON at " + reason);
     } catch (const nlohmann::json::out_of_range& e) {
         // The only out_of_range the parser raises: a number too large for a double.
         PathTracker tracker;
@@ -475,8 +503,16 @@ nlohmann::json read_json_file(const std::string& path) {
         std::string literal = e.what();
         const std::size_t quote = literal.find('\'');
         literal = quote == std::string::npos ? literal : literal.substr(quote);
-        throw ConfigError(path, tracker.error_path, "must be a finite number, got " + literal);
+        throw ConfigError(source, tracker.error_path, "must be a finite number, got " + literal);
     }
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    return parse_json(buffer.str(), path);
 }
 
 }  // namespace depthsim::sim

@@ -127,8 +127,25 @@ class Params {
     const nlohmann::json* m_node;
 };
 
-/// Reads and parses a JSON file; throws IoError if unreadable and ConfigError
-/// naming the line and column if malformed.
+/// Arrays and objects may nest this deep in any JSON depthsim reads (scene files, glTF,
+/// sidecars); real files nest fewer than 20 levels. Deeper input is refused before it is
+/// parsed, so that no recursive walk over it (dumping, tinygltf's conversion) can exhaust
+/// the stack.
+inline constexpr int kMaxJsonDepth = 128;
+
+/// The line at which `text` nests arrays and objects deeper than kMaxJsonDepth, or 0.
+/// Scans the bytes only (strings and escapes skipped); a malformed document is left to the
+/// parser.
+int line_too_deep(std::string_view text);
+
+/// Throws ConfigError naming `source` and the line if line_too_deep(text).
+void check_json_depth(std::string_view text, const std::string& source);
+
+/// check_json_depth(), then parses `text`; throws ConfigError naming `source`, the line
+/// and column if malformed, or the JSON path of a number too large for a double.
+nlohmann::json parse_json(const std::string& text, const std::string& source);
+
+/// Reads and parses a JSON file (parse_json); throws IoError if unreadable.
 nlohmann::json read_json_file(const std::string& path);
 
 }  // namespace depthsim::sim

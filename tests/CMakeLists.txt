@@ -16,6 +16,7 @@ function(depthsim_test_suite folder)
     endif()
     set(target depthsim_${folder}_tests)
     add_executable(${target} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
+        ${CMAKE_CURRENT_SOURCE_DIR}/support/child_process.cpp
         ${CMAKE_CURRENT_SOURCE_DIR}/support/leaderboard_digest.cpp)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
     target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock

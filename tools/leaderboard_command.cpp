@@ -6,6 +6,7 @@
 // tools/pipeline/leaderboard/leaderboard.h. docs/cli/leaderboard.md is the reference.
 
 #include "estimators/registry.h"
+#include "sim/interrupt.h"
 #include "tools/commands.h"
 #include "tools/pipeline/cli_glue.h"
 #include "tools/pipeline/leaderboard/leaderboard.h"
@@ -28,6 +29,7 @@ void run(const LeaderboardArgs& args) {
     pipeline::leaderboard::LeaderboardRequest request = args.request;
     request.out = args.out;
     const pipeline::ThreadLimit limit(args.threads);
+    const sim::InterruptHandlers interrupts;  // SIGINT/SIGTERM stop between steps and tiles
     Progress progress("leaderboard", 0);
     const auto result = pipeline::leaderboard::run_leaderboard(
         request, estimators::builtin_estimators(),
@@ -61,6 +63,7 @@ void add_leaderboard_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--estimators", args->request.estimators,
                     "Comma-separated built-in rows to run (default: all; none: externals only)");
     pipeline::add_threads_option(*cmd, args->threads);
+    pipeline::add_memory_limit_option(*cmd);
     cmd->callback([args, &exit_code] {
         run(*args);
         exit_code = 0;

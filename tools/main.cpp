@@ -1,10 +1,10 @@
 // depthsim: the command-line program. Each subcommand lives in its own file;
-// this one only dispatches and turns errors into one line and an exit status:
-//   0 success, 2 bad input (scene, asset, parameter, unreadable file, usage),
-//   1 any other failure, 70 an internal error (a bug; please report it).
+// this one only dispatches and turns errors into one line and an exit status
+// (tools/pipeline/exit_status.h holds the table; docs/errors.md shows it).
 
 #include "sim/error.h"
 #include "tools/commands.h"
+#include "tools/pipeline/exit_status.h"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -17,14 +17,6 @@
 #include <vector>
 
 namespace {
-
-constexpr int kExitBadInput = 2;
-constexpr int kExitFailure = 1;
-constexpr int kExitInternal = 70;
-
-void print_error(const char* kind, const char* message) {
-    std::fprintf(stderr, "%s: %s\n", kind, message);
-}
 
 std::vector<std::string> names_of(const CLI::App& app) {
     std::vector<std::string> names;
@@ -82,23 +74,10 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        print_error("error", (std::string(e.what()) + " (see depthsim --help)").c_str());
-        return kExitBadInput;
-    } catch (const depthsim::sim::ConfigError& e) {
-        print_error("error", e.what());
-        return kExitBadInput;
-    } catch (const depthsim::sim::UsageError& e) {
-        print_error("error", e.what());
-        return kExitBadInput;
-    } catch (const depthsim::sim::IoError& e) {
-        print_error("error", e.what());
-        return kExitBadInput;
-    } catch (const depthsim::sim::InternalError& e) {
-        print_error("internal error", e.what());
-        return kExitInternal;
-    } catch (const std::exception& e) {
-        print_error("error", e.what());
-        return kExitFailure;
+    } catch (...) {
+        const depthsim::pipeline::ErrorReport report =
+            depthsim::pipeline::report_for(std::current_exception());
+        std::fprintf(stderr, "%s: %s\n", report.prefix.c_str(), report.message.c_str());
+        return report.status;
     }
 }

@@ -5,6 +5,7 @@
 // tools/pipeline/render_scene.h. docs/cli/render.md is the reference.
 
 #include "scenes/scene_file.h"
+#include "sim/interrupt.h"
 #include "tools/commands.h"
 #include "tools/pipeline/cli_glue.h"
 #include "tools/pipeline/frame_range.h"
@@ -46,6 +47,7 @@ void run_render(const RenderArgs& args) {
     const fs::path scene_path =
         args.scene.empty() ? scenes::builtin_scene_path("default") : fs::path(args.scene);
     const pipeline::ThreadLimit limit(args.threads);
+    const sim::InterruptHandlers interrupts;  // SIGINT/SIGTERM stop between pixel tiles
     pipeline::LoadedScene loaded = pipeline::load_scene(scene_path);
     const std::uint64_t seed =
         args.seed_option->count() > 0 ? static_cast<std::uint64_t>(args.seed) : loaded.file.seed;
@@ -82,6 +84,7 @@ void add_render_command(CLI::App& app, int& exit_code) {
                        "Frames to render: A:B is A..B-1, A: to the end, N one frame "
                        "(default: all frames of the scene)");
     pipeline::add_threads_option(*render, args->threads);
+    pipeline::add_memory_limit_option(*render);
     args->seed_option = render->add_option("--seed", args->seed, "Override the scene's seed")
                             ->check(CLI::NonNegativeNumber);
     render->callback([args, &exit_code] {

@@ -5,6 +5,7 @@
 #include "sim/atomic_file.h"
 #include "sim/error.h"
 #include "sim/exr_io.h"
+#include "sim/params.h"
 #include "sim/png_io.h"
 
 #include <fmt/format.h>
@@ -52,7 +53,9 @@ nlohmann::json read_sidecar(const fs::path& path, const sim::Frame& frame, std::
     if (fs::exists(sidecar, ec)) {
         name = sidecar.string();
         try {
-            return nlohmann::json::parse(sim::read_file_bytes(sidecar, "JSON"));
+            const std::string text = sim::read_file_bytes(sidecar, "JSON");
+            sim::check_json_depth(text, name);
+            return nlohmann::json::parse(text);
         } catch (const nlohmann::json::exception& e) {
             throw sim::ConfigError(name, "", fmt::format("not valid JSON ({})", e.what()));
         }

@@ -38,6 +38,8 @@ class CameraSensor final : public Sensor {
     std::string_view type_name() const override { return "camera"; }
     const std::string& name() const override { return m_view.settings().camera.name; }
 
+    MemoryEstimate memory_estimate() const override { return m_view.memory_estimate(); }
+
     std::vector<SensorFrame> capture(const sim::Scene& scene,
                                      const FrameRequest& request) const override {
         sim::Frame frame = m_view.render(scene, request, request.sensor_index);

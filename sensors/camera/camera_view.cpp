@@ -71,6 +71,16 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
     }
 }
 
+MemoryEstimate CameraView::memory_estimate() const {
+    // Measured (memory_estimate.h): 98 B/px with the image alone, 126 B/px with the ground
+    // truth alone, 193 B/px with both (the two peaks do not coincide; their sum is kept).
+    const auto pixels = static_cast<std::uint64_t>(m_s.camera.width) * m_s.camera.height;
+    MemoryEstimate estimate;
+    if (m_s.render_image) estimate.add("image", pixels, 100.0);
+    if (m_s.ground_truth) estimate.add("ground truth", pixels, 130.0);
+    return estimate;
+}
+
 void CameraView::describe(const FrameRequest& request, nlohmann::json& meta) const {
     describe_camera_block("camera", m_s, m_pixel_model.max_dn(), request, meta);
 }

@@ -5,6 +5,7 @@
 // "stereo" rig (sensors/stereo/stereo_sensor.cpp).
 
 #include "sensors/camera/camera_block.h"
+#include "sensors/memory_estimate.h"
 #include "sensors/pixel/pixel_model.h"
 #include "sensors/sensor.h"
 #include "sim/camera_model.h"
@@ -52,6 +53,10 @@ class CameraView {
     sim::Frame render(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
                       std::vector<sim::Vec3d>* points_cam = nullptr,
                       const sim::Emitters* sensor_emitters = nullptr) const;
+
+    /// What render() allocates: the image (radiance in doubles and floats, signal, raw,
+    /// electrons) and the ground-truth planes, each if on.
+    MemoryEstimate memory_estimate() const;
 
     /// Writes the camera sidecar keys (sensor_type "camera"; the caller may change it).
     void describe(const FrameRequest& request, nlohmann::json& meta) const;

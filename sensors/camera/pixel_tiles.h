@@ -3,6 +3,7 @@
 // stack, transient) splits its work into: one TBB task a tile, whatever the thread
 // count, so which pixels share a task never depends on it.
 
+#include "sim/interrupt.h"
 #include "sim/path_tracer.h"
 
 #include <tbb/blocked_range.h>
@@ -23,7 +24,8 @@ struct PixelTile {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
 
-/// Calls `f(tile)` for every tile of a `width` x `height` image, on TBB threads.
+/// Calls `f(tile)` for every tile of a `width` x `height` image, on TBB threads. Throws
+/// sim::Interrupted before a tile once SIGINT or SIGTERM has arrived (sim/interrupt.h).
 template <typename F>
 void for_each_tile(int width, int height, const F& f) {
     const int tiles_x = (width + kTileSize - 1) / kTileSize;
@@ -32,6 +34,7 @@ void for_each_tile(int width, int height, const F& f) {
                                                                                 blocked_range<int>&
                                                                                     r) {
         for (int t = r.begin(); t < r.end(); ++t) {
+            sim::check_interrupt();
             const int x0 = (t % tiles_x) * kTileSize;
             const int y0 = (t / tiles_x) * kTileSize;
             f(PixelTile{x0, y0, std::min(x0 + kTileSize, width), std::min(y0 + kTileSize, height)});

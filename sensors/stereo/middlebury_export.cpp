@@ -133,13 +133,14 @@ std::vector<fs::path> write_middlebury(const fs::path& dir, const MiddleburyPair
     std::error_code ec;
     fs::create_directories(tmp, ec);
     if (ec)
-        throw sim::IoError(fmt::format("{}: cannot create folder: {}", tmp.string(), ec.message()));
+        throw sim::OutputError(
+            fmt::format("{}: cannot create folder: {}", tmp.string(), ec.message()));
     try {
         write_all(tmp, pair);
         fs::remove_all(dir, ec);  // replace an earlier export of this frame
         fs::rename(tmp, dir, ec);
         if (ec) {
-            throw sim::IoError(fmt::format("{}: cannot write: {}", dir.string(), ec.message()));
+            throw sim::OutputError(fmt::format("{}: cannot write: {}", dir.string(), ec.message()));
         }
     } catch (...) {
         fs::remove_all(tmp, ec);

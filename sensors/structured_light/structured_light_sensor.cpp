@@ -32,6 +32,7 @@
 #include "sensors/structured_light/projector_ground_truth.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
+#include "sim/memory_limit.h"
 #include "sim/scene.h"
 
 #include <fmt/format.h>
@@ -68,6 +69,17 @@ class StructuredLightSensor final : public Sensor {
     }
 
     std::string_view type_name() const override { return "structured_light"; }
+
+    // Measured: 178 B/px with 4 patterns, 341 B/px with 24 (at 640 x 480): the ground
+    // truth, then about 9 B/px for each pattern image (its signal in doubles and floats).
+    MemoryEstimate memory_estimate() const override {
+        const auto pixels = static_cast<std::uint64_t>(m_s.camera.width) * m_s.camera.height;
+        MemoryEstimate estimate;
+        if (m_s.ground_truth) estimate.add("ground truth", pixels, 130.0);
+        estimate.add(fmt::format("{} pattern images", m_images.size()), pixels,
+                     12.0 + 9.0 * static_cast<double>(m_images.size()));
+        return estimate;
+    }
     const std::string& name() const override { return m_s.camera.name; }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,
@@ -138,6 +150,14 @@ std::unique_ptr<Sensor> make_structured_light_sensor(const sim::Params& block) {
     s.projector = read_projector(block.object("projector"));
     s.patterns = read_pattern_stack(block, s.projector.width, s.projector.height);
     s.ground_truth = block.boolean("ground_truth", true);
+    // The pattern images are rendered at the projector's resolution when the sensor is
+    // built: 4 bytes a pixel each, plus the projector's white image.
+    const auto projector_pixels =
+        static_cast<std::uint64_t>(s.projector.width) * s.projector.height;
+    sim::check_memory_estimate(projector_pixels * 4 * (s.patterns.size() + 1),
+                               fmt::format("{} projector images of {} x {} px", s.patterns.size(),
+                                           s.projector.width, s.projector.height),
+                               block.file(), block.path() + "/projector");
     return build_sensor<StructuredLightSensor>(block, std::move(s));
 }
 

@@ -117,6 +117,21 @@ class CwTofSensor final : public Sensor {
           m_resolved(std::move(resolved)) {}
 
     std::string_view type_name() const override { return "tof_cw"; }
+
+    // Measured: 257 B/px with one frequency of 4 taps and 552 B/px with three, so about
+    // 37 B/px a correlation sample (sinks in doubles, electrons, raw) over 110 B/px of
+    // ground truth and signals; the transient adds 8 B/px a bin (3763 B/px with 400 bins).
+    MemoryEstimate memory_estimate() const override {
+        const auto pixels = static_cast<std::uint64_t>(m_c.camera.width) * m_c.camera.height;
+        MemoryEstimate estimate;
+        estimate.add(fmt::format("{} correlation samples", sample_count()), pixels,
+                     110.0 + 37.0 * static_cast<double>(sample_count()));
+        if (m_c.transient_bins > 0) {
+            estimate.add(fmt::format("transient of {} bins", m_c.transient_bins), pixels,
+                         8.0 * m_c.transient_bins);
+        }
+        return estimate;
+    }
     const std::string& name() const override { return m_c.camera.name; }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,

@@ -40,6 +40,7 @@
 #include "sensors/tof/tof_sidecar.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
+#include "sim/interrupt.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
 
@@ -69,6 +70,22 @@ class PulsedTofSensor final : public Sensor {
           m_resolved(std::move(resolved)) {}
 
     std::string_view type_name() const override { return "tof_pulsed"; }
+
+    // Measured: 114 B/px gated with 2 gates; 6497 B/px direct with 320 bins and 12935 B/px
+    // with 640, so 20 B/px a histogram bin (rates and counts in doubles, the bin channels
+    // in floats and in the encoded EXR).
+    MemoryEstimate memory_estimate() const override {
+        const auto pixels = static_cast<std::uint64_t>(m_c.camera.width) * m_c.camera.height;
+        MemoryEstimate estimate;
+        if (m_c.mode == PulsedTofConfig::Mode::kGated) {
+            estimate.add(fmt::format("{} gates", m_c.gates.size()), pixels,
+                         100.0 + 8.0 * static_cast<double>(m_c.gates.size()));
+        } else {
+            estimate.add(fmt::format("histogram of {} bins", m_c.spad.bins), pixels,
+                         100.0 + 20.0 * m_c.spad.bins);
+        }
+        return estimate;
+    }
     const std::string& name() const override { return m_c.camera.name; }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,
@@ -173,6 +190,7 @@ class PulsedTofSensor final : public Sensor {
         };
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels(), 64),
                           [&](const tbb::blocked_range<std::size_t>& r) {
+                              sim::check_interrupt();
                               for (std::size_t i = r.begin(); i < r.end(); ++i) pixel_counts(i);
                           });
         return counts;

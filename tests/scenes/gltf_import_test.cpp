@@ -1,6 +1,7 @@
 #include "scenes/gltf_import.h"
 
 #include "scenes/asset_error.h"
+#include "scenes/gltf_limits.h"
 #include "sim/scene_desc.h"
 #include "tests/support/gltf_reference.h"
 #include "tests/support/test_support.h"
@@ -1029,6 +1030,108 @@ TEST(GltfImport, PathsThatAreNotGltfFilesAreRejected) {
     EXPECT_EQ(import_error(dir / "folder.gltf"), "not a regular file");
     EXPECT_EQ(import_error(dir.write("model", "{}")),
               "the file name has no extension; expected .gltf or .glb");
+}
+
+// --- Limits checked before anything is allocated (issue: a count of 1e9 grew to 7 GB) ---
+
+TEST(GltfLimits, ACountFarBeyondTheBufferIsRefusedBeforeAllocating) {
+    ScratchDir dir;
+    TinyFile file = triangle_file();
+    file.doc["accessors"][0]["count"] = 1000000000;  // 12 GB of VEC3 floats; the view has 36 B
+    EXPECT_EQ(import_error(file.write(dir)),
+              "accessor 0 (POSITION of mesh 0 (\"tri\") primitive 0): 1000000000 elements of 12 "
+              "bytes (stride 12) from byteOffset 0 run past the end of bufferView 0 (36 bytes)");
+}
+
+TEST(GltfLimits, AnAccessorWithoutDataAboveTheMemoryLimitIsRefused) {
+    ScratchDir dir;
+    TinyFile file = triangle_file();
+    // No bufferView: 2^31 zero VEC3 elements would take 2^31 x 3 x 8 B = 48 GiB as doubles.
+    file.doc["accessors"][0].erase("bufferView");
+    file.doc["accessors"][0]["count"] = 1ull << 31;
+    EXPECT_EQ(import_error(file.write(dir)),
+              "accessor 0 (POSITION of mesh 0 (\"tri\") primitive 0): count 2147483648 without a "
+              "bufferView needs 48 GiB, above the memory limit of 16 GiB (raise it with "
+              "--memory-limit)");
+}
+
+TEST(GltfLimits, DeeplyNestedJsonIsRefusedBeforeParsing) {
+    ScratchDir dir;
+    TinyFile file = triangle_file();
+    std::string text = file.text();
+    // 100000 nested arrays in "extras", which tinygltf would convert recursively.
+    const std::string nest = "\"extras\": " + std::string(100000, '[') + std::string(100000, ']');
+    text.insert(text.find('{') + 1, nest + ",");
+    EXPECT_EQ(import_error(dir.write("deep.gltf", text)),
+              "JSON nests deeper than 128 levels at line 1");
+    // 128 levels are read.
+    text = file.text();
+    text.insert(text.find('{') + 1,
+                "\"extras\": " + std::string(127, '[') + std::string(127, ']') + ",");
+    EXPECT_EQ(import_error(dir.write("ok.gltf", text)), "no exception");
+}
+
+TEST(GltfLimits, BrokenGlbContainersAreNamed) {
+    ScratchDir dir;
+    EXPECT_EQ(import_error(dir.write("short.glb", "glTF")),
+              "not a .glb file (expected the magic \"glTF\" and a 12-byte header)");
+    std::string glb = depthsim::testing::read_file(data_path("gltf/Box/glTF-Binary/Box.glb"));
+    glb[8] = '\xff';  // length, little-endian: now larger than the file
+    glb[9] = '\xff';
+    glb[10] = '\xff';
+    EXPECT_THAT(import_error(dir.write("long.glb", glb)),
+                HasSubstr("GLB header gives a length of 16777215 bytes, the file has"));
+    glb = depthsim::testing::read_file(data_path("gltf/Box/glTF-Binary/Box.glb"));
+    glb[12] = '\xff';  // the JSON chunk's length
+    glb[13] = '\xff';
+    glb[14] = '\xff';
+    EXPECT_EQ(import_error(dir.write("chunk.glb", glb)),
+              "the first GLB chunk is not a JSON chunk within the file");
+}
+
+TEST(GltfLimits, ImagesLargerThanTheLimitAreRefusedBeforeDecoding) {
+    ScratchDir dir;
+    // A valid 1 x 1 PNG whose IHDR is then made to claim 20000 x 20000 (1.6 GB as RGBA):
+    // refused from the header, never handed to the decoder.
+    std::string big = png(1, 1, 2, 8, {1, 2, 3});
+    for (int at : {16, 20}) {
+        big[at] = 0;
+        big[at + 1] = 0;
+        big[at + 2] = static_cast<char>(20000 >> 8);
+        big[at + 3] = static_cast<char>(20000 & 0xff);
+    }
+    dir.write("big.png", big);
+    dir.write("bitmap.bmp", "BM not an image glTF allows");
+    const json material = {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}};
+    TinyFile file = textured_file(material, json::array({{{"uri", "big.png"}}}), json());
+    EXPECT_EQ(import_error(file.write(dir)),
+              "invalid glTF: image 0: PNG of 20000 x 20000 px is larger than 16384 px a side");
+    file = textured_file(material, json::array({{{"uri", "bitmap.bmp"}}}), json());
+    EXPECT_EQ(import_error(file.write(dir)),
+              "invalid glTF: image 0: not a PNG or JPEG file (glTF 2.0 images are image/png or "
+              "image/jpeg)");
+}
+
+TEST(GltfLimits, ImageHeadersGiveTheDeclaredSize) {
+    const std::string p = png(3, 2, 2, 8, std::vector<std::uint16_t>(18, 7));
+    auto header =
+        gltf::read_image_header(reinterpret_cast<const unsigned char*>(p.data()), p.size());
+    EXPECT_STREQ(header.format, "PNG");
+    EXPECT_TRUE(header.complete);
+    EXPECT_EQ(header.width, 3);
+    EXPECT_EQ(header.height, 2);
+    // JPEG: SOI, an APP0 segment to skip, then SOF0 with height 480 and width 640.
+    const unsigned char jpeg[] = {0xFF, 0xD8, 0xFF, 0xE0, 0x00, 0x04, 0x00, 0x00, 0xFF,
+                                  0xC0, 0x00, 0x11, 0x08, 0x01, 0xE0, 0x02, 0x80, 0x03};
+    header = gltf::read_image_header(jpeg, sizeof jpeg);
+    EXPECT_STREQ(header.format, "JPEG");
+    EXPECT_TRUE(header.complete);
+    EXPECT_EQ(header.width, 640);
+    EXPECT_EQ(header.height, 480);
+    header = gltf::read_image_header(jpeg, 8);  // cut before the frame header
+    EXPECT_STREQ(header.format, "JPEG");
+    EXPECT_FALSE(header.complete);
+    EXPECT_EQ(gltf::read_image_header(jpeg + 1, 8).format, nullptr);
 }
 
 }  // namespace

@@ -120,5 +120,31 @@ TEST(Params, UnreadableFileIsAnIoError) {
     EXPECT_THROW(read_json_file("/nonexistent/scene.json"), IoError);
 }
 
+TEST(JsonDepth, DeeperThanTheLimitIsRefusedWithTheLine) {
+    // 100000 nested arrays once crashed `render` (a recursive dump overflowed the stack).
+    const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+    EXPECT_EQ(error_of([&] { parse_json(deep, "s.json"); }),
+              "s.json: arrays and objects nest deeper than 128 levels at line 1");
+    const std::string objects = "{\n\"a\":" + std::string(200, '{') + std::string(200, '}') + "}";
+    EXPECT_EQ(error_of([&] { parse_json(objects, "s.json"); }),
+              "s.json: arrays and objects nest deeper than 128 levels at line 2");
+    // Exactly the limit is read.
+    const std::string limit = std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']');
+    EXPECT_EQ(parse_json(limit, "s.json").size(), 1u);
+}
+
+TEST(JsonDepth, BracketsInStringsDoNotCount) {
+    const std::string text = R"({"a": ")" + std::string(500, '[') + R"(\"[[[", "b": 1})";
+    EXPECT_EQ(line_too_deep(text), 0);
+    EXPECT_EQ(parse_json(text, "s.json").at("b"), 1);
+    // An escaped backslash ends before the quote, which then closes the string.
+    EXPECT_EQ(line_too_deep(R"({"a": "\\", "b": )" + std::string(129, '[')), 1);
+}
+
+TEST(JsonDepth, MalformedJsonIsStillReportedByTheParser) {
+    EXPECT_THAT(error_of([] { parse_json("{\"a\": [1, 2}", "s.json"); }),
+                HasSubstr("s.json: malformed JSON at line 1, column 12"));
+}
+
 }  // namespace
 }  // namespace depthsim::sim

@@ -1,12 +1,22 @@
 #include "tools/pipeline/cli_glue.h"
 
 #include "sim/error.h"
+#include "sim/memory_limit.h"
 
 #include <fmt/format.h>
 
 namespace depthsim::pipeline {
 
 namespace fs = std::filesystem;
+
+CLI::Option* add_memory_limit_option(CLI::App& command) {
+    return command.add_option_function<std::string>(
+        "--memory-limit",
+        [](const std::string& value) {
+            sim::set_memory_limit(sim::parse_memory_size(value, "--memory-limit"));
+        },
+        "Refuse work estimated to need more memory than SIZE (K, M, G, T; default 16G)");
+}
 
 CLI::Option* add_threads_option(CLI::App& command, int& threads) {
     return command.add_option("--threads", threads, "Worker threads (default: all cores)")

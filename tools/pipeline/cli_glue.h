@@ -17,6 +17,10 @@ namespace depthsim::pipeline {
 /// Adds "--threads N" (1 to 4096; default all cores) to `command`, stored in `threads`.
 CLI::Option* add_threads_option(CLI::App& command, int& threads);
 
+/// Adds "--memory-limit SIZE" (e.g. 32G; default 16G, sim/memory_limit.h) to `command`; the
+/// value sets the process's limit as it is parsed, and a bad one is a UsageError.
+CLI::Option* add_memory_limit_option(CLI::App& command);
+
 /// At most N worker threads while the object lives (0: all cores). Outputs never depend
 /// on it.
 class ThreadLimit {

@@ -4,6 +4,8 @@
 
 #include "sensors/registry.h"
 #include "sim/frame_io.h"
+#include "sim/interrupt.h"
+#include "sim/memory_limit.h"
 #include "sim/params.h"
 #include "sim/scene.h"
 
@@ -51,6 +53,9 @@ LoadedScene load_scene(const fs::path& scene_path) {
     loaded.file =
         scenes::load_scene_file(scene_path, [&](const sim::Params& block, std::size_t index) {
             auto sensor = sensors::make_sensor(block);
+            const sensors::MemoryEstimate estimate = sensor->memory_estimate();
+            sim::check_memory_estimate(estimate.total(), "one frame: " + describe(estimate),
+                                       block.file(), block.path());
             const auto [it, inserted] = names.emplace(sensor->name(), index);
             if (!inserted) {
                 block.fail_value(
@@ -61,18 +66,69 @@ LoadedScene load_scene(const fs::path& scene_path) {
     return loaded;
 }
 
+namespace {
+
+// What every frame's sidecar is stamped with, besides the sensor's own metadata.
+struct FrameStamp {
+    std::uint64_t seed = 0;
+    nlohmann::json scene_info, instances, materials;
+};
+
+// Captures frame `f` of sensor `s` and writes its files; returns them per folder.
+void render_capture(const sim::Scene& scene, const sensors::Sensor& sensor,
+                    const sensors::FrameRequest& request, const FrameStamp& stamp,
+                    const fs::path& out, std::map<std::string, std::vector<fs::path>>& written) {
+    std::vector<sensors::SensorFrame> views = sensor.capture(scene, request);
+    for (sensors::SensorFrame& view : views) {
+        nlohmann::json& meta = view.frame.metadata();
+        meta["seed"] = stamp.seed;
+        meta["program"] = {{"name", "depthsim"}, {"version", DEPTHSIM_VERSION}};
+        meta["scene"] = stamp.scene_info;
+        meta["instances"] = stamp.instances;
+        meta["materials"] = stamp.materials;
+        const fs::path dir =
+            view.view.empty() ? out / sensor.name() : out / sensor.name() / view.view;
+        for (fs::path& p : sim::write_frame_files(view.frame, dir, request.frame, view.suffix)) {
+            written[dir.string()].push_back(std::move(p));
+        }
+    }
+    for (fs::path& p : sensor.write_exports(views, out / sensor.name(), request.frame)) {
+        written[p.parent_path().string()].push_back(std::move(p));
+    }
+}
+
+// "interrupted by SIGTERM at frame 3, sensor "tof": frames 0 to 2 are complete (7 of 12
+// captures written); --frames 3:4 renders the rest".
+std::string where_stopped(const std::string& reason, std::int64_t frame_begin, std::int64_t frame,
+                          std::int64_t frame_end, const std::string& sensor, std::int64_t done,
+                          std::int64_t total) {
+    const std::string complete =
+        frame == frame_begin ? "no frame is complete"
+        : frame - 1 == frame_begin
+            ? fmt::format("frame {} is complete", frame_begin)
+            : fmt::format("frames {} to {} are complete", frame_begin, frame - 1);
+    return fmt::format(
+        "{} at frame {}, sensor \"{}\": {} ({} of {} captures written); --frames {}:{} renders "
+        "the rest",
+        reason, frame, sensor, complete, done, total, frame, frame_end);
+}
+
+}  // namespace
+
 std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, const fs::path& out,
                                                           std::int64_t frame_begin,
                                                           std::int64_t frame_end,
                                                           std::uint64_t seed,
                                                           const RenderStep& on_step) {
-    const nlohmann::json instances = id_table(loaded.file.instance_names());
-    const nlohmann::json materials = id_table(loaded.file.material_names());
-    const nlohmann::json scene_info = {
-        {"file", loaded.path.filename().string()},
-        {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(loaded.path)))}};
+    FrameStamp stamp;
+    stamp.seed = seed;
+    stamp.instances = id_table(loaded.file.instance_names());
+    stamp.materials = id_table(loaded.file.material_names());
+    stamp.scene_info = {{"file", loaded.path.filename().string()},
+                        {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(loaded.path)))}};
     const double rate_hz = loaded.file.frames.rate_hz;
     const sim::Scene scene(std::move(loaded.file.world));
+    const auto total = (frame_end - frame_begin) * static_cast<std::int64_t>(loaded.sensors.size());
     std::int64_t done = 0;
     std::map<std::string, std::vector<fs::path>> written;  // folder -> files
     for (std::int64_t f = frame_begin; f < frame_end; ++f) {
@@ -83,22 +139,13 @@ std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, co
             request.time_s = static_cast<double>(f) / rate_hz;
             request.seed = seed;
             request.sensor_index = static_cast<std::uint32_t>(s);
-            std::vector<sensors::SensorFrame> views = sensor.capture(scene, request);
-            for (sensors::SensorFrame& view : views) {
-                nlohmann::json& meta = view.frame.metadata();
-                meta["seed"] = seed;
-                meta["program"] = {{"name", "depthsim"}, {"version", DEPTHSIM_VERSION}};
-                meta["scene"] = scene_info;
-                meta["instances"] = instances;
-                meta["materials"] = materials;
-                const fs::path dir =
-                    view.view.empty() ? out / sensor.name() : out / sensor.name() / view.view;
-                for (fs::path& p : sim::write_frame_files(view.frame, dir, f, view.suffix)) {
-                    written[dir.string()].push_back(std::move(p));
-                }
-            }
-            for (fs::path& p : sensor.write_exports(views, out / sensor.name(), f)) {
-                written[p.parent_path().string()].push_back(std::move(p));
+            try {
+                sim::check_interrupt();
+                render_capture(scene, sensor, request, stamp, out, written);
+            } catch (const sim::Interrupted& e) {
+                throw sim::Interrupted(
+                    e.signal(),
+                    where_stopped(e.what(), frame_begin, f, frame_end, sensor.name(), done, total));
             }
             if (on_step) on_step(++done, fmt::format("frame {} {}", f, sensor.name()));
         }

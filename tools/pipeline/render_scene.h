@@ -32,7 +32,9 @@ using RenderStep = std::function<void(std::int64_t done, const std::string& deta
 /// Renders frames [frame_begin, frame_end) of every sensor of `loaded` into
 /// OUT/<sensor>/[<view>/]<frame>.* with `seed`, stamping each sidecar with the seed, the
 /// program, the scene file's name and hash and the instance/material tables. Returns the
-/// files written per folder. Throws sim::IoError naming a file that cannot be written.
+/// files written per folder. Throws sim::OutputError naming a file that cannot be written,
+/// and sim::Interrupted, saying where the run stopped and how to finish it, once SIGINT or
+/// SIGTERM arrived under sim::InterruptHandlers (every file written is then complete).
 std::map<std::string, std::vector<std::filesystem::path>> render_scene(
     LoadedScene loaded, const std::filesystem::path& out, std::int64_t frame_begin,
     std::int64_t frame_end, std::uint64_t seed, const RenderStep& on_step = {});

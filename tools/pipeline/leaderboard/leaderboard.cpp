@@ -6,6 +6,7 @@
 #include "sim/atomic_file.h"
 #include "sim/error.h"
 #include "sim/frame_io.h"
+#include "sim/interrupt.h"
 #include "sim/params.h"
 #include "sim/pfm_io.h"
 #include "tools/pipeline/leaderboard/external.h"
@@ -153,9 +154,12 @@ struct Run {
     std::int64_t total = 0;
     std::int64_t done = 0;
 
+    // Marks one unit done, then stops with sim::Interrupted if SIGINT/SIGTERM arrived
+    // (every file written so far is complete; the next run writes the same bytes).
     void step(const std::string& detail) {
         ++done;
         if (on_step) on_step(done, total, detail);
+        sim::check_interrupt();
     }
 };
 
@@ -169,7 +173,6 @@ void run_builtin(Run& run, const SuiteScene& scene, const EstimatorSpec& spec, s
     }
     const fs::path file =
         run.out / "predictions" / spec.id / scene.name / (sim::frame_stem(f) + ".pfm");
-    fs::create_directories(file.parent_path());
     sim::write_pfm(file, p.width, p.height, 1, p.values);
     scoring::ScoreMap pred;
     pred.width = p.width;
