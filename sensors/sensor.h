@@ -46,7 +46,8 @@ class Sensor {
     /// The sensor's unique name from the scene file (output folder name).
     virtual const std::string& name() const = 0;
     /// What one capture() will allocate, from the configuration alone
-    /// (sensors/memory_estimate.h); checked against the memory limit before rendering.
+    /// (sensors/memory_estimate.h); build_sensor() checks the same estimate against the
+    /// memory limit before the sensor is built.
     virtual MemoryEstimate memory_estimate() const = 0;
     /// Renders one frame; throws sim::Error on failure. Thread-safe.
     virtual std::vector<SensorFrame> capture(const sim::Scene& scene,

@@ -38,7 +38,12 @@ class CameraSensor final : public Sensor {
     std::string_view type_name() const override { return "camera"; }
     const std::string& name() const override { return m_view.settings().camera.name; }
 
-    MemoryEstimate memory_estimate() const override { return m_view.memory_estimate(); }
+    static MemoryEstimate estimate_memory(const CameraSettings& s) {
+        return camera_memory_estimate(s);
+    }
+    MemoryEstimate memory_estimate() const override {
+        return camera_memory_estimate(m_view.settings());
+    }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,
                                      const FrameRequest& request) const override {

@@ -71,13 +71,14 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
     }
 }
 
-MemoryEstimate CameraView::memory_estimate() const {
+MemoryEstimate camera_memory_estimate(const CameraSettings& s) {
     // Measured (memory_estimate.h): 98 B/px with the image alone, 126 B/px with the ground
     // truth alone, 193 B/px with both (the two peaks do not coincide; their sum is kept).
-    const auto pixels = static_cast<std::uint64_t>(m_s.camera.width) * m_s.camera.height;
+    // Both include the per-pixel ray table and the fixed-pattern maps (32 B/px).
+    const auto pixels = static_cast<std::uint64_t>(s.camera.width) * s.camera.height;
     MemoryEstimate estimate;
-    if (m_s.render_image) estimate.add("image", pixels, 100.0);
-    if (m_s.ground_truth) estimate.add("ground truth", pixels, 130.0);
+    if (s.render_image) estimate.add("image", pixels, 100.0);
+    if (s.ground_truth) estimate.add("ground truth", pixels, 130.0);
     return estimate;
 }
 

@@ -34,6 +34,10 @@ struct CameraSettings : CameraBlock {
 CameraSettings read_camera_settings(const sim::Params& block);
 
 /// Renders frames of one camera at a fixed pose. Immutable; thread-safe.
+/// What a CameraView of `settings` allocates, built and rendering: the image (radiance in
+/// doubles and floats, signal, raw, electrons) and the ground-truth planes, each if on.
+MemoryEstimate camera_memory_estimate(const CameraSettings& settings);
+
 class CameraView {
   public:
     /// `settings.camera.world_from_camera` is the view's pose; `settings.pixel`'s
@@ -53,10 +57,6 @@ class CameraView {
     sim::Frame render(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
                       std::vector<sim::Vec3d>* points_cam = nullptr,
                       const sim::Emitters* sensor_emitters = nullptr) const;
-
-    /// What render() allocates: the image (radiance in doubles and floats, signal, raw,
-    /// electrons) and the ground-truth planes, each if on.
-    MemoryEstimate memory_estimate() const;
 
     /// Writes the camera sidecar keys (sensor_type "camera"; the caller may change it).
     void describe(const FrameRequest& request, nlohmann::json& meta) const;

@@ -110,16 +110,20 @@ class StereoSensor final : public Sensor {
     // The views render one after the other: the first's working buffers, then only the
     // frames each later view keeps (measured: 193 B/px for one default view, 282 B/px
     // for two, so a later view holds about 0.45 of a camera's estimate).
-    MemoryEstimate memory_estimate() const override {
+    static MemoryEstimate estimate_memory(const CameraSettings& camera, const RigSettings& rig) {
         MemoryEstimate estimate;
-        estimate.add(m_views[0].memory_estimate(), view_name(0) + " view ");
-        for (int k = 1; k < m_rig.cameras; ++k) {
-            for (const MemoryEstimate::Part& p : m_views[k].memory_estimate().parts) {
+        const MemoryEstimate view = camera_memory_estimate(camera);
+        estimate.add(view, view_name(0) + " view ");
+        for (int k = 1; k < rig.cameras; ++k) {
+            for (const MemoryEstimate::Part& p : view.parts) {
                 estimate.parts.push_back({view_name(k) + " view " + p.what,
                                           static_cast<std::uint64_t>(0.45 * double(p.bytes))});
             }
         }
         return estimate;
+    }
+    MemoryEstimate memory_estimate() const override {
+        return estimate_memory(m_views[0].settings(), m_rig);
     }
     const std::string& name() const override { return m_name; }
 

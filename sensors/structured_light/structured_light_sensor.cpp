@@ -72,14 +72,15 @@ class StructuredLightSensor final : public Sensor {
 
     // Measured: 178 B/px with 4 patterns, 341 B/px with 24 (at 640 x 480): the ground
     // truth, then about 9 B/px for each pattern image (its signal in doubles and floats).
-    MemoryEstimate memory_estimate() const override {
-        const auto pixels = static_cast<std::uint64_t>(m_s.camera.width) * m_s.camera.height;
+    static MemoryEstimate estimate_memory(const StructuredLightSettings& s) {
+        const auto pixels = static_cast<std::uint64_t>(s.camera.width) * s.camera.height;
         MemoryEstimate estimate;
-        if (m_s.ground_truth) estimate.add("ground truth", pixels, 130.0);
-        estimate.add(fmt::format("{} pattern images", m_images.size()), pixels,
-                     12.0 + 9.0 * static_cast<double>(m_images.size()));
+        if (s.ground_truth) estimate.add("ground truth", pixels, 130.0);
+        estimate.add(fmt::format("{} pattern images", s.patterns.size()), pixels,
+                     12.0 + 9.0 * static_cast<double>(s.patterns.size()));
         return estimate;
     }
+    MemoryEstimate memory_estimate() const override { return estimate_memory(m_s); }
     const std::string& name() const override { return m_s.camera.name; }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,

@@ -121,17 +121,19 @@ class CwTofSensor final : public Sensor {
     // Measured: 257 B/px with one frequency of 4 taps and 552 B/px with three, so about
     // 37 B/px a correlation sample (sinks in doubles, electrons, raw) over 110 B/px of
     // ground truth and signals; the transient adds 8 B/px a bin (3763 B/px with 400 bins).
-    MemoryEstimate memory_estimate() const override {
-        const auto pixels = static_cast<std::uint64_t>(m_c.camera.width) * m_c.camera.height;
+    static MemoryEstimate estimate_memory(const CwTofConfig& c) {
+        const auto pixels = static_cast<std::uint64_t>(c.camera.width) * c.camera.height;
+        const std::size_t samples = c.modulation_hz.size() * c.tap_phase_rad.size();
         MemoryEstimate estimate;
-        estimate.add(fmt::format("{} correlation samples", sample_count()), pixels,
-                     110.0 + 37.0 * static_cast<double>(sample_count()));
-        if (m_c.transient_bins > 0) {
-            estimate.add(fmt::format("transient of {} bins", m_c.transient_bins), pixels,
-                         8.0 * m_c.transient_bins);
+        estimate.add(fmt::format("{} correlation samples", samples), pixels,
+                     110.0 + 37.0 * static_cast<double>(samples));
+        if (c.transient_bins > 0) {
+            estimate.add(fmt::format("transient of {} bins", c.transient_bins), pixels,
+                         8.0 * c.transient_bins);
         }
         return estimate;
     }
+    MemoryEstimate memory_estimate() const override { return estimate_memory(m_c); }
     const std::string& name() const override { return m_c.camera.name; }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,

@@ -74,18 +74,19 @@ class PulsedTofSensor final : public Sensor {
     // Measured: 114 B/px gated with 2 gates; 6497 B/px direct with 320 bins and 12935 B/px
     // with 640, so 20 B/px a histogram bin (rates and counts in doubles, the bin channels
     // in floats and in the encoded EXR).
-    MemoryEstimate memory_estimate() const override {
-        const auto pixels = static_cast<std::uint64_t>(m_c.camera.width) * m_c.camera.height;
+    static MemoryEstimate estimate_memory(const PulsedTofConfig& c) {
+        const auto pixels = static_cast<std::uint64_t>(c.camera.width) * c.camera.height;
         MemoryEstimate estimate;
-        if (m_c.mode == PulsedTofConfig::Mode::kGated) {
-            estimate.add(fmt::format("{} gates", m_c.gates.size()), pixels,
-                         100.0 + 8.0 * static_cast<double>(m_c.gates.size()));
+        if (c.mode == PulsedTofConfig::Mode::kGated) {
+            estimate.add(fmt::format("{} gates", c.gates.size()), pixels,
+                         100.0 + 8.0 * static_cast<double>(c.gates.size()));
         } else {
-            estimate.add(fmt::format("histogram of {} bins", m_c.spad.bins), pixels,
-                         100.0 + 20.0 * m_c.spad.bins);
+            estimate.add(fmt::format("histogram of {} bins", c.spad.bins), pixels,
+                         100.0 + 20.0 * c.spad.bins);
         }
         return estimate;
     }
+    MemoryEstimate memory_estimate() const override { return estimate_memory(m_c); }
     const std::string& name() const override { return m_c.camera.name; }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,

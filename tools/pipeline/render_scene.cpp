@@ -5,7 +5,6 @@
 #include "sensors/registry.h"
 #include "sim/frame_io.h"
 #include "sim/interrupt.h"
-#include "sim/memory_limit.h"
 #include "sim/params.h"
 #include "sim/scene.h"
 
@@ -53,9 +52,6 @@ LoadedScene load_scene(const fs::path& scene_path) {
     loaded.file =
         scenes::load_scene_file(scene_path, [&](const sim::Params& block, std::size_t index) {
             auto sensor = sensors::make_sensor(block);
-            const sensors::MemoryEstimate estimate = sensor->memory_estimate();
-            sim::check_memory_estimate(estimate.total(), "one frame: " + describe(estimate),
-                                       block.file(), block.path());
             const auto [it, inserted] = names.emplace(sensor->name(), index);
             if (!inserted) {
                 block.fail_value(
