@@ -236,6 +236,14 @@ Frame read_pixels(const fs::path& path, Imf::InputFile& file) {
         throw_read_error(path, "unsupported data window size " + std::to_string(width) + "x" +
                                    std::to_string(height));
     }
+    // 2^30 samples (4 GiB of float32) bound the whole frame as well.
+    std::int64_t channel_count = 0;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channel_count;
+    if (width * height * channel_count > (std::int64_t{1} << 30)) {
+        throw_read_error(path, "a " + std::to_string(width) + "x" + std::to_string(height) +
+                                   " data window with " + std::to_string(channel_count) +
+                                   " channels is more than 2^30 samples");
+    }
     Frame frame(static_cast<int>(width), static_cast<int>(height));
     Imf::FrameBuffer buffer;
     std::vector<Channel> channels = allocate_channels(path, header, frame.pixel_count(), buffer);

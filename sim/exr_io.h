@@ -24,8 +24,9 @@ void write_exr(const Frame& frame, const std::filesystem::path& path);
 /// Reads every channel of the EXR at `path` (HALF and FLOAT as float32, UINT as uint32) and
 /// restores metadata, units, descriptions and channel order from the depthsim attributes
 /// when present (otherwise: empty metadata, alphabetical order). The frame is the data
-/// window, which must start at (0, 0); a data window elsewhere, subsampled channels, deep
-/// or unreadable files throw IoError "PATH: cannot read EXR: REASON".
+/// window, which must start at (0, 0); a data window elsewhere or of more than 2^28 pixels or
+/// 2^30 samples (checked before allocating), subsampled channels, deep or unreadable files
+/// throw IoError "PATH: cannot read EXR: REASON".
 Frame read_exr(const std::filesystem::path& path);
 
 }  // namespace depthsim::sim

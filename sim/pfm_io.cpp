@@ -139,6 +139,7 @@ ImageF read_pfm(const fs::path& path) {
     image.height = parser.side("height");
     const bool little_endian = parser.scale() < 0.0;
     image.bits = 32;
+    image.is_float = true;
     const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
     const std::size_t expected = row * image.height * 4;
     const std::size_t found = bytes.size() - parser.position();

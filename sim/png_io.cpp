@@ -122,6 +122,7 @@ void read_samples(const fs::path& path, OIIO::ImageInput& in, ImageF& image) {
     const OIIO::ImageSpec& spec = in.spec();
     const OIIO::TypeDesc stored = spec.channelformats.empty() ? spec.format : OIIO::TypeDesc::FLOAT;
     image.bits = static_cast<int>(stored.size() * 8);
+    image.is_float = stored.is_floating_point();
     switch (stored.basetype) {
         case OIIO::TypeDesc::UINT8:
             return read_as<std::uint8_t>(path, in, stored, image);
@@ -144,6 +145,26 @@ void read_samples(const fs::path& path, OIIO::ImageInput& in, ImageF& image) {
     }
 }
 
+// A PNG row is a filter byte and at least 1 bit per pixel (1-bit grey or palette), and
+// deflate expands at most 1032:1 (zlib's technical notes), so a header claiming more rows
+// than the file could hold is refused before anything is allocated or decoded.
+void check_png_size(const fs::path& path, OIIO::ImageInput& in) {
+    if (std::string_view(in.format_name()) != "png") return;
+    std::error_code ec;
+    const std::uintmax_t file_size = fs::file_size(path, ec);
+    if (ec) return;  // reading reports it
+    const OIIO::ImageSpec& spec = in.spec();
+    const std::uintmax_t least_bytes =
+        static_cast<std::uintmax_t>(spec.height) * (1 + (spec.width + 7) / 8);
+    if (least_bytes > 1032 * file_size + 65536) {
+        throw_read_error(path, "the PNG header claims " + std::to_string(spec.width) + " x " +
+                                   std::to_string(spec.height) + " pixels (at least " +
+                                   std::to_string(least_bytes) +
+                                   " bytes uncompressed), more than a " +
+                                   std::to_string(file_size) + "-byte file can hold");
+    }
+}
+
 }  // namespace
 
 ImageF read_image(const fs::path& path) {
@@ -161,6 +182,7 @@ ImageF read_image(const fs::path& path) {
                                    std::to_string(spec.height) + "x" + std::to_string(spec.depth) +
                                    " with " + std::to_string(spec.nchannels) + " channels");
     }
+    check_png_size(path, *in);
     ImageF image;
     image.width = spec.width;
     image.height = spec.height;

@@ -18,6 +18,7 @@ struct ImageF {
     int channels = 0;
     std::vector<float> pixels;
     int bits = 0;  // bits per sample of the stored type: 8, 16 or 32 (integers), 16/32/64 (floats)
+    bool is_float = false;  // the stored samples are floating point (half, float, double)
 };
 
 /// Writes an 8-bit PNG with 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA, alpha not

@@ -34,9 +34,12 @@ void add_map_options(CLI::App& cmd, pipeline::ScoreRequest& a) {
     cmd.add_option("--pred-kind", a.pred_kind,
                    "What the prediction is (default: see docs/cli/score.md)")
         ->check(CLI::IsMember({"depth", "range", "disparity"}));
-    cmd.add_option("--pred-scale", a.pred_scale, "Divide the prediction by S (KITTI PNG: 256)")
+    cmd.add_option("--pred-scale", a.pred_scale,
+                   "Divide the prediction by S (default: 256 for a 16-bit PNG, KITTI's "
+                   "convention; else 1)")
         ->check(CLI::PositiveNumber);
-    cmd.add_option("--gt-scale", a.gt_scale, "Divide the ground truth by S (Middlebury v2: 4)")
+    cmd.add_option("--gt-scale", a.gt_scale,
+                   "Divide the ground truth by S (Middlebury v2 PNG: 4; default as --pred-scale)")
         ->check(CLI::PositiveNumber);
     cmd.add_option("--calib", a.calib, "Calibration: Middlebury calib.txt or a sidecar .json");
 }

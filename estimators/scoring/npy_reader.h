@@ -1,8 +1,9 @@
 #pragma once
 // A reader for NumPy's .npy format (version 1.0, 2.0 and 3.0): the magic "\x93NUMPY",
 // a header dict {'descr': ..., 'fortran_order': ..., 'shape': (...)} and the raw array.
-// Only what depth maps need is accepted: little-endian float32/float64 or uint8/uint16,
-// C order, shape (H, W) or (H, W, 1).
+// Accepted: numeric dtypes float16/32/64, (u)int8/16/32/64 and bool, either byte order,
+// C or Fortran order, shape (H, W) or (H, W, 1). Refused with the reason: object, string,
+// complex, date and structured dtypes, other shapes.
 
 #include <filesystem>
 #include <vector>
@@ -13,8 +14,8 @@ namespace depthsim::estimators::scoring {
 struct NpyArray {
     int width = 0;
     int height = 0;
-    std::vector<float> values;  // float64 is rounded to float32
-    bool integer = false;       // stored as uint8 or uint16
+    std::vector<float> values;  // float64 and integers beyond 2^24 are rounded to float32
+    bool integer = false;       // stored as an integer or bool dtype
 };
 
 /// Reads `path`; throws sim::IoError "PATH: cannot read NPY: REASON" for an unreadable or

@@ -5,6 +5,7 @@
 #include "estimators/scoring/npy_reader.h"
 #include "sim/error.h"
 #include "sim/exr_io.h"
+#include "sim/grey_image.h"
 #include "sim/png_io.h"
 
 #include <fmt/format.h>
@@ -114,16 +115,10 @@ ScoreMask read_mask_file(const std::string& spec, int width, int height) {
         check_size(parsed.file, a.width, a.height, width, height);
         mask.include = threshold(a.values, 0.5f);
     } else {
-        const sim::ImageF image = sim::read_image(parsed.file);
-        if (image.channels != 1) {
-            throw sim::ConfigError(parsed.file, "",
-                                   fmt::format("expected a grey (1-channel) mask image, got {} "
-                                               "channels",
-                                               image.channels));
-        }
+        const sim::ImageF image = sim::grey_from_image(sim::read_image(parsed.file), parsed.file);
         check_size(parsed.file, image.width, image.height, width, height);
-        mask.include = image.bits <= 16 ? integer_mask(image.pixels, image.bits)
-                                        : threshold(image.pixels, 0.5f);
+        mask.include = !image.is_float && image.bits <= 16 ? integer_mask(image.pixels, image.bits)
+                                                           : threshold(image.pixels, 0.5f);
     }
     return mask;
 }

@@ -32,7 +32,8 @@ struct MaskOptions {
     double mpi_direct_fraction = 0.9;
 };
 
-/// Reads a mask file of `width` x `height` pixels. An 8-bit image follows the Middlebury
+/// Reads a mask file of `width` x `height` pixels: a grey image, or grey stored as RGB with
+/// R = G = B or with opaque alpha (sim/grey_image.h). An 8-bit image follows the Middlebury
 /// SDK (evaldisp: a pixel is evaluated only where the mask is 255; mask0nocc.png's 128 =
 /// occluded and 0 = unknown are out), unless it holds only 0 and 1 (then 1 = in); a 16-bit
 /// image: 65535 = in, unless only 0 and 1; a float image, EXR channel ("F.exr:channel",

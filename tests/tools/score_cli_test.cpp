@@ -266,5 +266,56 @@ TEST(ScoreCli, ReportIsWrittenWithTheScores) {
         f.dir.path());
 }
 
+// Real-world file forms (tests/data/real_world/, synthetic values): a ground truth in
+// Middlebury 2006's layout (value = 3 x disparity) stored as 8-bit RGB with three equal
+// channels, its mask as RGB, scored against the same disparity as a big-endian PFM; KITTI
+// 16-bit PNGs at their /256 convention; a colour image refused.
+std::string real_world(const std::string& name) {
+    return quoted(fs::path(DEPTHSIM_TEST_DATA_DIR) / "real_world" / name);
+}
+
+TEST(ScoreCli, MiddleburyLayoutGroundTruthStoredAsRgb) {
+    ScratchDir dir;
+    const fs::path out = dir / "score.json";
+    const CommandResult r = run_depthsim("score --no-store --kind disparity --pred " +
+                                         real_world("mb_layout_disparity_be.pfm") + " --gt " +
+                                         real_world("mb_layout_rgb.png") + " --gt-scale 3 --mask " +
+                                         real_world("mask_rgb.png") + " --json " + quoted(out));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(read_file(out));
+    // 16 x 12 pixels, 12 unknown (x = 8, 9, y < 6); the prediction is the ground truth's value / 3 exactly.
+    EXPECT_EQ(j["masks"]["all"]["pixels"], 180);
+    EXPECT_EQ(j["masks"]["mask_rgb"]["pixels"], 180);
+    EXPECT_EQ(j["masks"]["all"]["bad_0.5"], 0.0);
+    EXPECT_EQ(j["masks"]["all"]["avgerr"], 0.0);
+    EXPECT_EQ(j["scale"]["ground_truth"], 3.0);
+    EXPECT_EQ(j["scale"]["prediction"], 1.0);
+}
+
+TEST(ScoreCli, KittiSixteenBitPngsAtTheirConvention) {
+    ScratchDir dir;
+    const fs::path out = dir / "score.json";
+    const CommandResult r = run_depthsim(
+        "score --no-store --kind disparity --pred " + real_world("kitti_disparity.png") + " --gt " +
+        real_world("kitti_disparity.png") + " --json " + quoted(out));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(read_file(out));
+    EXPECT_EQ(j["masks"]["all"]["pixels"], 28);  // 8 x 4, 4 unknown (x == y)
+    EXPECT_EQ(j["scale"]["ground_truth"], 256.0);
+    EXPECT_EQ(j["scale"]["prediction"], 256.0);
+    // The largest disparity is 10 + 7 + 3 / 4 = 17.75 px (the error-vs-distance bins' end).
+    EXPECT_EQ(j["error_vs_distance"].back()["to_px"], 17.75);
+}
+
+TEST(ScoreCli, ColourGroundTruthIsRefusedWithThePixel) {
+    ScratchDir dir;
+    expect_bad_input("score --no-store --kind disparity --pred " +
+                         real_world("mb_layout_disparity_le.pfm") + " --gt " +
+                         real_world("refused_colour.png") + " --json " + quoted(dir / "x.json"),
+                     "refused_colour.png: expected a grey image stored as RGB with R = G = B "
+                     "at every pixel, found R 40, G 200, B 60 at pixel (0, 0)",
+                     dir.path());
+}
+
 }  // namespace
 }  // namespace depthsim::testing

@@ -36,6 +36,11 @@ std::string lower_ext(const std::string& file) {
     return e;
 }
 
+// --pred-scale / --gt-scale, or none (0): the file format's convention.
+std::optional<double> scale_of(double option) {
+    return option > 0.0 ? std::optional<double>(option) : std::nullopt;
+}
+
 scoring::MapKind gt_kind(const ScoreRequest& a) {
     if (!a.kind.empty()) return *scoring::parse_map_kind(a.kind);
     return lower_ext(scoring::parse_map_spec(a.gt).file) == ".pfm" ? scoring::MapKind::kDisparity
@@ -48,11 +53,11 @@ std::pair<scoring::ScoreMap, scoring::MapKind> read_prediction(const ScoreReques
                                                                scoring::MapKind target) {
     if (!a.pred_kind.empty()) {
         const scoring::MapKind k = *scoring::parse_map_kind(a.pred_kind);
-        return {scoring::read_score_map(a.pred, k, a.pred_scale), k};
+        return {scoring::read_score_map(a.pred, k, scale_of(a.pred_scale)), k};
     }
     const scoring::MapSpec spec = scoring::parse_map_spec(a.pred);
     if (lower_ext(spec.file) != ".exr")
-        return {scoring::read_score_map(a.pred, target, a.pred_scale), target};
+        return {scoring::read_score_map(a.pred, target, scale_of(a.pred_scale)), target};
     if (!spec.channel.empty()) {
         scoring::MapKind k = target;
         for (scoring::MapKind c :
@@ -61,9 +66,9 @@ std::pair<scoring::ScoreMap, scoring::MapKind> read_prediction(const ScoreReques
                 if (name == spec.channel) k = c;
             }
         }
-        return {scoring::read_score_map(a.pred, k, a.pred_scale), k};
+        return {scoring::read_score_map(a.pred, k, scale_of(a.pred_scale)), k};
     }
-    scoring::ScoreMap map = scoring::read_score_map(a.pred, target, a.pred_scale);
+    scoring::ScoreMap map = scoring::read_score_map(a.pred, target, scale_of(a.pred_scale));
     return {std::move(map), target};
 }
 
@@ -78,7 +83,7 @@ std::pair<scoring::ScoreMap, scoring::MapKind> read_prediction_any(const ScoreRe
              {scoring::MapKind::kDisparity, scoring::MapKind::kDepth, scoring::MapKind::kRange}) {
             if (k == target) continue;
             try {
-                return {scoring::read_score_map(a.pred, k, a.pred_scale), k};
+                return {scoring::read_score_map(a.pred, k, scale_of(a.pred_scale)), k};
             } catch (const sim::ConfigError&) {
             }
         }
@@ -133,12 +138,13 @@ double ambiguity_range(const ScoreRequest& a, const scoring::ScoreMap& gt,
 
 // The options that shape the scores, for the report's settings table.
 nlohmann::json report_settings(const ScoreRequest& a, scoring::MapKind kind,
-                               scoring::MapKind pred_kind) {
+                               scoring::MapKind pred_kind, const scoring::ScoreMap& pred,
+                               const scoring::ScoreMap& gt) {
     nlohmann::json s = nlohmann::json::object();
     s["--kind"] = scoring::to_string(kind);
     s["--pred-kind"] = scoring::to_string(pred_kind);
-    if (a.pred_scale != 1.0) s["--pred-scale"] = a.pred_scale;
-    if (a.gt_scale != 1.0) s["--gt-scale"] = a.gt_scale;
+    if (pred.scale != 1.0) s["--pred-scale"] = pred.scale;
+    if (gt.scale != 1.0) s["--gt-scale"] = gt.scale;
     if (!a.calib.empty()) s["--calib"] = a.calib;
     if (!a.masks.empty()) s["--mask"] = a.masks;
     if (a.border_px > 0) s["--border"] = a.border_px;
@@ -209,7 +215,7 @@ std::vector<std::unique_ptr<sim::AtomicFile>> stage_outputs(
         in.gt = &gt;
         in.result = &result;
         add_report_image(in, a.image, gt);
-        in.settings = report_settings(a, kind, pred_kind);
+        in.settings = report_settings(a, kind, pred_kind, pred, gt);
         files.push_back(scoring::stage_report(a.report_dir, in));
     }
     return files;
@@ -220,7 +226,7 @@ std::vector<std::unique_ptr<sim::AtomicFile>> stage_outputs(
 std::string run_score(const ScoreRequest& a) {
     check_options(a);
     const scoring::MapKind kind = gt_kind(a);
-    scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, a.gt_scale);
+    scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, scale_of(a.gt_scale));
     auto [pred, pred_kind] = read_prediction_any(a, kind);
     if (pred.width != gt.width || pred.height != gt.height) {
         throw sim::ConfigError(
@@ -241,6 +247,9 @@ std::string run_score(const ScoreRequest& a) {
         scoring::score(pred, gt, masks, score_options(a, kind, calib, gt, pred));
     result.json["prediction_kind"] = scoring::to_string(pred_kind);
     if (pred_kind != kind) result.json["calibration"] = calib.source;
+    if (pred.scale != 1.0 || gt.scale != 1.0) {
+        result.json["scale"] = {{"prediction", pred.scale}, {"ground_truth", gt.scale}};
+    }
     std::vector<std::unique_ptr<sim::AtomicFile>> files =
         stage_outputs(a, result, pred, gt, kind, pred_kind);
     sim::commit_all(files);

@@ -14,7 +14,7 @@ namespace depthsim::pipeline {
 struct ScoreRequest {
     std::string pred, gt, kind, pred_kind, calib, json_out, csv_out, report_dir, image;
     std::vector<std::string> masks;
-    double pred_scale = 1.0, gt_scale = 1.0;
+    double pred_scale = 0.0, gt_scale = 0.0;  // 0: the file's convention (score_map.h)
     int border_px = 0, max_disp = 0, bins = 8;
     double clip_disp = 0.0;
     bool round_disp = false, no_store = false;

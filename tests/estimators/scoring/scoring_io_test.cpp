@@ -85,10 +85,18 @@ TEST(ScoreMapRead, Png8WithMiddleburyV2Scale) {
     sim::write_png(dir / "m.png", 3, 1, 1, v);
     const ScoreMap m = read_score_map((dir / "m.png").string(), MapKind::kDisparity, 4.0);
     EXPECT_EQ(m.values, (std::vector<float>{kInf, 1.0f, 63.75f}));
-    const std::vector<std::uint8_t> rgb(9, 1);
+    // Grey stored as RGB with three equal channels is read as grey; unequal ones are refused.
+    const std::vector<std::uint8_t> rgb = {0, 0, 0, 4, 4, 4, 255, 255, 255};
     sim::write_png(dir / "rgb.png", 3, 1, 3, rgb);
-    EXPECT_EQ(message_of([&] { read_score_map((dir / "rgb.png").string(), MapKind::kDepth, 1.0); }),
-              (dir / "rgb.png").string() + ": expected a grey (1-channel) image, got 3 channels");
+    EXPECT_EQ(read_score_map((dir / "rgb.png").string(), MapKind::kDisparity, 4.0).values,
+              (std::vector<float>{kInf, 1.0f, 63.75f}));
+    const std::vector<std::uint8_t> colour = {0, 0, 0, 4, 5, 4, 255, 255, 255};
+    sim::write_png(dir / "colour.png", 3, 1, 3, colour);
+    EXPECT_EQ(
+        message_of([&] { read_score_map((dir / "colour.png").string(), MapKind::kDepth, 1.0); }),
+        (dir / "colour.png").string() +
+            ": expected a grey image stored as RGB with R = G = B at every pixel, found R 4, G "
+            "5, B 4 at pixel (1, 0) (x, y from the top left)");
 }
 
 TEST(ScoreMapRead, ExrDefaultAndNamedChannels) {
@@ -115,6 +123,27 @@ TEST(ScoreMapRead, ExrDefaultAndNamedChannels) {
                   "FILE.exr:CHANNEL); the file has: Z, range");
     EXPECT_EQ(message_of([&] { read_score_map(file + ":nope", MapKind::kDepth, 1.0); }),
               file + ": no channel nope; the file has: Z, range");
+}
+
+TEST(ScoreMapRead, ExrLayerNamesThatAreNotDepth) {
+    ScratchDir dir;
+    sim::Frame f(1, 1);
+    f.add_float("P.Z", "m", "")[0] = 5.0f;  // a position and a normal end in Z but are not depth
+    f.add_float("ViewLayer.Normal.Z", "", "")[0] = 0.5f;
+    sim::write_exr(f, dir / "points.exr");
+    const std::string points = (dir / "points.exr").string();
+    EXPECT_EQ(message_of([&] { read_score_map(points, MapKind::kDepth); }),
+              points +
+                  ": no channel depth or Z (the default for depth; name one as "
+                  "FILE.exr:CHANNEL); the file has: P.Z, ViewLayer.Normal.Z");
+    f.add_float("ViewLayer.Depth.Z", "m", "")[0] = 2.0f;
+    f.add_float("left.DISP", "px", "")[0] = 7.0f;
+    f.add_float("tof.Range", "m", "")[0] = 3.0f;
+    sim::write_exr(f, dir / "layers.exr");
+    const std::string layers = (dir / "layers.exr").string();
+    EXPECT_EQ(read_score_map(layers, MapKind::kDepth).channel, "ViewLayer.Depth.Z");
+    EXPECT_EQ(read_score_map(layers, MapKind::kDisparity).values[0], 7.0f);
+    EXPECT_EQ(read_score_map(layers, MapKind::kRange).channel, "tof.Range");
 }
 
 TEST(ScoreMapRead, UnreadableAndUnknownFiles) {
@@ -157,15 +186,16 @@ TEST(NpyRead, FloatAndIntegerArrays) {
 TEST(NpyRead, RefusesWhatItDoesNotSupport) {
     ScratchDir dir;
     const std::string data = raw(std::vector<float>{1, 2});
-    dir.write("be.npy",
-              npy_bytes("{'descr': '>f4', 'fortran_order': False, 'shape': (1, 2), }", data));
-    EXPECT_EQ(message_of([&] { read_npy(dir / "be.npy"); }),
-              (dir / "be.npy").string() +
-                  ": 'descr': expected '<f4', '<f8', '<u2' or '|u1' (little-endian), got '>f4'");
-    dir.write("fo.npy",
-              npy_bytes("{'descr': '<f4', 'fortran_order': True, 'shape': (1, 2), }", data));
+    dir.write("c8.npy",
+              npy_bytes("{'descr': '<c8', 'fortran_order': False, 'shape': (1, 1), }", data));
+    EXPECT_EQ(message_of([&] { read_npy(dir / "c8.npy"); }),
+              (dir / "c8.npy").string() +
+                  ": 'descr': expected a numeric dtype: '<f2', '<f4', '<f8', '|u1', '<u2', "
+                  "'<u4', '<u8', '|i1', '<i2', '<i4', '<i8' or '|b1', little- ('<') or "
+                  "big-endian ('>'), got '<c8' (complex numbers)");
+    dir.write("fo.npy", npy_bytes("{'descr': '<f4', 'fortran_order': 1, 'shape': (1, 2), }", data));
     EXPECT_EQ(message_of([&] { read_npy(dir / "fo.npy"); }),
-              (dir / "fo.npy").string() + ": 'fortran_order': expected False (C order), got True");
+              (dir / "fo.npy").string() + ": 'fortran_order': expected True or False, got 1");
     dir.write("3d.npy",
               npy_bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (1, 1, 2), }", data));
     EXPECT_EQ(message_of([&] { read_npy(dir / "3d.npy"); }),
