@@ -1055,6 +1055,18 @@ TEST(GltfLimits, AnAccessorWithoutDataAboveTheMemoryLimitIsRefused) {
               "--memory-limit)");
 }
 
+TEST(GltfLimits, ABufferLongerThanItsFileIsRefused) {
+    ScratchDir dir;
+    dir.write("data.bin", std::string(36, '\0'));
+    TinyFile file = triangle_file();
+    json doc = json::parse(file.text());
+    // 1 TB claimed for a 36-byte file: tinygltf compares the lengths before allocating.
+    doc["buffers"] = json::array({{{"uri", "data.bin"}, {"byteLength", 1000000000000}}});
+    EXPECT_EQ(import_error(dir.write("big.gltf", doc.dump())),
+              "invalid glTF: File size mismatch : " + (dir / "data.bin").string() +
+                  ", requestedBytes 1000000000000, but got 36");
+}
+
 TEST(GltfLimits, DeeplyNestedJsonIsRefusedBeforeParsing) {
     ScratchDir dir;
     TinyFile file = triangle_file();
