@@ -10,6 +10,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(DEPTHSIM_BUILD_TESTS "Build the GoogleTest suite and benchmarks" ON)
+option(DEPTHSIM_BUILD_BENCHMARKS "Build the benchmarks (tests/bench) with the tests" ON)
+option(DEPTHSIM_BUILD_EXAMPLES "Build the example programs (examples/)" ON)
+# Sanitizer builds (tools/sanitize.sh; docs/tests.md "Sanitizers and fuzzing").
+set(DEPTHSIM_SANITIZE "" CACHE STRING
+    "Sanitizers for every target: empty, address,undefined or thread")
+option(DEPTHSIM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
 # Every dependency is a Debian package; see tools/install_deps.sh.
 find_package(embree 3 CONFIG REQUIRED)
@@ -27,6 +33,7 @@ target_compile_options(depthsim_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 # Math functions need not set errno (nothing reads it): lets the compiler vectorise
 # loops with sqrt. Unlike -ffast-math it changes no result.
 add_compile_options(-fno-math-errno)
+include(cmake/sanitizers.cmake)
 
 # Headers are included from the repository root: #include "sim/scene.h".
 set(DEPTHSIM_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
@@ -37,9 +44,14 @@ add_subdirectory(sensors)
 add_subdirectory(estimators)
 add_subdirectory(tools/pipeline)
 add_subdirectory(tools)
-add_subdirectory(examples)
+if(DEPTHSIM_BUILD_EXAMPLES)
+    add_subdirectory(examples)
+endif()
 
 if(DEPTHSIM_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(DEPTHSIM_FUZZ)
+    add_subdirectory(tests/fuzz)
 endif()

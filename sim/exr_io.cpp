@@ -149,6 +149,40 @@ namespace {
     throw IoError(path.string() + ": cannot read EXR: " + reason);
 }
 
+// OpenEXR allocates an attribute's value at the size its header claims before reading it (a
+// 600-byte file claiming a 1.5 GB string takes 1.8 GB and seconds to refuse), so each claimed
+// size is checked against the bytes that follow first. Layout (OpenEXR's "File Layout"): magic
+// and version (4 bytes each), then per part the attributes (name\0 type\0 int32 size, value)
+// ending in \0; a multi-part file (version flag 0x1000) ends its list of headers with \0.
+// Anything else that is malformed is left to OpenEXR.
+void check_attribute_sizes(const fs::path& path, const std::string& bytes) {
+    constexpr int kMultiPart = 0x1000;
+    if (bytes.size() < 8 || std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) != 0) return;
+    const bool multi_part = (static_cast<unsigned char>(bytes[5]) << 8 & kMultiPart) != 0;
+    std::size_t pos = 8;
+    const auto read_name = [&]() {
+        const std::size_t end = bytes.find('\0', pos);
+        if (end == std::string::npos) return false;
+        pos = end + 1;
+        return true;
+    };
+    do {
+        while (pos < bytes.size() && bytes[pos] != '\0') {
+            const std::size_t name = pos;
+            if (!read_name() || !read_name() || bytes.size() - pos < 4) return;
+            std::int32_t size = 0;
+            std::memcpy(&size, bytes.data() + pos, 4);  // little-endian, as is every EXR
+            pos += 4;
+            if (size < 0 || static_cast<std::size_t>(size) > bytes.size() - pos) {
+                throw_read_error(path, fmt::format("attribute '{}' claims {} bytes, {} remain",
+                                                   bytes.c_str() + name, size, bytes.size() - pos));
+            }
+            pos += static_cast<std::size_t>(size);
+        }
+        ++pos;  // the header's terminating \0
+    } while (multi_part && pos < bytes.size() && bytes[pos] != '\0');
+}
+
 std::string string_attribute(const Imf::Header& header, const std::string& name) {
     const auto* attribute = header.findTypedAttribute<Imf::StringAttribute>(name);
     return attribute ? attribute->value() : std::string();
@@ -259,6 +293,7 @@ Frame read_pixels(const fs::path& path, Imf::InputFile& file) {
 
 Frame read_exr(const fs::path& path) {
     const std::string bytes = read_file_bytes(path, "EXR");
+    check_attribute_sizes(path, bytes);
     MemoryIStream stream(bytes, path.string());
     try {
         Imf::InputFile file(stream);

@@ -52,4 +52,6 @@ target_compile_definitions(depthsim_leaderboard_digest PRIVATE
     DEPTHSIM_SOURCE_DIR="${DEPTHSIM_SOURCE_ROOT}"
     DEPTHSIM_BINARY="$<TARGET_FILE:depthsim>")
 
-add_subdirectory(bench)
+if(DEPTHSIM_BUILD_BENCHMARKS)
+    add_subdirectory(bench)
+endif()

@@ -13,6 +13,7 @@ libopenimageio-dev openimageio-tools libopencv-core-dev
 libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
 libgtest-dev libgmock-dev
 clang-format-14
+clang-14 libclang-rt-14-dev libfuzzer-14-dev
 libopencv-dev
 python3 python3-jsonschema
 chromium
@@ -23,6 +24,9 @@ chromium
 # implementation; python3-jsonschema checks scene files against the schema; chromium
 # (headless) is used by the score report's browser test only.
 # clang-format-14 checks the formatting in .ci/run (tools/check_format.sh).
+# clang-14 builds the sanitizer suites and the fuzz targets (tools/sanitize.sh,
+# tools/fuzz.sh): libclang-rt-14-dev has the ASan, UBSan, LSan and TSan runtimes,
+# libfuzzer-14-dev libFuzzer.
 
 missing=""
 for p in $PACKAGES; do

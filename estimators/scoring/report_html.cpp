@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -94,7 +95,10 @@ std::string range_note(double lo, double hi, const std::string& unit, const std:
 std::vector<Picture> pictures(const ReportInputs& in, double error_limit_value) {
     const std::string unit = unit_of(in.kind);
     const std::string kind = to_string(in.kind);
-    const auto [lo, hi] = value_range(in.gt->values);
+    // Not a structured binding: clang 14 (the sanitizer builds) cannot capture one.
+    const std::array<double, 2> range = value_range(in.gt->values);
+    const double lo = range[0];
+    const double hi = range[1];
     const std::vector<Rgb8> value_stops = value_colour_stops(in.kind);
     const std::vector<Rgb8> error_stops = error_colour_stops();
     // One bar each (the same scale), so that every gradient id in the page is unique.

@@ -35,6 +35,17 @@ double calib_number(const std::map<std::string, std::string>& keys, const fs::pa
     return v;
 }
 
+// A count (width, height, ndisp): a whole number in [0, 2^24], so that it fits an int.
+int calib_count(const std::map<std::string, std::string>& keys, const fs::path& path,
+                const std::string& key) {
+    const double v = calib_number(keys, path, key);
+    if (!(v >= 0.0 && v <= double{1 << 24}) || v != std::floor(v)) {
+        throw sim::ConfigError(path.string(), key,
+                               fmt::format("expected a whole number in [0, 2^24], got {}", v));
+    }
+    return static_cast<int>(v);
+}
+
 // "[f 0 cx; 0 f cy; 0 0 1]" -> the 9 numbers.
 std::vector<double> calib_matrix(const std::map<std::string, std::string>& keys,
                                  const fs::path& path, const std::string& key) {
@@ -97,12 +108,12 @@ ScoreCalibration read_middlebury_calib(const fs::path& path) {
     c.doffs_px = calib_number(keys, path, "doffs");
     c.baseline_m = calib_number(keys, path, "baseline") / 1000.0;  // calib.txt: millimetres
     if (!(c.baseline_m > 0.0)) throw sim::ConfigError(path.string(), "baseline", "must be > 0");
-    c.width = static_cast<int>(calib_number(keys, path, "width"));
-    c.height = static_cast<int>(calib_number(keys, path, "height"));
+    c.width = calib_count(keys, path, "width");
+    c.height = calib_count(keys, path, "height");
     if (c.width < 1 || c.height < 1) {
         throw sim::ConfigError(path.string(), "width", "width and height must be >= 1");
     }
-    if (keys.contains("ndisp")) c.ndisp = static_cast<int>(calib_number(keys, path, "ndisp"));
+    if (keys.contains("ndisp")) c.ndisp = calib_count(keys, path, "ndisp");
     c.has_stereo = true;
     c.has_camera = true;
     return c;

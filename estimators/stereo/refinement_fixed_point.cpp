@@ -164,8 +164,10 @@ struct FixedRow {
 // the pixel is not refined.
 struct PixelSetup {
     int k;
-    std::size_t left;   // offset of the window's top-left column in the left image
-    std::size_t right;  // likewise in the right image at shift 0
+    // Signed: the window's left column lies in the padding, before pixel (0, 0), at the left
+    // edge (an unsigned offset wrapped there, and the pointer sum overflowed: UBSan).
+    std::ptrdiff_t left;   // offset of the window's top-left column in the left image
+    std::ptrdiff_t right;  // likewise in the right image at shift 0
     std::int16_t offset[3];
 };
 
@@ -174,7 +176,7 @@ inline bool setup_pixel(const FixedRow& r, int x, float d, PixelSetup& p) {
     // round(d), halves away from zero for d >= 0 (exact in double); d < 0 is not refined.
     p.k = static_cast<int>(std::floor(static_cast<double>(d) + 0.5));
     if (p.k < 1 || x - p.k - 1 < 0) return false;
-    const std::size_t top = static_cast<std::size_t>(r.y0) * r.stride;
+    const std::ptrdiff_t top = std::ptrdiff_t{r.y0} * static_cast<std::ptrdiff_t>(r.stride);
     p.left = top + (x - r.radius);
     p.right = top + (x - r.radius - (p.k - 1));
     for (int s = 0; s < 3; ++s) {

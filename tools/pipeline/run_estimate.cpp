@@ -114,10 +114,11 @@ void check_inputs(const EstimatorInfo& info, const estimators::EstimateInputs& i
                 fmt::format("--{}: needs at least {} frames, got {}", in.name, in.min_files, n));
         }
     }
-    for (const auto& [name, files] : inputs.files) {
+    for (const auto& entry : inputs.files) {  // not [name, files]: clang 14 cannot capture those
+        const std::string& name = entry.first;
         const bool known = std::any_of(info.inputs.begin(), info.inputs.end(),
                                        [&](const auto& in) { return in.name == name; });
-        DS_CHECK(known || files.empty(), "estimator {} has no input {}", info.name, name);
+        DS_CHECK(known || entry.second.empty(), "estimator {} has no input {}", info.name, name);
     }
 }
 

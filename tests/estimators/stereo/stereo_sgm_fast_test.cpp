@@ -404,7 +404,10 @@ TEST(SgmFast, SelectionIsTheFirstMinimum) {
 // from 1 to 150 and 32768, a row that is not a whole number of 32-pixel blocks, costs with
 // many ties and with few.
 TEST(SgmFast, IntegerSelectionMatchesTheScalarOneOnEveryLevel) {
-    for (const auto& [nd, level] : every_level_with({1, 2, 45, 64, 100, 128, 150, 32768})) {
+    // Not [nd, level]: clang 14 (the sanitizer builds) cannot capture a structured binding.
+    for (const auto& entry : every_level_with({1, 2, 45, 64, 100, 128, 150, 32768})) {
+        const int nd = entry.first;
+        const sim::SimdLevel level = entry.second;
         for (const int max_cost : {6, 4000}) {
             const st::CostVolume16 v = random_volume(170, 1, nd, max_cost, 43 + nd);
             const std::vector<float> f(v.data.begin(), v.data.end());

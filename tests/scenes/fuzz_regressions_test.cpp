@@ -1,0 +1,75 @@
+// Inputs the fuzz targets found (tests/fuzz/regressions/) for the scene file and the glTF
+// importer: each is refused with a clean error, and the specific bugs are checked by name.
+
+#include "tests/support/fuzz_regressions.h"
+
+#include "scenes/asset_error.h"
+#include "scenes/gltf_import.h"
+#include "scenes/scene_file.h"
+#include "sensors/registry.h"
+#include "sim/error.h"
+#include "sim/scene_desc.h"
+#include "tests/support/error_message.h"
+#include "tests/support/test_support.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace depthsim::scenes {
+namespace {
+
+using depthsim::testing::expect_clean_outcome;
+using depthsim::testing::fuzz_regressions;
+using depthsim::testing::message_of;
+using depthsim::testing::ScratchDir;
+using ::testing::EndsWith;
+using ::testing::HasSubstr;
+
+SceneFile load(const std::filesystem::path& path) {
+    return load_scene_file(
+        path, [](const sim::Params& block, std::size_t) { sensors::make_sensor(block); });
+}
+
+std::string import_message(const std::filesystem::path& path) {
+    sim::SceneDesc scene;
+    return message_of<AssetError>(
+        [&] { import_gltf(path, sim::Affine3d::Identity(), "fuzz", scene); });
+}
+
+TEST(FuzzRegressions, EverySceneFileAndGltfInputIsRefusedCleanly) {
+    for (const auto& input : fuzz_regressions("scene_file")) {
+        expect_clean_outcome(input, [&] { load(input); });
+    }
+    for (const auto& input : fuzz_regressions("gltf")) {
+        expect_clean_outcome(input, [&] {
+            sim::SceneDesc scene;
+            import_gltf(input, sim::Affine3d::Identity(), "fuzz", scene);
+        });
+    }
+}
+
+// 100000 nested arrays in a scene file overflowed the stack; they are refused before parsing.
+TEST(FuzzRegressions, DeeplyNestedSceneFileIsAConfigError) {
+    const ScratchDir dir;
+    const auto path = dir.write(
+        "scene.json", "{\"objects\": " + std::string(100000, '[') + std::string(100000, ']') + "}");
+    EXPECT_THAT(message_of<sim::ConfigError>([&] { load(path); }),
+                HasSubstr("arrays and objects nest deeper than 128 levels at line 1"));
+}
+
+// fuzz_gltf: an accessor of count 1e9 allocated 24 GB before its bufferView was checked; now
+// the bufferView is checked first, and an accessor without one is bounded.
+TEST(FuzzRegressions, GltfAccessorCountIsCheckedBeforeAllocating) {
+    const std::string dir = std::string(DEPTHSIM_SOURCE_DIR) + "/tests/fuzz/regressions/gltf/";
+    EXPECT_THAT(import_message(dir + "count_1e9.gltf"),
+                EndsWith("1000000000 elements of 12 bytes (stride 12) from byteOffset 0 run past "
+                         "the end of bufferView 0 (36 bytes)"));
+    EXPECT_THAT(import_message(dir + "count_1e9_no_view.gltf"),
+                EndsWith("count 1000000000 without a bufferView needs 22 GiB, above the memory "
+                         "limit of 16 GiB (raise it with --memory-limit)"));
+}
+
+}  // namespace
+}  // namespace depthsim::scenes
