@@ -66,6 +66,12 @@ slow="$slow:GltfImport.AvocadoTexturesAreDecodedInTheirColourSpaces"
 slow="$slow:Cli.DefaultScene*:Cli.OneAndTwoThreadsGiveIdenticalBytes:Cli.FramesRangeIsHalfOpen*"
 slow="$slow:StructuredLightEndToEnd.*:EstimateStereoCli.SameBytesOnOneAndTwoThreads"
 slow="$slow:EstimateStereoCli.FivePathSinglePass:PlaneSweepCli.*"
+# The memory-estimate test compares an estimate with the resident size a child render
+# reaches, which ASan's shadow memory, redzones and quarantine change (it holds in Release).
+slow="$slow:Sensors/MemoryEstimate.*"
+# The signal and replaced-input fault tests render 8 to 12 frames three times each (the full
+# disk and uncreatable folder cases, which run the same writing code, stay in).
+slow="$slow:Signals/SignalTest.*:FaultTest.InputsReplacedWhileRenderingDoNotChangeTheRun"
 asan_filter="-Leaderboard*:SceneSchema.*:ReportBrowser.*:$slow"
 # Under TSan, the same, and the suites' tests that run no parallel code (BSDF and sampling
 # math).
