@@ -24,6 +24,11 @@ seconds="${FUZZ_SECONDS:-60}"
 jobs="${FUZZ_JOBS:-2}"
 build="${FUZZ_BUILD:-build-asan}"
 out="${FUZZ_OUT:-$(mktemp -d /tmp/depthsim_fuzz.XXXXXX)}"
+# Memory per input (resident size and single allocations), MB. 4096 while OpenEXR and
+# OpenImageIO can still be made to take 1.6 to 2.1 GB by a small file before any check of
+# ours runs (tests/fuzz/open_findings, tests/fuzz/README.md); runaway allocations, like
+# the glTF accessor that grew to 7 GB, still fail. Back to 2048 once those are fixed.
+mem_mb="${FUZZ_MEMORY_MB:-4096}"
 
 if [ $# -gt 0 ]; then
     targets=("$@")
@@ -54,8 +59,8 @@ run_target() {
     local asan=$ASAN_OPTIONS
     case $name in png | score_map) asan="$asan:fast_unwind_on_malloc=0" ;; esac
     local rc=0
-    ASAN_OPTIONS=$asan "$root/$build/tests/fuzz/$t" -max_total_time="$seconds" -rss_limit_mb=2048 \
-        -malloc_limit_mb=2048 -timeout=10 -seed="${FUZZ_SEED:-1}" -print_final_stats=1 -close_fd_mask=1 \
+    ASAN_OPTIONS=$asan "$root/$build/tests/fuzz/$t" -max_total_time="$seconds" -rss_limit_mb="$mem_mb" \
+        -malloc_limit_mb="$mem_mb" -timeout=10 -seed="${FUZZ_SEED:-1}" -print_final_stats=1 -close_fd_mask=1 \
         -artifact_prefix="$dir/artifacts/" "${dict[@]}" "${corpora[@]}" >"$dir/log" 2>&1 || rc=$?
     echo "$rc" >"$dir/rc"
 }
