@@ -70,7 +70,7 @@ struct FrameStamp {
     nlohmann::json scene_info, instances, materials;
 };
 
-// Captures frame `f` of sensor `s` and writes its files; returns them per folder.
+// Captures one frame of `sensor` and writes its files, adding them to `written` per folder.
 void render_capture(const sim::Scene& scene, const sensors::Sensor& sensor,
                     const sensors::FrameRequest& request, const FrameStamp& stamp,
                     const fs::path& out, std::map<std::string, std::vector<fs::path>>& written) {
