@@ -156,13 +156,7 @@ std::vector<float> signed_error(const ScoreMap& pred, const ScoreMap& gt, const 
 
 void check_inputs(const ScoreMap& pred, const ScoreMap& gt, std::span<const ScoreMask> masks,
                   const ScoreOptions& o) {
-    if (pred.width != gt.width || pred.height != gt.height) {
-        throw sim::ConfigError(
-            pred.source, "",
-            fmt::format("prediction is {} x {}, expected the ground truth's "
-                        "{} x {} ({})",
-                        pred.width, pred.height, gt.width, gt.height, gt.source));
-    }
+    check_same_size(pred, gt);
     for (const ScoreMask& m : masks) {
         if (m.include.size() != gt.values.size()) {
             throw sim::ConfigError("--mask " + m.name, "",
@@ -202,6 +196,16 @@ std::vector<std::string> metric_names(const ScoreOptions& o) {
     }
     names.push_back("completeness");
     return names;
+}
+
+void check_same_size(const ScoreMap& pred, const ScoreMap& gt) {
+    if (pred.width != gt.width || pred.height != gt.height) {
+        throw sim::ConfigError(
+            pred.source, "",
+            fmt::format("prediction is {} x {}, expected the ground truth's "
+                        "{} x {} ({})",
+                        pred.width, pred.height, gt.width, gt.height, gt.source));
+    }
 }
 
 ScoreResult score(const ScoreMap& pred, const ScoreMap& gt, std::span<const ScoreMask> masks,

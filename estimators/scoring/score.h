@@ -52,6 +52,9 @@ struct ScoreResult {
     std::string csv_header, csv_row;  // one row for tables
 };
 
+/// Throws ConfigError naming pred.source when `pred` and `gt` differ in size.
+void check_same_size(const ScoreMap& pred, const ScoreMap& gt);
+
 /// Scores `pred` against `gt` (same size, both of options.kind) over "all" pixels (first) and
 /// each of `masks`, each restricted to the pixels inside the border. Throws ConfigError naming
 /// pred.source / the mask when sizes differ; a bad option is an InternalError (the CLI checks).

@@ -21,6 +21,7 @@ namespace depthsim::scenes {
 namespace {
 
 using depthsim::testing::expect_clean_outcome;
+using depthsim::testing::fuzz_regression;
 using depthsim::testing::fuzz_regressions;
 using depthsim::testing::message_of;
 using depthsim::testing::ScratchDir;
@@ -62,11 +63,10 @@ TEST(FuzzRegressions, DeeplyNestedSceneFileIsAConfigError) {
 // fuzz_gltf: an accessor of count 1e9 allocated 24 GB before its bufferView was checked; now
 // the bufferView is checked first, and an accessor without one is bounded.
 TEST(FuzzRegressions, GltfAccessorCountIsCheckedBeforeAllocating) {
-    const std::string dir = std::string(DEPTHSIM_SOURCE_DIR) + "/tests/fuzz/regressions/gltf/";
-    EXPECT_THAT(import_message(dir + "count_1e9.gltf"),
+    EXPECT_THAT(import_message(fuzz_regression("gltf", "count_1e9.gltf")),
                 EndsWith("1000000000 elements of 12 bytes (stride 12) from byteOffset 0 run past "
                          "the end of bufferView 0 (36 bytes)"));
-    EXPECT_THAT(import_message(dir + "count_1e9_no_view.gltf"),
+    EXPECT_THAT(import_message(fuzz_regression("gltf", "count_1e9_no_view.gltf")),
                 EndsWith("count 1000000000 without a bufferView needs 22 GiB, above the memory "
                          "limit of 16 GiB (raise it with --memory-limit)"));
 }

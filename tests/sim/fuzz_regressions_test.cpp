@@ -20,14 +20,11 @@ namespace depthsim::sim {
 namespace {
 
 using depthsim::testing::expect_clean_outcome;
+using depthsim::testing::fuzz_regression;
 using depthsim::testing::fuzz_regressions;
 using depthsim::testing::message_of;
 using depthsim::testing::ScratchDir;
 using ::testing::HasSubstr;
-
-std::string regression(const std::string& target, const std::string& name) {
-    return std::string(DEPTHSIM_SOURCE_DIR) + "/tests/fuzz/regressions/" + target + "/" + name;
-}
 
 TEST(FuzzRegressions, EveryExrPngAndPfmInputIsRefusedCleanly) {
     for (const auto& input : fuzz_regressions("exr")) {
@@ -43,7 +40,7 @@ TEST(FuzzRegressions, EveryExrPngAndPfmInputIsRefusedCleanly) {
 TEST(FuzzRegressions, ExrAttributeLongerThanTheFileIsRefusedBeforeAllocating) {
     for (const char* name : {"string_attribute_claims_1500000000_bytes.exr",
                              "opaque_attribute_claims_1500000000_bytes.exr"}) {
-        const std::string path = regression("exr", name);
+        const std::string path = fuzz_regression("exr", name).string();
         EXPECT_THAT(message_of<IoError>([&] { read_exr(path); }),
                     HasSubstr(path + ": cannot read EXR: attribute 'junk' claims 1500000000 "
                                      "bytes, "));

@@ -13,6 +13,11 @@
 
 namespace depthsim::testing {
 
+/// The path of tests/fuzz/regressions/<target>/<name>.
+inline std::filesystem::path fuzz_regression(const std::string& target, const std::string& name) {
+    return std::filesystem::path(DEPTHSIM_SOURCE_DIR) / "tests/fuzz/regressions" / target / name;
+}
+
 /// Every file in tests/fuzz/regressions/<target>/ (none if there is no such folder), sorted.
 inline std::vector<std::filesystem::path> fuzz_regressions(const std::string& target) {
     const std::filesystem::path dir =

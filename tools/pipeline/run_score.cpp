@@ -228,13 +228,7 @@ std::string run_score(const ScoreRequest& a) {
     const scoring::MapKind kind = gt_kind(a);
     scoring::ScoreMap gt = scoring::read_score_map(a.gt, kind, scale_of(a.gt_scale));
     auto [pred, pred_kind] = read_prediction_any(a, kind);
-    if (pred.width != gt.width || pred.height != gt.height) {
-        throw sim::ConfigError(
-            pred.source, "",
-            fmt::format("prediction is {} x {}, expected the ground truth's "
-                        "{} x {} ({})",
-                        pred.width, pred.height, gt.width, gt.height, gt.source));
-    }
+    scoring::check_same_size(pred, gt);  // before the calibration reads both maps
     const scoring::ScoreCalibration calib = calibration(a, gt, pred, pred_kind, kind);
     scoring::convert_map(pred, pred_kind, kind, calib, "--pred " + pred.source);
     scoring::MaskOptions mask_options;

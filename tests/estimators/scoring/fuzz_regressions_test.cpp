@@ -62,8 +62,8 @@ TEST(FuzzRegressions, CalibTxtCountsOutsideIntAreRefused) {
     const auto ndisp = dir.write("ndisp.txt", head + "width=32\nheight=24\nndisp=-3e9\n");
     EXPECT_EQ(message_of<sim::ConfigError>([&] { read_middlebury_calib(ndisp); }),
               ndisp.string() + ": ndisp: expected a whole number in [0, 2^24], got -3000000000");
-    const auto regression = std::string(DEPTHSIM_SOURCE_DIR) +
-                            "/tests/fuzz/regressions/middlebury_calib/width_1e308.txt";
+    const std::string regression =
+        testing::fuzz_regression("middlebury_calib", "width_1e308.txt").string();
     EXPECT_EQ(message_of<sim::ConfigError>([&] { read_middlebury_calib(regression); }),
               regression + ": width: expected a whole number in [0, 2^24], got 1e+308");
 }
