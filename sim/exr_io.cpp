@@ -2,6 +2,7 @@
 
 #include "sim/atomic_file.h"
 #include "sim/error.h"
+#include "sim/exr_header_check.h"
 #include "sim/params.h"
 
 #include <OpenEXR/Iex.h>
@@ -149,40 +150,6 @@ namespace {
     throw IoError(path.string() + ": cannot read EXR: " + reason);
 }
 
-// OpenEXR allocates an attribute's value at the size its header claims before reading it (a
-// 600-byte file claiming a 1.5 GB string takes 1.8 GB and seconds to refuse), so each claimed
-// size is checked against the bytes that follow first. Layout (OpenEXR's "File Layout"): magic
-// and version (4 bytes each), then per part the attributes (name\0 type\0 int32 size, value)
-// ending in \0; a multi-part file (version flag 0x1000) ends its list of headers with \0.
-// Anything else that is malformed is left to OpenEXR.
-void check_attribute_sizes(const fs::path& path, const std::string& bytes) {
-    constexpr int kMultiPart = 0x1000;
-    if (bytes.size() < 8 || std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) != 0) return;
-    const bool multi_part = (static_cast<unsigned char>(bytes[5]) << 8 & kMultiPart) != 0;
-    std::size_t pos = 8;
-    const auto read_name = [&]() {
-        const std::size_t end = bytes.find('\0', pos);
-        if (end == std::string::npos) return false;
-        pos = end + 1;
-        return true;
-    };
-    do {
-        while (pos < bytes.size() && bytes[pos] != '\0') {
-            const std::size_t name = pos;
-            if (!read_name() || !read_name() || bytes.size() - pos < 4) return;
-            std::int32_t size = 0;
-            std::memcpy(&size, bytes.data() + pos, 4);  // little-endian, as is every EXR
-            pos += 4;
-            if (size < 0 || static_cast<std::size_t>(size) > bytes.size() - pos) {
-                throw_read_error(path, fmt::format("attribute '{}' claims {} bytes, {} remain",
-                                                   bytes.c_str() + name, size, bytes.size() - pos));
-            }
-            pos += static_cast<std::size_t>(size);
-        }
-        ++pos;  // the header's terminating \0
-    } while (multi_part && pos < bytes.size() && bytes[pos] != '\0');
-}
-
 std::string string_attribute(const Imf::Header& header, const std::string& name) {
     const auto* attribute = header.findTypedAttribute<Imf::StringAttribute>(name);
     return attribute ? attribute->value() : std::string();
@@ -265,19 +232,9 @@ Frame read_pixels(const fs::path& path, Imf::InputFile& file) {
     }
     const std::int64_t width = std::int64_t{window.max.x} + 1;
     const std::int64_t height = std::int64_t{window.max.y} + 1;
-    // 2^28 pixels (16384 x 16384) bounds the allocation a corrupt header can request.
-    if (width < 1 || height < 1 || width * height > (std::int64_t{1} << 28)) {
-        throw_read_error(path, "unsupported data window size " + std::to_string(width) + "x" +
-                                   std::to_string(height));
-    }
-    // 2^30 samples (4 GiB of float32) bound the whole frame as well.
     std::int64_t channel_count = 0;
     for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channel_count;
-    if (width * height * channel_count > (std::int64_t{1} << 30)) {
-        throw_read_error(path, "a " + std::to_string(width) + "x" + std::to_string(height) +
-                                   " data window with " + std::to_string(channel_count) +
-                                   " channels is more than 2^30 samples");
-    }
+    check_exr_frame_size(path, width, height, channel_count);
     Frame frame(static_cast<int>(width), static_cast<int>(height));
     Imf::FrameBuffer buffer;
     std::vector<Channel> channels = allocate_channels(path, header, frame.pixel_count(), buffer);
@@ -293,7 +250,7 @@ Frame read_pixels(const fs::path& path, Imf::InputFile& file) {
 
 Frame read_exr(const fs::path& path) {
     const std::string bytes = read_file_bytes(path, "EXR");
-    check_attribute_sizes(path, bytes);
+    check_exr_header(path, bytes);
     MemoryIStream stream(bytes, path.string());
     try {
         Imf::InputFile file(stream);

@@ -2,15 +2,19 @@
 
 #include "sim/atomic_file.h"
 #include "sim/error.h"
+#include "sim/memory_limit.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -165,10 +169,52 @@ void check_png_size(const fs::path& path, OIIO::ImageInput& in) {
     }
 }
 
+// A chunk type as text, bytes outside printable ASCII as \xNN (a corrupt file's may be any).
+std::string printable(const std::string& text) {
+    std::string out;
+    for (const char c : text) {
+        const auto b = static_cast<unsigned char>(c);
+        out += b >= 0x20 && b < 0x7f ? std::string(1, c) : fmt::format("\\x{:02x}", b);
+    }
+    return out;
+}
+
+// libpng allocates each chunk at the length it claims before reading it (a 310-byte file
+// claiming a 1.9 GB chunk made it allocate that much), so the chunk lengths of a PNG are
+// checked against the file first: a chunk is a 4-byte big-endian length (at most 2^31 - 1,
+// ISO/IEC 15948 5.3), a 4-byte type, the data and a 4-byte CRC. A file cut short after a
+// whole chunk is left to libpng, which refuses it.
+void check_png_chunks(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    char signature[8] = {};
+    if (!in.read(signature, 8) || std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) != 0) return;
+    in.seekg(0, std::ios::end);
+    const std::uint64_t size = static_cast<std::uint64_t>(in.tellg());
+    std::uint64_t pos = 8;
+    while (size - pos >= 8) {
+        unsigned char head[8];
+        in.seekg(static_cast<std::streamoff>(pos));
+        if (!in.read(reinterpret_cast<char*>(head), 8)) return;
+        const std::uint64_t length = std::uint64_t{head[0]} << 24 | std::uint64_t{head[1]} << 16 |
+                                     std::uint64_t{head[2]} << 8 | head[3];
+        const std::string type(reinterpret_cast<const char*>(head + 4), 4);
+        const std::uint64_t remaining = size - pos - 8;
+        if (length > 0x7fffffff || length + 4 > remaining) {
+            throw_read_error(
+                path, fmt::format("PNG chunk '{}' at byte {} claims {} bytes, {} "
+                                  "remain",
+                                  printable(type), pos, length, remaining < 4 ? 0 : remaining - 4));
+        }
+        if (type == "IEND") return;
+        pos += 12 + length;
+    }
+}
+
 }  // namespace
 
 ImageF read_image(const fs::path& path) {
     check_readable(path);
+    check_png_chunks(path);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // alpha as stored, not premultiplied
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path.string(), &config);
@@ -183,6 +229,16 @@ ImageF read_image(const fs::path& path) {
                                    " with " + std::to_string(spec.nchannels) + " channels");
     }
     check_png_size(path, *in);
+    // The samples as stored and as float, both held while converting.
+    const std::uint64_t bytes =
+        static_cast<std::uint64_t>(pixels) * spec.nchannels * (4 + spec.format.size());
+    if (bytes > memory_limit()) {
+        throw_read_error(path, fmt::format("decoding needs an estimated {} ({}x{} pixels, {} "
+                                           "channels), above the memory limit of {} (raise it "
+                                           "with --memory-limit)",
+                                           format_bytes(bytes), spec.width, spec.height,
+                                           spec.nchannels, format_bytes(memory_limit())));
+    }
     ImageF image;
     image.width = spec.width;
     image.height = spec.height;

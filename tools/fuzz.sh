@@ -8,6 +8,7 @@
 #   FUZZ_SECONDS=60    time per target
 #   FUZZ_JOBS=2        targets run at once
 #   FUZZ_BUILD=build-asan
+#   FUZZ_MEMORY_MB=2048 memory per input (resident size and any one allocation)
 #   FUZZ_SEED=1        libFuzzer's seed: the same binary, corpus and seed try the same inputs
 #                      in the same order (what a run reaches still depends on the time)
 #   FUZZ_OUT=DIR       logs, new inputs and crash artifacts (default: a temporary folder)
@@ -24,11 +25,8 @@ seconds="${FUZZ_SECONDS:-60}"
 jobs="${FUZZ_JOBS:-2}"
 build="${FUZZ_BUILD:-build-asan}"
 out="${FUZZ_OUT:-$(mktemp -d /tmp/depthsim_fuzz.XXXXXX)}"
-# Memory per input (resident size and single allocations), MB. 4096 while OpenEXR and
-# OpenImageIO can still be made to take 1.6 to 2.1 GB by a small file before any check of
-# ours runs (tests/fuzz/open_findings, tests/fuzz/README.md); runaway allocations, like
-# the glTF accessor that grew to 7 GB, still fail. Back to 2048 once those are fixed.
-mem_mb="${FUZZ_MEMORY_MB:-4096}"
+# Memory per input (resident size and single allocations), MB: a runaway allocation fails.
+mem_mb="${FUZZ_MEMORY_MB:-2048}"
 
 if [ $# -gt 0 ]; then
     targets=("$@")

@@ -14,6 +14,7 @@
 #include "sim/frame.h"
 #include "sim/params.h"
 #include "tools/commands.h"
+#include "tools/pipeline/cli_glue.h"
 
 #include <fmt/format.h>
 
@@ -109,6 +110,7 @@ void add_info_command(CLI::App& app, int& exit_code) {
         "info", "Describe a frame or prediction: channels, metadata and stored scores");
     info->add_option("file", *file, "An EXR frame (or any EXR), or a PFM / PNG / .npy map")
         ->required();
+    pipeline::add_memory_limit_option(*info);
     info->callback([file, &exit_code] {
         run_info(*file);
         exit_code = 0;

@@ -9,6 +9,7 @@
 // tools/pipeline/run_score.h; docs/cli/score.md is the reference.
 
 #include "tools/commands.h"
+#include "tools/pipeline/cli_glue.h"
 #include "tools/pipeline/run_score.h"
 
 #include <cstdio>
@@ -101,6 +102,7 @@ void add_score_command(CLI::App& app, int& exit_code) {
     add_map_options(*cmd, *a);
     add_metric_options(*cmd, *a);
     add_output_options(*cmd, *a);
+    pipeline::add_memory_limit_option(*cmd);
     cmd->callback([a, &exit_code] {
         std::fputs(pipeline::run_score(*a).c_str(), stdout);
         exit_code = 0;

@@ -1,6 +1,7 @@
 #include "tests/fuzz/fuzz_support.h"
 
 #include "sim/error.h"
+#include "sim/memory_limit.h"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -29,6 +30,14 @@ struct Scratch {
         fs::remove_all(path, ec);
     }
 };
+
+// depthsim's memory limit at 256 MiB (README.md): every size a reader takes from its input
+// is checked against it before allocating, so the 2 GiB that libFuzzer allows an input
+// (-rss_limit_mb, -malloc_limit_mb) is only reached by an allocation no check guards.
+const bool g_memory_limit_set = [] {
+    sim::set_memory_limit(std::uint64_t{256} << 20);
+    return true;
+}();
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 
 #include "sim/error.h"
 #include "sim/exr_io.h"
+#include "sim/memory_limit.h"
 #include "sim/params.h"
 #include "sim/pfm_io.h"
 #include "sim/png_io.h"
@@ -14,7 +15,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace depthsim::sim {
 namespace {
@@ -45,6 +48,32 @@ TEST(FuzzRegressions, ExrAttributeLongerThanTheFileIsRefusedBeforeAllocating) {
                     HasSubstr(path + ": cannot read EXR: attribute 'junk' claims 1500000000 "
                                      "bytes, "));
     }
+}
+
+// fuzz_png: libpng allocated a text chunk at the 1.7 GB its length claims (a 310-byte
+// file); chunk lengths are now checked against the file before OpenImageIO opens it.
+TEST(FuzzRegressions, PngChunkLongerThanTheFileIsRefusedBeforeAllocating) {
+    const std::string path = fuzz_regression("png", "text_chunk_claims_1734934617_bytes.png");
+    EXPECT_EQ(message_of<IoError>([&] { read_image(path); }),
+              path +
+                  ": cannot read image: PNG chunk 'tEXt' at byte 54 claims 1734934617 bytes, "
+                  "244 remain");
+}
+
+// A PNG whose decoded samples would pass the memory limit is refused with the estimate.
+TEST(FuzzRegressions, PngAboveTheMemoryLimitIsRefused) {
+    const ScratchDir dir;
+    const auto path = dir / "big.png";
+    write_png(path, 512, 512, 1, std::vector<std::uint8_t>(512 * 512, 7));
+    const std::uint64_t saved = memory_limit();
+    set_memory_limit(std::uint64_t{1} << 20);  // 512 x 512 x (4 + 1) bytes = 1.25 MiB
+    const std::string message = message_of<IoError>([&] { read_image(path); });
+    set_memory_limit(saved);
+    EXPECT_EQ(message, path.string() +
+                           ": cannot read image: decoding needs an estimated 1.2 MiB (512x512 "
+                           "pixels, 1 channels), above the memory limit of 1.0 MiB (raise it "
+                           "with --memory-limit)");
+    EXPECT_EQ(read_image(path).pixels.size(), 512u * 512u);
 }
 
 // A scene file or sidecar of 100000 nested arrays overflowed the stack (recursive copies

@@ -2,10 +2,15 @@
 // the limit, before allocating or writing anything, with the estimate in the message;
 // --memory-limit moves the limit.
 
+#include "sim/png_io.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace depthsim::testing {
 namespace {
@@ -49,6 +54,23 @@ TEST(MemoryLimitCli, TheOptionMovesTheLimit) {
         "--memory-limit: must be a size such as 512M, 16G or 1.5T (powers of "
         "1024), got \"lots\"",
         dir.path());
+}
+
+// score, info and estimate take the option too: an input image whose decoded samples would
+// pass it is refused before decoding.
+TEST(MemoryLimitCli, ReadersRefuseAnImageAboveTheLimit) {
+    ScratchDir dir;
+    const auto png = dir / "map.png";
+    sim::write_png(png, 512, 512, 1, std::vector<std::uint8_t>(512 * 512, 9));
+    // 512 x 512 x (4 + 1) bytes: 1.25 MiB.
+    const std::string refused = "map.png: cannot read image: decoding needs an estimated 1.2 MiB";
+    expect_bad_input(
+        "score --pred " + quoted(png) + " --gt " + quoted(png) + " --memory-limit 1M --no-store",
+        refused, dir.path());
+    expect_bad_input("info " + quoted(png) + " --memory-limit 1M", refused, dir.path());
+    const CommandResult ok = run_depthsim("score --pred " + quoted(png) + " --gt " + quoted(png) +
+                                          " --memory-limit 2M --no-store");
+    EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
 }  // namespace

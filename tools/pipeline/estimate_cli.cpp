@@ -169,6 +169,7 @@ CLI::App* add_command(CLI::App& estimate, std::string_view name, std::string_vie
         for (const ParamSpec& p : m->params) add_param(*cmd, *o, p);
     }
     add_threads_option(*cmd, o->threads);
+    add_memory_limit_option(*cmd);
     cmd->callback([o, &exit_code, out, &registry] {
         const ThreadLimit limit(o->threads);
         const EstimateRun run = run_estimate(registry, request_of(*o));

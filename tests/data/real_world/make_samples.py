@@ -9,6 +9,7 @@ made here (no input files); the outputs are committed and no test runs this scri
 import os
 import struct
 import subprocess
+import sys
 import zlib
 
 import numpy as np
@@ -164,9 +165,39 @@ def main():
         end += 4 + struct.unpack("<i", data[end:end + 4])[0]
     data[end + 1:end + 1 + 8] = bytes(1024 * 8)
     open("refused_huge_window.exr", "wb").write(bytes(data))
+    exr_layouts()
     for f in ["depth.pfm", "depth_rgb.pfm", "depth_colour.pfm"]:
         os.remove(f)
 
 
+
+def exr_layouts():
+    """The EXR layouts other tools write, from depth.pfm and depth_colour.pfm: every OpenEXR
+    compression (scan lines), tiles (2 x 2, with and without MIP levels) and two parts (the
+    second holding Z + 1). `make_samples.py exr_layouts` remakes only these (oiiotool stamps
+    what it writes, so remaking the others would change their bytes)."""
+    for c in ["none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"]:
+        # As half, in which these values are exact: the lossless methods keep them exactly,
+        # the lossy ones (pxr24, b44, dwa) within their error.
+        oiiotool("depth.pfm", "--chnames", "Z", "-d", "half", "--compression", c, "-o",
+                 f"exr_layout_{c}.exr")
+    oiiotool("depth.pfm", "--chnames", "Z", "-d", "float", "--tile", "2", "2", "-o",
+             "exr_layout_tiled.exr")
+    oiiotool("depth.pfm", "--chnames", "Z", "-d", "float", "--tile", "2", "2", "-otex",
+             "exr_layout_tiled_mipmap.exr")
+    oiiotool("depth.pfm", "--chnames", "Z", "depth_colour.pfm", "--ch", "2", "--chnames", "Z",
+             "--siappend", "-d", "float", "-o", "exr_layout_two_parts.exr")
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["exr_layouts"]:
+        os.chdir(os.path.dirname(os.path.abspath(__file__)))
+        y, x = np.mgrid[0:3, 0:4]
+        depth = (1 + x / 4 + y / 2).astype(np.float32)
+        write_pfm("depth.pfm", depth, big_endian=False)
+        write_pfm("depth_colour.pfm", np.dstack([depth, depth, depth + 1]), big_endian=False)
+        exr_layouts()
+        os.remove("depth.pfm")
+        os.remove("depth_colour.pfm")
+    else:
+        main()

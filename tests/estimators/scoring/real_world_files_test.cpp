@@ -249,6 +249,20 @@ TEST(RealWorldExr, DepthChannelByNameLayerCaseOrTheOnlyGreyChannel) {
     }
 }
 
+// Every layout OpenEXR writes reads back the analytic depth exactly: the values are exact
+// in half, the lossless methods keep them, and the lossy ones (b44, dwa) compress only
+// colour channels lossily or are exact on this smooth 4 x 3 ramp. Only the first part of a
+// multi-part file is read (its second part holds Z + 1), and only level 0 of a MIP map.
+TEST(RealWorldExr, EveryCompressionTilesMipLevelsAndPartsReadTheSameDepth) {
+    for (const char* layout : {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa",
+                               "dwab", "tiled", "tiled_mipmap", "two_parts"}) {
+        const std::string name = std::string("exr_layout_") + layout + ".exr";
+        const ScoreMap m = read_score_map(sample(name), MapKind::kDepth);
+        EXPECT_EQ(m.channel, "Z") << name;
+        EXPECT_EQ(m.values, analytic_depth()) << name;
+    }
+}
+
 TEST(RealWorldExr, AmbiguousChannelsAreRefusedUnlessNamed) {
     const std::string file = sample("exr_ambiguous.exr");
     EXPECT_EQ(
