@@ -180,7 +180,7 @@ std::string printable(const std::string& text) {
 }
 
 // libpng allocates each chunk at the length it claims before reading it (a 310-byte file
-// claiming a 1.9 GB chunk made it allocate that much), so the chunk lengths of a PNG are
+// claiming a 1.7 GB text chunk made it allocate that much), so the chunk lengths of a PNG are
 // checked against the file first: a chunk is a 4-byte big-endian length (at most 2^31 - 1,
 // ISO/IEC 15948 5.3), a 4-byte type, the data and a 4-byte CRC. A file cut short after a
 // whole chunk is left to libpng, which refuses it.
