@@ -1,9 +1,9 @@
 #include "sim/camera_model.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@ CameraModel::CameraModel(int width, int height, const Intrinsics& k, const Disto
              height, k.fx, k.fy);
     m_pixel_rays.resize(static_cast<std::size_t>(width) * height);
     // Rows are independent; each pixel's ray is a pure function of its index.
-    tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& r) {
+    sim::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& r) {
         for (int j = r.begin(); j < r.end(); ++j) {
             for (int i = 0; i < width; ++i) {
                 const auto dir = solve_ray(Vec2d(i, j), false);

@@ -24,14 +24,30 @@ namespace {
 // value's fields, whatever size the file declares, so the walk must do the same to stay in
 // step with it (OpenEXR's "File Layout" gives the sizes).
 constexpr std::array<std::pair<std::string_view, std::size_t>, 24> kFixedSizes{{
-    {"box2i", 16},   {"box2f", 16},    {"chromaticities", 32},
-    {"compression", 1}, {"deepImageState", 1}, {"double", 8},
-    {"envmap", 1},   {"float", 4},     {"int", 4},
-    {"keycode", 28}, {"lineOrder", 1}, {"m33d", 72},
-    {"m33f", 36},    {"m44d", 128},    {"m44f", 64},
-    {"rational", 8}, {"tiledesc", 9},  {"timecode", 8},
-    {"v2d", 16},     {"v2f", 8},       {"v2i", 8},
-    {"v3d", 24},     {"v3f", 12},      {"v3i", 12},
+    {"box2i", 16},
+    {"box2f", 16},
+    {"chromaticities", 32},
+    {"compression", 1},
+    {"deepImageState", 1},
+    {"double", 8},
+    {"envmap", 1},
+    {"float", 4},
+    {"int", 4},
+    {"keycode", 28},
+    {"lineOrder", 1},
+    {"m33d", 72},
+    {"m33f", 36},
+    {"m44d", 128},
+    {"m44f", 64},
+    {"rational", 8},
+    {"tiledesc", 9},
+    {"timecode", 8},
+    {"v2d", 16},
+    {"v2f", 8},
+    {"v2i", 8},
+    {"v3d", 24},
+    {"v3f", 12},
+    {"v3i", 12},
 }};
 
 std::optional<std::size_t> fixed_size(std::string_view type) {
@@ -63,7 +79,7 @@ struct PartHeader {
 // Reads the bytes the way OpenEXR's Xdr does (little-endian); a read past the end stops the
 // walk (returns false), leaving the truncated file for OpenEXR to refuse.
 class Walk {
-public:
+  public:
     Walk(const std::filesystem::path& path, const std::string& bytes)
         : m_path(path), m_bytes(bytes) {}
 
@@ -106,7 +122,7 @@ public:
         }
     }
 
-private:
+  private:
     const std::filesystem::path& m_path;
     const std::string& m_bytes;
     std::size_t m_pos = 8;  // after the magic number and the version field
@@ -162,8 +178,8 @@ bool walk_value(Walk& walk, std::string_view name, std::string_view type, std::i
 }
 
 // Keeps what the size checks need of a fixed-size attribute just walked.
-void keep(const std::string& bytes, std::size_t value, std::string_view name,
-          std::string_view type, PartHeader& part) {
+void keep(const std::string& bytes, std::size_t value, std::string_view name, std::string_view type,
+          PartHeader& part) {
     if (name == "dataWindow" && type == "box2i") {
         std::memcpy(part.window, bytes.data() + value, 16);
     } else if (name == "compression" && type == "compression") {

@@ -1,5 +1,6 @@
 #include "sim/rng.h"
 
+#include "sim/log_gamma.h"
 #include "sim/math.h"
 
 #include <cmath>
@@ -111,7 +112,7 @@ std::uint64_t RandomSequence::poisson(double mean) {
         if (us >= 0.07 && v <= vr) return static_cast<std::uint64_t>(k);
         if (k < 0.0 || (us < 0.013 && v > us)) continue;
         if (std::log(v) + std::log(inv_alpha) - std::log(a / (us * us) + b) <=
-            -mean + k * loglam - std::lgamma(k + 1.0)) {
+            -mean + k * loglam - log_gamma(k + 1.0)) {
             return static_cast<std::uint64_t>(k);
         }
     }

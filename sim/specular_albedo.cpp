@@ -2,8 +2,9 @@
 
 #include "sim/bsdf.h"
 #include "sim/math.h"
+#include "sim/parallel.h"
 
-#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -57,9 +58,14 @@ struct Tables {
     std::array<std::array<double, kAlpha>, kMu> albedo{};
     std::array<double, kAlpha> average{};
     Tables() {
-        // Entries are independent: filled in parallel, each a pure function of (i, j).
-        tbb::parallel_for(0, kMu, [&](int i) {
-            for (int j = 0; j < kAlpha; ++j) albedo[i][j] = integrate(mu_of(i), alpha_of(j));
+        // Entries are independent: filled in parallel, each a pure function of (i, j). The
+        // first use is inside a render's tile loop, so the fill is isolated: a thread that
+        // waits for it must not take another tile, which could reach this initialisation
+        // again on the same thread and wait for itself.
+        tbb::this_task_arena::isolate([&] {
+            sim::parallel_for(0, kMu, [&](int i) {
+                for (int j = 0; j < kAlpha; ++j) albedo[i][j] = integrate(mu_of(i), alpha_of(j));
+            });
         });
         // E_avg = 2 integral E mu dmu = 4 integral E t^3 dt with t = sqrt(mu): the
         // midpoint rule on the table's rows.

@@ -25,8 +25,12 @@ function(depthsim_test_suite folder)
         DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}"
         DEPTHSIM_SOURCE_DIR="${DEPTHSIM_SOURCE_ROOT}"
         DEPTHSIM_BINARY="$<TARGET_FILE:depthsim>")
-    if(folder STREQUAL "tools" OR folder STREQUAL "sensors")
-        add_dependencies(${target} depthsim)  # these tests run the CLI
+    # These suites have tests that run the CLI. The TSan build (tools/sanitize.sh thread)
+    # builds the sensors suite without it: its CLI tests (MemoryEstimate, MiddleburyExport)
+    # are filtered out there, and the CLI would add the pipeline to the build.
+    if(folder STREQUAL "tools" OR (folder STREQUAL "sensors" AND
+                                   NOT DEPTHSIM_SANITIZE STREQUAL "thread"))
+        add_dependencies(${target} depthsim)
     endif()
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()

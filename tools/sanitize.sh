@@ -5,9 +5,9 @@
 #   tools/sanitize.sh address   ASan + UBSan + LeakSanitizer, dir build-asan. The same
 #                               build has libFuzzer's instrumentation and the fuzz
 #                               targets (tests/fuzz), which tools/fuzz.sh runs.
-#   tools/sanitize.sh thread    TSan, dir build-tsan: the sim, sensors and estimators
-#                               suites, which run our parallel code (TBB tiles, the
-#                               stereo stripes, the estimators).
+#   tools/sanitize.sh thread    TSan, dir build-tsan: the libraries and the sim, sensors
+#                               and estimators suites only (not the CLI), and of those the
+#                               tests below that run every parallel loop at small sizes.
 #
 # Extra arguments go to every test executable (e.g. --gtest_filter='Sgm*'); -D...
 # arguments to cmake. DEPTHSIM_ASAN_FILTER / DEPTHSIM_TSAN_FILTER replace the default
@@ -73,9 +73,32 @@ slow="$slow:Sensors/MemoryEstimate.*"
 # disk and uncreatable folder cases, which run the same writing code, stay in).
 slow="$slow:Signals/SignalTest.*:FaultTest.InputsReplacedWhileRenderingDoNotChangeTheRun"
 asan_filter="-Leaderboard*:SceneSchema.*:ReportBrowser.*:$slow"
-# Under TSan, the same, and the suites' tests that run no parallel code (BSDF and sampling
-# math).
-tsan_filter="$asan_filter:Bsdf.*:Sampling.*"
+# Under TSan, a subset that runs every sim::parallel_for / parallel_invoke / TaskGroup call
+# in sim, sensors and estimators (docs/tests.md has the table; a new parallel loop needs a
+# test here): the wrappers; the camera model's ray table and the specular albedo table;
+# every sensor's tile renderer, ground truth and pixel model; the stereo cost, aggregation,
+# selection, checks, refinement and fill, both SGM schedules and the single pass's stripe
+# pipeline; plane sweep; structured-light decoding; CW and pulsed ToF estimation. Left out
+# within those suites: the full-size and Monte Carlo tests (as under ASan) and the two tests
+# that run the whole stereo pipeline at every SIMD level (16 s), whose loops the others run.
+tsan_sim="Parallel.*:SpecularAlbedo.*:Distortion.*"
+tsan_sensors="CameraRender.*:CameraRadiometry.*:PixelModel.*:ThinLens.*:Aperture.*"
+tsan_sensors="$tsan_sensors:GltfRender.BoxFormsRenderIdenticalFrames:StereoRig.*:StereoMasks.*"
+tsan_sensors="$tsan_sensors:StructuredLightSensor.*:PatternSignals.*:Projector.*:CwTofSensor.*"
+tsan_sensors="$tsan_sensors:TofPulsed*:SpadCounting.*"
+tsan_estimators="PlaneSweep.TexturelessPixelsAreInvalid:PlaneSweep.SameResultOnOneAndTwoThreads"
+tsan_estimators="$tsan_estimators:All/Stereo*:Stereo*:Sgm*:SlDecoder.*:CwTof*:FlyingPixels.*"
+tsan_estimators="$tsan_estimators:GatedRatio.*:DirectPeak.*"
+tsan_slow="CameraRadiometry.CameraEquationAndCosFourthFalloffEmergeFromTheGeometry"
+tsan_slow="$tsan_slow:CameraRadiometry.PhotonTransferThroughTheWholeCameraGivesTheSystemGain"
+tsan_slow="$tsan_slow:PixelModel.DsnuAndPrnuMeasuredAcrossTheImageMatchTheParameters"
+tsan_slow="$tsan_slow:PixelModel.PhotonTransferSlopeEqualsSystemGain"
+tsan_slow="$tsan_slow:ThinLens.DefocusBlurHasTheThinLensDiameter"
+tsan_slow="$tsan_slow:Projector.DefocusBlursAnEdgeByTheThinLensCircleOfConfusion"
+tsan_slow="$tsan_slow:CwTofSensor.SquareWaveModulationShowsTheWigglingErrorHarmonicAnalysisPredicts"
+tsan_slow="$tsan_slow:StereoRendered.*:StereoMatcher.SameBitsOnEverySimdLevel"
+tsan_slow="$tsan_slow:StereoRefinement.SameBitsOnEverySimdLevel"
+tsan_filter="$tsan_sim:$tsan_sensors:$tsan_estimators-$tsan_slow"
 
 ./tools/install_deps.sh
 launcher=""

@@ -1,10 +1,10 @@
 #include "estimators/multiview/plane_sweep.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,7 +25,7 @@ constexpr double kMinNormalZ = 0.1;
 
 template <typename F>
 void for_rows(int height, const F& f) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
+    sim::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y < r.end(); ++y) f(y);
     });
 }
@@ -47,7 +47,7 @@ void box_sum(const std::vector<double>& in, int width, int height, int r, std::v
             if (x + r + 1 < width) sum += row[x + r + 1] - row[x - r];
         }
     });
-    tbb::parallel_for(tbb::blocked_range<int>(0, width, 16), [&](const tbb::blocked_range<int>& c) {
+    sim::parallel_for(tbb::blocked_range<int>(0, width, 16), [&](const tbb::blocked_range<int>& c) {
         for (int x = c.begin(); x < c.end(); ++x) {
             const auto at = [&](int y) { return static_cast<std::size_t>(y) * width + x; };
             double sum = 0.0;

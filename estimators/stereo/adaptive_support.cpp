@@ -3,9 +3,9 @@
 #include "estimators/stereo/adaptive_support.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -54,7 +54,7 @@ CostVolume asw_aggregate(const CostVolume& cost, const GreyImage& left, const Gr
         }
     }
     CostVolume out(w, h, nd);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 2), [&](const tbb::blocked_range<int>& rows) {
+    sim::parallel_for(tbb::blocked_range<int>(0, h, 2), [&](const tbb::blocked_range<int>& rows) {
         std::vector<float> wl, wr;
         std::vector<double> num(nd), den(nd);
         const std::size_t k_count = proximity.size();

@@ -3,9 +3,9 @@
 #include "estimators/stereo/aggregation.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,7 @@ namespace {
 void pass(const CostVolume& in, CostVolume& out, const std::vector<float>& weights, bool along_x) {
     const int radius = static_cast<int>(weights.size()) / 2;
     const int w = in.width, h = in.height, nd = in.disparities;
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& rows) {
+    sim::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& rows) {
         std::vector<float> acc(nd);
         for (int y = rows.begin(); y != rows.end(); ++y) {
             for (int x = 0; x < w; ++x) {

@@ -3,10 +3,10 @@
 #include "estimators/stereo/census.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <immintrin.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 
@@ -229,7 +229,7 @@ void census_transform(const GreyImage& image, int window_width, int window_heigh
     pad_image(image, rx, ry, pad);
     out.resize(static_cast<std::size_t>(w) * h);
     sim::require_simd_level(level);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+    sim::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         std::vector<std::uint32_t> first(w), rest(w);
         for (int y = rows.begin(); y != rows.end(); ++y) {
             std::uint64_t* codes = out.data() + static_cast<std::size_t>(y) * w;
@@ -276,7 +276,7 @@ CostVolume16 census_cost(const GreyImage& left, const GreyImage& right, int disp
         census_transform(right, window_width, window_height, level);
     const int w = left.width;
     CostVolume16 out(w, left.height, disparities);
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, left.height, 8), [&](const tbb::blocked_range<int>& rows) {
             for (int y = rows.begin(); y != rows.end(); ++y) {
                 const std::size_t i = static_cast<std::size_t>(y) * w;

@@ -4,10 +4,10 @@
 
 #include "estimators/stereo/simd_min.h"
 #include "estimators/stereo/simd_subpixel.h"
+#include "sim/parallel.h"
 
 #include <immintrin.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -364,7 +364,7 @@ DisparityMap select_disparity(const Volume<T>& volume, const SelectionOptions& o
     const int w = volume.width, h = volume.height, nd = volume.disparities;
     DisparityMap out{w, h, std::vector<float>(static_cast<std::size_t>(w) * h, kInf),
                      std::vector<float>(static_cast<std::size_t>(w) * h, 0.0f)};
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+    sim::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             const std::size_t i = static_cast<std::size_t>(y) * w;
             select_row(volume.at(0, y), static_cast<std::size_t>(nd), w, nd, options, level,
@@ -378,7 +378,7 @@ template <typename T>
 std::vector<float> right_view_disparity(const Volume<T>& volume, Subpixel subpixel) {
     const int w = volume.width, h = volume.height, nd = volume.disparities;
     std::vector<float> out(static_cast<std::size_t>(w) * h, kInf);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+    sim::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             right_view_row(volume.at(0, y), static_cast<std::size_t>(nd), w, nd, subpixel,
                            out.data() + static_cast<std::size_t>(y) * w);

@@ -3,9 +3,9 @@
 #include "estimators/stereo/left_right_check.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -81,7 +81,7 @@ void forward_right_view(const std::vector<int>& winner, const std::vector<double
     DS_CHECK(winner.size() == n && cost.size() == n, "sizes {} {} for {}x{}", winner.size(),
              cost.size(), width, height);
     right.resize(n);
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 8),
+    sim::parallel_for(tbb::blocked_range<int>(0, height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
                           std::vector<double> best(width);
                           for (int y = rows.begin(); y != rows.end(); ++y) {
@@ -110,7 +110,7 @@ int forward_left_right_check_row(float* left, const int* right, int width, doubl
 int forward_left_right_check(std::vector<float>& left, const std::vector<int>& right, int width,
                              int height, double tolerance_px) {
     std::vector<int> removed(static_cast<std::size_t>(height), 0);  // per row: an exact sum
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 16),
+    sim::parallel_for(tbb::blocked_range<int>(0, height, 16),
                       [&](const tbb::blocked_range<int>& rows) {
                           for (int y = rows.begin(); y != rows.end(); ++y) {
                               const std::size_t i0 = static_cast<std::size_t>(y) * width;

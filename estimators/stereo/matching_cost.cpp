@@ -3,9 +3,9 @@
 #include "estimators/stereo/matching_cost.h"
 
 #include "estimators/stereo/aggregation.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@ namespace {
 
 template <typename F>
 void for_rows(int height, F&& row) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
+    sim::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y) row(y);
     });
 }

@@ -2,8 +2,9 @@
 
 #include "estimators/stereo/occlusion_fill.h"
 
+#include "sim/parallel.h"
+
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -72,7 +73,7 @@ void fill_occlusions(std::vector<float>& disparity, const GreyImage& image,
     }
     const std::vector<float> propagated = disparity;
     const int r = options.median_radius_px;
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+    sim::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
         std::vector<std::pair<float, float>> samples;
         for (int y = rows.begin(); y != rows.end(); ++y) {
             for (int x = 0; x < w; ++x) {

@@ -10,10 +10,10 @@
 #include "estimators/stereo/refinement_fixed_point.h"
 
 #include "estimators/stereo/simd_subpixel.h"
+#include "sim/parallel.h"
 
 #include <immintrin.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -82,7 +82,7 @@ DEPTHSIM_TARGET_AVX512 bool finite_range_avx512(const std::vector<float>& v, flo
 void quantise_padded(const GreyImage& image, int pad, bool avx512, std::vector<std::int16_t>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
             for (int y = rows.begin(); y != rows.end(); ++y) {
                 const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
@@ -103,7 +103,7 @@ void window_sums(const std::vector<std::int16_t>& padded, int width, int height,
                  int radius, std::vector<std::int32_t>& out) {
     const int stride = width + 2 * pad;
     out.resize(static_cast<std::size_t>(width) * height);
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
             std::vector<std::int32_t> columns(static_cast<std::size_t>(stride), 0);
             int top = 0, bottom = -1;  // the rows summed in `columns`

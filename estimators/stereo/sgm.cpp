@@ -7,8 +7,7 @@
 #include "estimators/stereo/sgm.h"
 
 #include "sim/error.h"
-
-#include <tbb/parallel_invoke.h>
+#include "sim/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -136,7 +135,7 @@ CostVolume16 sgm_aggregate(const CostVolume16& cost, const GreyImage& left,
              "P1 {} P2 {} max cost {}", params.p1, params.p2, max_cost);
     CostVolume16 forward(cost.width, cost.height, cost.disparities);
     CostVolume16 backward(cost.width, cost.height, cost.disparities);
-    tbb::parallel_invoke([&] { Sweep(cost, left, params, 1).run(forward); },
+    sim::parallel_invoke([&] { Sweep(cost, left, params, 1).run(forward); },
                          [&] { Sweep(cost, left, params, -1).run(backward); });
     for (std::size_t i = 0; i < forward.data.size(); ++i) {
         forward.data[i] = static_cast<std::uint16_t>(forward.data[i] + backward.data[i]);

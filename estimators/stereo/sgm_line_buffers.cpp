@@ -3,11 +3,11 @@
 #include "estimators/stereo/sgm_line_buffers.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <immintrin.h>
 #include <sys/mman.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -148,7 +148,7 @@ void PenaltyPlanes::compute(const SgmParams& params, const GreyImage& image, sim
     const std::size_t n = static_cast<std::size_t>(width + 2) * (height + 2);
     for (auto* plane : {&left, &up, &up_left, &up_right}) plane->assign(n, penalty.constant());
     if (!penalty.adaptive()) return;
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
             for (int y = rows.begin(); y != rows.end(); ++y) {
                 auto* l = const_cast<std::int16_t*>(at(left, 0, y));

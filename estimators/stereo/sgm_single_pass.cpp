@@ -4,9 +4,9 @@
 
 #include "estimators/stereo/sgm_line_buffers.h"
 #include "estimators/stereo/sgm_stripe_pipeline.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
 #include <algorithm>
@@ -68,7 +68,7 @@ void sgm_rows_single_pass(const SgmProblem& problem, const CostRowFn& costs, con
     }
     // The stripes are fixed by the image's height, not by the thread count: the same bits on
     // any number of threads.
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<std::size_t>(0, stripes.size(), 1),
         [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t k = r.begin(); k != r.end(); ++k) {

@@ -18,8 +18,7 @@
 
 #include "estimators/stereo/sgm_line_buffers.h"
 #include "estimators/stereo/sgm_single_pass.h"
-
-#include <tbb/task_group.h>
+#include "sim/parallel.h"
 
 #include <atomic>
 #include <cstddef>
@@ -109,7 +108,7 @@ class StripePipeline {
     int m_prev = 0;                   // which of m_state.rows holds the previous row's paths
     std::vector<RowStep> m_costed;    // per pair of rows
     std::vector<RowStep> m_selected;  // per row
-    tbb::task_group m_helpers;
+    sim::TaskGroup m_helpers;
 };
 
 }  // namespace depthsim::estimators::stereo

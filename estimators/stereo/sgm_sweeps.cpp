@@ -3,8 +3,7 @@
 #include "estimators/stereo/sgm_sweeps.h"
 
 #include "estimators/stereo/sgm_line_buffers.h"
-
-#include <tbb/parallel_invoke.h>
+#include "sim/parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -95,7 +94,7 @@ void sgm_rows(const SgmProblem& problem, const CostRowFn& costs, const GreyImage
     buffers.penalties.compute(params, left, level);
     LineSweep down(problem, costs, params, 1, kernel, buffers, buffers.sweeps[0]);
     LineSweep up(problem, costs, params, -1, kernel, buffers, buffers.sweeps[1]);
-    tbb::parallel_invoke([&] { down.run(on_row); }, [&] { up.run(on_row); });
+    sim::parallel_invoke([&] { down.run(on_row); }, [&] { up.run(on_row); });
 }
 
 CostVolume16 sgm_aggregate_fast(const CostVolume16& cost, const GreyImage& left,

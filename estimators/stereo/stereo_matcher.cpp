@@ -28,11 +28,10 @@
 #include "estimators/stereo/sgm_single_pass.h"
 #include "estimators/stereo/sgm_sweeps.h"
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -227,7 +226,7 @@ void finish(const Volume<T>& volume, const GreyImage& left, const GreyImage& rig
     size_lr(b.lr, volume.width, volume.height, o);
     prepare_finish(b, left, right, o);
     const std::size_t stride = static_cast<std::size_t>(volume.disparities);
-    tbb::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
+    sim::parallel_for(tbb::blocked_range<int>(0, volume.height, 8),
                       [&](const tbb::blocked_range<int>& rows) {
                           for (int y = rows.begin(); y != rows.end(); ++y) {
                               select_rows(volume.at(0, y), stride, y, o, result, b.lr);
@@ -247,7 +246,7 @@ void match_sgm(const GreyImage& left, const GreyImage& right, const StereoOption
     CostVolume16 volume;
     int max_cost = 0;
     if (census) {
-        tbb::parallel_invoke(
+        sim::parallel_invoke(
             [&] {
                 census_transform(left, o.census_width, o.census_height, b.codes_l, b.padded_l,
                                  *o.simd);

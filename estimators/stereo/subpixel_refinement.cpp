@@ -12,10 +12,10 @@
 #include "estimators/stereo/subpixel_refinement.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <immintrin.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,7 +33,7 @@ constexpr int kLanes = 16;
 void pad_columns(const GreyImage& image, int pad, std::vector<float>& out) {
     const int w = image.width, stride = w + 2 * pad;
     out.resize(static_cast<std::size_t>(stride) * image.height);
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, image.height, 16), [&](const tbb::blocked_range<int>& rows) {
             for (int y = rows.begin(); y != rows.end(); ++y) {
                 const float* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
@@ -52,7 +52,7 @@ void window_means(const std::vector<float>& padded, int width, int height, int p
                   std::vector<float>& out) {
     const int stride = width + 2 * pad;
     out.resize(static_cast<std::size_t>(width) * height);
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
             std::vector<double> columns(static_cast<std::size_t>(stride));
             for (int y = rows.begin(); y != rows.end(); ++y) {
@@ -437,7 +437,7 @@ void refine_on_images(std::vector<float>& disparity, const GreyImage& left, cons
     RefinementPlan plan;
     plan.prepare(left, right, window, cost, fit, scratch != nullptr ? *scratch : local, level);
     const int w = left.width;
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<int>(0, left.height, 8), [&](const tbb::blocked_range<int>& rows) {
             for (int y = rows.begin(); y != rows.end(); ++y) {
                 plan.refine_row(y, disparity.data() + static_cast<std::size_t>(y) * w);

@@ -1,10 +1,10 @@
 #include "estimators/structured_light/gray_decoder.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -180,7 +180,7 @@ GrayDecoding decode_gray(std::span<const std::span<const float>> planes, int wid
     if (!layout.columns.bits.empty()) out.columns.index.assign(n, -1);
     if (!layout.rows.bits.empty()) out.rows.index.assign(n, -1);
     const RowDecoder decoder{planes, width, layout, noise, options};
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
+    sim::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y) decoder.decode_row(y, out);
     });
     return out;

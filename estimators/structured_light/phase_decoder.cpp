@@ -2,10 +2,10 @@
 
 #include "sim/error.h"
 #include "sim/math.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -121,7 +121,7 @@ std::vector<float> decode_phase(std::span<const std::span<const float>> planes, 
         }
         out[p] = static_cast<float>(estimate);
     };
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
+    sim::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y) {
             for (int x = 0; x < width; ++x) decode_pixel(static_cast<std::size_t>(y) * width + x);
         }

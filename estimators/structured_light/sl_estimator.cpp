@@ -2,10 +2,10 @@
 
 #include "estimators/structured_light/triangulation.h"
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <limits>
@@ -102,7 +102,7 @@ void triangulate(const SlCalibration& cal, Decoded& d, std::span<float> z) {
     const Triangulator triangulator(cal);
     const std::vector<sim::Vec3d>& rays = cal.camera.pixel_rays();
     std::vector<DecodeReason>& reason = d.gray.reason;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, z.size(), 1024), [&](const auto& r) {
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, z.size(), 1024), [&](const auto& r) {
         for (std::size_t p = r.begin(); p != r.end(); ++p) {
             if (reason[p] != DecodeReason::kValid) continue;
             if (!std::isfinite(d.u[p]) || !rays[p].allFinite()) {

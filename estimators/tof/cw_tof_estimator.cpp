@@ -33,10 +33,10 @@
 #include "estimators/tof/offset_range.h"
 #include "sim/error.h"
 #include "sim/math.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <array>
 #include <cmath>
@@ -220,7 +220,7 @@ std::vector<CwTofEstimator::PixelResult> CwTofEstimator::estimate_pixels(
     const TofFrame& frame) const {
     const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;
     std::vector<PixelResult> results(pixels);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 256),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 256),
                       [&](const tbb::blocked_range<std::size_t>& block) {
                           for (std::size_t p = block.begin(); p < block.end(); ++p) {
                               results[p] = estimate_pixel(frame, p);

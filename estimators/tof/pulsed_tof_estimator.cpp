@@ -16,10 +16,10 @@
 #include "estimators/tof/offset_range.h"
 #include "estimators/tof/pulsed_calibration.h"
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <limits>
@@ -134,7 +134,7 @@ void estimate_gated(const sim::Frame& raw, const PulsedCalibration& cal, const s
             reason |= kPulsedOutOfWindow;
         finish_pixel(cal, options, i, reason, c * e.delay_s, c * e.sigma_s, o);
     };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, raw.pixel_count(), 256),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, raw.pixel_count(), 256),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i < r.end(); ++i) pixel(i);
                       });
@@ -185,7 +185,7 @@ void estimate_direct(const sim::Frame& raw, const PulsedCalibration& cal, const 
         const double delay = arrival - cal.pulse.centre_s();
         finish_pixel(cal, options, i, reason, c * delay, c * p.sigma * cal.bin_width_s, o);
     };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, raw.pixel_count(), 64),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, raw.pixel_count(), 64),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i < r.end(); ++i) pixel(i);
                       });

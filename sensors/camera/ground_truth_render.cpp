@@ -1,8 +1,7 @@
 #include "sensors/camera/ground_truth_render.h"
 
 #include "sim/error.h"
-
-#include <tbb/parallel_for.h>
+#include "sim/parallel.h"
 
 #include <algorithm>
 #include <array>
@@ -72,7 +71,7 @@ Planes frame_planes(sim::Frame& frame) {
                  spec.name);
         missing[c] = existing == nullptr;
     }
-    tbb::parallel_for(0, kFloatPlanes + kIdPlanes, [&](int c) {
+    sim::parallel_for(0, kFloatPlanes + kIdPlanes, [&](int c) {
         if (!missing[c]) return;
         if (c < kFloatPlanes) {
             const PlaneSpec& s = kFloatSpecs[c];

@@ -4,10 +4,10 @@
 // count, so which pixels share a task never depends on it.
 
 #include "sim/interrupt.h"
+#include "sim/parallel.h"
 #include "sim/path_tracer.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -30,9 +30,8 @@ template <typename F>
 void for_each_tile(int width, int height, const F& f) {
     const int tiles_x = (width + kTileSize - 1) / kTileSize;
     const int tiles_y = (height + kTileSize - 1) / kTileSize;
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::
-                                                                                blocked_range<int>&
-                                                                                    r) {
+    using Tiles = tbb::blocked_range<int>;
+    sim::parallel_for(Tiles(0, tiles_x * tiles_y, 1), [&](const Tiles& r) {
         for (int t = r.begin(); t < r.end(); ++t) {
             sim::check_interrupt();
             const int x0 = (t % tiles_x) * kTileSize;

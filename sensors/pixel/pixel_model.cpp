@@ -27,11 +27,11 @@
 #include "sensors/pixel/pixel_model.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 #include "sim/rng.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -180,7 +180,7 @@ PixelReadout PixelModel::read_out(std::span<const double> signal_e, double expos
         const double dn = std::floor(p.gain_dn_per_e * electrons + p.black_level_dn + 0.5);
         out.raw_dn[i] = static_cast<std::uint32_t>(std::clamp(dn, 0.0, max_dn));
     };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i < r.end(); ++i) convert(i);
                       });

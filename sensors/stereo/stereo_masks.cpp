@@ -1,9 +1,9 @@
 #include "sensors/stereo/stereo_masks.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -32,7 +32,7 @@ std::vector<float> visibility_mask(const sim::Scene& scene, std::span<const Vec3
     const double w = b.width(), h = b.height();
     // Rows are independent and each pixel's value is a pure function of its point, so
     // the split does not change the result.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points_cam.size(), 1024),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, points_cam.size(), 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                               if (!points_cam[i].allFinite()) continue;

@@ -1,9 +1,9 @@
 #include "sensors/structured_light/projector_ground_truth.h"
 
 #include "sim/error.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -68,7 +68,7 @@ void add_projector_ground_truth(const sim::Scene& scene, const Projector& projec
         }
     };
     // Every pixel is independent: the result does not depend on the split.
-    tbb::parallel_for(
+    sim::parallel_for(
         tbb::blocked_range<std::size_t>(0, frame.pixel_count(), 4096),
         [&](const tbb::blocked_range<std::size_t>& r) { pixel_range(r.begin(), r.end()); });
 }

@@ -23,12 +23,12 @@
 #include "sensors/tof/tof_sidecar.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
+#include "sim/parallel.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <limits>
@@ -100,7 +100,7 @@ struct Collected {
 
 template <typename F>
 void for_each_pixel(std::size_t pixels, const F& f) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 4096),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i < r.end(); ++i) f(i);
                       });

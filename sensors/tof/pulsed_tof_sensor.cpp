@@ -41,12 +41,12 @@
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
 #include "sim/interrupt.h"
+#include "sim/parallel.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <limits>
@@ -189,7 +189,7 @@ class PulsedTofSensor final : public Sensor {
                 for (double& c : out) c *= static_cast<double>(s.cycles);
             }
         };
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels(), 64),
+        sim::parallel_for(tbb::blocked_range<std::size_t>(0, pixels(), 64),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               sim::check_interrupt();
                               for (std::size_t i = r.begin(); i < r.end(); ++i) pixel_counts(i);

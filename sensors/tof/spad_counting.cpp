@@ -1,6 +1,7 @@
 #include "sensors/tof/spad_counting.h"
 
 #include "sim/error.h"
+#include "sim/log_gamma.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,7 @@ std::uint64_t binomial_inversion(sim::RandomSequence& rng, std::uint64_t n, doub
 }
 
 // BTRS for p <= 1/2 and n p >= 10: transformed rejection with a squeeze; the
-// acceptance test compares with log(f(k) / f(m)) at the mode m, here from lgamma.
+// acceptance test compares with log(f(k) / f(m)) at the mode m, here from log_gamma.
 std::uint64_t binomial_btrs(sim::RandomSequence& rng, std::uint64_t n_int, double p) {
     const double n = static_cast<double>(n_int);
     const double q = 1.0 - p;
@@ -39,7 +40,7 @@ std::uint64_t binomial_btrs(sim::RandomSequence& rng, std::uint64_t n_int, doubl
     const double alpha = (2.83 + 5.1 / b) * spq;
     const double lpq = std::log(p / q);
     const double m = std::floor((n + 1.0) * p);
-    const double log_fm = -std::lgamma(m + 1.0) - std::lgamma(n - m + 1.0);
+    const double log_fm = -sim::log_gamma(m + 1.0) - sim::log_gamma(n - m + 1.0);
     for (;;) {
         const double u = rng.uniform() - 0.5;
         double v = rng.uniform();
@@ -49,7 +50,7 @@ std::uint64_t binomial_btrs(sim::RandomSequence& rng, std::uint64_t n_int, doubl
         if (us >= 0.07 && v <= vr) return static_cast<std::uint64_t>(k);
         v = std::log(v * alpha / (a / (us * us) + b));
         const double bound =
-            -std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) - log_fm + (k - m) * lpq;
+            -sim::log_gamma(k + 1.0) - sim::log_gamma(n - k + 1.0) - log_fm + (k - m) * lpq;
         if (v <= bound) return static_cast<std::uint64_t>(k);
     }
 }

@@ -1,9 +1,9 @@
 #include "sensors/tof/tof_ground_truth.h"
 
 #include "sensors/camera/ground_truth_render.h"
+#include "sim/parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <vector>
 
@@ -24,7 +24,7 @@ void add_tof_ground_truth(const sim::Scene& scene, const sim::CameraModel& model
     auto fraction =
         frame.add_float("tof.direct_fraction", "",
                         "share of the received own-light signal on one-bounce paths", sim::kNaNF);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096),
+    sim::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i < r.end(); ++i) {
                               if (points[i].allFinite()) {

@@ -27,7 +27,7 @@ using depthsim::testing::message_of;
 // An EXR header assembled by hand (OpenEXR's "File Layout": magic, version, then
 // attributes as name\0 type\0 int32 size and value, ending in \0), little-endian.
 class HeaderBytes {
-public:
+  public:
     explicit HeaderBytes(std::uint32_t version = 2) {
         m_bytes = std::string("\x76\x2f\x31\x01", 4);
         append(version);
@@ -51,13 +51,14 @@ public:
         attribute("channels", "chlist", static_cast<std::int32_t>(chlist.size()), chlist);
         attribute("compression", "compression", 1, std::string(1, static_cast<char>(compression)));
         const std::int32_t window[4] = {0, 0, width - 1, height - 1};
-        attribute("dataWindow", "box2i", 16, std::string(reinterpret_cast<const char*>(window), 16));
+        attribute("dataWindow", "box2i", 16,
+                  std::string(reinterpret_cast<const char*>(window), 16));
     }
     void end_header() { m_bytes += '\0'; }
     void zeros(std::size_t n) { m_bytes.append(n, '\0'); }
     const std::string& bytes() const { return m_bytes; }
 
-private:
+  private:
     std::string m_bytes;
 };
 

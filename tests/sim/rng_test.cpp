@@ -1,5 +1,7 @@
 #include "sim/rng.h"
 
+#include "sim/log_gamma.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,6 +21,14 @@ TEST(Philox, MatchesRandom123KnownAnswers) {
     EXPECT_EQ(philox4x32({0x243f6a88u, 0x85a308d3u, 0x13198a2eu, 0x03707344u},
                          {0xa4093822u, 0x299f31d0u}),
               (std::array<std::uint32_t, 4>{0xd16cfe09u, 0x94fdccebu, 0x5001e420u, 0x24126ea1u}));
+}
+
+TEST(LogGamma, IsStdLgammaToTheBit) {
+    // The samplers switched from std::lgamma to log_gamma (no global sign): the same bits
+    // keep every rendered frame the same.
+    for (double x : {0.5, 1.0, 1.5, 2.0, 3.0, 10.0, 17.25, 101.0, 1e4, 2.5e6, 1e12}) {
+        EXPECT_EQ(log_gamma(x), std::lgamma(x)) << "x = " << x;
+    }
 }
 
 TEST(RandomSequence, IsAPureFunctionOfItsKey) {
