@@ -128,6 +128,7 @@ Loaded load_model(const fs::path& path) {
     tinygltf::TinyGLTF loader;
     gltf::ImageLoadContext images;
     loader.SetImageLoader(gltf::image_loader, &images);
+    loader.SetFsCallbacks(gltf::file_callbacks());
     Loaded loaded;
     std::string err;
     const std::string dir = base_dir(path.string());

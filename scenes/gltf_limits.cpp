@@ -1,12 +1,17 @@
 #include "scenes/gltf_limits.h"
 
 #include "scenes/asset_error.h"
+#include "sim/atomic_file.h"
+#include "sim/error.h"
 #include "sim/memory_limit.h"
 #include "sim/params.h"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <vector>
 
 namespace depthsim::scenes::gltf {
 
@@ -134,6 +139,52 @@ void check_glb(const std::string& bytes) {
         throw AssetError(
             fmt::format("JSON nests deeper than {} levels at line {}", sim::kMaxJsonDepth, line));
     }
+}
+
+namespace {
+
+bool regular_file_exists(const std::string& path, void*) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+}
+
+std::string expand_file_path(const std::string& path, void*) { return path; }
+
+// Reads a file a URI names; a failure is reported to tinygltf, which names the URI.
+bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                     void*) {
+    const auto fail = [&](const std::string& reason) {
+        if (err != nullptr) *err += "cannot read '" + path + "': " + reason + "\n";
+        return false;
+    };
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return fail("not a regular file");
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    const std::uint64_t most = std::min<std::uint64_t>(sim::memory_limit(), 0x7fffffff);
+    if (ec) return fail(ec.message());
+    if (size > most) {
+        return fail(fmt::format("the file has {}, more than depthsim reads ({})",
+                                sim::format_bytes(size), sim::format_bytes(most)));
+    }
+    try {
+        const std::string bytes = sim::read_file_bytes(path, "glTF resource");
+        out->assign(bytes.begin(), bytes.end());
+    } catch (const sim::Error& e) {
+        return fail(e.what());
+    }
+    return true;
+}
+
+bool refuse_writing(std::string* err, const std::string& path, const std::vector<unsigned char>&,
+                    void*) {
+    if (err != nullptr) *err += "depthsim does not write glTF files ('" + path + "')\n";
+    return false;
+}
+
+}  // namespace
+
+tinygltf::FsCallbacks file_callbacks() {
+    return {regular_file_exists, expand_file_path, read_whole_file, refuse_writing, nullptr};
 }
 
 }  // namespace depthsim::scenes::gltf

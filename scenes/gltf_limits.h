@@ -38,6 +38,11 @@ bool image_loader(tinygltf::Image* image, int image_index, std::string* err, std
                   int req_width, int req_height, const unsigned char* bytes, int size,
                   void* context);
 
+/// tinygltf's file-system callbacks for the buffers and images a glTF names by URI: only a
+/// regular file counts as existing (tinygltf's own check accepts a folder, whose reading then
+/// asks for 2^63 bytes), and a file is read only when its size is within the memory limit.
+tinygltf::FsCallbacks file_callbacks();
+
 /// Checks a .glb container (glTF 2.0, "GLB File Format Specification": the 12-byte header,
 /// the JSON chunk) and the nesting depth of its JSON; throws AssetError.
 void check_glb(const std::string& bytes);

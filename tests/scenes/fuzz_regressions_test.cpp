@@ -8,6 +8,7 @@
 #include "scenes/scene_file.h"
 #include "sensors/registry.h"
 #include "sim/error.h"
+#include "sim/memory_limit.h"
 #include "sim/scene_desc.h"
 #include "tests/support/error_message.h"
 #include "tests/support/test_support.h"
@@ -15,6 +16,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 
 namespace depthsim::scenes {
@@ -69,6 +71,25 @@ TEST(FuzzRegressions, GltfAccessorCountIsCheckedBeforeAllocating) {
     EXPECT_THAT(import_message(fuzz_regression("gltf", "count_1e9_no_view.gltf")),
                 EndsWith("count 1000000000 without a bufferView needs 22 GiB, above the memory "
                          "limit of 16 GiB (raise it with --memory-limit)"));
+}
+
+// fuzz_gltf: a buffer URI starting with a NUL names the glTF's own folder, which tinygltf's
+// file check accepted and its reader then sized at 2^63 bytes (ASan allocation-size-too-big);
+// only regular files are read now, within the memory limit.
+TEST(FuzzRegressions, GltfBufferUriNamingAFolderIsNotRead) {
+    EXPECT_THAT(import_message(fuzz_regression("gltf", "buffer_uri_names_its_folder.gltf")),
+                HasSubstr("File not found"));
+    // A buffer file above the memory limit is refused with its size, before it is read.
+    const ScratchDir dir;
+    dir.write("big.bin", std::string(4096, '\0'));
+    const auto gltf =
+        dir.write("big.gltf", R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 4096,
+                        "uri": "big.bin"}]})");
+    const std::uint64_t saved = sim::memory_limit();
+    sim::set_memory_limit(1024);
+    const std::string message = import_message(gltf);
+    sim::set_memory_limit(saved);
+    EXPECT_THAT(message, HasSubstr("the file has 4.0 KiB, more than depthsim reads (1.0 KiB)"));
 }
 
 }  // namespace
