@@ -83,6 +83,7 @@ class Walk {
     Walk(const std::filesystem::path& path, const std::string& bytes)
         : m_path(path), m_bytes(bytes) {}
 
+    const std::filesystem::path& path() const { return m_path; }
     std::size_t pos() const { return m_pos; }
     std::size_t remaining() const { return m_bytes.size() - m_pos; }
 
@@ -148,7 +149,7 @@ bool walk_string_vector(Walk& walk, std::string_view attribute, std::int32_t siz
         const auto length = walk.read<std::int32_t>();
         if (!length) return false;
         walk.claim(attribute, *length);
-        walk.skip(static_cast<std::uint64_t>(*length));
+        if (!walk.skip(static_cast<std::uint64_t>(*length))) return false;
         read += 4 + std::int64_t{*length};
     }
     return true;
@@ -159,9 +160,13 @@ bool walk_preview(Walk& walk, std::string_view attribute) {
     const auto width = walk.read<std::uint32_t>();
     const auto height = walk.read<std::uint32_t>();
     if (!width || !height) return false;
-    const std::uint64_t bytes = std::uint64_t{*width} * *height * 4;
-    walk.claim(attribute, bytes > 0x7fffffffffffffffu ? -1 : static_cast<std::int64_t>(bytes));
-    return walk.skip(bytes);
+    const std::uint64_t pixels = std::uint64_t{*width} * *height;  // < 2^64: no wrap
+    if (pixels > walk.remaining() / 4) {
+        refuse(walk.path(), fmt::format("attribute '{}' claims {} x {} pixels of 4 bytes, {} "
+                                        "remain",
+                                        attribute, *width, *height, walk.remaining()));
+    }
+    return walk.skip(pixels * 4);
 }
 
 // One attribute's value; false ends the walk.
@@ -206,8 +211,9 @@ bool walk_header(Walk& walk, const std::string& bytes, PartHeader& part) {
     }
 }
 
-// The chunks (line blocks or level-0 tiles) of one part, whose offsets follow the headers.
-std::int64_t chunk_count(const std::filesystem::path& path, const PartHeader& part) {
+// Checks one part's data window and tiles, and returns its chunks (line blocks or level-0
+// tiles), whose offsets follow the headers.
+std::int64_t check_part(const std::filesystem::path& path, const PartHeader& part) {
     const std::int64_t width = std::int64_t{part.window[2]} - part.window[0] + 1;
     const std::int64_t height = std::int64_t{part.window[3]} - part.window[1] + 1;
     check_exr_frame_size(path, width, height, part.channels);
@@ -257,7 +263,7 @@ void check_exr_header(const std::filesystem::path& path, const std::string& byte
         PartHeader part;
         part.tiled = (version & kTiled) != 0 && (version & kMultiPart) == 0;
         if (!walk_header(walk, bytes, part)) return;
-        chunks += chunk_count(path, part);
+        chunks += check_part(path, part);
     } while ((version & kMultiPart) != 0 && !walk.at_nul() && walk.remaining() > 0);
     if ((version & kMultiPart) != 0) walk.skip(1);  // the empty header ending the list
     // Each chunk has an 8-byte offset in the table that follows the headers; OpenEXR

@@ -8,9 +8,9 @@
 #include "scenes/scene_file.h"
 #include "sensors/registry.h"
 #include "sim/error.h"
-#include "sim/memory_limit.h"
 #include "sim/scene_desc.h"
 #include "tests/support/error_message.h"
+#include "tests/support/scoped_memory_limit.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -85,11 +85,9 @@ TEST(FuzzRegressions, GltfBufferUriNamingAFolderIsNotRead) {
     const auto gltf =
         dir.write("big.gltf", R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 4096,
                         "uri": "big.bin"}]})");
-    const std::uint64_t saved = sim::memory_limit();
-    sim::set_memory_limit(1024);
-    const std::string message = import_message(gltf);
-    sim::set_memory_limit(saved);
-    EXPECT_THAT(message, HasSubstr("the file has 4.0 KiB, more than depthsim reads (1.0 KiB)"));
+    const testing::ScopedMemoryLimit limit(1024);
+    EXPECT_THAT(import_message(gltf),
+                HasSubstr("the file has 4.0 KiB, more than depthsim reads (1.0 KiB)"));
 }
 
 }  // namespace

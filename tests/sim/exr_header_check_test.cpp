@@ -8,15 +8,14 @@
 #include "sim/error.h"
 #include "sim/exr_io.h"
 #include "sim/frame.h"
-#include "sim/memory_limit.h"
 #include "tests/support/error_message.h"
 #include "tests/support/fuzz_regressions.h"
+#include "tests/support/scoped_memory_limit.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdint>
-#include <cstring>
 #include <string>
 
 namespace depthsim::sim {
@@ -24,35 +23,39 @@ namespace {
 
 using depthsim::testing::message_of;
 
+// The values' bytes, one after the other (little-endian, as EXR stores them).
+template <class... T>
+std::string packed(T... values) {
+    std::string bytes;
+    (bytes.append(reinterpret_cast<const char*>(&values), sizeof(T)), ...);
+    return bytes;
+}
+
+// A channel list of one float channel "Z": its name, then type FLOAT, pLinear and 3
+// reserved bytes, x and y sampling; an empty name ends the list.
+std::string one_channel_list() {
+    return std::string("Z") + '\0' +
+           packed(std::int32_t{2}, std::int32_t{0}, std::int32_t{1}, std::int32_t{1}) + '\0';
+}
+
 // An EXR header assembled by hand (OpenEXR's "File Layout": magic, version, then
 // attributes as name\0 type\0 int32 size and value, ending in \0), little-endian.
 class HeaderBytes {
   public:
     explicit HeaderBytes(std::uint32_t version = 2) {
-        m_bytes = std::string("\x76\x2f\x31\x01", 4);
-        append(version);
-    }
-    template <class T>
-    void append(T value) {
-        m_bytes.append(reinterpret_cast<const char*>(&value), sizeof(T));
+        m_bytes = std::string("\x76\x2f\x31\x01", 4) + packed(version);
     }
     void attribute(const std::string& name, const std::string& type, std::int32_t size,
                    const std::string& value) {
-        m_bytes += name + '\0' + type + '\0';
-        append(size);
-        m_bytes += value;
+        m_bytes += name + '\0' + type + '\0' + packed(size) + value;
     }
     // One float channel "Z", and a data window of width x height at (0, 0).
     void image(std::int32_t width, std::int32_t height, unsigned char compression = 0) {
-        std::string chlist = std::string("Z") + '\0';
-        const std::int32_t fields[4] = {2, 0, 1, 1};  // FLOAT, pLinear + reserved, sampling
-        chlist.append(reinterpret_cast<const char*>(fields), 16);
-        chlist += '\0';
+        const std::string chlist = one_channel_list();
         attribute("channels", "chlist", static_cast<std::int32_t>(chlist.size()), chlist);
-        attribute("compression", "compression", 1, std::string(1, static_cast<char>(compression)));
-        const std::int32_t window[4] = {0, 0, width - 1, height - 1};
+        attribute("compression", "compression", 1, packed(compression));
         attribute("dataWindow", "box2i", 16,
-                  std::string(reinterpret_cast<const char*>(window), 16));
+                  packed(std::int32_t{0}, std::int32_t{0}, width - 1, height - 1));
     }
     void end_header() { m_bytes += '\0'; }
     void zeros(std::size_t n) { m_bytes.append(n, '\0'); }
@@ -83,10 +86,7 @@ TEST(ExrHeaderCheck, AFileDepthsimWritesPasses) {
 TEST(ExrHeaderCheck, StringVectorEntryLongerThanTheFileIsRefused) {
     HeaderBytes h;
     h.image(4, 3);
-    std::string value(4, '\0');
-    const std::int32_t length = 1000000000;
-    std::memcpy(value.data(), &length, 4);
-    h.attribute("names", "stringvector", 8, value + "abcd");
+    h.attribute("names", "stringvector", 8, packed(std::int32_t{1000000000}) + "abcd");
     h.end_header();
     h.zeros(64);
     EXPECT_EQ(refusal(h.bytes()),
@@ -96,26 +96,28 @@ TEST(ExrHeaderCheck, StringVectorEntryLongerThanTheFileIsRefused) {
 TEST(ExrHeaderCheck, PreviewLargerThanTheFileIsRefused) {
     HeaderBytes h;
     h.image(4, 3);
-    std::string value(8, '\0');
-    const std::uint32_t side = 30000;
-    std::memcpy(value.data(), &side, 4);
-    std::memcpy(value.data() + 4, &side, 4);
-    h.attribute("preview", "preview", 8, value);
+    h.attribute("preview", "preview", 8, packed(std::uint32_t{30000}, std::uint32_t{30000}));
     h.end_header();
     h.zeros(64);
     EXPECT_EQ(refusal(h.bytes()),
-              "t.exr: cannot read EXR: attribute 'preview' claims 3600000000 bytes, 65 remain");
+              "t.exr: cannot read EXR: attribute 'preview' claims 30000 x 30000 pixels of 4 "
+              "bytes, 65 remain");
+    // 2^31 x 2^31 pixels of 4 bytes is 2^64 bytes, which must not wrap to 0 and pass.
+    HeaderBytes wrap;
+    wrap.image(4, 3);
+    wrap.attribute("preview", "preview", 8, packed(std::uint32_t{1} << 31, std::uint32_t{1} << 31));
+    wrap.end_header();
+    wrap.zeros(64);
+    EXPECT_EQ(refusal(wrap.bytes()),
+              "t.exr: cannot read EXR: attribute 'preview' claims 2147483648 x 2147483648 pixels "
+              "of 4 bytes, 65 remain");
 }
 
 // OpenEXR reads a channel list up to its empty name, whatever size it declares, so the walk
 // does too: here the list declares 4 bytes, and the string after it claims 1.6 GB.
 TEST(ExrHeaderCheck, AttributesAreWalkedAsOpenExrReadsThem) {
     HeaderBytes h;
-    std::string chlist = std::string("Z") + '\0';
-    const std::int32_t fields[4] = {2, 0, 1, 1};
-    chlist.append(reinterpret_cast<const char*>(fields), 16);
-    chlist += '\0';
-    h.attribute("channels", "chlist", 4, chlist);
+    h.attribute("channels", "chlist", 4, one_channel_list());
     h.attribute("note", "string", 1600000000, "x");
     h.end_header();
     EXPECT_EQ(refusal(h.bytes()),
@@ -149,11 +151,9 @@ TEST(ExrHeaderCheck, OffsetTableLongerThanTheFileIsRefused) {
 TEST(ExrHeaderCheck, TileAbove2To26SamplesIsRefused) {
     HeaderBytes h(2 | 0x200);  // single-part tiled
     h.image(16, 16);
-    std::string tiles(9, '\0');
-    const std::uint32_t side = 65536;
-    std::memcpy(tiles.data(), &side, 4);
-    std::memcpy(tiles.data() + 4, &side, 4);
-    h.attribute("tiles", "tiledesc", 9, tiles);
+    // x and y size, then the level and rounding mode (one level).
+    h.attribute("tiles", "tiledesc", 9,
+                packed(std::uint32_t{65536}, std::uint32_t{65536}, std::uint8_t{0}));
     h.end_header();
     h.zeros(64);
     EXPECT_EQ(refusal(h.bytes()),
@@ -161,18 +161,17 @@ TEST(ExrHeaderCheck, TileAbove2To26SamplesIsRefused) {
 }
 
 TEST(ExrHeaderCheck, DecodedFrameAboveTheMemoryLimitIsRefused) {
-    const std::uint64_t saved = memory_limit();
-    set_memory_limit(std::uint64_t{1} << 20);
     HeaderBytes h;
     h.image(1024, 1024, 3);  // ZIP: 64 chunks
     h.end_header();
     h.zeros(64 * 8);
-    const std::string message = refusal(h.bytes());
-    set_memory_limit(saved);
-    EXPECT_EQ(message,
-              "t.exr: cannot read EXR: decoding needs an estimated 4.0 MiB (1024x1024 pixels, 1 "
-              "channels of 4 bytes), above the memory limit of 1.0 MiB (raise it with "
-              "--memory-limit)");
+    {
+        const testing::ScopedMemoryLimit limit(std::uint64_t{1} << 20);
+        EXPECT_EQ(refusal(h.bytes()),
+                  "t.exr: cannot read EXR: decoding needs an estimated 4.0 MiB (1024x1024 pixels, "
+                  "1 channels of 4 bytes), above the memory limit of 1.0 MiB (raise it with "
+                  "--memory-limit)");
+    }
     EXPECT_NO_THROW(check_exr_header(kPath, h.bytes()));  // under the default limit
 }
 

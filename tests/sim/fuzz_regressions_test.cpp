@@ -5,11 +5,11 @@
 
 #include "sim/error.h"
 #include "sim/exr_io.h"
-#include "sim/memory_limit.h"
 #include "sim/params.h"
 #include "sim/pfm_io.h"
 #include "sim/png_io.h"
 #include "tests/support/error_message.h"
+#include "tests/support/scoped_memory_limit.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -65,14 +65,15 @@ TEST(FuzzRegressions, PngAboveTheMemoryLimitIsRefused) {
     const ScratchDir dir;
     const auto path = dir / "big.png";
     write_png(path, 512, 512, 1, std::vector<std::uint8_t>(512 * 512, 7));
-    const std::uint64_t saved = memory_limit();
-    set_memory_limit(std::uint64_t{1} << 20);  // 512 x 512 x (4 + 1) bytes = 1.25 MiB
-    const std::string message = message_of<IoError>([&] { read_image(path); });
-    set_memory_limit(saved);
-    EXPECT_EQ(message, path.string() +
-                           ": cannot read image: decoding needs an estimated 1.2 MiB (512x512 "
-                           "pixels, 1 channels), above the memory limit of 1.0 MiB (raise it "
-                           "with --memory-limit)");
+    {
+        // 512 x 512 x (4 + 1) bytes = 1.25 MiB, above 1 MiB.
+        const testing::ScopedMemoryLimit limit(std::uint64_t{1} << 20);
+        EXPECT_EQ(message_of<IoError>([&] { read_image(path); }),
+                  path.string() +
+                      ": cannot read image: decoding needs an estimated 1.2 MiB (512x512 "
+                      "pixels, 1 channels), above the memory limit of 1.0 MiB (raise it with "
+                      "--memory-limit)");
+    }
     EXPECT_EQ(read_image(path).pixels.size(), 512u * 512u);
 }
 

@@ -2,6 +2,7 @@
 
 #include "sim/error.h"
 #include "tests/support/error_message.h"
+#include "tests/support/scoped_memory_limit.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -41,9 +42,8 @@ TEST(MemoryLimit, AnEstimateAboveTheLimitIsRefusedWithTheEstimate) {
               }),
               "s.json: /sensors/0: needs an estimated 30 GiB (transient 30 GiB), above the memory "
               "limit of 16 GiB (raise it with --memory-limit)");
-    set_memory_limit(64ull << 30);
+    const testing::ScopedMemoryLimit limit(64ull << 30);
     check_memory_estimate(30ull << 30, "x", "s.json", "/sensors/0");
-    set_memory_limit(kDefaultMemoryLimit);
 }
 
 }  // namespace
