@@ -41,13 +41,23 @@ void add(Spectrum& total, const Spectrum& contribution, double length_m, int bou
 // against BSDF sampling where the light is not a delta.
 void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_owned,
                    const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, const PathState& state,
-                   int bounce, RandomSequence& rng, Spectrum& total, PathRecorder* recorder,
+                   int bounce, SampleSequence& rng, Spectrum& total, PathRecorder* recorder,
                    PathStats& stats) {
     const Vec3d origin = hit.position + ray_offset(hit.position) * hit.geometric_normal;
     for (int s = 0; s < emitters.strategy_count(); ++s) {
-        // Only as many random numbers as the strategy uses (none for delta lights).
+        // Each strategy owns 3 dimensions; it draws only those it uses (none for
+        // delta lights): a 2-D pair for a point on a triangle, the environment or an
+        // aperture, then a 1-D value to choose the triangle.
+        const std::uint32_t first = rng.dimension();
         double u[3] = {0.0, 0.0, 0.0};
-        for (int k = 0; k < emitters.sample_dimensions(s); ++k) u[k] = rng.uniform();
+        const int dimensions = emitters.sample_dimensions(s);
+        if (dimensions >= 2) {
+            const auto pair = rng.get2d();
+            u[0] = pair[0];
+            u[1] = pair[1];
+        }
+        if (dimensions >= 3) u[2] = rng.get1d();
+        rng.skip_to(first + 3);
         const auto light = emitters.sample(s, hit.position, hit.shading_normal, u[0], u[1], u[2]);
         if (!light || light->wi.dot(hit.geometric_normal) <= 0.0) continue;
         double bsdf_pdf = 0.0;
@@ -102,12 +112,11 @@ void add_emission(const Emitters& emitters, const PathState& state, const Surfac
 // Samples the BSDF for the next ray from `hit` and updates the throughput, then plays
 // Russian roulette; false when the path ends.
 bool continue_path(const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, int bounce,
-                   const PathTracerSettings& settings, RandomSequence& rng, PathState& state,
+                   const PathTracerSettings& settings, SampleSequence& rng, PathState& state,
                    Ray& ray) {
-    const double u_lobe = rng.uniform();
-    const double u1 = rng.uniform();
-    const double u2 = rng.uniform();
-    const std::optional<BsdfSample> next = bsdf.sample(wo, u_lobe, u1, u2);
+    const double u_lobe = rng.get1d();
+    const auto u = rng.get2d();
+    const std::optional<BsdfSample> next = bsdf.sample(wo, u_lobe, u[0], u[1]);
     if (!next) return false;
     state.beta *= next->weight;
     state.after_delta = next->delta;
@@ -117,7 +126,7 @@ bool continue_path(const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, int
     if (settings.russian_roulette && bounce + 1 >= settings.roulette_after) {
         // Continue with probability q, reweighting survivors by 1/q (unbiased).
         const double q = std::min(0.95, state.beta.maxCoeff());
-        if (!(q > 0.0) || rng.uniform() >= q) return false;
+        if (!(q > 0.0) || rng.get1d() >= q) return false;
         state.beta /= q;
     }
     return true;
@@ -125,15 +134,24 @@ bool continue_path(const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, int
 
 }  // namespace
 
-Spectrum trace_path(const Scene& scene, const Ray& camera_ray, RandomSequence& rng,
+std::uint32_t path_dimensions_per_bounce(const Emitters& scene_emitters,
+                                         const Emitters* sensor_emitters) {
+    const int strategies = scene_emitters.strategy_count() +
+                           (sensor_emitters != nullptr ? sensor_emitters->strategy_count() : 0);
+    return static_cast<std::uint32_t>(3 * strategies + 4);
+}
+
+Spectrum trace_path(const Scene& scene, const Ray& camera_ray, SampleSequence& rng,
                     const PathTracerSettings& settings, const PathContext& context) {
     const Emitters& emitters = scene.emitters();
+    const std::uint32_t stride = path_dimensions_per_bounce(emitters, context.sensor_emitters);
     PathRecorder* recorder = context.recorder;
     PathStats stats;
     Spectrum total = Spectrum::Zero();
     PathState state;
     Ray ray = camera_ray;
     for (int bounce = 0;; ++bounce) {
+        rng.skip_to(sample_dim::kPath + static_cast<std::uint32_t>(bounce) * stride);
         const bool reuse = bounce == 0 && context.first_hit != nullptr;
         if (!reuse) ++stats.rays;
         const std::optional<SurfaceHit> hit =

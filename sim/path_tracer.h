@@ -2,9 +2,13 @@
 // The path tracer: radiance along a ray in W/(m^2 sr) per band, by unidirectional
 // path tracing with next-event estimation at every vertex and multiple importance
 // sampling (power heuristic) between light sampling and BSDF sampling (Veach 1997,
-// chapter 9), Russian roulette after a configurable depth. Every random number
-// comes from the caller's RandomSequence, so a result is a pure function of the
-// sequence's key.
+// chapter 9), Russian roulette after a configurable depth. Every sample point
+// comes from the caller's SampleSequence (sim/sampler.h), so a result is a pure
+// function of the sequence's key. A path's dimensions have a fixed layout: bounce b
+// starts at dimension sample_dim::kPath + b * path_dimensions_per_bounce(...), with
+// 3 dimensions for each light-sampling strategy (the scene's, then the sensor's)
+// and 4 for the BSDF (lobe, direction pair, Russian roulette), whatever a vertex
+// actually draws.
 //
 // Optical path lengths: every contribution (emitter -> ... -> ray origin) can be
 // reported with the length of its path, for time-of-flight sensors; when nobody
@@ -12,7 +16,7 @@
 
 #include "sim/math.h"
 #include "sim/ray_tracer.h"
-#include "sim/rng.h"
+#include "sim/sampler.h"
 #include "sim/spectrum.h"
 
 #include <cstdint>
@@ -26,7 +30,8 @@ struct SurfaceHit;
 struct PathTracerSettings {
     int max_bounces = 3;  // surface interactions per path (1 = direct light only)
     bool russian_roulette = true;
-    int roulette_after = 3;  // bounces before Russian roulette may end a path
+    int roulette_after = 3;                 // bounces before Russian roulette may end a path
+    SamplerKind sampler = kDefaultSampler;  // where the sample points come from
 };
 
 /// Where a contribution's light came from: an index into SceneDesc::lights for
@@ -77,7 +82,12 @@ struct PathContext {
 
 /// One-sample estimate of the radiance arriving at `ray.origin` from direction
 /// -ray.direction (unit).
-Spectrum trace_path(const Scene& scene, const Ray& ray, RandomSequence& rng,
+/// `sequence` is read from dimension sample_dim::kPath on.
+Spectrum trace_path(const Scene& scene, const Ray& ray, SampleSequence& sequence,
                     const PathTracerSettings& settings, const PathContext& context = {});
+
+/// Dimensions one bounce of a path reserves (see above).
+std::uint32_t path_dimensions_per_bounce(const Emitters& scene_emitters,
+                                         const Emitters* sensor_emitters);
 
 }  // namespace depthsim::sim

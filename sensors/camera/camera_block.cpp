@@ -47,7 +47,8 @@ nlohmann::json render_json(const ImageSettings& s) {
             {"max_bounces", s.path.max_bounces},
             {"russian_roulette", s.path.russian_roulette},
             {"roulette_after", s.path.roulette_after},
-            {"pixel_filter", s.filter == PixelFilter::kPoint ? "point" : "box"}};
+            {"pixel_filter", s.filter == PixelFilter::kPoint ? "point" : "box"},
+            {"sampler", std::string(sim::sampler_name(s.path.sampler))}};
 }
 
 void describe_camera_geometry(const char* sensor_type, const CameraConfig& camera,

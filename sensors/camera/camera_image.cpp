@@ -20,18 +20,16 @@ struct PixelSum {
 // One pixel's samples: footprint position, aperture point, a path each.
 PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                       const SensorArray& array, const sim::Affine3d& world_from_camera,
-                      const ImageSettings& settings, const SampleKey& key,
+                      const ImageSettings& settings, const sim::Sampler& sampler,
                       const sim::Emitters* sensor_emitters, int i, int j, sim::PathStats& stats) {
-    const auto pixel = static_cast<std::uint32_t>(static_cast<std::size_t>(j) * model.width() + i);
     PixelSum sum;
     for (int s = 0; s < settings.samples_per_pixel; ++s) {
+        sim::SampleSequence sequence = sampler.sequence(i, j, s);
         const auto sample =
-            camera_sample(model, lens, array, world_from_camera, settings.filter, key, i, j, s);
+            camera_sample(model, lens, array, world_from_camera, settings.filter, sequence, i, j);
         if (!sample) continue;  // no ray maps there (beyond the lens's fold)
-        sim::RandomSequence path_rng(key.seed, key.frame, key.sensor, sim::RngPurpose::kPathTracing,
-                                     pixel, static_cast<std::uint32_t>(s));
         const Spectrum radiance =
-            sim::trace_path(scene, sample->ray, path_rng, settings.path,
+            sim::trace_path(scene, sample->ray, sequence, settings.path,
                             {.stats = &stats, .sensor_emitters = sensor_emitters});
         sum.radiance += radiance;
         sum.weighted += radiance * sample->geometry;
@@ -41,19 +39,24 @@ PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, co
 
 }  // namespace
 
+sim::Sampler frame_sampler(const sim::CameraModel& model, int samples_per_pixel,
+                           const sim::PathTracerSettings& path, const SampleKey& key) {
+    return sim::Sampler(path.sampler, key.seed, key.frame, key.sensor, model.width(),
+                        model.height(), samples_per_pixel);
+}
+
 std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
-                                          PixelFilter filter, const SampleKey& key, int i, int j,
-                                          int sample) {
+                                          PixelFilter filter, sim::SampleSequence& sequence, int i,
+                                          int j) {
     const std::size_t index = static_cast<std::size_t>(j) * model.width() + i;
-    sim::RandomSequence camera_rng(key.seed, key.frame, key.sensor, sim::RngPurpose::kPixelSamples,
-                                   static_cast<std::uint32_t>(index),
-                                   static_cast<std::uint32_t>(sample));
-    const double du = camera_rng.uniform();
-    const double dv = camera_rng.uniform();
-    const double a1 = camera_rng.uniform();
-    const double a2 = camera_rng.uniform();
+    sequence.skip_to(sim::sample_dim::kPixel);
+    const auto [du, dv] = sequence.get2d_symmetric();
+    sequence.skip_to(sim::sample_dim::kAperture);
+    std::array<double, 2> a{0.5, 0.5};
+    if (!aperture_independent(lens)) a = sequence.get2d_symmetric();
+    sequence.skip_to(sim::sample_dim::kPath);
     Vec2d uv(i, j);
     std::optional<Vec3d> chief;
     if (filter == PixelFilter::kPoint) {
@@ -65,8 +68,8 @@ std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const L
         chief = model.ray(uv);
     }
     if (!chief) return std::nullopt;
-    const LensRay ray =
-        lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief, lens.aperture.sample(a1, a2));
+    const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief,
+                                 lens.aperture.sample(a[0], a[1]));
     return CameraSample{sim::Ray{world_from_camera * ray.origin,
                                  world_from_camera.linear() * ray.direction, 0.0, sim::kInf},
                         ray.geometry};
@@ -84,6 +87,10 @@ void read_render_sampling(const sim::Params& block, int& samples_per_pixel, Pixe
                           filter == PixelFilter::kPoint ? "point" : "box") == "point"
                  ? PixelFilter::kPoint
                  : PixelFilter::kBox;
+    const std::string sampler =
+        block.choice("sampler", {"independent", "stratified", "sobol", "zsobol"},
+                     std::string(sim::sampler_name(path.sampler)));
+    sim::parse_sampler(sampler, path.sampler);
     block.finish();
 }
 
@@ -106,11 +113,13 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
                                  settings.samples_per_pixel;
     // A fixed tile grid; every pixel is a pure function of its key, so neither the
     // thread count nor the order of tiles changes a result.
+    const sim::Sampler sampler =
+        frame_sampler(model, settings.samples_per_pixel, settings.path, key);
     image.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
                 const PixelSum sum = render_pixel(scene, model, lens, array, world_from_camera,
-                                                  settings, key, sensor_emitters, i, j, stats);
+                                                  settings, sampler, sensor_emitters, i, j, stats);
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 image.radiance[index] = sum.radiance / settings.samples_per_pixel;
                 const Spectrum joules = sum.weighted * etendue_scale;

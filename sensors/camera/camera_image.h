@@ -32,7 +32,7 @@ struct ImageSettings {
 
 /// Reads the sampling keys of a "render" block — samples_per_pixel, max_bounces (1 =
 /// direct light only), russian_roulette, roulette_after, pixel_filter ("box" or
-/// "point") — into the fields given, whose current values are the defaults; then
+/// "point"), sampler (sim/sampler.h) — into the fields given, whose current values are the defaults; then
 /// refuses any other key. Shared by every sensor that path traces. Throws ConfigError.
 void read_render_sampling(const sim::Params& block, int& samples_per_pixel, PixelFilter& filter,
                           sim::PathTracerSettings& path);
@@ -66,14 +66,21 @@ struct CameraSample {
     double geometry = 0.0;
 };
 
-/// The ray of sample `sample` of pixel (i, j): its footprint position (from `filter`)
-/// and aperture point drawn from the kPixelSamples stream of `key`; nullopt where no
-/// ray maps onto the position (beyond the lens's fold). Every camera-based pass
-/// draws its rays through this, so they agree sample by sample.
+/// The sampler of one frame of a sensor whose render has these settings.
+sim::Sampler frame_sampler(const sim::CameraModel& model, int samples_per_pixel,
+                           const sim::PathTracerSettings& path, const SampleKey& key);
+
+/// The ray of pixel (i, j) for the sample whose sequence is `sequence` (at dimension
+/// 0): its footprint position (from `filter`) and aperture point, the
+/// sim::sample_dim::kPixel and kAperture pairs, drawn centrally symmetric
+/// (sim/sampler.h) so that what is linear across the pixel and the aperture
+/// integrates exactly; nullopt where no ray maps onto the position (beyond the
+/// lens's fold). Leaves `sequence` at sim::sample_dim::kPath. Every camera-based
+/// pass draws its rays through this, so they agree sample by sample.
 std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
-                                          PixelFilter filter, const SampleKey& key, int i, int j,
-                                          int sample);
+                                          PixelFilter filter, sim::SampleSequence& sequence, int i,
+                                          int j);
 
 }  // namespace depthsim::sensors

@@ -75,6 +75,31 @@ Lens read_lens(const std::optional<sim::Params>& block, double image_distance_m,
     return lens;
 }
 
+namespace {
+
+// cos(theta_p) cos(theta_a) / d^2 with both cosines s' / d, for d^2 = `d2`.
+double geometry_factor(double s, double d2) { return s * s / (d2 * d2); }
+
+}  // namespace
+
+bool aperture_independent(const Lens& lens) {
+    return lens.model == LensModel::kPinhole &&
+           (!lens.vignetting || lens.aperture.shape_name() == "disc");
+}
+
+double mean_disc_geometry(double s, double h, double r) {
+    // The configuration factor of a disc of radius r seen from a parallel element at
+    // distance s and offset h (Siegel & Howell, "Thermal radiation heat transfer",
+    // factor B-13): integral of cos cos / (pi d^2) = (1 - a / b) / 2 with
+    // a = s^2 + h^2 - r^2, b = sqrt((s^2 + h^2 + r^2)^2 - 4 r^2 h^2). Since
+    // b^2 - a^2 = 4 r^2 s^2, the mean of s^2 / d^4 over the disc's area pi r^2 is
+    // 2 s^2 / (b (b + a)), without cancellation for small apertures (r = 0: 1 / s^2).
+    const double s2 = s * s, h2 = h * h, r2 = r * r;
+    const double a = s2 + h2 - r2;
+    const double b = std::sqrt((s2 + h2 + r2) * (s2 + h2 + r2) - 4.0 * r2 * h2);
+    return 2.0 * s2 / (b * (b + a));
+}
+
 LensRay lens_ray(const Lens& lens, const sim::Intrinsics& k, double pitch_m, const Vec2d& uv,
                  const Vec3d& chief, const Vec2d& aperture_m) {
     LensRay ray;
@@ -84,13 +109,20 @@ LensRay lens_ray(const Lens& lens, const sim::Intrinsics& k, double pitch_m, con
     const double pitch_y = pitch_m * k.fx / k.fy;
     const Vec3d sensor((uv.x() - k.cx) * pitch_m, (uv.y() - k.cy) * pitch_y, s);
     const Vec3d lens_point(aperture_m.x(), aperture_m.y(), 0.0);
-    const double d2 = lens.vignetting ? (sensor - lens_point).squaredNorm() : s * s;
-    // cos(theta_p) cos(theta_a) / d^2 with both cosines s' / d.
-    ray.geometry = s * s / (d2 * d2);
     if (lens.model == LensModel::kPinhole) {
         ray.direction = chief;
+        if (!lens.vignetting) {
+            ray.geometry = geometry_factor(s, s * s);
+        } else if (aperture_independent(lens)) {
+            ray.geometry =
+                mean_disc_geometry(s, sensor.head<2>().norm(), lens.aperture.diameter_m() / 2);
+        } else {
+            ray.geometry = geometry_factor(s, (sensor - lens_point).squaredNorm());
+        }
         return ray;
     }
+    ray.geometry =
+        geometry_factor(s, lens.vignetting ? (sensor - lens_point).squaredNorm() : s * s);
     // Every ray from the sensor point through the lens meets the chief ray at the
     // focus plane z = focus_distance (the thin-lens conjugate of the sensor plane).
     const Vec3d focus = chief * (lens.focus_distance_m / chief.z());

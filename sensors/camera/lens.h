@@ -61,11 +61,23 @@ struct LensRay {
     double geometry = 0.0;
 };
 
+/// Whether a lens's rays and geometry factors do not depend on the aperture point: a
+/// pinhole (its rays all leave the centre) whose aperture is a disc, or without
+/// vignetting. Its geometry factor is then the aperture's exact mean, and no
+/// aperture point needs drawing.
+bool aperture_independent(const Lens& lens);
+
+/// The mean over a disc aperture of radius `r` of the geometry factor s^2 / d^4
+/// (cos(theta_p) cos(theta_a) / d^2) of a sensor point at distance `s` from the
+/// aperture plane and `h` off the axis, in closed form.
+double mean_disc_geometry(double s, double h, double r);
+
 /// The ray for sensor position `uv` (pixel coordinates) whose chief ray (through
 /// the lens centre, from the distortion model) is `chief` (unit, camera frame), and
 /// aperture point `aperture_m` (lens plane, m). A pinhole traces the chief ray from
 /// the lens centre; a thin lens traces from the aperture point toward the point of
-/// the chief ray at the focus distance.
+/// the chief ray at the focus distance. The geometry factor is the aperture point's,
+/// or the exact mean over the aperture where aperture_independent(lens).
 LensRay lens_ray(const Lens& lens, const sim::Intrinsics& k, double pixel_pitch_m,
                  const sim::Vec2d& uv, const sim::Vec3d& chief, const sim::Vec2d& aperture_m);
 

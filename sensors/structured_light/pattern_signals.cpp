@@ -66,7 +66,7 @@ struct StackPass {
     const SensorArray& array;
     const sim::Affine3d& world_from_camera;
     const ImageSettings& settings;
-    const SampleKey& key;
+    const sim::Sampler& sampler;
     const sim::Emitters& projector;
     const std::vector<const std::vector<float>*>& patterns;
     double scale = 0.0;  // joules per unit radiance and unit lens geometry, per sample
@@ -84,18 +84,16 @@ struct PixelScratch {
 };
 
 // Traces the samples of pixel (i, j) into `recorder`.
-void trace_pixel(const StackPass& pass, int i, int j, std::size_t index, StackRecorder& recorder,
+void trace_pixel(const StackPass& pass, int i, int j, StackRecorder& recorder,
                  sim::PathStats& stats) {
     for (int s = 0; s < pass.settings.samples_per_pixel; ++s) {
+        sim::SampleSequence sequence = pass.sampler.sequence(i, j, s);
         const auto sample = camera_sample(pass.model, pass.lens, pass.array, pass.world_from_camera,
-                                          pass.settings.filter, pass.key, i, j, s);
+                                          pass.settings.filter, sequence, i, j);
         if (!sample) continue;
         recorder.set_scale(pass.scale * sample->geometry);
-        sim::RandomSequence path_rng(
-            pass.key.seed, pass.key.frame, pass.key.sensor, sim::RngPurpose::kPathTracing,
-            static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
         sim::trace_path(
-            pass.scene, sample->ray, path_rng, pass.settings.path,
+            pass.scene, sample->ray, sequence, pass.settings.path,
             {.recorder = &recorder, .stats = &stats, .sensor_emitters = &pass.projector});
     }
 }
@@ -155,13 +153,15 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
     // less where part of the blur falls beyond it), which the connection's electrons
     // already hold, so pattern k scales them by value_k / weight sum.
     const auto& light = std::get<sim::ProjectorLight>(projector.desc().lights[0]);
+    const sim::Sampler sampler =
+        frame_sampler(model, settings.samples_per_pixel, settings.path, key);
     const StackPass pass{.scene = scene,
                          .model = model,
                          .lens = lens,
                          .array = array,
                          .world_from_camera = world_from_camera,
                          .settings = settings,
-                         .key = key,
+                         .sampler = sampler,
                          .projector = projector,
                          .patterns = patterns,
                          .scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
@@ -178,7 +178,7 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 scratch.connections.clear();
                 StackRecorder recorder(scratch.connections, array.electrons_per_joule(i, j));
-                trace_pixel(pass, i, j, index, recorder, stats);
+                trace_pixel(pass, i, j, recorder, stats);
                 weigh_patterns(pass, recorder.ambient_e(), scratch, index, out);
             }
         }

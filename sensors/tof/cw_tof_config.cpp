@@ -22,7 +22,8 @@
 // |                     |             |      |               | each frequency                   |
 // | render              | object      |      |               | samples_per_pixel (4),           |
 // |                     |             |      |               | max_bounces (2), russian_roulette|
-// |                     |             |      |               | roulette_after, pixel_filter     |
+// |                     |             |      |               | roulette_after, pixel_filter,    |
+// |                     |             |      |               | sampler                          |
 // | fpn                 | object      |      | all 0         | tap_gain_mismatch (std, fraction)|
 // |                     |             |      |               | tap_offset_mismatch_e (std, e-), |
 // |                     |             |      |               | phase_offset_deg (std per pixel) |

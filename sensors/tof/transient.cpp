@@ -51,21 +51,21 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
         array.pitch_m * (array.pitch_m * model.intrinsics().fx / model.intrinsics().fy);
     const double scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                          array.fill_factor / settings.samples_per_pixel;
+    const sim::Sampler sampler =
+        frame_sampler(model, settings.samples_per_pixel, settings.path, key);
     return trace_tiles(width, model.height(), [&](const PixelTile& t, sim::PathStats& stats) {
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 PixelRecorder recorder(sink, index, array.electrons_per_joule(i, j));
                 for (int s = 0; s < settings.samples_per_pixel; ++s) {
+                    sim::SampleSequence sequence = sampler.sequence(i, j, s);
                     const auto sample = camera_sample(model, lens, array, world_from_camera,
-                                                      settings.filter, key, i, j, s);
+                                                      settings.filter, sequence, i, j);
                     if (!sample) continue;
                     recorder.set_scale(scale * sample->geometry);
-                    sim::RandomSequence path_rng(
-                        key.seed, key.frame, key.sensor, sim::RngPurpose::kPathTracing,
-                        static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
                     sim::trace_path(
-                        scene, sample->ray, path_rng, settings.path,
+                        scene, sample->ray, sequence, settings.path,
                         {.recorder = &recorder, .stats = &stats, .sensor_emitters = &own});
                 }
             }

@@ -17,6 +17,14 @@
 namespace depthsim::sim {
 namespace {
 
+// The sample sequence of path k: pixel k of a one-sample row of the default sampler,
+// from the first path dimension on.
+SampleSequence path_sequence(const Sampler& sampler, std::uint32_t k) {
+    SampleSequence sequence = sampler.sequence(static_cast<int>(k), 0, 0);
+    sequence.skip_to(sample_dim::kPath);
+    return sequence;
+}
+
 Material lambertian(double albedo, double emission = 0.0) {
     Material m;
     m.model = SurfaceModel::kLambertian;
@@ -76,7 +84,8 @@ Estimate average(const Scene& scene, const Vec3d& origin, int n, const PathTrace
         const double phi = 2.0 * kPi * dir_rng.uniform();
         const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
         const Vec3d dir(r * std::cos(phi), r * std::sin(phi), z);
-        RandomSequence rng(seed, 0, 0, RngPurpose::kPathTracing, static_cast<std::uint32_t>(k), 0);
+        const Sampler sampler(kDefaultSampler, seed, 0, 0, 65536, 1, 1);
+        SampleSequence rng = path_sequence(sampler, static_cast<std::uint32_t>(k));
         const Spectrum l = trace_path(scene, Ray{origin, dir, 0.0, kInf}, rng, s);
         sum += l;
         sum2 += l * l;
@@ -106,7 +115,8 @@ TEST(PathTracer, WhiteFurnaceConvexAlbedoOneObjectRendersTheEnvironment) {
         const double phi = 2.0 * kPi * aim.uniform();
         const Vec3d dir(std::sin(a) * std::cos(phi), std::sin(a) * std::sin(phi), std::cos(a));
         ASSERT_TRUE(scene.intersect(Ray{Vec3d(0, 0, -5), dir}).has_value());
-        RandomSequence rng(3, 0, 0, RngPurpose::kPathTracing, static_cast<std::uint32_t>(k), 0);
+        const Sampler sampler(kDefaultSampler, 3, 0, 0, 65536, 1, 1);
+        SampleSequence rng = path_sequence(sampler, static_cast<std::uint32_t>(k));
         sum += trace_path(scene, Ray{Vec3d(0, 0, -5), dir}, rng, settings);
     }
     const Spectrum mean = sum / kRays;
@@ -182,7 +192,8 @@ struct LitPlane {
         const Vec3d target(x, y, 0.0);
         PathTracerSettings settings;
         settings.max_bounces = 1;
-        RandomSequence rng(1, 0, 0, RngPurpose::kPathTracing, 0, 0);
+        const Sampler sampler(kDefaultSampler, 1, 0, 0, 65536, 1, 1);
+        SampleSequence rng = path_sequence(sampler, 0);
         return trace_path(*scene, Ray{eye, (target - eye).normalized()}, rng, settings);
     }
 };
@@ -238,7 +249,8 @@ TEST(PathTracer, RecordsEachContributionWithItsOpticalPathLength) {
     const Vec3d target(1.0, 0.5, 0.0);
     PathTracerSettings settings;
     settings.max_bounces = 1;
-    RandomSequence rng(1, 0, 0, RngPurpose::kPathTracing, 0, 0);
+    const Sampler sampler(kDefaultSampler, 1, 0, 0, 65536, 1, 1);
+    SampleSequence rng = path_sequence(sampler, 0);
     Recorded recorded;
     const Spectrum total = trace_path(*plane.scene, Ray{eye, (target - eye).normalized()}, rng,
                                       settings, {.recorder = &recorded});
@@ -277,7 +289,8 @@ TEST(PathTracer, TwoBouncePathsReportTheirLongerLength) {
     settings.russian_roulette = false;
     int indirect = 0;
     for (std::uint32_t k = 0; k < 200; ++k) {
-        RandomSequence rng(2, 0, 0, RngPurpose::kPathTracing, k, 0);
+        const Sampler sampler(kDefaultSampler, 2, 0, 0, 65536, 1, 1);
+        SampleSequence rng = path_sequence(sampler, k);
         Recorded recorded;
         trace_path(scene, Ray{eye, (target - eye).normalized()}, rng, settings,
                    {.recorder = &recorded});

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -235,6 +236,47 @@ TEST(CwTofRender, RangeNoiseMatchesTheShotAndReadNoisePrediction) {
             "range std %.3f, estimator sigma/predicted %.3f\n",
             exposure * 1e3, amplitude / n, offset / n, std_z, sigma_ratio / n);
     }
+}
+
+// The median |range - truth| of a flat plane at 6 m seen with the sensor's default
+// render (4 box-filter samples per pixel, the default f/1.2 lens) and sampler `sampler`
+// ("" for the default), noise off, a fine ADC and a long exposure.
+double plane_at_6m_median_error(const std::string& sampler) {
+    const std::string render =
+        sampler.empty() ? "" : fmt::format(R"("render": {{"sampler": "{}"}},)", sampler);
+    const Rig rig(R"({"seed": 5,
+      "objects": [{"shape": "plane", "size_m": [80, 80], "transform": {"translation_m": [0, 0, 6]},
+                   "material": {"model": "lambertian", "base_color": [0.8, 0.8, 0.8]}}],
+      "sensors": [{"name": "tof", "type": "tof_cw", "width": 32, "height": 24,
+                   "intrinsics": {"fx": 40, "fy": 40, "cx": 15.5, "cy": 11.5},
+                   "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, )" +
+                  render + R"( "modulation_hz": [80e6, 16e6, 120e6], "exposure_s": 2e-2, )" +
+                  kExactPixel + "}]}");
+    const TofFrame frame = rig.frame(0);
+    const sim::Frame out = estimate(frame);
+    std::vector<double> errors;
+    for (int p = 0; p < kW * kH; ++p) {
+        EXPECT_EQ(out.uints("valid")[p], 1u) << p;
+        errors.push_back(std::abs(out.floats("range")[p] - (*frame.ground_truth_range_m)[p]));
+    }
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    const double median = errors[errors.size() / 2];
+    std::printf("[ figures  ] plane at 6 m, default render, sampler %s: median |error| = %.3g m\n",
+                sampler.empty() ? "(default)" : sampler.c_str(), median);
+    return median;
+}
+
+TEST(CwTofRender, PlaneAt6mWithTheDefaultBoxFilterIsCleanWithoutNoise) {
+    // A real pixel integrates its footprint: with the default sampler, 4 samples per
+    // pixel give the footprint's mean range to within the issue's 0.3 mm (median). What
+    // remains is mostly that the footprint's mean range exceeds the centre's, the
+    // ground truth, by the range's curvature: d^2 (r_xx + r_yy) / 24 for a footprint of
+    // d = 1/40 in normalised coordinates, 2 x 6 m / (24 x 40^2) = 0.31 mm on the axis and
+    // less off it (measured median 0.17 mm).
+    EXPECT_LT(plane_at_6m_median_error(""), 0.3e-3);
+    // Independent random points do not: their 4-sample mean position wanders by
+    // 0.14 px per axis, the issue's 3 mm (measured 3.5 mm).
+    EXPECT_GT(plane_at_6m_median_error("independent"), 1e-3);
 }
 
 }  // namespace

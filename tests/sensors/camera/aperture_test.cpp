@@ -4,6 +4,7 @@
 
 #include "sensors/camera/aperture.h"
 
+#include "sensors/camera/lens.h"
 #include "sim/error.h"
 #include "sim/params.h"
 #include "sim/pfm_io.h"
@@ -590,6 +591,39 @@ TEST(ApertureBlock, RejectsFloatAndOversizedMasks) {
     EXPECT_THAT(
         config_error(R"({"aperture": {"shape": "mask", "image": "wide.png"}})", dir / "scene.json"),
         HasSubstr("must be at most 4096 pixels per side, got 4097 x 1"));
+}
+
+}  // namespace
+}  // namespace depthsim::sensors
+
+namespace depthsim::sensors {
+namespace {
+
+// The pinhole's exact aperture integral (sensors/camera/lens.h) against a quadrature of
+// s^2 / d^4 over the disc: the midpoint rule on a 400 x 400 polar grid, whose error
+// (second order in the cell size, on an integrand that varies by < 2x over the disc) is
+// below 1e-5 relative.
+TEST(PinholeAperture, MeanDiscGeometryIsTheDiscIntegralOfTheGeometryFactor) {
+    const double s = 1.0;
+    for (double r : {0.01, 0.2, 0.42}) {          // f/50, f/2.5, f/1.2
+        for (double h : {0.0, 0.1, 0.58, 1.5}) {  // on the axis to 56 degrees off it
+            constexpr int kN = 400;
+            double sum = 0.0;
+            for (int a = 0; a < kN; ++a) {
+                const double rho = r * (a + 0.5) / kN;
+                for (int b = 0; b < kN; ++b) {
+                    const double phi = 2.0 * sim::kPi * (b + 0.5) / kN;
+                    const double dx = h - rho * std::cos(phi), dy = rho * std::sin(phi);
+                    const double d2 = s * s + dx * dx + dy * dy;
+                    sum += s * s / (d2 * d2) * rho;
+                }
+            }
+            const double mean = sum * (r / kN) * (2.0 * sim::kPi / kN) / (sim::kPi * r * r);
+            EXPECT_NEAR(mean_disc_geometry(s, h, r), mean, 1e-5 * mean) << r << " " << h;
+        }
+    }
+    // A vanishing aperture is the pinhole's own cos^4 / s'^2.
+    EXPECT_NEAR(mean_disc_geometry(2.0, 1.0, 0.0), 4.0 / std::pow(5.0, 2.0), 1e-15);
 }
 
 }  // namespace
