@@ -34,12 +34,24 @@ constexpr std::uint32_t reverse_bits(std::uint32_t v) {
 
 // The generator matrix of Sobol's second dimension (primitive polynomial x + 1, all
 // direction numbers m_k = 1): column k is v_k = v_{k-1} ^ (v_{k-1} >> 1). The first
-// dimension's is the identity in reversed bit order (van der Corput).
+// dimension's is the identity in reversed bit order (van der Corput). The product with
+// an index is tabulated a byte at a time: table[b][x] is the XOR of the columns
+// 8 b ... 8 b + 7 that the bits of x select.
 struct SecondSobolMatrix {
-    std::array<std::uint32_t, 32> column{};
+    std::array<std::array<std::uint32_t, 256>, 4> table{};
     constexpr SecondSobolMatrix() {
+        std::array<std::uint32_t, 32> column{};
         column[0] = 0x80000000u;
         for (int k = 1; k < 32; ++k) column[k] = column[k - 1] ^ (column[k - 1] >> 1);
+        for (int b = 0; b < 4; ++b) {
+            for (int x = 0; x < 256; ++x) {
+                std::uint32_t v = 0;
+                for (int k = 0; k < 8; ++k) {
+                    if ((x >> k) & 1) v ^= column[static_cast<std::size_t>(8 * b + k)];
+                }
+                table[static_cast<std::size_t>(b)][static_cast<std::size_t>(x)] = v;
+            }
+        }
     }
 };
 constexpr SecondSobolMatrix kSobol1;
@@ -47,11 +59,8 @@ constexpr SecondSobolMatrix kSobol1;
 std::uint32_t sobol0(std::uint32_t a) { return reverse_bits(a); }
 
 std::uint32_t sobol1(std::uint32_t a) {
-    std::uint32_t v = 0;
-    for (int k = 0; a != 0; a >>= 1, ++k) {
-        if (a & 1u) v ^= kSobol1.column[static_cast<std::size_t>(k)];
-    }
-    return v;
+    return kSobol1.table[0][a & 0xFFu] ^ kSobol1.table[1][(a >> 8) & 0xFFu] ^
+           kSobol1.table[2][(a >> 16) & 0xFFu] ^ kSobol1.table[3][a >> 24];
 }
 
 // An approximation of Owen's nested uniform scrambling by a hash that only ever
@@ -136,7 +145,12 @@ std::uint64_t zsobol_index(std::uint64_t morton, int base4_digits, int log2_spp,
         const int shift = 2 * i - (odd ? 1 : 0);
         const auto digit = static_cast<unsigned>((morton >> shift) & 3u);
         const std::uint64_t higher = morton >> (shift + 2);
-        const auto p = static_cast<unsigned>((mix64(higher ^ dimension_hash) >> 24) % 24u);
+        // Half of mix64 (one multiply-xorshift round more would not change the nets:
+        // any choice of permutations keeps them; it only decorrelates the pixels).
+        std::uint64_t h = (higher ^ dimension_hash) * 0x7fb5d329728ea185ull;
+        h ^= h >> 29;
+        h *= 0x81dadef4bc2dd44dull;
+        const auto p = static_cast<unsigned>((h >> 40) % 24u);
         index |= static_cast<std::uint64_t>(kDigitPermutations[p][digit]) << shift;
     }
     if (odd) {
