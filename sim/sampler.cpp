@@ -25,18 +25,18 @@ constexpr std::uint64_t hash2(std::uint64_t a, std::uint64_t b) {
 }
 
 constexpr std::uint32_t reverse_bits(std::uint32_t v) {
-    v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
-    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
+    v = __builtin_bswap32(v);
     v = ((v >> 4) & 0x0F0F0F0Fu) | ((v & 0x0F0F0F0Fu) << 4);
-    v = ((v >> 8) & 0x00FF00FFu) | ((v & 0x00FF00FFu) << 8);
-    return (v >> 16) | (v << 16);
+    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
+    return ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
 }
 
 // The generator matrix of Sobol's second dimension (primitive polynomial x + 1, all
 // direction numbers m_k = 1): column k is v_k = v_{k-1} ^ (v_{k-1} >> 1). The first
-// dimension's is the identity in reversed bit order (van der Corput). The product with
-// an index is tabulated a byte at a time: table[b][x] is the XOR of the columns
-// 8 b ... 8 b + 7 that the bits of x select.
+// dimension's is the identity in reversed bit order (van der Corput). Both are used
+// bit-reversed, as the scramble below wants them: the first is then the index itself,
+// the second is tabulated a byte at a time (table[b][x] is the XOR of the reversed
+// columns 8 b ... 8 b + 7 that the bits of x select).
 struct SecondSobolMatrix {
     std::array<std::array<std::uint32_t, 256>, 4> table{};
     constexpr SecondSobolMatrix() {
@@ -47,7 +47,8 @@ struct SecondSobolMatrix {
             for (int x = 0; x < 256; ++x) {
                 std::uint32_t v = 0;
                 for (int k = 0; k < 8; ++k) {
-                    if ((x >> k) & 1) v ^= column[static_cast<std::size_t>(8 * b + k)];
+                    if ((x >> k) & 1)
+                        v ^= reverse_bits(column[static_cast<std::size_t>(8 * b + k)]);
                 }
                 table[static_cast<std::size_t>(b)][static_cast<std::size_t>(x)] = v;
             }
@@ -56,25 +57,40 @@ struct SecondSobolMatrix {
 };
 constexpr SecondSobolMatrix kSobol1;
 
-std::uint32_t sobol0(std::uint32_t a) { return reverse_bits(a); }
+// Sobol's first and second dimension at index a, bit-reversed.
+std::uint32_t sobol0_reversed(std::uint32_t a) { return a; }
 
-std::uint32_t sobol1(std::uint32_t a) {
+std::uint32_t sobol1_reversed(std::uint32_t a) {
     return kSobol1.table[0][a & 0xFFu] ^ kSobol1.table[1][(a >> 8) & 0xFFu] ^
            kSobol1.table[2][(a >> 16) & 0xFFu] ^ kSobol1.table[3][a >> 24];
 }
 
 // An approximation of Owen's nested uniform scrambling by a hash that only ever
 // flips a bit as a function of the bits above it (Laine & Karras 2011, with Vegdahl's
-// constants; pbrt-v4's FastOwenScrambler). Bit-reversed, it is a permutation whose
-// output bit k depends only on input bits 0..k, which is what nested scrambling is.
-std::uint32_t owen_scramble(std::uint32_t v, std::uint32_t seed) {
-    v = reverse_bits(v);
-    v ^= v * 0x3d20adeau;
-    v += seed;
-    v *= (seed >> 16) | 1u;
-    v ^= v * 0x05526c56u;
-    v ^= v * 0x53a22864u;
-    return reverse_bits(v);
+// constants; pbrt-v4's FastOwenScrambler), applied to a bit-reversed value `r`: in
+// reversed order, output bit k depends only on input bits 0..k, which is what nested
+// scrambling is. Returns the scrambled value in its natural bit order.
+std::uint32_t owen_scramble_reversed(std::uint32_t r, std::uint32_t seed) {
+    r ^= r * 0x3d20adeau;
+    r += seed;
+    r *= (seed >> 16) | 1u;
+    r ^= r * 0x05526c56u;
+    r ^= r * 0x53a22864u;
+    return reverse_bits(r);
+}
+
+// Owen-scrambled Sobol' points at index a: the first dimension, and the pair.
+double sobol_value(std::uint32_t a, std::uint32_t seed) {
+    return static_cast<double>(owen_scramble_reversed(sobol0_reversed(a), seed)) * 0x1.0p-32;
+}
+
+std::array<double, 2> sobol_pair(std::uint32_t a, std::uint64_t seeds) {
+    return {static_cast<double>(
+                owen_scramble_reversed(sobol0_reversed(a), static_cast<std::uint32_t>(seeds))) *
+                0x1.0p-32,
+            static_cast<double>(owen_scramble_reversed(sobol1_reversed(a),
+                                                       static_cast<std::uint32_t>(seeds >> 32))) *
+                0x1.0p-32};
 }
 
 double to_unit(std::uint32_t v) { return static_cast<double>(v) * 0x1.0p-32; }
@@ -211,6 +227,7 @@ Sampler::Sampler(SamplerKind kind, std::uint64_t seed, std::uint32_t frame, std:
              height, samples_per_pixel);
     m_log2_spp = log2_ceil(samples_per_pixel);
     m_base4_digits = log2_ceil(std::max(width, height)) + (m_log2_spp + 1) / 2;
+    for (std::uint32_t d = 0; d < kHashedDimensions; ++d) m_dimension_hash[d] = hash2(m_seed, d);
 }
 
 SampleSequence Sampler::sequence(int x, int y, int sample) const {
@@ -228,12 +245,16 @@ SampleSequence::SampleSequence(const Sampler& sampler, int x, int y, int sample)
                       : m_pixel;
 }
 
+std::uint64_t SampleSequence::seed_hash(std::uint32_t dimension) const {
+    return dimension < Sampler::kHashedDimensions ? m_sampler->m_dimension_hash[dimension]
+                                                  : hash2(m_sampler->m_seed, dimension);
+}
+
 std::uint64_t SampleSequence::dimension_hash(std::uint32_t dimension) const {
     // zsobol scrambles every pixel alike (its index does the rest); the others
     // scramble each pixel on its own.
-    return m_sampler->m_kind == SamplerKind::kZSobol
-               ? hash2(m_sampler->m_seed, dimension)
-               : hash2(hash2(m_sampler->m_seed, dimension), m_pixel);
+    return m_sampler->m_kind == SamplerKind::kZSobol ? seed_hash(dimension)
+                                                     : hash2(seed_hash(dimension), m_pixel);
 }
 
 double SampleSequence::get1d() {
@@ -258,15 +279,15 @@ double SampleSequence::get1d() {
             const std::uint32_t index =
                 permutation_element(m_sample, static_cast<std::uint32_t>(1u << s.m_log2_spp),
                                     static_cast<std::uint32_t>(h));
-            return to_unit(owen_scramble(sobol0(index), static_cast<std::uint32_t>(h >> 32)));
+            return sobol_value(index, static_cast<std::uint32_t>(h >> 32));
         }
         case SamplerKind::kZSobol: {
             const std::uint64_t h = dimension_hash(dimension);
             const std::uint64_t index =
                 zsobol_index(m_pixel_key, s.m_base4_digits, s.m_log2_spp, h);
             const std::uint64_t seed = fold_high_bits(index, h);
-            return to_unit(owen_scramble(sobol0(static_cast<std::uint32_t>(index)),
-                                         static_cast<std::uint32_t>(seed >> 32)));
+            return sobol_value(static_cast<std::uint32_t>(index),
+                               static_cast<std::uint32_t>(seed >> 32));
         }
     }
     return 0.0;
@@ -289,9 +310,7 @@ std::array<double, 2> SampleSequence::get2d() {
             const std::uint64_t index =
                 zsobol_index(m_pixel_key, s.m_base4_digits, s.m_log2_spp, h);
             const std::uint64_t seed = fold_high_bits(index, h);
-            const auto a = static_cast<std::uint32_t>(index);
-            return {to_unit(owen_scramble(sobol0(a), static_cast<std::uint32_t>(seed))),
-                    to_unit(owen_scramble(sobol1(a), static_cast<std::uint32_t>(seed >> 32)))};
+            return sobol_pair(static_cast<std::uint32_t>(index), seed);
         }
         default:
             return draw2d_among(dimension, m_sample, static_cast<std::uint32_t>(s.m_spp));
@@ -321,12 +340,11 @@ std::array<double, 2> SampleSequence::draw2d_among(std::uint32_t dimension, std:
     }
     // sobol, and zsobol's symmetric pairs: the padded Owen-scrambled (0,2)-sequence of
     // this pixel, its first `count` points in a per-dimension order.
-    const std::uint64_t ph = hash2(hash2(s.m_seed, dimension), m_pixel);
+    const std::uint64_t ph = hash2(seed_hash(dimension), m_pixel);
     const std::uint32_t index = permutation_element(
         sample, 1u << log2_ceil(static_cast<int>(count)), static_cast<std::uint32_t>(ph));
     const std::uint64_t seed = mix64(ph);
-    return {to_unit(owen_scramble(sobol0(index), static_cast<std::uint32_t>(seed))),
-            to_unit(owen_scramble(sobol1(index), static_cast<std::uint32_t>(seed >> 32)))};
+    return sobol_pair(index, seed);
 }
 
 std::array<double, 2> SampleSequence::get2d_symmetric() {

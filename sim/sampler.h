@@ -83,6 +83,9 @@ class Sampler {
     int m_spp;
     int m_log2_spp;      // ceil(log2(spp)): the sample bits of a Morton index
     int m_base4_digits;  // zsobol: base-4 digits of a Morton index
+    // hash(m_seed, dimension) of the first dimensions, which every draw needs.
+    static constexpr std::uint32_t kHashedDimensions = 64;
+    std::array<std::uint64_t, kHashedDimensions> m_dimension_hash{};
 };
 
 /// The uniform numbers of one (pixel, sample), dimension by dimension. get1d uses
@@ -108,6 +111,7 @@ class SampleSequence {
     std::array<double, 2> draw2d_among(std::uint32_t dimension, std::uint32_t sample,
                                        std::uint32_t count) const;
     std::uint64_t dimension_hash(std::uint32_t dimension) const;
+    std::uint64_t seed_hash(std::uint32_t dimension) const;
 
     const Sampler* m_sampler;
     std::uint64_t m_pixel_key;  // the pixel's index (zsobol: its Morton index)
