@@ -2,6 +2,7 @@
 
 #include "sim/error.h"
 #include "sim/scene_desc.h"
+#include "sim/trace_clock.h"
 
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
@@ -95,6 +96,7 @@ struct RayTracer::Impl {
     RTCDevice device = nullptr;
     std::vector<RTCScene> prototypes;
     RTCScene top = nullptr;
+    TraceClock* trace_clock = nullptr;  // when set, every query opens with a Scope on it
 
     ~Impl() {
         for (RTCScene s : prototypes) rtcReleaseScene(s);
@@ -212,6 +214,7 @@ RayTracer::RayTracer(const SceneDesc& scene) : m_impl(std::make_unique<Impl>()) 
 RayTracer::~RayTracer() = default;
 
 RayHit RayTracer::intersect(const Ray& ray) const {
+    const TraceClock::Scope timed(m_impl->trace_clock);
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     alignas(16) RTCRayHit rh;
@@ -221,6 +224,7 @@ RayHit RayTracer::intersect(const Ray& ray) const {
 }
 
 void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits, bool coherent) const {
+    const TraceClock::Scope timed(m_impl->trace_clock);
     DS_CHECK(rays.size() == hits.size(), "{} rays, {} hits", rays.size(), hits.size());
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -237,6 +241,7 @@ void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits, boo
 
 void RayTracer::intersect_coherent(const Vec3d& origin, std::span<const Vec3d> directions,
                                    std::span<RayHit> hits) const {
+    const TraceClock::Scope timed(m_impl->trace_clock);
     DS_CHECK(directions.size() == hits.size(), "{} rays, {} hits", directions.size(), hits.size());
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -287,6 +292,7 @@ void RayTracer::intersect_coherent(const Vec3d& origin, std::span<const Vec3d> d
 }
 
 bool RayTracer::occluded(const Ray& ray) const {
+    const TraceClock::Scope timed(m_impl->trace_clock);
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     alignas(16) RTCRay r;
@@ -294,6 +300,8 @@ bool RayTracer::occluded(const Ray& ray) const {
     rtcOccluded1(m_impl->top, &context, &r);
     return r.tfar < 0.0f;
 }
+
+void RayTracer::set_trace_clock(TraceClock* clock) { m_impl->trace_clock = clock; }
 
 void* RayTracer::native_scene() const { return m_impl->top; }
 

@@ -17,6 +17,7 @@
 namespace depthsim::sim {
 
 struct SceneDesc;
+class TraceClock;
 
 /// A ray in the world frame. The direction need not be unit length; `t` is then
 /// in units of its length.
@@ -60,6 +61,11 @@ class RayTracer {
                             std::span<RayHit> hits) const;
     /// True if anything blocks the ray between t_min and t_max.
     bool occluded(const Ray& ray) const;
+
+    /// Times every query into `clock` from now on (each opens with a TraceClock::Scope on
+    /// it; sim/trace_clock.h), or stops timing when it is null. Not thread-safe: call it
+    /// before tracing starts.
+    void set_trace_clock(TraceClock* clock);
 
     /// The top-level RTCScene, for benchmarks that compare with raw Embree calls.
     void* native_scene() const;

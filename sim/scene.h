@@ -67,6 +67,8 @@ class Scene {
 
     const SceneDesc& desc() const { return m_desc; }
     const RayTracer& tracer() const { return *m_tracer; }
+    /// Times the tracer's queries into `clock` (RayTracer::set_trace_clock); null stops it.
+    void set_trace_clock(TraceClock* clock) { m_tracer->set_trace_clock(clock); }
     const Emitters& emitters() const { return *m_emitters; }
 
     /// Completes a hit reported by tracer() for `ray`: recomputes the distance in
