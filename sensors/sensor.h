@@ -3,6 +3,7 @@
 // plus ground truth. Built once from its scene-file block by make_sensor()
 // (sensors/registry.h); capture() is const and may run on many threads.
 
+#include "sensors/capture_timing.h"
 #include "sensors/memory_estimate.h"
 #include "sim/frame.h"
 
@@ -22,10 +23,11 @@ namespace depthsim::sensors {
 
 /// Which frame to render, and the randomness key for it.
 struct FrameRequest {
-    std::int64_t frame = 0;          // frame index (file names use it)
-    double time_s = 0.0;             // scene time of the frame
-    std::uint64_t seed = 0;          // the scene's seed (or --seed)
-    std::uint32_t sensor_index = 0;  // position in the scene's sensor list (RNG stream)
+    std::int64_t frame = 0;           // frame index (file names use it)
+    double time_s = 0.0;              // scene time of the frame
+    std::uint64_t seed = 0;           // the scene's seed (or --seed)
+    std::uint32_t sensor_index = 0;   // position in the scene's sensor list (RNG stream)
+    CaptureTiming* timing = nullptr;  // when set, capture() adds its phase times (--stats)
 };
 
 /// One image a sensor produces per frame. `view` names a sub-folder for sensors

@@ -28,6 +28,7 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
     sim::Frame frame(m_s.camera.width, m_s.camera.height);
     if (m_s.render_image) add_image(scene, request, stream, sensor_emitters, frame);
     if (m_s.ground_truth) {
+        const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
         GroundTruthOptions options;
         options.points_cam = points_cam;
         render_ground_truth(scene, m_model, m_s.camera.world_from_camera, options, frame);
@@ -43,9 +44,11 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
                            std::uint32_t stream, const sim::Emitters* sensor_emitters,
                            sim::Frame& frame) const {
     const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame), stream};
-    const CameraImage image =
-        render_image(scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera, m_s.image,
-                     key, sensor_emitters);
+    const CameraImage image = [&] {
+        const PhaseTimer timer(request.timing, CapturePhase::kRender);
+        return render_image(scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera,
+                            m_s.image, key, sensor_emitters);
+    }();
     const char* descriptions[sim::kBandCount] = {"radiance, red band", "radiance, green band",
                                                  "radiance, blue band",
                                                  "radiance, near-infrared band"};
@@ -56,6 +59,7 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
             channel[i] = static_cast<float>(image.radiance[i][b]);
         }
     }
+    const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
     const PixelReadout readout = m_pixel_model.read_out(image.signal_e, m_s.image.exposure_s,
                                                         {key.seed, key.frame, key.sensor});
     frame.add(sim::Channel{"raw", "DN", "digital numbers from the EMVA 1288 pixel model",

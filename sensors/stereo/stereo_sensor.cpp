@@ -143,7 +143,10 @@ class StereoSensor final : public Sensor {
         }
         for (int k = 0; k < n; ++k) {
             sim::Frame& frame = out[k].frame;
-            if (truth) add_stereo_truth(scene, k, points[k], frame);
+            if (truth) {
+                const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+                add_stereo_truth(scene, k, points[k], frame);
+            }
             describe(k, frame.metadata());
         }
         return out;

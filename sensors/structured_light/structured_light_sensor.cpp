@@ -88,6 +88,7 @@ class StructuredLightSensor final : public Sensor {
         sim::Frame frame(m_s.camera.width, m_s.camera.height);
         add_patterns(scene, request, frame);
         if (m_s.ground_truth) {
+            const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
             std::vector<sim::Vec3d> points_cam;
             GroundTruthOptions options;
             options.points_cam = &points_cam;
@@ -107,9 +108,13 @@ class StructuredLightSensor final : public Sensor {
                       sim::Frame& frame) const {
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
-        const PatternSignals signals = render_pattern_signals(
-            scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera, m_s.image, key,
-            *m_projector_emitters, m_pattern_values);
+        const PatternSignals signals = [&] {
+            const PhaseTimer timer(request.timing, CapturePhase::kRender);
+            return render_pattern_signals(scene, m_model, m_s.lens, m_s.array,
+                                          m_s.camera.world_from_camera, m_s.image, key,
+                                          *m_projector_emitters, m_pattern_values);
+        }();
+        const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
         for (std::size_t k = 0; k < m_images.size(); ++k) {
             // Each pattern is its own exposure: its own temporal noise (readout k).
             const PixelReadout readout = m_pixel_model.read_out(

@@ -140,8 +140,14 @@ class CwTofSensor final : public Sensor {
                                      const FrameRequest& request) const override {
         const Collected collected = collect(scene, request);
         sim::Frame frame(m_c.camera.width, m_c.camera.height);
-        read_out(request, collected, frame);
-        if (m_c.ground_truth) add_ground_truth(scene, request, collected, frame);
+        {
+            const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
+            read_out(request, collected, frame);
+        }
+        if (m_c.ground_truth) {
+            const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+            add_ground_truth(scene, request, collected, frame);
+        }
         describe(request, frame.metadata());
         std::vector<SensorFrame> out;
         out.push_back(SensorFrame{"", std::move(frame), ""});
@@ -207,9 +213,11 @@ class CwTofSensor final : public Sensor {
             // Every exposure reuses the same pixel and aperture samples, as a real pixel's
             // taps share its footprint: sampling noise is common to all taps and cancels
             // in the phase; only the scene (and the pose) differ between exposures.
+            const PhaseTimer timer(request.timing, CapturePhase::kRender);
             render_transient(scene, m_model, m_c.lens, m_c.array, pose, m_c.render, key,
                              *own->emitters, *out.sinks.back());
         }
+        const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
         for (std::size_t sample = 0; sample < sample_count(); ++sample) store(sample, out);
         return out;
     }

@@ -103,7 +103,10 @@ class PulsedTofSensor final : public Sensor {
             histogram.metadata()["content"] = "SPAD/TDC histogram, channels hist.b<bbbb>";
             out.push_back(SensorFrame{"", std::move(histogram), "_histogram"});
         }
-        if (m_c.ground_truth) add_ground_truth(scene, received, frame);
+        if (m_c.ground_truth) {
+            const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+            add_ground_truth(scene, received, frame);
+        }
         describe(request, frame.metadata());
         out.insert(out.begin(), SensorFrame{"", std::move(frame), ""});
         return out;
@@ -120,6 +123,7 @@ class PulsedTofSensor final : public Sensor {
         const sim::Emitters own(desc);
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
+        const PhaseTimer timer(request.timing, CapturePhase::kRender);
         render_transient(scene, m_model, m_c.lens, m_c.array, m_c.camera.world_from_camera,
                          m_c.render, key, own, sink);
     }
@@ -133,6 +137,7 @@ class PulsedTofSensor final : public Sensor {
                            sim::Frame& frame) const {
         GateCorrelationSink sink(pixels(), m_c.gates, m_c.pulse);
         trace(scene, request, sink);
+        const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
         const double reps = static_cast<double>(m_c.repetitions);
         std::vector<double> mean(pixels());
         for (std::size_t k = 0; k <= m_c.gates.size(); ++k) {
@@ -161,8 +166,14 @@ class PulsedTofSensor final : public Sensor {
         const SpadParams& s = m_c.spad;
         SpadHistogramSink sink(pixels(), s.bins, s.bin_width_s, m_profile);
         trace(scene, request, sink);
-        add_histogram(count_detections(request, sink), frame, histogram);
-        if (m_c.ground_truth) add_spad_ground_truth(sink, frame);
+        {
+            const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
+            add_histogram(count_detections(request, sink), frame, histogram);
+        }
+        if (m_c.ground_truth) {
+            const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+            add_spad_ground_truth(sink, frame);
+        }
         return received_of(sink);
     }
 
