@@ -15,6 +15,8 @@ class Progress {
     void set_total(std::int64_t total) { m_total = total; }
     /// Marks `done` units finished; `detail` names the current item.
     void update(std::int64_t done, const std::string& detail);
+    /// Prints `line` on stderr above the progress line, which is drawn again after it.
+    void print_above(const std::string& line);
     /// Ends the line (no-op when not shown).
     void finish();
 
@@ -23,6 +25,9 @@ class Progress {
     std::int64_t m_total;
     bool m_enabled;
     bool m_finished = false;
+    std::int64_t m_done = 0;
+    std::string m_detail;
+    bool m_drawn = false;
 };
 
 }  // namespace depthsim::tools

@@ -7,9 +7,14 @@
 #include "sim/interrupt.h"
 #include "sim/params.h"
 #include "sim/scene.h"
+#include "sim/trace_clock.h"
 
 #include <fmt/format.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <sstream>
 
@@ -64,18 +69,31 @@ LoadedScene load_scene(const fs::path& scene_path) {
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 // What every frame's sidecar is stamped with, besides the sensor's own metadata.
 struct FrameStamp {
     std::uint64_t seed = 0;
     nlohmann::json scene_info, instances, materials;
 };
 
-// Captures one frame of `sensor` and writes its files, adding them to `written` per folder.
-void render_capture(const sim::Scene& scene, const sensors::Sensor& sensor,
-                    const sensors::FrameRequest& request, const FrameStamp& stamp,
-                    const fs::path& out, std::map<std::string, std::vector<fs::path>>& written) {
-    std::vector<sensors::SensorFrame> views = sensor.capture(scene, request);
-    for (sensors::SensorFrame& view : views) {
+// One sensor's capture of a frame, until its files are written.
+struct Capture {
+    const sensors::Sensor* sensor = nullptr;
+    std::vector<sensors::SensorFrame> views;
+    sensors::CaptureTiming timing;
+    double capture_s = 0.0;
+};
+
+// Stamps and writes the files of `capture`, adding them to `written` per folder.
+void write_capture(Capture& capture, std::int64_t frame, const FrameStamp& stamp,
+                   const fs::path& out, std::map<std::string, std::vector<fs::path>>& written) {
+    const sensors::Sensor& sensor = *capture.sensor;
+    for (sensors::SensorFrame& view : capture.views) {
         nlohmann::json& meta = view.frame.metadata();
         meta["seed"] = stamp.seed;
         meta["program"] = {{"name", "depthsim"}, {"version", DEPTHSIM_VERSION}};
@@ -84,19 +102,19 @@ void render_capture(const sim::Scene& scene, const sensors::Sensor& sensor,
         meta["materials"] = stamp.materials;
         const fs::path dir =
             view.view.empty() ? out / sensor.name() : out / sensor.name() / view.view;
-        for (fs::path& p : sim::write_frame_files(view.frame, dir, request.frame, view.suffix)) {
+        for (fs::path& p : sim::write_frame_files(view.frame, dir, frame, view.suffix)) {
             written[dir.string()].push_back(std::move(p));
         }
     }
-    for (fs::path& p : sensor.write_exports(views, out / sensor.name(), request.frame)) {
+    for (fs::path& p : sensor.write_exports(capture.views, out / sensor.name(), frame)) {
         written[p.parent_path().string()].push_back(std::move(p));
     }
 }
 
 // "interrupted by SIGTERM at frame 3, sensor "tof": frames 0 to 2 are complete (7 of 12
-// captures written); --frames 3:4 renders the rest".
+// captures written); --frames 3:4 renders the rest". `at` says where in the frame.
 std::string where_stopped(const std::string& reason, std::int64_t frame_begin, std::int64_t frame,
-                          std::int64_t frame_end, const std::string& sensor, std::int64_t done,
+                          std::int64_t frame_end, const std::string& at, std::int64_t done,
                           std::int64_t total) {
     const std::string complete =
         frame == frame_begin ? "no frame is complete"
@@ -104,49 +122,188 @@ std::string where_stopped(const std::string& reason, std::int64_t frame_begin, s
             ? fmt::format("frame {} is complete", frame_begin)
             : fmt::format("frames {} to {} are complete", frame_begin, frame - 1);
     return fmt::format(
-        "{} at frame {}, sensor \"{}\": {} ({} of {} captures written); --frames {}:{} renders "
-        "the rest",
-        reason, frame, sensor, complete, done, total, frame, frame_end);
+        "{} at frame {}, {}: {} ({} of {} captures written); --frames {}:{} renders the rest",
+        reason, frame, at, complete, done, total, frame, frame_end);
 }
 
+// "realtime: frame 12 was 11.3 ms late: sensor "tof" took 38.2 ms (the slowest of 2, 44.6 ms
+// together), 22.4 fps against the scene's 30 Hz".
+std::string late_warning(std::int64_t frame, const PacedFrame& paced,
+                         const std::vector<Capture>& captures, double rate_hz) {
+    const Capture* slowest = &captures.front();
+    double together_s = 0.0;
+    for (const Capture& c : captures) {
+        if (c.capture_s > slowest->capture_s) slowest = &c;
+        together_s += c.capture_s;
+    }
+    const std::string of_all = captures.size() == 1
+                                   ? ""
+                                   : fmt::format(" (the slowest of {}, {} together)",
+                                                 captures.size(), duration_text(together_s));
+    return fmt::format(
+        "realtime: frame {} was {} late: sensor \"{}\" took {}{}, {:.3g} fps against "
+        "the scene's {:g} Hz",
+        frame, duration_text(paced.late_s), slowest->sensor->name(),
+        duration_text(slowest->capture_s), of_all, paced.fps(), rate_hz);
+}
+
+int worker_threads() {
+    const auto limit =
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    return static_cast<int>(std::min<std::size_t>(
+        limit, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency())));
+}
+
+// The frame loop of render_scene(), one frame at a time.
+class FrameLoop {
+  public:
+    FrameLoop(const LoadedScene& loaded, sim::Scene& scene, const fs::path& out,
+              std::int64_t frame_begin, std::int64_t frame_end, FrameStamp stamp,
+              const RenderOptions& options)
+        : m_loaded(loaded),
+          m_scene(scene),
+          m_out(out),
+          m_begin(frame_begin),
+          m_end(frame_end),
+          m_stamp(std::move(stamp)),
+          m_options(options),
+          m_total((frame_end - frame_begin) * static_cast<std::int64_t>(loaded.sensors.size())) {
+        if (RenderStats* stats = m_options.stats) {
+            m_scene.set_trace_clock(&m_trace_clock);
+            stats->threads = worker_threads();
+            stats->frame_begin = frame_begin;
+            stats->frame_end = frame_end;
+            for (const auto& sensor : loaded.sensors) stats->sensors.push_back(sensor->name());
+        }
+    }
+
+    ~FrameLoop() { m_scene.set_trace_clock(nullptr); }
+    FrameLoop(const FrameLoop&) = delete;
+    FrameLoop& operator=(const FrameLoop&) = delete;
+
+    std::map<std::string, std::vector<fs::path>> run() {
+        const Clock::time_point start = Clock::now();
+        for (std::int64_t f = m_begin; f < m_end; ++f) render_frame(f);
+        if (RenderStats* stats = m_options.stats) {
+            stats->elapsed_s = seconds_since(start);
+            if (m_options.pacer) stats->pace = m_options.pacer->summary();
+        }
+        return std::move(m_written);
+    }
+
+  private:
+    void render_frame(std::int64_t f) {
+        std::vector<Capture> held;  // with a pacer: the frame's captures until it is due
+        for (std::size_t s = 0; s < m_loaded.sensors.size(); ++s) {
+            Capture capture = capture_sensor(f, s);
+            if (m_options.pacer) {
+                held.push_back(std::move(capture));
+            } else {
+                finish(capture, f);
+            }
+        }
+        if (!m_options.pacer) return;
+        const PacedFrame paced = release(f);
+        if (paced.late() && m_options.on_late) {
+            m_options.on_late(late_warning(f, paced, held, m_options.pacer->summary().rate_hz));
+        }
+        if (m_options.stats) m_options.stats->paced.push_back(paced);
+        for (Capture& capture : held) finish(capture, f);
+    }
+
+    Capture capture_sensor(std::int64_t f, std::size_t s) {
+        Capture capture;
+        capture.sensor = m_loaded.sensors[s].get();
+        sensors::FrameRequest request;
+        request.frame = f;
+        request.time_s = static_cast<double>(f) / m_loaded.file.frames.rate_hz;
+        request.seed = m_stamp.seed;
+        request.sensor_index = static_cast<std::uint32_t>(s);
+        if (m_options.stats) {
+            capture.timing.trace = &m_trace_clock;
+            request.timing = &capture.timing;
+        }
+        try {
+            sim::check_interrupt();
+            const Clock::time_point t0 = Clock::now();
+            capture.views = capture.sensor->capture(m_scene, request);
+            capture.capture_s = seconds_since(t0);
+        } catch (const sim::Interrupted& e) {
+            throw sim::Interrupted(
+                e.signal(), where_stopped(e.what(), m_begin, f, m_end,
+                                          fmt::format("sensor \"{}\"", capture.sensor->name()),
+                                          m_done, m_total));
+        }
+        return capture;
+    }
+
+    PacedFrame release(std::int64_t f) {
+        try {
+            return m_options.pacer->release();
+        } catch (const sim::Interrupted& e) {
+            throw sim::Interrupted(
+                e.signal(), where_stopped(e.what(), m_begin, f, m_end, "waiting until it is due",
+                                          m_done, m_total));
+        }
+    }
+
+    // Writes a capture's files and records its time.
+    void finish(Capture& capture, std::int64_t f) {
+        const Clock::time_point t0 = Clock::now();
+        write_capture(capture, f, m_stamp, m_out, m_written);
+        if (RenderStats* stats = m_options.stats) {
+            CaptureStats c =
+                split_capture(capture.timing, capture.capture_s, seconds_since(t0), stats->threads);
+            c.frame = f;
+            c.sensor = capture.sensor->name();
+            stats->captures.push_back(std::move(c));
+        }
+        capture.views.clear();
+        ++m_done;
+        if (m_options.on_step) {
+            m_options.on_step(m_done, fmt::format("frame {} {}", f, capture.sensor->name()));
+        }
+    }
+
+    const LoadedScene& m_loaded;
+    sim::Scene& m_scene;
+    const fs::path& m_out;
+    const std::int64_t m_begin, m_end;
+    const FrameStamp m_stamp;
+    const RenderOptions& m_options;
+    const std::int64_t m_total;
+    std::int64_t m_done = 0;
+    sim::TraceClock m_trace_clock;
+    std::map<std::string, std::vector<fs::path>> m_written;  // folder -> files
+};
+
 }  // namespace
+
+double realtime_rate_hz(const LoadedScene& loaded) {
+    const double rate_hz = loaded.file.frames.rate_hz;
+    if (!(rate_hz >= kMinRealtimeRateHz)) {
+        throw sim::ConfigError(loaded.path.string(), "/frames/rate_hz",
+                               fmt::format("--realtime needs at least {:g} Hz (a frame every "
+                                           "{:g} s), got {:g}",
+                                           kMinRealtimeRateHz, 1.0 / kMinRealtimeRateHz, rate_hz));
+    }
+    return rate_hz;
+}
 
 std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, const fs::path& out,
                                                           std::int64_t frame_begin,
                                                           std::int64_t frame_end,
                                                           std::uint64_t seed,
-                                                          const RenderStep& on_step) {
+                                                          const RenderOptions& options) {
     FrameStamp stamp;
     stamp.seed = seed;
     stamp.instances = id_table(loaded.file.instance_names());
     stamp.materials = id_table(loaded.file.material_names());
     stamp.scene_info = {{"file", loaded.path.filename().string()},
                         {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(loaded.path)))}};
-    const double rate_hz = loaded.file.frames.rate_hz;
-    const sim::Scene scene(std::move(loaded.file.world));
-    const auto total = (frame_end - frame_begin) * static_cast<std::int64_t>(loaded.sensors.size());
-    std::int64_t done = 0;
-    std::map<std::string, std::vector<fs::path>> written;  // folder -> files
-    for (std::int64_t f = frame_begin; f < frame_end; ++f) {
-        for (std::size_t s = 0; s < loaded.sensors.size(); ++s) {
-            const sensors::Sensor& sensor = *loaded.sensors[s];
-            sensors::FrameRequest request;
-            request.frame = f;
-            request.time_s = static_cast<double>(f) / rate_hz;
-            request.seed = seed;
-            request.sensor_index = static_cast<std::uint32_t>(s);
-            try {
-                sim::check_interrupt();
-                render_capture(scene, sensor, request, stamp, out, written);
-            } catch (const sim::Interrupted& e) {
-                throw sim::Interrupted(
-                    e.signal(),
-                    where_stopped(e.what(), frame_begin, f, frame_end, sensor.name(), done, total));
-            }
-            if (on_step) on_step(++done, fmt::format("frame {} {}", f, sensor.name()));
-        }
-    }
-    return written;
+    sim::Scene scene(std::move(loaded.file.world));
+    FrameLoop loop(loaded, scene, out, frame_begin, frame_end, std::move(stamp), options);
+    return loop.run();
 }
 
 }  // namespace depthsim::pipeline

@@ -4,6 +4,8 @@
 
 #include "scenes/scene_file.h"
 #include "sensors/sensor.h"
+#include "tools/pipeline/frame_pacer.h"
+#include "tools/pipeline/render_stats.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -26,8 +28,26 @@ struct LoadedScene {
 /// sim::ConfigError naming the file and JSON path. Nothing is written.
 LoadedScene load_scene(const std::filesystem::path& scene_path);
 
-/// Called after each (frame, sensor) capture with the number of captures done so far.
+/// Called after each (frame, sensor) capture is written with the number written so far.
 using RenderStep = std::function<void(std::int64_t done, const std::string& detail)>;
+
+/// What render_scene() does besides rendering; none of it changes an output byte.
+struct RenderOptions {
+    RenderStep on_step;
+    /// When set, every capture is timed into it, tracing included (render_stats.h).
+    RenderStats* stats = nullptr;
+    /// When set, paces the frames (frame_pacer.h; a new pacer, its schedule starting with the
+    /// first frame): a frame's captures of every sensor are kept until it is due, then written.
+    FramePacer* pacer = nullptr;
+    /// With a pacer, called once per late frame with the warning (without "warning: ").
+    std::function<void(const std::string&)> on_late;
+};
+
+/// The slowest rate --realtime paces: a frame every 1000 s.
+inline constexpr double kMinRealtimeRateHz = 1e-3;
+/// The scene's frames.rate_hz for --realtime; throws sim::ConfigError at /frames/rate_hz if it
+/// is below kMinRealtimeRateHz.
+double realtime_rate_hz(const LoadedScene& loaded);
 
 /// Renders frames [frame_begin, frame_end) of every sensor of `loaded` into
 /// OUT/<sensor>/[<view>/]<frame>.* with `seed`, stamping each sidecar with the seed, the
@@ -37,6 +57,6 @@ using RenderStep = std::function<void(std::int64_t done, const std::string& deta
 /// SIGTERM arrived under sim::InterruptHandlers (every file written is then complete).
 std::map<std::string, std::vector<std::filesystem::path>> render_scene(
     LoadedScene loaded, const std::filesystem::path& out, std::int64_t frame_begin,
-    std::int64_t frame_end, std::uint64_t seed, const RenderStep& on_step = {});
+    std::int64_t frame_end, std::uint64_t seed, const RenderOptions& options = {});
 
 }  // namespace depthsim::pipeline
