@@ -9,3 +9,6 @@ target_link_libraries(depthsim_sim
 # std::sqrt need not set errno in the ground-truth completion: GCC's errno test keeps
 # its loops scalar. Values are unchanged (IEEE square root either way; no fast-math).
 set_source_files_properties(scene.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The SIMD lane kernels (simd_lanes.h): no fused multiply-add on the levels that have one, so
+# that every level rounds as the baseline does, and square roots as instructions.
+set_source_files_properties(rng_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi")

@@ -35,19 +35,23 @@ std::array<std::uint32_t, 4> philox4x32(std::array<std::uint32_t, 4> c,
     return c;
 }
 
-// Key: the seed mixed with (sensor, purpose). Counter: (pixel, sample, frame,
-// block), with 4 dimensions per block.
-RandomSequence::RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uint32_t sensor,
-                               RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample) {
-    // Mix the seed with (sensor, purpose) by one Philox block so that nearby seeds
-    // and streams give unrelated keys.
+RngKey rng_key(std::uint64_t seed, std::uint32_t sensor, RngPurpose purpose) {
     const auto mixed =
         philox4x32({static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                     sensor, static_cast<std::uint32_t>(purpose)},
                    {0x6A09E667u, 0x3C6EF372u});
-    m_key = {mixed[0], mixed[1]};
-    m_counter = {pixel, sample, frame, 0u};
+    return RngKey{{mixed[0], mixed[1]}};
 }
+
+// Key: the seed mixed with (sensor, purpose). Counter: (pixel, sample, frame,
+// block), with 4 dimensions per block.
+RandomSequence::RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uint32_t sensor,
+                               RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample)
+    : RandomSequence(rng_key(seed, sensor, purpose), frame, pixel, sample) {}
+
+RandomSequence::RandomSequence(const RngKey& key, std::uint32_t frame, std::uint32_t pixel,
+                               std::uint32_t sample)
+    : m_key(key.words), m_counter{pixel, sample, frame, 0u} {}
 
 std::uint32_t RandomSequence::next_word() {
     if (m_used == 4) {

@@ -24,12 +24,23 @@ enum class RngPurpose : std::uint32_t {
     kFixedPattern = 4,  // per-pixel fixed-pattern maps, drawn once per serial number
 };
 
+/// The Philox key of one (seed, sensor, purpose): the seed mixed with the stream by one
+/// Philox block, so that nearby seeds and streams give unrelated keys.
+struct RngKey {
+    std::array<std::uint32_t, 2> words{};
+};
+RngKey rng_key(std::uint64_t seed, std::uint32_t sensor, RngPurpose purpose);
+
 /// The random sequence of one (pixel, sample) in one frame of one sensor. Draws
-/// advance a dimension counter; draw k is the same whoever asks and when.
+/// advance a dimension counter; draw k is the same whoever asks and when. Block b of
+/// the sequence (dimensions 4b .. 4b + 3) is philox4x32((pixel, sample, frame, b), key).
 class RandomSequence {
   public:
     RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uint32_t sensor,
                    RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample);
+    /// The same sequence from its key, computed once (rng_key) for many pixels.
+    RandomSequence(const RngKey& key, std::uint32_t frame, std::uint32_t pixel,
+                   std::uint32_t sample);
 
     /// Uniform double in [0, 1) with 53 random bits.
     double uniform();

@@ -26,6 +26,7 @@
 
 #include "sensors/pixel/pixel_model.h"
 
+#include "sensors/pixel/pixel_kernel.h"
 #include "sim/error.h"
 #include "sim/parallel.h"
 #include "sim/rng.h"
@@ -142,6 +143,12 @@ PixelReadout PixelModel::read_out(std::span<const double> signal_e, double expos
 
 PixelReadout PixelModel::read_out(std::span<const double> signal_e, double exposure_s,
                                   const NoiseKey& key, std::span<const float> offset_e) const {
+    return read_out(signal_e, exposure_s, key, offset_e, sim::simd_level());
+}
+
+PixelReadout PixelModel::read_out(std::span<const double> signal_e, double exposure_s,
+                                  const NoiseKey& key, std::span<const float> offset_e,
+                                  sim::SimdLevel level) const {
     const std::size_t n = static_cast<std::size_t>(m_width) * m_height;
     DS_CHECK(offset_e.empty() || offset_e.size() == n, "{} offsets for {} pixels", offset_e.size(),
              n);
@@ -149,42 +156,45 @@ PixelReadout PixelModel::read_out(std::span<const double> signal_e, double expos
     PixelReadout out;
     out.raw_dn.resize(n);
     out.electrons_mean.resize(n);
-    const PixelModelParams& p = m_params;
-    const double dark_mean = p.dark_current_e_s * exposure_s;
-    const double max_dn = static_cast<double>(this->max_dn());
-    const auto convert = [&](std::size_t i) {
-        const double signal_mean = m_prnu[i] * std::max(signal_e[i], 0.0);
-        const double collected_mean = signal_mean + dark_mean;
-        const double offset = m_dsnu[i] + (offset_e.empty() ? 0.0 : offset_e[i]);
-        const double mean =
-            (p.saturation ? std::min(collected_mean, p.full_well_e) : collected_mean) + offset;
-        out.electrons_mean[i] = static_cast<float>(mean);
-        double electrons = mean;
-        if (p.noise) {
-            sim::RandomSequence rng(key.seed, key.frame, key.sensor, sim::RngPurpose::kSensorNoise,
-                                    static_cast<std::uint32_t>(i), 2 * key.readout);
-            double collected = collected_mean;
-            if (p.shot_noise) {
-                collected = static_cast<double>(rng.poisson(signal_mean)) +
-                            static_cast<double>(rng.poisson(dark_mean));
-            }
-            if (p.saturation) collected = std::min(collected, p.full_well_e);
-            // Read noise has its own sequence (sample 2 readout + 1): the Poisson samplers use a
-            // variable count of numbers, which must not shift it.
-            sim::RandomSequence read_rng(key.seed, key.frame, key.sensor,
-                                         sim::RngPurpose::kSensorNoise,
-                                         static_cast<std::uint32_t>(i), 2 * key.readout + 1);
-            electrons = collected + offset + p.read_noise_e * read_rng.normal();
-        }
-        // Round half up, then clip to the ADC's range.
-        const double dn = std::floor(p.gain_dn_per_e * electrons + p.black_level_dn + 0.5);
-        out.raw_dn[i] = static_cast<std::uint32_t>(std::clamp(dn, 0.0, max_dn));
-    };
+    const PreparedReadout readout = prepare(exposure_s, key, level);
     sim::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i < r.end(); ++i) convert(i);
+                          const std::size_t count = r.end() - r.begin();
+                          convert(readout, r.begin(), signal_e.subspan(r.begin(), count),
+                                  offset_e.empty() ? offset_e : offset_e.subspan(r.begin(), count),
+                                  std::span(out.raw_dn).subspan(r.begin(), count),
+                                  std::span(out.electrons_mean).subspan(r.begin(), count));
                       });
     return out;
+}
+
+PreparedReadout PixelModel::prepare(double exposure_s, const NoiseKey& key,
+                                    sim::SimdLevel level) const {
+    sim::require_simd_level(level);
+    return PreparedReadout{exposure_s,
+                           sim::rng_key(key.seed, key.sensor, sim::RngPurpose::kSensorNoise),
+                           key.frame, key.readout, level};
+}
+
+void PixelModel::convert(const PreparedReadout& readout, std::size_t first,
+                         std::span<const double> signal_e, std::span<const float> offset_e,
+                         std::span<std::uint32_t> dn, std::span<float> electrons_mean) const {
+    const std::size_t n = signal_e.size();
+    DS_CHECK(first + n <= m_prnu.size(), "pixels [{}, {}) of {}", first, first + n, m_prnu.size());
+    const PixelModelParams& p = m_params;
+    const pixel_kernel::Constants constants{p.dark_current_e_s * readout.exposure_s,
+                                            p.full_well_e,
+                                            p.gain_dn_per_e,
+                                            p.black_level_dn,
+                                            static_cast<double>(max_dn()),
+                                            p.read_noise_e,
+                                            p.noise,
+                                            p.shot_noise,
+                                            p.saturation};
+    pixel_kernel::convert(readout.level, constants,
+                          sim::LaneStream{readout.key, readout.frame, readout.readout},
+                          {first, signal_e, std::span(m_prnu).subspan(first, n),
+                           std::span(m_dsnu).subspan(first, n), offset_e, dn, electrons_mean});
 }
 
 }  // namespace depthsim::sensors

@@ -4,7 +4,7 @@
 //
 //   e_signal  = PRNU(x) * mu_e(x)                   (mu_e = eta * photons, from the optics)
 //   e_dark    = dark_current_e_s * exposure_s
-//   collected = Poisson(e_signal) + Poisson(e_dark)   (or their means when noise is off)
+//   collected = Poisson(e_signal + e_dark)            (or its mean when noise is off)
 //   collected = min(collected, full_well_e)           (saturation)
 //   e_total   = collected + DSNU(x) + COL(column(x)) + N(0, read_noise_e)
 //   DN        = clamp(round(K * e_total + black_level_dn), 0, 2^adc_bits - 1)
@@ -13,9 +13,15 @@
 // with n1..n3 standard normal, drawn once per pixel (column) from `serial_number`:
 // fixed-pattern noise is a property of the device, identical in every frame and
 // different between devices. Temporal noise is drawn from (seed, frame, sensor,
-// pixel), so frames differ and reruns do not.
+// pixel), so frames differ and reruns do not: pixel p's readout r takes its shot-noise and
+// read-noise normals from Philox block (p, r, frame, 0) of the key of (seed, sensor), and
+// its Poisson deviate is exact below a mean of sim::kPoissonExactBelow (32 e-) and the
+// corrected normal approximation above (sim/rng_lanes.h). The model runs in SIMD lanes with
+// the same bits at every level (sensors/pixel/pixel_kernel.h).
 
 #include "sim/params.h"
+#include "sim/rng.h"
+#include "sim/simd.h"
 
 #include <cstdint>
 #include <span>
@@ -52,6 +58,15 @@ struct NoiseKey {
     std::uint32_t readout = 0;
 };
 
+/// A readout ready for PixelModel::convert: its exposure, noise stream and SIMD level.
+struct PreparedReadout {
+    double exposure_s = 0.0;
+    sim::RngKey key;
+    std::uint32_t frame = 0;
+    std::uint32_t readout = 0;
+    sim::SimdLevel level = sim::SimdLevel::kScalar;
+};
+
 /// One frame's output of the pixel model.
 struct PixelReadout {
     std::vector<std::uint32_t> raw_dn;  // digital numbers
@@ -77,6 +92,20 @@ class PixelModel {
     /// mismatch), added like the DSNU after the shot noise.
     PixelReadout read_out(std::span<const double> signal_e, double exposure_s, const NoiseKey& key,
                           std::span<const float> offset_e) const;
+    /// read_out() at a given SIMD level (every level gives the same bytes).
+    PixelReadout read_out(std::span<const double> signal_e, double exposure_s, const NoiseKey& key,
+                          std::span<const float> offset_e, sim::SimdLevel level) const;
+
+    /// A readout of `exposure_s` whose noise comes from `key`, for convert(), at `level`.
+    PreparedReadout prepare(double exposure_s, const NoiseKey& key, sim::SimdLevel level) const;
+    /// What read_out() does, for pixels [first, first + signal_e.size()) only: writes their DN
+    /// into `dn` and, if not empty, their noise-free electrons into `electrons_mean`;
+    /// `offset_e` (empty, or one per pixel of the run) as in read_out(). The same values as
+    /// read_out() gives these pixels; for callers that make their signal in pieces (a ToF
+    /// camera's taps, tile by tile). Thread-safe.
+    void convert(const PreparedReadout& readout, std::size_t first,
+                 std::span<const double> signal_e, std::span<const float> offset_e,
+                 std::span<std::uint32_t> dn, std::span<float> electrons_mean = {}) const;
 
     /// The largest DN the ADC produces.
     std::uint32_t max_dn() const;

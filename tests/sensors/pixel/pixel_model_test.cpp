@@ -213,6 +213,59 @@ TEST(PixelModel, EachTemporalTermCanBeSwitchedOff) {
     EXPECT_EQ(variance_of(frame(silent, 1000.0, 0.01, 0)), 0.0);
 }
 
+// Shot noise below the exact-Poisson threshold (sim::kPoissonExactBelow) and above it:
+// variance = mean either way, plus 1/12 DN^2 of quantisation at 1 DN/e-.
+TEST(PixelModel, ShotNoiseIsPoissonOnBothSidesOfTheExactThreshold) {
+    PixelModelParams p = realistic();
+    p.dsnu_e = 0.0;
+    p.prnu = 0.0;
+    p.dark_current_e_s = 0.0;
+    p.read_noise_e = 0.0;
+    p.black_level_dn = 100.0;
+    p.gain_dn_per_e = 1.0;
+    const PixelModel model(p, kW, kH);
+    for (double signal : {3.0, 12.0, 31.0, 32.0, 90.0}) {
+        const std::vector<double> y = frame(model, signal, 0.01, 7);
+        // 65536 pixels: the mean's standard error is sqrt(signal / N); the variance's
+        // relative standard error sqrt((2 + 1 / signal) / N) <= 0.7%; 5 sigma each.
+        EXPECT_NEAR(mean_of(y) - p.black_level_dn, signal, 5.0 * std::sqrt(signal / kN));
+        EXPECT_NEAR(variance_of(y) / (signal + 1.0 / 12.0), 1.0,
+                    5.0 * std::sqrt((2.0 + 1.0 / signal) / kN))
+            << "signal " << signal;
+    }
+}
+
+// The model in SIMD lanes gives the same bytes at every level this CPU runs, and convert()
+// over pieces of any size gives what read_out() gives the whole frame.
+TEST(PixelModel, EverySimdLevelAndEverySplitGivesTheSameBytes) {
+    const PixelModel model(realistic(), kW, kH);
+    std::vector<double> signal(kN);
+    std::vector<float> offset(kN);
+    for (std::size_t i = 0; i < kN; ++i) {
+        // Every regime: none, exact Poisson, the threshold, the approximation, saturation,
+        // and a negative value (treated as none).
+        const double levels[] = {0.0, 2.0, 17.5, 32.0, 31.99, 400.0, 5e3, 3e4, -5.0};
+        signal[i] = levels[i % 9] * (1.0 + 1e-3 * static_cast<double>(i % 7));
+        offset[i] = static_cast<float>(i % 5) - 2.0f;
+    }
+    const NoiseKey key{5, 2, 1, 3};
+    const PixelReadout reference =
+        model.read_out(signal, 0.01, key, offset, sim::SimdLevel::kScalar);
+    for (sim::SimdLevel level : sim::supported_simd_levels()) {
+        const PixelReadout r = model.read_out(signal, 0.01, key, offset, level);
+        EXPECT_EQ(r.raw_dn, reference.raw_dn) << sim::to_string(level);
+        EXPECT_EQ(r.electrons_mean, reference.electrons_mean) << sim::to_string(level);
+    }
+    const PreparedReadout prepared = model.prepare(0.01, key, sim::detected_simd_level());
+    std::vector<std::uint32_t> dn(kN);
+    for (std::size_t first = 0, step = 1; first < kN; first += step, step = step % 37 + 3) {
+        const std::size_t n = std::min(step, kN - first);
+        model.convert(prepared, first, std::span(signal).subspan(first, n),
+                      std::span(offset).subspan(first, n), std::span(dn).subspan(first, n));
+    }
+    EXPECT_EQ(dn, reference.raw_dn);
+}
+
 TEST(PixelModel, TemporalNoiseIsKeyedBySeedFrameAndSensor) {
     const PixelModel model(realistic(), kW, kH);
     const std::vector<double> signal(kN, 500.0);

@@ -1,0 +1,183 @@
+#pragma once
+// The counter-based random numbers of sim/rng.h in SIMD lanes, one pixel a lane, for the
+// per-pixel noise of a whole image: Philox4x32-10 (the same words as sim::philox4x32),
+// standard normal pairs by Box–Muller, and Poisson deviates — exact below
+// kPoissonExactBelow, a corrected normal approximation at and above it. Every level of
+// sim/simd.h gives the same bits (sim/simd_lanes.h says why); the kernels are templates
+// for the pixel model to build on (sensors/pixel/pixel_model.cpp), and the functions below
+// run them over arrays, for tests.
+//
+// The stream of one readout of pixel p: block b is philox4x32((p, sample, frame, b), key),
+// the layout of RandomSequence(key, frame, p, sample). Block 0's words 0 and 1 give the
+// pixel's normal pair (z0, z1); blocks 1.. are the exact Poisson sampler's, used only where
+// the mean is below the threshold (how many it takes varies).
+
+#include "sim/rng.h"
+#include "sim/simd.h"
+#include "sim/simd_lanes.h"
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <span>
+
+namespace depthsim::sim {
+
+/// Poisson means below this are drawn exactly (RandomSequence::poisson: inversion below 10,
+/// PTRS above); at and above it, k = floor(X + 1/2) with X = mean + sqrt(mean - 5/36) z +
+/// (z^2 - 1) / 6 for a standard normal z: the normal approximation with the Cornish–Fisher
+/// skewness term, its variance reduced so that k keeps the Poisson mean and variance (the
+/// rounding adds 1/12, the skewness term 1/18). Its Kolmogorov distance from the Poisson
+/// distribution is 2.8e-4 at the threshold and falls as 1/mean (1.3e-4 at 64, 6.4e-5 at 128);
+/// the plain normal approximation's is 1.2e-2 at 32 and falls as 1/sqrt(mean).
+inline constexpr double kPoissonExactBelow = 32.0;
+
+/// The noise stream of one readout (sample) of a frame: pixel p's blocks are
+/// philox4x32((p, sample, frame, b), key).
+struct LaneStream {
+    RngKey key;
+    std::uint32_t frame = 0;
+    std::uint32_t sample = 0;
+};
+
+/// philox4x32(counters[i], key) for every i, computed in lanes at `level` (for tests).
+void philox4x32_lanes(SimdLevel level, std::span<const std::array<std::uint32_t, 4>> counters,
+                      const RngKey& key, std::span<std::array<std::uint32_t, 4>> out);
+
+/// The normal pair of pixels first_pixel + i (Box–Muller on words 0 and 1 of block 0).
+void normal_pairs_lanes(SimdLevel level, const LaneStream& stream, std::uint32_t first_pixel,
+                        std::span<float> z0, std::span<float> z1);
+
+/// Poisson deviates with means[i] for pixels first_pixel + i, drawn as the pixel model draws
+/// shot noise (the normal approximation from z0 of the pixel's pair; exact below the
+/// threshold).
+void poisson_lanes(SimdLevel level, const LaneStream& stream, std::uint32_t first_pixel,
+                   std::span<const double> means, std::span<double> out);
+
+/// The exact draw of pixel `pixel` with a mean below the threshold (0 where the mean is
+/// not positive): RandomSequence(key, frame, pixel, sample) from block 1, poisson(mean).
+double poisson_exact_draw(const LaneStream& stream, std::uint32_t pixel, double mean);
+
+namespace lanes {
+
+/// Lanes 0, 1, 2, ... as 32-bit words.
+template <class Isa>
+inline typename Isa::U32 lane_index() {
+    typename Isa::U32 v{};
+    for (int i = 0; i < Isa::kLanes; ++i) v[i] = static_cast<std::uint32_t>(i);
+    return v;
+}
+
+/// Whether any lane of a comparison mask is set.
+template <typename M>
+inline bool any_lane(M mask) {
+    std::int32_t bits = 0;
+    for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(mask[0])); ++i) {
+        bits |= static_cast<std::int32_t>(mask[i]);
+    }
+    return bits != 0;
+}
+
+/// Philox4x32-10 (sim/rng.cpp) on 4 words of counter per lane, in place.
+template <class Isa>
+inline void philox4x32(typename Isa::U32 (&c)[4], const RngKey& key) {
+    using U32 = typename Isa::U32;
+    std::uint32_t k0 = key.words[0], k1 = key.words[1];
+    for (int round = 0; round < 10; ++round) {
+        U32 hi0, lo0, hi1, lo1;
+        Isa::mulhilo(c[0], 0xD2511F53u, hi0, lo0);
+        Isa::mulhilo(c[2], 0xCD9E8D57u, hi1, lo1);
+        const U32 next0 = hi1 ^ c[1] ^ k0;
+        const U32 next2 = hi0 ^ c[3] ^ k1;
+        c[0] = next0;
+        c[1] = lo1;
+        c[2] = next2;
+        c[3] = lo0;
+        k0 += 0x9E3779B9u;
+        k1 += 0xBB67AE85u;
+    }
+}
+
+/// Block 0 of pixels `pixel` (one a lane) of `stream`.
+template <class Isa>
+inline void first_block(const LaneStream& stream, typename Isa::U32 pixel,
+                        typename Isa::U32 (&w)[4]) {
+    using U32 = typename Isa::U32;
+    w[0] = pixel;
+    w[1] = splat<U32>(stream.sample);
+    w[2] = splat<U32>(stream.frame);
+    w[3] = splat<U32>(0u);
+    philox4x32<Isa>(w, stream.key);
+}
+
+/// A uniform number in (0, 1] from all 32 bits of w: (w + 1/2) 2^-32, exact where it
+/// matters (below 2^-8: the tail of the normal), so -2 ln u <= 45.7 (|z| <= 6.76).
+template <class Isa>
+inline typename Isa::F32 open_unit(typename Isa::U32 w) {
+    using F32 = typename Isa::F32;
+    using I32 = typename Isa::I32;
+    const F32 high = __builtin_convertvector(reinterpret_cast<I32>(w >> 8), F32);
+    const F32 low =
+        (__builtin_convertvector(reinterpret_cast<I32>(w & 0xffu), F32) + 0.5f) * 0x1p-8f;
+    return (high + low) * 0x1p-24f;
+}
+
+/// Two independent standard normal deviates from two words (Box–Muller: radius from w0,
+/// angle from w1).
+template <class Isa>
+inline void box_muller(typename Isa::U32 w0, typename Isa::U32 w1, typename Isa::F32& z0,
+                       typename Isa::F32& z1) {
+    using F32 = typename Isa::F32;
+    const F32 radius = sqrt_lanes_f<Isa>(-2.0f * log_lanes<Isa>(open_unit<Isa>(w0)));
+    F32 s, c;
+    sincos_turn<Isa>(w1, s, c);
+    z0 = radius * c;
+    z1 = radius * s;
+}
+
+/// The corrected normal approximation of kPoissonExactBelow's comment, for lanes whose
+/// mean is at least the threshold.
+template <class Isa>
+inline typename Isa::F64 poisson_normal_approximation(typename Isa::F64 mean, typename Isa::F64 z) {
+    using F64 = typename Isa::F64;
+    const F64 spread = sqrt_lanes(mean - 5.0 / 36.0);
+    const F64 x = mean + spread * z + (z * z - 1.0) / 6.0 + 0.5;
+    return floor_nonnegative<Isa>(select(x > 0.0, x, splat<F64>(0.0)));
+}
+
+/// Poisson deviates of `mean` for pixels first_pixel + lane, from the lanes' normal z0:
+/// exact (poisson_exact_draw, one lane at a time) below the threshold.
+template <class Isa>
+inline typename Isa::F64 poisson(const LaneStream& stream, std::uint32_t first_pixel,
+                                 typename Isa::F64 mean, typename Isa::F32 z0) {
+    using F64 = typename Isa::F64;
+    const auto approximate = mean >= kPoissonExactBelow;
+    F64 k = poisson_normal_approximation<Isa>(
+        select(approximate, mean, splat<F64>(kPoissonExactBelow)), to_f64<Isa>(z0));
+    if (any_lane(~approximate)) {
+        for (int i = 0; i < Isa::kLanes; ++i) {
+            if (!approximate[i]) {
+                k[i] = poisson_exact_draw(stream, first_pixel + static_cast<std::uint32_t>(i),
+                                          mean[i]);
+            }
+        }
+    }
+    return k;
+}
+
+/// Loads `n` <= kLanes values from `p` into a vector whose other lanes are 0.
+template <typename V, typename T>
+inline V load_partial(const T* p, int n) {
+    V v{};
+    std::memcpy(&v, p, sizeof(T) * static_cast<std::size_t>(n));
+    return v;
+}
+
+/// Stores the first `n` <= kLanes lanes of `v` to `p`.
+template <typename V, typename T>
+inline void store_partial(T* p, const V& v, int n) {
+    std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
+}
+
+}  // namespace lanes
+}  // namespace depthsim::sim

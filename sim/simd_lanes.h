@@ -1,0 +1,218 @@
+#pragma once
+// Kernels written once for every SIMD level (sim/simd.h). A kernel is a function template
+// over an instruction set, `Isa` = IsaSse2, IsaAvx2 or IsaAvx512 below, each of which names
+// its lane count, its vector types (GCC vector extensions: +, *, <, ?: act lane by lane) and
+// the few operations that need an intrinsic. It is instantiated in one function per level,
+// declared with that level's DEPTHSIM_LANES_ENTRY_* macro: the level's target and `flatten`,
+// which inlines the template and the Isa's primitives into it (a template without a target
+// may not inline a function with one itself).
+//
+// Why every level gives the same bits: each lane computes the same sequence of IEEE
+// operations (add, multiply, divide, square root, conversions, comparisons), each correctly
+// rounded, in the same order; only how many lanes one instruction carries differs. The
+// files that instantiate kernels are built with -ffp-contract=off (no fused multiply-add on
+// the levels that have one), -fno-math-errno (so that a square root over lanes stays the
+// IEEE instruction) and -Wno-psabi (vectors wider than the baseline's registers pass only
+// between functions inlined into one entry, whatever GCC's ABI note says). Transcendentals are the polynomials below, never libm's, whose
+// vector and scalar forms may round differently.
+
+#include "sim/simd.h"
+
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace depthsim::sim::lanes {
+
+/// The x86-64 baseline: 4 lanes of SSE2.
+struct IsaSse2 {
+    static constexpr int kLanes = 4;
+    using U32 = std::uint32_t __attribute__((vector_size(16)));
+    using I32 = std::int32_t __attribute__((vector_size(16)));
+    using F32 = float __attribute__((vector_size(16)));
+    using F64 = double __attribute__((vector_size(32)));
+    using U64 = std::uint64_t __attribute__((vector_size(32)));
+    using I64 = std::int64_t __attribute__((vector_size(32)));
+
+    /// The high and low 32 bits of a[i] * m (SSE2 has no 32-bit multiply-high: the even
+    /// and odd lanes' 64-bit products, recombined).
+    static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
+        const __m128i va = reinterpret_cast<__m128i>(a);
+        const __m128i vm = _mm_set1_epi32(static_cast<int>(m));
+        const __m128i even = _mm_mul_epu32(va, vm);
+        const __m128i odd = _mm_mul_epu32(_mm_srli_epi64(va, 32), vm);
+        const __m128i low_half = _mm_set_epi32(0, -1, 0, -1);
+        hi = reinterpret_cast<U32>(
+            _mm_or_si128(_mm_srli_epi64(even, 32), _mm_andnot_si128(low_half, odd)));
+        lo = reinterpret_cast<U32>(
+            _mm_or_si128(_mm_and_si128(low_half, even), _mm_slli_epi64(odd, 32)));
+    }
+};
+
+/// SimdLevel::kAvx2: 8 lanes.
+struct IsaAvx2 {
+    static constexpr int kLanes = 8;
+    using U32 = std::uint32_t __attribute__((vector_size(32)));
+    using I32 = std::int32_t __attribute__((vector_size(32)));
+    using F32 = float __attribute__((vector_size(32)));
+    using F64 = double __attribute__((vector_size(64)));
+    using U64 = std::uint64_t __attribute__((vector_size(64)));
+    using I64 = std::int64_t __attribute__((vector_size(64)));
+
+    DEPTHSIM_TARGET_AVX2 static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
+        const __m256i va = reinterpret_cast<__m256i>(a);
+        const __m256i vm = _mm256_set1_epi32(static_cast<int>(m));
+        const __m256i even = _mm256_mul_epu32(va, vm);
+        const __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(va, 32), vm);
+        hi = reinterpret_cast<U32>(_mm256_blend_epi32(_mm256_srli_epi64(even, 32), odd, 0xAA));
+        lo = reinterpret_cast<U32>(_mm256_blend_epi32(even, _mm256_slli_epi64(odd, 32), 0xAA));
+    }
+};
+
+// GCC 12's AVX-512 headers trip its own uninitialised-value warnings (the "undefined"
+// pass-through operand of the unmasked intrinsics).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+/// SimdLevel::kAvx512: 16 lanes.
+struct IsaAvx512 {
+    static constexpr int kLanes = 16;
+    using U32 = std::uint32_t __attribute__((vector_size(64)));
+    using I32 = std::int32_t __attribute__((vector_size(64)));
+    using F32 = float __attribute__((vector_size(64)));
+    using F64 = double __attribute__((vector_size(128)));
+    using U64 = std::uint64_t __attribute__((vector_size(128)));
+    using I64 = std::int64_t __attribute__((vector_size(128)));
+
+    DEPTHSIM_TARGET_AVX512 static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
+        const __m512i va = reinterpret_cast<__m512i>(a);
+        const __m512i vm = _mm512_set1_epi32(static_cast<int>(m));
+        const __m512i even = _mm512_mul_epu32(va, vm);
+        const __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(va, 32), vm);
+        hi = reinterpret_cast<U32>(
+            _mm512_mask_blend_epi32(0xAAAA, _mm512_srli_epi64(even, 32), odd));
+        lo = reinterpret_cast<U32>(
+            _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32)));
+    }
+};
+#pragma GCC diagnostic pop
+
+/// A level's entry function: its target and `flatten` (see the top of this file).
+#define DEPTHSIM_LANES_ENTRY_SSE2 __attribute__((flatten))
+#define DEPTHSIM_LANES_ENTRY_AVX2 __attribute__((flatten)) DEPTHSIM_TARGET_AVX2
+#define DEPTHSIM_LANES_ENTRY_AVX512 __attribute__((flatten)) DEPTHSIM_TARGET_AVX512
+
+/// A vector with every lane `x`.
+template <typename V, typename T>
+inline V splat(T x) {
+    return V{} + x;
+}
+
+/// Lane i of `a` where mask lane i is set (all ones), else of `b`.
+template <typename M, typename V>
+inline V select(M mask, V a, V b) {
+    return mask ? a : b;
+}
+
+/// Float lanes widened to double, lane by lane (exact).
+template <class Isa>
+inline typename Isa::F64 to_f64(typename Isa::F32 x) {
+    return __builtin_convertvector(x, typename Isa::F64);
+}
+
+/// IEEE square root of every lane (the instruction: the files are built -fno-math-errno).
+template <typename V>
+inline V sqrt_lanes(V x) {
+    V r;
+    for (int i = 0; i < static_cast<int>(sizeof(V) / sizeof(x[0])); ++i)
+        r[i] = __builtin_sqrt(x[i]);
+    return r;
+}
+template <class Isa>
+inline typename Isa::F32 sqrt_lanes_f(typename Isa::F32 x) {
+    typename Isa::F32 r;
+    for (int i = 0; i < Isa::kLanes; ++i) r[i] = __builtin_sqrtf(x[i]);
+    return r;
+}
+
+/// floor(x) of lanes x >= 0 (NaN and negative lanes are not allowed): adding and
+/// subtracting 2^52 rounds to an integer (round to nearest), then one down where that went
+/// up; lanes at or above 2^52 are integers already.
+template <class Isa>
+inline typename Isa::F64 floor_nonnegative(typename Isa::F64 x) {
+    using F64 = typename Isa::F64;
+    const F64 big = splat<F64>(0x1p52);
+    F64 r = (x + big) - big;
+    r = select(r > x, r - 1.0, r);
+    return select(x < big, r, x);
+}
+
+/// Integer-valued lanes in [0, 2^32) as uint32: the low word of x + 2^52's bits.
+template <class Isa>
+inline typename Isa::U32 to_u32_exact(typename Isa::F64 x) {
+    const auto bits = reinterpret_cast<typename Isa::U64>(x + 0x1p52);
+    return __builtin_convertvector(bits, typename Isa::U32);
+}
+
+/// ln x for positive normal float lanes (Cephes logf, S. L. Moshier: the exponent split
+/// off and a degree-9 polynomial in m - 1 for the mantissa m in [sqrt(1/2), sqrt(2));
+/// about 1 ulp).
+template <class Isa>
+inline typename Isa::F32 log_lanes(typename Isa::F32 x) {
+    using F32 = typename Isa::F32;
+    using I32 = typename Isa::I32;
+    const I32 bits = reinterpret_cast<I32>(x);
+    I32 e = ((bits >> 23) & 0xff) - 126;                              // x = m 2^e, m in [1/2, 1)
+    F32 m = reinterpret_cast<F32>((bits & 0x807fffff) | 0x3f000000);  // m
+    const auto small = m < 0.707106781186547524f;
+    e = e + small;  // small is -1 where set
+    m = select(small, m + m - 1.0f, m - 1.0f);
+    const F32 ef = __builtin_convertvector(e, F32);
+    const F32 z = m * m;
+    F32 y = splat<F32>(7.0376836292e-2f);
+    y = y * m - 1.1514610310e-1f;
+    y = y * m + 1.1676998740e-1f;
+    y = y * m - 1.2420140846e-1f;
+    y = y * m + 1.4249322787e-1f;
+    y = y * m - 1.6668057665e-1f;
+    y = y * m + 2.0000714765e-1f;
+    y = y * m - 2.4999993993e-1f;
+    y = y * m + 3.3333331174e-1f;
+    y = y * m * z;
+    y = y + ef * -2.12194440e-4f;
+    y = y - 0.5f * z;
+    return (m + y) + ef * 0.693359375f;
+}
+
+/// sin and cos of 2 pi w / 2^32 for 32-bit words w (a uniform angle): the quadrant from
+/// the top bits, the remainder in [-pi/4, pi/4) with 24 significant bits, and Cephes's
+/// sinf / cosf polynomials on it (about 1 ulp).
+template <class Isa>
+inline void sincos_turn(typename Isa::U32 w, typename Isa::F32& s, typename Isa::F32& c) {
+    using U32 = typename Isa::U32;
+    using I32 = typename Isa::I32;
+    using F32 = typename Isa::F32;
+    const U32 q = (w + 0x20000000u) >> 30;                 // nearest quarter turn, 0..3 (wrapping)
+    const I32 rem = reinterpret_cast<I32>(w - (q << 30));  // in [-2^29, 2^29)
+    const F32 x = __builtin_convertvector(rem, F32) * 1.46291807926715968e-9f;  // 2 pi / 2^32
+    const F32 z = x * x;
+    F32 sr = splat<F32>(-1.9515295891e-4f);
+    sr = sr * z + 8.3321608736e-3f;
+    sr = sr * z - 1.6666654611e-1f;
+    sr = sr * z * x + x;
+    F32 cr = splat<F32>(2.443315711809948e-5f);
+    cr = cr * z - 1.388731625493765e-3f;
+    cr = cr * z + 4.166664568298827e-2f;
+    cr = cr * z * z - 0.5f * z + 1.0f;
+    // Rotate by q quarter turns: sin(x + q pi/2) is sin x, cos x, -sin x, -cos x for q = 0..3
+    // and cos(x + q pi/2) is cos x, -sin x, -cos x, sin x.
+    const auto odd = (q & 1u) != 0u;
+    const auto sin_negative = (q & 2u) != 0u;         // q = 2, 3
+    const auto cos_negative = ((q + 1u) & 2u) != 0u;  // q = 1, 2
+    const F32 s0 = select(odd, cr, sr);
+    const F32 c0 = select(odd, sr, cr);
+    s = select(sin_negative, -s0, s0);
+    c = select(cos_negative, -c0, c0);
+}
+
+}  // namespace depthsim::sim::lanes
