@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 
 namespace depthsim::sensors {
@@ -17,19 +18,40 @@ CwCorrelationSink::CwCorrelationSink(std::size_t pixels, std::vector<Correlation
       m_correlation(correlation),
       m_phase_offset(std::move(pixel_phase_offset_rad)),
       m_track_direct(track_direct),
-      m_all(pixels * m_targets.size(), 0.0),
-      m_direct(track_direct ? pixels * m_targets.size() : 0, 0.0),
-      m_signal(pixels, 0.0),
-      m_signal_direct(track_direct ? pixels : 0, 0.0),
-      m_ambient(pixels, 0.0),
+      m_phasors(correlation.kind() == Correlation::Kind::kSine),
       m_bin_count(bins),
-      m_bin_width_m(bin_width_m),
-      m_bins(bins > 0 ? pixels * static_cast<std::size_t>(bins) : 0, 0.0f) {
+      m_bin_width_m(bin_width_m) {
     DS_CHECK(m_phase_offset.empty() || m_phase_offset.size() == pixels, "{} offsets",
              m_phase_offset.size());
     for (const CorrelationTarget& t : m_targets) {
+        // Targets come grouped by frequency: a new group where the frequency changes.
+        if (m_group_frequency_hz.empty() || m_group_frequency_hz.back() != t.frequency_hz) {
+            m_group_frequency_hz.push_back(t.frequency_hz);
+        }
+        m_group.push_back(m_group_frequency_hz.size() - 1);
         m_cos_theta.push_back(std::cos(t.phase_rad));
         m_sin_theta.push_back(std::sin(t.phase_rad));
+    }
+    m_stride = m_phasors ? 2 * m_group_frequency_hz.size() : m_targets.size();
+    m_all.assign(pixels * m_stride, 0.0);
+    m_direct.assign(track_direct ? pixels * m_stride : 0, 0.0);
+    m_signal.assign(pixels, 0.0);
+    m_signal_direct.assign(track_direct ? pixels : 0, 0.0);
+    m_ambient.assign(pixels, 0.0);
+    m_bins.assign(bins > 0 ? pixels * static_cast<std::size_t>(bins) : 0, 0.0f);
+}
+
+void CwCorrelationSink::begin_pixel(std::size_t pixel) {
+    std::fill_n(m_all.data() + pixel * m_stride, m_stride, 0.0);
+    m_signal[pixel] = 0.0;
+    m_ambient[pixel] = 0.0;
+    if (m_track_direct) {
+        std::fill_n(m_direct.data() + pixel * m_stride, m_stride, 0.0);
+        m_signal_direct[pixel] = 0.0;
+    }
+    if (m_bin_count > 0) {
+        std::fill_n(m_bins.data() + pixel * static_cast<std::size_t>(m_bin_count), m_bin_count,
+                    0.0f);
     }
 }
 
@@ -38,27 +60,28 @@ void CwCorrelationSink::add_return(std::size_t pixel, double rate, double length
         add_ambient(pixel, rate);
         return;
     }
-    const std::size_t n = m_targets.size();
     const double offset = m_phase_offset.empty() ? 0.0 : m_phase_offset[pixel];
     const bool direct = m_track_direct && bounces == 1;
-    const bool sine = m_correlation.kind() == Correlation::Kind::kSine;
-    double frequency = -1.0, cos_phase = 0.0, sin_phase = 0.0, phase = 0.0;
-    for (std::size_t t = 0; t < n; ++t) {
-        const CorrelationTarget& target = m_targets[t];
-        if (target.frequency_hz != frequency) {  // targets come grouped by frequency
-            frequency = target.frequency_hz;
-            phase = 2.0 * sim::kPi * frequency * length_m / kSpeedOfLight + offset;
-            if (sine) {
-                cos_phase = std::cos(phase);
-                sin_phase = std::sin(phase);
-            }
+    double* all = m_all.data() + pixel * m_stride;
+    double* direct_sums = direct ? m_direct.data() + pixel * m_stride : nullptr;
+    const auto add = [&](std::size_t k, double c) {
+        all[k] += c;
+        if (direct) direct_sums[k] += c;
+    };
+    if (m_phasors) {
+        // One sine and cosine per frequency, not per tap.
+        for (std::size_t g = 0; g < m_group_frequency_hz.size(); ++g) {
+            const double phase =
+                2.0 * sim::kPi * m_group_frequency_hz[g] * length_m / kSpeedOfLight + offset;
+            add(2 * g, rate * std::cos(phase));
+            add(2 * g + 1, rate * std::sin(phase));
         }
-        // cos(phi - theta) = cos phi cos theta + sin phi sin theta: one sine and cosine
-        // per frequency, not per tap.
-        const double c = rate * (sine ? cos_phase * m_cos_theta[t] + sin_phase * m_sin_theta[t]
-                                      : m_correlation(phase - target.phase_rad));
-        m_all[pixel * n + t] += c;
-        if (direct) m_direct[pixel * n + t] += c;
+    } else {
+        for (std::size_t t = 0; t < m_targets.size(); ++t) {
+            const double phase =
+                2.0 * sim::kPi * m_targets[t].frequency_hz * length_m / kSpeedOfLight + offset;
+            add(t, rate * m_correlation(phase - m_targets[t].phase_rad));
+        }
     }
     m_signal[pixel] += rate;
     if (direct) m_signal_direct[pixel] += rate;
@@ -73,28 +96,37 @@ void CwCorrelationSink::add_return(std::size_t pixel, double rate, double length
 
 void CwCorrelationSink::add_ambient(std::size_t pixel, double rate) { m_ambient[pixel] += rate; }
 
-double CwCorrelationSink::correlated(std::size_t pixel, std::size_t target) const {
-    return m_all[pixel * m_targets.size() + target];
-}
-
-double CwCorrelationSink::correlated_direct(std::size_t pixel, std::size_t target) const {
-    return m_track_direct ? m_direct[pixel * m_targets.size() + target] : 0.0;
-}
-
 double demodulate_phase(const double* q, const double* theta, std::size_t n, double* amplitude) {
-    DS_CHECK(n >= 3, "{} samples", n);
-    // Least squares for q_t = B + a cos(theta_t) + b sin(theta_t): phi = atan2(b, a),
-    // A = |(a, b)| (q = B + A cos(phi - theta)).
+    return PhaseFit(std::span(theta, n)).phase(q, amplitude);
+}
+
+PhaseFit::PhaseFit(std::span<const double> theta) {
+    DS_CHECK(theta.size() >= 3, "{} samples", theta.size());
+    // Least squares for q_t = B + a cos(theta_t) + b sin(theta_t): (B, a, b) = M^-1 X^T q with
+    // M = X^T X, X's rows (1, cos theta_t, sin theta_t); phi = atan2(b, a), A = |(a, b)|
+    // (q = B + A cos(phi - theta)).
     Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d v = Eigen::Vector3d::Zero();
-    for (std::size_t t = 0; t < n; ++t) {
-        const Eigen::Vector3d row(1.0, std::cos(theta[t]), std::sin(theta[t]));
+    for (const double t : theta) {
+        const Eigen::Vector3d row(1.0, std::cos(t), std::sin(t));
         m += row * row.transpose();
-        v += row * q[t];
     }
-    const Eigen::Vector3d x = m.ldlt().solve(v);
-    if (amplitude != nullptr) *amplitude = std::hypot(x[1], x[2]);
-    const double phi = std::atan2(x[2], x[1]);
+    const auto solver = m.ldlt();
+    DS_CHECK(solver.info() == Eigen::Success, "tap phases that determine no fit");
+    for (const double t : theta) {
+        const Eigen::Vector3d x = solver.solve(Eigen::Vector3d(1.0, std::cos(t), std::sin(t)));
+        m_cos_row.push_back(x[1]);
+        m_sin_row.push_back(x[2]);
+    }
+}
+
+double PhaseFit::phase(const double* q, double* amplitude) const {
+    double a = 0.0, b = 0.0;
+    for (std::size_t t = 0; t < m_cos_row.size(); ++t) {
+        a += m_cos_row[t] * q[t];
+        b += m_sin_row[t] * q[t];
+    }
+    if (amplitude != nullptr) *amplitude = std::hypot(a, b);
+    const double phi = std::atan2(b, a);
     return phi < 0.0 ? phi + 2.0 * sim::kPi : phi;
 }
 

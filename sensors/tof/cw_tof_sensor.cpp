@@ -26,13 +26,17 @@
 #include "sim/parallel.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
+#include "sim/simd.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <span>
 
 namespace depthsim::sensors {
 
@@ -75,16 +79,16 @@ TofPatterns draw_patterns(const CwTofConfig& c, std::size_t pixels) {
 }
 
 // What the exposures of one frame collected: the correlation sinks of the passes (one,
-// or one per exposure when moving), which correlation sample each holds, and the
-// expected electrons of every sample (frequency-major) before the pixel model.
+// or one per exposure when moving) and which correlation sample each holds. Kept from
+// frame to frame (CwTofSensor::Workspaces): the sinks are built once and cleared pixel by
+// pixel as the next frame is traced.
 struct Collected {
     struct Source {
         std::size_t sink = 0;
         std::size_t target = 0;
     };
     std::vector<std::unique_ptr<CwCorrelationSink>> sinks;
-    std::vector<Source> source;               // per correlation sample
-    std::vector<std::vector<double>> mean_e;  // per correlation sample, per pixel
+    std::vector<Source> source;  // per correlation sample
 
     /// S_t of every return and of the direct returns alone (e-/s).
     double all(std::size_t sample, std::size_t i) const {
@@ -97,6 +101,31 @@ struct Collected {
     double signal(std::size_t i) const { return sinks.front()->signal(i); }
     double signal_direct(std::size_t i) const { return sinks.front()->signal_direct(i); }
 };
+
+// Buffers kept from one capture to the next: a capture takes one (or makes it) and gives it
+// back, so concurrent captures each have their own and none allocates its sinks again.
+class Workspaces {
+  public:
+    std::unique_ptr<Collected> take() const {
+        std::lock_guard lock(m_mutex);
+        if (m_spare.empty()) return std::make_unique<Collected>();
+        std::unique_ptr<Collected> w = std::move(m_spare.back());
+        m_spare.pop_back();
+        return w;
+    }
+    void give_back(std::unique_ptr<Collected> w) const {
+        std::lock_guard lock(m_mutex);
+        m_spare.push_back(std::move(w));
+    }
+
+  private:
+    mutable std::mutex m_mutex;
+    mutable std::vector<std::unique_ptr<Collected>> m_spare;
+};
+
+// Pixels per task of the readout: fixed, so the split never depends on the thread count
+// (every pixel is a pure function of its key anyway).
+constexpr std::size_t kReadoutChunk = 1024;
 
 template <typename F>
 void for_each_pixel(std::size_t pixels, const F& f) {
@@ -138,14 +167,16 @@ class CwTofSensor final : public Sensor {
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,
                                      const FrameRequest& request) const override {
-        const Collected collected = collect(scene, request);
+        std::unique_ptr<Collected> collected = m_workspaces.take();
+        collect(scene, request, *collected);
         sim::Frame frame(m_c.camera.width, m_c.camera.height);
-        read_out(request, collected, frame);
-        if (m_c.ground_truth) add_ground_truth(scene, request, collected, frame);
+        read_out(request, *collected, frame);
+        if (m_c.ground_truth) add_ground_truth(scene, request, *collected, frame);
         describe(request, frame.metadata());
         std::vector<SensorFrame> out;
         out.push_back(SensorFrame{"", std::move(frame), ""});
-        if (m_c.transient_bins > 0) out.push_back(transient_frame(request, collected));
+        if (m_c.transient_bins > 0) out.push_back(transient_frame(request, *collected));
+        m_workspaces.give_back(std::move(collected));
         return out;
     }
 
@@ -170,17 +201,15 @@ class CwTofSensor final : public Sensor {
         return own;
     }
 
-    // Renders the transient (once, or once per exposure when moving) and the
-    // expected electrons of every correlation sample.
-    Collected collect(const sim::Scene& scene, const FrameRequest& request) const {
+    // Renders the transient (once, or once per exposure when moving) into `out`'s sinks.
+    void collect(const sim::Scene& scene, const FrameRequest& request, Collected& out) const {
         const std::vector<SubFrame> subframes = m_c.subframes();
-        Collected out;
-        out.source.resize(sample_count());
-        out.mean_e.resize(sample_count());
+        out.source.assign(sample_count(), {});
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
         const bool per_exposure = m_c.motion.moving();
         const std::size_t passes = per_exposure ? subframes.size() : 1;
+        const bool fresh = out.sinks.empty();
         for (std::size_t pass = 0; pass < passes; ++pass) {
             // The samples this pass serves: one exposure's, or all of them.
             std::vector<std::size_t> exposures;
@@ -201,52 +230,72 @@ class CwTofSensor final : public Sensor {
             const double t = request.time_s + first.start_s + 0.5 * m_c.exposure_s[first.frequency];
             const sim::Affine3d pose = m_c.motion.at(m_c.camera.world_from_camera, t);
             const auto own = own_light(pose);
-            out.sinks.push_back(std::make_unique<CwCorrelationSink>(
-                pixels(), targets, m_c.correlation, m_patterns.phase,
-                pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m, m_c.ground_truth));
+            if (fresh) {
+                out.sinks.push_back(std::make_unique<CwCorrelationSink>(
+                    pixels(), targets, m_c.correlation, m_patterns.phase,
+                    pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m,
+                    m_c.ground_truth));
+            }
             // Every exposure reuses the same pixel and aperture samples, as a real pixel's
             // taps share its footprint: sampling noise is common to all taps and cancels
             // in the phase; only the scene (and the pose) differ between exposures.
             render_transient(scene, m_model, m_c.lens, m_c.array, pose, m_c.render, key,
-                             *own->emitters, *out.sinks.back());
+                             *own->emitters, *out.sinks[pass]);
         }
-        for (std::size_t sample = 0; sample < sample_count(); ++sample) store(sample, out);
-        return out;
     }
 
-    // Expected electrons q_t = exposure ((D + contrast S_t) / 2 + A / 2) x gain mismatch.
-    void store(std::size_t sample, Collected& out) const {
-        const CwCorrelationSink& sink = *out.sinks[out.source[sample].sink];
-        const std::size_t t = out.source[sample].target;
-        const double exposure = m_c.exposure_s[sample / m_c.tap_phase_rad.size()];
-        const std::vector<float>& gain = m_patterns.gain[sample];
-        std::vector<double>& mean = out.mean_e[sample];
-        mean.resize(pixels());
-        for_each_pixel(pixels(), [&](std::size_t i) {
-            const double q =
-                exposure *
-                (0.5 * (sink.signal(i) + m_c.modulation_contrast * sink.correlated(i, t)) +
-                 0.5 * sink.ambient(i));
-            mean[i] = q * gain[i];
-        });
-    }
-
+    // The taps: for each correlation sample t, the expected electrons
+    // q_t = exposure ((D + contrast S_t) / 2 + A / 2) x gain mismatch, through the pixel
+    // model, a chunk of pixels at a time (the electrons are never stored for the frame).
     void read_out(const FrameRequest& request, const Collected& collected,
                   sim::Frame& frame) const {
+        const sim::SimdLevel level = sim::simd_level();
+        std::vector<std::span<std::uint32_t>> dn;
+        std::vector<PreparedReadout> readouts;
         for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
             for (std::size_t k = 0; k < m_c.tap_phase_rad.size(); ++k) {
                 const std::size_t sample = sample_index(f, k);
-                const NoiseKey key{request.seed, static_cast<std::uint32_t>(request.frame),
-                                   request.sensor_index, static_cast<std::uint32_t>(sample)};
-                PixelReadout r = m_pixel_model.read_out(collected.mean_e[sample], m_c.exposure_s[f],
-                                                        key, m_patterns.offset[sample]);
-                frame.add(sim::Channel{fmt::format("tof.f{}.tap{}", f, k), "DN",
-                                       fmt::format("correlation sample {} at {:.6g} MHz, tap phase "
-                                                   "{:.6g} deg",
-                                                   k, m_c.modulation_hz[f] * 1e-6,
-                                                   m_c.tap_phase_rad[k] * 180.0 / sim::kPi),
-                                       std::move(r.raw_dn)});
+                dn.push_back(frame.add_uint(
+                    fmt::format("tof.f{}.tap{}", f, k), "DN",
+                    fmt::format("correlation sample {} at {:.6g} MHz, tap phase {:.6g} deg", k,
+                                m_c.modulation_hz[f] * 1e-6,
+                                m_c.tap_phase_rad[k] * 180.0 / sim::kPi)));
+                readouts.push_back(m_pixel_model.prepare(
+                    m_c.exposure_s[f],
+                    NoiseKey{request.seed, static_cast<std::uint32_t>(request.frame),
+                             request.sensor_index, static_cast<std::uint32_t>(sample)},
+                    level));
             }
+        }
+        const std::size_t chunks = (pixels() + kReadoutChunk - 1) / kReadoutChunk;
+        sim::parallel_for(tbb::blocked_range<std::size_t>(0, chunks, 1),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t c = r.begin(); c < r.end(); ++c) {
+                                  read_out_chunk(collected, readouts, dn, c * kReadoutChunk);
+                              }
+                          });
+    }
+
+    void read_out_chunk(const Collected& collected, const std::vector<PreparedReadout>& readouts,
+                        const std::vector<std::span<std::uint32_t>>& dn, std::size_t first) const {
+        const std::size_t n = std::min(kReadoutChunk, pixels() - first);
+        double mean_e[kReadoutChunk];
+        for (std::size_t sample = 0; sample < sample_count(); ++sample) {
+            const CwCorrelationSink& sink = *collected.sinks[collected.source[sample].sink];
+            const std::size_t t = collected.source[sample].target;
+            const double exposure = readouts[sample].exposure_s;
+            const float* gain = m_patterns.gain[sample].data() + first;
+            for (std::size_t k = 0; k < n; ++k) {
+                const std::size_t i = first + k;
+                const double q =
+                    exposure *
+                    (0.5 * (sink.signal(i) + m_c.modulation_contrast * sink.correlated(i, t)) +
+                     0.5 * sink.ambient(i));
+                mean_e[k] = q * gain[k];
+            }
+            m_pixel_model.convert(readouts[sample], first, std::span(mean_e, n),
+                                  std::span(m_patterns.offset[sample]).subspan(first, n),
+                                  dn[sample].subspan(first, n));
         }
     }
 
@@ -257,6 +306,7 @@ class CwTofSensor final : public Sensor {
             m_c.emitter.offset_m,
             [&](std::size_t i) { return std::pair(c.signal(i), c.signal_direct(i)); }, frame);
         const std::size_t n = m_c.tap_phase_rad.size();
+        const PhaseFit fit(m_c.tap_phase_rad);
         for (std::size_t f = 0; f < m_c.modulation_hz.size(); ++f) {
             auto error = frame.add_float(fmt::format("mpi.f{}.error_m", f), "m",
                                          "range from noise-free taps with every path minus "
@@ -270,10 +320,8 @@ class CwTofSensor final : public Sensor {
                     all[k] = c.all(sample_index(f, k), i);
                     direct[k] = c.direct(sample_index(f, k), i);
                 }
-                const double pa = demodulate_phase(all, m_c.tap_phase_rad.data(), n);
-                const double pd = demodulate_phase(direct, m_c.tap_phase_rad.data(), n);
                 // The phase difference in (-pi, pi], as range.
-                double d = pa - pd;
+                double d = fit.phase(all) - fit.phase(direct);
                 d -= 2.0 * sim::kPi * std::round(d / (2.0 * sim::kPi));
                 error[i] = static_cast<float>(d / (2.0 * sim::kPi) * ambiguity);
             });
@@ -314,6 +362,7 @@ class CwTofSensor final : public Sensor {
     PixelModel m_pixel_model;
     TofPatterns m_patterns;
     nlohmann::json m_resolved;
+    Workspaces m_workspaces;
 };
 
 }  // namespace

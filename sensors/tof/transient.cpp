@@ -55,6 +55,7 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
+                sink.begin_pixel(index);
                 PixelRecorder recorder(sink, index, array.electrons_per_joule(i, j));
                 for (int s = 0; s < settings.samples_per_pixel; ++s) {
                     const auto sample = camera_sample(model, lens, array, world_from_camera,

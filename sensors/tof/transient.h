@@ -24,6 +24,9 @@ namespace depthsim::sensors {
 class TransientSink {
   public:
     virtual ~TransientSink() = default;
+    /// Called once per frame for every pixel before its returns, from the thread that
+    /// then adds them: a sink kept from frame to frame clears the pixel's sums here.
+    virtual void begin_pixel(std::size_t pixel) { (void)pixel; }
     /// A return of the sensor's own light: `electrons_per_s` photo-electrons per
     /// second of exposure, over optical path `length_m`, after `bounces` surfaces.
     virtual void add_return(std::size_t pixel, double electrons_per_s, double length_m,
