@@ -55,6 +55,7 @@ void poisson_all(const LaneStream& stream, std::uint32_t first_pixel, std::span<
     using U32 = typename Isa::U32;
     using F32 = typename Isa::F32;
     using F64 = typename Isa::F64;
+    constexpr int kHalf = Isa::kLanes / 2;
     for (std::size_t first = 0; first < means.size(); first += Isa::kLanes) {
         const int n = static_cast<int>(std::min<std::size_t>(Isa::kLanes, means.size() - first));
         const std::uint32_t pixel = first_pixel + static_cast<std::uint32_t>(first);
@@ -62,9 +63,15 @@ void poisson_all(const LaneStream& stream, std::uint32_t first_pixel, std::span<
         lanes::first_block<Isa>(stream, lanes::lane_index<Isa>() + pixel, w);
         F32 z0, z1;
         lanes::box_muller<Isa>(w[0], w[1], z0, z1);
-        // Lanes past the end have mean 0 (no draw).
-        const F64 mean = lanes::load_partial<F64>(means.data() + first, n);
-        lanes::store_partial(out.data() + first, lanes::poisson<Isa>(stream, pixel, mean, z0), n);
+        // Two halves of doubles; lanes past the end have mean 0 (no draw).
+        for (int h = 0; h < 2; ++h) {
+            const int m = std::clamp(n - h * kHalf, 0, kHalf);
+            if (m == 0) break;
+            const F64 mean = lanes::load_partial<F64>(means.data() + first + h * kHalf, m);
+            const F64 z = h == 0 ? lanes::low_f64<Isa>(z0) : lanes::high_f64<Isa>(z0);
+            lanes::store_partial(out.data() + first + h * kHalf,
+                                 lanes::poisson<Isa>(stream, pixel + h * kHalf, mean, z), m);
+        }
     }
 }
 
@@ -161,6 +168,16 @@ __attribute__((noinline)) double poisson_exact_draw(const LaneStream& stream, st
     RandomSequence rng(stream.key, stream.frame, pixel, stream.sample);
     rng.skip_to(4);  // block 1: block 0 is the pixel's normal pair
     return static_cast<double>(rng.poisson(mean));
+}
+
+__attribute__((noinline)) void poisson_exact_lanes(const LaneStream& stream,
+                                                   std::uint32_t first_pixel, const double* mean,
+                                                   double* k, int n) {
+    for (int i = 0; i < n; ++i) {
+        if (!(mean[i] >= kPoissonExactBelow)) {
+            k[i] = poisson_exact_draw(stream, first_pixel + static_cast<std::uint32_t>(i), mean[i]);
+        }
+    }
 }
 
 }  // namespace depthsim::sim

@@ -58,6 +58,12 @@ void poisson_lanes(SimdLevel level, const LaneStream& stream, std::uint32_t firs
 /// not positive): RandomSequence(key, frame, pixel, sample) from block 1, poisson(mean).
 double poisson_exact_draw(const LaneStream& stream, std::uint32_t pixel, double mean);
 
+/// k[i] = poisson_exact_draw(stream, first_pixel + i, mean[i]) for the i < n whose mean is
+/// below the threshold (or NaN); the other k[i] are left as they are. Out of line, so that
+/// the lane kernels stay small where every mean is above it.
+void poisson_exact_lanes(const LaneStream& stream, std::uint32_t first_pixel, const double* mean,
+                         double* k, int n);
+
 namespace lanes {
 
 /// Lanes 0, 1, 2, ... as 32-bit words.
@@ -145,38 +151,46 @@ inline typename Isa::F64 poisson_normal_approximation(typename Isa::F64 mean, ty
     return floor_nonnegative<Isa>(select(x > 0.0, x, splat<F64>(0.0)));
 }
 
-/// Poisson deviates of `mean` for pixels first_pixel + lane, from the lanes' normal z0:
-/// exact (poisson_exact_draw, one lane at a time) below the threshold.
+/// Poisson deviates of `mean` (one half of a vector's lanes: kLanes / 2 pixels from
+/// first_pixel) from the lanes' normal z: exact (poisson_exact_lanes) below the threshold.
 template <class Isa>
 inline typename Isa::F64 poisson(const LaneStream& stream, std::uint32_t first_pixel,
-                                 typename Isa::F64 mean, typename Isa::F32 z0) {
+                                 typename Isa::F64 mean, typename Isa::F64 z) {
     using F64 = typename Isa::F64;
+    constexpr int kHalf = Isa::kLanes / 2;
     const auto approximate = mean >= kPoissonExactBelow;
     F64 k = poisson_normal_approximation<Isa>(
-        select(approximate, mean, splat<F64>(kPoissonExactBelow)), to_f64<Isa>(z0));
+        select(approximate, mean, splat<F64>(kPoissonExactBelow)), z);
     if (any_lane(~approximate)) {
-        for (int i = 0; i < Isa::kLanes; ++i) {
-            if (!approximate[i]) {
-                k[i] = poisson_exact_draw(stream, first_pixel + static_cast<std::uint32_t>(i),
-                                          mean[i]);
-            }
-        }
+        double m[kHalf], out[kHalf];
+        std::memcpy(m, &mean, sizeof m);
+        std::memcpy(out, &k, sizeof out);
+        poisson_exact_lanes(stream, first_pixel, m, out, kHalf);
+        std::memcpy(&k, out, sizeof out);
     }
     return k;
 }
 
-/// Loads `n` <= kLanes values from `p` into a vector whose other lanes are 0.
+/// Loads `n` values (at most a vector's) from `p` into a vector whose other lanes are 0.
 template <typename V, typename T>
 inline V load_partial(const T* p, int n) {
     V v{};
-    std::memcpy(&v, p, sizeof(T) * static_cast<std::size_t>(n));
+    if (n == static_cast<int>(sizeof(V) / sizeof(T))) {
+        std::memcpy(&v, p, sizeof(V));  // one load
+    } else {
+        std::memcpy(&v, p, sizeof(T) * static_cast<std::size_t>(n));
+    }
     return v;
 }
 
-/// Stores the first `n` <= kLanes lanes of `v` to `p`.
+/// Stores the first `n` lanes of `v` (at most all) to `p`.
 template <typename V, typename T>
 inline void store_partial(T* p, const V& v, int n) {
-    std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
+    if (n == static_cast<int>(sizeof(V) / sizeof(T))) {
+        std::memcpy(p, &v, sizeof(V));
+    } else {
+        std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
+    }
 }
 
 }  // namespace lanes

@@ -2,7 +2,9 @@
 // Kernels written once for every SIMD level (sim/simd.h). A kernel is a function template
 // over an instruction set, `Isa` = IsaSse2, IsaAvx2 or IsaAvx512 below, each of which names
 // its lane count, its vector types (GCC vector extensions: +, *, <, ?: act lane by lane) and
-// the few operations that need an intrinsic. It is instantiated in one function per level,
+// the few operations that need an intrinsic. Each type fills one register: 32-bit lanes
+// (kLanes of them) for the random numbers, and doubles in two halves of kLanes / 2 (GCC
+// splits wider vectors' comparisons into scalar code). It is instantiated in one function per level,
 // declared with that level's DEPTHSIM_LANES_ENTRY_* macro: the level's target and `flatten`,
 // which inlines the template and the Isa's primitives into it (a template without a target
 // may not inline a function with one itself).
@@ -24,15 +26,18 @@
 
 namespace depthsim::sim::lanes {
 
-/// The x86-64 baseline: 4 lanes of SSE2.
+/// The x86-64 baseline: 4 lanes of SSE2 (2 of doubles).
 struct IsaSse2 {
     static constexpr int kLanes = 4;
     using U32 = std::uint32_t __attribute__((vector_size(16)));
     using I32 = std::int32_t __attribute__((vector_size(16)));
     using F32 = float __attribute__((vector_size(16)));
-    using F64 = double __attribute__((vector_size(32)));
-    using U64 = std::uint64_t __attribute__((vector_size(32)));
-    using I64 = std::int64_t __attribute__((vector_size(32)));
+    using F32h = float __attribute__((vector_size(8)));
+    using U32h = std::uint32_t __attribute__((vector_size(8)));
+    using F64 = double __attribute__((vector_size(16)));
+    using U64 = std::uint64_t __attribute__((vector_size(16)));
+    static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1); }
+    static F32h high(F32 x) { return __builtin_shufflevector(x, x, 2, 3); }
 
     /// The high and low 32 bits of a[i] * m (SSE2 has no 32-bit multiply-high: the even
     /// and odd lanes' 64-bit products, recombined).
@@ -49,15 +54,18 @@ struct IsaSse2 {
     }
 };
 
-/// SimdLevel::kAvx2: 8 lanes.
+/// SimdLevel::kAvx2: 8 lanes (4 of doubles).
 struct IsaAvx2 {
     static constexpr int kLanes = 8;
     using U32 = std::uint32_t __attribute__((vector_size(32)));
     using I32 = std::int32_t __attribute__((vector_size(32)));
     using F32 = float __attribute__((vector_size(32)));
-    using F64 = double __attribute__((vector_size(64)));
-    using U64 = std::uint64_t __attribute__((vector_size(64)));
-    using I64 = std::int64_t __attribute__((vector_size(64)));
+    using F32h = float __attribute__((vector_size(16)));
+    using U32h = std::uint32_t __attribute__((vector_size(16)));
+    using F64 = double __attribute__((vector_size(32)));
+    using U64 = std::uint64_t __attribute__((vector_size(32)));
+    static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3); }
+    static F32h high(F32 x) { return __builtin_shufflevector(x, x, 4, 5, 6, 7); }
 
     DEPTHSIM_TARGET_AVX2 static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
         const __m256i va = reinterpret_cast<__m256i>(a);
@@ -74,15 +82,18 @@ struct IsaAvx2 {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-/// SimdLevel::kAvx512: 16 lanes.
+/// SimdLevel::kAvx512: 16 lanes (8 of doubles).
 struct IsaAvx512 {
     static constexpr int kLanes = 16;
     using U32 = std::uint32_t __attribute__((vector_size(64)));
     using I32 = std::int32_t __attribute__((vector_size(64)));
     using F32 = float __attribute__((vector_size(64)));
-    using F64 = double __attribute__((vector_size(128)));
-    using U64 = std::uint64_t __attribute__((vector_size(128)));
-    using I64 = std::int64_t __attribute__((vector_size(128)));
+    using F32h = float __attribute__((vector_size(32)));
+    using U32h = std::uint32_t __attribute__((vector_size(32)));
+    using F64 = double __attribute__((vector_size(64)));
+    using U64 = std::uint64_t __attribute__((vector_size(64)));
+    static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7); }
+    static F32h high(F32 x) { return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15); }
 
     DEPTHSIM_TARGET_AVX512 static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
         const __m512i va = reinterpret_cast<__m512i>(a);
@@ -114,10 +125,14 @@ inline V select(M mask, V a, V b) {
     return mask ? a : b;
 }
 
-/// Float lanes widened to double, lane by lane (exact).
+/// The low and high halves of float lanes widened to double (exact).
 template <class Isa>
-inline typename Isa::F64 to_f64(typename Isa::F32 x) {
-    return __builtin_convertvector(x, typename Isa::F64);
+inline typename Isa::F64 low_f64(typename Isa::F32 x) {
+    return __builtin_convertvector(Isa::low(x), typename Isa::F64);
+}
+template <class Isa>
+inline typename Isa::F64 high_f64(typename Isa::F32 x) {
+    return __builtin_convertvector(Isa::high(x), typename Isa::F64);
 }
 
 /// IEEE square root of every lane (the instruction: the files are built -fno-math-errno).
@@ -149,9 +164,9 @@ inline typename Isa::F64 floor_nonnegative(typename Isa::F64 x) {
 
 /// Integer-valued lanes in [0, 2^32) as uint32: the low word of x + 2^52's bits.
 template <class Isa>
-inline typename Isa::U32 to_u32_exact(typename Isa::F64 x) {
+inline typename Isa::U32h to_u32_exact(typename Isa::F64 x) {
     const auto bits = reinterpret_cast<typename Isa::U64>(x + 0x1p52);
-    return __builtin_convertvector(bits, typename Isa::U32);
+    return __builtin_convertvector(bits, typename Isa::U32h);
 }
 
 /// ln x for positive normal float lanes (Cephes logf, S. L. Moshier: the exponent split
