@@ -3,6 +3,7 @@
 #include "sim/rng_lanes.h"
 
 #include "sim/error.h"
+#include "sim/rng_lanes_kernels.h"
 
 #include <algorithm>
 

@@ -3,9 +3,9 @@
 // per-pixel noise of a whole image: Philox4x32-10 (the same words as sim::philox4x32),
 // standard normal pairs by Box–Muller, and Poisson deviates — exact below
 // kPoissonExactBelow, a corrected normal approximation at and above it. Every level of
-// sim/simd.h gives the same bits (sim/simd_lanes.h says why); the kernels are templates
-// for the pixel model to build on (sensors/pixel/pixel_model.cpp), and the functions below
-// run them over arrays, for tests.
+// sim/simd.h gives the same bits (sim/simd_lanes.h says why). The kernels are templates in
+// sim/rng_lanes_kernels.h, for the pixel model to build on (sensors/pixel/pixel_kernel.cpp);
+// the functions below run them over arrays, for tests.
 //
 // The stream of one readout of pixel p: block b is philox4x32((p, sample, frame, b), key),
 // the layout of RandomSequence(key, frame, p, sample). Block 0's words 0 and 1 give the
@@ -14,11 +14,9 @@
 
 #include "sim/rng.h"
 #include "sim/simd.h"
-#include "sim/simd_lanes.h"
 
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <span>
 
 namespace depthsim::sim {
@@ -64,134 +62,4 @@ double poisson_exact_draw(const LaneStream& stream, std::uint32_t pixel, double 
 void poisson_exact_lanes(const LaneStream& stream, std::uint32_t first_pixel, const double* mean,
                          double* k, int n);
 
-namespace lanes {
-
-/// Lanes 0, 1, 2, ... as 32-bit words.
-template <class Isa>
-inline typename Isa::U32 lane_index() {
-    typename Isa::U32 v{};
-    for (int i = 0; i < Isa::kLanes; ++i) v[i] = static_cast<std::uint32_t>(i);
-    return v;
-}
-
-/// Whether any lane of a comparison mask is set.
-template <typename M>
-inline bool any_lane(M mask) {
-    std::int32_t bits = 0;
-    for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(mask[0])); ++i) {
-        bits |= static_cast<std::int32_t>(mask[i]);
-    }
-    return bits != 0;
-}
-
-/// Philox4x32-10 (sim/rng.cpp) on 4 words of counter per lane, in place.
-template <class Isa>
-inline void philox4x32(typename Isa::U32 (&c)[4], const RngKey& key) {
-    using U32 = typename Isa::U32;
-    std::uint32_t k0 = key.words[0], k1 = key.words[1];
-    for (int round = 0; round < 10; ++round) {
-        U32 hi0, lo0, hi1, lo1;
-        Isa::mulhilo(c[0], 0xD2511F53u, hi0, lo0);
-        Isa::mulhilo(c[2], 0xCD9E8D57u, hi1, lo1);
-        const U32 next0 = hi1 ^ c[1] ^ k0;
-        const U32 next2 = hi0 ^ c[3] ^ k1;
-        c[0] = next0;
-        c[1] = lo1;
-        c[2] = next2;
-        c[3] = lo0;
-        k0 += 0x9E3779B9u;
-        k1 += 0xBB67AE85u;
-    }
-}
-
-/// Block 0 of pixels `pixel` (one a lane) of `stream`.
-template <class Isa>
-inline void first_block(const LaneStream& stream, typename Isa::U32 pixel,
-                        typename Isa::U32 (&w)[4]) {
-    using U32 = typename Isa::U32;
-    w[0] = pixel;
-    w[1] = splat<U32>(stream.sample);
-    w[2] = splat<U32>(stream.frame);
-    w[3] = splat<U32>(0u);
-    philox4x32<Isa>(w, stream.key);
-}
-
-/// A uniform number in (0, 1] from all 32 bits of w: (w + 1/2) 2^-32, exact where it
-/// matters (below 2^-8: the tail of the normal), so -2 ln u <= 45.7 (|z| <= 6.76).
-template <class Isa>
-inline typename Isa::F32 open_unit(typename Isa::U32 w) {
-    using F32 = typename Isa::F32;
-    using I32 = typename Isa::I32;
-    const F32 high = __builtin_convertvector(reinterpret_cast<I32>(w >> 8), F32);
-    const F32 low =
-        (__builtin_convertvector(reinterpret_cast<I32>(w & 0xffu), F32) + 0.5f) * 0x1p-8f;
-    return (high + low) * 0x1p-24f;
-}
-
-/// Two independent standard normal deviates from two words (Box–Muller: radius from w0,
-/// angle from w1).
-template <class Isa>
-inline void box_muller(typename Isa::U32 w0, typename Isa::U32 w1, typename Isa::F32& z0,
-                       typename Isa::F32& z1) {
-    using F32 = typename Isa::F32;
-    const F32 radius = sqrt_lanes_f<Isa>(-2.0f * log_lanes<Isa>(open_unit<Isa>(w0)));
-    F32 s, c;
-    sincos_turn<Isa>(w1, s, c);
-    z0 = radius * c;
-    z1 = radius * s;
-}
-
-/// The corrected normal approximation of kPoissonExactBelow's comment, for lanes whose
-/// mean is at least the threshold.
-template <class Isa>
-inline typename Isa::F64 poisson_normal_approximation(typename Isa::F64 mean, typename Isa::F64 z) {
-    using F64 = typename Isa::F64;
-    const F64 spread = sqrt_lanes(mean - 5.0 / 36.0);
-    const F64 x = mean + spread * z + (z * z - 1.0) / 6.0 + 0.5;
-    return floor_nonnegative<Isa>(select(x > 0.0, x, splat<F64>(0.0)));
-}
-
-/// Poisson deviates of `mean` (one half of a vector's lanes: kLanes / 2 pixels from
-/// first_pixel) from the lanes' normal z: exact (poisson_exact_lanes) below the threshold.
-template <class Isa>
-inline typename Isa::F64 poisson(const LaneStream& stream, std::uint32_t first_pixel,
-                                 typename Isa::F64 mean, typename Isa::F64 z) {
-    using F64 = typename Isa::F64;
-    constexpr int kHalf = Isa::kLanes / 2;
-    const auto approximate = mean >= kPoissonExactBelow;
-    F64 k = poisson_normal_approximation<Isa>(
-        select(approximate, mean, splat<F64>(kPoissonExactBelow)), z);
-    if (any_lane(~approximate)) {
-        double m[kHalf], out[kHalf];
-        std::memcpy(m, &mean, sizeof m);
-        std::memcpy(out, &k, sizeof out);
-        poisson_exact_lanes(stream, first_pixel, m, out, kHalf);
-        std::memcpy(&k, out, sizeof out);
-    }
-    return k;
-}
-
-/// Loads `n` values (at most a vector's) from `p` into a vector whose other lanes are 0.
-template <typename V, typename T>
-inline V load_partial(const T* p, int n) {
-    V v{};
-    if (n == static_cast<int>(sizeof(V) / sizeof(T))) {
-        std::memcpy(&v, p, sizeof(V));  // one load
-    } else {
-        std::memcpy(&v, p, sizeof(T) * static_cast<std::size_t>(n));
-    }
-    return v;
-}
-
-/// Stores the first `n` lanes of `v` (at most all) to `p`.
-template <typename V, typename T>
-inline void store_partial(T* p, const V& v, int n) {
-    if (n == static_cast<int>(sizeof(V) / sizeof(T))) {
-        std::memcpy(p, &v, sizeof(V));
-    } else {
-        std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
-    }
-}
-
-}  // namespace lanes
 }  // namespace depthsim::sim

@@ -3,6 +3,7 @@
 #include "sensors/pixel/pixel_kernel.h"
 
 #include "sim/error.h"
+#include "sim/rng_lanes_kernels.h"
 
 #include <algorithm>
 
