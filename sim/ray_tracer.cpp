@@ -286,6 +286,87 @@ void RayTracer::intersect_coherent(const Vec3d& origin, std::span<const Vec3d> d
     }
 }
 
+namespace {
+
+// Sets packet lane k to `ray`, rounded as set_ray rounds it; `valid` says whether it is traced.
+template <typename Packet>
+inline void set_packet_ray(const Ray& ray, bool active, int k, Packet& r, int* valid) {
+    valid[k] = active ? -1 : 0;
+    r.org_x[k] = static_cast<float>(ray.origin.x());
+    r.org_y[k] = static_cast<float>(ray.origin.y());
+    r.org_z[k] = static_cast<float>(ray.origin.z());
+    r.dir_x[k] = static_cast<float>(ray.direction.x());
+    r.dir_y[k] = static_cast<float>(ray.direction.y());
+    r.dir_z[k] = static_cast<float>(ray.direction.z());
+    r.tnear[k] = static_cast<float>(ray.t_min);
+    r.tfar[k] = static_cast<float>(ray.t_max);
+    r.time[k] = 0.0f;
+    r.mask[k] = 0xFFFFFFFFu;
+    r.id[k] = 0;
+    r.flags[k] = 0;
+}
+
+RTCIntersectContext packet_context(bool coherent) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    return context;
+}
+
+}  // namespace
+
+void RayTracer::intersect_packet(std::span<const Ray> rays, std::span<const std::uint8_t> active,
+                                 std::span<RayHit> hits, bool coherent) const {
+    DS_CHECK(
+        rays.size() <= kPacketSize && active.size() == rays.size() && hits.size() == rays.size(),
+        "{} rays, {} flags, {} hits", rays.size(), active.size(), hits.size());
+    RTCIntersectContext context = packet_context(coherent);
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[kPacketSize];
+    for (std::size_t k = 0; k < kPacketSize; ++k) {
+        // Lanes past the end repeat ray 0 untraced, so that every field Embree reads is set.
+        const bool inside = k < rays.size();
+        set_packet_ray(rays[inside ? k : 0], inside && active[k] != 0, static_cast<int>(k),
+                       packet.ray, valid);
+        packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, m_impl->top, &context, &packet);
+    for (std::size_t k = 0; k < rays.size(); ++k) {
+        RayHit& hit = hits[k];
+        hit = RayHit{};
+        if (!valid[k] || packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        hit.t = packet.ray.tfar[k];
+        hit.b1 = packet.hit.u[k];
+        hit.b2 = packet.hit.v[k];
+        hit.instance = packet.hit.instID[0][k];
+        hit.geometry = packet.hit.geomID[k];
+        hit.primitive = packet.hit.primID[k];
+    }
+}
+
+void RayTracer::occluded_packet(std::span<const Ray> rays, std::span<const std::uint8_t> active,
+                                std::span<std::uint8_t> blocked) const {
+    DS_CHECK(
+        rays.size() <= kPacketSize && active.size() == rays.size() && blocked.size() == rays.size(),
+        "{} rays, {} flags, {} outputs", rays.size(), active.size(), blocked.size());
+    RTCIntersectContext context = packet_context(false);
+    alignas(64) RTCRay16 packet;
+    alignas(64) int valid[kPacketSize];
+    for (std::size_t k = 0; k < kPacketSize; ++k) {
+        const bool inside = k < rays.size();
+        set_packet_ray(rays[inside ? k : 0], inside && active[k] != 0, static_cast<int>(k), packet,
+                       valid);
+    }
+    rtcOccluded16(valid, m_impl->top, &context, &packet);
+    // Embree marks an occluded ray by setting its tfar to -inf.
+    for (std::size_t k = 0; k < rays.size(); ++k) {
+        blocked[k] = valid[k] && packet.tfar[k] < 0.0f ? 1 : 0;
+    }
+}
+
 bool RayTracer::occluded(const Ray& ray) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);

@@ -61,6 +61,21 @@ class RayTracer {
     /// True if anything blocks the ray between t_min and t_max.
     bool occluded(const Ray& ray) const;
 
+    /// Rays in one Embree packet (rtcIntersect16 / rtcOccluded16).
+    static constexpr std::size_t kPacketSize = 16;
+    /// Closest hits of up to kPacketSize rays as one Embree packet; rays whose `active` entry
+    /// is 0 are not traced (their hit is a miss). `coherent` marks rays with similar origins
+    /// and directions (a camera block, shadow rays toward one light). Each ray is rounded to
+    /// float exactly as intersect() rounds it.
+    void intersect_packet(std::span<const Ray> rays, std::span<const std::uint8_t> active,
+                          std::span<RayHit> hits, bool coherent) const;
+    /// occluded() of up to kPacketSize rays as one packet: `blocked` is 1 where an active
+    /// ray is blocked, else 0. Traced with Embree's incoherent context: with the coherent one,
+    /// Embree 3.13.5's rtcOccluded16 looped forever on one packet of shadow rays toward a
+    /// point light (tests/sensors/tof, the moving sensor's test, run after another test).
+    void occluded_packet(std::span<const Ray> rays, std::span<const std::uint8_t> active,
+                         std::span<std::uint8_t> blocked) const;
+
     /// The top-level RTCScene, for benchmarks that compare with raw Embree calls.
     void* native_scene() const;
 

@@ -1,9 +1,14 @@
 #include "sensors/tof/transient.h"
 
 #include "sensors/camera/pixel_tiles.h"
+#include "sim/direct_light.h"
 #include "sim/error.h"
 #include "sim/path_tracer.h"
 #include "sim/rng.h"
+
+#include <array>
+#include <optional>
+#include <vector>
 
 namespace depthsim::sensors {
 
@@ -36,6 +41,107 @@ class PixelRecorder final : public sim::PathRecorder {
     double m_scale = 0.0;
 };
 
+// Side of the square pixel blocks of one packet (4 x 4 = RayTracer::kPacketSize rays).
+constexpr int kBlock = 4;
+static_assert(kBlock * kBlock == sim::RayTracer::kPacketSize);
+
+// What one packet's lanes refer to: their recorders and light numbers.
+struct BlockLanes {
+    std::array<std::optional<PixelRecorder>, sim::RayTracer::kPacketSize> recorders;
+    std::array<sim::DirectLightRay, sim::RayTracer::kPacketSize> rays;
+    std::vector<double> numbers;  // light numbers, light_number_count() per lane
+};
+
+// The direct-light pass (sim::direct_light_only): each tile in 4 x 4 pixel blocks, one packet
+// per block and sample; sample s of every pixel of a block before sample s + 1, so that each
+// pixel receives its samples in order, as the general pass gives them.
+class DirectPass {
+  public:
+    DirectPass(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
+               const SensorArray& array, const sim::Affine3d& world_from_camera,
+               const TransientSettings& settings, const SampleKey& key, const sim::Emitters& own,
+               TransientSink& sink, double scale)
+        : m_scene(scene),
+          m_model(model),
+          m_lens(lens),
+          m_array(array),
+          m_pose(world_from_camera),
+          m_settings(settings),
+          m_key(key),
+          m_own(own),
+          m_sink(sink),
+          m_scale(scale),
+          m_draws(sim::light_sampling_draws(scene.emitters(), &own)),
+          m_numbers_per_lane(sim::light_number_count(scene.emitters(), &own)) {}
+
+    void trace_tile(const PixelTile& t, sim::PathStats& stats) const {
+        for (int j = t.y0; j < t.y1; ++j) {
+            for (int i = t.x0; i < t.x1; ++i) m_sink.begin_pixel(pixel_index(i, j));
+        }
+        BlockLanes lanes;
+        lanes.numbers.assign(m_draws ? m_numbers_per_lane * sim::RayTracer::kPacketSize : 0, 0.0);
+        for (int by = t.y0; by < t.y1; by += kBlock) {
+            for (int bx = t.x0; bx < t.x1; bx += kBlock) {
+                for (int s = 0; s < m_settings.samples_per_pixel; ++s) {
+                    trace_block(t, bx, by, s, lanes, stats);
+                }
+            }
+        }
+    }
+
+  private:
+    std::size_t pixel_index(int i, int j) const {
+        return static_cast<std::size_t>(j) * m_model.width() + i;
+    }
+
+    // Sample s of the block's pixels (clipped to the tile) as one packet.
+    void trace_block(const PixelTile& t, int bx, int by, int s, BlockLanes& lanes,
+                     sim::PathStats& stats) const {
+        std::size_t n = 0;
+        for (int j = by; j < std::min(by + kBlock, t.y1); ++j) {
+            for (int i = bx; i < std::min(bx + kBlock, t.x1); ++i) {
+                const auto sample = camera_sample(m_model, m_lens, m_array, m_pose,
+                                                  m_settings.filter, m_key, i, j, s);
+                if (!sample) continue;
+                const std::size_t index = pixel_index(i, j);
+                PixelRecorder& recorder =
+                    lanes.recorders[n].emplace(m_sink, index, m_array.electrons_per_joule(i, j));
+                recorder.set_scale(m_scale * sample->geometry);
+                std::span<double> numbers;
+                if (m_draws) {
+                    numbers = std::span(lanes.numbers)
+                                  .subspan(n * m_numbers_per_lane, m_numbers_per_lane);
+                    draw_light_numbers(index, s, numbers);
+                }
+                lanes.rays[n++] = sim::DirectLightRay{sample->ray, &recorder, numbers};
+            }
+        }
+        sim::trace_direct_packet(m_scene, std::span(lanes.rays).first(n), &m_own, stats);
+    }
+
+    // The light-sampling numbers of sample s of a pixel: the only numbers of a path the pass
+    // draws, from the stream trace_path would draw them from in the general pass.
+    void draw_light_numbers(std::size_t index, int s, std::span<double> numbers) const {
+        sim::RandomSequence path_rng(
+            m_key.seed, m_key.frame, m_key.sensor, sim::RngPurpose::kPathTracing,
+            static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s));
+        sim::draw_light_numbers(m_scene.emitters(), &m_own, path_rng, numbers);
+    }
+
+    const sim::Scene& m_scene;
+    const sim::CameraModel& m_model;
+    const Lens& m_lens;
+    const SensorArray& m_array;
+    const sim::Affine3d& m_pose;
+    const TransientSettings& m_settings;
+    const SampleKey& m_key;
+    const sim::Emitters& m_own;
+    TransientSink& m_sink;
+    double m_scale;
+    bool m_draws;
+    std::size_t m_numbers_per_lane;
+};
+
 }  // namespace
 
 sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel& model,
@@ -51,6 +157,13 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
         array.pitch_m * (array.pitch_m * model.intrinsics().fx / model.intrinsics().fy);
     const double scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                          array.fill_factor / settings.samples_per_pixel;
+    if (settings.direct_packets && sim::direct_light_only(scene, settings.path)) {
+        const DirectPass pass(scene, model, lens, array, world_from_camera, settings, key, own,
+                              sink, scale);
+        return trace_tiles(width, model.height(), [&](const PixelTile& t, sim::PathStats& stats) {
+            pass.trace_tile(t, stats);
+        });
+    }
     return trace_tiles(width, model.height(), [&](const PixelTile& t, sim::PathStats& stats) {
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {

@@ -39,11 +39,17 @@ struct TransientSettings {
     int samples_per_pixel = 4;
     PixelFilter filter = PixelFilter::kBox;
     sim::PathTracerSettings path;
+    /// Where sim::direct_light_only() holds, trace the samples as Embree packets
+    /// (sim/direct_light.h); false traces every sample with sim::trace_path, one ray at a
+    /// time (not a scene-file key: for tests that compare the two).
+    bool direct_packets = true;
 };
 
 /// Renders the transient of `model` at `world_from_camera`, with `own` the sensor's
 /// emitters (already placed in the world). Thread-safe; uses TBB; a pure function
-/// of its arguments and `key`. Returns the rays traced.
+/// of its arguments and `key`. Returns the rays traced. With direct light only
+/// (sim::direct_light_only), the camera samples of each 4 x 4 pixel block are traced as
+/// one Embree packet, their shadow rays as one packet per light.
 sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel& model,
                                 const Lens& lens, const SensorArray& array,
                                 const sim::Affine3d& world_from_camera,

@@ -493,36 +493,44 @@ TEST(CwTofSensor, TwoAndThreeTapPixelsAndCustomTapPhasesDecodeTheRange) {
     }
 }
 
+// With several bounces (trace_path) and with direct light only (the Embree packets of
+// sim/direct_light.h).
 TEST(CwTofSensor, SameSeedGivesIdenticalTapsWhateverTheThreadCount) {
-    const LoadedScene l =
-        load_scene(scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
-                              R"({"name": "tof", "type": "tof_cw", "width": 40, "height": 30,
-            "intrinsics": {"fx": 40, "fy": 40, "cx": 19.5, "cy": 14.5},
-            "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
-            "modulation_hz": [80e6, 16e6], "fpn": {"phase_offset_deg": 1, "tap_gain_mismatch": 0.01},
-            "pixel": {"read_noise_e": 5, "dark_current_e_s": 100},
-            "transient": {"bins": 8, "bin_width_m": 1},
-            "render": {"max_bounces": 3, "samples_per_pixel": 4}})"));
-    const auto run = [&](int threads) {
-        tbb::task_arena arena(threads);
-        std::vector<SensorFrame> frames;
-        arena.execute([&] { frames = capture_all(l, 2); });
-        return frames;
-    };
-    const std::vector<SensorFrame> one = run(1), two = run(2);
-    ASSERT_EQ(one.size(), two.size());
-    for (std::size_t f = 0; f < one.size(); ++f) {
-        ASSERT_EQ(one[f].frame.channels().size(), two[f].frame.channels().size());
-        for (std::size_t c = 0; c < one[f].frame.channels().size(); ++c) {
-            const sim::Channel& a = one[f].frame.channels()[c];
-            const sim::Channel& b = two[f].frame.channels()[c];
-            EXPECT_EQ(a.name, b.name);
-            EXPECT_TRUE(a.data == b.data) << a.name;
+    for (const int bounces : {3, 1}) {
+        const LoadedScene l = load_scene(
+            scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
+                       fmt::format(R"({{"name": "tof", "type": "tof_cw", "width": 40, "height": 30,
+            "intrinsics": {{"fx": 40, "fy": 40, "cx": 19.5, "cy": 14.5}},
+            "pose": {{"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}},
+            "modulation_hz": [80e6, 16e6], "fpn": {{"phase_offset_deg": 1, "tap_gain_mismatch": 0.01}},
+            "pixel": {{"read_noise_e": 5, "dark_current_e_s": 100}},
+            "transient": {{"bins": 8, "bin_width_m": 1}},
+            "render": {{"max_bounces": {}, "samples_per_pixel": 4}}}})",
+                                   bounces)));
+        const auto run = [&](int threads) {
+            tbb::task_arena arena(threads);
+            std::vector<SensorFrame> frames;
+            arena.execute([&] { frames = capture_all(l, 2); });
+            return frames;
+        };
+        const std::vector<SensorFrame> one = run(1), two = run(2);
+        ASSERT_EQ(one.size(), two.size());
+        for (std::size_t f = 0; f < one.size(); ++f) {
+            ASSERT_EQ(one[f].frame.channels().size(), two[f].frame.channels().size());
+            for (std::size_t c = 0; c < one[f].frame.channels().size(); ++c) {
+                const sim::Channel& a = one[f].frame.channels()[c];
+                const sim::Channel& b = two[f].frame.channels()[c];
+                EXPECT_EQ(a.name, b.name);
+                EXPECT_TRUE(a.data == b.data) << a.name << ", " << bounces << " bounces";
+            }
         }
+        // A second capture by the same sensor (its buffers kept from the first) is the same.
+        EXPECT_TRUE(capture_all(l, 2)[0].frame.channels()[0].data ==
+                    one[0].frame.channels()[0].data);
+        // Noise is on: another frame index draws other noise.
+        const std::vector<SensorFrame> other = capture_all(l, 3);
+        EXPECT_FALSE(other[0].frame.channels()[0].data == one[0].frame.channels()[0].data);
     }
-    // Noise is on: another frame index draws other noise.
-    const std::vector<SensorFrame> other = capture_all(l, 3);
-    EXPECT_FALSE(other[0].frame.channels()[0].data == one[0].frame.channels()[0].data);
 }
 
 std::string sensor_error(const std::string& extra) {
