@@ -40,7 +40,8 @@ struct Pending {
 
 // The first vertices of the packet's camera rays (one rtcIntersect16).
 void first_vertices(const Scene& scene, std::span<const DirectLightRay> rays,
-                    std::array<std::optional<Vertex>, kLanes>& vertices, PathStats& stats) {
+                    std::array<std::optional<Vertex>, kLanes>& vertices, PathStats& stats,
+                    PacketObserver* observer) {
     const std::size_t n = rays.size();
     std::array<Ray, kLanes> camera;
     std::array<std::uint8_t, kLanes> active{};
@@ -51,6 +52,9 @@ void first_vertices(const Scene& scene, std::span<const DirectLightRay> rays,
     }
     scene.tracer().intersect_packet(std::span(camera).first(n), std::span(active).first(n),
                                     std::span(hits).first(n), true);
+    if (observer != nullptr) {
+        observer->traced(false, std::span(camera).first(n), std::span(active).first(n));
+    }
     stats.rays += n;
     for (std::size_t k = 0; k < n; ++k) {
         vertices[k].reset();
@@ -74,7 +78,8 @@ void first_vertices(const Scene& scene, std::span<const DirectLightRay> rays,
 // as trace_path's sample_lights computes and reports them.
 void gather_strategy(const Scene& scene, const Emitters& emitters, bool sensor_owned, int s,
                      std::size_t number_index, std::span<const DirectLightRay> rays,
-                     const std::array<std::optional<Vertex>, kLanes>& vertices, PathStats& stats) {
+                     const std::array<std::optional<Vertex>, kLanes>& vertices, PathStats& stats,
+                     PacketObserver* observer) {
     const std::size_t n = rays.size();
     std::array<Ray, kLanes> shadow;
     std::array<std::uint8_t, kLanes> active{}, blocked{};
@@ -105,6 +110,9 @@ void gather_strategy(const Scene& scene, const Emitters& emitters, bool sensor_o
     if (count == 0) return;
     scene.tracer().occluded_packet(std::span(shadow).first(n), std::span(active).first(n),
                                    std::span(blocked).first(n));
+    if (observer != nullptr) {
+        observer->traced(true, std::span(shadow).first(n), std::span(active).first(n));
+    }
     stats.shadow_rays += count;
     const int source = sensor_owned ? sensor_source(s) : emitters.strategy_source(s);
     for (std::size_t k = 0; k < n; ++k) {
@@ -164,19 +172,21 @@ void draw_light_numbers(const Emitters& scene_emitters, const Emitters* sensor_e
 }
 
 void trace_direct_packet(const Scene& scene, std::span<const DirectLightRay> rays,
-                         const Emitters* sensor_emitters, PathStats& stats) {
+                         const Emitters* sensor_emitters, PathStats& stats,
+                         PacketObserver* observer) {
     DS_CHECK(rays.size() <= kLanes, "{} rays in a packet", rays.size());
     if (rays.empty()) return;
     std::array<std::optional<Vertex>, kLanes> vertices;
-    first_vertices(scene, rays, vertices, stats);
+    first_vertices(scene, rays, vertices, stats, observer);
     const Emitters& emitters = scene.emitters();
     std::size_t index = 0;
     for (int s = 0; s < emitters.strategy_count(); ++s, ++index) {
-        gather_strategy(scene, emitters, false, s, index, rays, vertices, stats);
+        gather_strategy(scene, emitters, false, s, index, rays, vertices, stats, observer);
     }
     if (sensor_emitters != nullptr) {
         for (int s = 0; s < sensor_emitters->strategy_count(); ++s, ++index) {
-            gather_strategy(scene, *sensor_emitters, true, s, index, rays, vertices, stats);
+            gather_strategy(scene, *sensor_emitters, true, s, index, rays, vertices, stats,
+                            observer);
         }
     }
 }

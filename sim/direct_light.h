@@ -12,6 +12,7 @@
 #include "sim/ray_tracer.h"
 #include "sim/rng.h"
 
+#include <cstdint>
 #include <span>
 
 namespace depthsim::sim {
@@ -46,11 +47,23 @@ struct DirectLightRay {
     std::span<const double> light_numbers;
 };
 
+/// Sees the packets trace_direct_packet traces (for benchmarks that trace the same rays with
+/// raw Embree calls).
+class PacketObserver {
+  public:
+    virtual ~PacketObserver() = default;
+    /// One packet: camera rays (`occlusion` false) or one light's shadow rays, those with a
+    /// 0 in `active` not traced.
+    virtual void traced(bool occlusion, std::span<const Ray> rays,
+                        std::span<const std::uint8_t> active) = 0;
+};
+
 /// trace_path(scene, ray, ..., max_bounces 1, {recorder, sensor_emitters}) for up to
 /// RayTracer::kPacketSize camera rays, where direct_light_only() holds: every contribution
 /// goes to its ray's recorder (record(), with its optical length, bounces 1 and source).
-/// Counts the rays it traces into `stats`. Thread-safe.
+/// Counts the rays it traces into `stats`; `observer`, if given, sees each packet. Thread-safe.
 void trace_direct_packet(const Scene& scene, std::span<const DirectLightRay> rays,
-                         const Emitters* sensor_emitters, PathStats& stats);
+                         const Emitters* sensor_emitters, PathStats& stats,
+                         PacketObserver* observer = nullptr);
 
 }  // namespace depthsim::sim

@@ -116,7 +116,8 @@ class DirectPass {
                 lanes.rays[n++] = sim::DirectLightRay{sample->ray, &recorder, numbers};
             }
         }
-        sim::trace_direct_packet(m_scene, std::span(lanes.rays).first(n), &m_own, stats);
+        sim::trace_direct_packet(m_scene, std::span(lanes.rays).first(n), &m_own, stats,
+                                 m_settings.packet_observer);
     }
 
     // The light-sampling numbers of sample s of a pixel: the only numbers of a path the pass

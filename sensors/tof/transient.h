@@ -12,6 +12,7 @@
 #include "sensors/camera/lens.h"
 #include "sensors/pixel/sensor_array.h"
 #include "sim/camera_model.h"
+#include "sim/direct_light.h"
 #include "sim/emitters.h"
 #include "sim/scene.h"
 
@@ -43,6 +44,9 @@ struct TransientSettings {
     /// (sim/direct_light.h); false traces every sample with sim::trace_path, one ray at a
     /// time (not a scene-file key: for tests that compare the two).
     bool direct_packets = true;
+    /// Sees every packet the direct-light pass traces, from the pass's threads (not a
+    /// scene-file key: for benchmarks that trace the same rays with raw Embree calls).
+    sim::PacketObserver* packet_observer = nullptr;
 };
 
 /// Renders the transient of `model` at `world_from_camera`, with `own` the sensor's

@@ -302,4 +302,98 @@ std::size_t trace_shadow_raw(void* native_scene, std::span<const RawRay> rays, R
         rays, [&](std::span<const RawRay> chunk) { return shadow_chunk(scene, chunk, call); });
 }
 
+void RawPacketSet::traced(bool occlusion, std::span<const sim::Ray> rays,
+                          std::span<const std::uint8_t> active) {
+    Packet p;
+    p.occlusion = occlusion;
+    for (std::size_t k = 0; k < 16; ++k) {
+        // Lanes past the end repeat lane 0, untraced, as sim::RayTracer fills them.
+        const sim::Ray& ray = rays[k < rays.size() ? k : 0];
+        p.valid[k] = k < rays.size() && active[k] != 0 ? -1 : 0;
+        p.rays[k] = {{static_cast<float>(ray.origin.x()), static_cast<float>(ray.origin.y()),
+                      static_cast<float>(ray.origin.z())},
+                     static_cast<float>(ray.t_min),
+                     {static_cast<float>(ray.direction.x()), static_cast<float>(ray.direction.y()),
+                      static_cast<float>(ray.direction.z())},
+                     static_cast<float>(ray.t_max)};
+        if (p.valid[k]) ++(occlusion ? m_shadow : m_closest);
+    }
+    m_packets.push_back(p);
+}
+
+namespace {
+
+template <typename R>
+void set_packet(const RawPacketSet::Packet& p, R& r) {
+    for (int k = 0; k < 16; ++k) {
+        const RawRay& ray = p.rays[k];
+        r.org_x[k] = ray.org[0];
+        r.org_y[k] = ray.org[1];
+        r.org_z[k] = ray.org[2];
+        r.tnear[k] = ray.tnear;
+        r.dir_x[k] = ray.dir[0];
+        r.dir_y[k] = ray.dir[1];
+        r.dir_z[k] = ray.dir[2];
+        r.tfar[k] = ray.tfar;
+        r.time[k] = 0.0f;
+        r.mask[k] = 0xFFFFFFFFu;
+        r.id[k] = 0;
+        r.flags[k] = 0;
+    }
+}
+
+std::size_t packet_chunk(RTCScene scene, std::span<const RawPacketSet::Packet> packets) {
+    RTCIntersectContext coherent, incoherent;
+    rtcInitIntersectContext(&coherent);
+    coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcInitIntersectContext(&incoherent);
+    incoherent.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    std::size_t count = 0;
+    for (const RawPacketSet::Packet& p : packets) {
+        alignas(64) int valid[16];
+        std::copy(std::begin(p.valid), std::end(p.valid), valid);
+        if (p.occlusion) {
+            alignas(64) RTCRay16 r;
+            set_packet(p, r);
+            rtcOccluded16(valid, scene, &incoherent, &r);
+            for (int k = 0; k < 16; ++k) count += valid[k] && r.tfar[k] < 0.0f;
+        } else {
+            alignas(64) RTCRayHit16 rh;
+            set_packet(p, rh.ray);
+            for (int k = 0; k < 16; ++k) {
+                rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect16(valid, scene, &coherent, &rh);
+            for (int k = 0; k < 16; ++k) {
+                count += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+            }
+        }
+    }
+    return count;
+}
+
+}  // namespace
+
+std::size_t trace_packets_raw(void* native_scene, const RawPacketSet& set) {
+    // Chunks of 48 packets (about a 16 x 16 tile's camera and shadow packets), a fixed grid.
+    constexpr std::size_t kPacketChunk = 48;
+    auto* scene = static_cast<RTCScene>(native_scene);
+    const std::span<const RawPacketSet::Packet> packets(set.packets());
+    const std::size_t chunks = (packets.size() + kPacketChunk - 1) / kPacketChunk;
+    std::vector<std::size_t> counts(chunks, 0);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, chunks, 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t c = r.begin(); c < r.end(); ++c) {
+                const std::size_t begin = c * kPacketChunk;
+                counts[c] = packet_chunk(
+                    scene, packets.subspan(begin, std::min(kPacketChunk, packets.size() - begin)));
+            }
+        },
+        tbb::simple_partitioner());
+    return std::accumulate(counts.begin(), counts.end(), std::size_t{0});
+}
+
 }  // namespace depthsim::bench

@@ -6,6 +6,7 @@
 // hand them to Embree on the RTCScene that sim::RayTracer built.
 
 #include "sim/camera_model.h"
+#include "sim/direct_light.h"
 #include "sim/math.h"
 #include "sim/scene.h"
 
@@ -75,5 +76,35 @@ std::size_t trace_closest_raw(void* native_scene, std::span<const RawRay> rays, 
 
 /// Traces `rays` for occlusion only; returns how many are blocked.
 std::size_t trace_shadow_raw(void* native_scene, std::span<const RawRay> rays, RawCall call);
+
+/// The packets of depthsim's direct-light pass (sim/direct_light.h) as it traced them, in
+/// Embree's float precision: camera packets (closest hit) and shadow packets (occlusion),
+/// in the pass's order, for a raw Embree loop that traces the same rays the same way.
+class RawPacketSet final : public sim::PacketObserver {
+  public:
+    struct Packet {
+        bool occlusion = false;
+        int valid[16] = {};
+        RawRay rays[16] = {};
+    };
+    /// Keeps a copy of one traced packet (call from one thread at a time).
+    void traced(bool occlusion, std::span<const sim::Ray> rays,
+                std::span<const std::uint8_t> active) override;
+    const std::vector<Packet>& packets() const { return m_packets; }
+    /// The rays of each kind that are traced (active lanes).
+    std::size_t closest_rays() const { return m_closest; }
+    std::size_t shadow_rays() const { return m_shadow; }
+
+  private:
+    std::vector<Packet> m_packets;
+    std::size_t m_closest = 0;
+    std::size_t m_shadow = 0;
+};
+
+/// Traces every packet of `set` with rtcIntersect16 (coherent context, as depthsim traces
+/// camera packets) or rtcOccluded16 (incoherent, as depthsim traces shadow packets) on
+/// `native_scene`, in fixed chunks of packets under tbb::parallel_for; returns how many
+/// rays hit or are blocked.
+std::size_t trace_packets_raw(void* native_scene, const RawPacketSet& set);
 
 }  // namespace depthsim::bench
