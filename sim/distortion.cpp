@@ -21,11 +21,16 @@ Vec2d distort(const Distortion& d, const Vec2d& xy, Eigen::Matrix2d& jacobian) {
     const double r4 = r2 * r2;
     const double r6 = r4 * r2;
     const double num = 1.0 + d.k1 * r2 + d.k2 * r4 + d.k3 * r6;
-    const double den = 1.0 + d.k4 * r2 + d.k5 * r4 + d.k6 * r6;
-    const double radial = num / den;
     const double dnum = d.k1 + 2.0 * d.k2 * r2 + 3.0 * d.k3 * r4;  // d num / d r2
-    const double dden = d.k4 + 2.0 * d.k5 * r2 + 3.0 * d.k6 * r4;  // d den / d r2
-    const double dradial = (dnum * den - num * dden) / (den * den);
+    double radial = num, dradial = dnum;
+    // Without the rational terms den = 1: the same values without the two divisions (this
+    // runs a few times per camera sample, in undistort()).
+    if (d.k4 != 0.0 || d.k5 != 0.0 || d.k6 != 0.0) {
+        const double den = 1.0 + d.k4 * r2 + d.k5 * r4 + d.k6 * r6;
+        const double dden = d.k4 + 2.0 * d.k5 * r2 + 3.0 * d.k6 * r4;  // d den / d r2
+        radial = num / den;
+        dradial = (dnum * den - num * dden) / (den * den);
+    }
     const double a1 = 2.0 * x * y;
     const double a2 = r2 + 2.0 * x * x;
     const double a3 = r2 + 2.0 * y * y;
@@ -52,12 +57,16 @@ std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& target, double 
 std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& target, double tolerance,
                                double max_radius, const Vec2d& guess) {
     if (d.is_zero()) return target;
+    // Residual sizes are compared squared (no square roots in the loop: it runs for every
+    // camera sample of a box filter).
+    const double tolerance2 = tolerance * tolerance;
     Vec2d x = guess;
     Eigen::Matrix2d jacobian;
     Vec2d residual = distort(d, x, jacobian) - target;
+    double residual2 = residual.squaredNorm();  // not finite where the residual is not
     constexpr int kMaxIterations = 100;
     for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-        if (residual.allFinite() && residual.norm() <= tolerance) break;
+        if (std::isfinite(residual2) && residual2 <= tolerance2) break;
         const double det = jacobian.determinant();
         if (!std::isfinite(det) || det == 0.0) return std::nullopt;
         const Vec2d step = jacobian.inverse() * residual;
@@ -68,9 +77,11 @@ std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& target, double 
             const Vec2d candidate = x - scale * step;
             Eigen::Matrix2d candidate_jacobian;
             const Vec2d candidate_residual = distort(d, candidate, candidate_jacobian) - target;
-            if (candidate_residual.allFinite() && candidate_residual.norm() < residual.norm()) {
+            const double candidate2 = candidate_residual.squaredNorm();
+            if (std::isfinite(candidate2) && candidate2 < residual2) {
                 x = candidate;
                 residual = candidate_residual;
+                residual2 = candidate2;
                 jacobian = candidate_jacobian;
                 improved = true;
                 break;
@@ -79,8 +90,10 @@ std::optional<Vec2d> undistort(const Distortion& d, const Vec2d& target, double 
         }
         if (!improved) break;
     }
-    if (!residual.allFinite() || residual.norm() > tolerance) return std::nullopt;
-    if (x.norm() > max_radius || jacobian.determinant() <= 0.0) return std::nullopt;
+    if (!std::isfinite(residual2) || residual2 > tolerance2) return std::nullopt;
+    if (x.squaredNorm() > max_radius * max_radius || jacobian.determinant() <= 0.0) {
+        return std::nullopt;
+    }
     return x;
 }
 

@@ -53,13 +53,10 @@ RandomSequence::RandomSequence(const RngKey& key, std::uint32_t frame, std::uint
                                std::uint32_t sample)
     : m_key(key.words), m_counter{pixel, sample, frame, 0u} {}
 
-std::uint32_t RandomSequence::next_word() {
-    if (m_used == 4) {
-        m_block = philox4x32(m_counter, m_key);
-        ++m_counter[3];
-        m_used = 0;
-    }
-    return m_block[m_used++];
+void RandomSequence::refill() {
+    m_block = philox4x32(m_counter, m_key);
+    ++m_counter[3];
+    m_used = 0;
 }
 
 void RandomSequence::skip_to(std::uint32_t dimension) {
@@ -68,12 +65,6 @@ void RandomSequence::skip_to(std::uint32_t dimension) {
     m_used = 4;
     const std::uint32_t within = dimension % 4;
     for (std::uint32_t i = 0; i < within; ++i) next_word();
-}
-
-double RandomSequence::uniform() {
-    const std::uint64_t hi = next_word() >> 5;  // 27 bits
-    const std::uint64_t lo = next_word() >> 6;  // 26 bits
-    return static_cast<double>((hi << 26) | lo) * 0x1.0p-53;
 }
 
 double RandomSequence::uniform32() { return static_cast<double>(next_word()) * 0x1.0p-32; }

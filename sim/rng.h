@@ -43,7 +43,11 @@ class RandomSequence {
                    std::uint32_t sample);
 
     /// Uniform double in [0, 1) with 53 random bits.
-    double uniform();
+    double uniform() {
+        const std::uint64_t hi = next_word() >> 5;  // 27 bits
+        const std::uint64_t lo = next_word() >> 6;  // 26 bits
+        return static_cast<double>((hi << 26) | lo) * 0x1.0p-53;
+    }
     /// Uniform float-precision value in [0, 1) with 32 random bits, as double.
     double uniform32();
     /// Standard normal deviate (Box–Muller on two uniforms).
@@ -56,7 +60,12 @@ class RandomSequence {
     void skip_to(std::uint32_t dimension);
 
   private:
-    std::uint32_t next_word();
+    // Inline: the samplers draw a few numbers per pixel and path.
+    std::uint32_t next_word() {
+        if (m_used == 4) refill();
+        return m_block[m_used++];
+    }
+    void refill();
 
     std::array<std::uint32_t, 2> m_key;
     std::array<std::uint32_t, 4> m_counter;

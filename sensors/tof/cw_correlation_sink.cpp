@@ -10,6 +10,56 @@
 
 namespace depthsim::sensors {
 
+namespace {
+
+// sin and cos of 2 pi x, x in turns (|x| well below 2^50): x less its nearest quarter turn q / 4
+// (exact), times 2 pi, into fdlibm's polynomial kernels on [-pi/4, pi/4] (about 1 ulp), then
+// rotated by q quarter turns. Several times cheaper than libm's sincos of the whole phase, and
+// the same on every machine.
+void sincos_turns(double x, double& s, double& c) {
+    const double q = std::floor(4.0 * x + 0.5);
+    const double r = (x - 0.25 * q) * (2.0 * sim::kPi);
+    const double z = r * r;
+    const double sr =
+        r +
+        r * z *
+            (-1.66666666666666324348e-01 +
+             z * (8.33333333332248946124e-03 +
+                  z * (-1.98412698298579493134e-04 +
+                       z * (2.75573137070700676789e-06 +
+                            z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+    const double cr =
+        1.0 - 0.5 * z +
+        z * z *
+            (4.16666666666666019037e-02 +
+             z * (-1.38888888888741095749e-03 +
+                  z * (2.48015872894767294178e-05 +
+                       z * (-2.75573143513906633035e-07 +
+                            z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    // sin(r + q pi/2) = sin r, cos r, -sin r, -cos r and cos(r + q pi/2) = cos r, -sin r,
+    // -cos r, sin r for q = 0, 1, 2, 3 (mod 4).
+    switch (static_cast<int>(q - 4.0 * std::floor(0.25 * q))) {
+        case 0:
+            s = sr;
+            c = cr;
+            return;
+        case 1:
+            s = cr;
+            c = -sr;
+            return;
+        case 2:
+            s = -sr;
+            c = -cr;
+            return;
+        default:
+            s = -cr;
+            c = sr;
+            return;
+    }
+}
+
+}  // namespace
+
 CwCorrelationSink::CwCorrelationSink(std::size_t pixels, std::vector<CorrelationTarget> targets,
                                      const Correlation& correlation,
                                      std::vector<float> pixel_phase_offset_rad, int bins,
@@ -69,12 +119,15 @@ void CwCorrelationSink::add_return(std::size_t pixel, double rate, double length
         if (direct) direct_sums[k] += c;
     };
     if (m_phasors) {
-        // One sine and cosine per frequency, not per tap.
+        // One sine and cosine per frequency, not per tap; the phase 2 pi f l / c + offset in
+        // turns.
+        const double offset_turns = offset / (2.0 * sim::kPi);
         for (std::size_t g = 0; g < m_group_frequency_hz.size(); ++g) {
-            const double phase =
-                2.0 * sim::kPi * m_group_frequency_hz[g] * length_m / kSpeedOfLight + offset;
-            add(2 * g, rate * std::cos(phase));
-            add(2 * g + 1, rate * std::sin(phase));
+            double sin_phase, cos_phase;
+            sincos_turns(m_group_frequency_hz[g] * length_m / kSpeedOfLight + offset_turns,
+                         sin_phase, cos_phase);
+            add(2 * g, rate * cos_phase);
+            add(2 * g + 1, rate * sin_phase);
         }
     } else {
         for (std::size_t t = 0; t < m_targets.size(); ++t) {
