@@ -35,27 +35,28 @@ std::array<std::uint32_t, 4> philox4x32(std::array<std::uint32_t, 4> c,
     return c;
 }
 
-// Key: the seed mixed with (sensor, purpose). Counter: (pixel, sample, frame,
-// block), with 4 dimensions per block.
-RandomSequence::RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uint32_t sensor,
-                               RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample) {
-    // Mix the seed with (sensor, purpose) by one Philox block so that nearby seeds
-    // and streams give unrelated keys.
+RngKey rng_key(std::uint64_t seed, std::uint32_t sensor, RngPurpose purpose) {
     const auto mixed =
         philox4x32({static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                     sensor, static_cast<std::uint32_t>(purpose)},
                    {0x6A09E667u, 0x3C6EF372u});
-    m_key = {mixed[0], mixed[1]};
-    m_counter = {pixel, sample, frame, 0u};
+    return RngKey{{mixed[0], mixed[1]}};
 }
 
-std::uint32_t RandomSequence::next_word() {
-    if (m_used == 4) {
-        m_block = philox4x32(m_counter, m_key);
-        ++m_counter[3];
-        m_used = 0;
-    }
-    return m_block[m_used++];
+// Key: the seed mixed with (sensor, purpose). Counter: (pixel, sample, frame,
+// block), with 4 dimensions per block.
+RandomSequence::RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uint32_t sensor,
+                               RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample)
+    : RandomSequence(rng_key(seed, sensor, purpose), frame, pixel, sample) {}
+
+RandomSequence::RandomSequence(const RngKey& key, std::uint32_t frame, std::uint32_t pixel,
+                               std::uint32_t sample)
+    : m_key(key.words), m_counter{pixel, sample, frame, 0u} {}
+
+void RandomSequence::refill() {
+    m_block = philox4x32(m_counter, m_key);
+    ++m_counter[3];
+    m_used = 0;
 }
 
 void RandomSequence::skip_to(std::uint32_t dimension) {
@@ -64,12 +65,6 @@ void RandomSequence::skip_to(std::uint32_t dimension) {
     m_used = 4;
     const std::uint32_t within = dimension % 4;
     for (std::uint32_t i = 0; i < within; ++i) next_word();
-}
-
-double RandomSequence::uniform() {
-    const std::uint64_t hi = next_word() >> 5;  // 27 bits
-    const std::uint64_t lo = next_word() >> 6;  // 26 bits
-    return static_cast<double>((hi << 26) | lo) * 0x1.0p-53;
 }
 
 double RandomSequence::uniform32() { return static_cast<double>(next_word()) * 0x1.0p-32; }

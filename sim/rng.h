@@ -24,15 +24,30 @@ enum class RngPurpose : std::uint32_t {
     kFixedPattern = 4,  // per-pixel fixed-pattern maps, drawn once per serial number
 };
 
+/// The Philox key of one (seed, sensor, purpose): the seed mixed with the stream by one
+/// Philox block, so that nearby seeds and streams give unrelated keys.
+struct RngKey {
+    std::array<std::uint32_t, 2> words{};
+};
+RngKey rng_key(std::uint64_t seed, std::uint32_t sensor, RngPurpose purpose);
+
 /// The random sequence of one (pixel, sample) in one frame of one sensor. Draws
-/// advance a dimension counter; draw k is the same whoever asks and when.
+/// advance a dimension counter; draw k is the same whoever asks and when. Block b of
+/// the sequence (dimensions 4b .. 4b + 3) is philox4x32((pixel, sample, frame, b), key).
 class RandomSequence {
   public:
     RandomSequence(std::uint64_t seed, std::uint32_t frame, std::uint32_t sensor,
                    RngPurpose purpose, std::uint32_t pixel, std::uint32_t sample);
+    /// The same sequence from its key, computed once (rng_key) for many pixels.
+    RandomSequence(const RngKey& key, std::uint32_t frame, std::uint32_t pixel,
+                   std::uint32_t sample);
 
     /// Uniform double in [0, 1) with 53 random bits.
-    double uniform();
+    double uniform() {
+        const std::uint64_t hi = next_word() >> 5;  // 27 bits
+        const std::uint64_t lo = next_word() >> 6;  // 26 bits
+        return static_cast<double>((hi << 26) | lo) * 0x1.0p-53;
+    }
     /// Uniform float-precision value in [0, 1) with 32 random bits, as double.
     double uniform32();
     /// Standard normal deviate (Box–Muller on two uniforms).
@@ -45,7 +60,12 @@ class RandomSequence {
     void skip_to(std::uint32_t dimension);
 
   private:
-    std::uint32_t next_word();
+    // Inline: the samplers draw a few numbers per pixel and path.
+    std::uint32_t next_word() {
+        if (m_used == 4) refill();
+        return m_block[m_used++];
+    }
+    void refill();
 
     std::array<std::uint32_t, 2> m_key;
     std::array<std::uint32_t, 4> m_counter;

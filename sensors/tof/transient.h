@@ -12,6 +12,7 @@
 #include "sensors/camera/lens.h"
 #include "sensors/pixel/sensor_array.h"
 #include "sim/camera_model.h"
+#include "sim/direct_light.h"
 #include "sim/emitters.h"
 #include "sim/scene.h"
 
@@ -24,6 +25,9 @@ namespace depthsim::sensors {
 class TransientSink {
   public:
     virtual ~TransientSink() = default;
+    /// Called once per frame for every pixel before its returns, from the thread that
+    /// then adds them: a sink kept from frame to frame clears the pixel's sums here.
+    virtual void begin_pixel(std::size_t pixel) { (void)pixel; }
     /// A return of the sensor's own light: `electrons_per_s` photo-electrons per
     /// second of exposure, over optical path `length_m`, after `bounces` surfaces.
     virtual void add_return(std::size_t pixel, double electrons_per_s, double length_m,
@@ -36,11 +40,20 @@ struct TransientSettings {
     int samples_per_pixel = 4;
     PixelFilter filter = PixelFilter::kBox;
     sim::PathTracerSettings path;
+    /// Where sim::direct_light_only() holds, trace the samples as Embree packets
+    /// (sim/direct_light.h); false traces every sample with sim::trace_path, one ray at a
+    /// time (not a scene-file key: for tests that compare the two).
+    bool direct_packets = true;
+    /// Sees every packet the direct-light pass traces, from the pass's threads (not a
+    /// scene-file key: for benchmarks that trace the same rays with raw Embree calls).
+    sim::PacketObserver* packet_observer = nullptr;
 };
 
 /// Renders the transient of `model` at `world_from_camera`, with `own` the sensor's
 /// emitters (already placed in the world). Thread-safe; uses TBB; a pure function
-/// of its arguments and `key`. Returns the rays traced.
+/// of its arguments and `key`. Returns the rays traced. With direct light only
+/// (sim::direct_light_only), the camera samples of each 4 x 4 pixel block are traced as
+/// one Embree packet, their shadow rays as one packet per light.
 sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel& model,
                                 const Lens& lens, const SensorArray& array,
                                 const sim::Affine3d& world_from_camera,
