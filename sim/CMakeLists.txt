@@ -9,3 +9,9 @@ target_link_libraries(depthsim_sim
 # std::sqrt need not set errno in the ground-truth completion: GCC's errno test keeps
 # its loops scalar. Values are unchanged (IEEE square root either way; no fast-math).
 set_source_files_properties(scene.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The ground-truth kernel, compiled for each SIMD level (sim/simd.h), must give the same
+# bits on each: no fused multiply-add, which the baseline build cannot form. Its vector
+# types never cross a call that is not inlined, so GCC's note that their calling
+# convention differs between levels (-Wpsabi) does not apply.
+set_source_files_properties(ground_truth_hits.cpp PROPERTIES COMPILE_OPTIONS
+    "-ffp-contract=off;-Wno-psabi")

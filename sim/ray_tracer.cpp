@@ -286,6 +286,54 @@ void RayTracer::intersect_coherent(const Vec3d& origin, std::span<const Vec3d> d
     }
 }
 
+void RayTracer::intersect_coherent(const Vec3d& origin, const CoherentRays& rays,
+                                   const CoherentHits& hits) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    constexpr std::size_t kLanes = 16;
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[kLanes];
+    // The fields every packet shares; lanes past the end or inactive trace nothing, but
+    // every field Embree may read is set.
+    for (std::size_t k = 0; k < kLanes; ++k) {
+        packet.ray.org_x[k] = static_cast<float>(origin.x());
+        packet.ray.org_y[k] = static_cast<float>(origin.y());
+        packet.ray.org_z[k] = static_cast<float>(origin.z());
+        packet.ray.tnear[k] = 0.0f;
+        packet.ray.time[k] = 0.0f;
+        packet.ray.mask[k] = 0xFFFFFFFFu;
+        packet.ray.id[k] = 0;
+        packet.ray.flags[k] = 0;
+    }
+    for (std::size_t start = 0; start < rays.count; start += kLanes) {
+        const std::size_t n = std::min(kLanes, rays.count - start);
+        for (std::size_t k = 0; k < kLanes; ++k) {
+            const std::size_t i = start + std::min(k, n - 1);
+            valid[k] = k < n && (rays.active == nullptr || rays.active[i] != 0) ? -1 : 0;
+            packet.ray.dir_x[k] = rays.dir_x[i];
+            packet.ray.dir_y[k] = rays.dir_y[i];
+            packet.ray.dir_z[k] = rays.dir_z[i];
+            packet.ray.tfar[k] = kInfF;
+            packet.hit.u[k] = 0.0f;
+            packet.hit.v[k] = 0.0f;
+            packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+            packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, m_impl->top, &context, &packet);
+        for (std::size_t k = 0; k < n; ++k) {
+            const bool hit = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+            hits.t[start + k] = hit ? packet.ray.tfar[k] : kInfF;
+            hits.b1[start + k] = packet.hit.u[k];
+            hits.b2[start + k] = packet.hit.v[k];
+            hits.instance[start + k] = hit ? packet.hit.instID[0][k] : kNoId;
+            hits.geometry[start + k] = packet.hit.geomID[k];
+            hits.primitive[start + k] = packet.hit.primID[k];
+        }
+    }
+}
+
 bool RayTracer::occluded(const Ray& ray) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);

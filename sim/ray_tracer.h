@@ -40,6 +40,28 @@ struct RayHit {
     bool hit() const { return instance != kNoId; }
 };
 
+/// Coherent rays from one origin (a camera tile), structure of arrays, `count` long:
+/// float directions exactly as Embree traces them, in groups of 16 consecutive rays
+/// (order them in 4x4 pixel blocks). Lanes with `active[k] == 0` trace nothing.
+struct CoherentRays {
+    std::size_t count = 0;
+    const float* dir_x = nullptr;
+    const float* dir_y = nullptr;
+    const float* dir_z = nullptr;
+    const std::uint8_t* active = nullptr;
+};
+
+/// Embree's answers for CoherentRays, structure of arrays, as RayHit's fields; a ray
+/// that hit nothing (or traced nothing) has t = +inf and instance kNoId.
+struct CoherentHits {
+    float* t = nullptr;
+    float* b1 = nullptr;
+    float* b2 = nullptr;
+    std::uint32_t* instance = nullptr;
+    std::uint32_t* geometry = nullptr;
+    std::uint32_t* primitive = nullptr;
+};
+
 class RayTracer {
   public:
     /// Builds the BVH for `scene`; throws IoError naming the Embree operation on failure.
@@ -58,6 +80,10 @@ class RayTracer {
     /// pixel blocks. Each ray is rounded to float exactly as the other overloads do.
     void intersect_coherent(const Vec3d& origin, std::span<const Vec3d> directions,
                             std::span<RayHit> hits) const;
+    /// The same for structure-of-arrays rays with t in [0, inf), written to `hits`
+    /// (each array `rays.count` long); no conversion per ray.
+    void intersect_coherent(const Vec3d& origin, const CoherentRays& rays,
+                            const CoherentHits& hits) const;
     /// True if anything blocks the ray between t_min and t_max.
     bool occluded(const Ray& ray) const;
 

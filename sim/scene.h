@@ -7,6 +7,7 @@
 #include "sim/math.h"
 #include "sim/ray_tracer.h"
 #include "sim/scene_desc.h"
+#include "sim/simd.h"
 
 #include <array>
 #include <cstdint>
@@ -39,14 +40,29 @@ struct SurfaceMaterial {
     Spectrum emission = Spectrum::Zero();  // emitted radiance, W/(m^2 sr) per band
 };
 
-/// The part of a SurfaceHit that ground truth uses (SurfaceDetail::kGroundTruth),
-/// with the shading normal in a frame of the caller's choice.
-struct GroundTruthHit {
-    double t = kInf;                 // ray parameter (distance if the direction is unit)
-    Vec3d shading_normal{0, 0, 1};   // unit, facing the ray's origin, in the caller's frame
-    Vec2d texcoord{0.0, 0.0};        // TEXCOORD_0; NaN where the mesh has none
-    std::uint32_t instance = kNoId;  // kNoId where the ray hit nothing
-    std::uint32_t material = kNoId;
+/// Rays from one origin and Embree's hits for them (a camera tile), structure of
+/// arrays, `count` long: the input of Scene::ground_truth_hits.
+struct GroundTruthRays {
+    std::size_t count = 0;
+    const double* dir_x = nullptr;  // world frame, as traced (need not be unit)
+    const double* dir_y = nullptr;
+    const double* dir_z = nullptr;
+    CoherentHits hits;  // read only
+};
+
+/// The part of a SurfaceHit that ground truth uses (SurfaceDetail::kGroundTruth), with
+/// the shading normal in a frame of the caller's choice; structure of arrays, each
+/// GroundTruthRays::count long. Where a ray hit nothing: t = +inf, instance and material
+/// kNoId, normal and texture coordinates NaN.
+struct GroundTruthHits {
+    double* t = nullptr;         // ray parameter (distance if the direction is unit)
+    double* normal_x = nullptr;  // unit shading normal, facing the ray's origin
+    double* normal_y = nullptr;
+    double* normal_z = nullptr;
+    double* u = nullptr;  // TEXCOORD_0; NaN where the mesh has none
+    double* v = nullptr;
+    std::uint32_t* instance = nullptr;
+    std::uint32_t* material = nullptr;
 };
 
 /// How much of a SurfaceHit Scene::surface fills in.
@@ -75,11 +91,12 @@ class Scene {
                        SurfaceDetail detail = SurfaceDetail::kFull) const;
     /// Completes a batch of hits reported by tracer() for rays from one `origin`, as
     /// surface() with kGroundTruth does, with the shading normal mapped by the rotation
-    /// `frame_from_world` (e.g. camera_from_world) and renormalized. Misses give a
-    /// default GroundTruthHit. Per-instance work is done once per run of equal ids.
-    void ground_truth_hits(const Vec3d& origin, std::span<const Vec3d> directions,
-                           std::span<const RayHit> hits, const Mat3d& frame_from_world,
-                           std::span<GroundTruthHit> out) const;
+    /// `frame_from_world` (e.g. camera_from_world) and renormalized. Per-instance work
+    /// is done once per run of rays with equal ids; triangle runs are completed by the
+    /// SIMD kernels of `level`, which all give the same bits (sim/ground_truth_hits.cpp).
+    void ground_truth_hits(const Vec3d& origin, const GroundTruthRays& rays,
+                           const Mat3d& frame_from_world, const GroundTruthHits& out,
+                           SimdLevel level) const;
     /// Closest surface along `ray`, if any.
     std::optional<SurfaceHit> intersect(const Ray& ray) const;
     bool occluded(const Ray& ray) const { return m_tracer->occluded(ray); }

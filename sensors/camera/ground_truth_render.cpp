@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <span>
 #include <string>
 
@@ -95,64 +96,35 @@ Planes frame_planes(sim::Frame& frame) {
     return planes;
 }
 
-// One tile's channels, row-major with rows of kTileSize, so that each plane row of
-// the tile leaves as one contiguous copy (a cache line per plane row) instead of
-// twelve scattered stores per pixel.
-struct TilePlanes {
-    alignas(64) float f[kFloatPlanes][kTilePixels];
-    alignas(64) std::uint32_t id[kIdPlanes][kTilePixels];
+// A tile's rays, one lane per pixel, in 4x4-pixel blocks in row order within the tile
+// and pixels in row order within a block: the tracer packs 16 consecutive lanes into
+// one packet, and square blocks are more coherent than row strips. Lanes outside the
+// image, or whose pixel no ray maps onto, trace nothing and read as misses.
+constexpr int kLanes = kTileSize * kTileSize;
+constexpr int kBlocksPerRow = kTileSize / 4;
+static_assert(kTileSize % 4 == 0);
 
-    void clear() {
-        for (int c = 0; c < kFloatPlanes; ++c) std::fill_n(f[c], kTilePixels, kFloatSpecs[c].fill);
-        for (int c = 0; c < kIdPlanes; ++c) std::fill_n(id[c], kTilePixels, 0u);
-    }
-    // The ray has unit length, so its parameter is the range; the point lies exactly
-    // on the pixel's ray, whatever the rounding of t.
-    void set(int i, const sim::GroundTruthHit& hit, const Vec3d& p) {
-        f[kZ][i] = static_cast<float>(p.z());
-        f[kRange][i] = static_cast<float>(hit.t);
-        f[kPx][i] = static_cast<float>(p.x());
-        f[kPy][i] = static_cast<float>(p.y());
-        f[kPz][i] = static_cast<float>(p.z());
-        f[kNx][i] = static_cast<float>(hit.shading_normal.x());
-        f[kNy][i] = static_cast<float>(hit.shading_normal.y());
-        f[kNz][i] = static_cast<float>(hit.shading_normal.z());
-        f[kU][i] = static_cast<float>(hit.texcoord.x());
-        f[kV][i] = static_cast<float>(hit.texcoord.y());
-        id[kInstance][i] = hit.instance + 1;
-        id[kMaterial][i] = hit.material + 1;
-    }
-    // Copies the tile's rows into the frame's planes; the tile is [x0, x1) x [y0, y1).
-    void store(const Planes& planes, int width, int x0, int x1, int y0, int y1) const {
-        const std::size_t count = static_cast<std::size_t>(x1 - x0);
-        for (int j = y0; j < y1; ++j) {
-            const std::size_t to = static_cast<std::size_t>(j) * width + x0;
-            const int from = (j - y0) * kTileSize;
-            if (count == kTileSize) {  // a constant length: inlined vector moves, no call
-                for (int c = 0; c < kFloatPlanes; ++c) {
-                    std::memcpy(planes.f[c] + to, f[c] + from, sizeof(float) * kTileSize);
-                }
-                for (int c = 0; c < kIdPlanes; ++c) {
-                    std::memcpy(planes.id[c] + to, id[c] + from, sizeof(std::uint32_t) * kTileSize);
-                }
-                continue;
-            }
-            for (int c = 0; c < kFloatPlanes; ++c)
-                std::copy_n(f[c] + from, count, planes.f[c] + to);
-            for (int c = 0; c < kIdPlanes; ++c) std::copy_n(id[c] + from, count, planes.id[c] + to);
-        }
-    }
-};
+constexpr int lane_x(int k) { return (k / 16 % kBlocksPerRow) * 4 + k % 4; }
+constexpr int lane_y(int k) { return (k / 16 / kBlocksPerRow) * 4 + k % 16 / 4; }
+// The first lane of the 4 pixels (x, y), (x + 1, y), ... of a tile, x a multiple of 4.
+constexpr int row_lane(int x, int y) { return ((y / 4) * kBlocksPerRow + x / 4) * 16 + y % 4 * 4; }
 
-// One tile's rays, hits and completed hits; `pixel[k]` is ray k's pixel index and
-// `local[k]` its index in the tile.
+// One tile's work, structure of arrays by lane.
 struct TileWork {
-    std::array<Vec3d, kTilePixels> directions;
-    std::array<sim::RayHit, kTilePixels> hits;
-    std::array<sim::GroundTruthHit, kTilePixels> truth;
-    std::array<std::size_t, kTilePixels> pixel;
-    std::array<int, kTilePixels> local;
-    TilePlanes planes;
+    // The pixel's ray: camera frame and world frame in double, and as traced in float.
+    alignas(64) double cam_x[kLanes], cam_y[kLanes], cam_z[kLanes];
+    alignas(64) double world_x[kLanes], world_y[kLanes], world_z[kLanes];
+    alignas(64) float ray_x[kLanes], ray_y[kLanes], ray_z[kLanes];
+    alignas(64) std::uint8_t active[kLanes];
+    // Embree's hits.
+    alignas(64) float hit_t[kLanes], hit_b1[kLanes], hit_b2[kLanes];
+    alignas(64) std::uint32_t hit_instance[kLanes], hit_geometry[kLanes], hit_primitive[kLanes];
+    // The completed hits.
+    alignas(64) double t[kLanes], nx[kLanes], ny[kLanes], nz[kLanes], u[kLanes], v[kLanes];
+    alignas(64) std::uint32_t instance[kLanes], material[kLanes];
+    // The channels, by lane.
+    alignas(64) float f[kFloatPlanes][kLanes];
+    alignas(64) std::uint32_t id[kIdPlanes][kLanes];
 };
 
 // What every tile of one render reads and where it writes.
@@ -160,60 +132,139 @@ struct GroundTruthPass {
     const sim::Scene& scene;
     const std::vector<Vec3d>& pixel_rays;  // camera frame
     Vec3d origin;                          // the camera centre, world frame
-    sim::Mat3d world_from_camera_rotation;
+    double world_from_camera[9];           // rotation, row-major
     sim::Mat3d camera_from_world_rotation;
     int width = 0;
+    sim::SimdLevel simd = sim::SimdLevel::kScalar;
     bool channels = false;    // write the channels
     Planes planes{};          // written when `channels`
     Vec3d* points = nullptr;  // camera-frame points, if asked for
 };
 
-// Gathers the world rays of the tile's pixels that have one into `w`, in 4x4 blocks
-// in row order within the tile: the tracer packs 16 consecutive rays into one packet,
-// and square blocks are more coherent than row strips. Returns how many.
-std::size_t gather_rays(const GroundTruthPass& pass, const PixelTile& t, TileWork& w) {
-    std::size_t n = 0;
-    for (int by = t.y0; by < t.y1; by += 4) {
-        for (int bx = t.x0; bx < t.x1; bx += 4) {
-            for (int j = by; j < std::min(by + 4, t.y1); ++j) {
-                for (int i = bx; i < std::min(bx + 4, t.x1); ++i) {
-                    const std::size_t index = static_cast<std::size_t>(j) * pass.width + i;
-                    const Vec3d& d_cam = pass.pixel_rays[index];
-                    if (!d_cam.allFinite()) {  // no ray maps onto this pixel
-                        if (pass.points) pass.points[index] = Vec3d::Constant(sim::kInf);
-                        continue;
-                    }
-                    w.directions[n] = pass.world_from_camera_rotation * d_cam;
-                    w.pixel[n] = index;
-                    w.local[n] = (j - t.y0) * kTileSize + (i - t.x0);
-                    ++n;
-                }
-            }
+// Sets every lane's ray: the pixel's camera-frame ray, rotated to the world (the three
+// products of each row summed left to right) and rounded to float for Embree. Lanes
+// outside the image or whose pixel no ray maps onto (NaN in the table) trace nothing.
+void gather_rays(const GroundTruthPass& pass, const PixelTile& t, TileWork& w) {
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    for (int y = 0; y < kTileSize; ++y) {
+        const int j = t.y0 + y;
+        const std::size_t row_start = j < t.y1 ? static_cast<std::size_t>(j) * pass.width : 0;
+        const Vec3d* row = pass.pixel_rays.data() + row_start;
+        // The next tile of the row is most likely this thread's next: its rays are
+        // fetched from memory while this tile is traced.
+        if (j < t.y1 && t.x1 + kTileSize <= pass.width) {
+            const double* next = row[t.x1].data();
+            for (int q = 0; q < 3 * kTileSize; q += 8) __builtin_prefetch(next + q);
+        }
+        for (int x = 0; x < kTileSize; ++x) {
+            const int k = row_lane(x & ~3, y) + (x & 3);
+            const bool inside = t.x0 + x < t.x1 && j < t.y1;
+            const Vec3d d = inside ? row[t.x0 + x] : Vec3d::Constant(kNaN);
+            w.cam_x[k] = d.x(), w.cam_y[k] = d.y(), w.cam_z[k] = d.z();
         }
     }
-    return n;
+    // Local copies: the compiler need not assume the stores below change them.
+    const auto [r0, r1, r2, r3, r4, r5, r6, r7, r8] = pass.world_from_camera;
+    constexpr double kMax = std::numeric_limits<double>::max();
+    for (int k = 0; k < kLanes; ++k) {
+        // Finite as |x| <= max (false for NaN), with `&` and selects: the loop vectorises.
+        const bool active = (std::fabs(w.cam_x[k]) <= kMax) & (std::fabs(w.cam_y[k]) <= kMax) &
+                            (std::fabs(w.cam_z[k]) <= kMax);
+        const double cx = active ? w.cam_x[k] : 0.0, cy = active ? w.cam_y[k] : 0.0,
+                     cz = active ? w.cam_z[k] : 1.0;
+        const double wx = r0 * cx + r1 * cy + r2 * cz;
+        const double wy = r3 * cx + r4 * cy + r5 * cz;
+        const double wz = r6 * cx + r7 * cy + r8 * cz;
+        w.cam_x[k] = cx, w.cam_y[k] = cy, w.cam_z[k] = cz;
+        w.world_x[k] = wx, w.world_y[k] = wy, w.world_z[k] = wz;
+        w.ray_x[k] = static_cast<float>(wx);
+        w.ray_y[k] = static_cast<float>(wy);
+        w.ray_z[k] = static_cast<float>(wz);
+    }
+    for (int k = 0; k < kLanes; ++k) {
+        w.active[k] = (std::fabs(w.cam_x[k]) <= kMax) & (std::fabs(w.cam_y[k]) <= kMax) &
+                      (std::fabs(w.cam_z[k]) <= kMax);
+    }
+}
+
+// The channels of every lane. The ray has unit length, so its parameter is the range;
+// the point t * ray lies exactly on the pixel's ray, whatever the rounding of t. A miss
+// has instance and material kNoId, so their 1-based ids are 0 there.
+void convert_lanes(TileWork& w) {
+    for (int k = 0; k < kLanes; ++k) {
+        const bool hit = w.instance[k] != sim::kNoId;
+        const double t = w.t[k];
+        w.f[kZ][k] = hit ? static_cast<float>(t * w.cam_z[k]) : kInfF;
+        w.f[kRange][k] = hit ? static_cast<float>(t) : kInfF;
+        w.f[kPx][k] = hit ? static_cast<float>(t * w.cam_x[k]) : kInfF;
+        w.f[kPy][k] = hit ? static_cast<float>(t * w.cam_y[k]) : kInfF;
+        w.f[kPz][k] = w.f[kZ][k];
+        w.f[kNx][k] = hit ? static_cast<float>(w.nx[k]) : kNaNF;
+        w.f[kNy][k] = hit ? static_cast<float>(w.ny[k]) : kNaNF;
+        w.f[kNz][k] = hit ? static_cast<float>(w.nz[k]) : kNaNF;
+        w.f[kU][k] = hit ? static_cast<float>(w.u[k]) : kNaNF;
+        w.f[kV][k] = hit ? static_cast<float>(w.v[k]) : kNaNF;
+        w.id[kInstance][k] = w.instance[k] + 1;
+        w.id[kMaterial][k] = w.material[k] + 1;
+    }
+}
+
+// Copies the tile's channels into the frame's planes, 4 pixels (one block row) at a time.
+void store_lanes(const TileWork& w, const Planes& planes, int width, const PixelTile& t) {
+    for (int y = 0; y < t.y1 - t.y0; ++y) {
+        const std::size_t row = static_cast<std::size_t>(t.y0 + y) * width + t.x0;
+        for (int x = 0; x < t.x1 - t.x0; x += 4) {
+            const int lane = row_lane(x, y);
+            const std::size_t to = row + x;
+            if (t.x1 - t.x0 - x >= 4) {  // a constant length: inlined vector moves, no call
+                for (int c = 0; c < kFloatPlanes; ++c) {
+                    std::memcpy(planes.f[c] + to, w.f[c] + lane, 4 * sizeof(float));
+                }
+                for (int c = 0; c < kIdPlanes; ++c) {
+                    std::memcpy(planes.id[c] + to, w.id[c] + lane, 4 * sizeof(std::uint32_t));
+                }
+                continue;
+            }
+            const int count = t.x1 - t.x0 - x;
+            for (int c = 0; c < kFloatPlanes; ++c)
+                std::copy_n(w.f[c] + lane, count, planes.f[c] + to);
+            for (int c = 0; c < kIdPlanes; ++c)
+                std::copy_n(w.id[c] + lane, count, planes.id[c] + to);
+        }
+    }
+}
+
+// The camera-frame point of every pixel of the tile, +inf where no surface.
+void store_points(const TileWork& w, Vec3d* points, int width, const PixelTile& t) {
+    for (int k = 0; k < kLanes; ++k) {
+        const int i = t.x0 + lane_x(k);
+        const int j = t.y0 + lane_y(k);
+        if (i >= t.x1 || j >= t.y1) continue;
+        const bool hit = w.instance[k] != sim::kNoId;
+        points[static_cast<std::size_t>(j) * width + i] =
+            hit ? Vec3d(w.t[k] * w.cam_x[k], w.t[k] * w.cam_y[k], w.t[k] * w.cam_z[k])
+                : Vec3d::Constant(sim::kInf);
+    }
 }
 
 // Traces one tile's rays, completes their hits, and writes the tile's channels and points.
 void render_tile(const GroundTruthPass& pass, const PixelTile& t) {
     TileWork w;
-    const std::size_t n = gather_rays(pass, t, w);
-    const std::span directions(w.directions.data(), n);
-    const std::span hits(w.hits.data(), n);
-    pass.scene.tracer().intersect_coherent(pass.origin, directions, hits);
+    gather_rays(pass, t, w);
+    const sim::CoherentHits hits{w.hit_t,        w.hit_b1,       w.hit_b2,
+                                 w.hit_instance, w.hit_geometry, w.hit_primitive};
+    pass.scene.tracer().intersect_coherent(
+        pass.origin, sim::CoherentRays{kLanes, w.ray_x, w.ray_y, w.ray_z, w.active}, hits);
     if (!pass.channels && pass.points == nullptr) return;
-    const std::span truth(w.truth.data(), n);
-    pass.scene.ground_truth_hits(pass.origin, directions, hits, pass.camera_from_world_rotation,
-                                 truth);
-    if (pass.channels) w.planes.clear();
-    for (std::size_t k = 0; k < n; ++k) {
-        const std::size_t index = w.pixel[k];
-        const bool hit = truth[k].instance != sim::kNoId;
-        const Vec3d p = truth[k].t * pass.pixel_rays[index];
-        if (pass.channels && hit) w.planes.set(w.local[k], truth[k], p);
-        if (pass.points) pass.points[index] = hit ? p : Vec3d::Constant(sim::kInf);
+    pass.scene.ground_truth_hits(
+        pass.origin, sim::GroundTruthRays{kLanes, w.world_x, w.world_y, w.world_z, hits},
+        pass.camera_from_world_rotation,
+        sim::GroundTruthHits{w.t, w.nx, w.ny, w.nz, w.u, w.v, w.instance, w.material}, pass.simd);
+    if (pass.channels) {
+        convert_lanes(w);
+        store_lanes(w, pass.planes, pass.width, t);
     }
-    if (pass.channels) w.planes.store(pass.planes, pass.width, t.x0, t.x1, t.y0, t.y1);
+    if (pass.points) store_points(w, pass.points, pass.width, t);
 }
 
 }  // namespace
@@ -228,10 +279,16 @@ void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
     GroundTruthPass pass{.scene = scene,
                          .pixel_rays = model.pixel_rays(),
                          .origin = world_from_camera.translation(),
-                         .world_from_camera_rotation = world_from_camera.linear(),
+                         .world_from_camera = {},
                          .camera_from_world_rotation = world_from_camera.linear().transpose(),
                          .width = width,
+                         .simd = options.simd ? *options.simd : sim::simd_level(),
                          .channels = options.channels};
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+            pass.world_from_camera[3 * r + c] = world_from_camera.linear()(r, c);
+        }
+    }
     if (options.channels) pass.planes = frame_planes(frame);
     // Every pixel is written by the tiles; resize() leaves Eigen vectors uninitialised,
     // so the pages are first touched by the tiles, in parallel.

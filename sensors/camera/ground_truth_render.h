@@ -23,7 +23,9 @@
 #include "sim/frame.h"
 #include "sim/math.h"
 #include "sim/scene.h"
+#include "sim/simd.h"
 
+#include <optional>
 #include <vector>
 
 namespace depthsim::sensors {
@@ -36,6 +38,8 @@ struct GroundTruthOptions {
     /// If set, receives the camera-frame surface point of every pixel in double
     /// precision (+inf where no surface), for tests and exact downstream use.
     std::vector<sim::Vec3d>* points_cam = nullptr;
+    /// The SIMD level of the kernels (all give the same bits); unset: sim::simd_level().
+    std::optional<sim::SimdLevel> simd;
 };
 
 /// Renders the ground truth of `model` at `world_from_camera` into `frame` (sized
