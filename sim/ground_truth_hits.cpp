@@ -60,8 +60,8 @@ struct MeshRun {
 };
 
 // The arrays of one kernel call, offset to its first ray: Embree's hits and the
-// world-frame directions in; the completed hits, and the face normals (output frame)
-// for fall_back, out.
+// world-frame directions in; the completed hits (normals and texture coordinates null
+// when not asked for), and the face normals (output frame) for fall_back, out.
 struct RunArrays {
     const std::uint32_t* primitive;
     const float* hit_t;
@@ -155,10 +155,11 @@ void complete_mesh_run(RunKernel kernel, const MeshRun& run, const GroundTruthRa
     const CoherentHits& h = rays.hits;
     for (std::size_t b = r.b; b < r.e; b += kChunk) {
         const std::size_t n = std::min(kChunk, r.e - b);
+        const auto at = [b](double* p) { return p == nullptr ? nullptr : p + b; };
         const RunArrays a{h.primitive + b,  h.t + b,          h.b1 + b,         h.b2 + b,
                           rays.dir_x + b,   rays.dir_y + b,   rays.dir_z + b,   out.t + b,
-                          out.normal_x + b, out.normal_y + b, out.normal_z + b, out.u + b,
-                          out.v + b,        face[0],          face[1],          face[2]};
+                          at(out.normal_x), at(out.normal_y), at(out.normal_z), at(out.u),
+                          at(out.v),        face[0],          face[1],          face[2]};
         if (kernel(run, a, n)) fall_back(a, n, frame_from_world);
         std::fill_n(out.instance + b, n, run.instance);
         std::fill_n(out.material + b, n, run.material);
@@ -167,8 +168,8 @@ void complete_mesh_run(RunKernel kernel, const MeshRun& run, const GroundTruthRa
 
 void set_miss(const GroundTruthHits& out, std::size_t k) {
     out.t[k] = kInf;
-    out.normal_x[k] = out.normal_y[k] = out.normal_z[k] = kNaN;
-    out.u[k] = out.v[k] = kNaN;
+    if (out.normal_x != nullptr) out.normal_x[k] = out.normal_y[k] = out.normal_z[k] = kNaN;
+    if (out.u != nullptr) out.u[k] = out.v[k] = kNaN;
     out.instance[k] = kNoId;
     out.material[k] = kNoId;
 }
@@ -249,13 +250,17 @@ void Scene::ground_truth_hits(const Vec3d& origin, const GroundTruthRays& rays,
             const RayHit hit{hits.t[j],        hits.b1[j],       hits.b2[j],
                              hits.instance[j], hits.geometry[j], hits.primitive[j]};
             const SurfaceHit s = surface(Ray{origin, direction}, hit, SurfaceDetail::kGroundTruth);
-            const Vec3d n = unit(frame_from_world * s.shading_normal);
             out.t[j] = s.t;
-            out.normal_x[j] = n.x();
-            out.normal_y[j] = n.y();
-            out.normal_z[j] = n.z();
-            out.u[j] = s.texcoords[0].x();
-            out.v[j] = s.texcoords[0].y();
+            if (out.normal_x != nullptr) {
+                const Vec3d n = unit(frame_from_world * s.shading_normal);
+                out.normal_x[j] = n.x();
+                out.normal_y[j] = n.y();
+                out.normal_z[j] = n.z();
+            }
+            if (out.u != nullptr) {
+                out.u[j] = s.texcoords[0].x();
+                out.v[j] = s.texcoords[0].y();
+            }
             out.instance[j] = s.instance;
             out.material[j] = s.material;
         }

@@ -246,16 +246,18 @@ inline bool complete_run(const MeshRun& run, const RunArrays& a, std::size_t n) 
         const int rays = static_cast<int>(std::min<std::size_t>(kBlock, n - first));
         const int vectors = (rays + kLanes - 1) / kLanes;
         const int count = rays - (vectors - 1) * kLanes;  // rays in the last vector
+        // (null arrays stay null: not asked for)
+        const auto from = [first](double* p) { return p == nullptr ? nullptr : p + first; };
         const RunArrays at{
-            a.primitive + first, a.hit_t + first,    a.hit_b1 + first,   a.hit_b2 + first,
-            a.dir_x + first,     a.dir_y + first,    a.dir_z + first,    a.t + first,
-            a.normal_x + first,  a.normal_y + first, a.normal_z + first, a.u + first,
-            a.v + first,         a.face_x + first,   a.face_y + first,   a.face_z + first};
+            a.primitive + first, a.hit_t + first,  a.hit_b1 + first, a.hit_b2 + first,
+            a.dir_x + first,     a.dir_y + first,  a.dir_z + first,  a.t + first,
+            from(a.normal_x),    from(a.normal_y), from(a.normal_z), from(a.u),
+            from(a.v),           a.face_x + first, a.face_y + first, a.face_z + first};
         indices_pass(run, at, vectors, count, b);
         positions_pass(run, vectors, b);
         refine_pass(run, at, vectors, count, b);
-        bad = normal_pass(run, at, vectors, count, b) || bad;
-        texcoord_pass(run, at, vectors, count, b);
+        if (a.normal_x != nullptr) bad = normal_pass(run, at, vectors, count, b) || bad;
+        if (a.u != nullptr) texcoord_pass(run, at, vectors, count, b);
     }
     return bad;
 }

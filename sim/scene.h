@@ -52,8 +52,9 @@ struct GroundTruthRays {
 
 /// The part of a SurfaceHit that ground truth uses (SurfaceDetail::kGroundTruth), with
 /// the shading normal in a frame of the caller's choice; structure of arrays, each
-/// GroundTruthRays::count long. Where a ray hit nothing: t = +inf, instance and material
-/// kNoId, normal and texture coordinates NaN.
+/// GroundTruthRays::count long. The normal's or the texture coordinates' arrays may be
+/// null: then they are not computed. Where a ray hit nothing: t = +inf, instance and
+/// material kNoId, normal and texture coordinates NaN.
 struct GroundTruthHits {
     double* t = nullptr;         // ray parameter (distance if the direction is unit)
     double* normal_x = nullptr;  // unit shading normal, facing the ray's origin

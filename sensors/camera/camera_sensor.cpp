@@ -2,24 +2,27 @@
 // EMVA 1288 image sensor: path-traced light becomes photo-electrons and digital
 // numbers; ground truth comes from the ray through each pixel centre.
 //
-// | key          | type   | unit | default   | range / meaning                           |
-// |--------------|--------|------|-----------|-------------------------------------------|
-// | name         | string |      | required  | output folder; [A-Za-z0-9_.-]             |
-// | width,height | int    | px   | required  | 1..32768                                  |
-// | intrinsics   | object | px   | required  | fx, fy > 0; cx, cy; skew (0); or hfov_deg |
-// | distortion   | object |      | all 0     | OpenCV's k1 k2 p1 p2 k3 k4 k5 k6 s1..s4   |
-// | pose         | object | m    | required  | position_m + look_at_m (+ up), or         |
-// |              |        |      |           | world_from_camera (4x4 row-major)         |
-// | lens         | object |      | pinhole   | sensors/camera/lens.cpp                   |
-// | pixel        | object |      | defaults  | photosites (sensors/pixel/sensor_array)   |
-// |              |        |      |           | and EMVA 1288 (sensors/pixel/pixel_model) |
-// | exposure_s   | number | s    | 0.01      | > 0, integration time                     |
-// | render       | object |      |           | samples_per_pixel (16, 1..65536),         |
-// |              |        |      |           | max_bounces (3, 0..64), russian_roulette  |
-// |              |        |      |           | (true), pixel_filter ("box" | "point")   |
-// | image        | bool   |      | true      | render radiance, raw and electrons        |
-// | ground_truth | bool   |      | true      | render the ground-truth channels          |
-// | fpn_maps     | bool   |      | false     | also write the dsnu and prnu maps         |
+// | key                   | type   | unit | default  | range / meaning                           |
+// |-----------------------|--------|------|----------|-------------------------------------------|
+// | name                  | string |      | required | output folder; [A-Za-z0-9_.-]             |
+// | width,height          | int    | px   | required | 1..32768                                  |
+// | intrinsics            | object | px   | required | fx, fy > 0; cx, cy; skew (0); or hfov_deg |
+// | distortion            | object |      | all 0    | OpenCV's k1 k2 p1 p2 k3 k4 k5 k6 s1..s4   |
+// | pose                  | object | m    | required | position_m + look_at_m (+ up), or         |
+// |                       |        |      |          | world_from_camera (4x4 row-major)         |
+// | lens                  | object |      | pinhole  | sensors/camera/lens.cpp                   |
+// | pixel                 | object |      | defaults | photosites (sensors/pixel/sensor_array)   |
+// |                       |        |      |          | and EMVA 1288 (sensors/pixel/pixel_model) |
+// | exposure_s            | number | s    | 0.01     | > 0, integration time                     |
+// | render                | object |      |          | samples_per_pixel (16, 1..65536),         |
+// |                       |        |      |          | max_bounces (3, 0..64), russian_roulette  |
+// |                       |        |      |          | (true), pixel_filter ("box" | "point")   |
+// | image                 | bool   |      | true     | render radiance, raw and electrons        |
+// | ground_truth          | bool   |      | true     | render the ground-truth channels          |
+// | ground_truth_channels | array  |      | all      | the ground-truth channels to render, of   |
+// |                       |        |      |          | "Z" "range" "P" "N" "uv" "instance"       |
+// |                       |        |      |          | "material"; needs ground_truth            |
+// | fpn_maps              | bool   |      | false    | also write the dsnu and prnu maps         |
 
 #include "sensors/camera/camera_sensor.h"
 
@@ -57,10 +60,35 @@ class CameraSensor final : public Sensor {
     nlohmann::json m_resolved;
 };
 
+// The camera's "ground_truth_channels": a non-empty array of distinct group names
+// (ground_truth_render.h); all of them when absent (not recorded then, so that the
+// sidecars of scenes without the key stay as they were).
+GroundTruthChannels read_ground_truth_channels(const sim::Params& block, bool ground_truth) {
+    constexpr std::string_view kKey = "ground_truth_channels";
+    if (!block.has(kKey)) return GroundTruthChannels::all();
+    nlohmann::json all = nlohmann::json::array();
+    for (std::string_view name : kGroundTruthChannelNames) all.push_back(name);
+    if (!ground_truth) block.fail(kKey, "needs \"ground_truth\": true");
+    const std::string expected = "must be a non-empty array of distinct names from " + all.dump();
+    const nlohmann::json& value = block.raw(kKey);
+    if (!value.is_array() || value.empty()) block.fail_value(kKey, expected);
+    GroundTruthChannels which = GroundTruthChannels::none();
+    for (const nlohmann::json& item : value) {
+        const std::optional<GroundTruthChannel> c =
+            item.is_string() ? ground_truth_channel(item.get<std::string>()) : std::nullopt;
+        if (!c) block.fail(kKey, expected + ", got " + item.dump());
+        if (which.has(*c)) block.fail(kKey, expected + ", got " + item.dump() + " twice");
+        which.add(*c);
+    }
+    return which;
+}
+
 }  // namespace
 
 std::unique_ptr<Sensor> make_camera_sensor(const sim::Params& block) {
-    return build_sensor<CameraSensor>(block, read_camera_settings(block));
+    CameraSettings settings = read_camera_settings(block);
+    settings.ground_truth_channels = read_ground_truth_channels(block, settings.ground_truth);
+    return build_sensor<CameraSensor>(block, std::move(settings));
 }
 
 }  // namespace depthsim::sensors

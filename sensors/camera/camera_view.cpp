@@ -29,9 +29,12 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
     if (m_s.render_image) add_image(scene, request, stream, sensor_emitters, frame);
     if (m_s.ground_truth) {
         GroundTruthOptions options;
+        options.which = m_s.ground_truth_channels;
         options.points_cam = points_cam;
         render_ground_truth(scene, m_model, m_s.camera.world_from_camera, options, frame);
-        if (m_s.lens.model == LensModel::kThinLens) {
+        // The circle of confusion is a function of Z: written with it.
+        if (m_s.lens.model == LensModel::kThinLens &&
+            m_s.ground_truth_channels.has(GroundTruthChannel::kZ)) {
             add_circle_of_confusion(m_s.lens, m_s.array.pitch_m, frame);
         }
     }

@@ -5,6 +5,7 @@
 // "stereo" rig (sensors/stereo/stereo_sensor.cpp).
 
 #include "sensors/camera/camera_block.h"
+#include "sensors/camera/ground_truth_render.h"
 #include "sensors/memory_estimate.h"
 #include "sensors/pixel/pixel_model.h"
 #include "sensors/sensor.h"
@@ -25,6 +26,9 @@ namespace depthsim::sensors {
 struct CameraSettings : CameraBlock {
     bool render_image = true;
     bool ground_truth = true;
+    /// The ground-truth channels rendered when ground_truth is on (a camera sensor's
+    /// "ground_truth_channels"; every view of a rig renders them all).
+    GroundTruthChannels ground_truth_channels = GroundTruthChannels::all();
     bool fpn_maps = false;
 };
 

@@ -50,20 +50,29 @@ constexpr std::array<PlaneSpec, kIdPlanes> kIdSpecs{{
     {"material", "id", "1-based material id, 0 = no surface", 0.0f},
 }};
 
-// The frame's ground-truth planes. Each render writes every pixel of every plane, so
-// planes already in the frame (a frame reused for the next render) are overwritten
-// in place; missing ones are allocated, one TBB task each, so that with N threads
-// the first touch of their pages is spread over N cores.
+// The group (GroundTruthChannel) each plane belongs to: float planes, then id planes.
+constexpr std::array<GroundTruthChannel, kFloatPlanes + kIdPlanes> kPlaneGroup{
+    GroundTruthChannel::kZ,      GroundTruthChannel::kRange,    GroundTruthChannel::kPoint,
+    GroundTruthChannel::kPoint,  GroundTruthChannel::kPoint,    GroundTruthChannel::kNormal,
+    GroundTruthChannel::kNormal, GroundTruthChannel::kNormal,   GroundTruthChannel::kUv,
+    GroundTruthChannel::kUv,     GroundTruthChannel::kInstance, GroundTruthChannel::kMaterial};
+
+// The frame's ground-truth planes that were asked for (nullptr: not asked for). Each
+// render writes every pixel of every plane asked for, so
+// planes already in the frame (a frame reused for the next render) are overwritten in
+// place; missing ones are allocated, one TBB task each, so that with N threads the first
+// touch of their pages is spread over N cores.
 struct Planes {
     std::array<float*, kFloatPlanes> f{};
     std::array<std::uint32_t*, kIdPlanes> id{};
 };
 
-Planes frame_planes(sim::Frame& frame) {
+Planes frame_planes(sim::Frame& frame, GroundTruthChannels which) {
     const std::size_t n = frame.pixel_count();
     std::array<sim::Channel, kFloatPlanes + kIdPlanes> fresh;
     std::array<bool, kFloatPlanes + kIdPlanes> missing{};
     for (int c = 0; c < kFloatPlanes + kIdPlanes; ++c) {
+        if (!which.has(kPlaneGroup[c])) continue;
         const PlaneSpec& spec = c < kFloatPlanes ? kFloatSpecs[c] : kIdSpecs[c - kFloatPlanes];
         const sim::Channel* existing = frame.find(spec.name);
         const sim::ChannelType type =
@@ -84,6 +93,7 @@ Planes frame_planes(sim::Frame& frame) {
     });
     Planes planes;
     for (int c = 0; c < kFloatPlanes + kIdPlanes; ++c) {
+        if (!which.has(kPlaneGroup[c])) continue;
         const PlaneSpec& spec = c < kFloatPlanes ? kFloatSpecs[c] : kIdSpecs[c - kFloatPlanes];
         if (missing[c]) frame.add(std::move(fresh[c]));
         sim::Channel& channel = *frame.find(spec.name);
@@ -136,7 +146,9 @@ struct GroundTruthPass {
     sim::Mat3d camera_from_world_rotation;
     int width = 0;
     sim::SimdLevel simd = sim::SimdLevel::kScalar;
-    bool channels = false;    // write the channels
+    bool channels = false;    // write the channels asked for
+    bool normals = false;     // complete the shading normals (N asked for)
+    bool texcoords = false;   // complete the texture coordinates (uv asked for)
     Planes planes{};          // written when `channels`
     Vec3d* points = nullptr;  // camera-frame points, if asked for
 };
@@ -190,7 +202,7 @@ void gather_rays(const GroundTruthPass& pass, const PixelTile& t, TileWork& w) {
 // The channels of every lane. The ray has unit length, so its parameter is the range;
 // the point t * ray lies exactly on the pixel's ray, whatever the rounding of t. A miss
 // has instance and material kNoId, so their 1-based ids are 0 there.
-void convert_lanes(TileWork& w) {
+void convert_lanes(const GroundTruthPass& pass, TileWork& w) {
     for (int k = 0; k < kLanes; ++k) {
         const bool hit = w.instance[k] != sim::kNoId;
         const double t = w.t[k];
@@ -199,13 +211,23 @@ void convert_lanes(TileWork& w) {
         w.f[kPx][k] = hit ? static_cast<float>(t * w.cam_x[k]) : kInfF;
         w.f[kPy][k] = hit ? static_cast<float>(t * w.cam_y[k]) : kInfF;
         w.f[kPz][k] = w.f[kZ][k];
-        w.f[kNx][k] = hit ? static_cast<float>(w.nx[k]) : kNaNF;
-        w.f[kNy][k] = hit ? static_cast<float>(w.ny[k]) : kNaNF;
-        w.f[kNz][k] = hit ? static_cast<float>(w.nz[k]) : kNaNF;
-        w.f[kU][k] = hit ? static_cast<float>(w.u[k]) : kNaNF;
-        w.f[kV][k] = hit ? static_cast<float>(w.v[k]) : kNaNF;
         w.id[kInstance][k] = w.instance[k] + 1;
         w.id[kMaterial][k] = w.material[k] + 1;
+    }
+    if (pass.normals) {
+        for (int k = 0; k < kLanes; ++k) {
+            const bool hit = w.instance[k] != sim::kNoId;
+            w.f[kNx][k] = hit ? static_cast<float>(w.nx[k]) : kNaNF;
+            w.f[kNy][k] = hit ? static_cast<float>(w.ny[k]) : kNaNF;
+            w.f[kNz][k] = hit ? static_cast<float>(w.nz[k]) : kNaNF;
+        }
+    }
+    if (pass.texcoords) {
+        for (int k = 0; k < kLanes; ++k) {
+            const bool hit = w.instance[k] != sim::kNoId;
+            w.f[kU][k] = hit ? static_cast<float>(w.u[k]) : kNaNF;
+            w.f[kV][k] = hit ? static_cast<float>(w.v[k]) : kNaNF;
+        }
     }
 }
 
@@ -216,20 +238,23 @@ void store_lanes(const TileWork& w, const Planes& planes, int width, const Pixel
         for (int x = 0; x < t.x1 - t.x0; x += 4) {
             const int lane = row_lane(x, y);
             const std::size_t to = row + x;
-            if (t.x1 - t.x0 - x >= 4) {  // a constant length: inlined vector moves, no call
-                for (int c = 0; c < kFloatPlanes; ++c) {
+            const int count = std::min(4, t.x1 - t.x0 - x);
+            for (int c = 0; c < kFloatPlanes; ++c) {
+                if (planes.f[c] == nullptr) continue;
+                if (count == 4) {  // a constant length: an inlined vector move, no call
                     std::memcpy(planes.f[c] + to, w.f[c] + lane, 4 * sizeof(float));
+                } else {
+                    std::copy_n(w.f[c] + lane, count, planes.f[c] + to);
                 }
-                for (int c = 0; c < kIdPlanes; ++c) {
-                    std::memcpy(planes.id[c] + to, w.id[c] + lane, 4 * sizeof(std::uint32_t));
-                }
-                continue;
             }
-            const int count = t.x1 - t.x0 - x;
-            for (int c = 0; c < kFloatPlanes; ++c)
-                std::copy_n(w.f[c] + lane, count, planes.f[c] + to);
-            for (int c = 0; c < kIdPlanes; ++c)
-                std::copy_n(w.id[c] + lane, count, planes.id[c] + to);
+            for (int c = 0; c < kIdPlanes; ++c) {
+                if (planes.id[c] == nullptr) continue;
+                if (count == 4) {
+                    std::memcpy(planes.id[c] + to, w.id[c] + lane, 4 * sizeof(std::uint32_t));
+                } else {
+                    std::copy_n(w.id[c] + lane, count, planes.id[c] + to);
+                }
+            }
         }
     }
 }
@@ -256,12 +281,19 @@ void render_tile(const GroundTruthPass& pass, const PixelTile& t) {
     pass.scene.tracer().intersect_coherent(
         pass.origin, sim::CoherentRays{kLanes, w.ray_x, w.ray_y, w.ray_z, w.active}, hits);
     if (!pass.channels && pass.points == nullptr) return;
+    const sim::GroundTruthHits out{w.t,
+                                   pass.normals ? w.nx : nullptr,
+                                   pass.normals ? w.ny : nullptr,
+                                   pass.normals ? w.nz : nullptr,
+                                   pass.texcoords ? w.u : nullptr,
+                                   pass.texcoords ? w.v : nullptr,
+                                   w.instance,
+                                   w.material};
     pass.scene.ground_truth_hits(
         pass.origin, sim::GroundTruthRays{kLanes, w.world_x, w.world_y, w.world_z, hits},
-        pass.camera_from_world_rotation,
-        sim::GroundTruthHits{w.t, w.nx, w.ny, w.nz, w.u, w.v, w.instance, w.material}, pass.simd);
+        pass.camera_from_world_rotation, out, pass.simd);
     if (pass.channels) {
-        convert_lanes(w);
+        convert_lanes(pass, w);
         store_lanes(w, pass.planes, pass.width, t);
     }
     if (pass.points) store_points(w, pass.points, pass.width, t);
@@ -276,20 +308,23 @@ void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
     const int height = model.height();
     DS_CHECK(frame.width() == width && frame.height() == height, "frame {}x{}, camera {}x{}",
              frame.width(), frame.height(), width, height);
-    GroundTruthPass pass{.scene = scene,
-                         .pixel_rays = model.pixel_rays(),
-                         .origin = world_from_camera.translation(),
-                         .world_from_camera = {},
-                         .camera_from_world_rotation = world_from_camera.linear().transpose(),
-                         .width = width,
-                         .simd = options.simd ? *options.simd : sim::simd_level(),
-                         .channels = options.channels};
+    GroundTruthPass pass{
+        .scene = scene,
+        .pixel_rays = model.pixel_rays(),
+        .origin = world_from_camera.translation(),
+        .world_from_camera = {},
+        .camera_from_world_rotation = world_from_camera.linear().transpose(),
+        .width = width,
+        .simd = options.simd ? *options.simd : sim::simd_level(),
+        .channels = options.channels,
+        .normals = options.channels && options.which.has(GroundTruthChannel::kNormal),
+        .texcoords = options.channels && options.which.has(GroundTruthChannel::kUv)};
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) {
             pass.world_from_camera[3 * r + c] = world_from_camera.linear()(r, c);
         }
     }
-    if (options.channels) pass.planes = frame_planes(frame);
+    if (options.channels) pass.planes = frame_planes(frame, options.which);
     // Every pixel is written by the tiles; resize() leaves Eigen vectors uninitialised,
     // so the pages are first touched by the tiles, in parallel.
     if (options.points_cam) {
@@ -298,6 +333,13 @@ void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
     }
     // Pixels are independent, so the order tiles run in cannot change any result.
     for_each_tile(width, height, [&](const PixelTile& tile) { render_tile(pass, tile); });
+}
+
+std::optional<GroundTruthChannel> ground_truth_channel(std::string_view name) {
+    for (int c = 0; c < kGroundTruthChannelCount; ++c) {
+        if (name == kGroundTruthChannelNames[c]) return static_cast<GroundTruthChannel>(c);
+    }
+    return std::nullopt;
 }
 
 void add_circle_of_confusion(const Lens& lens, double pitch_m, sim::Frame& frame) {

@@ -25,16 +25,52 @@
 #include "sim/scene.h"
 #include "sim/simd.h"
 
+#include <array>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 namespace depthsim::sensors {
 
+/// The groups of ground-truth channels (listed above) a render may write; a camera's
+/// scene-file key "ground_truth_channels" names them as kGroundTruthChannelNames does.
+enum class GroundTruthChannel { kZ, kRange, kPoint, kNormal, kUv, kInstance, kMaterial };
+inline constexpr int kGroundTruthChannelCount = 7;
+
+/// The scene-file names of the groups, in GroundTruthChannel's order: "Z", "range", "P"
+/// (P.X, P.Y, P.Z), "N" (N.X, N.Y, N.Z), "uv" (u, v), "instance", "material".
+inline constexpr std::array<std::string_view, kGroundTruthChannelCount> kGroundTruthChannelNames{
+    "Z", "range", "P", "N", "uv", "instance", "material"};
+
+/// A set of GroundTruthChannel groups.
+class GroundTruthChannels {
+  public:
+    /// Every group.
+    static GroundTruthChannels all() {
+        return GroundTruthChannels((1u << kGroundTruthChannelCount) - 1);
+    }
+    static GroundTruthChannels none() { return GroundTruthChannels(0); }
+    bool has(GroundTruthChannel c) const { return (m_bits >> static_cast<int>(c) & 1u) != 0; }
+    bool empty() const { return m_bits == 0; }
+    void add(GroundTruthChannel c) { m_bits |= 1u << static_cast<int>(c); }
+    bool operator==(const GroundTruthChannels&) const = default;
+
+  private:
+    explicit GroundTruthChannels(unsigned bits) : m_bits(bits) {}
+    unsigned m_bits;
+};
+
+/// The group a scene file names `name` ("Z", "range", "P", "N", "uv", "instance",
+/// "material"), or nullopt.
+std::optional<GroundTruthChannel> ground_truth_channel(std::string_view name);
+
 struct GroundTruthOptions {
-    /// Write Z, range, P, N, u, v, instance and material (listed above)
-    /// into the frame: channels it already has (a frame reused from the previous
-    /// render) are overwritten in place, the others are added.
+    /// Write the channels of `which` (listed above) into the frame: channels it already
+    /// has (a frame reused from the previous render) are overwritten in place, the
+    /// others are added. The work a group needs alone (interpolating normals or texture
+    /// coordinates) is skipped when it is not asked for.
     bool channels = true;
+    GroundTruthChannels which = GroundTruthChannels::all();
     /// If set, receives the camera-frame surface point of every pixel in double
     /// precision (+inf where no surface), for tests and exact downstream use.
     std::vector<sim::Vec3d>* points_cam = nullptr;

@@ -6,8 +6,8 @@
 // does, so the planes are allocated and first touched every frame) and into a frame
 // reused from the previous render (as the raw loops reuse their t buffer). Reports
 // median and minimum ms per frame, Mrays/s and the ratio depthsim / best raw baseline
-// (target: within 1.2x), for 1 thread and all threads. It reports; it never fails on
-// time.
+// (target: within 1.2x), for 1 thread and all threads; and, beside, the render of Z and
+// range only. It reports; it never fails on time.
 //
 //   depthsim_bench_render [--quick] [--reps N] [--warmup N] [--only TEXT]
 //
@@ -77,8 +77,10 @@ Options parse_options(int argc, char** argv) {
 
 // kDepthsim: a new frame per render, as a sensor's capture() makes one; kReused: the
 // same frame rendered again (its planes overwritten in place, as the raw loops reuse
-// their t buffer); kTrace: no channels asked for, so it only traces (the breakdown).
-enum class Kind { kDepthsim, kReused, kRaw, kTrace };
+// their t buffer); kDepthOnly: a new frame with only Z and range (a camera's
+// "ground_truth_channels": ["Z", "range"]); kTrace: no channels asked for, so it only
+// traces (the breakdown).
+enum class Kind { kDepthsim, kReused, kDepthOnly, kRaw, kTrace };
 
 struct Variant {
     std::string label;
@@ -116,6 +118,12 @@ void print_table(const std::vector<Variant>& variants, const std::vector<Timing>
     fmt::print("  => depthsim / best raw ({}): {:.2f} (min), {:.2f} (median); target <= 1.20\n",
                variants[best_raw].label, ds / raw,
                timings[depthsim].median_ms / timings[best_raw].median_ms);
+    const int depth_only = find(Kind::kDepthOnly, false);
+    if (depth_only >= 0) {
+        fmt::print("  => depthsim, Z and range only / best raw: {:.2f} (min), {:.2f} (median)\n",
+                   timings[depth_only].min_ms / raw,
+                   timings[depth_only].median_ms / timings[best_raw].median_ms);
+    }
     const int reused = find(Kind::kReused, false);
     const int trace = find(Kind::kTrace, false);
     if (reused < 0 || trace < 0) return;
@@ -253,6 +261,14 @@ std::vector<Variant> make_variants(const sim::Scene& scene, const sim::CameraMod
     variants.push_back({"depthsim render_ground_truth, frame reused", Kind::kReused, [&] {
                             sensors::GroundTruthOptions options;
                             sensors::render_ground_truth(scene, model, pose, options, reused);
+                        }});
+    variants.push_back({"depthsim, Z and range only, new frame each time", Kind::kDepthOnly, [&] {
+                            sim::Frame frame(model.width(), model.height());
+                            sensors::GroundTruthOptions options;
+                            options.which = sensors::GroundTruthChannels::none();
+                            options.which.add(sensors::GroundTruthChannel::kZ);
+                            options.which.add(sensors::GroundTruthChannel::kRange);
+                            sensors::render_ground_truth(scene, model, pose, options, frame);
                         }});
     for (RawMethod m : {RawMethod::kPacket8, RawMethod::kPacket16, RawMethod::kStream,
                         RawMethod::kStreamBlocks, RawMethod::kSingle}) {

@@ -416,6 +416,33 @@ TEST(SceneFileErrors, BadCameraOpticsAndSensor) {
               "scene.json: /sensors/0/image: image and ground_truth cannot both be false");
 }
 
+TEST(SceneFileErrors, BadGroundTruthChannels) {
+    const auto camera = [](const std::string& extra) {
+        return with_sensor(R"({"name": "c", "type": "camera", "width": 8, "height": 8,
+            "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},
+            "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, )" +
+                           extra + "}");
+    };
+    const std::string expected =
+        "scene.json: /sensors/0/ground_truth_channels: must be a non-empty array of distinct "
+        "names from [\"Z\",\"range\",\"P\",\"N\",\"uv\",\"instance\",\"material\"], got ";
+    EXPECT_EQ(load_error(camera(R"("ground_truth_channels": ["Z", "depth"])")),
+              expected + "\"depth\"");
+    EXPECT_EQ(load_error(camera(R"("ground_truth_channels": [])")), expected + "[]");
+    EXPECT_EQ(load_error(camera(R"("ground_truth_channels": "Z")")), expected + "\"Z\"");
+    EXPECT_EQ(load_error(camera(R"("ground_truth_channels": ["N", 3])")), expected + "3");
+    EXPECT_EQ(load_error(camera(R"("ground_truth_channels": ["N", "uv", "N"])")),
+              expected + "\"N\" twice");
+    EXPECT_EQ(load_error(camera(R"("ground_truth": false, "ground_truth_channels": ["Z"])")),
+              "scene.json: /sensors/0/ground_truth_channels: needs \"ground_truth\": true");
+    // A camera's key: a stereo rig's views render every channel.
+    EXPECT_THAT(load_error(with_sensor(R"({"name": "r", "type": "stereo", "width": 8,
+        "height": 8, "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},
+        "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, "baseline_m": 0.1,
+        "ground_truth_channels": ["Z"]})")),
+                HasSubstr("/sensors/0/ground_truth_channels: unknown key"));
+}
+
 TEST(SceneFileErrors, MissingAsset) {
     EXPECT_EQ(load_error(R"({"assets": [{"gltf": "models/missing.glb"}], "sensors": []})"),
               "scene.json: /assets/0/gltf: cannot load \"models/missing.glb\": file not found");

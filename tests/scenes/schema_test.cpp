@@ -91,6 +91,12 @@ TEST(SceneSchema, RejectsWhatTheLoaderRejects) {
             {"texture": {"type": "stripes", "axis": "v", "duty": 0.2}}}], "sensors": [)" +
                               camera + "]}"},
         {"rig_without_baseline", R"({"sensors": [)" + rig + "}]}"},
+        {"valid_ground_truth_channels", R"({"sensors": [)" + camera.substr(0, camera.size() - 1) +
+                                            R"(, "ground_truth_channels": ["Z", "N"]}]})"},
+        {"ground_truth_channel_unknown", R"({"sensors": [)" + camera.substr(0, camera.size() - 1) +
+                                             R"(, "ground_truth_channels": ["depth"]}]})"},
+        {"rig_ground_truth_channels",
+         R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "ground_truth_channels": ["Z"]}]})"},
         {"rig_unknown_key", R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "verge": 1}]})"},
         {"rig_disc_unknown_key",
          R"({"sensors": [)" + rig + R"(, "baseline_m": 0.1, "disc": {"gap": 1}}]})"},

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <variant>
 #include <vector>
@@ -167,16 +168,22 @@ TEST(GroundTruthKernel, AgreesWithSceneIntersectRayByRay) {
     EXPECT_GT(zero_normal_pixels, 0);
 }
 
-// A frame's channels as bytes (NaN planes compare equal to themselves).
+// A channel's bytes (NaN planes compare equal to themselves).
+std::vector<unsigned char> channel_bytes(const sim::Channel& c) {
+    return std::visit(
+        [](const auto& data) {
+            const auto* b = reinterpret_cast<const unsigned char*>(data.data());
+            return std::vector<unsigned char>(b, b + data.size() * sizeof(data[0]));
+        },
+        c.data);
+}
+
+// A frame's channels and points as bytes.
 std::vector<unsigned char> bytes(const Render& r) {
     std::vector<unsigned char> out;
     for (const sim::Channel& c : r.frame.channels()) {
-        std::visit(
-            [&](const auto& data) {
-                const auto* b = reinterpret_cast<const unsigned char*>(data.data());
-                out.insert(out.end(), b, b + data.size() * sizeof(data[0]));
-            },
-            c.data);
+        const std::vector<unsigned char> b = channel_bytes(c);
+        out.insert(out.end(), b.begin(), b.end());
     }
     const auto* b = reinterpret_cast<const unsigned char*>(r.points.data());
     out.insert(out.end(), b, b + r.points.size() * sizeof(Vec3d));
@@ -196,6 +203,45 @@ TEST(GroundTruthKernel, EverySimdLevelAndThreadCountGivesTheSameBytes) {
             EXPECT_TRUE(got == reference) << sim::to_string(level) << ", " << threads << " threads";
         }
     }
+}
+
+// A subset of the channels: exactly those planes, with the bytes of the full render's
+// (the work skipped for the others does not change them), and the same points.
+TEST(GroundTruthKernel, ChannelSubsetsGiveTheFullRendersBytes) {
+    const sim::Scene scene = make_scene();
+    const sim::CameraModel model = camera();
+    const Render full = render(scene, model, sim::detected_simd_level());
+    const std::vector<std::vector<std::string_view>> subsets = {
+        {"Z"}, {"range", "instance"}, {"N"}, {"uv", "material"}, {"P", "N", "uv"}};
+    for (const auto& names : subsets) {
+        GroundTruthOptions options;
+        options.which = GroundTruthChannels::none();
+        for (std::string_view name : names) options.which.add(*ground_truth_channel(name));
+        Render part;
+        options.points_cam = &part.points;
+        render_ground_truth(scene, model, kPose, options, part.frame);
+        std::string label;
+        for (std::string_view name : names) label += std::string(name) + " ";
+        EXPECT_TRUE(part.points == full.points) << label;
+        for (const sim::Channel& c : full.frame.channels()) {
+            const sim::Channel* got = part.frame.find(c.name);
+            const bool asked = [&] {
+                for (std::string_view name : names) {
+                    const std::string n(name);
+                    if (c.name == n || c.name.rfind(n + ".", 0) == 0 ||
+                        (n == "uv" && (c.name == "u" || c.name == "v"))) {
+                        return true;
+                    }
+                }
+                return false;
+            }();
+            ASSERT_EQ(got != nullptr, asked) << label << c.name;
+            if (got != nullptr) {
+                EXPECT_TRUE(channel_bytes(*got) == channel_bytes(c)) << label << c.name;
+            }
+        }
+    }
+    EXPECT_FALSE(ground_truth_channel("depth").has_value());
 }
 
 }  // namespace
