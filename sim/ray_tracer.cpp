@@ -310,7 +310,7 @@ void RayTracer::intersect_coherent(const Vec3d& origin, const CoherentRays& rays
         const std::size_t n = std::min(kLanes, rays.count - start);
         for (std::size_t k = 0; k < kLanes; ++k) {
             const std::size_t i = start + std::min(k, n - 1);
-            valid[k] = k < n && (rays.active == nullptr || rays.active[i] != 0) ? -1 : 0;
+            valid[k] = k < n && (rays.valid == nullptr || rays.valid[i] != 0) ? -1 : 0;
             packet.ray.dir_x[k] = rays.dir_x[i];
             packet.ray.dir_y[k] = rays.dir_y[i];
             packet.ray.dir_z[k] = rays.dir_z[i];

@@ -42,13 +42,14 @@ struct RayHit {
 
 /// Coherent rays from one origin (a camera tile), structure of arrays, `count` long:
 /// float directions exactly as Embree traces them, in groups of 16 consecutive rays
-/// (order them in 4x4 pixel blocks). Lanes with `active[k] == 0` trace nothing.
+/// (order them in 4x4 pixel blocks). Lanes with `valid[k] == 0` trace nothing (Embree's
+/// convention: -1 traces); a null `valid` traces every lane.
 struct CoherentRays {
     std::size_t count = 0;
     const float* dir_x = nullptr;
     const float* dir_y = nullptr;
     const float* dir_z = nullptr;
-    const std::uint8_t* active = nullptr;
+    const std::int32_t* valid = nullptr;
 };
 
 /// Embree's answers for CoherentRays, structure of arrays, as RayHit's fields; a ray

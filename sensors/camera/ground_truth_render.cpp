@@ -125,7 +125,7 @@ struct TileWork {
     alignas(64) double cam_x[kLanes], cam_y[kLanes], cam_z[kLanes];
     alignas(64) double world_x[kLanes], world_y[kLanes], world_z[kLanes];
     alignas(64) float ray_x[kLanes], ray_y[kLanes], ray_z[kLanes];
-    alignas(64) std::uint8_t active[kLanes];
+    alignas(64) std::int32_t valid[kLanes];  // -1: trace the lane (Embree's convention)
     // Embree's hits.
     alignas(64) float hit_t[kLanes], hit_b1[kLanes], hit_b2[kLanes];
     alignas(64) std::uint32_t hit_instance[kLanes], hit_geometry[kLanes], hit_primitive[kLanes];
@@ -192,10 +192,7 @@ void gather_rays(const GroundTruthPass& pass, const PixelTile& t, TileWork& w) {
         w.ray_x[k] = static_cast<float>(wx);
         w.ray_y[k] = static_cast<float>(wy);
         w.ray_z[k] = static_cast<float>(wz);
-    }
-    for (int k = 0; k < kLanes; ++k) {
-        w.active[k] = (std::fabs(w.cam_x[k]) <= kMax) & (std::fabs(w.cam_y[k]) <= kMax) &
-                      (std::fabs(w.cam_z[k]) <= kMax);
+        w.valid[k] = active ? -1 : 0;
     }
 }
 
@@ -279,7 +276,7 @@ void render_tile(const GroundTruthPass& pass, const PixelTile& t) {
     const sim::CoherentHits hits{w.hit_t,        w.hit_b1,       w.hit_b2,
                                  w.hit_instance, w.hit_geometry, w.hit_primitive};
     pass.scene.tracer().intersect_coherent(
-        pass.origin, sim::CoherentRays{kLanes, w.ray_x, w.ray_y, w.ray_z, w.active}, hits);
+        pass.origin, sim::CoherentRays{kLanes, w.ray_x, w.ray_y, w.ray_z, w.valid}, hits);
     if (!pass.channels && pass.points == nullptr) return;
     const sim::GroundTruthHits out{w.t,
                                    pass.normals ? w.nx : nullptr,

@@ -168,6 +168,33 @@ TEST(GroundTruthKernel, AgreesWithSceneIntersectRayByRay) {
     EXPECT_GT(zero_normal_pixels, 0);
 }
 
+// Past the fold of a strong barrel distortion no ray maps onto a pixel: those pixels are
+// misses in every channel (the tiles still trace their other lanes), whatever lies
+// straight ahead of the camera.
+TEST(GroundTruthKernel, PixelsNoRayMapsOntoAreMisses) {
+    const sim::Scene scene = make_scene();
+    sim::Distortion d;
+    d.k1 = -0.5;  // the distorted radius peaks at 0.54 (normalised): the corners have no ray
+    const sim::CameraModel model(kWidth, kHeight, sim::Intrinsics{30.0, 30.0, 37.0, 26.0, 0.0}, d);
+    const Render r = render(scene, model, sim::detected_simd_level());
+    int without_ray = 0, hits = 0;
+    for (std::size_t p = 0; p < r.frame.pixel_count(); ++p) {
+        if (model.pixel_rays()[p].allFinite()) {
+            hits += r.frame.uints("instance")[p] != 0 ? 1 : 0;
+            continue;
+        }
+        ++without_ray;
+        EXPECT_TRUE(std::isinf(r.frame.floats("Z")[p])) << "pixel " << p;
+        EXPECT_TRUE(std::isinf(r.frame.floats("range")[p])) << "pixel " << p;
+        EXPECT_TRUE(std::isnan(r.frame.floats("N.X")[p])) << "pixel " << p;
+        EXPECT_EQ(r.frame.uints("instance")[p], 0u) << "pixel " << p;
+        EXPECT_EQ(r.frame.uints("material")[p], 0u) << "pixel " << p;
+        EXPECT_TRUE(std::isinf(r.points[p].x())) << "pixel " << p;
+    }
+    EXPECT_GT(without_ray, 100);
+    EXPECT_GT(hits, 500);
+}
+
 // A channel's bytes (NaN planes compare equal to themselves).
 std::vector<unsigned char> channel_bytes(const sim::Channel& c) {
     return std::visit(
