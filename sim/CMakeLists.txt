@@ -6,9 +6,6 @@ target_compile_definitions(depthsim_sim PUBLIC DEPTHSIM_VERSION="${PROJECT_VERSI
 target_link_libraries(depthsim_sim
     PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt TBB::tbb
     PRIVATE embree OpenEXR::OpenEXR OpenImageIO::OpenImageIO depthsim_warnings)
-# std::sqrt need not set errno in the ground-truth completion: GCC's errno test keeps
-# its loops scalar. Values are unchanged (IEEE square root either way; no fast-math).
-set_source_files_properties(scene.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The ground-truth kernel, compiled for each SIMD level (sim/simd.h), must give the same
 # bits on each: no fused multiply-add, which the baseline build cannot form. Its vector
 # types never cross a call that is not inlined, so GCC's note that their calling

@@ -5,8 +5,8 @@
 //
 // It is written once with GCC vector types, so that each level runs the same
 // operations lane by lane: IEEE arithmetic, no fused multiply-add (-ffp-contract=off),
-// gathers as loads lane by lane (on the CPUs this was measured on, faster than gather
-// instructions), selects for branches. Every level therefore gives the same bits, and
+// gathers as loads lane by lane (on the development machine's AMD EPYC, about 3 times
+// faster per element than its gather instructions), selects for branches. Every level therefore gives the same bits, and
 // each lane the bits of the scalar formulas of Scene::triangle_surface, summed in the
 // order written.
 
@@ -85,9 +85,9 @@ inline bool any(Vm m) {
 }
 
 // The rays one pass of complete_run takes (kBlock / kLanes vectors). complete_run works
-// in passes over a block, each of short independent iterations, rather than ray by ray
-// through one long chain of gathers and arithmetic: the processor then overlaps the
-// iterations' gathers and divisions instead of waiting on each in turn.
+// in passes over a block (indices, positions, Möller–Trumbore, normals, uv), so that a
+// pass that is not asked for is skipped whole; one long pass per vector measured no
+// faster.
 constexpr int kBlock = 64;
 constexpr int kVectors = kBlock / kLanes;
 
