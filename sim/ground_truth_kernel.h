@@ -3,12 +3,12 @@
 // DEPTHSIM_GT_LEVEL naming the namespace and DEPTHSIM_GT_LANES the lanes per vector.
 // Not a header to include anywhere else: it has no include guard on purpose.
 //
-// It is written once with GCC vector types, so that each level runs the same
-// operations lane by lane: IEEE arithmetic, no fused multiply-add (-ffp-contract=off),
-// gathers as loads lane by lane (on the development machine's AMD EPYC, about 3 times
-// faster per element than its gather instructions), selects for branches. Every level therefore gives the same bits, and
-// each lane the bits of the scalar formulas of Scene::triangle_surface, summed in the
-// order written.
+// It is written once with GCC vector types, so that each level runs the same operations
+// lane by lane: IEEE arithmetic, no fused multiply-add (-ffp-contract=off), gathers as
+// loads lane by lane (on the development machine's AMD EPYC about 3 times faster per
+// element than its gather instructions), selects for branches. Every level therefore
+// gives the same bits: the arithmetic of Scene::triangle_surface, with every sum taken
+// left to right as written here.
 
 namespace DEPTHSIM_GT_LEVEL {
 
