@@ -10,3 +10,9 @@ target_link_libraries(depthsim_sensors PUBLIC depthsim_sim PRIVATE depthsim_warn
 target_compile_options(depthsim_sensors PRIVATE -ffp-contract=off)
 set_source_files_properties(pixel/pixel_kernel.cpp PROPERTIES COMPILE_OPTIONS
     "-fno-math-errno;-Wno-psabi")
+# The ground-truth render's loops select between a hit's values and a miss's fill; GCC
+# turns such selects into vector code only if it may assume floating-point operations do
+# not trap. Nothing in depthsim enables traps or reads the exception flags, and unlike
+# -ffast-math this changes no result.
+set_source_files_properties(camera/ground_truth_render.cpp PROPERTIES COMPILE_OPTIONS
+    -fno-trapping-math)

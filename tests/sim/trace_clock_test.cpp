@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <thread>
 #include <vector>
 
@@ -59,6 +60,18 @@ SceneDesc plane_scene() {
     return desc;
 }
 
+// The structure-of-arrays packet query on 16 rays down +z; true if the last one hit.
+bool trace_coherent_arrays(const Scene& scene) {
+    const std::vector<float> x(16, 0.0f), y(16, 0.0f), z(16, 1.0f);
+    std::vector<float> t(16), b1(16), b2(16);
+    std::vector<std::uint32_t> instance(16), geometry(16), primitive(16);
+    scene.tracer().intersect_coherent(Vec3d(0, 0, 0),
+                                      CoherentRays{16, x.data(), y.data(), z.data(), nullptr},
+                                      CoherentHits{t.data(), b1.data(), b2.data(), instance.data(),
+                                                   geometry.data(), primitive.data()});
+    return instance[15] != kNoId;
+}
+
 // Every query of the tracer once.
 void query_every_way(const Scene& scene) {
     const Ray ray{Vec3d(0, 0, 0), Vec3d(0, 0, 1), 0.0, kInf};
@@ -72,6 +85,7 @@ void query_every_way(const Scene& scene) {
     std::vector<RayHit> coherent(17);
     scene.tracer().intersect_coherent(Vec3d(0, 0, 0), directions, coherent);
     EXPECT_TRUE(coherent[16].hit());
+    EXPECT_TRUE(trace_coherent_arrays(scene));
 }
 
 TEST(TraceClock, TheRayTracerFeedsItOnlyWhileAttached) {
@@ -98,6 +112,9 @@ TEST(TraceClock, TheRayTracerFeedsItOnlyWhileAttached) {
     std::vector<Vec3d> directions(16, Vec3d(0, 0, 1));
     std::vector<RayHit> coherent(16);
     scene.tracer().intersect_coherent(Vec3d(0, 0, 0), directions, coherent);
+    EXPECT_GT(clock.total_ticks(), before);
+    before = clock.total_ticks();
+    EXPECT_TRUE(trace_coherent_arrays(scene));
     EXPECT_GT(clock.total_ticks(), before);
 
     scene.set_trace_clock(nullptr);
