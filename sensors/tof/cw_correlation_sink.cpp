@@ -172,12 +172,18 @@ PhaseFit::PhaseFit(std::span<const double> theta) {
     }
 }
 
-double PhaseFit::phase(const double* q, double* amplitude) const {
+std::complex<double> PhaseFit::phasor(const double* q) const {
     double a = 0.0, b = 0.0;
     for (std::size_t t = 0; t < m_cos_row.size(); ++t) {
         a += m_cos_row[t] * q[t];
         b += m_sin_row[t] * q[t];
     }
+    return {a, b};
+}
+
+double PhaseFit::phase(const double* q, double* amplitude) const {
+    const std::complex<double> z = phasor(q);
+    const double a = z.real(), b = z.imag();
     if (amplitude != nullptr) *amplitude = std::hypot(a, b);
     const double phi = std::atan2(b, a);
     return phi < 0.0 ? phi + 2.0 * sim::kPi : phi;

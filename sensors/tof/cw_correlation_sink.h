@@ -15,6 +15,7 @@
 #include "sensors/tof/transient.h"
 #include "sim/math.h"
 
+#include <complex>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -104,6 +105,8 @@ class PhaseFit {
     explicit PhaseFit(std::span<const double> phases_rad);
     /// The phase (rad, [0, 2 pi)) of one sample per tap phase; the amplitude if asked.
     double phase(const double* samples, double* amplitude = nullptr) const;
+    /// The fit's first harmonic a + i b = A e^{i phi} of one sample per tap phase.
+    std::complex<double> phasor(const double* samples) const;
 
   private:
     std::vector<double> m_cos_row, m_sin_row;  // a = sum m_cos_row[t] q_t, b likewise

@@ -33,6 +33,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -89,17 +90,23 @@ struct Collected {
     };
     std::vector<std::unique_ptr<CwCorrelationSink>> sinks;
     std::vector<Source> source;  // per correlation sample
+    /// Every return is direct (direct light only): the sinks keep no direct-only sums, and
+    /// the direct values are the totals.
+    bool all_direct = false;
 
     /// S_t of every return and of the direct returns alone (e-/s).
     double all(std::size_t sample, std::size_t i) const {
         return sinks[source[sample].sink]->correlated(i, source[sample].target);
     }
     double direct(std::size_t sample, std::size_t i) const {
-        return sinks[source[sample].sink]->correlated_direct(i, source[sample].target);
+        return all_direct ? all(sample, i)
+                          : sinks[source[sample].sink]->correlated_direct(i, source[sample].target);
     }
     /// Own-light signal of the first exposure, all and direct (e-/s).
     double signal(std::size_t i) const { return sinks.front()->signal(i); }
-    double signal_direct(std::size_t i) const { return sinks.front()->signal_direct(i); }
+    double signal_direct(std::size_t i) const {
+        return all_direct ? signal(i) : sinks.front()->signal_direct(i);
+    }
 };
 
 // Buffers kept from one capture to the next: a capture takes one (or makes it) and gives it
@@ -210,6 +217,9 @@ class CwTofSensor final : public Sensor {
         const bool per_exposure = m_c.motion.moving();
         const std::size_t passes = per_exposure ? subframes.size() : 1;
         const bool fresh = out.sinks.empty();
+        // With one bounce every return of the sensor's light has one surface: no separate
+        // direct-only sums are needed for the ground truth.
+        out.all_direct = m_c.render.path.max_bounces <= 1;
         for (std::size_t pass = 0; pass < passes; ++pass) {
             // The samples this pass serves: one exposure's, or all of them.
             std::vector<std::size_t> exposures;
@@ -234,7 +244,7 @@ class CwTofSensor final : public Sensor {
                 out.sinks.push_back(std::make_unique<CwCorrelationSink>(
                     pixels(), targets, m_c.correlation, m_patterns.phase,
                     pass == 0 ? m_c.transient_bins : 0, m_c.transient_bin_width_m,
-                    m_c.ground_truth));
+                    m_c.ground_truth && !out.all_direct));
             }
             // Every exposure reuses the same pixel and aperture samples, as a real pixel's
             // taps share its footprint: sampling noise is common to all taps and cancels
@@ -315,15 +325,19 @@ class CwTofSensor final : public Sensor {
             const double ambiguity = kSpeedOfLight / (2.0 * m_c.modulation_hz[f]);
             for_each_pixel(pixels(), [&](std::size_t i) {
                 if (!(c.signal_direct(i) > 0.0)) return;
+                if (c.all_direct) {  // the same returns: no multipath error
+                    error[i] = 0.0f;
+                    return;
+                }
                 double all[kMaxSamples], direct[kMaxSamples];
                 for (std::size_t k = 0; k < n; ++k) {
                     all[k] = c.all(sample_index(f, k), i);
                     direct[k] = c.direct(sample_index(f, k), i);
                 }
-                // The phase difference in (-pi, pi], as range.
-                double d = fit.phase(all) - fit.phase(direct);
-                d -= 2.0 * sim::kPi * std::round(d / (2.0 * sim::kPi));
-                error[i] = static_cast<float>(d / (2.0 * sim::kPi) * ambiguity);
+                // The phase difference in (-pi, pi], as range: the argument of
+                // z_all conj(z_direct), one arc tangent.
+                const std::complex<double> d = fit.phasor(all) * std::conj(fit.phasor(direct));
+                error[i] = static_cast<float>(std::arg(d) / (2.0 * sim::kPi) * ambiguity);
             });
         }
     }
