@@ -13,6 +13,7 @@
 #include "sim/error.h"
 #include "sim/params.h"
 #include "sim/scene.h"
+#include "sim/simd.h"
 #include "tests/support/scene_loading.h"
 #include "tests/support/test_support.h"
 
@@ -21,7 +22,9 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <complex>
+#include <cstdlib>
 #include <cstring>
 #include <numeric>
 
@@ -531,6 +534,47 @@ TEST(CwTofSensor, SameSeedGivesIdenticalTapsWhateverTheThreadCount) {
         const std::vector<SensorFrame> other = capture_all(l, 3);
         EXPECT_FALSE(other[0].frame.channels()[0].data == one[0].frame.channels()[0].data);
     }
+}
+
+// The noise and pixel model run in SIMD lanes at the level DEPTHSIM_SIMD names (or the best
+// the CPU runs): every level gives the same bytes.
+TEST(CwTofSensor, EverySimdLevelGivesTheSameBytes) {
+    const LoadedScene l =
+        load_scene(scene_with(plane(1.0, 2.0, 2.0, -1.0) + "," + plane(2.0, 6.0, 6.0),
+                              R"({"name": "tof", "type": "tof_cw", "width": 37, "height": 23,
+            "intrinsics": {"fx": 30, "fy": 30, "cx": 18, "cy": 11},
+            "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
+            "modulation_hz": [80e6, 16e6], "exposure_s": 1e-4, "emitter": {"power_w": 0.5},
+            "fpn": {"phase_offset_deg": 1, "tap_gain_mismatch": 0.01, "tap_offset_mismatch_e": 2},
+            "pixel": {"read_noise_e": 5, "dark_current_e_s": 100, "prnu": 0.01, "dsnu_e": 1},
+            "render": {"max_bounces": 1, "samples_per_pixel": 2}})"));
+    const char* before = std::getenv("DEPTHSIM_SIMD");
+    const std::string saved = before != nullptr ? before : "";
+    std::vector<std::vector<SensorFrame>> frames;
+    for (sim::SimdLevel level : sim::supported_simd_levels()) {
+        ::setenv("DEPTHSIM_SIMD", sim::to_string(level).c_str(), 1);
+        frames.push_back(capture_all(l));
+    }
+    if (before != nullptr) {
+        ::setenv("DEPTHSIM_SIMD", saved.c_str(), 1);
+    } else {
+        ::unsetenv("DEPTHSIM_SIMD");
+    }
+    for (std::size_t k = 1; k < frames.size(); ++k) {
+        const auto& a = frames[0][0].frame.channels();
+        const auto& b = frames[k][0].frame.channels();
+        ASSERT_EQ(a.size(), b.size());
+        for (std::size_t c = 0; c < a.size(); ++c) {
+            EXPECT_TRUE(a[c].data == b[c].data) << a[c].name << " at level " << k;
+        }
+    }
+    // The taps span both Poisson regimes (exact below 32 e-, approximated above), so every
+    // path of the kernel is compared.
+    const auto tap = frames[0][0].frame.uints("tof.f0.tap0");
+    const auto [lo, hi] = std::minmax_element(tap.begin(), tap.end());
+    const double gain = frames[0][0].frame.metadata()["tof"]["gain_dn_per_e"];
+    EXPECT_LT(*lo / gain, 32.0);
+    EXPECT_GT(*hi / gain, 100.0);
 }
 
 std::string sensor_error(const std::string& extra) {
