@@ -31,11 +31,18 @@ struct Vertex {
     double length_m = 0.0;        // camera -> hit
 };
 
-// A light sample waiting for its shadow ray.
+// A light sample waiting for its shadow ray: what the contribution needs of it. No default
+// member values, so that a packet's array of them is not cleared on every call.
 struct Pending {
-    LightSample light;
-    Spectrum f = Spectrum::Zero();
-    double bsdf_pdf = 0.0;
+    Vec3d wi;
+    double distance;
+    Spectrum radiance;
+    double pdf;
+    bool delta;
+    std::int64_t emitter_pixel;
+    Vec2d emitter_uv;
+    Spectrum f;
+    double bsdf_pdf;
 };
 
 // The first vertices of the packet's camera rays (one rtcIntersect16).
@@ -60,16 +67,17 @@ void first_vertices(const Scene& scene, std::span<const DirectLightRay> rays,
         vertices[k].reset();
         if (!hits[k].hit()) continue;
         const Ray& ray = camera[k];
-        Vertex v;
+        Vertex& v = vertices[k].emplace();
         v.hit = scene.surface(ray, hits[k]);
-        v.length_m = v.hit.t * ray.direction.norm();
         const SurfaceMaterial material = scene.material_at(v.hit);
-        const Bsdf bsdf(material.bsdf, v.hit.shading_normal, v.hit.geometric_normal);
-        if (bsdf.is_black() || bsdf.is_delta()) continue;
-        v.bsdf = bsdf;
+        v.bsdf.emplace(material.bsdf, v.hit.shading_normal, v.hit.geometric_normal);
+        if (v.bsdf->is_black() || v.bsdf->is_delta()) {
+            vertices[k].reset();
+            continue;
+        }
+        v.length_m = v.hit.t * ray.direction.norm();
         v.wo = -ray.direction;
         v.origin = v.hit.position + ray_offset(v.hit.position) * v.hit.geometric_normal;
-        vertices[k] = v;
     }
 }
 
@@ -102,7 +110,13 @@ void gather_strategy(const Scene& scene, const Emitters& emitters, bool sensor_o
                                  ? light->distance - 2.0 * ray_offset(v.hit.position)
                                  : kInf;
         if (t_max <= 0.0) continue;
-        p.light = *light;
+        p.wi = light->wi;
+        p.distance = light->distance;
+        p.radiance = light->radiance;
+        p.pdf = light->pdf;
+        p.delta = light->delta;
+        p.emitter_pixel = light->emitter_pixel;
+        p.emitter_uv = light->emitter_uv;
         shadow[k] = Ray{v.origin, light->wi, 0.0, t_max};
         active[k] = 1;
         ++count;
@@ -119,15 +133,14 @@ void gather_strategy(const Scene& scene, const Emitters& emitters, bool sensor_o
         if (!active[k] || blocked[k]) continue;
         const Vertex& v = *vertices[k];
         const Pending& p = pending[k];
-        const double weight = p.light.delta ? 1.0 : power_heuristic(p.light.pdf, p.bsdf_pdf);
-        const Spectrum contribution =
-            Spectrum::Ones() * p.f * p.light.radiance *
-            (std::fabs(v.hit.shading_normal.dot(p.light.wi)) * weight / p.light.pdf);
+        const double weight = p.delta ? 1.0 : power_heuristic(p.pdf, p.bsdf_pdf);
+        const Spectrum contribution = Spectrum::Ones() * p.f * p.radiance *
+                                      (std::fabs(v.hit.shading_normal.dot(p.wi)) * weight / p.pdf);
         if (rays[k].recorder == nullptr || !(contribution.maxCoeff() > 0.0)) continue;
-        const double length_m = v.length_m + p.light.distance;
-        if (p.light.emitter_pixel >= 0) {
-            rays[k].recorder->record_projected(contribution, length_m, 1, source,
-                                               p.light.emitter_pixel, p.light.emitter_uv);
+        const double length_m = v.length_m + p.distance;
+        if (p.emitter_pixel >= 0) {
+            rays[k].recorder->record_projected(contribution, length_m, 1, source, p.emitter_pixel,
+                                               p.emitter_uv);
         } else {
             rays[k].recorder->record(contribution, length_m, 1, source);
         }
