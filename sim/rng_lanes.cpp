@@ -65,14 +65,17 @@ void poisson_all(const LaneStream& stream, std::uint32_t first_pixel, std::span<
         F32 z0, z1;
         lanes::box_muller<Isa>(w[0], w[1], z0, z1);
         // Two halves of doubles; lanes past the end have mean 0 (no draw).
-        for (int h = 0; h < 2; ++h) {
-            const int m = std::clamp(n - h * kHalf, 0, kHalf);
-            if (m == 0) break;
-            const F64 mean = lanes::load_partial<F64>(means.data() + first + h * kHalf, m);
-            const F64 z = h == 0 ? lanes::low_f64<Isa>(z0) : lanes::high_f64<Isa>(z0);
-            lanes::store_partial(out.data() + first + h * kHalf,
-                                 lanes::poisson<Isa>(stream, pixel + h * kHalf, mean, z), m);
-        }
+        const int n0 = std::min(n, kHalf), n1 = n - n0;
+        const F64 mean[2] = {
+            lanes::load_partial<F64>(means.data() + first, n0),
+            n1 > 0 ? lanes::load_partial<F64>(means.data() + first + kHalf, n1) : F64{}};
+        const F64 z[2] = {lanes::low_f64<Isa>(z0), lanes::high_f64<Isa>(z0)};
+        const F64 u[2] = {lanes::uniform53<Isa>(Isa::low(w[2]), Isa::low(w[3])),
+                          lanes::uniform53<Isa>(Isa::high(w[2]), Isa::high(w[3]))};
+        F64 k[2];
+        lanes::poisson<Isa>(mean, z, u, k);
+        lanes::store_partial(out.data() + first, k[0], n0);
+        if (n1 > 0) lanes::store_partial(out.data() + first + kHalf, k[1], n1);
     }
 }
 
@@ -162,23 +165,10 @@ void poisson_lanes(SimdLevel level, const LaneStream& stream, std::uint32_t firs
     }
 }
 
-// Not inlined into the lane kernels: one scalar function for every level.
-__attribute__((noinline)) double poisson_exact_draw(const LaneStream& stream, std::uint32_t pixel,
-                                                    double mean) {
-    if (!(mean > 0.0)) return 0.0;
+double poisson_uniform(const LaneStream& stream, std::uint32_t pixel) {
     RandomSequence rng(stream.key, stream.frame, pixel, stream.sample);
-    rng.skip_to(4);  // block 1: block 0 is the pixel's normal pair
-    return static_cast<double>(rng.poisson(mean));
-}
-
-__attribute__((noinline)) void poisson_exact_lanes(const LaneStream& stream,
-                                                   std::uint32_t first_pixel, const double* mean,
-                                                   double* k, int n) {
-    for (int i = 0; i < n; ++i) {
-        if (!(mean[i] >= kPoissonExactBelow)) {
-            k[i] = poisson_exact_draw(stream, first_pixel + static_cast<std::uint32_t>(i), mean[i]);
-        }
-    }
+    rng.skip_to(2);  // words 0 and 1 are the normal pair's
+    return rng.uniform();
 }
 
 }  // namespace depthsim::sim

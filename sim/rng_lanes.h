@@ -8,9 +8,9 @@
 // the functions below run them over arrays, for tests.
 //
 // The stream of one readout of pixel p: block b is philox4x32((p, sample, frame, b), key),
-// the layout of RandomSequence(key, frame, p, sample). Block 0's words 0 and 1 give the
-// pixel's normal pair (z0, z1); blocks 1.. are the exact Poisson sampler's, used only where
-// the mean is below the threshold (how many it takes varies).
+// the layout of RandomSequence(key, frame, p, sample). Block 0 is all a pixel's readout
+// uses: words 0 and 1 give its normal pair (z0, z1), words 2 and 3 the uniform number of the
+// exact Poisson draw below the threshold.
 
 #include "sim/rng.h"
 #include "sim/simd.h"
@@ -21,8 +21,10 @@
 
 namespace depthsim::sim {
 
-/// Poisson means below this are drawn exactly (RandomSequence::poisson: inversion below 10,
-/// PTRS above); at and above it, k = floor(X + 1/2) with X = mean + sqrt(mean - 5/36) z +
+/// Poisson means below this are drawn exactly, by inversion (sequential search of the CDF,
+/// Devroye 1986, X.3.3) of the uniform number from words 2 and 3 of the pixel's block 0, in
+/// lanes (each vector searches until its last lane is done: at most about mean + 6
+/// sqrt(mean) steps); at and above it, k = floor(X + 1/2) with X = mean + sqrt(mean - 5/36) z +
 /// (z^2 - 1) / 6 for a standard normal z: the normal approximation with the Cornish–Fisher
 /// skewness term, its variance reduced so that k keeps the Poisson mean and variance (the
 /// rounding adds 1/12, the skewness term 1/18). Its Kolmogorov distance from the Poisson
@@ -47,19 +49,13 @@ void normal_pairs_lanes(SimdLevel level, const LaneStream& stream, std::uint32_t
                         std::span<float> z0, std::span<float> z1);
 
 /// Poisson deviates with means[i] for pixels first_pixel + i, drawn as the pixel model draws
-/// shot noise (the normal approximation from z0 of the pixel's pair; exact below the
-/// threshold).
+/// shot noise (exact below the threshold, the normal approximation from z0 of the pixel's
+/// pair at and above it).
 void poisson_lanes(SimdLevel level, const LaneStream& stream, std::uint32_t first_pixel,
                    std::span<const double> means, std::span<double> out);
 
-/// The exact draw of pixel `pixel` with a mean below the threshold (0 where the mean is
-/// not positive): RandomSequence(key, frame, pixel, sample) from block 1, poisson(mean).
-double poisson_exact_draw(const LaneStream& stream, std::uint32_t pixel, double mean);
-
-/// k[i] = poisson_exact_draw(stream, first_pixel + i, mean[i]) for the i < n whose mean is
-/// below the threshold (or NaN); the other k[i] are left as they are. Out of line, so that
-/// the lane kernels stay small where every mean is above it.
-void poisson_exact_lanes(const LaneStream& stream, std::uint32_t first_pixel, const double* mean,
-                         double* k, int n);
+/// The uniform number in [0, 1) of pixel `pixel`'s exact Poisson draw: words 2 and 3 of its
+/// block 0 with 53 bits, as RandomSequence::uniform makes one from two words (for tests).
+double poisson_uniform(const LaneStream& stream, std::uint32_t pixel);
 
 }  // namespace depthsim::sim

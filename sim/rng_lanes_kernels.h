@@ -20,16 +20,6 @@ inline typename Isa::U32 lane_index() {
     return v;
 }
 
-/// Whether any lane of a comparison mask is set.
-template <typename M>
-inline bool any_lane(M mask) {
-    std::int32_t bits = 0;
-    for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(mask[0])); ++i) {
-        bits |= static_cast<std::int32_t>(mask[i]);
-    }
-    return bits != 0;
-}
-
 /// Philox4x32-10 (sim/rng.cpp) on 4 words of counter per lane, in place.
 template <class Isa>
 inline void philox4x32(typename Isa::U32 (&c)[4], const RngKey& key) {
@@ -97,24 +87,59 @@ inline typename Isa::F64 poisson_normal_approximation(typename Isa::F64 mean, ty
     return floor_nonnegative<Isa>(select(x > 0.0, x, splat<F64>(0.0)));
 }
 
-/// Poisson deviates of `mean` (one half of a vector's lanes: kLanes / 2 pixels from
-/// first_pixel) from the lanes' normal z: exact (poisson_exact_lanes) below the threshold.
+/// Uniform numbers in [0, 1) with 53 bits from words `hi` and `lo` of the lanes of one half
+/// (as RandomSequence::uniform: 27 bits of hi over 26 of lo).
 template <class Isa>
-inline typename Isa::F64 poisson(const LaneStream& stream, std::uint32_t first_pixel,
-                                 typename Isa::F64 mean, typename Isa::F64 z) {
+inline typename Isa::F64 uniform53(typename Isa::U32h hi, typename Isa::U32h lo) {
     using F64 = typename Isa::F64;
-    constexpr int kHalf = Isa::kLanes / 2;
-    const auto approximate = mean >= kPoissonExactBelow;
-    F64 k = poisson_normal_approximation<Isa>(
-        select(approximate, mean, splat<F64>(kPoissonExactBelow)), z);
-    if (any_lane(~approximate)) {
-        double m[kHalf], out[kHalf];
-        std::memcpy(m, &mean, sizeof m);
-        std::memcpy(out, &k, sizeof out);
-        poisson_exact_lanes(stream, first_pixel, m, out, kHalf);
-        std::memcpy(&k, out, sizeof out);
+    using I32h = typename Isa::I32h;
+    // Both parts below 2^31 convert exactly as signed integers; the sum is below 2^53.
+    const F64 high = __builtin_convertvector(reinterpret_cast<I32h>(hi >> 5), F64);
+    const F64 low = __builtin_convertvector(reinterpret_cast<I32h>(lo >> 6), F64);
+    return (high * 0x1p26 + low) * 0x1.0p-53;
+}
+
+/// Poisson deviates of the two halves of a vector's lanes (kLanes doubles, `mean[h]` with
+/// the lanes' normal `z[h]` and uniform `u[h]`): exact below the threshold, by inversion — k =
+/// the least k with u <= P(X <= k), the CDF summed term by term, p_k = p_{k-1} (mean / k) from
+/// p_0 = e^-mean — and the corrected normal approximation at and above it. Lanes whose mean is
+/// not positive give 0. The lanes still searching at step k all stand at k, so the step's
+/// reciprocal is one number for the vector; the two halves search in one loop (two
+/// independent chains of multiplications).
+template <class Isa>
+inline void poisson(const typename Isa::F64 (&mean)[2], const typename Isa::F64 (&z)[2],
+                    const typename Isa::F64 (&u)[2], typename Isa::F64 (&k)[2]) {
+    using F64 = typename Isa::F64;
+    using Mask = decltype(mean[0] < mean[0]);
+    const F64 zero = splat<F64>(0.0);
+    const F64 threshold = splat<F64>(kPoissonExactBelow);
+    bool all_approximate = true;
+    F64 m[2], p[2], cdf[2];
+    Mask searching[2];
+    for (int h = 0; h < 2; ++h) {
+        const Mask approximate = mean[h] >= kPoissonExactBelow;
+        k[h] = poisson_normal_approximation<Isa>(select(approximate, mean[h], threshold), z[h]);
+        all_approximate = all_approximate && Isa::all(approximate);
     }
-    return k;
+    if (all_approximate) return;
+    for (int h = 0; h < 2; ++h) {
+        const Mask exact = (mean[h] > 0.0) & (mean[h] < kPoissonExactBelow);
+        m[h] = select(exact, mean[h], zero);
+        p[h] = exp_lanes<Isa>(-m[h]);
+        cdf[h] = p[h];
+        k[h] = select(mean[h] >= kPoissonExactBelow, k[h], zero);
+        searching[h] = exact & (u[h] > cdf[h]);
+    }
+    // A cap far beyond any draw below the threshold (P(X > 200) < 1e-70 for a mean of 32).
+    for (int step = 1; step <= 200 && (Isa::any(searching[0]) || Isa::any(searching[1])); ++step) {
+        const double s = step, inverse = 1.0 / s;
+        for (int h = 0; h < 2; ++h) {
+            k[h] = select(searching[h], splat<F64>(s), k[h]);
+            p[h] = p[h] * (m[h] * inverse);
+            cdf[h] = select(searching[h], cdf[h] + p[h], cdf[h]);
+            searching[h] = searching[h] & (u[h] > cdf[h]);
+        }
+    }
 }
 
 /// Loads `n` values (at most a vector's) from `p` into a vector whose other lanes are 0.

@@ -34,10 +34,22 @@ struct IsaSse2 {
     using F32 = float __attribute__((vector_size(16)));
     using F32h = float __attribute__((vector_size(8)));
     using U32h = std::uint32_t __attribute__((vector_size(8)));
+    using I32h = std::int32_t __attribute__((vector_size(8)));
     using F64 = double __attribute__((vector_size(16)));
     using U64 = std::uint64_t __attribute__((vector_size(16)));
     static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1); }
     static F32h high(F32 x) { return __builtin_shufflevector(x, x, 2, 3); }
+    static U32h low(U32 x) { return __builtin_shufflevector(x, x, 0, 1); }
+    static U32h high(U32 x) { return __builtin_shufflevector(x, x, 2, 3); }
+    /// Whether any / every lane of a comparison mask of doubles is set.
+    template <typename M>
+    static bool any(M mask) {
+        return _mm_movemask_pd(reinterpret_cast<__m128d>(mask)) != 0;
+    }
+    template <typename M>
+    static bool all(M mask) {
+        return _mm_movemask_pd(reinterpret_cast<__m128d>(mask)) == 0x3;
+    }
 
     /// The high and low 32 bits of a[i] * m (SSE2 has no 32-bit multiply-high: the even
     /// and odd lanes' 64-bit products, recombined).
@@ -62,10 +74,21 @@ struct IsaAvx2 {
     using F32 = float __attribute__((vector_size(32)));
     using F32h = float __attribute__((vector_size(16)));
     using U32h = std::uint32_t __attribute__((vector_size(16)));
+    using I32h = std::int32_t __attribute__((vector_size(16)));
     using F64 = double __attribute__((vector_size(32)));
     using U64 = std::uint64_t __attribute__((vector_size(32)));
     static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3); }
     static F32h high(F32 x) { return __builtin_shufflevector(x, x, 4, 5, 6, 7); }
+    static U32h low(U32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3); }
+    static U32h high(U32 x) { return __builtin_shufflevector(x, x, 4, 5, 6, 7); }
+    template <typename M>
+    DEPTHSIM_TARGET_AVX2 static bool any(M mask) {
+        return _mm256_movemask_pd(reinterpret_cast<__m256d>(mask)) != 0;
+    }
+    template <typename M>
+    DEPTHSIM_TARGET_AVX2 static bool all(M mask) {
+        return _mm256_movemask_pd(reinterpret_cast<__m256d>(mask)) == 0xf;
+    }
 
     DEPTHSIM_TARGET_AVX2 static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
         const __m256i va = reinterpret_cast<__m256i>(a);
@@ -90,10 +113,23 @@ struct IsaAvx512 {
     using F32 = float __attribute__((vector_size(64)));
     using F32h = float __attribute__((vector_size(32)));
     using U32h = std::uint32_t __attribute__((vector_size(32)));
+    using I32h = std::int32_t __attribute__((vector_size(32)));
     using F64 = double __attribute__((vector_size(64)));
     using U64 = std::uint64_t __attribute__((vector_size(64)));
     static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7); }
     static F32h high(F32 x) { return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15); }
+    static U32h low(U32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7); }
+    static U32h high(U32 x) { return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15); }
+    template <typename M>
+    DEPTHSIM_TARGET_AVX512 static bool any(M mask) {
+        const __m512i m = reinterpret_cast<__m512i>(mask);
+        return _mm512_test_epi64_mask(m, m) != 0;
+    }
+    template <typename M>
+    DEPTHSIM_TARGET_AVX512 static bool all(M mask) {
+        const __m512i m = reinterpret_cast<__m512i>(mask);
+        return _mm512_test_epi64_mask(m, m) == 0xff;
+    }
 
     DEPTHSIM_TARGET_AVX512 static inline void mulhilo(U32 a, std::uint32_t m, U32& hi, U32& lo) {
         const __m512i va = reinterpret_cast<__m512i>(a);
@@ -167,6 +203,39 @@ template <class Isa>
 inline typename Isa::U32h to_u32_exact(typename Isa::F64 x) {
     const auto bits = reinterpret_cast<typename Isa::U64>(x + 0x1p52);
     return __builtin_convertvector(bits, typename Isa::U32h);
+}
+
+/// e^x for double lanes x in [-700, 0] (the sampler's range; others are not allowed):
+/// x = n ln 2 + r with |r| <= ln 2 / 2 (Cody–Waite, fdlibm's split of ln 2, so n ln2_hi is
+/// exact), e^r by its Taylor series to r^13 (error below 1e-17), and 2^n from the exponent
+/// bits. About 1 ulp.
+template <class Isa>
+inline typename Isa::F64 exp_lanes(typename Isa::F64 x) {
+    using F64 = typename Isa::F64;
+    using U64 = typename Isa::U64;
+    const F64 round = splat<F64>(0x1.8p52);  // adding it rounds to an integer in the low bits
+    const F64 shifted = x * 1.44269504088896338700e+00 + round;
+    const F64 n = shifted - round;
+    const F64 r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
+    F64 e = splat<F64>(1.0 / 6227020800.0);  // 1 / 13!
+    constexpr double kInverseFactorial[] = {1.0 / 479001600.0,
+                                            1.0 / 39916800.0,
+                                            1.0 / 3628800.0,
+                                            1.0 / 362880.0,
+                                            1.0 / 40320.0,
+                                            1.0 / 5040.0,
+                                            1.0 / 720.0,
+                                            1.0 / 120.0,
+                                            1.0 / 24.0,
+                                            1.0 / 6.0,
+                                            0.5,
+                                            1.0,
+                                            1.0};  // 1/12! .. 1/0!
+    for (const double c : kInverseFactorial) e = e * r + c;
+    // n as an integer: the low bits of `shifted` less those of `round` (two's complement).
+    const U64 n_bits = reinterpret_cast<U64>(shifted) - reinterpret_cast<U64>(round);
+    const U64 scale_bits = (n_bits + 1023u) << 52;
+    return e * reinterpret_cast<F64>(scale_bits);
 }
 
 /// ln x for positive normal float lanes (Cephes logf, S. L. Moshier: the exponent split

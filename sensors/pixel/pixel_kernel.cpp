@@ -14,74 +14,73 @@ namespace {
 using sim::lanes::select;
 using sim::lanes::splat;
 
-// Half a vector of pixels (kLanes / 2 from `offset`, n of them valid; their normals z0, z1):
-// the model of pixel_model.h, operation for operation as the scalar model computed it, with
-// the shot noise of signal and dark charge drawn as one Poisson deviate of their summed mean
-// (the sum of independent Poisson variables is Poisson).
-template <class Isa>
-void convert_half(const Constants& k, const sim::LaneStream& stream, const Run& run,
-                  std::size_t offset, int n, typename Isa::F64 z0, typename Isa::F64 z1) {
-    using F32h = typename Isa::F32h;
-    using F64 = typename Isa::F64;
-    namespace lanes = sim::lanes;
-    const F64 zero = splat<F64>(0.0);
-    const F64 signal = lanes::load_partial<F64>(run.signal_e.data() + offset, n);
-    const F64 prnu =
-        __builtin_convertvector(lanes::load_partial<F32h>(run.prnu.data() + offset, n), F64);
-    F64 fixed_offset =
-        __builtin_convertvector(lanes::load_partial<F32h>(run.dsnu.data() + offset, n), F64);
-    fixed_offset =
-        fixed_offset + (run.offset_e.empty()
-                            ? zero
-                            : __builtin_convertvector(
-                                  lanes::load_partial<F32h>(run.offset_e.data() + offset, n), F64));
-    const F64 signal_mean = prnu * select(signal < 0.0, zero, signal);
-    const F64 collected_mean = signal_mean + k.dark_mean_e;
-    const F64 full_well = splat<F64>(k.full_well_e);
-    const F64 mean = (k.saturation ? select(full_well < collected_mean, full_well, collected_mean)
-                                   : collected_mean) +
-                     fixed_offset;
-    if (!run.electrons_mean.empty()) {
-        lanes::store_partial(run.electrons_mean.data() + offset,
-                             __builtin_convertvector(mean, F32h), n);
-    }
-    F64 electrons = mean;
-    if (k.noise) {
-        const auto pixel = static_cast<std::uint32_t>(run.first + offset);
-        F64 collected =
-            k.shot_noise ? lanes::poisson<Isa>(stream, pixel, collected_mean, z0) : collected_mean;
-        if (k.saturation) collected = select(full_well < collected, full_well, collected);
-        electrons = collected + fixed_offset + k.read_noise_e * z1;
-    }
-    // Round half up, then clip to the ADC's range (NaN to 0).
-    F64 dn = k.gain_dn_per_e * electrons + k.black_level_dn + 0.5;
-    dn = select(dn > 0.0, dn, zero);
-    dn = select(dn < k.max_dn, dn, splat<F64>(k.max_dn));
-    lanes::store_partial(run.dn.data() + offset,
-                         lanes::to_u32_exact<Isa>(lanes::floor_nonnegative<Isa>(dn)), n);
-}
-
-// One vector of pixels from `offset`, n <= kLanes of them valid: their normal pairs (when
-// noise is on), then the model on each half.
+// One vector of pixels from `offset` (n <= kLanes of them valid), doubles in two halves: the
+// model of pixel_model.h, operation for operation as the scalar model computed it, with the
+// shot noise of signal and dark charge drawn as one Poisson deviate of their summed mean (the
+// sum of independent Poisson variables is Poisson). Lanes past the end compute on zeros.
 template <class Isa>
 void convert_vector(const Constants& k, const sim::LaneStream& stream, const Run& run,
                     std::size_t offset, int n) {
     using U32 = typename Isa::U32;
     using F32 = typename Isa::F32;
+    using F32h = typename Isa::F32h;
+    using F64 = typename Isa::F64;
     namespace lanes = sim::lanes;
     constexpr int kHalf = Isa::kLanes / 2;
-    F32 z0{}, z1{};
+    const int count[2] = {std::min(n, kHalf), std::max(n - kHalf, 0)};
+    const F64 zero = splat<F64>(0.0);
+    const F64 full_well = splat<F64>(k.full_well_e);
+    const auto load = [&](const float* p, int h) {
+        return count[h] == 0
+                   ? zero
+                   : __builtin_convertvector(
+                         lanes::load_partial<F32h>(p + offset + h * kHalf, count[h]), F64);
+    };
+    F64 collected_mean[2], fixed_offset[2], electrons[2];
+    for (int h = 0; h < 2; ++h) {
+        const F64 signal = count[h] == 0 ? zero
+                                         : lanes::load_partial<F64>(
+                                               run.signal_e.data() + offset + h * kHalf, count[h]);
+        fixed_offset[h] = load(run.dsnu.data(), h);
+        fixed_offset[h] =
+            fixed_offset[h] + (run.offset_e.empty() ? zero : load(run.offset_e.data(), h));
+        const F64 signal_mean = load(run.prnu.data(), h) * select(signal < 0.0, zero, signal);
+        collected_mean[h] = signal_mean + k.dark_mean_e;
+        electrons[h] =
+            (k.saturation ? select(full_well < collected_mean[h], full_well, collected_mean[h])
+                          : collected_mean[h]) +
+            fixed_offset[h];
+        if (!run.electrons_mean.empty() && count[h] > 0) {
+            lanes::store_partial(run.electrons_mean.data() + offset + h * kHalf,
+                                 __builtin_convertvector(electrons[h], F32h), count[h]);
+        }
+    }
     if (k.noise) {
         U32 w[4];
         lanes::first_block<Isa>(
             stream, lanes::lane_index<Isa>() + static_cast<std::uint32_t>(run.first + offset), w);
+        F32 z0, z1;
         lanes::box_muller<Isa>(w[0], w[1], z0, z1);
+        const F64 shot_z[2] = {lanes::low_f64<Isa>(z0), lanes::high_f64<Isa>(z0)};
+        const F64 read_z[2] = {lanes::low_f64<Isa>(z1), lanes::high_f64<Isa>(z1)};
+        const F64 u[2] = {lanes::uniform53<Isa>(Isa::low(w[2]), Isa::low(w[3])),
+                          lanes::uniform53<Isa>(Isa::high(w[2]), Isa::high(w[3]))};
+        F64 collected[2] = {collected_mean[0], collected_mean[1]};
+        if (k.shot_noise) lanes::poisson<Isa>(collected_mean, shot_z, u, collected);
+        for (int h = 0; h < 2; ++h) {
+            if (k.saturation)
+                collected[h] = select(full_well < collected[h], full_well, collected[h]);
+            electrons[h] = collected[h] + fixed_offset[h] + k.read_noise_e * read_z[h];
+        }
     }
-    convert_half<Isa>(k, stream, run, offset, std::min(n, kHalf), lanes::low_f64<Isa>(z0),
-                      lanes::low_f64<Isa>(z1));
-    if (n > kHalf) {
-        convert_half<Isa>(k, stream, run, offset + kHalf, n - kHalf, lanes::high_f64<Isa>(z0),
-                          lanes::high_f64<Isa>(z1));
+    for (int h = 0; h < 2; ++h) {
+        if (count[h] == 0) continue;
+        // Round half up, then clip to the ADC's range (NaN to 0).
+        F64 dn = k.gain_dn_per_e * electrons[h] + k.black_level_dn + 0.5;
+        dn = select(dn > 0.0, dn, zero);
+        dn = select(dn < k.max_dn, dn, splat<F64>(k.max_dn));
+        lanes::store_partial(run.dn.data() + offset + h * kHalf,
+                             lanes::to_u32_exact<Isa>(lanes::floor_nonnegative<Isa>(dn)), count[h]);
     }
 }
 

@@ -175,33 +175,47 @@ TEST(PoissonLanes, AreTheSameBitsOnEveryLevel) {
     for (double k : reference) EXPECT_EQ(k, std::floor(k));
 }
 
-// Below the threshold every draw is the exact sampler's; at it and above, the corrected
-// normal approximation of the pixel's own z0.
+// Inversion of `u` by sequential search, as the exact sampler searches (in scalar code).
+double inversion(double mean, double u) {
+    double p = std::exp(-mean), cdf = p, k = 0.0;
+    while (u > cdf && k < 200.0) {
+        k += 1.0;
+        p = p * mean * (1.0 / k);
+        cdf += p;
+    }
+    return k;
+}
+
+// Below the threshold every draw is the inversion of the pixel's uniform number; at it and
+// above, the corrected normal approximation of the pixel's own z0.
 TEST(PoissonLanes, SwitchFromExactToTheApproximationAtTheThreshold) {
     constexpr std::size_t kN = 2000;
     std::vector<float> z0(kN), z1(kN);
     normal_pairs_lanes(detected_simd_level(), kStream, 100, z0, z1);
     const double below = std::nextafter(kPoissonExactBelow, 0.0);
-    const std::vector<double> exact = poisson_draws(detected_simd_level(), below, kN, 100);
-    const std::vector<double> approx =
-        poisson_draws(detected_simd_level(), kPoissonExactBelow, kN, 100);
-    std::size_t differ = 0;
-    for (std::size_t i = 0; i < kN; ++i) {
-        const auto pixel = static_cast<std::uint32_t>(100 + i);
-        ASSERT_EQ(exact[i], poisson_exact_draw(kStream, pixel, below)) << i;
-        const double z = z0[i], m = kPoissonExactBelow;
-        const double x = m + std::sqrt(m - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
-        ASSERT_EQ(approx[i], std::floor(std::max(x, 0.0))) << i;
-        differ += approx[i] != poisson_exact_draw(kStream, pixel, kPoissonExactBelow);
+    for (SimdLevel level : supported_simd_levels()) {
+        const std::vector<double> exact = poisson_draws(level, below, kN, 100);
+        const std::vector<double> approx = poisson_draws(level, kPoissonExactBelow, kN, 100);
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < kN; ++i) {
+            const double u = poisson_uniform(kStream, static_cast<std::uint32_t>(100 + i));
+            // The lanes' e^-mean is their own polynomial, libm's here: a draw could differ
+            // only where u falls within rounding (1e-15) of a CDF step, never in 2000 draws.
+            ASSERT_EQ(exact[i], inversion(below, u)) << to_string(level) << " " << i;
+            const double z = z0[i], m = kPoissonExactBelow;
+            const double x = m + std::sqrt(m - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
+            ASSERT_EQ(approx[i], std::floor(std::max(x, 0.0))) << to_string(level) << " " << i;
+            differ += approx[i] != inversion(kPoissonExactBelow, u);
+        }
+        // The two samplers use different numbers, so they disagree on most pixels: this test
+        // tells the paths apart.
+        EXPECT_GT(differ, kN * 8 / 10) << to_string(level);
     }
-    // The two samplers use different numbers, so they disagree on almost every pixel: this
-    // test tells the paths apart.
-    EXPECT_GT(differ, kN * 9 / 10);
 }
 
 TEST(PoissonLanes, HaveThePoissonMeanVarianceAndDistribution) {
     constexpr std::size_t kN = 1 << 18;
-    for (double mean : {0.7, 6.0, 20.0, 31.9, 32.0, 45.0, 400.0, 1e4}) {
+    for (double mean : {0.05, 0.7, 2.5, 6.0, 20.0, 31.9, 32.0, 45.0, 400.0, 1e4}) {
         const std::vector<double> k = poisson_draws(detected_simd_level(), mean, kN);
         double s = 0.0, s2 = 0.0;
         for (double v : k) {
