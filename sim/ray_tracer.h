@@ -65,7 +65,7 @@ class RayTracer {
     static constexpr std::size_t kPacketSize = 16;
     /// Closest hits of up to kPacketSize rays as one Embree packet; rays whose `active` entry
     /// is 0 are not traced (their hit is a miss). `coherent` marks rays with similar origins
-    /// and directions (a camera block, shadow rays toward one light). Each ray is rounded to
+    /// and directions (a camera block). Each ray is rounded to
     /// float exactly as intersect() rounds it.
     void intersect_packet(std::span<const Ray> rays, std::span<const std::uint8_t> active,
                           std::span<RayHit> hits, bool coherent) const;

@@ -29,6 +29,7 @@ enum class RngPurpose : std::uint32_t {
 struct RngKey {
     std::array<std::uint32_t, 2> words{};
 };
+/// The key RandomSequence(seed, frame, sensor, purpose, ...) uses.
 RngKey rng_key(std::uint64_t seed, std::uint32_t sensor, RngPurpose purpose);
 
 /// The random sequence of one (pixel, sample) in one frame of one sensor. Draws

@@ -100,12 +100,12 @@ inline typename Isa::F64 uniform53(typename Isa::U32h hi, typename Isa::U32h lo)
 }
 
 /// Poisson deviates of the two halves of a vector's lanes (kLanes doubles, `mean[h]` with
-/// the lanes' normal `z[h]` and uniform `u[h]`): exact below the threshold, by inversion — k =
-/// the least k with u <= P(X <= k), the CDF summed term by term, p_k = p_{k-1} (mean / k) from
-/// p_0 = e^-mean — and the corrected normal approximation at and above it. Lanes whose mean is
-/// not positive give 0. The lanes still searching at step k all stand at k, so the step's
-/// reciprocal is one number for the vector; the two halves search in one loop (two
-/// independent chains of multiplications).
+/// the lanes' normal `z[h]` and uniform `u[h]`): exact below the threshold, by inversion
+/// (k = the least k with u <= P(X <= k), the CDF summed term by term, p_k = p_{k-1} (mean
+/// (1 / k)) from p_0 = e^-mean), and the corrected normal approximation at and above it.
+/// Lanes whose mean is not positive give 0. The lanes still searching at step k all stand at
+/// k, so the step's reciprocal is one number for the vector; the two halves search in one
+/// loop (two independent chains of multiplications).
 template <class Isa>
 inline void poisson(const typename Isa::F64 (&mean)[2], const typename Isa::F64 (&z)[2],
                     const typename Isa::F64 (&u)[2], typename Isa::F64 (&k)[2]) {

@@ -4,19 +4,20 @@
 // its lane count, its vector types (GCC vector extensions: +, *, <, ?: act lane by lane) and
 // the few operations that need an intrinsic. Each type fills one register: 32-bit lanes
 // (kLanes of them) for the random numbers, and doubles in two halves of kLanes / 2 (GCC
-// splits wider vectors' comparisons into scalar code). It is instantiated in one function per level,
-// declared with that level's DEPTHSIM_LANES_ENTRY_* macro: the level's target and `flatten`,
-// which inlines the template and the Isa's primitives into it (a template without a target
-// may not inline a function with one itself).
+// splits wider vectors' comparisons into scalar code). A kernel is instantiated in one
+// function per level, declared with that level's DEPTHSIM_LANES_ENTRY_* macro: the level's
+// target and `flatten`, which inlines the template and the Isa's primitives into it (a
+// template without a target may not inline a function with one itself).
 //
 // Why every level gives the same bits: each lane computes the same sequence of IEEE
 // operations (add, multiply, divide, square root, conversions, comparisons), each correctly
-// rounded, in the same order; only how many lanes one instruction carries differs. The
-// files that instantiate kernels are built with -ffp-contract=off (no fused multiply-add on
-// the levels that have one), -fno-math-errno (so that a square root over lanes stays the
-// IEEE instruction) and -Wno-psabi (vectors wider than the baseline's registers pass only
-// between functions inlined into one entry, whatever GCC's ABI note says). Transcendentals are the polynomials below, never libm's, whose
-// vector and scalar forms may round differently.
+// rounded, in the same order; only how many lanes one instruction carries differs.
+// Transcendentals are the polynomials below, never libm's, whose vector and scalar forms may
+// round differently. The files that instantiate kernels are built with -ffp-contract=off (no
+// fused multiply-add on the levels that have one), -fno-math-errno (so that a square root
+// over lanes stays the IEEE instruction) and -Wno-psabi (vectors wider than the baseline's
+// registers pass only between functions inlined into one entry, whatever GCC's ABI note
+// says).
 
 #include "sim/simd.h"
 

@@ -13,11 +13,12 @@
 // with n1..n3 standard normal, drawn once per pixel (column) from `serial_number`:
 // fixed-pattern noise is a property of the device, identical in every frame and
 // different between devices. Temporal noise is drawn from (seed, frame, sensor,
-// pixel), so frames differ and reruns do not: pixel p's readout r takes its shot-noise and
-// read-noise normals from Philox block (p, r, frame, 0) of the key of (seed, sensor), and
-// its Poisson deviate is exact below a mean of sim::kPoissonExactBelow (32 e-) and the
-// corrected normal approximation above (sim/rng_lanes.h). The model runs in SIMD lanes with
-// the same bits at every level (sensors/pixel/pixel_kernel.h).
+// pixel), so frames differ and reruns do not: pixel p's readout r takes all its numbers
+// from Philox block (p, r, frame, 0) under the key of (seed, sensor) — the shot- and
+// read-noise normals from words 0 and 1, the uniform of an exact Poisson draw from words 2
+// and 3. The Poisson deviate is exact below a mean of sim::kPoissonExactBelow (32 e-) and
+// the corrected normal approximation above (sim/rng_lanes.h). The model runs in SIMD lanes
+// with the same bits at every level (sensors/pixel/pixel_kernel.h).
 
 #include "sim/params.h"
 #include "sim/rng.h"

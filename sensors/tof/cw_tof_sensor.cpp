@@ -81,7 +81,7 @@ TofPatterns draw_patterns(const CwTofConfig& c, std::size_t pixels) {
 
 // What the exposures of one frame collected: the correlation sinks of the passes (one,
 // or one per exposure when moving) and which correlation sample each holds. Kept from
-// frame to frame (CwTofSensor::Workspaces): the sinks are built once and cleared pixel by
+// frame to frame (Workspaces): the sinks are built once and cleared pixel by
 // pixel as the next frame is traced.
 struct Collected {
     struct Source {
