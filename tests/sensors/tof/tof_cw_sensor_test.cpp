@@ -544,7 +544,7 @@ TEST(CwTofSensor, EverySimdLevelGivesTheSameBytes) {
                               R"({"name": "tof", "type": "tof_cw", "width": 37, "height": 23,
             "intrinsics": {"fx": 30, "fy": 30, "cx": 18, "cy": 11},
             "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
-            "modulation_hz": [80e6, 16e6], "exposure_s": 1e-4, "emitter": {"power_w": 0.5},
+            "modulation_hz": [80e6, 16e6], "exposure_s": 1e-4, "emitter": {"power_w": 0.6},
             "fpn": {"phase_offset_deg": 1, "tap_gain_mismatch": 0.01, "tap_offset_mismatch_e": 2},
             "pixel": {"read_noise_e": 5, "dark_current_e_s": 100, "prnu": 0.01, "dsnu_e": 1},
             "render": {"max_bounces": 1, "samples_per_pixel": 2}})"));
