@@ -173,23 +173,14 @@ void draw_light_numbers(const Emitters& scene_emitters, const Emitters* sensor_e
                         SampleSequence& sequence, std::span<double> u) {
     DS_CHECK(u.size() == light_number_count(scene_emitters, sensor_emitters), "{} numbers",
              u.size());
-    std::fill(u.begin(), u.end(), 0.0);
-    // The first bounce's dimensions, laid out as trace_path lays them out (3 per strategy:
-    // a 2-D pair, then a 1-D value; only as many as the strategy uses).
+    // The first bounce's dimensions, laid out as trace_path lays them out.
     sequence.skip_to(sample_dim::kPath);
     std::size_t index = 0;
     for (const Emitters* e : {&scene_emitters, sensor_emitters}) {
         if (e == nullptr) continue;
         for (int s = 0; s < e->strategy_count(); ++s, ++index) {
-            const std::uint32_t first = sequence.dimension();
-            const int dimensions = e->sample_dimensions(s);
-            if (dimensions >= 2) {
-                const auto pair = sequence.get2d();
-                u[3 * index] = pair[0];
-                u[3 * index + 1] = pair[1];
-            }
-            if (dimensions >= 3) u[3 * index + 2] = sequence.get1d();
-            sequence.skip_to(first + 3);
+            const std::array<double, 3> numbers = draw_strategy_numbers(*e, s, sequence);
+            std::copy(numbers.begin(), numbers.end(), u.begin() + 3 * index);
         }
     }
 }

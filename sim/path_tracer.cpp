@@ -5,6 +5,7 @@
 #include "sim/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace depthsim::sim {
@@ -45,19 +46,7 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
                    PathStats& stats) {
     const Vec3d origin = hit.position + ray_offset(hit.position) * hit.geometric_normal;
     for (int s = 0; s < emitters.strategy_count(); ++s) {
-        // Each strategy owns 3 dimensions; it draws only those it uses (none for
-        // delta lights): a 2-D pair for a point on a triangle, the environment or an
-        // aperture, then a 1-D value to choose the triangle.
-        const std::uint32_t first = rng.dimension();
-        double u[3] = {0.0, 0.0, 0.0};
-        const int dimensions = emitters.sample_dimensions(s);
-        if (dimensions >= 2) {
-            const auto pair = rng.get2d();
-            u[0] = pair[0];
-            u[1] = pair[1];
-        }
-        if (dimensions >= 3) u[2] = rng.get1d();
-        rng.skip_to(first + 3);
+        const std::array<double, 3> u = draw_strategy_numbers(emitters, s, rng);
         const auto light = emitters.sample(s, hit.position, hit.shading_normal, u[0], u[1], u[2]);
         if (!light || light->wi.dot(hit.geometric_normal) <= 0.0) continue;
         double bsdf_pdf = 0.0;
@@ -133,6 +122,24 @@ bool continue_path(const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, int
 }
 
 }  // namespace
+
+std::array<double, 3> draw_strategy_numbers(const Emitters& emitters, int strategy,
+                                            SampleSequence& sequence) {
+    // Each strategy owns 3 dimensions; it draws only those it uses (none for delta
+    // lights): a 2-D pair for a point on a triangle, the environment or an aperture,
+    // then a 1-D value to choose the triangle.
+    const std::uint32_t first = sequence.dimension();
+    std::array<double, 3> u{0.0, 0.0, 0.0};
+    const int dimensions = emitters.sample_dimensions(strategy);
+    if (dimensions >= 2) {
+        const auto pair = sequence.get2d();
+        u[0] = pair[0];
+        u[1] = pair[1];
+    }
+    if (dimensions >= 3) u[2] = sequence.get1d();
+    sequence.skip_to(first + 3);
+    return u;
+}
 
 std::uint32_t path_dimensions_per_bounce(const Emitters& scene_emitters,
                                          const Emitters* sensor_emitters) {

@@ -19,6 +19,7 @@
 #include "sim/sampler.h"
 #include "sim/spectrum.h"
 
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -85,6 +86,13 @@ struct PathContext {
 /// `sequence` is read from dimension sample_dim::kPath on.
 Spectrum trace_path(const Scene& scene, const Ray& ray, SampleSequence& sequence,
                     const PathTracerSettings& settings, const PathContext& context = {});
+
+/// The numbers light strategy `strategy` of `emitters` draws at a vertex (u1, u2, u3 of
+/// Emitters::sample; 0 where unused), from `sequence`'s current dimension, which it
+/// leaves 3 dimensions on. trace_path and the direct-light packets (sim/direct_light.h)
+/// both draw through it.
+std::array<double, 3> draw_strategy_numbers(const Emitters& emitters, int strategy,
+                                            SampleSequence& sequence);
 
 /// Dimensions one bounce of a path reserves (see above).
 std::uint32_t path_dimensions_per_bounce(const Emitters& scene_emitters,

@@ -298,13 +298,6 @@ std::array<double, 2> SampleSequence::get2d() {
     const std::uint32_t dimension = m_dimension;
     m_dimension += 2;
     switch (s.m_kind) {
-        case SamplerKind::kIndependent: {
-            RandomSequence rng(s.m_rng_seed, s.m_frame, s.m_sensor, RngPurpose::kPixelSamples,
-                               m_pixel, m_sample);
-            rng.skip_to(2 * dimension);
-            const double u = rng.uniform();
-            return {u, rng.uniform()};
-        }
         case SamplerKind::kZSobol: {
             const std::uint64_t h = dimension_hash(dimension);
             const std::uint64_t index =
