@@ -8,6 +8,7 @@
 #include "sim/error.h"
 #include "sim/scene.h"
 #include "sim/simd.h"
+#include "sim/simd_lanes.h"
 
 #include <algorithm>
 #include <array>
@@ -82,33 +83,9 @@ struct RunArrays {
 };
 
 // The kernel, once per level: 128-bit vectors on the x86-64 baseline, 256 and 512 bits
-// on the AVX2 and AVX-512 levels, each region compiled for its level's features.
-#define DEPTHSIM_GT_STRINGIFY(x) #x
-#define DEPTHSIM_GT_TARGET(features) _Pragma(DEPTHSIM_GT_STRINGIFY(GCC target(features)))
-
-#define DEPTHSIM_GT_LEVEL gt_scalar
-#define DEPTHSIM_GT_LANES 2
-#include "sim/ground_truth_kernel.h"
-#undef DEPTHSIM_GT_LEVEL
-#undef DEPTHSIM_GT_LANES
-
-#pragma GCC push_options
-DEPTHSIM_GT_TARGET(DEPTHSIM_SIMD_AVX2_FEATURES)
-#define DEPTHSIM_GT_LEVEL gt_avx2
-#define DEPTHSIM_GT_LANES 4
-#include "sim/ground_truth_kernel.h"
-#undef DEPTHSIM_GT_LEVEL
-#undef DEPTHSIM_GT_LANES
-#pragma GCC pop_options
-
-#pragma GCC push_options
-DEPTHSIM_GT_TARGET(DEPTHSIM_SIMD_AVX512_FEATURES)
-#define DEPTHSIM_GT_LEVEL gt_avx512
-#define DEPTHSIM_GT_LANES 8
-#include "sim/ground_truth_kernel.h"
-#undef DEPTHSIM_GT_LEVEL
-#undef DEPTHSIM_GT_LANES
-#pragma GCC pop_options
+// on the AVX2 and AVX-512 levels.
+#define DEPTHSIM_LANES_PART "sim/ground_truth_kernel.h"
+#include "sim/simd_lanes_levels.h"
 
 using RunKernel = bool (*)(const MeshRun&, const RunArrays&, std::size_t);
 
@@ -116,13 +93,13 @@ RunKernel run_kernel(SimdLevel level) {
     require_simd_level(level);
     switch (level) {
         case SimdLevel::kAvx512:
-            return &gt_avx512::complete_run;
+            return &avx512::complete_run;
         case SimdLevel::kAvx2:
-            return &gt_avx2::complete_run;
+            return &avx2::complete_run;
         case SimdLevel::kScalar:
             break;
     }
-    return &gt_scalar::complete_run;
+    return &sse2::complete_run;
 }
 
 // The shading normals the kernel left not finite: where vertex normals cancel, the face

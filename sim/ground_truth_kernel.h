@@ -1,7 +1,6 @@
-// The ground-truth kernel of sim/ground_truth_hits.cpp, which includes this file once
-// per SIMD level (sim/simd.h), inside a region compiled for that level, with
-// DEPTHSIM_GT_LEVEL naming the namespace and DEPTHSIM_GT_LANES the lanes per vector.
-// Not a header to include anywhere else: it has no include guard on purpose.
+// The ground-truth kernel of sim/ground_truth_hits.cpp for one SIMD level: a level part
+// (sim/simd_lanes_levels.h), no include guard, included there once per level; its vectors
+// of doubles have LevelIsa::kLanes / 2 lanes.
 //
 // It is written once with GCC vector types, so that each level runs the same operations
 // lane by lane: IEEE arithmetic, no fused multiply-add (-ffp-contract=off), gathers as
@@ -10,9 +9,11 @@
 // gives the same bits: the arithmetic of Scene::triangle_surface, with every sum taken
 // left to right as written here.
 
-namespace DEPTHSIM_GT_LEVEL {
+#ifndef DEPTHSIM_LANES_LEVEL_PART
+#error "sim/ground_truth_kernel.h is a level part: include it through sim/simd_lanes_levels.h"
+#endif
 
-constexpr int kLanes = DEPTHSIM_GT_LANES;
+constexpr int kLanes = LevelIsa::kLanes / 2;
 using Vd = double __attribute__((vector_size(8 * kLanes)));
 using Vm = std::int64_t __attribute__((vector_size(8 * kLanes)));  // Vd comparisons
 using Vf = float __attribute__((vector_size(4 * kLanes)));
@@ -261,5 +262,3 @@ inline bool complete_run(const MeshRun& run, const RunArrays& a, std::size_t n) 
     }
     return bad;
 }
-
-}  // namespace DEPTHSIM_GT_LEVEL

@@ -1,16 +1,14 @@
-#pragma once
-// The lane kernels of sim/rng_lanes.h: templates over an Isa (sim/simd_lanes.h), for the
-// files that instantiate them per SIMD level (built as sim/simd_lanes.h says).
+// The lane kernels of sim/rng_lanes.h (Philox4x32-10, Box–Muller normals, Poisson
+// deviates), templates over an Isa (sim/simd_lanes.h) for the level parts that build on them
+// (sim/rng_lanes_level.h, sensors/pixel/pixel_kernel_level.h). A level part itself: no
+// include guard, included in each level's namespace by sim/simd_lanes_levels.h, after
+// sim/rng_lanes.h; it brings the lane math (sim/simd_lanes_math.h) with it.
 
-#include "sim/rng_lanes.h"
-#include "sim/simd_lanes.h"
+#ifndef DEPTHSIM_LANES_LEVEL_PART
+#error "sim/rng_lanes_kernels.h is a level part: include it through sim/simd_lanes_levels.h"
+#endif
 
-#include <cstdint>
-#include <cstring>
-
-namespace depthsim::sim {
-
-namespace lanes {
+#include "sim/simd_lanes_math.h"
 
 /// Lanes 0, 1, 2, ... as 32-bit words.
 template <class Isa>
@@ -22,7 +20,7 @@ inline typename Isa::U32 lane_index() {
 
 /// Philox4x32-10 (sim/rng.cpp) on 4 words of counter per lane, in place.
 template <class Isa>
-inline void philox4x32(typename Isa::U32 (&c)[4], const RngKey& key) {
+inline void philox4x32(typename Isa::U32 (&c)[4], const sim::RngKey& key) {
     using U32 = typename Isa::U32;
     std::uint32_t k0 = key.words[0], k1 = key.words[1];
     for (int round = 0; round < 10; ++round) {
@@ -42,7 +40,7 @@ inline void philox4x32(typename Isa::U32 (&c)[4], const RngKey& key) {
 
 /// Block 0 of pixels `pixel` (one a lane) of `stream`.
 template <class Isa>
-inline void first_block(const LaneStream& stream, typename Isa::U32 pixel,
+inline void first_block(const sim::LaneStream& stream, typename Isa::U32 pixel,
                         typename Isa::U32 (&w)[4]) {
     using U32 = typename Isa::U32;
     w[0] = pixel;
@@ -77,7 +75,7 @@ inline void box_muller(typename Isa::U32 w0, typename Isa::U32 w1, typename Isa:
     z1 = radius * s;
 }
 
-/// The corrected normal approximation of kPoissonExactBelow's comment, for lanes whose
+/// The corrected normal approximation of sim::kPoissonExactBelow's comment, for lanes whose
 /// mean is at least the threshold.
 template <class Isa>
 inline typename Isa::F64 poisson_normal_approximation(typename Isa::F64 mean, typename Isa::F64 z) {
@@ -112,22 +110,22 @@ inline void poisson(const typename Isa::F64 (&mean)[2], const typename Isa::F64 
     using F64 = typename Isa::F64;
     using Mask = decltype(mean[0] < mean[0]);
     const F64 zero = splat<F64>(0.0);
-    const F64 threshold = splat<F64>(kPoissonExactBelow);
+    const F64 threshold = splat<F64>(sim::kPoissonExactBelow);
     bool all_approximate = true;
     F64 m[2], p[2], cdf[2];
     Mask searching[2];
     for (int h = 0; h < 2; ++h) {
-        const Mask approximate = mean[h] >= kPoissonExactBelow;
+        const Mask approximate = mean[h] >= sim::kPoissonExactBelow;
         k[h] = poisson_normal_approximation<Isa>(select(approximate, mean[h], threshold), z[h]);
         all_approximate = all_approximate && Isa::all(approximate);
     }
     if (all_approximate) return;
     for (int h = 0; h < 2; ++h) {
-        const Mask exact = (mean[h] > 0.0) & (mean[h] < kPoissonExactBelow);
+        const Mask exact = (mean[h] > 0.0) & (mean[h] < sim::kPoissonExactBelow);
         m[h] = select(exact, mean[h], zero);
         p[h] = exp_lanes<Isa>(-m[h]);
         cdf[h] = p[h];
-        k[h] = select(mean[h] >= kPoissonExactBelow, k[h], zero);
+        k[h] = select(mean[h] >= sim::kPoissonExactBelow, k[h], zero);
         searching[h] = exact & (u[h] > cdf[h]);
     }
     // A cap far beyond any draw below the threshold (P(X > 200) < 1e-70 for a mean of 32).
@@ -163,6 +161,3 @@ inline void store_partial(T* p, const V& v, int n) {
         std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
     }
 }
-
-}  // namespace lanes
-}  // namespace depthsim::sim

@@ -29,6 +29,26 @@
 /// Compiles a function for SimdLevel::kAvx512.
 #define DEPTHSIM_TARGET_AVX512 __attribute__((target(DEPTHSIM_SIMD_AVX512_FEATURES)))
 
+/// Opens a region whose functions, templates and lambdas included, are all compiled for
+/// `features` (one of the strings above), until DEPTHSIM_TARGET_REGION_END: GCC's target
+/// pragma, or clang's attribute pragma (clang ignores GCC's, and it refuses a call that
+/// passes a 256- or 512-bit vector to or from a function not compiled for its width, so a
+/// kernel whose templates take such vectors must be defined inside a region,
+/// sim/simd_lanes_levels.h). Headers that are not part of the kernel are included before
+/// the region opens: an inline function of theirs compiled inside it would clash with the
+/// baseline copy of other files.
+#define DEPTHSIM_SIMD_PRAGMA(text) _Pragma(#text)
+#if defined(__clang__)
+#define DEPTHSIM_TARGET_REGION_BEGIN(features) \
+    DEPTHSIM_SIMD_PRAGMA(                      \
+        clang attribute push(__attribute__((target(features))), apply_to = function))
+#define DEPTHSIM_TARGET_REGION_END _Pragma("clang attribute pop")
+#else
+#define DEPTHSIM_TARGET_REGION_BEGIN(features) \
+    _Pragma("GCC push_options") DEPTHSIM_SIMD_PRAGMA(GCC target(features))
+#define DEPTHSIM_TARGET_REGION_END _Pragma("GCC pop_options")
+#endif
+
 namespace depthsim::sim {
 
 /// The instruction sets of the SIMD kernels, in increasing order; kScalar is the x86-64

@@ -1,29 +1,39 @@
 #pragma once
+#define DEPTHSIM_SIMD_LANES_H_INCLUDED 1
 // Kernels written once for every SIMD level (sim/simd.h). A kernel is a function template
 // over an instruction set, `Isa` = IsaSse2, IsaAvx2 or IsaAvx512 below, each of which names
-// its lane count, its vector types (GCC vector extensions: +, *, <, ?: act lane by lane) and
-// the few operations that need an intrinsic. Each type fills one register: 32-bit lanes
-// (kLanes of them) for the random numbers, and doubles in two halves of kLanes / 2 (GCC
-// splits wider vectors' comparisons into scalar code). A kernel is instantiated in one
-// function per level, declared with that level's DEPTHSIM_LANES_ENTRY_* macro: the level's
-// target and `flatten`, which inlines the template and the Isa's primitives into it (a
-// template without a target may not inline a function with one itself).
+// its lane count, its vector types (GCC vector extensions, which clang shares: +, *, <, ?:
+// act lane by lane) and the few operations that need an intrinsic. Each type fills one
+// register: 32-bit lanes (kLanes of them) for the random numbers, and doubles in two halves
+// of kLanes / 2 (GCC splits wider vectors' comparisons into scalar code).
+//
+// A file's kernels are compiled once per level by sim/simd_lanes_levels.h: it includes the
+// file's level part (a header without an include guard) once in each of the namespaces
+// sse2, avx2 and avx512, inside a region compiled for that level (sim/simd.h), with
+// `LevelIsa` naming the level's Isa. The lane math (sim/simd_lanes_math.h) and the random
+// numbers (sim/rng_lanes_kernels.h) are such parts too, so that every function a kernel
+// calls is compiled for its level: clang refuses a wide vector passed across functions
+// compiled for different widths, and GCC inlines only into a function whose target has the
+// callee's. The entry functions are `flatten` (DEPTHSIM_LANES_ENTRY): the whole kernel is
+// inlined into them.
 //
 // Why every level gives the same bits: each lane computes the same sequence of IEEE
 // operations (add, multiply, divide, square root, conversions, comparisons), each correctly
 // rounded, in the same order; only how many lanes one instruction carries differs.
-// Transcendentals are the polynomials below, never libm's, whose vector and scalar forms may
-// round differently. The files that instantiate kernels are built with -ffp-contract=off (no
-// fused multiply-add on the levels that have one), -fno-math-errno (so that a square root
-// over lanes stays the IEEE instruction) and -Wno-psabi (vectors wider than the baseline's
-// registers pass only between functions inlined into one entry, whatever GCC's ABI note
-// says).
+// Transcendentals are the polynomials of sim/simd_lanes_math.h, never libm's, whose vector
+// and scalar forms may round differently. The files that instantiate kernels are built with
+// -ffp-contract=off (no fused multiply-add on the levels that have one), -fno-math-errno (so
+// that a square root over lanes stays the IEEE instruction) and -Wno-psabi (vectors wider
+// than the baseline's registers pass only between functions of one level, whatever GCC's
+// ABI note says).
 
 #include "sim/simd.h"
 
 #include <immintrin.h>
 
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace depthsim::sim::lanes {
 
@@ -78,10 +88,18 @@ struct IsaAvx2 {
     using I32h = std::int32_t __attribute__((vector_size(16)));
     using F64 = double __attribute__((vector_size(32)));
     using U64 = std::uint64_t __attribute__((vector_size(32)));
-    static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3); }
-    static F32h high(F32 x) { return __builtin_shufflevector(x, x, 4, 5, 6, 7); }
-    static U32h low(U32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3); }
-    static U32h high(U32 x) { return __builtin_shufflevector(x, x, 4, 5, 6, 7); }
+    DEPTHSIM_TARGET_AVX2 static F32h low(F32 x) {
+        return __builtin_shufflevector(x, x, 0, 1, 2, 3);
+    }
+    DEPTHSIM_TARGET_AVX2 static F32h high(F32 x) {
+        return __builtin_shufflevector(x, x, 4, 5, 6, 7);
+    }
+    DEPTHSIM_TARGET_AVX2 static U32h low(U32 x) {
+        return __builtin_shufflevector(x, x, 0, 1, 2, 3);
+    }
+    DEPTHSIM_TARGET_AVX2 static U32h high(U32 x) {
+        return __builtin_shufflevector(x, x, 4, 5, 6, 7);
+    }
     template <typename M>
     DEPTHSIM_TARGET_AVX2 static bool any(M mask) {
         return _mm256_movemask_pd(reinterpret_cast<__m256d>(mask)) != 0;
@@ -103,9 +121,11 @@ struct IsaAvx2 {
 
 // GCC 12's AVX-512 headers trip its own uninitialised-value warnings (the "undefined"
 // pass-through operand of the unmasked intrinsics).
+#if !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 /// SimdLevel::kAvx512: 16 lanes (8 of doubles).
 struct IsaAvx512 {
     static constexpr int kLanes = 16;
@@ -117,10 +137,18 @@ struct IsaAvx512 {
     using I32h = std::int32_t __attribute__((vector_size(32)));
     using F64 = double __attribute__((vector_size(64)));
     using U64 = std::uint64_t __attribute__((vector_size(64)));
-    static F32h low(F32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7); }
-    static F32h high(F32 x) { return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15); }
-    static U32h low(U32 x) { return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7); }
-    static U32h high(U32 x) { return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15); }
+    DEPTHSIM_TARGET_AVX512 static F32h low(F32 x) {
+        return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7);
+    }
+    DEPTHSIM_TARGET_AVX512 static F32h high(F32 x) {
+        return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15);
+    }
+    DEPTHSIM_TARGET_AVX512 static U32h low(U32 x) {
+        return __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7);
+    }
+    DEPTHSIM_TARGET_AVX512 static U32h high(U32 x) {
+        return __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15);
+    }
     template <typename M>
     DEPTHSIM_TARGET_AVX512 static bool any(M mask) {
         const __m512i m = reinterpret_cast<__m512i>(mask);
@@ -143,161 +171,11 @@ struct IsaAvx512 {
             _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32)));
     }
 };
+#if !defined(__clang__)
 #pragma GCC diagnostic pop
-
-/// A level's entry function: its target and `flatten` (see the top of this file).
-#define DEPTHSIM_LANES_ENTRY_SSE2 __attribute__((flatten))
-#define DEPTHSIM_LANES_ENTRY_AVX2 __attribute__((flatten)) DEPTHSIM_TARGET_AVX2
-#define DEPTHSIM_LANES_ENTRY_AVX512 __attribute__((flatten)) DEPTHSIM_TARGET_AVX512
-
-/// A vector with every lane `x`.
-template <typename V, typename T>
-inline V splat(T x) {
-    return V{} + x;
-}
-
-/// Lane i of `a` where mask lane i is set (all ones), else of `b`.
-template <typename M, typename V>
-inline V select(M mask, V a, V b) {
-    return mask ? a : b;
-}
-
-/// The low and high halves of float lanes widened to double (exact).
-template <class Isa>
-inline typename Isa::F64 low_f64(typename Isa::F32 x) {
-    return __builtin_convertvector(Isa::low(x), typename Isa::F64);
-}
-template <class Isa>
-inline typename Isa::F64 high_f64(typename Isa::F32 x) {
-    return __builtin_convertvector(Isa::high(x), typename Isa::F64);
-}
-
-/// IEEE square root of every lane (the instruction: the files are built -fno-math-errno).
-template <typename V>
-inline V sqrt_lanes(V x) {
-    V r;
-    for (int i = 0; i < static_cast<int>(sizeof(V) / sizeof(x[0])); ++i)
-        r[i] = __builtin_sqrt(x[i]);
-    return r;
-}
-template <class Isa>
-inline typename Isa::F32 sqrt_lanes_f(typename Isa::F32 x) {
-    typename Isa::F32 r;
-    for (int i = 0; i < Isa::kLanes; ++i) r[i] = __builtin_sqrtf(x[i]);
-    return r;
-}
-
-/// floor(x) of lanes x >= 0 (NaN and negative lanes are not allowed): adding and
-/// subtracting 2^52 rounds to an integer (round to nearest), then one down where that went
-/// up; lanes at or above 2^52 are integers already.
-template <class Isa>
-inline typename Isa::F64 floor_nonnegative(typename Isa::F64 x) {
-    using F64 = typename Isa::F64;
-    const F64 big = splat<F64>(0x1p52);
-    F64 r = (x + big) - big;
-    r = select(r > x, r - 1.0, r);
-    return select(x < big, r, x);
-}
-
-/// Integer-valued lanes in [0, 2^32) as uint32: the low word of x + 2^52's bits.
-template <class Isa>
-inline typename Isa::U32h to_u32_exact(typename Isa::F64 x) {
-    const auto bits = reinterpret_cast<typename Isa::U64>(x + 0x1p52);
-    return __builtin_convertvector(bits, typename Isa::U32h);
-}
-
-/// e^x for double lanes x in [-700, 0] (the sampler's range; others are not allowed):
-/// x = n ln 2 + r with |r| <= ln 2 / 2 (Cody–Waite, fdlibm's split of ln 2, so n ln2_hi is
-/// exact), e^r by its Taylor series to r^13 (error below 1e-17), and 2^n from the exponent
-/// bits. About 1 ulp.
-template <class Isa>
-inline typename Isa::F64 exp_lanes(typename Isa::F64 x) {
-    using F64 = typename Isa::F64;
-    using U64 = typename Isa::U64;
-    const F64 round = splat<F64>(0x1.8p52);  // adding it rounds to an integer in the low bits
-    const F64 shifted = x * 1.44269504088896338700e+00 + round;
-    const F64 n = shifted - round;
-    const F64 r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
-    F64 e = splat<F64>(1.0 / 6227020800.0);  // 1 / 13!
-    constexpr double kInverseFactorial[] = {1.0 / 479001600.0,
-                                            1.0 / 39916800.0,
-                                            1.0 / 3628800.0,
-                                            1.0 / 362880.0,
-                                            1.0 / 40320.0,
-                                            1.0 / 5040.0,
-                                            1.0 / 720.0,
-                                            1.0 / 120.0,
-                                            1.0 / 24.0,
-                                            1.0 / 6.0,
-                                            0.5,
-                                            1.0,
-                                            1.0};  // 1/12! .. 1/0!
-    for (const double c : kInverseFactorial) e = e * r + c;
-    // n as an integer: the low bits of `shifted` less those of `round` (two's complement).
-    const U64 n_bits = reinterpret_cast<U64>(shifted) - reinterpret_cast<U64>(round);
-    const U64 scale_bits = (n_bits + 1023u) << 52;
-    return e * reinterpret_cast<F64>(scale_bits);
-}
-
-/// ln x for positive normal float lanes (Cephes logf, S. L. Moshier: the exponent split
-/// off and a degree-9 polynomial in m - 1 for the mantissa m in [sqrt(1/2), sqrt(2));
-/// about 1 ulp).
-template <class Isa>
-inline typename Isa::F32 log_lanes(typename Isa::F32 x) {
-    using F32 = typename Isa::F32;
-    using I32 = typename Isa::I32;
-    const I32 bits = reinterpret_cast<I32>(x);
-    I32 e = ((bits >> 23) & 0xff) - 126;                              // x = m 2^e, m in [1/2, 1)
-    F32 m = reinterpret_cast<F32>((bits & 0x807fffff) | 0x3f000000);  // m
-    const auto small = m < 0.707106781186547524f;
-    e = e + small;  // small is -1 where set
-    m = select(small, m + m - 1.0f, m - 1.0f);
-    const F32 ef = __builtin_convertvector(e, F32);
-    const F32 z = m * m;
-    F32 y = splat<F32>(7.0376836292e-2f);
-    y = y * m - 1.1514610310e-1f;
-    y = y * m + 1.1676998740e-1f;
-    y = y * m - 1.2420140846e-1f;
-    y = y * m + 1.4249322787e-1f;
-    y = y * m - 1.6668057665e-1f;
-    y = y * m + 2.0000714765e-1f;
-    y = y * m - 2.4999993993e-1f;
-    y = y * m + 3.3333331174e-1f;
-    y = y * m * z;
-    y = y + ef * -2.12194440e-4f;
-    y = y - 0.5f * z;
-    return (m + y) + ef * 0.693359375f;
-}
-
-/// sin and cos of 2 pi w / 2^32 for 32-bit words w (a uniform angle): the quadrant from
-/// the top bits, the remainder in [-pi/4, pi/4) with 24 significant bits, and Cephes's
-/// sinf / cosf polynomials on it (about 1 ulp).
-template <class Isa>
-inline void sincos_turn(typename Isa::U32 w, typename Isa::F32& s, typename Isa::F32& c) {
-    using U32 = typename Isa::U32;
-    using I32 = typename Isa::I32;
-    using F32 = typename Isa::F32;
-    const U32 q = (w + 0x20000000u) >> 30;                 // nearest quarter turn, 0..3 (wrapping)
-    const I32 rem = reinterpret_cast<I32>(w - (q << 30));  // in [-2^29, 2^29)
-    const F32 x = __builtin_convertvector(rem, F32) * 1.46291807926715968e-9f;  // 2 pi / 2^32
-    const F32 z = x * x;
-    F32 sr = splat<F32>(-1.9515295891e-4f);
-    sr = sr * z + 8.3321608736e-3f;
-    sr = sr * z - 1.6666654611e-1f;
-    sr = sr * z * x + x;
-    F32 cr = splat<F32>(2.443315711809948e-5f);
-    cr = cr * z - 1.388731625493765e-3f;
-    cr = cr * z + 4.166664568298827e-2f;
-    cr = cr * z * z - 0.5f * z + 1.0f;
-    // Rotate by q quarter turns: sin(x + q pi/2) is sin x, cos x, -sin x, -cos x for q = 0..3
-    // and cos(x + q pi/2) is cos x, -sin x, -cos x, sin x.
-    const auto odd = (q & 1u) != 0u;
-    const auto sin_negative = (q & 2u) != 0u;         // q = 2, 3
-    const auto cos_negative = ((q + 1u) & 2u) != 0u;  // q = 1, 2
-    const F32 s0 = select(odd, cr, sr);
-    const F32 c0 = select(odd, sr, cr);
-    s = select(sin_negative, -s0, s0);
-    c = select(cos_negative, -c0, c0);
-}
+#endif
 
 }  // namespace depthsim::sim::lanes
+
+/// A level's entry function: `flatten` (sim/simd_lanes_levels.h compiles it for its level).
+#define DEPTHSIM_LANES_ENTRY __attribute__((flatten))
