@@ -6,7 +6,7 @@ target_link_libraries(depthsim_sensors PUBLIC depthsim_sim PRIVATE depthsim_warn
 # no fused multiply-add (a level with FMA might fuse what the baseline rounds twice); off for
 # the whole library, as in estimators/, since the baseline has no FMA the other files do not
 # change. The kernel files also take square roots as instructions (-fno-math-errno) and
-# pass wide vectors between inlined functions only (-Wno-psabi).
+# pass wide vectors only between functions of one level (-Wno-psabi, sim/simd_lanes_levels.h).
 target_compile_options(depthsim_sensors PRIVATE -ffp-contract=off)
 set_source_files_properties(pixel/pixel_kernel.cpp PROPERTIES COMPILE_OPTIONS
     "-fno-math-errno;-Wno-psabi")

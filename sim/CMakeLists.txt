@@ -7,11 +7,13 @@ target_link_libraries(depthsim_sim
     PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt TBB::tbb
     PRIVATE embree OpenEXR::OpenEXR OpenImageIO::OpenImageIO depthsim_warnings)
 # The SIMD lane kernels (simd_lanes.h): no fused multiply-add on the levels that have one, so
-# that every level rounds as the baseline does, and square roots as instructions.
-set_source_files_properties(rng_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi")
+# that every level rounds as the baseline does, and square roots as instructions. Wide
+# vectors pass only between functions of one level (simd_lanes_levels.h), so GCC's note that
+# their calling convention differs between levels (-Wpsabi) does not apply.
+set_source_files_properties(rng_lanes.cpp PROPERTIES COMPILE_OPTIONS
+    "-ffp-contract=off;-fno-math-errno;-Wno-psabi")
 # The ground-truth kernel, compiled for each SIMD level (sim/simd.h), must give the same
-# bits on each: no fused multiply-add, which the baseline build cannot form. Its vector
-# types never cross a call that is not inlined, so GCC's note that their calling
-# convention differs between levels (-Wpsabi) does not apply.
+# bits on each: no fused multiply-add, which the baseline build cannot form; -Wno-psabi as
+# above.
 set_source_files_properties(ground_truth_hits.cpp PROPERTIES COMPILE_OPTIONS
     "-ffp-contract=off;-Wno-psabi")
