@@ -10,7 +10,7 @@ target_link_libraries(depthsim_sim
 # that every level rounds as the baseline does, and square roots as instructions. Wide
 # vectors pass only between functions of one level (simd_lanes_levels.h), so GCC's note that
 # their calling convention differs between levels (-Wpsabi) does not apply.
-set_source_files_properties(rng_lanes.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(rng_lanes.cpp undistort_lanes.cpp distortion.cpp PROPERTIES COMPILE_OPTIONS
     "-ffp-contract=off;-fno-math-errno;-Wno-psabi")
 # The ground-truth kernel, compiled for each SIMD level (sim/simd.h), must give the same
 # bits on each: no fused multiply-add, which the baseline build cannot form; -Wno-psabi as

@@ -2,11 +2,14 @@
 
 #include "sim/error.h"
 #include "sim/parallel.h"
+#include "sim/undistort_lanes.h"
 
 #include <tbb/blocked_range.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 
 namespace depthsim::sim {
 
@@ -38,23 +41,58 @@ std::optional<Vec2d> CameraModel::project(const Vec3d& p) const {
 std::optional<Vec3d> CameraModel::ray(const Vec2d& uv) const { return solve_ray(uv, true); }
 
 std::optional<Vec3d> CameraModel::solve_ray(const Vec2d& uv, bool use_table) const {
-    const double yd = (uv.y() - m_k.cy) / m_k.fy;
-    const double xd = (uv.x() - m_k.cx - m_k.skew * yd) / m_k.fx;
+    double xd, yd, gx, gy;
+    start_ray(uv, use_table, xd, yd, gx, gy);
+    const auto xy =
+        undistort(m_d, Vec2d(xd, yd), undistort_tolerance(), m_fold_radius, Vec2d(gx, gy));
+    if (!xy) return std::nullopt;
+    return Vec3d(xy->x(), xy->y(), 1.0).normalized();
+}
+
+double CameraModel::undistort_tolerance() const {
     // A residual of tol in normalized units is tol * f in pixels.
-    const double tolerance = kUndistortTolerancePx / std::max(m_k.fx, m_k.fy);
+    return kUndistortTolerancePx / std::max(m_k.fx, m_k.fy);
+}
+
+void CameraModel::start_ray(const Vec2d& uv, bool use_table, double& xd, double& yd, double& gx,
+                            double& gy) const {
+    yd = (uv.y() - m_k.cy) / m_k.fy;
+    xd = (uv.x() - m_k.cx - m_k.skew * yd) / m_k.fx;
     // Inside the image, start Newton from the solution at the nearest pixel centre
     // (already in the table): one or two steps instead of three or four.
-    Vec2d guess(xd, yd);
+    gx = xd;
+    gy = yd;
     if (use_table) {
         const double i = std::clamp(std::floor(uv.x() + 0.5), 0.0, m_width - 1.0);
         const double j = std::clamp(std::floor(uv.y() + 0.5), 0.0, m_height - 1.0);
         const Vec3d& r =
             m_pixel_rays[static_cast<std::size_t>(j) * m_width + static_cast<std::size_t>(i)];
-        if (r.allFinite()) guess = Vec2d(r.x() / r.z(), r.y() / r.z());
+        if (r.allFinite()) {
+            gx = r.x() / r.z();
+            gy = r.y() / r.z();
+        }
     }
-    const auto xy = undistort(m_d, Vec2d(xd, yd), tolerance, m_fold_radius, guess);
-    if (!xy) return std::nullopt;
-    return Vec3d(xy->x(), xy->y(), 1.0).normalized();
+}
+
+void CameraModel::rays(std::span<const Vec2d> uv, std::span<std::optional<Vec3d>> out,
+                       SimdLevel level) const {
+    const std::size_t n = uv.size();
+    DS_CHECK(n <= kMaxBatch && out.size() == n, "{} points, {} outputs", n, out.size());
+    std::array<double, kMaxBatch> xd, yd, gx, gy, x, y;
+    std::array<std::uint8_t, kMaxBatch> ok;
+    for (std::size_t k = 0; k < n; ++k) start_ray(uv[k], true, xd[k], yd[k], gx[k], gy[k]);
+    undistort_lanes(level, m_d,
+                    {std::span(xd).first(n), std::span(yd).first(n), std::span(gx).first(n),
+                     std::span(gy).first(n)},
+                    undistort_tolerance(), m_fold_radius, std::span(x).first(n),
+                    std::span(y).first(n), std::span(ok).first(n));
+    for (std::size_t k = 0; k < n; ++k) {
+        if (ok[k]) {
+            out[k] = Vec3d(x[k], y[k], 1.0).normalized();
+        } else {
+            out[k].reset();
+        }
+    }
 }
 
 }  // namespace depthsim::sim

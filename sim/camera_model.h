@@ -5,8 +5,10 @@
 
 #include "sim/distortion.h"
 #include "sim/math.h"
+#include "sim/simd.h"
 
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace depthsim::sim {
@@ -40,6 +42,12 @@ class CameraModel {
     /// coordinates `uv` (converged to kUndistortTolerancePx); nullopt if no ray maps
     /// there.
     std::optional<Vec3d> ray(const Vec2d& uv) const;
+    /// ray(uv[i]) for every i, with the same bits, its inverse distortion computed in SIMD
+    /// lanes at `level` (sim/undistort_lanes.h): for the camera samples of a packet.
+    /// `uv` holds at most kMaxBatch points.
+    void rays(std::span<const Vec2d> uv, std::span<std::optional<Vec3d>> out,
+              SimdLevel level) const;
+    static constexpr std::size_t kMaxBatch = 64;
     /// Unit ray through the centre of every pixel, row-major (NaN where none).
     const std::vector<Vec3d>& pixel_rays() const { return m_pixel_rays; }
 
@@ -47,6 +55,11 @@ class CameraModel {
     // The inverse distortion at uv, started from the nearest pixel centre's ray when
     // `use_table` (the table must be complete).
     std::optional<Vec3d> solve_ray(const Vec2d& uv, bool use_table) const;
+    // The distorted normalized coordinates of uv and Newton's starting point for them.
+    void start_ray(const Vec2d& uv, bool use_table, double& xd, double& yd, double& gx,
+                   double& gy) const;
+    // undistort()'s tolerance in normalized units (kUndistortTolerancePx).
+    double undistort_tolerance() const;
 
     int m_width;
     int m_height;

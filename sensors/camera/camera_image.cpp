@@ -45,34 +45,85 @@ sim::Sampler frame_sampler(const sim::CameraModel& model, int samples_per_pixel,
                         model.height(), samples_per_pixel);
 }
 
+namespace {
+
+// Where a camera sample falls: its footprint position `uv` (pixel coordinates) and aperture
+// numbers `a`, from the sequence's pixel and aperture pairs; leaves the sequence at
+// sim::sample_dim::kPath.
+struct SamplePoint {
+    Vec2d uv;
+    std::array<double, 2> a;
+};
+
+SamplePoint draw_sample_point(const Lens& lens, PixelFilter filter, sim::SampleSequence& sequence,
+                              int i, int j) {
+    sequence.skip_to(sim::sample_dim::kPixel);
+    const auto [du, dv] = sequence.get2d_symmetric();
+    sequence.skip_to(sim::sample_dim::kAperture);
+    SamplePoint p{Vec2d(i, j), {0.5, 0.5}};
+    if (!aperture_independent(lens)) p.a = sequence.get2d_symmetric();
+    sequence.skip_to(sim::sample_dim::kPath);
+    // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
+    if (filter == PixelFilter::kBox) p.uv = Vec2d(i + du - 0.5, j + dv - 0.5);
+    return p;
+}
+
+// The point filter's chief ray: the pixel centre's, from the table.
+std::optional<Vec3d> centre_ray(const sim::CameraModel& model, int i, int j) {
+    const Vec3d& centre = model.pixel_rays()[static_cast<std::size_t>(j) * model.width() + i];
+    if (!centre.allFinite()) return std::nullopt;
+    return centre;
+}
+
+// The sample at `p` whose chief ray is `chief`, in the world.
+std::optional<CameraSample> finish_sample(const sim::CameraModel& model, const Lens& lens,
+                                          const SensorArray& array,
+                                          const sim::Affine3d& world_from_camera,
+                                          const SamplePoint& p, const std::optional<Vec3d>& chief) {
+    if (!chief) return std::nullopt;
+    const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, p.uv, *chief,
+                                 lens.aperture.sample(p.a[0], p.a[1]));
+    return CameraSample{sim::Ray{world_from_camera * ray.origin,
+                                 world_from_camera.linear() * ray.direction, 0.0, sim::kInf},
+                        ray.geometry};
+}
+
+}  // namespace
+
 std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
                                           PixelFilter filter, sim::SampleSequence& sequence, int i,
                                           int j) {
-    const std::size_t index = static_cast<std::size_t>(j) * model.width() + i;
-    sequence.skip_to(sim::sample_dim::kPixel);
-    const auto [du, dv] = sequence.get2d_symmetric();
-    sequence.skip_to(sim::sample_dim::kAperture);
-    std::array<double, 2> a{0.5, 0.5};
-    if (!aperture_independent(lens)) a = sequence.get2d_symmetric();
-    sequence.skip_to(sim::sample_dim::kPath);
-    Vec2d uv(i, j);
-    std::optional<Vec3d> chief;
-    if (filter == PixelFilter::kPoint) {
-        const Vec3d& centre = model.pixel_rays()[index];
-        if (centre.allFinite()) chief = centre;
-    } else {
-        // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
-        uv = Vec2d(i + du - 0.5, j + dv - 0.5);
-        chief = model.ray(uv);
+    const SamplePoint p = draw_sample_point(lens, filter, sequence, i, j);
+    return finish_sample(model, lens, array, world_from_camera, p,
+                         filter == PixelFilter::kPoint ? centre_ray(model, i, j) : model.ray(p.uv));
+}
+
+void camera_samples(const sim::CameraModel& model, const Lens& lens, const SensorArray& array,
+                    const sim::Affine3d& world_from_camera, PixelFilter filter,
+                    std::span<sim::SampleSequence> sequences,
+                    std::span<const std::array<int, 2>> pixels, sim::SimdLevel level,
+                    std::span<std::optional<CameraSample>> out) {
+    const std::size_t n = sequences.size();
+    DS_CHECK(n <= sim::CameraModel::kMaxBatch && pixels.size() == n && out.size() == n,
+             "{} sequences, {} pixels, {} outputs", n, pixels.size(), out.size());
+    std::array<SamplePoint, sim::CameraModel::kMaxBatch> points;
+    std::array<Vec2d, sim::CameraModel::kMaxBatch> uv;
+    std::array<std::optional<Vec3d>, sim::CameraModel::kMaxBatch> chief;
+    for (std::size_t k = 0; k < n; ++k) {
+        points[k] = draw_sample_point(lens, filter, sequences[k], pixels[k][0], pixels[k][1]);
+        uv[k] = points[k].uv;
     }
-    if (!chief) return std::nullopt;
-    const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, uv, *chief,
-                                 lens.aperture.sample(a[0], a[1]));
-    return CameraSample{sim::Ray{world_from_camera * ray.origin,
-                                 world_from_camera.linear() * ray.direction, 0.0, sim::kInf},
-                        ray.geometry};
+    if (filter == PixelFilter::kPoint) {
+        for (std::size_t k = 0; k < n; ++k)
+            chief[k] = centre_ray(model, pixels[k][0], pixels[k][1]);
+    } else {
+        model.rays(std::span(uv).first(n), std::span(chief).first(n), level);
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        out[k] = finish_sample(model, lens, array, world_from_camera, points[k], chief[k]);
+    }
 }
 
 void read_render_sampling(const sim::Params& block, int& samples_per_pixel, PixelFilter& filter,

@@ -12,8 +12,10 @@
 #include "sim/scene.h"
 #include "sim/spectrum.h"
 
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace depthsim::sensors {
@@ -82,5 +84,14 @@ std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const L
                                           const sim::Affine3d& world_from_camera,
                                           PixelFilter filter, sim::SampleSequence& sequence, int i,
                                           int j);
+
+/// camera_sample() of pixel pixels[k] = (i, j) with sequences[k], for every k (at most
+/// sim::CameraModel::kMaxBatch), with the same bits: the box filter's rays computed together
+/// in SIMD lanes at `level` (sim::CameraModel::rays). For the camera rays of a packet.
+void camera_samples(const sim::CameraModel& model, const Lens& lens, const SensorArray& array,
+                    const sim::Affine3d& world_from_camera, PixelFilter filter,
+                    std::span<sim::SampleSequence> sequences,
+                    std::span<const std::array<int, 2>> pixels, sim::SimdLevel level,
+                    std::span<std::optional<CameraSample>> out);
 
 }  // namespace depthsim::sensors

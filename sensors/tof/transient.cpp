@@ -49,7 +49,10 @@ static_assert(kBlock * kBlock == sim::RayTracer::kPacketSize);
 struct BlockLanes {
     std::array<std::optional<PixelRecorder>, sim::RayTracer::kPacketSize> recorders;
     std::array<sim::DirectLightRay, sim::RayTracer::kPacketSize> rays;
-    std::vector<double> numbers;  // light numbers, light_number_count() per lane
+    std::vector<double> numbers;                 // light numbers, light_number_count() per lane
+    std::vector<sim::SampleSequence> sequences;  // (no default value: cleared and refilled)
+    std::array<std::array<int, 2>, sim::RayTracer::kPacketSize> pixels;
+    std::array<std::optional<CameraSample>, sim::RayTracer::kPacketSize> samples;
 };
 
 // The direct-light pass (sim::direct_light_only): each tile in 4 x 4 pixel blocks, one packet
@@ -72,7 +75,8 @@ class DirectPass {
           m_sink(sink),
           m_scale(scale),
           m_draws(sim::light_sampling_draws(scene.emitters(), &own)),
-          m_numbers_per_lane(sim::light_number_count(scene.emitters(), &own)) {}
+          m_numbers_per_lane(sim::light_number_count(scene.emitters(), &own)),
+          m_simd(sim::simd_level()) {}
 
     void trace_tile(const PixelTile& t, sim::PathStats& stats) const {
         for (int j = t.y0; j < t.y1; ++j) {
@@ -94,28 +98,38 @@ class DirectPass {
         return static_cast<std::size_t>(j) * m_model.width() + i;
     }
 
-    // Sample s of the block's pixels (clipped to the tile) as one packet.
+    // Sample s of the block's pixels (clipped to the tile) as one packet, its camera rays
+    // computed together (camera_samples: the bits camera_sample gives one at a time).
     void trace_block(const PixelTile& t, int bx, int by, int s, BlockLanes& lanes,
                      sim::PathStats& stats) const {
-        std::size_t n = 0;
+        std::size_t count = 0;
+        lanes.sequences.clear();
         for (int j = by; j < std::min(by + kBlock, t.y1); ++j) {
             for (int i = bx; i < std::min(bx + kBlock, t.x1); ++i) {
-                sim::SampleSequence sequence = m_sampler.sequence(i, j, s);
-                const auto sample = camera_sample(m_model, m_lens, m_array, m_pose,
-                                                  m_settings.filter, sequence, i, j);
-                if (!sample) continue;
-                const std::size_t index = pixel_index(i, j);
-                PixelRecorder& recorder =
-                    lanes.recorders[n].emplace(m_sink, index, m_array.electrons_per_joule(i, j));
-                recorder.set_scale(m_scale * sample->geometry);
-                std::span<double> numbers;
-                if (m_draws) {
-                    numbers = std::span(lanes.numbers)
-                                  .subspan(n * m_numbers_per_lane, m_numbers_per_lane);
-                    sim::draw_light_numbers(m_scene.emitters(), &m_own, sequence, numbers);
-                }
-                lanes.rays[n++] = sim::DirectLightRay{sample->ray, &recorder, numbers};
+                lanes.sequences.push_back(m_sampler.sequence(i, j, s));
+                lanes.pixels[count++] = {i, j};
             }
+        }
+        camera_samples(m_model, m_lens, m_array, m_pose, m_settings.filter,
+                       std::span(lanes.sequences).first(count),
+                       std::span(lanes.pixels).first(count), m_simd,
+                       std::span(lanes.samples).first(count));
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < count; ++k) {
+            const auto& sample = lanes.samples[k];
+            if (!sample) continue;
+            const auto [i, j] = lanes.pixels[k];
+            const std::size_t index = pixel_index(i, j);
+            PixelRecorder& recorder =
+                lanes.recorders[n].emplace(m_sink, index, m_array.electrons_per_joule(i, j));
+            recorder.set_scale(m_scale * sample->geometry);
+            std::span<double> numbers;
+            if (m_draws) {
+                numbers =
+                    std::span(lanes.numbers).subspan(n * m_numbers_per_lane, m_numbers_per_lane);
+                sim::draw_light_numbers(m_scene.emitters(), &m_own, lanes.sequences[k], numbers);
+            }
+            lanes.rays[n++] = sim::DirectLightRay{sample->ray, &recorder, numbers};
         }
         sim::trace_direct_packet(m_scene, std::span(lanes.rays).first(n), &m_own, stats,
                                  m_settings.packet_observer);
@@ -133,6 +147,7 @@ class DirectPass {
     double m_scale;
     bool m_draws;
     std::size_t m_numbers_per_lane;
+    sim::SimdLevel m_simd;
 };
 
 }  // namespace

@@ -21,12 +21,14 @@
 // never fails on time. The independent anchor (../shared/anchors/embree_minimal/tof_bench)
 // is a separate program: run it in the same session and compare the ratios.
 //
-//   depthsim_bench_tof [--quick] [--reps N] [--warmup N] [--only TEXT]
+//   depthsim_bench_tof [--quick] [--reps N] [--warmup N] [--only TEXT] [--config TEXT]
 //
 //   --quick     a quarter of each resolution, 1 repetition (a CTest smoke run)
 //   --reps N    timed repetitions of every variant (default 5)
 //   --warmup N  untimed runs of every variant first (default 1)
 //   --only TEXT time only variants whose label contains TEXT (for profiling)
+//   --config TEXT  run only the configurations whose name contains TEXT ("real time",
+//               "multipath")
 //
 // The exit status is non-zero only on bad arguments, if a repeated capture gives different
 // taps, or if the recorded packets are not the transient pass's rays (then the timings would
@@ -71,6 +73,7 @@ struct Options {
     int warmup = 1;
     bool quick = false;
     std::string only;
+    std::string configuration;  // --config: run only configurations whose name contains it
 };
 
 Options parse_options(int argc, char** argv) {
@@ -81,10 +84,12 @@ Options parse_options(int argc, char** argv) {
             o.quick = true;
             o.reps = 1;
             o.warmup = 0;
+        } else if (flag == "--config" && a + 1 < argc) {
+            o.configuration = argv[++a];
         } else if (!read_timing_flag(argc, argv, a, {o.reps, o.warmup, o.only})) {
             throw sim::UsageError(
                 fmt::format("unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, "
-                            "--only TEXT)",
+                            "--only TEXT, --config TEXT)",
                             flag));
         }
     }
@@ -265,6 +270,7 @@ int run(const Options& options) {
         {"multipath: 320x240, 2 bounces, 16 spp", 0.5 * quick, 2, 16}};
     bool changed = false, mismatch = false;
     for (const Configuration& c : configurations) {
+        if (c.name.find(options.configuration) == std::string::npos) continue;
         const sim::CameraModel model = scaled_left_camera(c.scale);
         fmt::print("\n== {} ({}x{}) ==\n", c.name, model.width(), model.height());
         std::vector<std::unique_ptr<sensors::Sensor>> sensors;
