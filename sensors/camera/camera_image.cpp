@@ -18,22 +18,18 @@ struct PixelSum {
 };
 
 // One pixel's samples: footprint position, aperture point, a path each.
-PixelSum render_pixel(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
-                      const SensorArray& array, const sim::Affine3d& world_from_camera,
-                      const ImageSettings& settings, const sim::Sampler& sampler,
-                      const sim::Emitters* sensor_emitters, int i, int j, sim::PathStats& stats) {
+PixelSum render_pixel(const sim::Scene& scene, const CameraRays& rays,
+                      const ImageSettings& settings, const sim::Emitters* sensor_emitters, int i,
+                      int j, CameraSampleBatch& batch, sim::PathStats& stats) {
     PixelSum sum;
-    for (int s = 0; s < settings.samples_per_pixel; ++s) {
-        sim::SampleSequence sequence = sampler.sequence(i, j, s);
-        const auto sample =
-            camera_sample(model, lens, array, world_from_camera, settings.filter, sequence, i, j);
-        if (!sample) continue;  // no ray maps there (beyond the lens's fold)
-        const Spectrum radiance =
-            sim::trace_path(scene, sample->ray, sequence, settings.path,
-                            {.stats = &stats, .sensor_emitters = sensor_emitters});
-        sum.radiance += radiance;
-        sum.weighted += radiance * sample->geometry;
-    }
+    for_each_camera_sample(
+        rays, i, j, batch, [&](sim::SampleSequence& sequence, const CameraSample& sample) {
+            const Spectrum radiance =
+                sim::trace_path(scene, sample.ray, sequence, settings.path,
+                                {.stats = &stats, .sensor_emitters = sensor_emitters});
+            sum.radiance += radiance;
+            sum.weighted += radiance * sample.geometry;
+        });
     return sum;
 }
 
@@ -166,11 +162,20 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
     // thread count nor the order of tiles changes a result.
     const sim::Sampler sampler =
         frame_sampler(model, settings.samples_per_pixel, settings.path, key);
+    const CameraRays rays{model,
+                          lens,
+                          array,
+                          world_from_camera,
+                          settings.filter,
+                          sampler,
+                          settings.samples_per_pixel,
+                          sim::simd_level()};
     image.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
+        CameraSampleBatch batch;
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
-                const PixelSum sum = render_pixel(scene, model, lens, array, world_from_camera,
-                                                  settings, sampler, sensor_emitters, i, j, stats);
+                const PixelSum sum =
+                    render_pixel(scene, rays, settings, sensor_emitters, i, j, batch, stats);
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 image.radiance[index] = sum.radiance / settings.samples_per_pixel;
                 const Spectrum joules = sum.weighted * etendue_scale;

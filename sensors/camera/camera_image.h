@@ -94,4 +94,49 @@ void camera_samples(const sim::CameraModel& model, const Lens& lens, const Senso
                     std::span<const std::array<int, 2>> pixels, sim::SimdLevel level,
                     std::span<std::optional<CameraSample>> out);
 
+/// What a camera-based pass draws its samples with: the camera, the frame's sampler, and
+/// the SIMD level of camera_samples.
+struct CameraRays {
+    const sim::CameraModel& model;
+    const Lens& lens;
+    const SensorArray& array;
+    const sim::Affine3d& world_from_camera;
+    PixelFilter filter;
+    const sim::Sampler& sampler;
+    int samples_per_pixel;
+    sim::SimdLevel simd;
+};
+
+/// The scratch of for_each_camera_sample, kept from pixel to pixel (no allocation per pixel).
+struct CameraSampleBatch {
+    std::vector<sim::SampleSequence> sequences;
+    std::array<std::array<int, 2>, sim::CameraModel::kMaxBatch> pixels;
+    std::array<std::optional<CameraSample>, sim::CameraModel::kMaxBatch> samples;
+};
+
+/// Calls f(sequence, sample) for samples 0, 1, ... of pixel (i, j) in order, for each that
+/// has a ray, with `sequence` at sim::sample_dim::kPath: what camera_sample gives sample by
+/// sample, the rays drawn up to sim::CameraModel::kMaxBatch at a time (camera_samples).
+template <typename F>
+void for_each_camera_sample(const CameraRays& c, int i, int j, CameraSampleBatch& batch,
+                            const F& f) {
+    const int spp = c.samples_per_pixel;
+    const int chunk = static_cast<int>(sim::CameraModel::kMaxBatch);
+    for (int first = 0; first < spp; first += chunk) {
+        const int n = spp - first < chunk ? spp - first : chunk;
+        batch.sequences.clear();
+        for (int s = first; s < first + n; ++s) {
+            batch.sequences.push_back(c.sampler.sequence(i, j, s));
+            batch.pixels[static_cast<std::size_t>(s - first)] = {i, j};
+        }
+        const auto count = static_cast<std::size_t>(n);
+        camera_samples(c.model, c.lens, c.array, c.world_from_camera, c.filter,
+                       std::span(batch.sequences), std::span(batch.pixels).first(count), c.simd,
+                       std::span(batch.samples).first(count));
+        for (std::size_t k = 0; k < count; ++k) {
+            if (batch.samples[k]) f(batch.sequences[k], *batch.samples[k]);
+        }
+    }
+}
+
 }  // namespace depthsim::sensors

@@ -73,6 +73,7 @@ struct StackPass {
     double sigma_px = 0.0;
     int projector_width = 0;
     int projector_height = 0;
+    sim::SimdLevel simd = sim::SimdLevel::kScalar;  // of the camera rays (camera_samples)
 };
 
 // One pixel's projector connections and, for a blurred projector, their footprints
@@ -85,17 +86,22 @@ struct PixelScratch {
 
 // Traces the samples of pixel (i, j) into `recorder`.
 void trace_pixel(const StackPass& pass, int i, int j, StackRecorder& recorder,
-                 sim::PathStats& stats) {
-    for (int s = 0; s < pass.settings.samples_per_pixel; ++s) {
-        sim::SampleSequence sequence = pass.sampler.sequence(i, j, s);
-        const auto sample = camera_sample(pass.model, pass.lens, pass.array, pass.world_from_camera,
-                                          pass.settings.filter, sequence, i, j);
-        if (!sample) continue;
-        recorder.set_scale(pass.scale * sample->geometry);
-        sim::trace_path(
-            pass.scene, sample->ray, sequence, pass.settings.path,
-            {.recorder = &recorder, .stats = &stats, .sensor_emitters = &pass.projector});
-    }
+                 CameraSampleBatch& batch, sim::PathStats& stats) {
+    const CameraRays rays{pass.model,
+                          pass.lens,
+                          pass.array,
+                          pass.world_from_camera,
+                          pass.settings.filter,
+                          pass.sampler,
+                          pass.settings.samples_per_pixel,
+                          pass.simd};
+    for_each_camera_sample(
+        rays, i, j, batch, [&](sim::SampleSequence& sequence, const CameraSample& sample) {
+            recorder.set_scale(pass.scale * sample.geometry);
+            sim::trace_path(
+                pass.scene, sample.ray, sequence, pass.settings.path,
+                {.recorder = &recorder, .stats = &stats, .sensor_emitters = &pass.projector});
+        });
 }
 
 // The pixel's electrons under every pattern: its ambient electrons plus each
@@ -169,16 +175,18 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                                   settings.samples_per_pixel,
                          .sigma_px = light.psf_sigma_px,
                          .projector_width = light.lens->width(),
-                         .projector_height = light.lens->height()};
+                         .projector_height = light.lens->height(),
+                         .simd = sim::simd_level()};
     // A fixed tile grid; every pixel is a pure function of its key.
     out.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
         PixelScratch scratch;
+        CameraSampleBatch batch;
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 scratch.connections.clear();
                 StackRecorder recorder(scratch.connections, array.electrons_per_joule(i, j));
-                trace_pixel(pass, i, j, recorder, stats);
+                trace_pixel(pass, i, j, recorder, batch, stats);
                 weigh_patterns(pass, recorder.ambient_e(), scratch, index, out);
             }
         }

@@ -174,22 +174,29 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
             pass.trace_tile(t, stats);
         });
     }
+    const CameraRays rays{model,
+                          lens,
+                          array,
+                          world_from_camera,
+                          settings.filter,
+                          sampler,
+                          settings.samples_per_pixel,
+                          sim::simd_level()};
     return trace_tiles(width, model.height(), [&](const PixelTile& t, sim::PathStats& stats) {
+        CameraSampleBatch batch;
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 sink.begin_pixel(index);
                 PixelRecorder recorder(sink, index, array.electrons_per_joule(i, j));
-                for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                    sim::SampleSequence sequence = sampler.sequence(i, j, s);
-                    const auto sample = camera_sample(model, lens, array, world_from_camera,
-                                                      settings.filter, sequence, i, j);
-                    if (!sample) continue;
-                    recorder.set_scale(scale * sample->geometry);
-                    sim::trace_path(
-                        scene, sample->ray, sequence, settings.path,
-                        {.recorder = &recorder, .stats = &stats, .sensor_emitters = &own});
-                }
+                for_each_camera_sample(
+                    rays, i, j, batch,
+                    [&](sim::SampleSequence& sequence, const CameraSample& sample) {
+                        recorder.set_scale(scale * sample.geometry);
+                        sim::trace_path(
+                            scene, sample.ray, sequence, settings.path,
+                            {.recorder = &recorder, .stats = &stats, .sensor_emitters = &own});
+                    });
             }
         }
     });
