@@ -1,11 +1,16 @@
 #include "sim/frame_io.h"
 
 #include "sim/atomic_file.h"
+#include "sim/error.h"
 #include "sim/exr_io.h"
 #include "sim/png_io.h"
 #include "sim/preview.h"
 
 #include <fmt/format.h>
+
+#include <memory>
+#include <string>
+#include <vector>
 
 namespace depthsim::sim {
 
@@ -24,44 +29,82 @@ nlohmann::json channel_list_json(const Frame& frame) {
     return list;
 }
 
+namespace {
+
+// The files of one frame, written onto their temporaries and renamed into place together
+// (commit_all: all or none); errors name the file the user sees, not its temporary.
+class FrameFiles {
+  public:
+    // Writes file `path` by calling write(temporary path).
+    template <typename F>
+    void add(const fs::path& path, const F& write) {
+        m_files.push_back(std::make_unique<AtomicFile>(path));
+        AtomicFile& file = *m_files.back();
+        try {
+            write(file.temp_path());
+        } catch (const OutputError& e) {
+            throw OutputError(final_name(e.what(), file));
+        } catch (const IoError& e) {
+            throw IoError(final_name(e.what(), file));
+        }
+    }
+
+    std::vector<fs::path> commit() {
+        commit_all(m_files);
+        std::vector<fs::path> written;
+        for (const auto& f : m_files) written.push_back(f->path());
+        return written;
+    }
+
+  private:
+    static std::string final_name(std::string message, const AtomicFile& file) {
+        const std::string temp = file.temp_path().string();
+        for (std::size_t at = message.find(temp); at != std::string::npos;
+             at = message.find(temp, at)) {
+            message.replace(at, temp.size(), file.path().string());
+        }
+        return message;
+    }
+
+    std::vector<std::unique_ptr<AtomicFile>> m_files;
+};
+
+}  // namespace
+
 std::vector<fs::path> write_frame_files(Frame& frame, const fs::path& dir, std::int64_t frame_index,
                                         const std::string& suffix) {
     const std::string stem = frame_stem(frame_index) + suffix;
-    std::vector<fs::path> written;
+    FrameFiles files;
 
     frame.metadata()["channels"] = channel_list_json(frame);
 
-    const fs::path exr = dir / (stem + ".exr");
-    write_exr(frame, exr);
-    written.push_back(exr);
-
-    const fs::path json = dir / (stem + ".json");
-    write_file_atomic(json, frame.metadata().dump(2) + "\n");
-    written.push_back(json);
+    files.add(dir / (stem + ".exr"), [&](const fs::path& p) { write_exr(frame, p); });
+    files.add(dir / (stem + ".json"),
+              [&](const fs::path& p) { write_file_atomic(p, frame.metadata().dump(2) + "\n"); });
 
     if (frame.find("R") && frame.find("G") && frame.find("B")) {
-        const fs::path png = dir / (stem + "_preview.png");
-        write_png(png, frame.width(), frame.height(), 3,
-                  image_preview(frame.floats("R"), frame.floats("G"), frame.floats("B"),
-                                frame.width(), frame.height()));
-        written.push_back(png);
+        files.add(dir / (stem + "_preview.png"), [&](const fs::path& p) {
+            write_png(p, frame.width(), frame.height(), 3,
+                      image_preview(frame.floats("R"), frame.floats("G"), frame.floats("B"),
+                                    frame.width(), frame.height()));
+        });
     }
     const std::string raw_name = frame.metadata().value("preview_raw_channel", std::string("raw"));
     if (frame.find(raw_name) && frame.find(raw_name)->type() == ChannelType::kUint32) {
         const nlohmann::json& max = frame.metadata().value("adc_max_dn", nlohmann::json());
-        const fs::path png = dir / (stem + "_raw_preview.png");
-        write_png(png, frame.width(), frame.height(), 3,
-                  raw_preview(frame.uints(raw_name), frame.width(), frame.height(),
-                              max.is_number() ? max.get<double>() : 4095.0));
-        written.push_back(png);
+        files.add(dir / (stem + "_raw_preview.png"), [&](const fs::path& p) {
+            write_png(p, frame.width(), frame.height(), 3,
+                      raw_preview(frame.uints(raw_name), frame.width(), frame.height(),
+                                  max.is_number() ? max.get<double>() : 4095.0));
+        });
     }
     if (frame.find("Z")) {
-        const fs::path png = dir / (stem + "_depth_preview.png");
-        write_png(png, frame.width(), frame.height(), 3,
-                  depth_preview(frame.floats("Z"), frame.width(), frame.height()));
-        written.push_back(png);
+        files.add(dir / (stem + "_depth_preview.png"), [&](const fs::path& p) {
+            write_png(p, frame.width(), frame.height(), 3,
+                      depth_preview(frame.floats("Z"), frame.width(), frame.height()));
+        });
     }
-    return written;
+    return files.commit();
 }
 
 }  // namespace depthsim::sim

@@ -27,8 +27,9 @@ std::string frame_stem(std::int64_t frame_index);
 nlohmann::json channel_list_json(const Frame& frame);
 
 /// Writes `frame` into `dir` (created if needed), first recording its channel list
-/// in its metadata; returns the paths written. Throws IoError naming the file that
-/// could not be written.
+/// in its metadata: the EXR, the JSON sidecar and the previews, all or none (each is
+/// written to a temporary, and they are renamed into place together, sim/atomic_file.h);
+/// returns the paths written. Throws IoError naming the file that could not be written.
 std::vector<std::filesystem::path> write_frame_files(Frame& frame, const std::filesystem::path& dir,
                                                      std::int64_t frame_index,
                                                      const std::string& suffix = "");
