@@ -86,21 +86,22 @@ Bsdf::Bsdf(const BsdfParams& params, const Vec3d& shading_normal, const Vec3d& g
              params.roughness);
 }
 
-Spectrum Bsdf::eval(const Vec3d& wo, const Vec3d& wi) const {
-    double unused;
-    return eval(wo, wi, unused);
-}
+Spectrum Bsdf::eval(const Vec3d& wo, const Vec3d& wi) const { return eval_with(wo, wi, nullptr); }
 
 Spectrum Bsdf::eval(const Vec3d& wo, const Vec3d& wi, double& pdf) const {
-    pdf = 0.0;
+    return eval_with(wo, wi, &pdf);
+}
+
+Spectrum Bsdf::eval_with(const Vec3d& wo, const Vec3d& wi, double* pdf) const {
+    if (pdf != nullptr) *pdf = 0.0;
     const bool leaks =
         !above_geometry(wo) || !above_geometry(wi) || !above_shading(wo) || !above_shading(wi);
     if (leaks) return Spectrum::Zero();
     switch (m_params.model) {
         case SurfaceModel::kGltf:
-            return eval_gltf(wo, wi, &pdf);
+            return eval_gltf(wo, wi, pdf);
         case SurfaceModel::kLambertian:
-            pdf = cosine_hemisphere_pdf(m_ns.dot(wi));
+            if (pdf != nullptr) *pdf = cosine_hemisphere_pdf(m_ns.dot(wi));
             return m_params.base_color / kPi;
         case SurfaceModel::kMirror:
         case SurfaceModel::kAbsorber:
@@ -113,6 +114,15 @@ const Bsdf::Outgoing& Bsdf::outgoing(double cos_o) const {
     if (cos_o != m_outgoing.cos_o) {
         m_outgoing.cos_o = cos_o;
         m_outgoing.albedo = dielectric_specular_albedo(cos_o, m_alpha);
+        m_outgoing.sampling = false;
+    }
+    return m_outgoing;
+}
+
+const Bsdf::Outgoing& Bsdf::outgoing_sampling(double cos_o) const {
+    outgoing(cos_o);
+    if (!m_outgoing.sampling) {
+        m_outgoing.sampling = true;
         m_outgoing.g1 = ggx_smith_g1(m_alpha, cos_o);
         m_outgoing.p_specular = specular_probability(cos_o, m_outgoing.albedo);
     }
@@ -172,6 +182,7 @@ Spectrum Bsdf::eval_gltf(const Vec3d& wo, const Vec3d& wi, double* pdf) const {
                                      n_dot_v * std::sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2));
     if (pdf != nullptr) {
         // As pdf_gltf(), from the terms already at hand.
+        outgoing_sampling(n_dot_v);
         const double pdf_specular = out.g1 * distribution / (4.0 * n_dot_v);
         *pdf =
             out.p_specular * pdf_specular + (1.0 - out.p_specular) * cosine_hemisphere_pdf(n_dot_l);
@@ -192,7 +203,7 @@ Spectrum Bsdf::eval_gltf(const Vec3d& wo, const Vec3d& wi, double* pdf) const {
 // eqs. 3 and 17, with the reflection Jacobian of Walter et al. 2007, eq. 14).
 double Bsdf::pdf_gltf(const Vec3d& wo, const Vec3d& wi) const {
     const double cos_o = m_ns.dot(wo);
-    const Outgoing& out = outgoing(cos_o);
+    const Outgoing& out = outgoing_sampling(cos_o);
     const Vec3d h = (wi + wo).normalized();
     const double n_dot_h = std::max(m_ns.dot(h), 0.0);
     const double pdf_specular = out.g1 * ggx_distribution(m_alpha, n_dot_h) / (4.0 * cos_o);
@@ -220,7 +231,7 @@ std::optional<BsdfSample> Bsdf::sample_gltf(const Vec3d& wo, double u_lobe, doub
                                             double u2) const {
     if (!above_geometry(wo) || !above_shading(wo)) return std::nullopt;
     Vec3d wi;
-    if (u_lobe < outgoing(m_ns.dot(wo)).p_specular) {
+    if (u_lobe < outgoing_sampling(m_ns.dot(wo)).p_specular) {
         const Vec3d h =
             m_frame.to_world(ggx_sample_visible_normal(m_frame.to_local(wo), m_alpha, u1, u2));
         wi = (2.0 * wo.dot(h) * h - wo).normalized();

@@ -61,6 +61,8 @@ class Bsdf {
     /// Solid-angle density (1/sr) with which sample(wo, ...) returns wi; 0 for delta lobes.
     double pdf(const Vec3d& wo, const Vec3d& wi) const;
     /// eval() and pdf() together, sharing their common terms; writes the density to `pdf`.
+    /// The values are eval()'s and pdf()'s to the bit, so a caller that needs no density
+    /// (a delta light's sample) calls eval() and skips its terms.
     Spectrum eval(const Vec3d& wo, const Vec3d& wi, double& pdf) const;
     /// Draws wi for view direction wo from uniform numbers in [0,1): u_lobe picks the
     /// lobe, (u1, u2) the direction; nullopt if the draw falls below the surface.
@@ -71,14 +73,20 @@ class Bsdf {
     bool is_black() const { return m_params.model == SurfaceModel::kAbsorber; }
 
   private:
-    // Terms that depend on the outgoing direction only.
+    // Terms that depend on the outgoing direction only: the albedo for eval(), and the
+    // sampling terms for densities and draws, computed when first asked for (a light sample
+    // of a delta light needs no density).
     struct Outgoing {
         double cos_o = -1.0;      // n_s . wo they were computed for
         double albedo = 0.0;      // E(cos_o) of the dielectric specular lobe
+        bool sampling = false;    // g1 and p_specular are computed for cos_o
         double g1 = 0.0;          // Smith G1(wo)
         double p_specular = 0.0;  // lobe-selection probability
     };
     const Outgoing& outgoing(double cos_o) const;
+    const Outgoing& outgoing_sampling(double cos_o) const;
+    // eval() with the density where `pdf` is not null.
+    Spectrum eval_with(const Vec3d& wo, const Vec3d& wi, double* pdf) const;
 
     bool above_geometry(const Vec3d& w) const { return m_ng.dot(w) > 0.0; }
     bool above_shading(const Vec3d& w) const { return m_ns.dot(w) > 0.0; }

@@ -104,7 +104,10 @@ void gather_strategy(const Scene& scene, const Emitters& emitters, bool sensor_o
             emitters.sample(s, v.hit.position, v.hit.shading_normal, u[0], u[1], u[2]);
         if (!light || light->wi.dot(v.hit.geometric_normal) <= 0.0) continue;
         Pending& p = pending[k];
-        p.f = v.bsdf->eval(v.wo, light->wi, p.bsdf_pdf);
+        // As trace_path: a delta light needs no BSDF density.
+        p.bsdf_pdf = 0.0;
+        p.f = light->delta ? v.bsdf->eval(v.wo, light->wi)
+                           : v.bsdf->eval(v.wo, light->wi, p.bsdf_pdf);
         if (p.f.maxCoeff() <= 0.0) continue;
         const double t_max = std::isfinite(light->distance)
                                  ? light->distance - 2.0 * ray_offset(v.hit.position)

@@ -49,8 +49,10 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
         const std::array<double, 3> u = draw_strategy_numbers(emitters, s, rng);
         const auto light = emitters.sample(s, hit.position, hit.shading_normal, u[0], u[1], u[2]);
         if (!light || light->wi.dot(hit.geometric_normal) <= 0.0) continue;
+        // A delta light's weight is 1: no BSDF density (eval() gives the same f without it).
         double bsdf_pdf = 0.0;
-        const Spectrum f = bsdf.eval(wo, light->wi, bsdf_pdf);
+        const Spectrum f =
+            light->delta ? bsdf.eval(wo, light->wi) : bsdf.eval(wo, light->wi, bsdf_pdf);
         if (f.maxCoeff() <= 0.0) continue;
         const double t_max = std::isfinite(light->distance)
                                  ? light->distance - 2.0 * ray_offset(hit.position)

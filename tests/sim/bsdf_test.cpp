@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -426,6 +427,41 @@ TEST(Bsdf, IsReciprocal) {
             << f.transpose() << " vs " << f_swapped.transpose();
     }
     EXPECT_GT(nonzero, 3000);  // the pairs are not all in the zero region
+}
+
+TEST(Bsdf, EvalWithAndWithoutTheDensityGivesTheSameBits) {
+    // Light sampling skips the density for delta lights (eval without pdf), and the BSDF
+    // computes its sampling terms only when asked: every order of calls on one BSDF must
+    // give the values a fresh one gives.
+    RandomSequence rng = make_rng(23);
+    const auto same = [](const Spectrum& a, const Spectrum& b) {
+        return std::memcmp(a.data(), b.data(), sizeof(double) * 4) == 0;
+    };
+    int nonzero = 0;
+    for (int i = 0; i < 5000; ++i) {
+        const Vec3d ns = sample_uniform_sphere(rng.uniform(), rng.uniform());
+        const Vec3d wo = (ns + sample_uniform_sphere(rng.uniform(), rng.uniform())).normalized();
+        const Vec3d wi = (ns + sample_uniform_sphere(rng.uniform(), rng.uniform())).normalized();
+        const BsdfParams params =
+            i % 4 == 0 ? model(SurfaceModel::kLambertian)
+                       : gltf(i % 5 == 0 ? 0.0 : rng.uniform(), i % 3 == 0 ? 1.0 : rng.uniform());
+        const double u[3] = {rng.uniform(), rng.uniform(), rng.uniform()};
+        double pdf_fresh = 0.0;
+        const Spectrum f_fresh = Bsdf(params, ns, ns).eval(wo, wi, pdf_fresh);
+        const auto sample_fresh = Bsdf(params, ns, ns).sample(wo, u[0], u[1], u[2]);
+        const Bsdf bsdf(params, ns, ns);
+        const Spectrum f = bsdf.eval(wo, wi);  // albedo only
+        double pdf = 0.0;
+        const Spectrum f_with = bsdf.eval(wo, wi, pdf);  // then the sampling terms
+        const auto sample = bsdf.sample(wo, u[0], u[1], u[2]);
+        ASSERT_TRUE(same(f, f_fresh) && same(f_with, f_fresh)) << i;
+        ASSERT_EQ(std::memcmp(&pdf, &pdf_fresh, sizeof pdf), 0) << i;
+        ASSERT_EQ(bsdf.pdf(wo, wi), pdf_fresh) << i;
+        ASSERT_EQ(sample.has_value(), sample_fresh.has_value()) << i;
+        if (sample) ASSERT_TRUE(sample->wi == sample_fresh->wi) << i;
+        nonzero += (f > 0.0).any();
+    }
+    EXPECT_GT(nonzero, 1000);  // most pairs are above both hemispheres
 }
 
 TEST(Bsdf, GltfSpecularLobeIsTheSpecsTerm) {
