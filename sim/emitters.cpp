@@ -23,6 +23,28 @@ Spectrum emitted_radiance(const SceneDesc& desc, const Material& m,
     return make_spectrum(rgb.x(), rgb.y(), rgb.z(), m.emission_nir_w_m2_sr);
 }
 
+ProfileShortcut profile_shortcut(const EmissionProfile& profile) {
+    ProfileShortcut out;
+    if (profile.kind != EmissionProfile::Kind::kSpot) return out;
+    // A margin far above the rounding of cos and acos (1 ulp, 2e-16 rad near 1 rad): from a
+    // cosine at or above cos(inner - margin), acos gives an angle below inner; near the axis
+    // (inner within 1e-6 rad of 0) or the back (outer within it of pi) the margin is not
+    // large enough against the rounding of cos, and the shortcut is off.
+    constexpr double kMargin = 1e-9;
+    if (profile.inner_rad > 1e-6) out.one_at_or_above = std::cos(profile.inner_rad - kMargin);
+    if (profile.outer_rad < kPi - 1e-6) {
+        out.zero_at_or_below = std::cos(profile.outer_rad + kMargin);
+    }
+    return out;
+}
+
+double profile_value(const EmissionProfile& profile, const ProfileShortcut& shortcut,
+                     double cos_theta) {
+    if (cos_theta >= shortcut.one_at_or_above) return 1.0;
+    if (cos_theta <= shortcut.zero_at_or_below) return 0.0;
+    return profile_value(profile, cos_theta);
+}
+
 double profile_value(const EmissionProfile& profile, double cos_theta) {
     using Kind = EmissionProfile::Kind;
     switch (profile.kind) {
@@ -185,10 +207,12 @@ Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out) {
 Emitters::Emitters(const SceneDesc& desc) : m_desc(desc) {
     bool ambient = false;
     m_profile_integral.assign(desc.lights.size(), 0.0);
+    m_profile_shortcut.assign(desc.lights.size(), ProfileShortcut{});
     for (std::size_t i = 0; i < desc.lights.size(); ++i) {
         const Light& light = desc.lights[i];
         if (const auto* point = std::get_if<PointLight>(&light)) {
             m_profile_integral[i] = profile_integral(point->profile);
+            m_profile_shortcut[i] = profile_shortcut(point->profile);
             DS_CHECK(m_profile_integral[i] > 0.0, "light {} has an empty emission profile", i);
             m_strategies.push_back({Kind::kPoint, i});
         } else if (std::holds_alternative<DirectionalLight>(light)) {
@@ -253,7 +277,8 @@ void Emitters::collect_triangles() {
 
 Spectrum Emitters::intensity(std::size_t light_index, const Vec3d& out) const {
     const auto& light = std::get<PointLight>(m_desc.lights[light_index]);
-    return light.power_w * (profile_value(light.profile, out.dot(light.profile.axis)) /
+    return light.power_w * (profile_value(light.profile, m_profile_shortcut[light_index],
+                                          out.dot(light.profile.axis)) /
                             m_profile_integral[light_index]);
 }
 

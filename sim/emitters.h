@@ -54,6 +54,19 @@ Spectrum emitted_radiance(const SceneDesc& desc, const Material& material,
 /// Relative intensity of `profile` in a direction at cos(theta) from its axis, in [0, 1].
 double profile_value(const EmissionProfile& profile, double cos_theta);
 
+/// Cosines beyond which a spot profile is certainly 1 (inside the inner cone by more than
+/// 1e-9 rad) or 0 (outside the outer cone by as much), where profile_value need not take
+/// the arc cosine; never met for other kinds.
+struct ProfileShortcut {
+    double one_at_or_above = 2.0;
+    double zero_at_or_below = -2.0;
+};
+ProfileShortcut profile_shortcut(const EmissionProfile& profile);
+/// profile_value(profile, cos_theta), to the bit, skipping the arc cosine where `shortcut`
+/// (profile_shortcut(profile)) settles the value.
+double profile_value(const EmissionProfile& profile, const ProfileShortcut& shortcut,
+                     double cos_theta);
+
 /// The integral of profile_value over the sphere (sr), by quadrature.
 double profile_integral(const EmissionProfile& profile);
 
@@ -120,7 +133,8 @@ class Emitters {
 
     const SceneDesc& m_desc;
     std::vector<Strategy> m_strategies;
-    std::vector<double> m_profile_integral;  // per light (point lights only)
+    std::vector<double> m_profile_integral;           // per light (point lights only)
+    std::vector<ProfileShortcut> m_profile_shortcut;  // per light (point lights only)
     Spectrum m_environment = Spectrum::Zero();
     std::vector<EmissiveTriangle> m_triangles;
     std::vector<double> m_triangle_cdf;   // cumulative selection probabilities, last = 1

@@ -12,7 +12,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
+#include <utility>
+#include <vector>
 
 namespace depthsim::sim {
 namespace {
@@ -378,6 +381,41 @@ TEST(Emitters, ProfilesIntegrateToTheirAnalyticSolidAngles) {
     // The midpoint rule misplaces a discontinuity by up to one step (1e-5 in cos theta):
     // 2 pi 1e-5 sr.
     EXPECT_NEAR(profile_integral(p), 2.0 * kPi * (1.0 - std::cos(radians(30.0))), 2.0 * kPi * 1e-5);
+}
+
+TEST(Emitters, SpotShortcutGivesTheProfileValueToTheBit) {
+    // The shortcut settles 1 inside the inner cone and 0 outside the outer one without the
+    // arc cosine; every cosine, and most of all those next to its bounds and to the cones'
+    // edges, must give what profile_value gives.
+    int settled = 0, compared = 0;
+    for (const auto& [inner, outer] :
+         std::vector<std::pair<double, double>>{{radians(18.0), radians(20.0)},
+                                                {0.0, radians(5.0)},
+                                                {radians(60.0), radians(179.9999)},
+                                                {radians(30.0), radians(30.0)}}) {
+        EmissionProfile p;
+        p.kind = EmissionProfile::Kind::kSpot;
+        p.inner_rad = inner;
+        p.outer_rad = outer;
+        const ProfileShortcut shortcut = profile_shortcut(p);
+        std::vector<double> cosines;
+        for (int i = 0; i <= 20000; ++i) cosines.push_back(-1.0 + i * 1e-4);
+        for (double edge : {shortcut.one_at_or_above, shortcut.zero_at_or_below, std::cos(inner),
+                            std::cos(outer)}) {
+            double c = edge;
+            for (int k = 0; k < 50; ++k) c = std::nextafter(c, -3.0);
+            for (int k = 0; k < 100; ++k, c = std::nextafter(c, 3.0)) cosines.push_back(c);
+        }
+        for (double c : cosines) {
+            const double expected = profile_value(p, c);
+            const double got = profile_value(p, shortcut, c);
+            ASSERT_EQ(std::memcmp(&got, &expected, sizeof got), 0)
+                << inner << " " << outer << " cos " << c;
+            ++compared;
+            settled += c >= shortcut.one_at_or_above || c <= shortcut.zero_at_or_below;
+        }
+    }
+    EXPECT_GT(settled, compared / 2);  // the shortcut is taken for most directions
 }
 
 TEST(PathTracer, ProjectorPixelsSpreadTheirPowerOverTheirFootprint) {
