@@ -77,8 +77,9 @@ sim::Sampler frame_sampler(const sim::CameraModel& model, int samples_per_pixel,
 /// sim::sample_dim::kPixel and kAperture pairs, drawn centrally symmetric
 /// (sim/sampler.h) so that what is linear across the pixel and the aperture
 /// integrates exactly; nullopt where no ray maps onto the position (beyond the
-/// lens's fold). Leaves `sequence` at sim::sample_dim::kPath. Every camera-based
-/// pass draws its rays through this, so they agree sample by sample.
+/// lens's fold). Leaves `sequence` at sim::sample_dim::kPath. The reference for one
+/// sample: every camera-based pass draws its rays through camera_samples or
+/// for_each_camera_sample below, which give these bits, so passes agree sample by sample.
 std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
