@@ -14,6 +14,9 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfStringVectorAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -133,7 +136,16 @@ void write_exr(const Frame& frame, const fs::path& path) {
     }
     MemoryOStream stream(path.string());
     try {
-        Imf::OutputFile file(stream, make_header(frame));
+        // Line blocks compressed on as many threads as the run's arena has (OpenEXR's own
+        // pool, sized once for the machine): OpenEXR writes them in order whatever the
+        // thread count, so the bytes do not change (ExrIo.SameBytesOnOneAndTwoThreads).
+        static const int pool_threads = [] {
+            const int n = std::max(1, tbb::info::default_concurrency());
+            Imf::setGlobalThreadCount(n);
+            return n;
+        }();
+        const int threads = std::clamp(tbb::this_task_arena::max_concurrency(), 1, pool_threads);
+        Imf::OutputFile file(stream, make_header(frame), threads);
         file.setFrameBuffer(output_frame_buffer(frame));
         file.writePixels(frame.height());
         // The destructor writes the scanline offset table, so it must run before the bytes

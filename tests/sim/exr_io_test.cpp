@@ -7,8 +7,10 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -97,6 +99,24 @@ TEST(ExrIo, SameFrameGivesIdenticalBytes) {
     EXPECT_EQ(a, read_file(dir / "b.exr"));
     // OpenEXR's optional time stamp must not be there.
     EXPECT_EQ(a.find("capDate"), std::string::npos);
+}
+
+TEST(ExrIo, SameBytesOnOneAndTwoThreads) {
+    // A frame of many ZIP line blocks (16 rows each), which OpenEXR compresses on the
+    // arena's threads: the bytes must not depend on how many there are.
+    Frame frame(64, 200);
+    std::span<float> z = frame.add_float("Z", "m", "z-depth");
+    std::span<std::uint32_t> id = frame.add_uint("instance", "", "instance id");
+    for (std::size_t i = 0; i < z.size(); ++i) {
+        z[i] = static_cast<float>(std::sin(0.001 * static_cast<double>(i * i)));
+        id[i] = static_cast<std::uint32_t>((i * 2654435761u) >> 20);
+    }
+    ScratchDir dir;
+    tbb::task_arena(1).execute([&] { write_exr(frame, dir / "one.exr"); });
+    tbb::task_arena(2).execute([&] { write_exr(frame, dir / "two.exr"); });
+    const std::string one = read_file(dir / "one.exr");
+    EXPECT_GT(one.size(), 20000u);  // not compressed to nothing: the blocks carry data
+    EXPECT_EQ(one, read_file(dir / "two.exr"));
 }
 
 TEST(ExrIo, HeaderCarriesMetadataAndUnitsAsDocumented) {
