@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <iterator>
 #include <utility>
@@ -134,6 +135,18 @@ SimdLevel simd_level_from_env(const char* value, const CpuFeatures& cpu) {
 SimdLevel simd_level() { return simd_level_from_env(std::getenv("DEPTHSIM_SIMD")); }
 
 void require_simd_level(SimdLevel level, const CpuFeatures& cpu) {
+    // The kernels check their level on every call (a packet's camera rays, a chunk of pixels):
+    // for this CPU the answer is looked up, not searched for again.
+    if (&cpu == &cpu_simd_features()) {
+        static const std::array<bool, std::size(kLevels)> runs = [] {
+            std::array<bool, std::size(kLevels)> out{};
+            for (const SimdLevel l : kLevels) {
+                out[static_cast<std::size_t>(l)] = missing_simd_features(l).empty();
+            }
+            return out;
+        }();
+        if (runs[static_cast<std::size_t>(level)]) return;
+    }
     const CpuFeatures missing = missing_simd_features(level, cpu);
     if (!missing.empty()) {
         throw UsageError(
