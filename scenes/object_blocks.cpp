@@ -85,11 +85,14 @@ void read_object(const sim::Params& block, std::size_t index, sim::SceneDesc& wo
         sphere.material = material_index;
         prototype.geometries.emplace_back(sphere);
     }
-    const sim::Affine3d world_from_object = read_optional_transform(block);
+    const sim::Affine3d rest = read_optional_transform(block);
+    auto trajectory = read_object_trajectory(block, rest);
     block.finish();
 
-    world.instances.push_back(sim::Instance{
-        name, static_cast<std::uint32_t>(world.prototypes.size()), world_from_object});
+    sim::Instance instance(name, static_cast<std::uint32_t>(world.prototypes.size()),
+                           trajectory ? trajectory->at(0.0) : rest);
+    instance.trajectory = std::move(trajectory);
+    world.instances.push_back(std::move(instance));
     world.prototypes.push_back(std::move(prototype));
 }
 
@@ -101,13 +104,25 @@ void read_asset(const sim::Params& block, std::size_t /*index*/,
     const std::filesystem::path path = scene_dir / relative;
     const std::string name = block.string("name", std::filesystem::path(relative).stem().string());
     const sim::Affine3d world_from_asset = read_optional_transform(block);
+    const auto trajectory = read_object_trajectory(block, world_from_asset);
     const double emission_scale = block.number("emission_scale", 1.0, Range::non_negative());
     const std::optional<double> nir =
         block.optional_number("nir_reflectance", Range::closed(0.0, 1.0));
     block.finish();
     const std::size_t first_material = world.materials.size();
+    const std::size_t first_instance = world.instances.size();
     try {
         GltfImport imported = import_gltf(path, world_from_asset, name, world);
+        if (trajectory) {
+            // The asset's nodes move with it: each keeps its place in the asset.
+            const sim::Affine3d asset_from_world = world_from_asset.inverse();
+            for (std::size_t i = first_instance; i < world.instances.size(); ++i) {
+                sim::Instance& instance = world.instances[i];
+                instance.parent_from_object = asset_from_world * instance.world_from_object;
+                instance.trajectory = trajectory;
+                instance.world_from_object = instance.world_from_object_at(0.0);
+            }
+        }
         for (std::size_t m = first_material; m < world.materials.size(); ++m) {
             world.materials[m].emissive_strength *= emission_scale;
             if (nir) world.materials[m].nir_reflectance = *nir;

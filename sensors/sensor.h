@@ -23,11 +23,12 @@ namespace depthsim::sensors {
 
 /// Which frame to render, and the randomness key for it.
 struct FrameRequest {
-    std::int64_t frame = 0;           // frame index (file names use it)
-    double time_s = 0.0;              // scene time of the frame
-    std::uint64_t seed = 0;           // the scene's seed (or --seed)
-    std::uint32_t sensor_index = 0;   // position in the scene's sensor list (RNG stream)
-    CaptureTiming* timing = nullptr;  // when set, capture() adds its phase times (--stats)
+    std::int64_t frame = 0;              // frame index (file names use it)
+    double time_s = 0.0;                 // scene time of the frame; the scene is posed at it
+    double frame_period_s = 1.0 / 30.0;  // time to the next frame (flow ground truth)
+    std::uint64_t seed = 0;              // the scene's seed (or --seed)
+    std::uint32_t sensor_index = 0;      // position in the scene's sensor list (RNG stream)
+    CaptureTiming* timing = nullptr;     // when set, capture() adds its phase times (--stats)
 };
 
 /// One image a sensor produces per frame. `view` names a sub-folder for sensors

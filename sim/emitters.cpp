@@ -204,7 +204,8 @@ Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out) {
     return pixel ? pixel_intensity(light, *pixel) : Spectrum::Zero();
 }
 
-Emitters::Emitters(const SceneDesc& desc) : m_desc(desc) {
+Emitters::Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_object)
+    : m_desc(desc) {
     bool ambient = false;
     m_profile_integral.assign(desc.lights.size(), 0.0);
     m_profile_shortcut.assign(desc.lights.size(), ProfileShortcut{});
@@ -225,17 +226,21 @@ Emitters::Emitters(const SceneDesc& desc) : m_desc(desc) {
             m_strategies.push_back({Kind::kProjector, i});
         }
     }
-    collect_triangles();
+    collect_triangles(world_from_object);
     if (!m_triangles.empty()) m_strategies.push_back({Kind::kArea, 0});
     m_emissive_materials = std::any_of(desc.materials.begin(), desc.materials.end(),
                                        [](const Material& m) { return m.emits(); });
 }
 
-void Emitters::collect_triangles() {
+void Emitters::collect_triangles(std::span<const Affine3d> world_from_object) {
+    DS_CHECK(world_from_object.empty() || world_from_object.size() == m_desc.instances.size(),
+             "{} transforms for {} instances", world_from_object.size(), m_desc.instances.size());
     std::vector<double> weights;
     for (std::size_t i = 0; i < m_desc.instances.size(); ++i) {
         const Instance& instance = m_desc.instances[i];
         const Prototype& prototype = m_desc.prototypes[instance.prototype];
+        const Affine3d& placement =
+            world_from_object.empty() ? instance.world_from_object : world_from_object[i];
         for (std::size_t g = 0; g < prototype.geometries.size(); ++g) {
             const auto* mesh = std::get_if<TriangleMesh>(&prototype.geometries[g]);
             if (mesh == nullptr) continue;  // emissive spheres are found by BSDF sampling only
@@ -251,9 +256,9 @@ void Emitters::collect_triangles() {
                 e.instance = static_cast<std::uint32_t>(i);
                 e.geometry = static_cast<std::uint32_t>(g);
                 e.primitive = static_cast<std::uint32_t>(t);
-                e.p0 = instance.world_from_object * mesh->positions[tri[0]].cast<double>();
-                e.e1 = instance.world_from_object * mesh->positions[tri[1]].cast<double>() - e.p0;
-                e.e2 = instance.world_from_object * mesh->positions[tri[2]].cast<double>() - e.p0;
+                e.p0 = placement * mesh->positions[tri[0]].cast<double>();
+                e.e1 = placement * mesh->positions[tri[1]].cast<double>() - e.p0;
+                e.e2 = placement * mesh->positions[tri[2]].cast<double>() - e.p0;
                 const Vec3d cross = e.e1.cross(e.e2);
                 e.area_m2 = 0.5 * cross.norm();
                 if (!(e.area_m2 > 0.0)) continue;

@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <unordered_map>
 #include <vector>
 
@@ -73,8 +74,10 @@ double profile_integral(const EmissionProfile& profile);
 class Emitters {
   public:
     /// Collects the emitters of `desc`: its lights and its emissive triangles.
-    /// Keeps a reference to `desc`, which must outlive it.
-    explicit Emitters(const SceneDesc& desc);
+    /// Keeps a reference to `desc`, which must outlive it. The emissive triangles are
+    /// placed by `world_from_object` (one per instance: the instances' transforms at the
+    /// scene's time), or by the instances' world_from_object when it is empty.
+    explicit Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_object = {});
 
     /// Number of light-sampling strategies: one per light, plus one for all
     /// emissive triangles if there are any.
@@ -129,7 +132,7 @@ class Emitters {
     std::optional<LightSample> sample_area(const Vec3d& p, double u1, double u2, double u3) const;
     std::optional<LightSample> sample_projector(const ProjectorLight& light, const Vec3d& p,
                                                 double u1, double u2) const;
-    void collect_triangles();
+    void collect_triangles(std::span<const Affine3d> world_from_object);
 
     const SceneDesc& m_desc;
     std::vector<Strategy> m_strategies;

@@ -92,7 +92,9 @@ inline RayHit to_hit(const RTCRayHit& rh) {
 }  // namespace
 
 struct RayTracer::Impl {
-    ErrorSink errors;
+    // Shared by the tracers of one device (a scene and its poses at other times): the
+    // device's error callback writes to it.
+    std::shared_ptr<ErrorSink> errors = std::make_shared<ErrorSink>();
     RTCDevice device = nullptr;
     std::vector<RTCScene> prototypes;
     RTCScene top = nullptr;
@@ -105,15 +107,17 @@ struct RayTracer::Impl {
     }
 
     void check(const char* operation) {
-        std::lock_guard lock(errors.mutex);
-        if (!errors.message.empty()) {
-            throw IoError(fmt::format("Embree: {} failed: {}", operation, errors.message));
+        std::lock_guard lock(errors->mutex);
+        if (!errors->message.empty()) {
+            throw IoError(fmt::format("Embree: {} failed: {}", operation, errors->message));
         }
     }
 
     void add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id);
     void add_sphere(RTCScene scene, const Sphere& sphere, unsigned id);
     RTCScene build_prototype(const Prototype& prototype);
+    // The instances of `scene`, placed by `world_from_object` (or their own transforms).
+    void build_top(const SceneDesc& scene, std::span<const Affine3d> world_from_object);
 };
 
 void RayTracer::Impl::add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id) {
@@ -181,21 +185,44 @@ RayTracer::RayTracer(const SceneDesc& scene) : m_impl(std::make_unique<Impl>()) 
         throw IoError(fmt::format("Embree: rtcNewDevice failed: {}",
                                   embree_error_name(rtcGetDeviceError(nullptr))));
     }
-    rtcSetDeviceErrorFunction(impl.device, &on_embree_error, &impl.errors);
+    rtcSetDeviceErrorFunction(impl.device, &on_embree_error, impl.errors.get());
 
     for (const Prototype& prototype : scene.prototypes) {
         impl.prototypes.push_back(impl.build_prototype(prototype));
     }
-    impl.top = rtcNewScene(impl.device);
-    impl.check("rtcNewScene(top)");
-    rtcSetSceneFlags(impl.top, RTC_SCENE_FLAG_ROBUST);
+    impl.build_top(scene, {});
+}
+
+RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene,
+                     std::span<const Affine3d> world_from_object)
+    : m_impl(std::make_unique<Impl>()) {
+    Impl& impl = *m_impl;
+    impl.device = base.m_impl->device;
+    rtcRetainDevice(impl.device);
+    impl.errors = base.m_impl->errors;
+    for (RTCScene prototype : base.m_impl->prototypes) {
+        rtcRetainScene(prototype);
+        impl.prototypes.push_back(prototype);
+    }
+    impl.build_top(scene, world_from_object);
+}
+
+void RayTracer::Impl::build_top(const SceneDesc& scene,
+                                std::span<const Affine3d> world_from_object) {
+    DS_CHECK(world_from_object.empty() || world_from_object.size() == scene.instances.size(),
+             "{} transforms for {} instances", world_from_object.size(), scene.instances.size());
+    top = rtcNewScene(device);
+    check("rtcNewScene(top)");
+    rtcSetSceneFlags(top, RTC_SCENE_FLAG_ROBUST);
     for (std::size_t i = 0; i < scene.instances.size(); ++i) {
         const Instance& instance = scene.instances[i];
-        DS_CHECK(instance.prototype < impl.prototypes.size(), "instance {} prototype {}", i,
+        DS_CHECK(instance.prototype < prototypes.size(), "instance {} prototype {}", i,
                  instance.prototype);
-        RTCGeometry geom = rtcNewGeometry(impl.device, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(geom, impl.prototypes[instance.prototype]);
-        const Eigen::Matrix<float, 4, 4> m = instance.world_from_object.matrix().cast<float>();
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(geom, prototypes[instance.prototype]);
+        const Affine3d& placement =
+            world_from_object.empty() ? instance.world_from_object : world_from_object[i];
+        const Eigen::Matrix<float, 4, 4> m = placement.matrix().cast<float>();
         // Column-major 3x4 as Embree expects for RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR.
         float xfm[12];
         for (int c = 0; c < 4; ++c) {
@@ -203,12 +230,12 @@ RayTracer::RayTracer(const SceneDesc& scene) : m_impl(std::make_unique<Impl>()) 
         }
         rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
         rtcCommitGeometry(geom);
-        rtcAttachGeometryByID(impl.top, geom, static_cast<unsigned>(i));
+        rtcAttachGeometryByID(top, geom, static_cast<unsigned>(i));
         rtcReleaseGeometry(geom);
-        impl.check("attaching an instance");
+        check("attaching an instance");
     }
-    rtcCommitScene(impl.top);
-    impl.check("building the top-level BVH");
+    rtcCommitScene(top);
+    check("building the top-level BVH");
 }
 
 RayTracer::~RayTracer() = default;

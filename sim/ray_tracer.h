@@ -68,6 +68,11 @@ class RayTracer {
   public:
     /// Builds the BVH for `scene`; throws IoError naming the Embree operation on failure.
     explicit RayTracer(const SceneDesc& scene);
+    /// The instances of `scene` placed by `world_from_object` (one per instance), over the
+    /// prototype BVHs `base` built for the same `scene` (shared, not rebuilt): the
+    /// scene at another time.
+    RayTracer(const RayTracer& base, const SceneDesc& scene,
+              std::span<const Affine3d> world_from_object);
     ~RayTracer();
     RayTracer(const RayTracer&) = delete;
     RayTracer& operator=(const RayTracer&) = delete;

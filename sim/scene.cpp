@@ -93,15 +93,43 @@ inline TriangleSolution refine_triangle(const Vec3d& o, const Vec3d& d, const Ve
 
 }  // namespace
 
-Scene::Scene(SceneDesc desc) : m_desc(std::move(desc)) {
+Scene::Scene(SceneDesc desc)
+    : m_shared(std::make_shared<const SceneDesc>(std::move(desc))), m_desc(*m_shared) {
     validate(m_desc);
-    m_frames.reserve(m_desc.instances.size());
+    m_moving = std::any_of(m_desc.instances.begin(), m_desc.instances.end(),
+                           [](const Instance& instance) { return instance.moving(); });
+    std::vector<Affine3d> placements;
     for (const Instance& instance : m_desc.instances) {
-        m_frames.push_back({instance.world_from_object, instance.world_from_object.inverse(),
-                            instance.world_from_object.linear().inverse().transpose()});
+        placements.push_back(instance.world_from_object);
     }
+    set_frames(placements);
     m_tracer = std::make_unique<RayTracer>(m_desc);
     m_emitters = std::make_unique<Emitters>(m_desc);
+}
+
+Scene::Scene(const Scene& base, double time_s)
+    : m_shared(base.m_shared), m_desc(*m_shared), m_time_s(time_s), m_moving(base.m_moving) {
+    std::vector<Affine3d> placements;
+    for (const Instance& instance : m_desc.instances) {
+        placements.push_back(instance.world_from_object_at(time_s));
+    }
+    set_frames(placements);
+    m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, placements);
+    m_emitters = std::make_unique<Emitters>(m_desc, placements);
+}
+
+std::unique_ptr<Scene> Scene::posed(double time_s) const {
+    DS_CHECK(std::isfinite(time_s), "time {}", time_s);
+    return std::unique_ptr<Scene>(new Scene(*this, time_s));
+}
+
+void Scene::set_frames(std::span<const Affine3d> world_from_object) {
+    m_frames.clear();
+    m_frames.reserve(world_from_object.size());
+    for (const Affine3d& placement : world_from_object) {
+        m_frames.push_back(
+            {placement, placement.inverse(), placement.linear().inverse().transpose()});
+    }
 }
 
 Scene::~Scene() = default;

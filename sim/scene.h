@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace depthsim::sim {
@@ -74,14 +75,34 @@ enum class SurfaceDetail {
 
 class Scene {
   public:
-    /// Validates references in `desc` and builds the BVH. Throws InternalError for
-    /// dangling indices (scenes/ must not produce them) and IoError from Embree.
+    /// Validates references in `desc` and builds the BVH, at scene time 0. Throws
+    /// InternalError for dangling indices (scenes/ must not produce them) and IoError
+    /// from Embree.
     explicit Scene(SceneDesc desc);
     ~Scene();
     Scene(const Scene&) = delete;
     Scene& operator=(const Scene&) = delete;
 
+    /// The description; its instances' world_from_object are their transforms at time 0
+    /// (world_from_object(i) gives them at this scene's time).
     const SceneDesc& desc() const { return m_desc; }
+
+    /// This scene at scene time `time_s`: every moving instance placed where its
+    /// trajectory puts it then, emissive triangles included. Geometry, textures and the
+    /// prototype BVHs are shared, not copied; only the top-level BVH over the instances
+    /// is built (microseconds for a few instances). Thread-safe.
+    std::unique_ptr<Scene> posed(double time_s) const;
+    /// The scene time this scene shows (0 unless made by posed()).
+    double time_s() const { return m_time_s; }
+    /// True if any instance has a trajectory that moves.
+    bool moving() const { return m_moving; }
+    /// Instance `instance`'s transform at this scene's time.
+    const Affine3d& world_from_object(std::uint32_t instance) const {
+        return m_frames[instance].world_from_object;
+    }
+    const Affine3d& object_from_world(std::uint32_t instance) const {
+        return m_frames[instance].object_from_world;
+    }
     const RayTracer& tracer() const { return *m_tracer; }
     /// Times the tracer's queries into `clock` (RayTracer::set_trace_clock); null stops it.
     void set_trace_clock(TraceClock* clock) { m_tracer->set_trace_clock(clock); }
@@ -111,6 +132,9 @@ class Scene {
     Vec3d texture_point(const SurfaceHit& hit, TextureSpace space) const;
 
   private:
+    Scene(const Scene& base, double time_s);
+    void set_frames(std::span<const Affine3d> world_from_object);
+
     struct InstanceFrames {
         Affine3d world_from_object;
         Affine3d object_from_world;
@@ -121,7 +145,10 @@ class Scene {
     SurfaceHit sphere_surface(const Ray& ray, const RayHit& hit, const Sphere& sphere,
                               const InstanceFrames& frames) const;
 
-    SceneDesc m_desc;
+    std::shared_ptr<const SceneDesc> m_shared;  // shared with the scene's poses
+    const SceneDesc& m_desc;
+    double m_time_s = 0.0;
+    bool m_moving = false;
     std::vector<InstanceFrames> m_frames;
     std::unique_ptr<RayTracer> m_tracer;
     std::unique_ptr<Emitters> m_emitters;

@@ -12,6 +12,7 @@
 #include "sim/math.h"
 #include "sim/procedural_texture.h"
 #include "sim/spectrum.h"
+#include "sim/trajectory.h"
 
 #include <array>
 #include <cstdint>
@@ -98,11 +99,26 @@ struct Prototype {
     std::vector<Geometry> geometries;
 };
 
-/// One placement of a prototype in the world.
+/// One placement of a prototype in the world. A moving instance has a trajectory: at scene
+/// time t its transform is trajectory->at(t) * parent_from_object (an object's own
+/// transform, or a glTF asset's placement above the node's transform in the asset);
+/// world_from_object is then the transform at t = 0.
 struct Instance {
+    Instance() = default;
+    Instance(std::string name_, std::uint32_t prototype_, const Affine3d& world_from_object_)
+        : name(std::move(name_)), prototype(prototype_), world_from_object(world_from_object_) {}
+
     std::string name;
     std::uint32_t prototype = 0;
     Affine3d world_from_object = Affine3d::Identity();
+    std::shared_ptr<const Trajectory> trajectory;  // null: still
+    Affine3d parent_from_object = Affine3d::Identity();
+    /// The transform at scene time `time_s`.
+    Affine3d world_from_object_at(double time_s) const {
+        return trajectory ? Affine3d(trajectory->at(time_s) * parent_from_object)
+                          : world_from_object;
+    }
+    bool moving() const { return trajectory && trajectory->moving(); }
 };
 
 /// How the intensity of a point emitter varies with direction, relative to its

@@ -23,6 +23,10 @@
 // |                       |        |      |          | "Z" "range" "P" "N" "uv" "instance"       |
 // |                       |        |      |          | "material"; needs ground_truth            |
 // | fpn_maps              | bool   |      | false    | also write the dsnu and prnu maps         |
+// | motion                | object |      | none     | velocity_m_s, angular_velocity_deg_s: the |
+// |                       |        |      |          | pose moves from "pose" at t = 0           |
+// | flow                  | bool   |      | false    | write optical and scene flow ground truth |
+// |                       |        |      |          | (flow_ground_truth.h); needs ground_truth |
 
 #include "sensors/camera/camera_sensor.h"
 
@@ -88,6 +92,9 @@ GroundTruthChannels read_ground_truth_channels(const sim::Params& block, bool gr
 std::unique_ptr<Sensor> make_camera_sensor(const sim::Params& block) {
     CameraSettings settings = read_camera_settings(block);
     settings.ground_truth_channels = read_ground_truth_channels(block, settings.ground_truth);
+    settings.motion = sim::read_motion(block.optional_object("motion"));
+    settings.flow = block.boolean("flow", false);
+    if (settings.flow && !settings.ground_truth) block.fail("flow", "needs \"ground_truth\": true");
     return build_sensor<CameraSensor>(block, std::move(settings));
 }
 

@@ -1,5 +1,6 @@
 #include "sensors/camera/camera_view.h"
 
+#include "sensors/camera/flow_ground_truth.h"
 #include "sensors/camera/ground_truth_render.h"
 
 #include <string>
@@ -31,8 +32,20 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
         const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
         GroundTruthOptions options;
         options.which = m_s.ground_truth_channels;
+        std::vector<sim::Vec3d> flow_points;
+        std::vector<std::uint32_t> flow_instances;
         options.points_cam = points_cam;
-        render_ground_truth(scene, m_model, m_s.camera.world_from_camera, options, frame);
+        if (m_s.flow) {
+            if (options.points_cam == nullptr) options.points_cam = &flow_points;
+            options.instances = &flow_instances;
+        }
+        render_ground_truth(scene, m_model, pose_at(request.time_s), options, frame);
+        if (m_s.flow) {
+            add_flow_ground_truth(
+                FlowInputs{scene, m_model, [this](double t) { return pose_at(t); }, request.time_s,
+                           request.frame_period_s, *options.points_cam, flow_instances},
+                frame);
+        }
         // The circle of confusion is a function of Z: written with it.
         if (m_s.lens.model == LensModel::kThinLens &&
             m_s.ground_truth_channels.has(GroundTruthChannel::kZ)) {
@@ -49,8 +62,8 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
     const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame), stream};
     const CameraImage image = [&] {
         const PhaseTimer timer(request.timing, CapturePhase::kRender);
-        return render_image(scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera,
-                            m_s.image, key, sensor_emitters);
+        return render_image(scene, m_model, m_s.lens, m_s.array, pose_at(request.time_s), m_s.image,
+                            key, sensor_emitters);
     }();
     const char* descriptions[sim::kBandCount] = {"radiance, red band", "radiance, green band",
                                                  "radiance, blue band",
@@ -91,6 +104,8 @@ MemoryEstimate camera_memory_estimate(const CameraSettings& s) {
 
 void CameraView::describe(const FrameRequest& request, nlohmann::json& meta) const {
     describe_camera_block("camera", m_s, m_pixel_model.max_dn(), request, meta);
+    // The pose the frame was rendered at.
+    meta["world_from_camera"] = sim::matrix4_json(pose_at(request.time_s).matrix());
 }
 
 }  // namespace depthsim::sensors

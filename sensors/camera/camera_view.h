@@ -13,6 +13,7 @@
 #include "sim/frame.h"
 #include "sim/math.h"
 #include "sim/params.h"
+#include "sim/pose.h"
 #include "sim/scene.h"
 
 #include <nlohmann/json.hpp>
@@ -30,6 +31,12 @@ struct CameraSettings : CameraBlock {
     /// "ground_truth_channels"; every view of a rig renders them all).
     GroundTruthChannels ground_truth_channels = GroundTruthChannels::all();
     bool fpn_maps = false;
+    /// How the camera moves from camera.world_from_camera at t = 0 (a camera sensor's
+    /// "motion"); every frame is rendered at the pose of its time.
+    sim::Motion motion;
+    /// Also write the flow channels (sensors/camera/flow_ground_truth.h; a camera
+    /// sensor's "flow").
+    bool flow = false;
 };
 
 /// Reads every key of a camera block except "type" (read_camera_block()'s, then image,
@@ -51,6 +58,10 @@ class CameraView {
     const CameraSettings& settings() const { return m_s; }
     const sim::CameraModel& model() const { return m_model; }
     const sim::Affine3d& world_from_camera() const { return m_s.camera.world_from_camera; }
+    /// The view's pose at scene time `time_s`.
+    sim::Affine3d pose_at(double time_s) const {
+        return m_s.motion.at(m_s.camera.world_from_camera, time_s);
+    }
     std::uint32_t max_dn() const { return m_pixel_model.max_dn(); }
 
     /// Renders the view's frame: radiance, raw and electrons (if the image is on) with

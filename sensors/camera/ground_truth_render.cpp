@@ -146,11 +146,12 @@ struct GroundTruthPass {
     sim::Mat3d camera_from_world_rotation;
     int width = 0;
     sim::SimdLevel simd = sim::SimdLevel::kScalar;
-    bool channels = false;    // write the channels asked for
-    bool normals = false;     // complete the shading normals (N asked for)
-    bool texcoords = false;   // complete the texture coordinates (uv asked for)
-    Planes planes{};          // written when `channels`
-    Vec3d* points = nullptr;  // camera-frame points, if asked for
+    bool channels = false;               // write the channels asked for
+    bool normals = false;                // complete the shading normals (N asked for)
+    bool texcoords = false;              // complete the texture coordinates (uv asked for)
+    Planes planes{};                     // written when `channels`
+    Vec3d* points = nullptr;             // camera-frame points, if asked for
+    std::uint32_t* instances = nullptr;  // their instances (with points), if asked for
 };
 
 // Sets every lane's ray: the pixel's camera-frame ray, rotated to the world (the three
@@ -257,15 +258,17 @@ void store_lanes(const TileWork& w, const Planes& planes, int width, const Pixel
 }
 
 // The camera-frame point of every pixel of the tile, +inf where no surface.
-void store_points(const TileWork& w, Vec3d* points, int width, const PixelTile& t) {
+void store_points(const TileWork& w, Vec3d* points, std::uint32_t* instances, int width,
+                  const PixelTile& t) {
     for (int k = 0; k < kLanes; ++k) {
         const int i = t.x0 + lane_x(k);
         const int j = t.y0 + lane_y(k);
         if (i >= t.x1 || j >= t.y1) continue;
         const bool hit = w.instance[k] != sim::kNoId;
-        points[static_cast<std::size_t>(j) * width + i] =
-            hit ? Vec3d(w.t[k] * w.cam_x[k], w.t[k] * w.cam_y[k], w.t[k] * w.cam_z[k])
-                : Vec3d::Constant(sim::kInf);
+        const std::size_t index = static_cast<std::size_t>(j) * width + i;
+        points[index] = hit ? Vec3d(w.t[k] * w.cam_x[k], w.t[k] * w.cam_y[k], w.t[k] * w.cam_z[k])
+                            : Vec3d::Constant(sim::kInf);
+        if (instances != nullptr) instances[index] = w.instance[k];
     }
 }
 
@@ -293,7 +296,7 @@ void render_tile(const GroundTruthPass& pass, const PixelTile& t) {
         convert_lanes(pass, w);
         store_lanes(w, pass.planes, pass.width, t);
     }
-    if (pass.points) store_points(w, pass.points, pass.width, t);
+    if (pass.points) store_points(w, pass.points, pass.instances, pass.width, t);
 }
 
 }  // namespace
@@ -327,6 +330,10 @@ void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
     if (options.points_cam) {
         options.points_cam->resize(frame.pixel_count());
         pass.points = options.points_cam->data();
+        if (options.instances) {
+            options.instances->resize(frame.pixel_count());
+            pass.instances = options.instances->data();
+        }
     }
     // Pixels are independent, so the order tiles run in cannot change any result.
     for_each_tile(width, height, [&](const PixelTile& tile) { render_tile(pass, tile); });

@@ -74,6 +74,9 @@ struct GroundTruthOptions {
     /// If set, receives the camera-frame surface point of every pixel in double
     /// precision (+inf where no surface), for tests and exact downstream use.
     std::vector<sim::Vec3d>* points_cam = nullptr;
+    /// If set (with points_cam), receives the 0-based instance of every pixel's surface
+    /// (sim::kNoId where none).
+    std::vector<std::uint32_t>* instances = nullptr;
     /// The SIMD level of the kernels (all give the same bits); unset: sim::simd_level().
     std::optional<sim::SimdLevel> simd;
 };

@@ -96,6 +96,85 @@ TEST(SceneFile, RotationIsAppliedXThenYThenZ) {
     EXPECT_LT((xf * Vec3d::UnitY() - Vec3d::UnitX()).norm(), 1e-12);
 }
 
+TEST(SceneFile, ObjectsMoveByMotionOrKeyframes) {
+    testing::ScratchDir dir;
+    const SceneFile scene = load_text(dir, with_objects(R"([
+        {"shape": "sphere", "radius_m": 1, "transform": {"translation_m": [0, 0, 5]},
+         "motion": {"velocity_m_s": [1, 0, 0]}},
+        {"shape": "sphere", "radius_m": 1, "animation": {"keyframes": [
+            {"time_s": 0, "translation_m": [0, 0, 2]},
+            {"time_s": 2, "translation_m": [4, 0, 2], "rotation_deg": [0, 90, 0], "scale": 2}]}},
+        {"shape": "sphere", "radius_m": 1}])"));
+    const auto& instances = scene.world.instances;
+    ASSERT_EQ(instances.size(), 3u);
+    EXPECT_TRUE(instances[0].moving());
+    EXPECT_LT((instances[0].world_from_object_at(0.5).translation() - Vec3d(0.5, 0, 5)).norm(),
+              1e-12);
+    // At t = 0 the stored transform is the trajectory's.
+    EXPECT_LT((instances[1].world_from_object.translation() - Vec3d(0, 0, 2)).norm(), 1e-12);
+    const sim::Affine3d mid = instances[1].world_from_object_at(1.0);
+    EXPECT_LT((mid.translation() - Vec3d(2, 0, 2)).norm(), 1e-12);
+    // Halfway: 45 degrees about y (slerp) and scale 1.5.
+    EXPECT_LT(
+        (mid.linear() * Vec3d::UnitX() - 1.5 * Vec3d(std::sqrt(0.5), 0, -std::sqrt(0.5))).norm(),
+        1e-12);
+    EXPECT_FALSE(instances[2].moving());
+}
+
+TEST(SceneFile, AnAssetsNodesMoveTogether) {
+    testing::ScratchDir dir;
+    const auto with_asset = [](const std::string& asset) {
+        std::string text = with_objects("[]");
+        return text.insert(1, R"("assets": [)" + asset + "], ");
+    };
+    const SceneFile still = load_text(dir, with_asset(R"({"gltf": "models/duck.glb",
+        "transform": {"translation_m": [1, 0, 3], "rotation_deg": [0, 30, 0]}})"));
+    const SceneFile moving = load_text(dir, with_asset(R"({"gltf": "models/duck.glb",
+        "transform": {"translation_m": [1, 0, 3], "rotation_deg": [0, 30, 0]},
+        "motion": {"velocity_m_s": [0, 2, 0]}})"));
+    ASSERT_EQ(still.world.instances.size(), moving.world.instances.size());
+    for (std::size_t i = 0; i < still.world.instances.size(); ++i) {
+        const sim::Affine3d rest = still.world.instances[i].world_from_object;
+        const sim::Affine3d later = moving.world.instances[i].world_from_object_at(0.25);
+        // Every node is lifted by 0.5 m and keeps its orientation.
+        EXPECT_LT((later.translation() - rest.translation() - Vec3d(0, 0.5, 0)).norm(), 1e-12);
+        EXPECT_LT((later.linear() - rest.linear()).norm(), 1e-12);
+        EXPECT_LT((moving.world.instances[i].world_from_object.matrix() - rest.matrix()).norm(),
+                  1e-12);
+    }
+}
+
+TEST(SceneFileErrors, MotionAndAnimationAreChecked) {
+    EXPECT_EQ(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "motion": {"velocity_m_s": [1, 0, 0]}, "animation": {"keyframes": [{"time_s": 0}]}}])")),
+              "scene.json: /objects/0/animation: give either motion or animation, not both");
+    EXPECT_EQ(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "transform": {"translation_m": [0, 0, 1]},
+        "animation": {"keyframes": [{"time_s": 0}]}}])")),
+              "scene.json: /objects/0/animation: replaces \"transform\": give the transform in "
+              "the keyframes");
+    EXPECT_EQ(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "animation": {"keyframes": [{"time_s": 1}, {"time_s": 1}]}}])")),
+              "scene.json: /objects/0/animation/keyframes/1/time_s: must be later than the "
+              "keyframe before (1 s), got 1");
+    EXPECT_EQ(
+        load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "animation": {"keyframes": []}}])")),
+        "scene.json: /objects/0/animation/keyframes: must hold at least one keyframe, got []");
+    EXPECT_EQ(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "animation": {"interpolation": "linear"}}])")),
+              "scene.json: /objects/0/animation/keyframes: is required");
+    EXPECT_THAT(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "animation": {"keyframes": [{"time_s": 0}], "interpolation": "spline"}}])")),
+                HasSubstr("/objects/0/animation/interpolation"));
+    EXPECT_THAT(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "animation": {"keyframes": [{"time_s": 0, "scale": 0}]}}])")),
+                HasSubstr("/objects/0/animation/keyframes/0/scale: must be > 0"));
+    EXPECT_THAT(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1,
+        "motion": {"speed": 1}}])")),
+                HasSubstr("/objects/0/motion/speed: unknown key"));
+}
+
 TEST(SceneFile, MatrixTransformIsRowMajorAndEqualsTrs) {
     testing::ScratchDir dir;
     const SceneFile scene = load_text(dir, with_objects(R"([
@@ -160,8 +239,8 @@ TEST(SceneFileErrors, UnknownTopLevelKey) {
 
 TEST(SceneFileErrors, UnknownKeyInObject) {
     EXPECT_EQ(load_error(with_objects(R"([{"shape": "sphere", "radius_m": 1, "colour": 3}])")),
-              "scene.json: /objects/0/colour: unknown key, expected one of: material, name, "
-              "radius_m, shape, transform");
+              "scene.json: /objects/0/colour: unknown key, expected one of: animation, "
+              "material, motion, name, radius_m, shape, transform");
 }
 
 TEST(SceneFileErrors, UnknownKeyInMaterialAndTransform) {

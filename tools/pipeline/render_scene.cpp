@@ -192,10 +192,23 @@ class FrameLoop {
     }
 
   private:
+    // The scene at frame f's time: the loaded scene itself unless something in it moves.
+    const sim::Scene& scene_at(std::int64_t f) {
+        if (!m_scene.moving()) return m_scene;
+        m_posed = m_scene.posed(frame_time_s(f));
+        if (m_options.stats) m_posed->set_trace_clock(&m_trace_clock);
+        return *m_posed;
+    }
+
+    double frame_time_s(std::int64_t f) const {
+        return static_cast<double>(f) / m_loaded.file.frames.rate_hz;
+    }
+
     void render_frame(std::int64_t f) {
+        const sim::Scene& scene = scene_at(f);
         std::vector<Capture> held;  // with a pacer: the frame's captures until it is due
         for (std::size_t s = 0; s < m_loaded.sensors.size(); ++s) {
-            Capture capture = capture_sensor(f, s);
+            Capture capture = capture_sensor(scene, f, s);
             if (m_options.pacer) {
                 held.push_back(std::move(capture));
             } else {
@@ -211,12 +224,13 @@ class FrameLoop {
         for (Capture& capture : held) finish(capture, f);
     }
 
-    Capture capture_sensor(std::int64_t f, std::size_t s) {
+    Capture capture_sensor(const sim::Scene& scene, std::int64_t f, std::size_t s) {
         Capture capture;
         capture.sensor = m_loaded.sensors[s].get();
         sensors::FrameRequest request;
         request.frame = f;
-        request.time_s = static_cast<double>(f) / m_loaded.file.frames.rate_hz;
+        request.time_s = frame_time_s(f);
+        request.frame_period_s = 1.0 / m_loaded.file.frames.rate_hz;
         request.seed = m_stamp.seed;
         request.sensor_index = static_cast<std::uint32_t>(s);
         if (m_options.stats) {
@@ -226,7 +240,7 @@ class FrameLoop {
         try {
             sim::check_interrupt();
             const Clock::time_point t0 = Clock::now();
-            capture.views = capture.sensor->capture(m_scene, request);
+            capture.views = capture.sensor->capture(scene, request);
             capture.capture_s = seconds_since(t0);
         } catch (const sim::Interrupted& e) {
             throw sim::Interrupted(
@@ -274,6 +288,7 @@ class FrameLoop {
     const std::int64_t m_total;
     std::int64_t m_done = 0;
     sim::TraceClock m_trace_clock;
+    std::unique_ptr<sim::Scene> m_posed;  // the scene at the current frame's time, if it moves
     std::map<std::string, std::vector<fs::path>> m_written;  // folder -> files
 };
 

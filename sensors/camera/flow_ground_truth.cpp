@@ -1,0 +1,154 @@
+#include "sensors/camera/flow_ground_truth.h"
+
+#include "sim/error.h"
+#include "sim/parallel.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+namespace depthsim::sensors {
+
+using sim::Affine3d;
+using sim::Vec3d;
+
+namespace {
+
+constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();
+
+// The scene and the camera at another time.
+struct Moment {
+    const sim::Scene& scene;
+    Affine3d world_from_camera;
+};
+
+// Where the pixel's point is at `m`: its world position and its image point there
+// (nullopt when it does not project), and whether the camera sees it then.
+struct Seen {
+    Vec3d world;
+    std::optional<sim::Vec2d> uv;
+    bool visible = false;
+};
+
+// The first hit of the ray from the camera centre toward `world` must be the point
+// itself: on its instance, at its distance to 1e-6 relative (at least 1 um). The
+// re-intersected distance is exact to ~1e-12 relative and the moved point to a few
+// ulps, so a surface found closer than that is an occluder only if it lies within a
+// micrometre of the point, far below any scene's modelling.
+bool visible_from(const Moment& m, const Vec3d& world, std::uint32_t instance) {
+    const Vec3d origin = m.world_from_camera.translation();
+    const Vec3d to = world - origin;
+    const double distance = to.norm();
+    if (!(distance > 0.0)) return false;
+    const auto hit = m.scene.intersect(sim::Ray{origin, to / distance, 0.0, sim::kInf});
+    if (!hit || hit->instance != instance) return false;
+    return std::fabs(hit->t - distance) <= 1e-6 * std::max(distance, 1.0);
+}
+
+// The image point of `world` for a camera at `world_from_camera`, if it projects.
+std::optional<sim::Vec2d> image_point(const sim::CameraModel& model,
+                                      const Affine3d& world_from_camera, const Vec3d& world) {
+    const Vec3d cam = world_from_camera.inverse() * world;
+    if (!(cam.z() > 0.0)) return std::nullopt;
+    return model.project(cam);
+}
+
+// The point at `m`, given its world position `world` now and its place `object` on
+// `instance` (a still instance leaves it exactly where it is).
+Seen seen_at(const Moment& m, const sim::CameraModel& model, const Vec3d& world,
+             const Vec3d& object, std::uint32_t instance, bool still) {
+    Seen s;
+    s.world = still ? world : m.scene.world_from_object(instance) * object;
+    s.uv = image_point(model, m.world_from_camera, s.world);
+    if (s.uv) {
+        const double w = model.width(), h = model.height();
+        const bool inside =
+            s.uv->x() >= -0.5 && s.uv->x() < w - 0.5 && s.uv->y() >= -0.5 && s.uv->y() < h - 0.5;
+        s.visible = inside && visible_from(m, s.world, instance);
+    }
+    return s;
+}
+
+struct FlowPlanes {
+    std::span<float> u, v, valid;
+};
+
+FlowPlanes add_planes(sim::Frame& frame, const char* prefix, const char* when) {
+    const std::string p(prefix);
+    return {frame.add_float(p + ".u", "px",
+                            fmt::format("optical flow to the {} frame, x (NaN: no surface)", when),
+                            kNaNF),
+            frame.add_float(p + ".v", "px",
+                            fmt::format("optical flow to the {} frame, y (NaN: no surface)", when),
+                            kNaNF),
+            frame.add_float(p + ".valid", "",
+                            fmt::format("1 where the point is in the image and visible in the {} "
+                                        "frame, else 0",
+                                        when),
+                            0.0f)};
+}
+
+}  // namespace
+
+void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
+    const int width = in.model.width();
+    const std::size_t n = frame.pixel_count();
+    DS_CHECK(in.points_cam.size() == n && in.instances.size() == n, "{} points for {} pixels",
+             in.points_cam.size(), n);
+    DS_CHECK(in.period_s > 0.0 && std::isfinite(in.period_s), "frame period {}", in.period_s);
+    const double next_s = in.time_s + in.period_s;
+    const double previous_s = in.time_s - in.period_s;
+    // The scene at the other two times: posed again only if something in it moves.
+    std::unique_ptr<sim::Scene> next_scene, previous_scene;
+    if (in.scene.moving()) {
+        next_scene = in.scene.posed(next_s);
+        previous_scene = in.scene.posed(previous_s);
+    }
+    const Moment next{next_scene ? *next_scene : in.scene, in.pose_at(next_s)};
+    const Moment previous{previous_scene ? *previous_scene : in.scene, in.pose_at(previous_s)};
+    const Affine3d world_from_camera = in.pose_at(in.time_s);
+
+    const FlowPlanes forward = add_planes(frame, "flow", "next");
+    const FlowPlanes backward = add_planes(frame, "flow_back", "previous");
+    const auto sflow_x = frame.add_float("sflow.X", "m",
+                                         "scene flow to the next frame, camera frame x (right)", kNaNF);
+    const auto sflow_y = frame.add_float("sflow.Y", "m",
+                                         "scene flow to the next frame, camera frame y (down)", kNaNF);
+    const auto sflow_z = frame.add_float(
+        "sflow.Z", "m", "scene flow to the next frame, camera frame z (forward)", kNaNF);
+
+    sim::parallel_for(0, in.model.height(), [&](int j) {
+        for (int i = 0; i < width; ++i) {
+            const std::size_t k = static_cast<std::size_t>(j) * width + i;
+            const std::uint32_t instance = in.instances[k];
+            if (instance == sim::kNoId || !in.points_cam[k].allFinite()) continue;
+            const Vec3d world = world_from_camera * in.points_cam[k];
+            const Vec3d object = in.scene.object_from_world(instance) * world;
+            const bool still = !in.scene.desc().instances[instance].moving();
+            // The displacement of the point's image: from where the same projection puts
+            // it now (the pixel centre up to the lens model's inversion tolerance), so that
+            // nothing moving gives exactly 0.
+            const auto now = image_point(in.model, world_from_camera, world);
+            const auto write = [&](const FlowPlanes& planes, const Seen& seen) {
+                if (!seen.uv || !now) return;
+                planes.u[k] = static_cast<float>(seen.uv->x() - now->x());
+                planes.v[k] = static_cast<float>(seen.uv->y() - now->y());
+                planes.valid[k] = seen.visible ? 1.0f : 0.0f;
+            };
+            const Seen ahead = seen_at(next, in.model, world, object, instance, still);
+            write(forward, ahead);
+            write(backward, seen_at(previous, in.model, world, object, instance, still));
+            const Vec3d motion = world_from_camera.linear().transpose() * (ahead.world - world);
+            sflow_x[k] = static_cast<float>(motion.x());
+            sflow_y[k] = static_cast<float>(motion.y());
+            sflow_z[k] = static_cast<float>(motion.z());
+        }
+    });
+}
+
+}  // namespace depthsim::sensors

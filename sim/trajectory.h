@@ -1,0 +1,63 @@
+#pragma once
+// How a rigid transform changes with scene time: the pose of a moving object or sensor.
+//
+// Two kinds, both a pure function of time:
+// - constant velocity (sim::Motion): the linear velocity in the world frame, the angular
+//   velocity about the transform's own origin;
+// - keyframes: translation, rotation and scale at given times. Translation and scale are
+//   interpolated linearly or by a cubic (Catmull–Rom tangents for uneven keyframe
+//   spacing, one-sided at the ends, as a C1 Hermite spline); rotations always by slerp
+//   on the shorter arc. Before the first keyframe and after the last the pose holds.
+
+#include "sim/math.h"
+#include "sim/pose.h"
+
+#include <variant>
+#include <vector>
+
+namespace depthsim::sim {
+
+struct Keyframe {
+    double time_s = 0.0;
+    Vec3d translation_m{0.0, 0.0, 0.0};
+    Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+    Vec3d scale{1.0, 1.0, 1.0};
+};
+
+enum class Interpolation { kLinear, kCubic };
+
+/// Keyframes in strictly increasing time (at least one).
+struct KeyframeTrack {
+    std::vector<Keyframe> keys;
+    Interpolation interpolation = Interpolation::kLinear;
+};
+
+/// The transform T(t) R(t) S(t) of `track` at `time_s`.
+Affine3d keyframe_transform(const KeyframeTrack& track, double time_s);
+
+class Trajectory {
+  public:
+    /// Still: at() is `rest` at every time.
+    Trajectory() = default;
+    /// `rest` moved by `motion` (Motion::at: `rest` is the pose at t = 0).
+    Trajectory(const Affine3d& rest, const Motion& motion);
+    /// The keyframes' transforms.
+    explicit Trajectory(KeyframeTrack track);
+
+    /// The transform at scene time `time_s`.
+    Affine3d at(double time_s) const;
+    /// False for a still trajectory (or a motion with zero velocities).
+    bool moving() const;
+
+  private:
+    struct Still {
+        Affine3d rest = Affine3d::Identity();
+    };
+    struct Velocity {
+        Affine3d rest;
+        Motion motion;
+    };
+    std::variant<Still, Velocity, KeyframeTrack> m_kind;
+};
+
+}  // namespace depthsim::sim

@@ -1,0 +1,96 @@
+// `depthsim render` of a moving scene as a user runs it: an object with keyframes and a
+// camera with motion give frames at their own times (the sphere's ground truth where its
+// keyframes put it, the sidecar's pose at the frame's time), flow channels in the EXR,
+// and the same bytes on 1 and 2 threads.
+
+#include "sim/exr_io.h"
+#include "tests/support/test_support.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+namespace depthsim::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A sphere passing in front of a wall, from keyframes, watched by a camera sliding up at
+// 1 m/s; 10 frames a second.
+const char* kScene = R"({
+  "seed": 2,
+  "frames": {"count": 3, "rate_hz": 10},
+  "objects": [
+    {"shape": "plane", "size_m": [20, 20], "transform": {"translation_m": [0, 0, 4]}},
+    {"shape": "sphere", "radius_m": 0.3, "name": "ball",
+     "animation": {"keyframes": [{"time_s": 0, "translation_m": [0, 0, 3]},
+                                 {"time_s": 0.2, "translation_m": [0, 0, 2]}]}}],
+  "lights": [{"type": "point", "position_m": [0, 1, 0], "power_w": 10}],
+  "sensors": [
+    {"name": "cam", "type": "camera", "width": 32, "height": 24,
+     "intrinsics": {"fx": 30, "fy": 30, "cx": 15.5, "cy": 11.5},
+     "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
+     "motion": {"velocity_m_s": [0, 1, 0]}, "flow": true,
+     "render": {"samples_per_pixel": 2}}]})";
+
+TEST(MovingSceneCli, FramesShowTheSceneAtTheirOwnTimes) {
+    const ScratchDir dir;
+    const CommandResult r = render_into(dir, kScene);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (int f = 0; f < 3; ++f) {
+        const fs::path exr = dir / "out/cam" / fmt::format("{:06d}.exr", f);
+        const sim::Frame frame = sim::read_exr(exr);
+        // At t = f / 10 s the ball's centre is at z = 3 - 5 t and the camera at y = t.
+        // Pixel (15, 11), half a pixel off the axis, sees it: the ray from the camera's
+        // centre along ((15.5 - 15) / 30, (11.5 - 11) / 30, 1) in the world (the camera's
+        // x and y are the world's -x and -y) meets the sphere at the nearer root s of
+        // |o + s d - c|^2 = r^2.
+        const double t = f / 10.0;
+        const Eigen::Vector3d o(0.0, t, 0.0), c(0.0, 0.0, 3.0 - 5.0 * t);
+        const Eigen::Vector3d d = Eigen::Vector3d(0.5 / 30.0, 0.5 / 30.0, 1.0).normalized();
+        const double b = d.dot(o - c);
+        const double s = -b - std::sqrt(b * b - ((o - c).squaredNorm() - 0.09));
+        // float32 rounding of a ~2.5 m range: 1.5e-7 m; 1e-5 m leaves room for the
+        // sphere's double-precision intersection and the ray's rounding.
+        EXPECT_NEAR(frame.floats("range")[11 * 32 + 15], s, 1e-5) << f;
+        for (const char* name : {"flow.u", "flow.v", "flow.valid", "flow_back.u", "flow_back.v",
+                                 "flow_back.valid", "sflow.X", "sflow.Y", "sflow.Z"}) {
+            EXPECT_NE(frame.find(name), nullptr) << name;
+        }
+        // The wall is still: its scene flow is 0 although the camera moves.
+        EXPECT_EQ(frame.floats("sflow.Y")[0], 0.0f);
+        // ...and its image moves down by fx * 0.1 m / 4 m = 0.75 px a frame as the camera
+        // rises (image y points down).
+        EXPECT_NEAR(frame.floats("flow.v")[0], 0.75, 1e-4);
+        const auto sidecar = nlohmann::json::parse(
+            read_file(dir / "out/cam" / fmt::format("{:06d}.json", f)));
+        EXPECT_DOUBLE_EQ(sidecar["world_from_camera"][1][3].get<double>(), t);
+        EXPECT_DOUBLE_EQ(sidecar["time_s"].get<double>(), t);
+    }
+}
+
+TEST(MovingSceneCli, SameBytesOnOneAndTwoThreads) {
+    const ScratchDir dir;
+    const fs::path scene = dir.write("scene.json", kScene);
+    for (const char* threads : {"1", "2"}) {
+        const CommandResult r = run_depthsim("render " + quoted(scene) + " --out " +
+                                             quoted(dir / (std::string("out") + threads)) +
+                                             " --threads " + threads);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+    for (int f = 0; f < 3; ++f) {
+        const std::string name = fmt::format("cam/{:06d}.exr", f);
+        EXPECT_EQ(read_file(dir / "out1" / name), read_file(dir / "out2" / name)) << name;
+    }
+}
+
+}  // namespace
+}  // namespace depthsim::testing
