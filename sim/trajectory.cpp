@@ -40,9 +40,9 @@ Affine3d keyframe_transform(const KeyframeTrack& track, double time_s) {
         scale = keys.back().scale;
     } else if (keys.size() > 1 && time_s > keys.front().time_s) {
         // keys[k].time_s <= time_s < keys[k + 1].time_s
-        const auto next = std::upper_bound(
-            keys.begin(), keys.end(), time_s,
-            [](double t, const Keyframe& key) { return t < key.time_s; });
+        const auto next =
+            std::upper_bound(keys.begin(), keys.end(), time_s,
+                             [](double t, const Keyframe& key) { return t < key.time_s; });
         const std::size_t k = static_cast<std::size_t>(next - keys.begin()) - 1;
         const Keyframe& k0 = keys[k];
         const Keyframe& k1 = keys[k + 1];
@@ -52,8 +52,8 @@ Affine3d keyframe_transform(const KeyframeTrack& track, double time_s) {
         if (track.interpolation == Interpolation::kCubic && keys.size() > 2) {
             const auto t_of = [](const Keyframe& key) { return key.translation_m; };
             const auto s_of = [](const Keyframe& key) { return key.scale; };
-            translation = hermite(k0.translation_m, span * tangent(keys, k, t_of),
-                                  k1.translation_m, span * tangent(keys, k + 1, t_of), s);
+            translation = hermite(k0.translation_m, span * tangent(keys, k, t_of), k1.translation_m,
+                                  span * tangent(keys, k + 1, t_of), s);
             scale = hermite(k0.scale, span * tangent(keys, k, s_of), k1.scale,
                             span * tangent(keys, k + 1, s_of), s);
         } else {

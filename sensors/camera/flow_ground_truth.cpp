@@ -115,10 +115,10 @@ void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
 
     const FlowPlanes forward = add_planes(frame, "flow", "next");
     const FlowPlanes backward = add_planes(frame, "flow_back", "previous");
-    const auto sflow_x = frame.add_float("sflow.X", "m",
-                                         "scene flow to the next frame, camera frame x (right)", kNaNF);
-    const auto sflow_y = frame.add_float("sflow.Y", "m",
-                                         "scene flow to the next frame, camera frame y (down)", kNaNF);
+    const auto sflow_x = frame.add_float(
+        "sflow.X", "m", "scene flow to the next frame, camera frame x (right)", kNaNF);
+    const auto sflow_y = frame.add_float(
+        "sflow.Y", "m", "scene flow to the next frame, camera frame y (down)", kNaNF);
     const auto sflow_z = frame.add_float(
         "sflow.Z", "m", "scene flow to the next frame, camera frame z (forward)", kNaNF);
 

@@ -220,7 +220,8 @@ class CwTofSensor final : public Sensor {
         out.source.assign(sample_count(), {});
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
-        const bool per_exposure = m_c.motion.moving();
+        // Sequential exposures see the scene, and the camera, at their own times.
+        const bool per_exposure = m_c.motion.moving() || scene.moving();
         const std::size_t passes = per_exposure ? subframes.size() : 1;
         const bool fresh = out.sinks.empty();
         // With one bounce every return of the sensor's light has one surface: no separate
@@ -256,8 +257,9 @@ class CwTofSensor final : public Sensor {
             // taps share its footprint: sampling noise is common to all taps and cancels
             // in the phase; only the scene (and the pose) differ between exposures.
             const PhaseTimer timer(request.timing, CapturePhase::kRender);
-            render_transient(scene, m_model, m_c.lens, m_c.array, pose, m_c.render, key,
-                             *own->emitters, *out.sinks[pass]);
+            const std::unique_ptr<sim::Scene> posed = scene.moving() ? scene.posed(t) : nullptr;
+            render_transient(posed ? *posed : scene, m_model, m_c.lens, m_c.array, pose, m_c.render,
+                             key, *own->emitters, *out.sinks[pass]);
         }
     }
 

@@ -130,16 +130,16 @@ TEST(ScenePosed, EmissiveTrianglesMoveWithTheirInstance) {
     desc.materials[0].emissive = Vec3d::Ones();
     desc.materials[0].emissive_strength = 1.0;
     Instance moving("lamp", 0, Affine3d::Identity());
-    moving.trajectory = std::make_shared<const Trajectory>(
-        Affine3d::Identity(), Motion{Vec3d(0, 0, 4), Vec3d::Zero()});
+    moving.trajectory = std::make_shared<const Trajectory>(Affine3d::Identity(),
+                                                           Motion{Vec3d(0, 0, 4), Vec3d::Zero()});
     desc.instances.push_back(moving);
     const Scene scene(std::move(desc));
     const auto later = scene.posed(0.5);  // the lamp is at z = 2
     const int area = later->emitters().strategy_count() - 1;
     // Sampled from the origin, every point of the lamp lies in its plane z = 2.
     for (double u : {0.1, 0.5, 0.9}) {
-        const auto sample = later->emitters().sample(area, Vec3d(0, 0, 0), Vec3d(0, 0, 1), u,
-                                                     0.3, 0.7);
+        const auto sample =
+            later->emitters().sample(area, Vec3d(0, 0, 0), Vec3d(0, 0, 1), u, 0.3, 0.7);
         ASSERT_TRUE(sample);
         EXPECT_NEAR((sample->wi * sample->distance).z(), 2.0, kTight);
     }

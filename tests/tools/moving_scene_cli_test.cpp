@@ -9,7 +9,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <fmt/format.h>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -70,8 +69,8 @@ TEST(MovingSceneCli, FramesShowTheSceneAtTheirOwnTimes) {
         // ...and its image moves down by fx * 0.1 m / 4 m = 0.75 px a frame as the camera
         // rises (image y points down).
         EXPECT_NEAR(frame.floats("flow.v")[0], 0.75, 1e-4);
-        const auto sidecar = nlohmann::json::parse(
-            read_file(dir / "out/cam" / fmt::format("{:06d}.json", f)));
+        const auto sidecar =
+            nlohmann::json::parse(read_file(dir / "out/cam" / fmt::format("{:06d}.json", f)));
         EXPECT_DOUBLE_EQ(sidecar["world_from_camera"][1][3].get<double>(), t);
         EXPECT_DOUBLE_EQ(sidecar["time_s"].get<double>(), t);
     }
@@ -81,9 +80,9 @@ TEST(MovingSceneCli, SameBytesOnOneAndTwoThreads) {
     const ScratchDir dir;
     const fs::path scene = dir.write("scene.json", kScene);
     for (const char* threads : {"1", "2"}) {
-        const CommandResult r = run_depthsim("render " + quoted(scene) + " --out " +
-                                             quoted(dir / (std::string("out") + threads)) +
-                                             " --threads " + threads);
+        const CommandResult r =
+            run_depthsim("render " + quoted(scene) + " --out " +
+                         quoted(dir / (std::string("out") + threads)) + " --threads " + threads);
         ASSERT_EQ(r.exit_code, 0) << r.err;
     }
     for (int f = 0; f < 3; ++f) {

@@ -43,11 +43,9 @@ Rendered render(const std::string& objects, const std::string& camera_extra = ""
     const std::string json =
         R"({"objects": )" + objects + R"(, "sensors": [)" + camera_block(camera_extra) + "]}";
     std::unique_ptr<Sensor> sensor;
-    scenes::SceneFile file =
-        scenes::load_scene_file(dir.write("scene.json", json),
-                                [&](const sim::Params& block, std::size_t) {
-                                    sensor = make_sensor(block);
-                                });
+    scenes::SceneFile file = scenes::load_scene_file(
+        dir.write("scene.json", json),
+        [&](const sim::Params& block, std::size_t) { sensor = make_sensor(block); });
     const sim::Scene scene(std::move(file.world));
     FrameRequest request;
     request.frame_period_s = kPeriod;
@@ -151,8 +149,8 @@ TEST(FlowGroundTruth, ValidIsZeroExactlyWhereAnOccluderCoversThePointNextFrame) 
 
 TEST(FlowGroundTruth, StillSceneAndCameraGiveExactlyZero) {
     const Rendered r = render(std::string("[") + kWall + "]");
-    for (const char* c : {"flow.u", "flow.v", "flow_back.u", "flow_back.v", "sflow.X", "sflow.Y",
-                          "sflow.Z"}) {
+    for (const char* c :
+         {"flow.u", "flow.v", "flow_back.u", "flow_back.v", "sflow.X", "sflow.Y", "sflow.Z"}) {
         for (float value : r.frame.floats(c)) ASSERT_EQ(value, 0.0f) << c;
     }
     for (float value : r.frame.floats("flow.valid")) ASSERT_EQ(value, 1.0f);

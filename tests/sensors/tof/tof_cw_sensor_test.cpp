@@ -338,6 +338,39 @@ TEST(CwTofSensor, SequentialTapsOfAMovingSensorAreEachTracedAtTheirOwnTime) {
     EXPECT_GT(differing, 40);
 }
 
+TEST(CwTofSensor, SequentialTapsOfAMovingSceneAreEachTracedAtTheirOwnTime) {
+    // As above with the sensor still and the plane receding at 2 m/s: tap k is what the
+    // sensor sees of a still plane 2 t_k metres further away.
+    const std::string render =
+        R"("render": {"pixel_filter": "point", "max_bounces": 1, "samples_per_pixel": 1})";
+    const std::string sensor = tof_sensor(8, 6, 8,
+                                          R"("tap_sequence": "sequential", "exposure_s": 1e-3,
+        "readout_s": 5e-4, )" + render);
+    const std::string receding = R"({"shape": "plane", "size_m": [4, 4],
+        "transform": {"translation_m": [0, 0, 1.5]}, "motion": {"velocity_m_s": [0, 0, 2]},
+        "material": {"base_color": [0.8, 0.8, 0.8], "roughness": 1}})";
+    const LoadedScene moving = load_scene(scene_with(receding, sensor));
+    const sim::Frame frame = capture(moving);
+    for (int k = 0; k < 4; ++k) {
+        const double t = 1.5e-3 * k + 0.5e-3;
+        const sim::Frame reference =
+            capture(load_scene(scene_with(plane(1.5 + 2.0 * t, 4.0, 4.0), sensor)));
+        const auto a = frame.uints(fmt::format("tof.f0.tap{}", k));
+        const auto b = reference.uints(fmt::format("tof.f0.tap{}", k));
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            // Equal to a DN's rounding (the plane's transforms differ in the last bits).
+            EXPECT_NEAR(double(a[i]), double(b[i]), 1.0) << "tap " << k << " pixel " << i;
+        }
+    }
+    // The receding plane is seen: its last tap differs from a still plane's.
+    const sim::Frame still = capture(load_scene(scene_with(plane(1.5, 4.0, 4.0), sensor)));
+    int differing = 0;
+    for (std::size_t i = 0; i < still.pixel_count(); ++i) {
+        differing += still.uints("tof.f0.tap3")[i] != frame.uints("tof.f0.tap3")[i];
+    }
+    EXPECT_GT(differing, 40);
+}
+
 TEST(CwTofSensor, PhaseOffsetAndTapMismatchFixedPatternsHaveTheirStatistics) {
     const std::string render = R"("modulation_hz": 20e6, "emitter": {"power_w": 50},
         "render": {"pixel_filter": "point", "max_bounces": 1, "samples_per_pixel": 1})";
