@@ -120,7 +120,7 @@ void gather_strategy(const Scene& scene, const Emitters& emitters, bool sensor_o
         p.delta = light->delta;
         p.emitter_pixel = light->emitter_pixel;
         p.emitter_uv = light->emitter_uv;
-        shadow[k] = Ray{v.origin, light->wi, 0.0, t_max};
+        shadow[k] = Ray{v.origin, light->wi, 0.0, t_max, v.hit.time_s};
         active[k] = 1;
         ++count;
     }

@@ -59,7 +59,7 @@ void sample_lights(const Scene& scene, const Emitters& emitters, bool sensor_own
                                  : kInf;
         if (t_max <= 0.0) continue;
         ++stats.shadow_rays;
-        if (scene.occluded(Ray{origin, light->wi, 0.0, t_max})) continue;
+        if (scene.occluded(Ray{origin, light->wi, 0.0, t_max, hit.time_s})) continue;
         const double weight = light->delta ? 1.0 : power_heuristic(light->pdf, bsdf_pdf);
         const Spectrum contribution =
             state.beta * f * light->radiance *
@@ -113,7 +113,8 @@ bool continue_path(const Bsdf& bsdf, const SurfaceHit& hit, const Vec3d& wo, int
     state.after_delta = next->delta;
     state.bsdf_pdf = next->pdf;
     state.previous_normal = hit.shading_normal;
-    ray = Ray{hit.position + ray_offset(hit.position) * hit.geometric_normal, next->wi, 0.0, kInf};
+    ray = Ray{hit.position + ray_offset(hit.position) * hit.geometric_normal, next->wi, 0.0, kInf,
+              hit.time_s};
     if (settings.russian_roulette && bounce + 1 >= settings.roulette_after) {
         // Continue with probability q, reweighting survivors by 1/q (unbiased).
         const double q = std::min(0.95, state.beta.maxCoeff());

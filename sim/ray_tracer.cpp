@@ -4,6 +4,7 @@
 #include "sim/scene_desc.h"
 #include "sim/trace_clock.h"
 
+#include <Eigen/QR>
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
 
@@ -55,7 +56,14 @@ void on_embree_error(void* user, RTCError code, const char* text) {
 // Embree can form its own packets from it.
 constexpr std::size_t kBatch = 256;
 
-inline void set_ray(const Ray& ray, RTCRay& r) {
+// Embree's ray time in [0, 1] for scene time `time_s` in a tracer over [t0, t0 + span]
+// (span 0: a tracer at one time, where every ray has time 0).
+inline float ray_time(double time_s, double t0, double span) {
+    if (!(span > 0.0)) return 0.0f;
+    return static_cast<float>(std::clamp((time_s - t0) / span, 0.0, 1.0));
+}
+
+inline void set_ray(const Ray& ray, RTCRay& r, float time) {
     r.org_x = static_cast<float>(ray.origin.x());
     r.org_y = static_cast<float>(ray.origin.y());
     r.org_z = static_cast<float>(ray.origin.z());
@@ -64,14 +72,14 @@ inline void set_ray(const Ray& ray, RTCRay& r) {
     r.dir_z = static_cast<float>(ray.direction.z());
     r.tnear = static_cast<float>(ray.t_min);
     r.tfar = static_cast<float>(ray.t_max);
-    r.time = 0.0f;
+    r.time = time;
     r.mask = 0xFFFFFFFFu;
     r.id = 0;
     r.flags = 0;
 }
 
-inline void set_ray_hit(const Ray& ray, RTCRayHit& rh) {
-    set_ray(ray, rh.ray);
+inline void set_ray_hit(const Ray& ray, RTCRayHit& rh, float time) {
+    set_ray(ray, rh.ray, time);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
@@ -99,6 +107,11 @@ struct RayTracer::Impl {
     std::vector<RTCScene> prototypes;
     RTCScene top = nullptr;
     TraceClock* trace_clock = nullptr;  // when set, every query opens with a Scope on it
+    // A tracer over the interval [t0, t0 + span] of scene time (span > 0): moving instances
+    // have Embree time steps across it and each ray traces at its own time.
+    double t0 = 0.0;
+    double span = 0.0;
+    float time_of(const Ray& ray) const { return ray_time(ray.time_s, t0, span); }
 
     ~Impl() {
         for (RTCScene s : prototypes) rtcReleaseScene(s);
@@ -116,9 +129,53 @@ struct RayTracer::Impl {
     void add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id);
     void add_sphere(RTCScene scene, const Sphere& sphere, unsigned id);
     RTCScene build_prototype(const Prototype& prototype);
-    // The instances of `scene`, placed by `world_from_object` (or their own transforms).
-    void build_top(const SceneDesc& scene, std::span<const Affine3d> world_from_object);
+    // The instances of `scene`, placed by `world_from_object` (or their own transforms);
+    // with a span, the moving ones by their trajectories at `steps` times across it.
+    void build_top(const SceneDesc& scene, std::span<const Affine3d> world_from_object,
+                   int steps = 1);
 };
+
+namespace {
+
+// `a` as Embree's quaternion decomposition (T R M, M upper triangular: scale, skew and
+// shift), so that Embree interpolates its rotation by slerp between time steps. The
+// rotation comes from a QR decomposition with M's diagonal made positive (negated for a
+// mirror, which then keeps R proper).
+RTCQuaternionDecomposition decomposition(const Affine3d& a) {
+    const Eigen::HouseholderQR<Mat3d> qr(a.linear());
+    Mat3d q = qr.householderQ();
+    Mat3d m = qr.matrixQR().triangularView<Eigen::Upper>();
+    for (int i = 0; i < 3; ++i) {
+        if (m(i, i) < 0.0) {
+            m.row(i) *= -1.0;
+            q.col(i) *= -1.0;
+        }
+    }
+    if (q.determinant() < 0.0) {
+        m.row(2) *= -1.0;
+        q.col(2) *= -1.0;
+    }
+    const Eigen::Quaterniond r(q);
+    RTCQuaternionDecomposition d;
+    rtcInitQuaternionDecomposition(&d);
+    d.scale_x = static_cast<float>(m(0, 0));
+    d.skew_xy = static_cast<float>(m(0, 1));
+    d.skew_xz = static_cast<float>(m(0, 2));
+    d.scale_y = static_cast<float>(m(1, 1));
+    d.skew_yz = static_cast<float>(m(1, 2));
+    d.scale_z = static_cast<float>(m(2, 2));
+    d.shift_x = d.shift_y = d.shift_z = 0.0f;
+    d.quaternion_r = static_cast<float>(r.w());
+    d.quaternion_i = static_cast<float>(r.x());
+    d.quaternion_j = static_cast<float>(r.y());
+    d.quaternion_k = static_cast<float>(r.z());
+    d.translation_x = static_cast<float>(a.translation().x());
+    d.translation_y = static_cast<float>(a.translation().y());
+    d.translation_z = static_cast<float>(a.translation().z());
+    return d;
+}
+
+}  // namespace
 
 void RayTracer::Impl::add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id) {
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -207,8 +264,25 @@ RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene,
     impl.build_top(scene, world_from_object);
 }
 
-void RayTracer::Impl::build_top(const SceneDesc& scene,
-                                std::span<const Affine3d> world_from_object) {
+RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, double t1, int steps)
+    : m_impl(std::make_unique<Impl>()) {
+    DS_CHECK(t1 > t0 && steps >= 2 && steps <= RTC_MAX_TIME_STEP_COUNT, "[{}, {}], {} steps", t0,
+             t1, steps);
+    Impl& impl = *m_impl;
+    impl.device = base.m_impl->device;
+    rtcRetainDevice(impl.device);
+    impl.errors = base.m_impl->errors;
+    for (RTCScene prototype : base.m_impl->prototypes) {
+        rtcRetainScene(prototype);
+        impl.prototypes.push_back(prototype);
+    }
+    impl.t0 = t0;
+    impl.span = t1 - t0;
+    impl.build_top(scene, {}, steps);
+}
+
+void RayTracer::Impl::build_top(const SceneDesc& scene, std::span<const Affine3d> world_from_object,
+                                int steps) {
     DS_CHECK(world_from_object.empty() || world_from_object.size() == scene.instances.size(),
              "{} transforms for {} instances", world_from_object.size(), scene.instances.size());
     top = rtcNewScene(device);
@@ -220,15 +294,26 @@ void RayTracer::Impl::build_top(const SceneDesc& scene,
                  instance.prototype);
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(geom, prototypes[instance.prototype]);
-        const Affine3d& placement =
-            world_from_object.empty() ? instance.world_from_object : world_from_object[i];
-        const Eigen::Matrix<float, 4, 4> m = placement.matrix().cast<float>();
-        // Column-major 3x4 as Embree expects for RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR.
-        float xfm[12];
-        for (int c = 0; c < 4; ++c) {
-            for (int r = 0; r < 3; ++r) xfm[3 * c + r] = m(r, c);
+        if (steps > 1 && instance.moving()) {
+            rtcSetGeometryTimeStepCount(geom, static_cast<unsigned>(steps));
+            for (int k = 0; k < steps; ++k) {
+                const double time_s = t0 + span * k / (steps - 1);
+                const RTCQuaternionDecomposition d =
+                    decomposition(instance.world_from_object_at(time_s));
+                rtcSetGeometryTransformQuaternion(geom, static_cast<unsigned>(k), &d);
+            }
+        } else {
+            const Affine3d placement = !world_from_object.empty() ? world_from_object[i]
+                                       : span > 0.0 ? instance.world_from_object_at(t0 + 0.5 * span)
+                                                    : instance.world_from_object;
+            const Eigen::Matrix<float, 4, 4> m = placement.matrix().cast<float>();
+            // Column-major 3x4 as Embree expects for RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR.
+            float xfm[12];
+            for (int c = 0; c < 4; ++c) {
+                for (int r = 0; r < 3; ++r) xfm[3 * c + r] = m(r, c);
+            }
+            rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
         }
-        rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
         rtcCommitGeometry(geom);
         rtcAttachGeometryByID(top, geom, static_cast<unsigned>(i));
         rtcReleaseGeometry(geom);
@@ -245,7 +330,7 @@ RayHit RayTracer::intersect(const Ray& ray) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     alignas(16) RTCRayHit rh;
-    set_ray_hit(ray, rh);
+    set_ray_hit(ray, rh, m_impl->time_of(ray));
     rtcIntersect1(m_impl->top, &context, &rh);
     return to_hit(rh);
 }
@@ -260,7 +345,9 @@ void RayTracer::intersect(std::span<const Ray> rays, std::span<RayHit> hits, boo
     alignas(64) RTCRayHit batch[kBatch];
     for (std::size_t start = 0; start < rays.size(); start += kBatch) {
         const std::size_t n = std::min(kBatch, rays.size() - start);
-        for (std::size_t i = 0; i < n; ++i) set_ray_hit(rays[start + i], batch[i]);
+        for (std::size_t i = 0; i < n; ++i) {
+            set_ray_hit(rays[start + i], batch[i], m_impl->time_of(rays[start + i]));
+        }
         rtcIntersect1M(m_impl->top, &context, batch, static_cast<unsigned>(n), sizeof(RTCRayHit));
         for (std::size_t i = 0; i < n; ++i) hits[start + i] = to_hit(batch[i]);
     }
@@ -371,7 +458,7 @@ namespace {
 
 // Sets packet lane k to `ray`, rounded as set_ray rounds it; `valid` says whether it is traced.
 template <typename Packet>
-inline void set_packet_ray(const Ray& ray, bool active, int k, Packet& r, int* valid) {
+inline void set_packet_ray(const Ray& ray, bool active, int k, Packet& r, int* valid, float time) {
     valid[k] = active ? -1 : 0;
     r.org_x[k] = static_cast<float>(ray.origin.x());
     r.org_y[k] = static_cast<float>(ray.origin.y());
@@ -381,7 +468,7 @@ inline void set_packet_ray(const Ray& ray, bool active, int k, Packet& r, int* v
     r.dir_z[k] = static_cast<float>(ray.direction.z());
     r.tnear[k] = static_cast<float>(ray.t_min);
     r.tfar[k] = static_cast<float>(ray.t_max);
-    r.time[k] = 0.0f;
+    r.time[k] = time;
     r.mask[k] = 0xFFFFFFFFu;
     r.id[k] = 0;
     r.flags[k] = 0;
@@ -409,8 +496,9 @@ void RayTracer::intersect_packet(std::span<const Ray> rays, std::span<const std:
     for (std::size_t k = 0; k < kPacketSize; ++k) {
         // Lanes past the end repeat ray 0 untraced, so that every field Embree reads is set.
         const bool inside = k < rays.size();
-        set_packet_ray(rays[inside ? k : 0], inside && active[k] != 0, static_cast<int>(k),
-                       packet.ray, valid);
+        const Ray& ray = rays[inside ? k : 0];
+        set_packet_ray(ray, inside && active[k] != 0, static_cast<int>(k), packet.ray, valid,
+                       m_impl->time_of(ray));
         packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
         packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
@@ -440,8 +528,9 @@ void RayTracer::occluded_packet(std::span<const Ray> rays, std::span<const std::
     alignas(64) int valid[kPacketSize];
     for (std::size_t k = 0; k < kPacketSize; ++k) {
         const bool inside = k < rays.size();
-        set_packet_ray(rays[inside ? k : 0], inside && active[k] != 0, static_cast<int>(k), packet,
-                       valid);
+        const Ray& ray = rays[inside ? k : 0];
+        set_packet_ray(ray, inside && active[k] != 0, static_cast<int>(k), packet, valid,
+                       m_impl->time_of(ray));
     }
     rtcOccluded16(valid, m_impl->top, &context, &packet);
     // Embree marks an occluded ray by setting its tfar to -inf.
@@ -455,7 +544,7 @@ bool RayTracer::occluded(const Ray& ray) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     alignas(16) RTCRay r;
-    set_ray(ray, r);
+    set_ray(ray, r, m_impl->time_of(ray));
     rtcOccluded1(m_impl->top, &context, &r);
     return r.tfar < 0.0f;
 }

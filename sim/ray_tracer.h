@@ -22,10 +22,18 @@ class TraceClock;
 /// A ray in the world frame. The direction need not be unit length; `t` is then
 /// in units of its length.
 struct Ray {
+    Ray() = default;
+    Ray(const Vec3d& origin_, const Vec3d& direction_, double t_min_ = 0.0, double t_max_ = kInf,
+        double time_s_ = 0.0)
+        : origin(origin_), direction(direction_), t_min(t_min_), t_max(t_max_), time_s(time_s_) {}
+
     Vec3d origin{0.0, 0.0, 0.0};
     Vec3d direction{0.0, 0.0, 1.0};
     double t_min = 0.0;
     double t_max = kInf;
+    /// Scene time of the ray (s): where moving instances are when it is traced in a tracer
+    /// over an interval (Scene::during); ignored by a tracer at one time.
+    double time_s = 0.0;
 };
 
 inline constexpr std::uint32_t kNoId = std::numeric_limits<std::uint32_t>::max();
@@ -73,6 +81,11 @@ class RayTracer {
     /// scene at another time.
     RayTracer(const RayTracer& base, const SceneDesc& scene,
               std::span<const Affine3d> world_from_object);
+    /// The same over the scene-time interval [t0, t1]: every moving instance carries
+    /// `steps` (2..129) transforms evenly spread over it, which Embree interpolates at each
+    /// ray's time_s (translation, scale and shear linearly, rotation by slerp); still
+    /// instances are placed once.
+    RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, double t1, int steps);
     ~RayTracer();
     RayTracer(const RayTracer&) = delete;
     RayTracer& operator=(const RayTracer&) = delete;

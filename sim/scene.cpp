@@ -118,6 +118,38 @@ Scene::Scene(const Scene& base, double time_s)
     m_emitters = std::make_unique<Emitters>(m_desc, placements);
 }
 
+Scene::Scene(const Scene& base, double t0, double t1, int steps)
+    : m_shared(base.m_shared),
+      m_desc(*m_shared),
+      m_time_s(0.5 * (t0 + t1)),
+      m_span(t1 - t0),
+      m_moving(base.m_moving) {
+    std::vector<Affine3d> placements;
+    for (const Instance& instance : m_desc.instances) {
+        placements.push_back(instance.world_from_object_at(m_time_s));
+    }
+    set_frames(placements);
+    m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, t0, t1, steps);
+    m_emitters = std::make_unique<Emitters>(m_desc, placements);
+}
+
+std::unique_ptr<Scene> Scene::during(double t0, double t1) const {
+    DS_CHECK(std::isfinite(t0) && std::isfinite(t1) && t1 >= t0, "[{}, {}]", t0, t1);
+    if (!m_moving || !(t1 > t0)) return posed(0.5 * (t0 + t1));
+    // Constant velocity is exact between two steps (linear translation, slerped rotation
+    // at constant rate); keyframed motion is followed at 17 steps over the interval.
+    const bool uniform =
+        std::all_of(m_desc.instances.begin(), m_desc.instances.end(), [](const Instance& instance) {
+            return !instance.moving() || instance.trajectory->constant_velocity();
+        });
+    return std::unique_ptr<Scene>(new Scene(*this, t0, t1, uniform ? 2 : 17));
+}
+
+Scene::InstanceFrames Scene::frames_at(const Instance& instance, double time_s) const {
+    const Affine3d placement = instance.world_from_object_at(time_s);
+    return {placement, placement.inverse(), placement.linear().inverse().transpose()};
+}
+
 std::unique_ptr<Scene> Scene::posed(double time_s) const {
     DS_CHECK(std::isfinite(time_s), "time {}", time_s);
     return std::unique_ptr<Scene>(new Scene(*this, time_s));
@@ -146,7 +178,10 @@ SurfaceHit Scene::surface(const Ray& ray, const RayHit& hit, SurfaceDetail detai
     const Prototype& prototype = m_desc.prototypes[instance.prototype];
     DS_CHECK(hit.geometry < prototype.geometries.size(), "geometry {}", hit.geometry);
     const Geometry& geometry = prototype.geometries[hit.geometry];
-    const InstanceFrames& frames = m_frames[hit.instance];
+    // Over an exposure, a moving instance is where its trajectory puts it at the ray's time.
+    std::optional<InstanceFrames> at_ray_time;
+    if (m_span > 0.0 && instance.moving()) at_ray_time = frames_at(instance, ray.time_s);
+    const InstanceFrames& frames = at_ray_time ? *at_ray_time : m_frames[hit.instance];
     SurfaceHit out =
         std::holds_alternative<TriangleMesh>(geometry)
             ? triangle_surface(ray, hit, std::get<TriangleMesh>(geometry), frames, detail)
@@ -154,6 +189,7 @@ SurfaceHit Scene::surface(const Ray& ray, const RayHit& hit, SurfaceDetail detai
     out.instance = hit.instance;
     out.geometry = hit.geometry;
     out.primitive = hit.primitive;
+    out.time_s = ray.time_s;
     return out;
 }
 
@@ -269,6 +305,10 @@ Vec3d Scene::texture_point(const SurfaceHit& hit, TextureSpace space) const {
         case TextureSpace::kWorld:
             return hit.position;
         case TextureSpace::kObject:
+            if (m_span > 0.0 && m_desc.instances[hit.instance].moving()) {
+                return frames_at(m_desc.instances[hit.instance], hit.time_s).object_from_world *
+                       hit.position;
+            }
             return m_frames[hit.instance].object_from_world * hit.position;
         case TextureSpace::kUv:
         default:

@@ -27,6 +27,7 @@ struct SurfaceHit {
     std::array<Vec2d, 2> texcoords{};  // TEXCOORD_0/1; NaN where the mesh has none
     Vec4d vertex_color{1.0, 1.0, 1.0, 1.0};
     Vec2d barycentric{0.0, 0.0};     // weights of vertices 1 and 2 (triangles)
+    double time_s = 0.0;             // the ray's scene time
     std::uint32_t instance = kNoId;  // index into SceneDesc::instances
     std::uint32_t geometry = kNoId;  // index into the prototype's geometries
     std::uint32_t primitive = kNoId;
@@ -92,7 +93,15 @@ class Scene {
     /// prototype BVHs are shared, not copied; only the top-level BVH over the instances
     /// is built (microseconds for a few instances). Thread-safe.
     std::unique_ptr<Scene> posed(double time_s) const;
-    /// The scene time this scene shows (0 unless made by posed()).
+    /// This scene over the scene-time interval [t0, t1] (an exposure): each ray is traced
+    /// at its own Ray::time_s, moving instances where their trajectories put them then
+    /// (Embree motion blur: time steps on their instances, exact for constant velocity;
+    /// keyframed motion followed at 17 steps), and hits are completed with the instance's
+    /// exact transform at the ray's time. time_s() is the interval's middle, where
+    /// world_from_object() and the emitters (emissive triangles) are placed. A still scene,
+    /// or an empty interval, gives posed() at the middle.
+    std::unique_ptr<Scene> during(double t0, double t1) const;
+    /// The scene time this scene shows (0 unless made by posed() or during()).
     double time_s() const { return m_time_s; }
     /// True if any instance has a trajectory that moves.
     bool moving() const { return m_moving; }
@@ -133,6 +142,7 @@ class Scene {
 
   private:
     Scene(const Scene& base, double time_s);
+    Scene(const Scene& base, double t0, double t1, int steps);
     void set_frames(std::span<const Affine3d> world_from_object);
 
     struct InstanceFrames {
@@ -140,6 +150,7 @@ class Scene {
         Affine3d object_from_world;
         Mat3d world_normal_from_object;  // inverse transpose of the linear part
     };
+    InstanceFrames frames_at(const Instance& instance, double time_s) const;
     SurfaceHit triangle_surface(const Ray& ray, const RayHit& hit, const TriangleMesh& mesh,
                                 const InstanceFrames& frames, SurfaceDetail detail) const;
     SurfaceHit sphere_surface(const Ray& ray, const RayHit& hit, const Sphere& sphere,
@@ -148,6 +159,7 @@ class Scene {
     std::shared_ptr<const SceneDesc> m_shared;  // shared with the scene's poses
     const SceneDesc& m_desc;
     double m_time_s = 0.0;
+    double m_span = 0.0;  // > 0: over an interval (during())
     bool m_moving = false;
     std::vector<InstanceFrames> m_frames;
     std::unique_ptr<RayTracer> m_tracer;

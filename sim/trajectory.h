@@ -48,6 +48,9 @@ class Trajectory {
     Affine3d at(double time_s) const;
     /// False for a still trajectory (or a motion with zero velocities).
     bool moving() const;
+    /// True for constant velocity (or still): linear translation and rotation at a
+    /// constant rate about a fixed axis.
+    bool constant_velocity() const { return !std::holds_alternative<KeyframeTrack>(m_kind); }
 
   private:
     struct Still {

@@ -49,15 +49,20 @@ namespace {
 struct SamplePoint {
     Vec2d uv;
     std::array<double, 2> a;
+    double time_u = 0.5;  // where in the exposure (with a shutter)
 };
 
 SamplePoint draw_sample_point(const Lens& lens, PixelFilter filter, sim::SampleSequence& sequence,
-                              int i, int j) {
+                              int i, int j, const Shutter* shutter) {
     sequence.skip_to(sim::sample_dim::kPixel);
     const auto [du, dv] = sequence.get2d_symmetric();
     sequence.skip_to(sim::sample_dim::kAperture);
     SamplePoint p{Vec2d(i, j), {0.5, 0.5}};
     if (!aperture_independent(lens)) p.a = sequence.get2d_symmetric();
+    if (shutter != nullptr) {
+        sequence.skip_to(sim::sample_dim::kTime);
+        p.time_u = sequence.get1d();
+    }
     sequence.skip_to(sim::sample_dim::kPath);
     // Pixel (i, j) covers [i - 0.5, i + 0.5) x [j - 0.5, j + 0.5).
     if (filter == PixelFilter::kBox) p.uv = Vec2d(i + du - 0.5, j + dv - 0.5);
@@ -75,10 +80,20 @@ std::optional<Vec3d> centre_ray(const sim::CameraModel& model, int i, int j) {
 std::optional<CameraSample> finish_sample(const sim::CameraModel& model, const Lens& lens,
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
-                                          const SamplePoint& p, const std::optional<Vec3d>& chief) {
+                                          const SamplePoint& p, const std::optional<Vec3d>& chief,
+                                          const Shutter* shutter) {
     if (!chief) return std::nullopt;
     const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, p.uv, *chief,
                                  lens.aperture.sample(p.a[0], p.a[1]));
+    if (shutter != nullptr) {
+        const double time_s = shutter->start_s + p.time_u * shutter->duration_s;
+        const sim::Affine3d pose = shutter->motion.moving()
+                                       ? shutter->motion.at(shutter->rest, time_s)
+                                       : world_from_camera;
+        return CameraSample{
+            sim::Ray{pose * ray.origin, pose.linear() * ray.direction, 0.0, sim::kInf, time_s},
+            ray.geometry};
+    }
     return CameraSample{sim::Ray{world_from_camera * ray.origin,
                                  world_from_camera.linear() * ray.direction, 0.0, sim::kInf},
                         ray.geometry};
@@ -90,17 +105,18 @@ std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const L
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
                                           PixelFilter filter, sim::SampleSequence& sequence, int i,
-                                          int j) {
-    const SamplePoint p = draw_sample_point(lens, filter, sequence, i, j);
+                                          int j, const Shutter* shutter) {
+    const SamplePoint p = draw_sample_point(lens, filter, sequence, i, j, shutter);
     return finish_sample(model, lens, array, world_from_camera, p,
-                         filter == PixelFilter::kPoint ? centre_ray(model, i, j) : model.ray(p.uv));
+                         filter == PixelFilter::kPoint ? centre_ray(model, i, j) : model.ray(p.uv),
+                         shutter);
 }
 
 void camera_samples(const sim::CameraModel& model, const Lens& lens, const SensorArray& array,
                     const sim::Affine3d& world_from_camera, PixelFilter filter,
                     std::span<sim::SampleSequence> sequences,
                     std::span<const std::array<int, 2>> pixels, sim::SimdLevel level,
-                    std::span<std::optional<CameraSample>> out) {
+                    std::span<std::optional<CameraSample>> out, const Shutter* shutter) {
     const std::size_t n = sequences.size();
     DS_CHECK(n <= sim::CameraModel::kMaxBatch && pixels.size() == n && out.size() == n,
              "{} sequences, {} pixels, {} outputs", n, pixels.size(), out.size());
@@ -108,7 +124,8 @@ void camera_samples(const sim::CameraModel& model, const Lens& lens, const Senso
     std::array<Vec2d, sim::CameraModel::kMaxBatch> uv;
     std::array<std::optional<Vec3d>, sim::CameraModel::kMaxBatch> chief;
     for (std::size_t k = 0; k < n; ++k) {
-        points[k] = draw_sample_point(lens, filter, sequences[k], pixels[k][0], pixels[k][1]);
+        points[k] =
+            draw_sample_point(lens, filter, sequences[k], pixels[k][0], pixels[k][1], shutter);
         uv[k] = points[k].uv;
     }
     if (filter == PixelFilter::kPoint) {
@@ -118,7 +135,7 @@ void camera_samples(const sim::CameraModel& model, const Lens& lens, const Senso
         model.rays(std::span(uv).first(n), std::span(chief).first(n), level);
     }
     for (std::size_t k = 0; k < n; ++k) {
-        out[k] = finish_sample(model, lens, array, world_from_camera, points[k], chief[k]);
+        out[k] = finish_sample(model, lens, array, world_from_camera, points[k], chief[k], shutter);
     }
 }
 
@@ -144,7 +161,7 @@ void read_render_sampling(const sim::Params& block, int& samples_per_pixel, Pixe
 CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                          const SensorArray& array, const sim::Affine3d& world_from_camera,
                          const ImageSettings& settings, const SampleKey& key,
-                         const sim::Emitters* sensor_emitters) {
+                         const sim::Emitters* sensor_emitters, const Shutter* shutter) {
     DS_CHECK(settings.samples_per_pixel >= 1, "{} samples", settings.samples_per_pixel);
     const int width = model.width();
     const int height = model.height();
@@ -169,7 +186,8 @@ CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model,
                           settings.filter,
                           sampler,
                           settings.samples_per_pixel,
-                          sim::simd_level()};
+                          sim::simd_level(),
+                          shutter};
     image.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
         CameraSampleBatch batch;
         for (int j = t.y0; j < t.y1; ++j) {

@@ -9,6 +9,7 @@
 #include "sim/camera_model.h"
 #include "sim/params.h"
 #include "sim/path_tracer.h"
+#include "sim/pose.h"
 #include "sim/scene.h"
 #include "sim/spectrum.h"
 
@@ -52,14 +53,27 @@ struct CameraImage {
     sim::PathStats stats;                 // rays traced for the image
 };
 
+/// An exposure in which every sample of a pixel has its own time: start_s + u duration_s,
+/// u the sample's sim::sample_dim::kTime number, the camera at `motion.at(rest, time)`
+/// (at the pose the caller passes when it does not move). The samples' rays carry their
+/// time (sim::Ray::time_s), for a scene over the exposure (sim::Scene::during): motion blur.
+struct Shutter {
+    double start_s = 0.0;
+    double duration_s = 0.0;
+    sim::Motion motion;
+    sim::Affine3d rest = sim::Affine3d::Identity();  // the camera's pose at t = 0
+};
+
 /// Renders the image of a camera (lens model `lens`, distortion `model`, photosites
 /// `array`) at `world_from_camera`, lit by the scene's lights and, if given, the
-/// sensor's own emitters `sensor_emitters` (a projector; sim::PathContext).
-/// Thread-safe; uses TBB; a pure function of its arguments and `key`.
+/// sensor's own emitters `sensor_emitters` (a projector; sim::PathContext), with samples
+/// spread over the exposure of `shutter` if given. Thread-safe; uses TBB; a pure function
+/// of its arguments and `key`.
 CameraImage render_image(const sim::Scene& scene, const sim::CameraModel& model, const Lens& lens,
                          const SensorArray& array, const sim::Affine3d& world_from_camera,
                          const ImageSettings& settings, const SampleKey& key,
-                         const sim::Emitters* sensor_emitters = nullptr);
+                         const sim::Emitters* sensor_emitters = nullptr,
+                         const Shutter* shutter = nullptr);
 
 /// One camera sample: the world ray and its lens geometry factor (1/m^2,
 /// sensors/camera/lens.h).
@@ -77,14 +91,15 @@ sim::Sampler frame_sampler(const sim::CameraModel& model, int samples_per_pixel,
 /// sim::sample_dim::kPixel and kAperture pairs, drawn centrally symmetric
 /// (sim/sampler.h) so that what is linear across the pixel and the aperture
 /// integrates exactly; nullopt where no ray maps onto the position (beyond the
-/// lens's fold). Leaves `sequence` at sim::sample_dim::kPath. The reference for one
+/// lens's fold); with a `shutter`, its time (the kTime number) and the pose then. Leaves
+/// `sequence` at sim::sample_dim::kPath. The reference for one
 /// sample: every camera-based pass draws its rays through camera_samples or
 /// for_each_camera_sample below, which give these bits, so passes agree sample by sample.
 std::optional<CameraSample> camera_sample(const sim::CameraModel& model, const Lens& lens,
                                           const SensorArray& array,
                                           const sim::Affine3d& world_from_camera,
                                           PixelFilter filter, sim::SampleSequence& sequence, int i,
-                                          int j);
+                                          int j, const Shutter* shutter = nullptr);
 
 /// camera_sample() of pixel pixels[k] = (i, j) with sequences[k], for every k (at most
 /// sim::CameraModel::kMaxBatch), with the same bits: the box filter's rays computed together
@@ -93,7 +108,7 @@ void camera_samples(const sim::CameraModel& model, const Lens& lens, const Senso
                     const sim::Affine3d& world_from_camera, PixelFilter filter,
                     std::span<sim::SampleSequence> sequences,
                     std::span<const std::array<int, 2>> pixels, sim::SimdLevel level,
-                    std::span<std::optional<CameraSample>> out);
+                    std::span<std::optional<CameraSample>> out, const Shutter* shutter = nullptr);
 
 /// What a camera-based pass draws its samples with: the camera, the frame's sampler, and
 /// the SIMD level of camera_samples.
@@ -106,6 +121,7 @@ struct CameraRays {
     const sim::Sampler& sampler;
     int samples_per_pixel;
     sim::SimdLevel simd;
+    const Shutter* shutter = nullptr;  // samples spread over an exposure, if set
 };
 
 /// The scratch of for_each_camera_sample, kept from pixel to pixel (no allocation per pixel).
@@ -133,7 +149,7 @@ void for_each_camera_sample(const CameraRays& c, int i, int j, CameraSampleBatch
         const auto count = static_cast<std::size_t>(n);
         camera_samples(c.model, c.lens, c.array, c.world_from_camera, c.filter,
                        std::span(batch.sequences), std::span(batch.pixels).first(count), c.simd,
-                       std::span(batch.samples).first(count));
+                       std::span(batch.samples).first(count), c.shutter);
         for (std::size_t k = 0; k < count; ++k) {
             if (batch.samples[k]) f(batch.sequences[k], *batch.samples[k]);
         }

@@ -32,6 +32,11 @@
 
 #include "sensors/camera/camera_view.h"
 #include "sensors/sensor_block.h"
+#include "sim/atomic_file.h"
+#include "sim/flow_io.h"
+#include "sim/frame_io.h"
+
+#include <cmath>
 
 namespace depthsim::sensors {
 
@@ -57,6 +62,42 @@ class CameraSensor final : public Sensor {
         sim::Frame frame = m_view.render(scene, request, request.sensor_index);
         frame.metadata()["sensor"] = m_resolved;
         return {SensorFrame{"", std::move(frame), ""}};
+    }
+
+    // With flow: OUT/<sensor>/flow/<frame>.flo (to the next frame) and <frame>_back.flo
+    // (to the previous), Middlebury's format, and <frame>_kitti_occ.png and
+    // <frame>_kitti_noc.png, KITTI's (valid where the flow is known, and where the point is
+    // also visible in the next frame). All four or none.
+    std::vector<std::filesystem::path> write_exports(const std::vector<SensorFrame>& frames,
+                                                     const std::filesystem::path& sensor_dir,
+                                                     std::int64_t frame) const override {
+        if (!m_view.settings().flow) return {};
+        const sim::Frame& f = frames.at(0).frame;
+        const std::filesystem::path dir = sensor_dir / "flow";
+        const std::string stem = sim::frame_stem(frame);
+        std::vector<std::unique_ptr<sim::AtomicFile>> files;
+        const auto next = [&](const std::string& name) -> const std::filesystem::path& {
+            files.push_back(std::make_unique<sim::AtomicFile>(dir / name));
+            return files.back()->temp_path();
+        };
+        sim::write_flo(next(stem + ".flo"), f.width(), f.height(), f.floats("flow.u"),
+                       f.floats("flow.v"));
+        sim::write_flo(next(stem + "_back.flo"), f.width(), f.height(), f.floats("flow_back.u"),
+                       f.floats("flow_back.v"));
+        std::vector<float> known(f.pixel_count());
+        for (std::size_t i = 0; i < known.size(); ++i) {
+            known[i] = std::isnan(f.floats("flow.u")[i]) ? 0.0f : 1.0f;
+        }
+        sim::write_png(next(stem + "_kitti_occ.png"), f.width(), f.height(), 3,
+                       std::span<const std::uint16_t>(
+                           sim::kitti_flow_samples(f.floats("flow.u"), f.floats("flow.v"), known)));
+        sim::write_png(next(stem + "_kitti_noc.png"), f.width(), f.height(), 3,
+                       std::span<const std::uint16_t>(sim::kitti_flow_samples(
+                           f.floats("flow.u"), f.floats("flow.v"), f.floats("flow.valid"))));
+        sim::commit_all(files);
+        std::vector<std::filesystem::path> written;
+        for (const auto& file : files) written.push_back(file->path());
+        return written;
     }
 
   private:

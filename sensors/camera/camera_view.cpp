@@ -30,6 +30,11 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
     if (m_s.render_image) add_image(scene, request, stream, sensor_emitters, frame);
     if (m_s.ground_truth) {
         const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+        // Ground truth is of the exposure's middle: the scene and the camera then.
+        const double mid_s = exposure_mid_s(request);
+        const std::unique_ptr<sim::Scene> posed =
+            scene.moving() && scene.time_s() != mid_s ? scene.posed(mid_s) : nullptr;
+        const sim::Scene& at_mid = posed ? *posed : scene;
         GroundTruthOptions options;
         options.which = m_s.ground_truth_channels;
         std::vector<sim::Vec3d> flow_points;
@@ -39,10 +44,10 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
             if (options.points_cam == nullptr) options.points_cam = &flow_points;
             options.instances = &flow_instances;
         }
-        render_ground_truth(scene, m_model, pose_at(request.time_s), options, frame);
+        render_ground_truth(at_mid, m_model, pose_at(mid_s), options, frame);
         if (m_s.flow) {
             add_flow_ground_truth(
-                FlowInputs{scene, m_model, [this](double t) { return pose_at(t); }, request.time_s,
+                FlowInputs{at_mid, m_model, [this](double t) { return pose_at(t); }, mid_s,
                            request.frame_period_s, *options.points_cam, flow_instances},
                 frame);
         }
@@ -56,14 +61,30 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
     return frame;
 }
 
+double CameraView::exposure_mid_s(const FrameRequest& request) const {
+    return request.time_s + 0.5 * m_s.image.exposure_s;
+}
+
 void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
                            std::uint32_t stream, const sim::Emitters* sensor_emitters,
                            sim::Frame& frame) const {
     const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame), stream};
     const CameraImage image = [&] {
         const PhaseTimer timer(request.timing, CapturePhase::kRender);
-        return render_image(scene, m_model, m_s.lens, m_s.array, pose_at(request.time_s), m_s.image,
-                            key, sensor_emitters);
+        // Where something moves, every sample is taken at its own time in the exposure
+        // [t, t + exposure_s]: motion blur. Otherwise the samples draw no time (the same
+        // bits as a renderer without time).
+        if (!scene.moving() && !m_s.motion.moving()) {
+            return render_image(scene, m_model, m_s.lens, m_s.array, pose_at(request.time_s),
+                                m_s.image, key, sensor_emitters);
+        }
+        const double start_s = request.time_s;
+        const Shutter shutter{start_s, m_s.image.exposure_s, m_s.motion,
+                              m_s.camera.world_from_camera};
+        const std::unique_ptr<sim::Scene> during =
+            scene.during(start_s, start_s + m_s.image.exposure_s);
+        return render_image(*during, m_model, m_s.lens, m_s.array, pose_at(exposure_mid_s(request)),
+                            m_s.image, key, sensor_emitters, &shutter);
     }();
     const char* descriptions[sim::kBandCount] = {"radiance, red band", "radiance, green band",
                                                  "radiance, blue band",
@@ -104,8 +125,12 @@ MemoryEstimate camera_memory_estimate(const CameraSettings& s) {
 
 void CameraView::describe(const FrameRequest& request, nlohmann::json& meta) const {
     describe_camera_block("camera", m_s, m_pixel_model.max_dn(), request, meta);
-    // The pose the frame was rendered at.
-    meta["world_from_camera"] = sim::matrix4_json(pose_at(request.time_s).matrix());
+    // The pose of the ground truth: at the exposure's middle.
+    const double mid_s = exposure_mid_s(request);
+    meta["world_from_camera"] = sim::matrix4_json(pose_at(mid_s).matrix());
+    meta["time"] = {{"exposure_start_s", request.time_s},
+                    {"exposure_mid_s", mid_s},
+                    {"exposure_end_s", request.time_s + m_s.image.exposure_s}};
 }
 
 }  // namespace depthsim::sensors

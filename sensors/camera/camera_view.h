@@ -77,6 +77,8 @@ class CameraView {
     void describe(const FrameRequest& request, nlohmann::json& meta) const;
 
   private:
+    // The middle of frame `request`'s exposure [time_s, time_s + exposure_s].
+    double exposure_mid_s(const FrameRequest& request) const;
     void add_image(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
                    const sim::Emitters* sensor_emitters, sim::Frame& frame) const;
 

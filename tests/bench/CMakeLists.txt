@@ -73,3 +73,15 @@ target_link_libraries(depthsim_bench_structured_light PRIVATE
     depthsim_estimators depthsim_sensors depthsim_sim opencv_core opencv_structured_light
     TBB::tbb depthsim_warnings)
 add_test(NAME bench_structured_light_smoke COMMAND depthsim_bench_structured_light --quick)
+
+# The moving-scenes issue's benchmark: a motion-blurred frame against a still one at the same
+# samples per pixel, ground truth with flow against without, and posing the scene. The smoke
+# test runs it once at a quarter of the resolution; it fails only if a still scene renders
+# other bytes over an exposure than directly, never on speed.
+add_executable(depthsim_bench_motion motion_benchmark.cpp bench_scene.cpp bench_timing.cpp)
+target_include_directories(depthsim_bench_motion PRIVATE ${DEPTHSIM_SOURCE_ROOT})
+target_link_libraries(depthsim_bench_motion PRIVATE
+    depthsim_sensors depthsim_scenes depthsim_sim TBB::tbb depthsim_warnings)
+target_compile_definitions(depthsim_bench_motion PRIVATE
+    DEPTHSIM_TEST_DATA_DIR="${DEPTHSIM_TEST_DATA_DIR}")
+add_test(NAME bench_motion_smoke COMMAND depthsim_bench_motion --quick)

@@ -4,6 +4,8 @@
 // and the same bytes on 1 and 2 threads.
 
 #include "sim/exr_io.h"
+#include "sim/flow_io.h"
+#include "sim/png_io.h"
 #include "tests/support/test_support.h"
 
 #include <Eigen/Core>
@@ -13,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -47,13 +50,15 @@ TEST(MovingSceneCli, FramesShowTheSceneAtTheirOwnTimes) {
     for (int f = 0; f < 3; ++f) {
         const fs::path exr = dir / "out/cam" / fmt::format("{:06d}.exr", f);
         const sim::Frame frame = sim::read_exr(exr);
-        // At t = f / 10 s the ball's centre is at z = 3 - 5 t and the camera at y = t.
-        // Pixel (15, 11), half a pixel off the axis, sees it: the ray from the camera's
+        // Ground truth is of the exposure's middle, t_m = f / 10 s + 5 ms: the ball's centre
+        // is then at z = 3 - 5 t_m (held at 2 after the last keyframe) and the camera at
+        // y = t_m. Pixel (15, 11), half a pixel off the axis, sees it: the ray from the camera's
         // centre along ((15.5 - 15) / 30, (11.5 - 11) / 30, 1) in the world (the camera's
         // x and y are the world's -x and -y) meets the sphere at the nearer root s of
         // |o + s d - c|^2 = r^2.
         const double t = f / 10.0;
-        const Eigen::Vector3d o(0.0, t, 0.0), c(0.0, 0.0, 3.0 - 5.0 * t);
+        const double t_m = t + 0.005;
+        const Eigen::Vector3d o(0.0, t_m, 0.0), c(0.0, 0.0, 3.0 - 5.0 * std::min(t_m, 0.2));
         const Eigen::Vector3d d = Eigen::Vector3d(0.5 / 30.0, 0.5 / 30.0, 1.0).normalized();
         const double b = d.dot(o - c);
         const double s = -b - std::sqrt(b * b - ((o - c).squaredNorm() - 0.09));
@@ -71,8 +76,36 @@ TEST(MovingSceneCli, FramesShowTheSceneAtTheirOwnTimes) {
         EXPECT_NEAR(frame.floats("flow.v")[0], 0.75, 1e-4);
         const auto sidecar =
             nlohmann::json::parse(read_file(dir / "out/cam" / fmt::format("{:06d}.json", f)));
-        EXPECT_DOUBLE_EQ(sidecar["world_from_camera"][1][3].get<double>(), t);
+        // Ground truth is of the exposure's middle (0.01 s exposures): the camera is there.
+        EXPECT_DOUBLE_EQ(sidecar["world_from_camera"][1][3].get<double>(), t + 0.005);
         EXPECT_DOUBLE_EQ(sidecar["time_s"].get<double>(), t);
+        EXPECT_DOUBLE_EQ(sidecar["time"]["exposure_mid_s"].get<double>(), t + 0.005);
+    }
+}
+
+TEST(MovingSceneCli, FlowIsExportedAsFloAndKittiPng) {
+    const ScratchDir dir;
+    const CommandResult r = render_into(dir, kScene);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const sim::Frame frame = sim::read_exr(dir / "out/cam/000001.exr");
+    const sim::FlowField flo = sim::read_flo(dir / "out/cam/flow/000001.flo");
+    const sim::FlowField back = sim::read_flo(dir / "out/cam/flow/000001_back.flo");
+    ASSERT_EQ(flo.width, 32);
+    ASSERT_EQ(flo.height, 24);
+    const sim::ImageF noc = sim::read_image(dir / "out/cam/flow/000001_kitti_noc.png");
+    const sim::ImageF occ = sim::read_image(dir / "out/cam/flow/000001_kitti_occ.png");
+    ASSERT_EQ(noc.channels, 3);
+    EXPECT_EQ(noc.bits, 16);
+    for (std::size_t i = 0; i < frame.pixel_count(); ++i) {
+        const float u = frame.floats("flow.u")[i], v = frame.floats("flow.v")[i];
+        EXPECT_EQ(flo.u[i], u) << i;
+        EXPECT_EQ(flo.v[i], v) << i;
+        EXPECT_EQ(back.u[i], frame.floats("flow_back.u")[i]) << i;
+        // KITTI: 64 u + 2^15 rounded, the valid bit from flow.valid (noc) or known flow (occ).
+        EXPECT_EQ(noc.pixels[3 * i + 2], frame.floats("flow.valid")[i]) << i;
+        EXPECT_EQ(occ.pixels[3 * i + 2], 1.0f) << i;  // every pixel sees the wall or the ball
+        EXPECT_NEAR((occ.pixels[3 * i] - 32768.0) / 64.0, u, 0.5 / 64.0) << i;
+        EXPECT_NEAR((occ.pixels[3 * i + 1] - 32768.0) / 64.0, v, 0.5 / 64.0) << i;
     }
 }
 

@@ -1,0 +1,107 @@
+// Motion blur (sensors/camera/camera_image.h, Shutter; sim::Scene::during): an emissive
+// edge sweeping across the image during the exposure, moved by the object or by the camera,
+// gives each pixel the fraction of the exposure its centre ray sees the emitter — the
+// box-filtered step — within the sampler's bound; the ground truth is the middle of the
+// exposure; a still scene draws no time and renders as before.
+
+#include "scenes/scene_file.h"
+#include "sensors/registry.h"
+#include "sim/scene.h"
+#include "tests/support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace depthsim::sensors {
+namespace {
+
+constexpr int kWidth = 64, kHeight = 8;
+constexpr int kSamples = 64;
+
+// A camera whose axes are the world's (up -y: image y down is world +y), 64 x 8 px,
+// fx = 100, the point filter (only time varies between a pixel's samples), emission only.
+std::string camera(const std::string& extra) {
+    return R"({"name": "cam", "type": "camera", "width": 64, "height": 8,
+        "intrinsics": {"fx": 100, "fy": 100, "cx": 31.5, "cy": 3.5},
+        "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, -1, 0]},
+        "exposure_s": 0.01,
+        "render": {"samples_per_pixel": 64, "max_bounces": 0, "pixel_filter": "point"})" +
+           extra + "}";
+}
+
+// An emitter of 1 W/(m^2 sr) filling x >= 0 at z = 2 (its left edge on the optical axis at
+// t = 0), with `motion` keys.
+std::string emitter(const std::string& motion) {
+    return R"({"shape": "plane", "size_m": [10, 10], "name": "lamp",
+        "transform": {"translation_m": [5, 0, 2]},
+        "material": {"emission_w_m2_sr": 1, "base_color": [0, 0, 0]})" +
+           motion + "}";
+}
+
+sim::Frame render(const std::string& objects, const std::string& camera_extra) {
+    const testing::ScratchDir dir;
+    const std::string json =
+        R"({"objects": [)" + objects + R"(], "sensors": [)" + camera(camera_extra) + "]}";
+    std::unique_ptr<Sensor> sensor;
+    scenes::SceneFile file = scenes::load_scene_file(
+        dir.write("scene.json", json),
+        [&](const sim::Params& block, std::size_t) { sensor = make_sensor(block); });
+    const sim::Scene scene(std::move(file.world));
+    FrameRequest request;
+    request.seed = 11;
+    return std::move(sensor->capture(scene, request).front().frame);
+}
+
+// The lamp's edge sweeps left 16 m/s x 0.01 s = 0.16 m at z = 2, 8 px: the centre ray of
+// column u (at x_u = (u - 31.5) 0.02 m) sees the lamp once the edge -16 t has passed it,
+// for the fraction 1 + x_u / 0.16 = (u - 23.5) / 8 of the exposure, clamped to [0, 1].
+double expected_fraction(int u) { return std::clamp((u - 23.5) / 8.0, 0.0, 1.0); }
+
+// 64 low-discrepancy times in [0, 1): a step's integral is off by at most the points'
+// star discrepancy, ~1/N for a (0, m, 1)-net in each dimension; 2/N leaves room for the
+// scrambling's randomised shift.
+constexpr double kBound = 2.0 / kSamples;
+
+void expect_ramp(const sim::Frame& frame) {
+    const auto r = frame.floats("R");
+    for (int j = 0; j < kHeight; ++j) {
+        for (int i = 0; i < kWidth; ++i) {
+            ASSERT_NEAR(r[static_cast<std::size_t>(j) * kWidth + i], expected_fraction(i), kBound)
+                << i << "," << j;
+        }
+    }
+}
+
+TEST(MotionBlur, AMovingEdgeIsTheBoxFilteredStep) {
+    const sim::Frame frame = render(emitter(R"(, "motion": {"velocity_m_s": [-16, 0, 0]})"), "");
+    expect_ramp(frame);
+    // Blurred: the ramp has intermediate values, not a hard edge.
+    EXPECT_NEAR(frame.floats("R")[3 * kWidth + 28], 0.5625, kBound);
+}
+
+TEST(MotionBlur, ACameraMovingTheOtherWayGivesTheSameBlur) {
+    // The camera moving right at 16 m/s sees the still lamp recede to the left exactly as
+    // the moving lamp: the same ramp.
+    expect_ramp(render(emitter(""), R"(, "motion": {"velocity_m_s": [16, 0, 0]})"));
+}
+
+TEST(MotionBlur, GroundTruthIsTheExposuresMiddle) {
+    // At mid-exposure (5 ms) the edge is 0.08 m left of the axis: column u sees the lamp
+    // exactly when (u - 31.5) 0.02 >= -0.08, u >= 27.5.
+    const sim::Frame frame = render(emitter(R"(, "motion": {"velocity_m_s": [-16, 0, 0]})"), "");
+    const auto instance = frame.uints("instance");
+    for (int i = 0; i < kWidth; ++i) EXPECT_EQ(instance[3 * kWidth + i], i >= 28 ? 1u : 0u) << i;
+    EXPECT_DOUBLE_EQ(frame.metadata()["time"]["exposure_mid_s"].get<double>(), 0.005);
+    EXPECT_DOUBLE_EQ(frame.metadata()["time"]["exposure_end_s"].get<double>(), 0.01);
+}
+
+TEST(MotionBlur, AStillSceneRendersAHardEdge) {
+    const sim::Frame frame = render(emitter(""), "");
+    const auto r = frame.floats("R");
+    for (int i = 0; i < kWidth; ++i) EXPECT_EQ(r[3 * kWidth + i], i >= 32 ? 1.0f : 0.0f) << i;
+}
+
+}  // namespace
+}  // namespace depthsim::sensors
