@@ -39,8 +39,13 @@ std::vector<std::string> sensor_types() {
 
 std::unique_ptr<Sensor> make_sensor(const sim::Params& block) {
     const std::string type = block.string("type");
+    // Every sensor's clock, read before the type's factory refuses keys it did not read.
+    const SensorClock clock = read_sensor_clock(block);
     for (const Entry& e : kSensorTypes) {
-        if (e.type == type) return e.make(block);
+        if (e.type != type) continue;
+        std::unique_ptr<Sensor> sensor = e.make(block);
+        sensor->set_clock(clock);
+        return sensor;
     }
     std::string listed;
     for (const Entry& e : kSensorTypes) {

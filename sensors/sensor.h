@@ -5,6 +5,7 @@
 
 #include "sensors/capture_timing.h"
 #include "sensors/memory_estimate.h"
+#include "sensors/sensor_clock.h"
 #include "sim/frame.h"
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,13 @@ class Sensor {
         std::int64_t /*frame*/) const {
         return {};
     }
+
+    /// When the sensor's frames are taken (its block's "clock"; make_sensor() sets it).
+    const SensorClock& clock() const { return m_clock; }
+    void set_clock(const SensorClock& clock) { m_clock = clock; }
+
+  private:
+    SensorClock m_clock;
 };
 
 }  // namespace depthsim::sensors

@@ -61,7 +61,8 @@ FlowField read_flo(const fs::path& path) {
         throw IoError(path.string() + ": cannot read .flo: " + reason);
     };
     if (bytes.size() < kHeader) {
-        fail("the file has " + std::to_string(bytes.size()) + " bytes, fewer than the 12 of a header");
+        fail("the file has " + std::to_string(bytes.size()) +
+             " bytes, fewer than the 12 of a header");
     }
     if (get<float>(bytes, 0) != kTag) fail("it does not start with the tag PIEH (202021.25)");
     const std::int64_t w = get<std::int32_t>(bytes, 4), h = get<std::int32_t>(bytes, 8);

@@ -23,8 +23,8 @@ inline constexpr float kUnknownFlow = 1e10f;
 
 /// Writes a .flo atomically from the u and v planes (row-major, top row first); NaN
 /// becomes kUnknownFlow. Throws IoError "PATH: cannot write: REASON".
-void write_flo(const std::filesystem::path& path, int width, int height,
-               std::span<const float> u, std::span<const float> v);
+void write_flo(const std::filesystem::path& path, int width, int height, std::span<const float> u,
+               std::span<const float> v);
 
 /// A flow field: u and v per pixel, row-major; unknown flow (|u| or |v| > 1e9) as NaN.
 struct FlowField {

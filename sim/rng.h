@@ -22,6 +22,7 @@ enum class RngPurpose : std::uint32_t {
     kPathTracing = 2,   // BSDF sampling, Russian roulette
     kSensorNoise = 3,   // shot and read noise, per frame
     kFixedPattern = 4,  // per-pixel fixed-pattern maps, drawn once per serial number
+    kClock = 5,         // a sensor's trigger jitter, per frame
 };
 
 /// The Philox key of one (seed, sensor, purpose): the seed mixed with the stream by one

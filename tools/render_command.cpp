@@ -1,4 +1,4 @@
-// depthsim render [SCENE.json] [--out DIR] [--frames A:B] [--threads N] [--seed S]
+// depthsim render [SCENE.json] [--out DIR] [--frames A:B | --duration S] [--threads N] [--seed S]
 //                 [--stats] [--stats-json FILE] [--realtime]
 //
 // Loads and validates the scene and every sensor before anything is written, then renders
@@ -42,6 +42,8 @@ struct RenderArgs {
     bool stats = false;
     std::string stats_json;
     bool realtime = false;
+    double duration_s = 0.0;
+    CLI::Option* duration_option = nullptr;
 };
 
 void print_written(const std::map<std::string, std::vector<fs::path>>& written) {
@@ -112,6 +114,14 @@ void run_render(const RenderArgs& args) {
         args.seed_option->count() > 0 ? static_cast<std::uint64_t>(args.seed) : loaded.file.seed;
     const pipeline::FrameRange range =
         pipeline::parse_frame_range(args.frames, loaded.file.frames.count);
+    pipeline::RenderOptions options;
+    if (args.duration_option->count() > 0) options.duration_s = args.duration_s;
+    const bool own_clocks = pipeline::has_own_clocks(loaded, options);
+    if (args.realtime && own_clocks) {
+        throw sim::UsageError(
+            "--realtime paces the scene's one clock (frames.rate_hz): it cannot be used with "
+            "--duration or with sensors that have a \"clock\" of their own");
+    }
     pipeline::SteadyPacerClock clock;
     std::optional<pipeline::FramePacer> pacer;
     if (args.realtime) pacer.emplace(pipeline::realtime_rate_hz(loaded), clock);
@@ -121,11 +131,13 @@ void run_render(const RenderArgs& args) {
         std::fprintf(stderr, "warning: %s\n", warning.c_str());
     }
     const std::size_t sensor_count = loaded.sensors.size();
-    Progress progress("render",
-                      (range.end - range.begin) * static_cast<std::int64_t>(sensor_count));
+    const std::int64_t captures =
+        own_clocks ? static_cast<std::int64_t>(
+                         pipeline::schedule(loaded, range.begin, range.end, seed, options).size())
+                   : (range.end - range.begin) * static_cast<std::int64_t>(sensor_count);
+    Progress progress("render", captures);
     progress.update(0, "");
     pipeline::RenderStats stats;
-    pipeline::RenderOptions options;
     options.on_step = [&](std::int64_t done, const std::string& detail) {
         progress.update(done, detail);
     };
@@ -139,10 +151,19 @@ void run_render(const RenderArgs& args) {
     const std::map<std::string, std::vector<fs::path>> written =
         pipeline::render_scene(std::move(loaded), out, range.begin, range.end, seed, options);
     progress.finish();
-    std::printf("depthsim: rendered %lld frame(s) of %zu sensor(s) from %s (seed %llu) into %s\n",
-                static_cast<long long>(range.end - range.begin), sensor_count,
-                scene_path.string().c_str(), static_cast<unsigned long long>(seed),
-                out.string().c_str());
+    if (own_clocks) {
+        std::printf(
+            "depthsim: rendered %lld capture(s) of %zu sensor(s), each on its own clock, "
+            "from %s (seed %llu) into %s\n",
+            static_cast<long long>(captures), sensor_count, scene_path.string().c_str(),
+            static_cast<unsigned long long>(seed), out.string().c_str());
+    } else {
+        std::printf(
+            "depthsim: rendered %lld frame(s) of %zu sensor(s) from %s (seed %llu) into %s\n",
+            static_cast<long long>(range.end - range.begin), sensor_count,
+            scene_path.string().c_str(), static_cast<unsigned long long>(seed),
+            out.string().c_str());
+    }
     print_written(written);
     if (pacer) print_realtime_summary(pacer->summary());
     if (args.stats) std::printf("%s", pipeline::stats_table(stats).c_str());
@@ -159,9 +180,10 @@ void add_render_command(CLI::App& app, int& exit_code) {
         "render", "Render a scene file (default: the built-in default scene) into DIR");
     render->add_option("scene", args->scene, "Scene file (JSON); omit for the built-in scene");
     render->add_option("--out,-o", args->out, "Output folder")->capture_default_str();
-    render->add_option("--frames", args->frames,
-                       "Frames to render: A:B is A..B-1, A: to the end, N one frame "
-                       "(default: all frames of the scene)");
+    CLI::Option* frames_option =
+        render->add_option("--frames", args->frames,
+                           "Frames to render: A:B is A..B-1, A: to the end, N one frame "
+                           "(default: all frames of the scene)");
     pipeline::add_threads_option(*render, args->threads);
     pipeline::add_memory_limit_option(*render);
     args->seed_option = render->add_option("--seed", args->seed, "Override the scene's seed")
@@ -173,6 +195,14 @@ void add_render_command(CLI::App& app, int& exit_code) {
         ->add_option("--stats-json", args->stats_json,
                      "Also write those stats as JSON to FILE (docs/output-files.md)")
         ->type_name("FILE");
+    args->duration_option =
+        render
+            ->add_option("--duration", args->duration_s,
+                         "Render every frame of every sensor triggered in [0, S) seconds of "
+                         "scene time, each sensor on its own clock")
+            ->type_name("S")
+            ->check(CLI::PositiveNumber)
+            ->excludes(frames_option);
     render->add_flag("--realtime", args->realtime,
                      "Write frames at the scene's frames.rate_hz, warning of each late frame");
     render->callback([args, &exit_code] {

@@ -8,7 +8,8 @@
 namespace depthsim::sensors {
 
 CameraSettings read_camera_settings(const sim::Params& block) {
-    CameraSettings s{read_camera_block(block)};
+    CameraSettings s;
+    static_cast<CameraBlock&>(s) = read_camera_block(block);
     s.render_image = block.boolean("image", true);
     s.ground_truth = block.boolean("ground_truth", true);
     s.fpn_maps = block.boolean("fpn_maps", false);

@@ -53,9 +53,10 @@ Options parse(int argc, char** argv) {
             o.quick = true;
             o.reps = 1;
         } else if (!read_timing_flag(argc, argv, a, {o.reps, o.warmup, o.only})) {
-            throw sim::UsageError(fmt::format(
-                "unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, --only TEXT)",
-                argv[a]));
+            throw sim::UsageError(
+                fmt::format("unknown or incomplete option '{}' (use --quick, --reps N, --warmup N, "
+                            "--only TEXT)",
+                            argv[a]));
         }
     }
     return o;
@@ -67,7 +68,8 @@ sim::SceneDesc scene_desc(const sim::CameraModel& model, bool keyframes, bool mo
     SceneStats stats;
     sim::SceneDesc desc = make_benchmark_scene(model, benchmark_pose(), kTerrainTriangles,
                                                DEPTHSIM_TEST_DATA_DIR "/gltf", stats);
-    desc.lights.push_back(sim::PointLight{sim::Vec3d(0, 12, 0), sim::Spectrum::Constant(2000.0), {}});
+    desc.lights.push_back(
+        sim::PointLight{sim::Vec3d(0, 12, 0), sim::Spectrum::Constant(2000.0), {}});
     if (!moving) return desc;
     for (std::size_t i = kFirstModelInstance; i < desc.instances.size(); ++i) {
         sim::Instance& instance = desc.instances[i];
@@ -126,15 +128,15 @@ int run(int argc, char** argv) {
             same = (a.radiance[i] == b.radiance[i]).all();
         }
         if (!same) {
-            fmt::print(stderr, "depthsim_bench_motion: a still scene over an exposure renders "
-                               "other bytes\n");
+            fmt::print(stderr,
+                       "depthsim_bench_motion: a still scene over an exposure renders "
+                       "other bytes\n");
             return 1;
         }
     }
     const auto blurred = [&](const sim::Scene& scene) {
         const auto during = scene.during(0.0, settings.exposure_s);
-        sensors::render_image(*during, model, lens, array, pose, settings, key, nullptr,
-                              &shutter);
+        sensors::render_image(*during, model, lens, array, pose, settings, key, nullptr, &shutter);
     };
     const auto ground_truth = [&](const sim::Scene& scene, bool flow) {
         sim::Frame frame(model.width(), model.height());
@@ -152,9 +154,8 @@ int run(int argc, char** argv) {
         }
     };
     std::vector<Variant> all{
-        {"still frame, 4 spp", [&] {
-             sensors::render_image(still, model, lens, array, pose, settings, key);
-         }},
+        {"still frame, 4 spp",
+         [&] { sensors::render_image(still, model, lens, array, pose, settings, key); }},
         {"blurred, constant velocity (2 steps)", [&] { blurred(uniform); }},
         {"blurred, keyframes (17 steps)", [&] { blurred(keyed); }},
         {"ground truth, moving scene", [&] { ground_truth(uniform, false); }},
@@ -165,11 +166,12 @@ int run(int argc, char** argv) {
     for (Variant& v : all) {
         if (v.label.find(o.only) != std::string::npos) variants.push_back(std::move(v));
     }
-    fmt::print("depthsim motion benchmark: {}x{}, {} instances ({} moving), direct light, {} spp; "
-               "{} warm-up + {} timed runs per variant, round-robin\n",
-               model.width(), model.height(), still.desc().instances.size(),
-               still.desc().instances.size() - kFirstModelInstance, settings.samples_per_pixel,
-               o.warmup, o.reps);
+    fmt::print(
+        "depthsim motion benchmark: {}x{}, {} instances ({} moving), direct light, {} spp; "
+        "{} warm-up + {} timed runs per variant, round-robin\n",
+        model.width(), model.height(), still.desc().instances.size(),
+        still.desc().instances.size() - kFirstModelInstance, settings.samples_per_pixel, o.warmup,
+        o.reps);
     for (int threads : one_and_all_threads()) {
         const std::vector<Timing> t = time_variants(variants, threads, o.warmup, o.reps);
         fmt::print("\n{} thread{}\n  {:<42} {:>10} {:>10}\n", threads, threads == 1 ? "" : "s",
@@ -181,7 +183,8 @@ int run(int argc, char** argv) {
         if (variants.size() == all.size()) {
             fmt::print("  => blurred / still: {:.2f} (constant velocity), {:.2f} (keyframes)\n",
                        t[1].min_ms / t[0].min_ms, t[2].min_ms / t[0].min_ms);
-            fmt::print("  => ground truth with flow / without: {:.2f}\n", t[4].min_ms / t[3].min_ms);
+            fmt::print("  => ground truth with flow / without: {:.2f}\n",
+                       t[4].min_ms / t[3].min_ms);
             fmt::print("  => posing the scene / still frame: {:.4f}\n", t[5].min_ms / t[0].min_ms);
         }
     }

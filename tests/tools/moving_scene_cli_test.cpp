@@ -109,6 +109,64 @@ TEST(MovingSceneCli, FlowIsExportedAsFloAndKittiPng) {
     }
 }
 
+// Two cameras on their own clocks: 30 Hz, and 20 Hz from 10 ms, before the moving ball.
+std::string clocked_scene(const std::string& second_clock) {
+    std::string scene = kScene;
+    const std::string cam = R"({"name": "cam", "type": "camera", "width": 32, "height": 24,
+     "intrinsics": {"fx": 30, "fy": 30, "cx": 15.5, "cy": 11.5},
+     "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]},
+     "image": false)";
+    const std::size_t at = scene.find(R"("sensors": [)");
+    return scene.substr(0, at) + R"("sensors": [)" + cam + R"(, "clock": {"rate_hz": 30}}, )" +
+           cam.substr(0, cam.find("\"cam\"")) + R"("cam20")" + cam.substr(cam.find("\"cam\"") + 5) +
+           R"(, "clock": )" + second_clock + "}]}";
+}
+
+TEST(MovingSceneCli, SensorsOnTheirOwnClocksGetTheirOwnFramesAndTimes) {
+    const ScratchDir dir;
+    const fs::path scene =
+        dir.write("scene.json", clocked_scene(R"({"rate_hz": 20, "time_offset_s": 0.01})"));
+    const CommandResult r = run_depthsim("render " + quoted(scene) + " --out " +
+                                         quoted(dir / "out") + " --duration 0.1");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_THAT(r.out, ::testing::HasSubstr("rendered 5 capture(s) of 2 sensor(s)"));
+    // 30 Hz: t = 0, 1/30, 2/30 (3/30 = 0.1 is not in [0, 0.1)); 20 Hz from 10 ms: 0.01,
+    // 0.06 (0.11 is past the end).
+    const auto time_of = [&](const std::string& sensor, int f) {
+        const auto sidecar =
+            nlohmann::json::parse(read_file(dir / "out" / sensor / fmt::format("{:06d}.json", f)));
+        return sidecar["time_s"].get<double>();
+    };
+    EXPECT_DOUBLE_EQ(time_of("cam", 0), 0.0);
+    EXPECT_DOUBLE_EQ(time_of("cam", 2), 2.0 / 30.0);
+    EXPECT_FALSE(fs::exists(dir / "out/cam/000003.json"));
+    EXPECT_DOUBLE_EQ(time_of("cam20", 0), 0.01);
+    EXPECT_DOUBLE_EQ(time_of("cam20", 1), 0.06);
+    EXPECT_FALSE(fs::exists(dir / "out/cam20/000002.json"));
+    // Each frame shows the ball at its own time: the 20 Hz camera's frame 1 (t = 60 ms) is
+    // not its 30 Hz neighbour's frame 2 (t = 67 ms).
+    EXPECT_NE(read_file(dir / "out/cam20/000001.exr"), read_file(dir / "out/cam/000002.exr"));
+}
+
+TEST(MovingSceneCli, ClocksRefuseRealtimeAndDurationRefusesFrames) {
+    const ScratchDir dir;
+    const fs::path scene = dir.write("scene.json", clocked_scene(R"({"rate_hz": 20})"));
+    const CommandResult realtime =
+        run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "a") + " --realtime");
+    EXPECT_NE(realtime.exit_code, 0);
+    EXPECT_THAT(realtime.err, ::testing::HasSubstr("--realtime paces the scene's one clock"));
+    EXPECT_FALSE(fs::exists(dir / "a"));
+    const CommandResult both = run_depthsim("render " + quoted(scene) + " --out " +
+                                            quoted(dir / "b") + " --duration 1 --frames 0:2");
+    EXPECT_NE(both.exit_code, 0);
+    EXPECT_THAT(both.err, ::testing::HasSubstr("--duration"));
+    EXPECT_FALSE(fs::exists(dir / "b"));
+    const CommandResult zero =
+        run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "c") + " --duration 0");
+    EXPECT_NE(zero.exit_code, 0);
+    EXPECT_FALSE(fs::exists(dir / "c"));
+}
+
 TEST(MovingSceneCli, SameBytesOnOneAndTwoThreads) {
     const ScratchDir dir;
     const fs::path scene = dir.write("scene.json", kScene);

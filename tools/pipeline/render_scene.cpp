@@ -3,6 +3,7 @@
 #include "tools/pipeline/render_scene.h"
 
 #include "sensors/registry.h"
+#include "sim/error.h"
 #include "sim/frame_io.h"
 #include "sim/interrupt.h"
 #include "sim/params.h"
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -159,7 +161,7 @@ class FrameLoop {
   public:
     FrameLoop(const LoadedScene& loaded, sim::Scene& scene, const fs::path& out,
               std::int64_t frame_begin, std::int64_t frame_end, FrameStamp stamp,
-              const RenderOptions& options)
+              const RenderOptions& options, std::int64_t shot_count)
         : m_loaded(loaded),
           m_scene(scene),
           m_out(out),
@@ -167,7 +169,9 @@ class FrameLoop {
           m_end(frame_end),
           m_stamp(std::move(stamp)),
           m_options(options),
-          m_total((frame_end - frame_begin) * static_cast<std::int64_t>(loaded.sensors.size())) {
+          m_total(shot_count >= 0 ? shot_count
+                                  : (frame_end - frame_begin) *
+                                        static_cast<std::int64_t>(loaded.sensors.size())) {
         if (RenderStats* stats = m_options.stats) {
             m_scene.set_trace_clock(&m_trace_clock);
             stats->threads = worker_threads();
@@ -181,9 +185,13 @@ class FrameLoop {
     FrameLoop(const FrameLoop&) = delete;
     FrameLoop& operator=(const FrameLoop&) = delete;
 
-    std::map<std::string, std::vector<fs::path>> run() {
+    std::map<std::string, std::vector<fs::path>> run(const std::vector<Shot>* shots) {
         const Clock::time_point start = Clock::now();
-        for (std::int64_t f = m_begin; f < m_end; ++f) render_frame(f);
+        if (shots != nullptr) {
+            run_shots(*shots);
+        } else {
+            for (std::int64_t f = m_begin; f < m_end; ++f) render_frame(f);
+        }
         if (RenderStats* stats = m_options.stats) {
             stats->elapsed_s = seconds_since(start);
             if (m_options.pacer) stats->pace = m_options.pacer->summary();
@@ -193,11 +201,36 @@ class FrameLoop {
 
   private:
     // The scene at frame f's time: the loaded scene itself unless something in it moves.
-    const sim::Scene& scene_at(std::int64_t f) {
+    const sim::Scene& scene_at(std::int64_t f) { return scene_at_time(frame_time_s(f)); }
+
+    const sim::Scene& scene_at_time(double time_s) {
         if (!m_scene.moving()) return m_scene;
-        m_posed = m_scene.posed(frame_time_s(f));
-        if (m_options.stats) m_posed->set_trace_clock(&m_trace_clock);
+        if (!m_posed || m_posed->time_s() != time_s) {
+            m_posed = m_scene.posed(time_s);
+            if (m_options.stats) m_posed->set_trace_clock(&m_trace_clock);
+        }
         return *m_posed;
+    }
+
+    // The captures of sensors with clocks of their own, one at a time in time order.
+    void run_shots(const std::vector<Shot>& shots) {
+        for (const Shot& shot : shots) {
+            const sensors::Sensor& sensor = *m_loaded.sensors[shot.sensor];
+            const double rate_hz = sensor.clock().rate(m_loaded.file.frames.rate_hz);
+            Capture capture;
+            try {
+                capture = capture_at(scene_at_time(shot.time_s), shot.frame, shot.sensor,
+                                     shot.time_s, 1.0 / rate_hz);
+            } catch (const sim::Interrupted& e) {
+                throw sim::Interrupted(
+                    e.signal(),
+                    fmt::format("{} at frame {} of sensor \"{}\" (t = {:g} s): {} of {} "
+                                "captures written, each complete",
+                                e.what(), shot.frame, sensor.name(), shot.time_s, m_done,
+                                shots.size()));
+            }
+            finish(capture, shot.frame);
+        }
     }
 
     double frame_time_s(std::int64_t f) const {
@@ -225,29 +258,35 @@ class FrameLoop {
     }
 
     Capture capture_sensor(const sim::Scene& scene, std::int64_t f, std::size_t s) {
+        try {
+            return capture_at(scene, f, s, frame_time_s(f), 1.0 / m_loaded.file.frames.rate_hz);
+        } catch (const sim::Interrupted& e) {
+            throw sim::Interrupted(
+                e.signal(), where_stopped(e.what(), m_begin, f, m_end,
+                                          fmt::format("sensor \"{}\"", m_loaded.sensors[s]->name()),
+                                          m_done, m_total));
+        }
+    }
+
+    // Sensor s's frame f at `time_s`, the next one `period_s` later.
+    Capture capture_at(const sim::Scene& scene, std::int64_t f, std::size_t s, double time_s,
+                       double period_s) {
         Capture capture;
         capture.sensor = m_loaded.sensors[s].get();
         sensors::FrameRequest request;
         request.frame = f;
-        request.time_s = frame_time_s(f);
-        request.frame_period_s = 1.0 / m_loaded.file.frames.rate_hz;
+        request.time_s = time_s;
+        request.frame_period_s = period_s;
         request.seed = m_stamp.seed;
         request.sensor_index = static_cast<std::uint32_t>(s);
         if (m_options.stats) {
             capture.timing.trace = &m_trace_clock;
             request.timing = &capture.timing;
         }
-        try {
-            sim::check_interrupt();
-            const Clock::time_point t0 = Clock::now();
-            capture.views = capture.sensor->capture(scene, request);
-            capture.capture_s = seconds_since(t0);
-        } catch (const sim::Interrupted& e) {
-            throw sim::Interrupted(
-                e.signal(), where_stopped(e.what(), m_begin, f, m_end,
-                                          fmt::format("sensor \"{}\"", capture.sensor->name()),
-                                          m_done, m_total));
-        }
+        sim::check_interrupt();
+        const Clock::time_point t0 = Clock::now();
+        capture.views = capture.sensor->capture(scene, request);
+        capture.capture_s = seconds_since(t0);
         return capture;
     }
 
@@ -316,9 +355,53 @@ std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, co
     stamp.materials = id_table(loaded.file.material_names());
     stamp.scene_info = {{"file", loaded.path.filename().string()},
                         {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(loaded.path)))}};
+    std::optional<std::vector<Shot>> shots;
+    if (has_own_clocks(loaded, options)) {
+        DS_CHECK(options.pacer == nullptr, "--realtime with own clocks");
+        shots = schedule(loaded, frame_begin, frame_end, seed, options);
+    }
     sim::Scene scene(std::move(loaded.file.world));
-    FrameLoop loop(loaded, scene, out, frame_begin, frame_end, std::move(stamp), options);
-    return loop.run();
+    FrameLoop loop(loaded, scene, out, frame_begin, frame_end, std::move(stamp), options,
+                   shots ? static_cast<std::int64_t>(shots->size()) : -1);
+    return loop.run(shots ? &*shots : nullptr);
+}
+
+bool has_own_clocks(const LoadedScene& loaded, const RenderOptions& options) {
+    if (options.duration_s) return true;
+    return std::any_of(loaded.sensors.begin(), loaded.sensors.end(),
+                       [](const auto& s) { return !s->clock().is_scene_clock(); });
+}
+
+std::vector<Shot> schedule(const LoadedScene& loaded, std::int64_t frame_begin,
+                           std::int64_t frame_end, std::uint64_t seed,
+                           const RenderOptions& options) {
+    std::vector<Shot> shots;
+    const double scene_rate = loaded.file.frames.rate_hz;
+    for (std::size_t s = 0; s < loaded.sensors.size(); ++s) {
+        const sensors::SensorClock& clock = loaded.sensors[s]->clock();
+        const auto index = static_cast<std::uint32_t>(s);
+        if (!options.duration_s) {
+            for (std::int64_t f = frame_begin; f < frame_end; ++f) {
+                shots.push_back({clock.frame_time_s(f, scene_rate, seed, index), s, f});
+            }
+            continue;
+        }
+        // The frames whose trigger may fall in [0, duration): up to 8 jitter deviations
+        // past the end (a normal deviate beyond 8 sigma does not occur in double).
+        const double rate = clock.rate(scene_rate);
+        const double slack = 8.0 * clock.trigger_jitter_s;
+        const double last = (*options.duration_s + slack - clock.time_offset_s) * rate;
+        const double first = (-slack - clock.time_offset_s) * rate;
+        for (auto f = static_cast<std::int64_t>(std::max(0.0, std::floor(first)));
+             static_cast<double>(f) <= last; ++f) {
+            const double t = clock.frame_time_s(f, scene_rate, seed, index);
+            if (t >= 0.0 && t < *options.duration_s) shots.push_back({t, s, f});
+        }
+    }
+    std::stable_sort(shots.begin(), shots.end(), [](const Shot& a, const Shot& b) {
+        return a.time_s != b.time_s ? a.time_s < b.time_s : a.sensor < b.sensor;
+    });
+    return shots;
 }
 
 }  // namespace depthsim::pipeline

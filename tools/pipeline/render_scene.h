@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,29 @@ struct RenderOptions {
     FramePacer* pacer = nullptr;
     /// With a pacer, called once per late frame with the warning (without "warning: ").
     std::function<void(const std::string&)> on_late;
+    /// When set, every sensor renders the frames its clock triggers in [0, duration_s)
+    /// instead of the frame range (--duration).
+    std::optional<double> duration_s;
 };
+
+/// One capture of a run whose sensors keep their own clocks (sensors/sensor_clock.h): the
+/// sensor, its frame number and the scene time it is triggered at.
+struct Shot {
+    double time_s = 0.0;
+    std::size_t sensor = 0;
+    std::int64_t frame = 0;
+};
+
+/// True if the run has more than the scene's one clock: --duration, or a sensor with a
+/// "clock" of its own.
+bool has_own_clocks(const LoadedScene& loaded, const RenderOptions& options);
+
+/// The captures of such a run in the order they are taken: by time, then by sensor. Each
+/// sensor's frames [frame_begin, frame_end), or with a duration those triggered in
+/// [0, duration_s).
+std::vector<Shot> schedule(const LoadedScene& loaded, std::int64_t frame_begin,
+                           std::int64_t frame_end, std::uint64_t seed,
+                           const RenderOptions& options);
 
 /// The slowest rate --realtime paces: a frame every 1000 s.
 inline constexpr double kMinRealtimeRateHz = 1e-3;
@@ -49,7 +72,8 @@ inline constexpr double kMinRealtimeRateHz = 1e-3;
 /// is below kMinRealtimeRateHz.
 double realtime_rate_hz(const LoadedScene& loaded);
 
-/// Renders frames [frame_begin, frame_end) of every sensor of `loaded` into
+/// Renders frames [frame_begin, frame_end) of every sensor of `loaded` (with own clocks,
+/// the shots of schedule(), in order) into
 /// OUT/<sensor>/[<view>/]<frame>.* with `seed`, stamping each sidecar with the seed, the
 /// program, the scene file's name and hash and the instance/material tables. Returns the
 /// files written per folder. Throws sim::OutputError naming a file that cannot be written,
