@@ -25,6 +25,7 @@ constexpr float kNaNF = std::numeric_limits<float>::quiet_NaN();
 struct Moment {
     const sim::Scene& scene;
     Affine3d world_from_camera;
+    Affine3d camera_from_world;
 };
 
 // Where the pixel's point is at `m`: its world position and its image point there
@@ -45,15 +46,18 @@ bool visible_from(const Moment& m, const Vec3d& world, std::uint32_t instance) {
     const Vec3d to = world - origin;
     const double distance = to.norm();
     if (!(distance > 0.0)) return false;
-    const auto hit = m.scene.intersect(sim::Ray{origin, to / distance, 0.0, sim::kInf});
-    if (!hit || hit->instance != instance) return false;
-    return std::fabs(hit->t - distance) <= 1e-6 * std::max(distance, 1.0);
+    const sim::Ray ray{origin, to / distance, 0.0, sim::kInf};
+    const sim::RayHit hit = m.scene.tracer().intersect(ray);
+    if (!hit.hit() || hit.instance != instance) return false;
+    // The distance only: the ground-truth detail of the surface is enough.
+    const double t = m.scene.surface(ray, hit, sim::SurfaceDetail::kGroundTruth).t;
+    return std::fabs(t - distance) <= 1e-6 * std::max(distance, 1.0);
 }
 
-// The image point of `world` for a camera at `world_from_camera`, if it projects.
+// The image point of `world` for a camera at camera_from_world, if it projects.
 std::optional<sim::Vec2d> image_point(const sim::CameraModel& model,
-                                      const Affine3d& world_from_camera, const Vec3d& world) {
-    const Vec3d cam = world_from_camera.inverse() * world;
+                                      const Affine3d& camera_from_world, const Vec3d& world) {
+    const Vec3d cam = camera_from_world * world;
     if (!(cam.z() > 0.0)) return std::nullopt;
     return model.project(cam);
 }
@@ -64,7 +68,7 @@ Seen seen_at(const Moment& m, const sim::CameraModel& model, const Vec3d& world,
              const Vec3d& object, std::uint32_t instance, bool still) {
     Seen s;
     s.world = still ? world : m.scene.world_from_object(instance) * object;
-    s.uv = image_point(model, m.world_from_camera, s.world);
+    s.uv = image_point(model, m.camera_from_world, s.world);
     if (s.uv) {
         const double w = model.width(), h = model.height();
         const bool inside =
@@ -109,9 +113,14 @@ void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
         next_scene = in.scene.posed(next_s);
         previous_scene = in.scene.posed(previous_s);
     }
-    const Moment next{next_scene ? *next_scene : in.scene, in.pose_at(next_s)};
-    const Moment previous{previous_scene ? *previous_scene : in.scene, in.pose_at(previous_s)};
+    const auto moment = [&](const std::unique_ptr<sim::Scene>& scene, double t) {
+        const Affine3d pose = in.pose_at(t);
+        return Moment{scene ? *scene : in.scene, pose, pose.inverse()};
+    };
+    const Moment next = moment(next_scene, next_s);
+    const Moment previous = moment(previous_scene, previous_s);
     const Affine3d world_from_camera = in.pose_at(in.time_s);
+    const Affine3d camera_from_world = world_from_camera.inverse();
 
     const FlowPlanes forward = add_planes(frame, "flow", "next");
     const FlowPlanes backward = add_planes(frame, "flow_back", "previous");
@@ -133,7 +142,7 @@ void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
             // The displacement of the point's image: from where the same projection puts
             // it now (the pixel centre up to the lens model's inversion tolerance), so that
             // nothing moving gives exactly 0.
-            const auto now = image_point(in.model, world_from_camera, world);
+            const auto now = image_point(in.model, camera_from_world, world);
             const auto write = [&](const FlowPlanes& planes, const Seen& seen) {
                 if (!seen.uv || !now) return;
                 planes.u[k] = static_cast<float>(seen.uv->x() - now->x());
