@@ -121,6 +121,9 @@ MemoryEstimate camera_memory_estimate(const CameraSettings& s) {
     MemoryEstimate estimate;
     if (s.render_image) estimate.add("image", pixels, 100.0);
     if (s.ground_truth) estimate.add("ground truth", pixels, 130.0);
+    // Flow: 9 float planes (36 B/px), the double-precision points and their instances
+    // (28 B/px), not measured: counted as they are allocated.
+    if (s.flow) estimate.add("flow", pixels, 64.0);
     return estimate;
 }
 
