@@ -13,6 +13,9 @@
 // | pulse_width_s      | number      | s    | 30e-9 / 1e-9       | > 0, FWHM (gated / direct)    |
 // | pulse_rise_s       | number      | s    | pulse_width_s / 4  | trapezoid: (0, pulse_width_s] |
 // | render             | object      |      |                    | as for "tof_cw"               |
+// | motion             | object      |      | none               | velocity_m_s, angular_velo-   |
+// |                    |             |      |                    | city_deg_s; each frame at the |
+// |                    |             |      |                    | pose of its time              |
 // | ground_truth       | bool        |      | true               |                               |
 // mode "gated":
 // | pixel              | object      |      | NIR-only QE 0.35   | as for "tof_cw"               |
@@ -236,6 +239,7 @@ nlohmann::json PulsedTofConfig::tof_json(const PixelModel* pixel_model) const {
 PulsedTofConfig read_pulsed_tof_config(const sim::Params& block) {
     PulsedTofConfig c;
     c.camera = read_camera_config(block);
+    c.motion = sim::read_motion(block.optional_object("motion"));
     c.mode = block.choice("mode", {"gated", "direct"}, "gated") == "gated"
                  ? PulsedTofConfig::Mode::kGated
                  : PulsedTofConfig::Mode::kDirect;

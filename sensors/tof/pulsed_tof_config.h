@@ -11,6 +11,7 @@
 #include "sensors/tof/tof_emitter.h"
 #include "sensors/tof/transient.h"
 #include "sim/params.h"
+#include "sim/pose.h"
 
 #include <nlohmann/json.hpp>
 
@@ -47,6 +48,7 @@ struct PulsedTofConfig {
     enum class Mode { kGated, kDirect };
 
     CameraConfig camera;
+    sim::Motion motion;  // from camera.world_from_camera at t = 0; frames at their time's pose
     Lens lens;
     SensorArray array;
     PixelModelParams pixel;  // gated only

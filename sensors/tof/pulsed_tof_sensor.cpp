@@ -105,7 +105,7 @@ class PulsedTofSensor final : public Sensor {
         }
         if (m_c.ground_truth) {
             const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
-            add_ground_truth(scene, received, frame);
+            add_ground_truth(scene, request, received, frame);
         }
         describe(request, frame.metadata());
         out.insert(out.begin(), SensorFrame{"", std::move(frame), ""});
@@ -117,15 +117,21 @@ class PulsedTofSensor final : public Sensor {
         return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height;
     }
 
+    // The camera's pose for frame `request`: at its time, moved by "motion".
+    sim::Affine3d pose(const FrameRequest& request) const {
+        return m_c.motion.at(m_c.camera.world_from_camera, request.time_s);
+    }
+
     void trace(const sim::Scene& scene, const FrameRequest& request, TransientSink& sink) const {
         sim::SceneDesc desc;
-        desc.lights.emplace_back(m_c.emitter.light(m_c.camera.world_from_camera));
+        const sim::Affine3d world_from_camera = pose(request);
+        desc.lights.emplace_back(m_c.emitter.light(world_from_camera));
         const sim::Emitters own(desc);
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
         const PhaseTimer timer(request.timing, CapturePhase::kRender);
-        render_transient(scene, m_model, m_c.lens, m_c.array, m_c.camera.world_from_camera,
-                         m_c.render, key, own, sink);
+        render_transient(scene, m_model, m_c.lens, m_c.array, world_from_camera, m_c.render, key,
+                         own, sink);
     }
 
     NoiseKey noise_key(const FrameRequest& request, std::size_t readout) const {
@@ -260,10 +266,10 @@ class PulsedTofSensor final : public Sensor {
         return r;
     }
 
-    void add_ground_truth(const sim::Scene& scene, const Received& received,
-                          sim::Frame& frame) const {
+    void add_ground_truth(const sim::Scene& scene, const FrameRequest& request,
+                          const Received& received, sim::Frame& frame) const {
         add_tof_ground_truth(
-            scene, m_model, m_c.camera.world_from_camera, m_c.emitter.offset_m,
+            scene, m_model, pose(request), m_c.emitter.offset_m,
             [&](std::size_t i) { return std::pair(received.signal[i], received.signal_direct[i]); },
             frame);
     }
@@ -273,8 +279,8 @@ class PulsedTofSensor final : public Sensor {
         const PixelModel* dn_readout =
             m_c.mode == PulsedTofConfig::Mode::kGated ? &m_pixel_model : nullptr;
         describe_tof_sensor({"tof_pulsed", m_c.tof_json(dn_readout), dn_readout, "tof.gate0"},
-                            m_c.camera, m_c.camera.world_from_camera, m_c.lens, m_c.array,
-                            m_resolved, request, meta);
+                            m_c.camera, pose(request), m_c.lens, m_c.array, m_resolved, request,
+                            meta);
     }
 
     PulsedTofConfig m_c;

@@ -88,6 +88,33 @@ TEST(TofPulsedGated, GatesFollowTheClosedFormOfARectangularPulse) {
     EXPECT_EQ(f.metadata().at("sensor_type"), "tof_pulsed");
 }
 
+TEST(TofPulsedGated, AMovingSensorTakesEachFrameAtThePoseOfItsTime) {
+    // Backing away from the plane at 2 m/s: frame 5 at t = 0.5 s (the request's time) is
+    // what a still sensor 1 m further back sees.
+    const LoadedScene moving = load_scene(
+        scene(noise_free_gated(R"(, "motion": {"velocity_m_s": [0, 0, -2]})"), kNirAmbient));
+    FrameRequest request;
+    request.frame = 5;
+    request.time_s = 0.5;
+    request.seed = moving.seed;
+    const sim::Frame frame = moving.sensors.at(0)->capture(*moving.scene, request).at(0).frame;
+    std::string still = scene(noise_free_gated(), kNirAmbient);
+    still.replace(still.find("\"position_m\": [0, 0, 0]"), 23, "\"position_m\": [0, 0, -1]");
+    still.replace(still.find("\"look_at_m\": [0, 0, 1]"), 22, "\"look_at_m\": [0, 0, 0]");
+    const LoadedScene reference = load_scene(still);
+    const sim::Frame expected =
+        reference.sensors.at(0)->capture(*reference.scene, request).at(0).frame;
+    for (std::size_t i = 0; i < frame.pixel_count(); ++i) {
+        // The plane is 4 m away at every pixel centre's depth; the poses agree to rounding.
+        EXPECT_NEAR(frame.floats("Z")[i], 4.0, 1e-6) << i;
+        EXPECT_NEAR(frame.floats("range")[i], expected.floats("range")[i], 1e-6) << i;
+        EXPECT_NEAR(double(frame.uints("tof.gate1")[i]), double(expected.uints("tof.gate1")[i]),
+                    1.0)
+            << i;
+    }
+    EXPECT_DOUBLE_EQ(frame.metadata()["world_from_camera"][2][3].get<double>(), -1.0);
+}
+
 TEST(TofPulsedGated, NoisyGatesAverageToTheExpectedValues) {
     // Expected DN (noise off) against 20 noisy frames of the same scene: the mean
     // difference over 192 pixels x 20 frames x 3 channels, and the variance against
