@@ -165,6 +165,13 @@ TEST(MovingSceneCli, ClocksRefuseRealtimeAndDurationRefusesFrames) {
         run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "c") + " --duration 0");
     EXPECT_NE(zero.exit_code, 0);
     EXPECT_FALSE(fs::exists(dir / "c"));
+    const CommandResult huge =
+        run_depthsim("render " + quoted(scene) + " --out " + quoted(dir / "d") + " --duration 1e9");
+    EXPECT_EQ(huge.exit_code, 2);
+    EXPECT_THAT(huge.err,
+                ::testing::HasSubstr("--duration 1e+09 s gives sensor \"cam\" about 3e+10 "
+                                     "frames at 30 Hz; at most 100000000 frames"));
+    EXPECT_FALSE(fs::exists(dir / "d"));
 }
 
 TEST(MovingSceneCli, SameBytesOnOneAndTwoThreads) {

@@ -392,6 +392,14 @@ std::vector<Shot> schedule(const LoadedScene& loaded, std::int64_t frame_begin,
         const double slack = 8.0 * clock.trigger_jitter_s;
         const double last = (*options.duration_s + slack - clock.time_offset_s) * rate;
         const double first = (-slack - clock.time_offset_s) * rate;
+        // As many frames as a scene's frames.count may hold, per sensor.
+        if (last - std::max(0.0, first) > static_cast<double>(kMaxScheduledFrames)) {
+            throw sim::UsageError(fmt::format(
+                "--duration {:g} s gives sensor \"{}\" about {:.3g} frames at {:g} Hz; at most "
+                "{} frames per sensor",
+                *options.duration_s, loaded.sensors[s]->name(), last - std::max(0.0, first), rate,
+                kMaxScheduledFrames));
+        }
         for (auto f = static_cast<std::int64_t>(std::max(0.0, std::floor(first)));
              static_cast<double>(f) <= last; ++f) {
             const double t = clock.frame_time_s(f, scene_rate, seed, index);

@@ -59,9 +59,12 @@ struct Shot {
 /// "clock" of its own.
 bool has_own_clocks(const LoadedScene& loaded, const RenderOptions& options);
 
+/// The most frames of one sensor a --duration may schedule (as frames.count).
+inline constexpr std::int64_t kMaxScheduledFrames = 100'000'000;
+
 /// The captures of such a run in the order they are taken: by time, then by sensor. Each
 /// sensor's frames [frame_begin, frame_end), or with a duration those triggered in
-/// [0, duration_s).
+/// [0, duration_s) (a UsageError if that is above kMaxScheduledFrames for a sensor).
 std::vector<Shot> schedule(const LoadedScene& loaded, std::int64_t frame_begin,
                            std::int64_t frame_end, std::uint64_t seed,
                            const RenderOptions& options);
