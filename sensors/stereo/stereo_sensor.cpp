@@ -141,11 +141,16 @@ class StereoSensor final : public Sensor {
                                              m_projector_emitters.get()),
                            ""});
         }
+        // The views' ground truth is of the exposure's middle (CameraView): so are the
+        // masks traced from one view to the other.
+        const double mid_s = request.time_s + 0.5 * m_views[0].settings().image.exposure_s;
+        const std::unique_ptr<sim::Scene> posed =
+            truth && scene.moving() && scene.time_s() != mid_s ? scene.posed(mid_s) : nullptr;
         for (int k = 0; k < n; ++k) {
             sim::Frame& frame = out[k].frame;
             if (truth) {
                 const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
-                add_stereo_truth(scene, k, points[k], frame);
+                add_stereo_truth(posed ? *posed : scene, k, points[k], frame);
             }
             describe(k, frame.metadata());
         }

@@ -54,6 +54,28 @@ TEST(StereoRig, DisparityOfAPlaneIsFocalTimesBaselineOverDepth) {
     EXPECT_EQ(view(frames, "left").metadata()["sensor_type"], "stereo");
 }
 
+TEST(StereoRig, AMovingPlaneHasTheDisparityAndMasksOfTheExposuresMiddle) {
+    // A plane receding at 20 m/s from 2.5 m: the views' ground truth is of the middle of the
+    // 10 ms exposure (Z = 2.6 m), and so are the visibility masks traced between the views.
+    const std::string receding = R"({"shape": "plane", "size_m": [100, 100],
+        "transform": {"translation_m": [0, 0, 2.5]}, "motion": {"velocity_m_s": [0, 0, 20]}})";
+    const Loaded l = load(scene_json(receding, rig_block(kW, kH, kF, kBaseline, "")));
+    const auto frames = capture(l);
+    const double expected = kF * kBaseline / 2.6;
+    for (const char* name : {"left", "right"}) {
+        const sim::Frame& f = view(frames, name);
+        const auto d = f.floats("disparity");
+        const auto nonocc = f.floats("mask.nonocc");
+        for (std::size_t i = 0; i < d.size(); ++i) {
+            ASSERT_NEAR(d[i], expected, kDisparityRelTol * expected) << name << " pixel " << i;
+            // In the image's middle the point is in the other view, and nothing hides it:
+            // traced at the frame's start (the plane 0.1 m nearer) it would be.
+            const int x = static_cast<int>(i % kW);
+            if (x >= 6 && x < kW - 6) ASSERT_EQ(nonocc[i], 1.0f) << name << " pixel " << i;
+        }
+    }
+}
+
 TEST(StereoRig, DisparityOfASphereMatchesTheAnalyticIntersection) {
     const Vec3d centre(0.05, -0.02, 1.5);
     constexpr double kRadius = 0.4;
