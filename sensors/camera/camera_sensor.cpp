@@ -84,16 +84,15 @@ class CameraSensor final : public Sensor {
                        f.floats("flow.v"));
         sim::write_flo(next(stem + "_back.flo"), f.width(), f.height(), f.floats("flow_back.u"),
                        f.floats("flow_back.v"));
+        const auto u = f.floats("flow.u");
         std::vector<float> known(f.pixel_count());
-        for (std::size_t i = 0; i < known.size(); ++i) {
-            known[i] = std::isnan(f.floats("flow.u")[i]) ? 0.0f : 1.0f;
-        }
-        sim::write_png(next(stem + "_kitti_occ.png"), f.width(), f.height(), 3,
-                       std::span<const std::uint16_t>(
-                           sim::kitti_flow_samples(f.floats("flow.u"), f.floats("flow.v"), known)));
+        for (std::size_t i = 0; i < known.size(); ++i) known[i] = std::isnan(u[i]) ? 0.0f : 1.0f;
+        sim::write_png(
+            next(stem + "_kitti_occ.png"), f.width(), f.height(), 3,
+            std::span<const std::uint16_t>(sim::kitti_flow_samples(u, f.floats("flow.v"), known)));
         sim::write_png(next(stem + "_kitti_noc.png"), f.width(), f.height(), 3,
-                       std::span<const std::uint16_t>(sim::kitti_flow_samples(
-                           f.floats("flow.u"), f.floats("flow.v"), f.floats("flow.valid"))));
+                       std::span<const std::uint16_t>(
+                           sim::kitti_flow_samples(u, f.floats("flow.v"), f.floats("flow.valid"))));
         sim::commit_all(files);
         std::vector<std::filesystem::path> written;
         for (const auto& file : files) written.push_back(file->path());
