@@ -129,6 +129,16 @@ struct RayTracer::Impl {
     void add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id);
     void add_sphere(RTCScene scene, const Sphere& sphere, unsigned id);
     RTCScene build_prototype(const Prototype& prototype);
+    // Uses `base`'s device, error sink and prototype BVHs (retained, not rebuilt).
+    void share(const Impl& base) {
+        device = base.device;
+        rtcRetainDevice(device);
+        errors = base.errors;
+        for (RTCScene prototype : base.prototypes) {
+            rtcRetainScene(prototype);
+            prototypes.push_back(prototype);
+        }
+    }
     // The instances of `scene`, placed by `world_from_object` (or their own transforms);
     // with a span, the moving ones by their trajectories at `steps` times across it.
     void build_top(const SceneDesc& scene, std::span<const Affine3d> world_from_object,
@@ -254,13 +264,7 @@ RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene,
                      std::span<const Affine3d> world_from_object)
     : m_impl(std::make_unique<Impl>()) {
     Impl& impl = *m_impl;
-    impl.device = base.m_impl->device;
-    rtcRetainDevice(impl.device);
-    impl.errors = base.m_impl->errors;
-    for (RTCScene prototype : base.m_impl->prototypes) {
-        rtcRetainScene(prototype);
-        impl.prototypes.push_back(prototype);
-    }
+    impl.share(*base.m_impl);
     impl.build_top(scene, world_from_object);
 }
 
@@ -269,13 +273,7 @@ RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, d
     DS_CHECK(t1 > t0 && steps >= 2 && steps <= RTC_MAX_TIME_STEP_COUNT, "[{}, {}], {} steps", t0,
              t1, steps);
     Impl& impl = *m_impl;
-    impl.device = base.m_impl->device;
-    rtcRetainDevice(impl.device);
-    impl.errors = base.m_impl->errors;
-    for (RTCScene prototype : base.m_impl->prototypes) {
-        rtcRetainScene(prototype);
-        impl.prototypes.push_back(prototype);
-    }
+    impl.share(*base.m_impl);
     impl.t0 = t0;
     impl.span = t1 - t0;
     impl.build_top(scene, {}, steps);

@@ -13,6 +13,16 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Every instance's transform at scene time `time_s`.
+std::vector<Affine3d> placements_at(const SceneDesc& desc, double time_s) {
+    std::vector<Affine3d> out;
+    out.reserve(desc.instances.size());
+    for (const Instance& instance : desc.instances) {
+        out.push_back(instance.world_from_object_at(time_s));
+    }
+    return out;
+}
+
 void validate(const SceneDesc& desc) {
     for (std::size_t i = 0; i < desc.instances.size(); ++i) {
         DS_CHECK(desc.instances[i].prototype < desc.prototypes.size(), "instance {}", i);
@@ -109,10 +119,7 @@ Scene::Scene(SceneDesc desc)
 
 Scene::Scene(const Scene& base, double time_s)
     : m_shared(base.m_shared), m_desc(*m_shared), m_time_s(time_s), m_moving(base.m_moving) {
-    std::vector<Affine3d> placements;
-    for (const Instance& instance : m_desc.instances) {
-        placements.push_back(instance.world_from_object_at(time_s));
-    }
+    const std::vector<Affine3d> placements = placements_at(m_desc, time_s);
     set_frames(placements);
     m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, placements);
     m_emitters = std::make_unique<Emitters>(m_desc, placements);
@@ -124,10 +131,7 @@ Scene::Scene(const Scene& base, double t0, double t1, int steps)
       m_time_s(0.5 * (t0 + t1)),
       m_span(t1 - t0),
       m_moving(base.m_moving) {
-    std::vector<Affine3d> placements;
-    for (const Instance& instance : m_desc.instances) {
-        placements.push_back(instance.world_from_object_at(m_time_s));
-    }
+    const std::vector<Affine3d> placements = placements_at(m_desc, m_time_s);
     set_frames(placements);
     m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, t0, t1, steps);
     m_emitters = std::make_unique<Emitters>(m_desc, placements);

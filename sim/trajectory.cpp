@@ -68,7 +68,7 @@ Affine3d keyframe_transform(const KeyframeTrack& track, double time_s) {
 }
 
 Trajectory::Trajectory(const Affine3d& rest, const Motion& motion)
-    : m_kind(Velocity{rest, motion}) {}
+    : m_kind(Velocity{rest, motion}), m_moving(compute_moving()) {}
 
 Trajectory::Trajectory(KeyframeTrack track) : m_kind(std::move(track)) {
     const auto& keys = std::get<KeyframeTrack>(m_kind).keys;
@@ -76,6 +76,7 @@ Trajectory::Trajectory(KeyframeTrack track) : m_kind(std::move(track)) {
     for (std::size_t k = 1; k < keys.size(); ++k) {
         DS_CHECK(keys[k].time_s > keys[k - 1].time_s, "keyframe {} not after {}", k, k - 1);
     }
+    m_moving = compute_moving();
 }
 
 Affine3d Trajectory::at(double time_s) const {
@@ -84,7 +85,7 @@ Affine3d Trajectory::at(double time_s) const {
     return keyframe_transform(std::get<KeyframeTrack>(m_kind), time_s);
 }
 
-bool Trajectory::moving() const {
+bool Trajectory::compute_moving() const {
     if (std::holds_alternative<Still>(m_kind)) return false;
     if (const auto* v = std::get_if<Velocity>(&m_kind)) return v->motion.moving();
     const auto& keys = std::get<KeyframeTrack>(m_kind).keys;

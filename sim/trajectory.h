@@ -46,8 +46,9 @@ class Trajectory {
 
     /// The transform at scene time `time_s`.
     Affine3d at(double time_s) const;
-    /// False for a still trajectory (or a motion with zero velocities).
-    bool moving() const;
+    /// False for a still trajectory (or a motion with zero velocities, or keyframes that
+    /// are all alike). Decided once, at construction.
+    bool moving() const { return m_moving; }
     /// True for constant velocity (or still): linear translation and rotation at a
     /// constant rate about a fixed axis.
     bool constant_velocity() const { return !std::holds_alternative<KeyframeTrack>(m_kind); }
@@ -60,7 +61,10 @@ class Trajectory {
         Affine3d rest;
         Motion motion;
     };
+    bool compute_moving() const;
+
     std::variant<Still, Velocity, KeyframeTrack> m_kind;
+    bool m_moving = false;
 };
 
 }  // namespace depthsim::sim

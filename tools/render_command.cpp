@@ -25,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace depthsim::tools {
 
@@ -131,9 +132,13 @@ void run_render(const RenderArgs& args) {
         std::fprintf(stderr, "warning: %s\n", warning.c_str());
     }
     const std::size_t sensor_count = loaded.sensors.size();
+    std::vector<pipeline::Shot> shots;
+    if (own_clocks) {
+        shots = pipeline::schedule(loaded, range.begin, range.end, seed, options);
+        options.schedule = &shots;
+    }
     const std::int64_t captures =
-        own_clocks ? static_cast<std::int64_t>(
-                         pipeline::schedule(loaded, range.begin, range.end, seed, options).size())
+        own_clocks ? static_cast<std::int64_t>(shots.size())
                    : (range.end - range.begin) * static_cast<std::int64_t>(sensor_count);
     Progress progress("render", captures);
     progress.update(0, "");

@@ -355,15 +355,19 @@ std::map<std::string, std::vector<fs::path>> render_scene(LoadedScene loaded, co
     stamp.materials = id_table(loaded.file.material_names());
     stamp.scene_info = {{"file", loaded.path.filename().string()},
                         {"fnv1a64", fmt::format("{:016x}", fnv1a64(read_bytes(loaded.path)))}};
-    std::optional<std::vector<Shot>> shots;
+    std::vector<Shot> computed;
+    const std::vector<Shot>* shots = nullptr;
     if (has_own_clocks(loaded, options)) {
         DS_CHECK(options.pacer == nullptr, "--realtime with own clocks");
-        shots = schedule(loaded, frame_begin, frame_end, seed, options);
+        if (options.schedule == nullptr) {
+            computed = schedule(loaded, frame_begin, frame_end, seed, options);
+        }
+        shots = options.schedule != nullptr ? options.schedule : &computed;
     }
     sim::Scene scene(std::move(loaded.file.world));
     FrameLoop loop(loaded, scene, out, frame_begin, frame_end, std::move(stamp), options,
-                   shots ? static_cast<std::int64_t>(shots->size()) : -1);
-    return loop.run(shots ? &*shots : nullptr);
+                   shots != nullptr ? static_cast<std::int64_t>(shots->size()) : -1);
+    return loop.run(shots);
 }
 
 bool has_own_clocks(const LoadedScene& loaded, const RenderOptions& options) {

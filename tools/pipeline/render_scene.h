@@ -32,6 +32,14 @@ LoadedScene load_scene(const std::filesystem::path& scene_path);
 /// Called after each (frame, sensor) capture is written with the number written so far.
 using RenderStep = std::function<void(std::int64_t done, const std::string& detail)>;
 
+/// One capture of a run whose sensors keep their own clocks (sensors/sensor_clock.h): the
+/// sensor, its frame number and the scene time it is triggered at.
+struct Shot {
+    double time_s = 0.0;
+    std::size_t sensor = 0;
+    std::int64_t frame = 0;
+};
+
 /// What render_scene() does besides rendering; none of it changes an output byte.
 struct RenderOptions {
     RenderStep on_step;
@@ -45,14 +53,9 @@ struct RenderOptions {
     /// When set, every sensor renders the frames its clock triggers in [0, duration_s)
     /// instead of the frame range (--duration).
     std::optional<double> duration_s;
-};
-
-/// One capture of a run whose sensors keep their own clocks (sensors/sensor_clock.h): the
-/// sensor, its frame number and the scene time it is triggered at.
-struct Shot {
-    double time_s = 0.0;
-    std::size_t sensor = 0;
-    std::int64_t frame = 0;
+    /// The run's schedule() when the caller has it already (for its progress total), so
+    /// that it is not computed twice; computed by render_scene() otherwise.
+    const std::vector<Shot>* schedule = nullptr;
 };
 
 /// True if the run has more than the scene's one clock: --duration, or a sensor with a

@@ -3,11 +3,9 @@
 // centre (the homography K R K^-1), an occluder moving over a still plane (flow.valid is 0
 // exactly where it covers the plane in the next frame), and a still scene (exactly 0).
 
-#include "scenes/scene_file.h"
-#include "sensors/registry.h"
 #include "sim/pose.h"
 #include "sim/scene.h"
-#include "tests/support/test_support.h"
+#include "tests/support/scene_loading.h"
 
 #include <gtest/gtest.h>
 
@@ -39,20 +37,16 @@ struct Rendered {
 
 // Loads `objects` and the camera, renders frame 0 (t = 0) and the ground truth of frame 1.
 Rendered render(const std::string& objects, const std::string& camera_extra = "") {
-    const testing::ScratchDir dir;
-    const std::string json =
-        R"({"objects": )" + objects + R"(, "sensors": [)" + camera_block(camera_extra) + "]}";
-    std::unique_ptr<Sensor> sensor;
-    scenes::SceneFile file = scenes::load_scene_file(
-        dir.write("scene.json", json),
-        [&](const sim::Params& block, std::size_t) { sensor = make_sensor(block); });
-    const sim::Scene scene(std::move(file.world));
+    const testing::LoadedScene l = testing::load_scene(
+        R"({"objects": )" + objects + R"(, "sensors": [)" + camera_block(camera_extra) + "]}");
+    const Sensor& sensor = *l.sensors.at(0);
+    const sim::Scene& scene = *l.scene;
     FrameRequest request;
     request.frame_period_s = kPeriod;
-    Rendered out{sensor->capture(*scene.posed(0.0), request).front().frame, sim::Frame(1, 1)};
+    Rendered out{sensor.capture(*scene.posed(0.0), request).front().frame, sim::Frame(1, 1)};
     request.frame = 1;
     request.time_s = kPeriod;
-    out.next = sensor->capture(*scene.posed(kPeriod), request).front().frame;
+    out.next = sensor.capture(*scene.posed(kPeriod), request).front().frame;
     return out;
 }
 

@@ -4,10 +4,8 @@
 // box-filtered step — within the sampler's bound; the ground truth is the middle of the
 // exposure; a still scene draws no time and renders as before.
 
-#include "scenes/scene_file.h"
-#include "sensors/registry.h"
 #include "sim/scene.h"
-#include "tests/support/test_support.h"
+#include "tests/support/scene_loading.h"
 
 #include <gtest/gtest.h>
 
@@ -41,17 +39,11 @@ std::string emitter(const std::string& motion) {
 }
 
 sim::Frame render(const std::string& objects, const std::string& camera_extra) {
-    const testing::ScratchDir dir;
-    const std::string json =
-        R"({"objects": [)" + objects + R"(], "sensors": [)" + camera(camera_extra) + "]}";
-    std::unique_ptr<Sensor> sensor;
-    scenes::SceneFile file = scenes::load_scene_file(
-        dir.write("scene.json", json),
-        [&](const sim::Params& block, std::size_t) { sensor = make_sensor(block); });
-    const sim::Scene scene(std::move(file.world));
+    const testing::LoadedScene l = testing::load_scene(
+        R"({"objects": [)" + objects + R"(], "sensors": [)" + camera(camera_extra) + "]}");
     FrameRequest request;
     request.seed = 11;
-    return std::move(sensor->capture(scene, request).front().frame);
+    return std::move(l.sensors.at(0)->capture(*l.scene, request).front().frame);
 }
 
 // The lamp's edge sweeps left 16 m/s x 0.01 s = 0.16 m at z = 2, 8 px: the centre ray of

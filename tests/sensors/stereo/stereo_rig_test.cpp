@@ -71,7 +71,9 @@ TEST(StereoRig, AMovingPlaneHasTheDisparityAndMasksOfTheExposuresMiddle) {
             // In the image's middle the point is in the other view, and nothing hides it:
             // traced at the frame's start (the plane 0.1 m nearer) it would be.
             const int x = static_cast<int>(i % kW);
-            if (x >= 6 && x < kW - 6) ASSERT_EQ(nonocc[i], 1.0f) << name << " pixel " << i;
+            if (x >= 6 && x < kW - 6) {
+                ASSERT_EQ(nonocc[i], 1.0f) << name << " pixel " << i;
+            }
         }
     }
 }
