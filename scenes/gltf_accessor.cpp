@@ -43,8 +43,10 @@ int component_count(int type) {
             return 3;
         case TINYGLTF_TYPE_VEC4:
             return 4;
+        case TINYGLTF_TYPE_MAT4:
+            return 16;  // column-major; no column padding for any component size
         default:
-            return 0;  // matrices are never vertex data here
+            return 0;  // MAT2 and MAT3 are never read here
     }
 }
 

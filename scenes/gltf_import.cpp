@@ -2,6 +2,7 @@
 
 #include "scenes/asset_error.h"
 #include "scenes/gltf_accessor.h"
+#include "scenes/gltf_animation.h"
 #include "scenes/gltf_limits.h"
 #include "sim/atomic_file.h"
 #include "sim/error.h"
@@ -202,54 +203,6 @@ std::string check_extensions(const tinygltf::Model& model) {
                        ignored.size() == 1 ? "is" : "are");
 }
 
-// The node's local transform, glTF 2.0 "Transformations": a column-major matrix, or
-// T * R * S from translation, rotation (unit quaternion x, y, z, w) and scale.
-sim::Affine3d local_transform(const tinygltf::Node& node, int index) {
-    const std::string where = describe("node", index, node.name);
-    sim::Affine3d local = sim::Affine3d::Identity();
-    if (!node.matrix.empty()) {
-        if (node.matrix.size() != 16) {
-            throw AssetError(
-                fmt::format("{}: matrix has {} values; expected 16", where, node.matrix.size()));
-        }
-        sim::Mat4d m;
-        for (int col = 0; col < 4; ++col) {
-            for (int row = 0; row < 4; ++row) m(row, col) = node.matrix[4 * col + row];
-        }
-        if (m(3, 0) != 0.0 || m(3, 1) != 0.0 || m(3, 2) != 0.0 || m(3, 3) != 1.0) {
-            throw AssetError(fmt::format("{}: matrix is not affine (last row {} {} {} {})", where,
-                                         m(3, 0), m(3, 1), m(3, 2), m(3, 3)));
-        }
-        local.matrix() = m;
-        return local;
-    }
-    auto check_size = [&](const std::vector<double>& v, std::size_t n, const char* field) {
-        if (!v.empty() && v.size() != n) {
-            throw AssetError(
-                fmt::format("{}: {} has {} values; expected {}", where, field, v.size(), n));
-        }
-        return !v.empty();
-    };
-    if (check_size(node.translation, 3, "translation")) {
-        local.translate(sim::Vec3d(node.translation[0], node.translation[1], node.translation[2]));
-    }
-    if (check_size(node.rotation, 4, "rotation")) {
-        const auto& r = node.rotation;
-        Eigen::Quaterniond q(r[3], r[0], r[1], r[2]);
-        // Exporters write unit quaternions rounded to float (relative error ~1e-7); a norm
-        // further than 1e-3 from 1 is not a rotation, so it is rejected rather than repaired.
-        if (!(std::abs(q.norm() - 1.0) <= 1e-3)) {
-            throw AssetError(fmt::format("{}: rotation quaternion is not unit length (norm {})",
-                                         where, q.norm()));
-        }
-        local.rotate(q.normalized());
-    }
-    if (check_size(node.scale, 3, "scale")) {
-        local.scale(sim::Vec3d(node.scale[0], node.scale[1], node.scale[2]));
-    }
-    return local;
-}
-
 void check_mode(int mode, const std::string& where) {
     static constexpr std::array<const char*, 4> kNonTriangle = {"POINTS", "LINES", "LINE_LOOP",
                                                                 "LINE_STRIP"};
@@ -322,29 +275,26 @@ std::uint32_t to_u32(std::size_t n) {
 // until commit(), so a failed import leaves it unchanged.
 class Importer {
   public:
-    Importer(const tinygltf::Model& model, std::string prefix, const sim::SceneDesc& scene)
+    Importer(const tinygltf::Model& model, std::string prefix, const GltfOptions& options,
+             const sim::SceneDesc& scene)
         : m_model(model),
+          m_options(options),
           m_prefix(std::move(prefix)),
           m_material_base(scene.materials.size()),
           m_texture_base(scene.textures.size()),
           m_prototype_base(scene.prototypes.size()),
           m_instance_base(scene.instances.size()) {}
 
-    void run(const sim::Affine3d& world_from_asset) {
+    void run() {
+        m_animation = gltf::read_animation(m_model, m_options.animation, m_notes);
         for (std::size_t i = 0; i < m_model.materials.size(); ++i) {
             m_added.materials.push_back(convert_material(static_cast<int>(i)));
         }
-        add_nodes(world_from_asset);
+        add_nodes();
     }
 
     std::vector<std::string> warnings() const {
-        std::vector<std::string> out;
-        if (!m_model.skins.empty() || !m_model.animations.empty()) {
-            out.push_back(fmt::format(
-                "skinning and animation are not supported; rendering the bind pose ({}, {})",
-                count_of(m_model.skins.size(), "skin", "skins"),
-                count_of(m_model.animations.size(), "animation", "animations")));
-        }
+        std::vector<std::string> out = m_notes;
         if (m_morphed_primitives > 0) {
             out.push_back(fmt::format(
                 "morph targets are not supported; using the base geometry ({} with targets)",
@@ -411,45 +361,81 @@ class Importer {
 
     // Depth-first, children in file order, with an explicit stack (no recursion depth
     // limit on deep hierarchies); every node may be reached once (glTF: disjoint trees).
-    void add_nodes(const sim::Affine3d& world_from_asset) {
-        struct Pending {
-            int node;
-            sim::Affine3d world_from_parent;
-        };
+    void add_nodes() {
         const std::vector<int> roots = scene_roots();
-        std::vector<Pending> stack;
-        for (auto it = roots.rbegin(); it != roots.rend(); ++it) {
-            stack.push_back({*it, world_from_asset});
-        }
+        std::vector<int> stack(roots.rbegin(), roots.rend());
         std::vector<bool> visited(m_model.nodes.size(), false);
         while (!stack.empty()) {
-            const Pending pending = stack.back();
+            const int node_index = stack.back();
             stack.pop_back();
-            check_node_index(pending.node);
-            const auto index = static_cast<std::size_t>(pending.node);
+            check_node_index(node_index);
+            const auto index = static_cast<std::size_t>(node_index);
             if (visited[index]) {
                 throw AssetError(fmt::format(
                     "node {} is reached twice; glTF nodes must form disjoint trees", index));
             }
             visited[index] = true;
             const tinygltf::Node& node = m_model.nodes[index];
-            const sim::Affine3d world_from_node =
-                pending.world_from_parent * local_transform(node, pending.node);
-            if (node.mesh >= 0) add_instance(pending.node, world_from_node);
+            if (node.mesh >= 0) add_instance(node_index);
             for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) {
-                stack.push_back({*it, world_from_node});
+                stack.push_back(*it);
             }
         }
     }
 
-    void add_instance(int node_index, const sim::Affine3d& world_from_node) {
+    // The node's instance. A skinned mesh is placed in the asset frame (its node's own
+    // transform is ignored, as the spec says) and deforms; an animated node follows its
+    // animation; either way on top of the asset's own placement or trajectory.
+    void add_instance(int node_index) {
         const tinygltf::Node& node = m_model.nodes[static_cast<std::size_t>(node_index)];
         sim::Instance instance;
         instance.name =
             m_prefix + "/" + (node.name.empty() ? fmt::format("node{}", node_index) : node.name);
-        instance.prototype = prototype_for_mesh(node.mesh, node_index);
-        instance.world_from_object = world_from_node;
+        const auto& asset_trajectory = m_options.trajectory;
+        if (node.skin >= 0 || !m_animation->animates(node_index)) {
+            const sim::Affine3d asset_from_node =
+                node.skin >= 0 ? sim::Affine3d::Identity()
+                               : m_animation->root_from_node(node_index, 0.0);
+            instance.prototype = node.skin >= 0
+                                     ? prototype_for_skinned_mesh(node.mesh, node.skin, node_index)
+                                     : prototype_for_mesh(node.mesh, node_index);
+            if (asset_trajectory) {
+                instance.trajectory = asset_trajectory;
+                instance.parent_from_object = asset_from_node;
+                instance.world_from_object = instance.world_from_object_at(0.0);
+            } else {
+                instance.world_from_object = m_options.world_from_asset * asset_from_node;
+            }
+        } else {
+            instance.prototype = prototype_for_mesh(node.mesh, node_index);
+            instance.trajectory = std::make_shared<const sim::Trajectory>(
+                m_animation, node_index, asset_trajectory, m_options.world_from_asset);
+            instance.world_from_object = instance.world_from_object_at(0.0);
+        }
         m_added.instances.push_back(std::move(instance));
+    }
+
+    // The prototype of `mesh_index` deformed by skin `skin_index`, posed at scene time 0.
+    std::uint32_t prototype_for_skinned_mesh(int mesh_index, int skin_index, int node_index) {
+        if (const auto it = m_skinned.find({mesh_index, skin_index}); it != m_skinned.end()) {
+            return it->second;
+        }
+        sim::Prototype prototype = build_prototype(mesh_index, node_index);
+        auto skin = std::make_shared<sim::Skin>(gltf::read_skin(m_model, skin_index, m_animation));
+        const tinygltf::Mesh& mesh = m_model.meshes[static_cast<std::size_t>(mesh_index)];
+        for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+            skin->meshes.push_back(gltf::read_skinned_mesh(
+                m_model, mesh.primitives[p], std::get<sim::TriangleMesh>(prototype.geometries[p]),
+                skin->joints.size(),
+                fmt::format("{} primitive {}", describe("mesh", mesh_index, mesh.name), p)));
+        }
+        prototype.name += fmt::format("/skin{}", skin_index);
+        prototype.skin = skin;
+        prototype = skin->posed(prototype, 0.0);
+        const std::uint32_t index = to_u32(m_prototype_base + m_added.prototypes.size());
+        m_added.prototypes.push_back(std::move(prototype));
+        m_skinned.emplace(std::make_pair(mesh_index, skin_index), index);
+        return index;
     }
 
     std::uint32_t prototype_for_mesh(int mesh_index, int node_index) {
@@ -459,6 +445,18 @@ class Importer {
         }
         if (const auto it = m_prototypes.find(mesh_index); it != m_prototypes.end()) {
             return it->second;
+        }
+        sim::Prototype prototype = build_prototype(mesh_index, node_index);
+        const std::uint32_t index = to_u32(m_prototype_base + m_added.prototypes.size());
+        m_added.prototypes.push_back(std::move(prototype));
+        m_prototypes.emplace(mesh_index, index);
+        return index;
+    }
+
+    sim::Prototype build_prototype(int mesh_index, int node_index) {
+        if (static_cast<std::size_t>(mesh_index) >= m_model.meshes.size()) {
+            throw AssetError(fmt::format("node {}: mesh {} does not exist ({} meshes)", node_index,
+                                         mesh_index, m_model.meshes.size()));
         }
         const tinygltf::Mesh& mesh = m_model.meshes[static_cast<std::size_t>(mesh_index)];
         if (mesh.primitives.empty()) {
@@ -471,10 +469,7 @@ class Importer {
         for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
             prototype.geometries.emplace_back(convert_primitive(mesh_index, p));
         }
-        const std::uint32_t index = to_u32(m_prototype_base + m_added.prototypes.size());
-        m_added.prototypes.push_back(std::move(prototype));
-        m_prototypes.emplace(mesh_index, index);
-        return index;
+        return prototype;
     }
 
     sim::TriangleMesh convert_primitive(int mesh_index, std::size_t primitive_index) {
@@ -741,14 +736,18 @@ class Importer {
     }
 
     const tinygltf::Model& m_model;
+    const GltfOptions& m_options;
     std::string m_prefix;
     std::size_t m_material_base;
     std::size_t m_texture_base;
     std::size_t m_prototype_base;
     std::size_t m_instance_base;
     sim::SceneDesc m_added;
-    std::map<int, std::uint32_t> m_prototypes;             // glTF mesh -> prototype
-    std::map<std::pair<int, ColorSpace>, int> m_textures;  // (glTF image, space) -> texture
+    std::shared_ptr<const sim::NodeAnimation> m_animation;   // every node, with the clip
+    std::vector<std::string> m_notes;                        // warnings of the animation
+    std::map<int, std::uint32_t> m_prototypes;               // glTF mesh -> prototype
+    std::map<std::pair<int, int>, std::uint32_t> m_skinned;  // (mesh, skin) -> prototype
+    std::map<std::pair<int, ColorSpace>, int> m_textures;    // (glTF image, space) -> texture
     std::optional<std::uint32_t> m_default_material;
     std::size_t m_morphed_primitives = 0;
     std::set<std::string> m_ignored_attributes;
@@ -756,7 +755,7 @@ class Importer {
 
 }  // namespace
 
-GltfImport import_gltf(const std::filesystem::path& path, const sim::Affine3d& world_from_asset,
+GltfImport import_gltf(const std::filesystem::path& path, const GltfOptions& options,
                        const std::string& name_prefix, sim::SceneDesc& scene) {
     const Loaded loaded = load_model(path);
     const std::string file = path.filename().string();
@@ -768,8 +767,8 @@ GltfImport import_gltf(const std::filesystem::path& path, const sim::Affine3d& w
     if (const std::string ignored = check_extensions(loaded.model); !ignored.empty()) {
         result.warnings.push_back(file + ": " + ignored);
     }
-    Importer importer(loaded.model, name_prefix, scene);
-    importer.run(world_from_asset);
+    Importer importer(loaded.model, name_prefix, options, scene);
+    importer.run();
     for (const std::string& warning : importer.warnings())
         result.warnings.push_back(file + ": " + warning);
     importer.commit(scene, result);

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include <limits>
+
 namespace depthsim::scenes {
 
 using sim::Range;
@@ -103,31 +105,37 @@ void read_asset(const sim::Params& block, std::size_t /*index*/,
     if (relative.empty()) block.fail("gltf", "must name a .gltf or .glb file");
     const std::filesystem::path path = scene_dir / relative;
     const std::string name = block.string("name", std::filesystem::path(relative).stem().string());
-    const sim::Affine3d world_from_asset = read_optional_transform(block);
-    const auto trajectory = read_object_trajectory(block, world_from_asset);
+    GltfOptions options;
+    options.world_from_asset = read_optional_transform(block);
+    options.trajectory = read_object_trajectory(block, options.world_from_asset);
+    if (const auto clip = block.optional_object("gltf_animation")) {
+        if (clip->has("name") == clip->has("index")) {
+            clip->fail("name", "give the animation's name or its index, one of the two");
+        }
+        if (clip->has("name")) options.animation.name = clip->string("name");
+        if (clip->has("index")) {
+            options.animation.index =
+                static_cast<int>(clip->integer("index", 0, std::numeric_limits<int>::max()));
+        }
+        options.animation.timing.offset_s = clip->number("time_offset_s", 0.0, Range::any());
+        options.animation.timing.speed = clip->number("speed", 1.0, Range::any());
+        options.animation.timing.loop = clip->boolean("loop", true);
+        clip->finish();
+    }
     const double emission_scale = block.number("emission_scale", 1.0, Range::non_negative());
     const std::optional<double> nir =
         block.optional_number("nir_reflectance", Range::closed(0.0, 1.0));
     block.finish();
     const std::size_t first_material = world.materials.size();
-    const std::size_t first_instance = world.instances.size();
     try {
-        GltfImport imported = import_gltf(path, world_from_asset, name, world);
-        if (trajectory) {
-            // The asset's nodes move with it: each keeps its place in the asset.
-            const sim::Affine3d asset_from_world = world_from_asset.inverse();
-            for (std::size_t i = first_instance; i < world.instances.size(); ++i) {
-                sim::Instance& instance = world.instances[i];
-                instance.parent_from_object = asset_from_world * instance.world_from_object;
-                instance.trajectory = trajectory;
-                instance.world_from_object = instance.world_from_object_at(0.0);
-            }
-        }
+        GltfImport imported = import_gltf(path, options, name, world);
         for (std::size_t m = first_material; m < world.materials.size(); ++m) {
             world.materials[m].emissive_strength *= emission_scale;
             if (nir) world.materials[m].nir_reflectance = *nir;
         }
         for (std::string& w : imported.warnings) warnings.push_back(std::move(w));
+    } catch (const gltf::AnimationChoiceError& e) {
+        block.fail("gltf_animation", fmt::format("\"{}\": {}", relative, e.what()));
     } catch (const AssetError& e) {
         block.fail("gltf", fmt::format("cannot load \"{}\": {}", relative, e.what()));
     }

@@ -204,7 +204,8 @@ Spectrum projector_intensity(const ProjectorLight& light, const Vec3d& out) {
     return pixel ? pixel_intensity(light, *pixel) : Spectrum::Zero();
 }
 
-Emitters::Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_object)
+Emitters::Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_object,
+                   std::span<const Prototype* const> prototypes)
     : m_desc(desc) {
     bool ambient = false;
     m_profile_integral.assign(desc.lights.size(), 0.0);
@@ -226,19 +227,23 @@ Emitters::Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_o
             m_strategies.push_back({Kind::kProjector, i});
         }
     }
-    collect_triangles(world_from_object);
+    collect_triangles(world_from_object, prototypes);
     if (!m_triangles.empty()) m_strategies.push_back({Kind::kArea, 0});
     m_emissive_materials = std::any_of(desc.materials.begin(), desc.materials.end(),
                                        [](const Material& m) { return m.emits(); });
 }
 
-void Emitters::collect_triangles(std::span<const Affine3d> world_from_object) {
+void Emitters::collect_triangles(std::span<const Affine3d> world_from_object,
+                                 std::span<const Prototype* const> prototypes) {
     DS_CHECK(world_from_object.empty() || world_from_object.size() == m_desc.instances.size(),
              "{} transforms for {} instances", world_from_object.size(), m_desc.instances.size());
+    DS_CHECK(prototypes.empty() || prototypes.size() == m_desc.prototypes.size(),
+             "{} prototypes for {}", prototypes.size(), m_desc.prototypes.size());
     std::vector<double> weights;
     for (std::size_t i = 0; i < m_desc.instances.size(); ++i) {
         const Instance& instance = m_desc.instances[i];
-        const Prototype& prototype = m_desc.prototypes[instance.prototype];
+        const Prototype& prototype = prototypes.empty() ? m_desc.prototypes[instance.prototype]
+                                                        : *prototypes[instance.prototype];
         const Affine3d& placement =
             world_from_object.empty() ? instance.world_from_object : world_from_object[i];
         for (std::size_t g = 0; g < prototype.geometries.size(); ++g) {

@@ -76,8 +76,11 @@ class Emitters {
     /// Collects the emitters of `desc`: its lights and its emissive triangles.
     /// Keeps a reference to `desc`, which must outlive it. The emissive triangles are
     /// placed by `world_from_object` (one per instance: the instances' transforms at the
-    /// scene's time), or by the instances' world_from_object when it is empty.
-    explicit Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_object = {});
+    /// scene's time), or by the instances' world_from_object when it is empty, with the
+    /// geometry of `prototypes` (one per prototype: skinned ones posed at that time; empty:
+    /// the description's).
+    explicit Emitters(const SceneDesc& desc, std::span<const Affine3d> world_from_object = {},
+                      std::span<const Prototype* const> prototypes = {});
 
     /// Number of light-sampling strategies: one per light, plus one for all
     /// emissive triangles if there are any.
@@ -132,7 +135,8 @@ class Emitters {
     std::optional<LightSample> sample_area(const Vec3d& p, double u1, double u2, double u3) const;
     std::optional<LightSample> sample_projector(const ProjectorLight& light, const Vec3d& p,
                                                 double u1, double u2) const;
-    void collect_triangles(std::span<const Affine3d> world_from_object);
+    void collect_triangles(std::span<const Affine3d> world_from_object,
+                           std::span<const Prototype* const> prototypes);
 
     const SceneDesc& m_desc;
     std::vector<Strategy> m_strategies;

@@ -204,7 +204,7 @@ void Scene::ground_truth_hits(const Vec3d& origin, const GroundTruthRays& rays,
             run.instance = instance;
         }
         if (hits.geometry[r.b] != geometry) {
-            const Prototype& prototype = m_desc.prototypes[m_desc.instances[instance].prototype];
+            const Prototype& prototype = *m_prototypes[m_desc.instances[instance].prototype];
             geometry = hits.geometry[r.b];
             DS_CHECK(geometry < prototype.geometries.size(), "geometry {}", geometry);
             mesh = std::get_if<TriangleMesh>(&prototype.geometries[geometry]);

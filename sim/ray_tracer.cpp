@@ -126,9 +126,22 @@ struct RayTracer::Impl {
         }
     }
 
-    void add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id);
+    // A mesh with one time step per entry of `steps` (the same triangles, moved vertices).
+    void add_mesh(RTCScene scene, std::span<const TriangleMesh* const> steps, unsigned id);
     void add_sphere(RTCScene scene, const Sphere& sphere, unsigned id);
-    RTCScene build_prototype(const Prototype& prototype);
+    // A prototype from its poses (one: still; several: time steps).
+    RTCScene build_prototype(std::span<const Prototype* const> steps);
+    // Replaces the shared BVHs of `posed` by BVHs of their poses.
+    void replace(std::span<const PosedPrototype> posed) {
+        for (const PosedPrototype& p : posed) {
+            DS_CHECK(p.index < prototypes.size() && !p.steps.empty() &&
+                         p.steps.size() <= RTC_MAX_TIME_STEP_COUNT,
+                     "prototype {}, {} poses", p.index, p.steps.size());
+            RTCScene built = build_prototype(p.steps);
+            rtcReleaseScene(prototypes[p.index]);
+            prototypes[p.index] = built;
+        }
+    }
     // Uses `base`'s device, error sink and prototype BVHs (retained, not rebuilt).
     void share(const Impl& base) {
         device = base.device;
@@ -187,17 +200,25 @@ RTCQuaternionDecomposition decomposition(const Affine3d& a) {
 
 }  // namespace
 
-void RayTracer::Impl::add_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned id) {
+void RayTracer::Impl::add_mesh(RTCScene scene, std::span<const TriangleMesh* const> steps,
+                               unsigned id) {
+    const TriangleMesh& mesh = *steps.front();
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    if (steps.size() > 1) rtcSetGeometryTimeStepCount(geom, static_cast<unsigned>(steps.size()));
     // Buffers from rtcSetNewGeometryBuffer are owned and padded by Embree.
-    auto* vertices = static_cast<float*>(
-        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                3 * sizeof(float), mesh.positions.size()));
-    check("rtcSetNewGeometryBuffer(vertex)");
-    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-        vertices[3 * i + 0] = mesh.positions[i].x();
-        vertices[3 * i + 1] = mesh.positions[i].y();
-        vertices[3 * i + 2] = mesh.positions[i].z();
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+        const std::vector<Vec3f>& positions = steps[k]->positions;
+        DS_CHECK(positions.size() == mesh.positions.size(), "time step {}: {} vertices, not {}", k,
+                 positions.size(), mesh.positions.size());
+        auto* vertices = static_cast<float*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, static_cast<unsigned>(k),
+                                    RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
+        check("rtcSetNewGeometryBuffer(vertex)");
+        for (std::size_t i = 0; i < positions.size(); ++i) {
+            vertices[3 * i + 0] = positions[i].x();
+            vertices[3 * i + 1] = positions[i].y();
+            vertices[3 * i + 2] = positions[i].z();
+        }
     }
     auto* indices = static_cast<unsigned*>(
         rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
@@ -227,15 +248,21 @@ void RayTracer::Impl::add_sphere(RTCScene scene, const Sphere& sphere, unsigned 
     check("attaching a sphere");
 }
 
-RTCScene RayTracer::Impl::build_prototype(const Prototype& prototype) {
+RTCScene RayTracer::Impl::build_prototype(std::span<const Prototype* const> steps) {
+    const Prototype& prototype = *steps.front();
     RTCScene scene = rtcNewScene(device);
     check("rtcNewScene");
     rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+    std::vector<const TriangleMesh*> meshes(steps.size());
     for (std::size_t g = 0; g < prototype.geometries.size(); ++g) {
         const Geometry& geometry = prototype.geometries[g];
         if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {
-            if (!mesh->triangles.empty()) add_mesh(scene, *mesh, static_cast<unsigned>(g));
+            for (std::size_t k = 0; k < steps.size(); ++k) {
+                DS_CHECK(steps[k]->geometries.size() == prototype.geometries.size(), "pose {}", k);
+                meshes[k] = &std::get<TriangleMesh>(steps[k]->geometries[g]);
+            }
+            if (!mesh->triangles.empty()) add_mesh(scene, meshes, static_cast<unsigned>(g));
         } else {
             add_sphere(scene, std::get<Sphere>(geometry), static_cast<unsigned>(g));
         }
@@ -255,20 +282,28 @@ RayTracer::RayTracer(const SceneDesc& scene) : m_impl(std::make_unique<Impl>()) 
     rtcSetDeviceErrorFunction(impl.device, &on_embree_error, impl.errors.get());
 
     for (const Prototype& prototype : scene.prototypes) {
-        impl.prototypes.push_back(impl.build_prototype(prototype));
+        const Prototype* one[] = {&prototype};
+        impl.prototypes.push_back(impl.build_prototype(one));
     }
     impl.build_top(scene, {});
 }
 
 RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene,
-                     std::span<const Affine3d> world_from_object)
+                     std::span<const Affine3d> world_from_object,
+                     std::span<const PosedPrototype> posed)
     : m_impl(std::make_unique<Impl>()) {
     Impl& impl = *m_impl;
     impl.share(*base.m_impl);
+    for (const PosedPrototype& p : posed) {
+        DS_CHECK(p.steps.size() == 1, "prototype {}: {} poses at one time", p.index,
+                 p.steps.size());
+    }
+    impl.replace(posed);
     impl.build_top(scene, world_from_object);
 }
 
-RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, double t1, int steps)
+RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, double t1, int steps,
+                     std::span<const PosedPrototype> posed)
     : m_impl(std::make_unique<Impl>()) {
     DS_CHECK(t1 > t0 && steps >= 2 && steps <= RTC_MAX_TIME_STEP_COUNT, "[{}, {}], {} steps", t0,
              t1, steps);
@@ -276,6 +311,7 @@ RayTracer::RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, d
     impl.share(*base.m_impl);
     impl.t0 = t0;
     impl.span = t1 - t0;
+    impl.replace(posed);
     impl.build_top(scene, {}, steps);
 }
 

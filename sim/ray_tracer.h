@@ -13,11 +13,22 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <vector>
 
 namespace depthsim::sim {
 
 struct SceneDesc;
+struct Prototype;
 class TraceClock;
+
+/// A prototype whose geometry a tracer replaces (a skinned mesh at another time): its
+/// index in SceneDesc::prototypes and its poses, one (the tracer's time) or several evenly
+/// spread over the tracer's interval, which Embree interpolates linearly at each ray's time.
+/// Every pose has the same geometries, vertex counts and triangles as the prototype.
+struct PosedPrototype {
+    std::uint32_t index = 0;
+    std::vector<const Prototype*> steps;
+};
 
 /// A ray in the world frame. The direction need not be unit length; `t` is then
 /// in units of its length.
@@ -77,15 +88,18 @@ class RayTracer {
     /// Builds the BVH for `scene`; throws IoError naming the Embree operation on failure.
     explicit RayTracer(const SceneDesc& scene);
     /// The instances of `scene` placed by `world_from_object` (one per instance), over the
-    /// prototype BVHs `base` built for the same `scene` (shared, not rebuilt): the
-    /// scene at another time.
+    /// prototype BVHs `base` built for the same `scene` (shared, not rebuilt) except those
+    /// of `posed` (built from their one pose each): the scene at another time.
     RayTracer(const RayTracer& base, const SceneDesc& scene,
-              std::span<const Affine3d> world_from_object);
+              std::span<const Affine3d> world_from_object,
+              std::span<const PosedPrototype> posed = {});
     /// The same over the scene-time interval [t0, t1]: every moving instance carries
     /// `steps` (2..129) transforms evenly spread over it, which Embree interpolates at each
     /// ray's time_s (translation, scale and shear linearly, rotation by slerp); still
-    /// instances are placed once.
-    RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, double t1, int steps);
+    /// instances are placed once. The prototypes of `posed` are built from their poses, as
+    /// time steps of their meshes when there are several.
+    RayTracer(const RayTracer& base, const SceneDesc& scene, double t0, double t1, int steps,
+              std::span<const PosedPrototype> posed = {});
     ~RayTracer();
     RayTracer(const RayTracer&) = delete;
     RayTracer& operator=(const RayTracer&) = delete;

@@ -106,8 +106,14 @@ inline TriangleSolution refine_triangle(const Vec3d& o, const Vec3d& d, const Ve
 Scene::Scene(SceneDesc desc)
     : m_shared(std::make_shared<const SceneDesc>(std::move(desc))), m_desc(*m_shared) {
     validate(m_desc);
+    for (const Prototype& prototype : m_desc.prototypes) {
+        m_deforms.push_back(prototype.deforms());
+        m_prototypes.push_back(&prototype);
+    }
     m_moving = std::any_of(m_desc.instances.begin(), m_desc.instances.end(),
-                           [](const Instance& instance) { return instance.moving(); });
+                           [&](const Instance& instance) {
+                               return instance.moving() || m_deforms[instance.prototype];
+                           });
     std::vector<Affine3d> placements;
     for (const Instance& instance : m_desc.instances) {
         placements.push_back(instance.world_from_object);
@@ -118,11 +124,17 @@ Scene::Scene(SceneDesc desc)
 }
 
 Scene::Scene(const Scene& base, double time_s)
-    : m_shared(base.m_shared), m_desc(*m_shared), m_time_s(time_s), m_moving(base.m_moving) {
+    : m_shared(base.m_shared),
+      m_desc(*m_shared),
+      m_time_s(time_s),
+      m_moving(base.m_moving),
+      m_deforms(base.m_deforms) {
     const std::vector<Affine3d> placements = placements_at(m_desc, time_s);
     set_frames(placements);
-    m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, placements);
-    m_emitters = std::make_unique<Emitters>(m_desc, placements);
+    const double times[] = {time_s};
+    const std::vector<PosedPrototype> posed = pose_prototypes(times);
+    m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, placements, posed);
+    m_emitters = std::make_unique<Emitters>(m_desc, placements, m_prototypes);
 }
 
 Scene::Scene(const Scene& base, double t0, double t1, int steps)
@@ -130,21 +142,52 @@ Scene::Scene(const Scene& base, double t0, double t1, int steps)
       m_desc(*m_shared),
       m_time_s(0.5 * (t0 + t1)),
       m_span(t1 - t0),
-      m_moving(base.m_moving) {
+      m_moving(base.m_moving),
+      m_deforms(base.m_deforms) {
     const std::vector<Affine3d> placements = placements_at(m_desc, m_time_s);
     set_frames(placements);
-    m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, t0, t1, steps);
-    m_emitters = std::make_unique<Emitters>(m_desc, placements);
+    std::vector<double> times;
+    for (int k = 0; k < steps; ++k) times.push_back(t0 + (t1 - t0) * k / (steps - 1));
+    const std::vector<PosedPrototype> posed = pose_prototypes(times);
+    m_tracer = std::make_unique<RayTracer>(*base.m_tracer, m_desc, t0, t1, steps, posed);
+    m_emitters = std::make_unique<Emitters>(m_desc, placements, m_prototypes);
+}
+
+std::vector<PosedPrototype> Scene::pose_prototypes(std::span<const double> times) {
+    m_prototypes.clear();
+    for (const Prototype& prototype : m_desc.prototypes) m_prototypes.push_back(&prototype);
+    std::vector<PosedPrototype> out;
+    if (times.size() > 1) m_steps.assign(m_desc.prototypes.size(), {});
+    for (std::size_t i = 0; i < m_desc.prototypes.size(); ++i) {
+        if (!m_deforms[i]) continue;
+        const Prototype& rest = m_desc.prototypes[i];
+        PosedPrototype posed{static_cast<std::uint32_t>(i), {}};
+        for (double t : times) {
+            m_poses.push_back(std::make_shared<const Prototype>(rest.skin->posed(rest, t)));
+            posed.steps.push_back(m_poses.back().get());
+        }
+        if (times.size() > 1) {
+            m_steps[i] = posed.steps;
+            m_poses.push_back(std::make_shared<const Prototype>(rest.skin->posed(rest, m_time_s)));
+            m_prototypes[i] = m_poses.back().get();
+        } else {
+            m_prototypes[i] = posed.steps.front();
+        }
+        out.push_back(std::move(posed));
+    }
+    return out;
 }
 
 std::unique_ptr<Scene> Scene::during(double t0, double t1) const {
     DS_CHECK(std::isfinite(t0) && std::isfinite(t1) && t1 >= t0, "[{}, {}]", t0, t1);
     if (!m_moving || !(t1 > t0)) return posed(0.5 * (t0 + t1));
     // Constant velocity is exact between two steps (linear translation, slerped rotation
-    // at constant rate); keyframed motion is followed at 17 steps over the interval.
-    const bool uniform =
-        std::all_of(m_desc.instances.begin(), m_desc.instances.end(), [](const Instance& instance) {
-            return !instance.moving() || instance.trajectory->constant_velocity();
+    // at constant rate); keyframed motion and deformation are followed at 17 steps over the
+    // interval.
+    const bool uniform = std::all_of(
+        m_desc.instances.begin(), m_desc.instances.end(), [&](const Instance& instance) {
+            return (!instance.moving() || instance.trajectory->constant_velocity()) &&
+                   !m_deforms[instance.prototype];
         });
     return std::unique_ptr<Scene>(new Scene(*this, t0, t1, uniform ? 2 : 17));
 }
@@ -179,22 +222,52 @@ std::optional<SurfaceHit> Scene::intersect(const Ray& ray) const {
 SurfaceHit Scene::surface(const Ray& ray, const RayHit& hit, SurfaceDetail detail) const {
     DS_CHECK(hit.hit() && hit.instance < m_desc.instances.size(), "instance {}", hit.instance);
     const Instance& instance = m_desc.instances[hit.instance];
-    const Prototype& prototype = m_desc.prototypes[instance.prototype];
+    const Prototype& prototype = *m_prototypes[instance.prototype];
     DS_CHECK(hit.geometry < prototype.geometries.size(), "geometry {}", hit.geometry);
     const Geometry& geometry = prototype.geometries[hit.geometry];
     // Over an exposure, a moving instance is where its trajectory puts it at the ray's time.
     std::optional<InstanceFrames> at_ray_time;
     if (m_span > 0.0 && instance.moving()) at_ray_time = frames_at(instance, ray.time_s);
     const InstanceFrames& frames = at_ray_time ? *at_ray_time : m_frames[hit.instance];
-    SurfaceHit out =
-        std::holds_alternative<TriangleMesh>(geometry)
-            ? triangle_surface(ray, hit, std::get<TriangleMesh>(geometry), frames, detail)
-            : sphere_surface(ray, hit, std::get<Sphere>(geometry), frames);
+    SurfaceHit out;
+    if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {
+        if (m_span > 0.0 && m_deforms[instance.prototype]) {
+            // The two time steps around the ray's time, weighted as Embree weights them.
+            const auto& steps = m_steps[instance.prototype];
+            const double t0 = m_time_s - 0.5 * m_span;
+            const double f = std::clamp((ray.time_s - t0) / m_span, 0.0, 1.0) *
+                             static_cast<double>(steps.size() - 1);
+            const std::size_t k = std::min(static_cast<std::size_t>(f), steps.size() - 2);
+            out = triangle_surface(
+                ray, hit, std::get<TriangleMesh>(steps[k]->geometries[hit.geometry]), frames,
+                detail, &std::get<TriangleMesh>(steps[k + 1]->geometries[hit.geometry]),
+                f - static_cast<double>(k));
+        } else {
+            out = triangle_surface(ray, hit, *mesh, frames, detail);
+        }
+    } else {
+        out = sphere_surface(ray, hit, std::get<Sphere>(geometry), frames);
+    }
     out.instance = hit.instance;
     out.geometry = hit.geometry;
     out.primitive = hit.primitive;
     out.time_s = ray.time_s;
     return out;
+}
+
+std::optional<Vec3d> Scene::point_on(std::uint32_t instance, std::uint32_t geometry,
+                                     std::uint32_t primitive, double b1, double b2) const {
+    DS_CHECK(instance < m_desc.instances.size(), "instance {}", instance);
+    const Prototype& prototype = *m_prototypes[m_desc.instances[instance].prototype];
+    DS_CHECK(geometry < prototype.geometries.size(), "geometry {}", geometry);
+    const auto* mesh = std::get_if<TriangleMesh>(&prototype.geometries[geometry]);
+    if (mesh == nullptr) return std::nullopt;
+    DS_CHECK(primitive < mesh->triangles.size(), "primitive {}", primitive);
+    const auto& tri = mesh->triangles[primitive];
+    const Vec3d object = (1.0 - b1 - b2) * mesh->positions[tri[0]].cast<double>() +
+                         b1 * mesh->positions[tri[1]].cast<double>() +
+                         b2 * mesh->positions[tri[2]].cast<double>();
+    return m_frames[instance].world_from_object * object;
 }
 
 // Möller–Trumbore in double precision in the object frame. An affine map keeps the
@@ -203,11 +276,20 @@ SurfaceHit Scene::surface(const Ray& ray, const RayHit& hit, SurfaceDetail detai
 // Which side was hit is also decided in the object frame: with n' = M^-T n and
 // d' = M d, n'.d' = n.d, so no world-space normal is needed for it.
 SurfaceHit Scene::triangle_surface(const Ray& ray, const RayHit& hit, const TriangleMesh& mesh,
-                                   const InstanceFrames& frames, SurfaceDetail detail) const {
+                                   const InstanceFrames& frames, SurfaceDetail detail,
+                                   const TriangleMesh* later, double blend) const {
     const auto& tri = mesh.triangles[hit.primitive];
-    const Vec3d p0 = mesh.positions[tri[0]].cast<double>();
-    const Vec3d e1 = mesh.positions[tri[1]].cast<double>() - p0;
-    const Vec3d e2 = mesh.positions[tri[2]].cast<double>() - p0;
+    const auto position = [&](std::uint32_t v) {
+        const Vec3d p = mesh.positions[v].cast<double>();
+        return later ? Vec3d((1.0 - blend) * p + blend * later->positions[v].cast<double>()) : p;
+    };
+    const auto normal = [&](std::uint32_t v) {
+        const Vec3d n = mesh.normals[v].cast<double>();
+        return later ? Vec3d((1.0 - blend) * n + blend * later->normals[v].cast<double>()) : n;
+    };
+    const Vec3d p0 = position(tri[0]);
+    const Vec3d e1 = position(tri[1]) - p0;
+    const Vec3d e2 = position(tri[2]) - p0;
     const Vec3d o = frames.object_from_world * ray.origin;
     const Vec3d d = frames.object_from_world.linear() * ray.direction;
 
@@ -235,9 +317,7 @@ SurfaceHit Scene::triangle_surface(const Ray& ray, const RayHit& hit, const Tria
         out.shading_normal = ng;
     }
     if (!mesh.normals.empty()) {
-        const Vec3d n_obj = b0 * mesh.normals[tri[0]].cast<double>() +
-                            b1 * mesh.normals[tri[1]].cast<double>() +
-                            b2 * mesh.normals[tri[2]].cast<double>();
+        const Vec3d n_obj = b0 * normal(tri[0]) + b1 * normal(tri[1]) + b2 * normal(tri[2]);
         Vec3d ns = (frames.world_normal_from_object * n_obj).normalized();
         if (!ns.allFinite()) ns = ng_world.normalized();
         // On the side of the face the ray hit (surfaces are two-sided).

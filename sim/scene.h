@@ -89,7 +89,8 @@ class Scene {
     const SceneDesc& desc() const { return m_desc; }
 
     /// This scene at scene time `time_s`: every moving instance placed where its
-    /// trajectory puts it then, emissive triangles included. Geometry, textures and the
+    /// trajectory puts it then, emissive triangles included, and every skinned prototype
+    /// deformed to then (sim/skin.h; its BVH rebuilt). Other geometry, textures and the
     /// prototype BVHs are shared, not copied; only the top-level BVH over the instances
     /// is built (microseconds for a few instances). Thread-safe.
     std::unique_ptr<Scene> posed(double time_s) const;
@@ -97,14 +98,28 @@ class Scene {
     /// at its own Ray::time_s, moving instances where their trajectories put them then
     /// (Embree motion blur: time steps on their instances, exact for constant velocity;
     /// keyframed motion followed at 17 steps), and hits are completed with the instance's
-    /// exact transform at the ray's time. time_s() is the interval's middle, where
-    /// world_from_object() and the emitters (emissive triangles) are placed. A still scene,
-    /// or an empty interval, gives posed() at the middle.
+    /// exact transform at the ray's time. Skinned prototypes carry 17 poses across the
+    /// interval as time steps of their vertices, interpolated linearly at the ray's time by
+    /// Embree and by the hit's completion alike. time_s() is the interval's middle, where
+    /// world_from_object(), prototype() and the emitters (emissive triangles) are placed. A
+    /// still scene, or an empty interval, gives posed() at the middle.
     std::unique_ptr<Scene> during(double t0, double t1) const;
     /// The scene time this scene shows (0 unless made by posed() or during()).
     double time_s() const { return m_time_s; }
-    /// True if any instance has a trajectory that moves.
+    /// True if any instance has a trajectory that moves or any prototype deforms.
     bool moving() const { return m_moving; }
+    /// True if instance `instance`'s prototype deforms (a skinned mesh whose joints move):
+    /// its surface points move in its object frame.
+    bool deforms(std::uint32_t instance) const {
+        return m_deforms[m_desc.instances[instance].prototype];
+    }
+    /// Prototype `index` at this scene's time: a skinned one posed, others as described.
+    const Prototype& prototype(std::uint32_t index) const { return *m_prototypes[index]; }
+    /// The world position at this scene's time of the point with barycentrics (b1, b2) on
+    /// triangle `primitive` of geometry `geometry` of instance `instance` (a point that moves
+    /// with a deforming surface); for a sphere, the point (b1, b2) is not defined: nullopt.
+    std::optional<Vec3d> point_on(std::uint32_t instance, std::uint32_t geometry,
+                                  std::uint32_t primitive, double b1, double b2) const;
     /// Instance `instance`'s transform at this scene's time.
     const Affine3d& world_from_object(std::uint32_t instance) const {
         return m_frames[instance].world_from_object;
@@ -144,6 +159,9 @@ class Scene {
     Scene(const Scene& base, double time_s);
     Scene(const Scene& base, double t0, double t1, int steps);
     void set_frames(std::span<const Affine3d> world_from_object);
+    // Poses the deforming prototypes at `times` (one: m_prototypes; several: m_steps too);
+    // returns what the tracer replaces.
+    std::vector<PosedPrototype> pose_prototypes(std::span<const double> times);
 
     struct InstanceFrames {
         Affine3d world_from_object;
@@ -151,8 +169,11 @@ class Scene {
         Mat3d world_normal_from_object;  // inverse transpose of the linear part
     };
     InstanceFrames frames_at(const Instance& instance, double time_s) const;
+    // `later` (with weight `blend`): the next time step of a deforming mesh, whose vertices
+    // are interpolated linearly with `mesh`'s as Embree does.
     SurfaceHit triangle_surface(const Ray& ray, const RayHit& hit, const TriangleMesh& mesh,
-                                const InstanceFrames& frames, SurfaceDetail detail) const;
+                                const InstanceFrames& frames, SurfaceDetail detail,
+                                const TriangleMesh* later = nullptr, double blend = 0.0) const;
     SurfaceHit sphere_surface(const Ray& ray, const RayHit& hit, const Sphere& sphere,
                               const InstanceFrames& frames) const;
 
@@ -162,6 +183,10 @@ class Scene {
     double m_span = 0.0;  // > 0: over an interval (during())
     bool m_moving = false;
     std::vector<InstanceFrames> m_frames;
+    std::vector<bool> m_deforms;                            // per prototype
+    std::vector<const Prototype*> m_prototypes;             // per prototype, at m_time_s
+    std::vector<std::shared_ptr<const Prototype>> m_poses;  // owned by this scene
+    std::vector<std::vector<const Prototype*>> m_steps;     // per prototype, over m_span
     std::unique_ptr<RayTracer> m_tracer;
     std::unique_ptr<Emitters> m_emitters;
 };

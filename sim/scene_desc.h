@@ -11,6 +11,7 @@
 #include "sim/camera_model.h"
 #include "sim/math.h"
 #include "sim/procedural_texture.h"
+#include "sim/skin.h"
 #include "sim/spectrum.h"
 #include "sim/trajectory.h"
 
@@ -94,9 +95,13 @@ using Geometry = std::variant<TriangleMesh, Sphere>;
 
 /// Geometry placed by instances: one glTF mesh (its primitives) or one procedural
 /// shape. Shared by every instance that uses it (Embree instancing, no copies).
+/// A skinned prototype (sim/skin.h) deforms with time: `geometries` hold it at scene time
+/// 0, and sim::Scene poses it at its own time.
 struct Prototype {
     std::string name;
     std::vector<Geometry> geometries;
+    std::shared_ptr<const Skin> skin;  // null: rigid
+    bool deforms() const { return skin && skin->moving(); }
 };
 
 /// One placement of a prototype in the world. A moving instance has a trajectory: at scene

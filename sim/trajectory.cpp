@@ -79,15 +79,31 @@ Trajectory::Trajectory(KeyframeTrack track) : m_kind(std::move(track)) {
     m_moving = compute_moving();
 }
 
+Trajectory::Trajectory(std::shared_ptr<const NodeAnimation> animation, int node,
+                       std::shared_ptr<const Trajectory> placement, const Affine3d& fixed_placement)
+    : m_kind(Articulated{std::move(animation), node, std::move(placement), fixed_placement}) {
+    const auto& a = std::get<Articulated>(m_kind);
+    DS_CHECK(a.animation && node >= 0 && static_cast<std::size_t>(node) < a.animation->node_count(),
+             "node {}", node);
+    m_moving = compute_moving();
+}
+
 Affine3d Trajectory::at(double time_s) const {
     if (const auto* still = std::get_if<Still>(&m_kind)) return still->rest;
     if (const auto* v = std::get_if<Velocity>(&m_kind)) return v->motion.at(v->rest, time_s);
+    if (const auto* a = std::get_if<Articulated>(&m_kind)) {
+        const Affine3d placement = a->placement ? a->placement->at(time_s) : a->fixed_placement;
+        return placement * a->animation->root_from_node(a->node, time_s);
+    }
     return keyframe_transform(std::get<KeyframeTrack>(m_kind), time_s);
 }
 
 bool Trajectory::compute_moving() const {
     if (std::holds_alternative<Still>(m_kind)) return false;
     if (const auto* v = std::get_if<Velocity>(&m_kind)) return v->motion.moving();
+    if (const auto* a = std::get_if<Articulated>(&m_kind)) {
+        return a->animation->animates(a->node) || (a->placement && a->placement->moving());
+    }
     const auto& keys = std::get<KeyframeTrack>(m_kind).keys;
     for (const Keyframe& key : keys) {
         if (key.translation_m != keys.front().translation_m ||

@@ -62,12 +62,57 @@ std::optional<sim::Vec2d> image_point(const sim::CameraModel& model,
     return model.project(cam);
 }
 
-// The point at `m`, given its world position `world` now and its place `object` on
-// `instance` (a still instance leaves it exactly where it is).
-Seen seen_at(const Moment& m, const sim::CameraModel& model, const Vec3d& world,
-             const Vec3d& object, std::uint32_t instance, bool still) {
+// A pixel's surface point: its world position now and its place on its instance, as a
+// point of the instance's object frame (rigid) or of one of its triangles (deforming).
+struct SurfacePoint {
+    Vec3d world;
+    std::uint32_t instance = sim::kNoId;
+    bool still = false;    // leaves it exactly where it is
+    bool on_mesh = false;  // deforming: geometry, primitive, b1, b2 place it
+    Vec3d object;          // rigid
+    std::uint32_t geometry = 0;
+    std::uint32_t primitive = 0;
+    double b1 = 0.0;
+    double b2 = 0.0;
+};
+
+// The place of `world`, seen from `origin` on `instance` at the scene's own time, on a
+// deforming mesh: the triangle and barycentrics of the first hit toward it, if that is the
+// point (to 1e-6 relative, as visible_from decides).
+bool place_on_mesh(const sim::Scene& scene, const Vec3d& origin, SurfacePoint& p) {
+    const Vec3d to = p.world - origin;
+    const double distance = to.norm();
+    if (!(distance > 0.0)) return false;
+    const sim::Ray ray{origin, to / distance, 0.0, sim::kInf};
+    const sim::RayHit hit = scene.tracer().intersect(ray);
+    if (!hit.hit() || hit.instance != p.instance) return false;
+    const sim::SurfaceHit surface = scene.surface(ray, hit);
+    if (std::fabs(surface.t - distance) > 1e-6 * std::max(distance, 1.0)) return false;
+    p.on_mesh = true;
+    p.geometry = hit.geometry;
+    p.primitive = hit.primitive;
+    p.b1 = surface.barycentric.x();
+    p.b2 = surface.barycentric.y();
+    return true;
+}
+
+// Where the point is at `m`: moved with its instance, or the same barycentric point of the
+// same triangle of a deforming mesh.
+Vec3d world_at(const Moment& m, const SurfacePoint& p) {
+    if (p.still) return p.world;
+    if (p.on_mesh) {
+        if (const auto moved = m.scene.point_on(p.instance, p.geometry, p.primitive, p.b1, p.b2)) {
+            return *moved;
+        }
+    }
+    return m.scene.world_from_object(p.instance) * p.object;
+}
+
+// The point `p` at `m`.
+Seen seen_at(const Moment& m, const sim::CameraModel& model, const SurfacePoint& p) {
     Seen s;
-    s.world = still ? world : m.scene.world_from_object(instance) * object;
+    s.world = world_at(m, p);
+    const std::uint32_t instance = p.instance;
     s.uv = image_point(model, m.camera_from_world, s.world);
     if (s.uv) {
         const double w = model.width(), h = model.height();
@@ -136,9 +181,14 @@ void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
             const std::size_t k = static_cast<std::size_t>(j) * width + i;
             const std::uint32_t instance = in.instances[k];
             if (instance == sim::kNoId || !in.points_cam[k].allFinite()) continue;
-            const Vec3d world = world_from_camera * in.points_cam[k];
-            const Vec3d object = in.scene.object_from_world(instance) * world;
-            const bool still = !in.scene.desc().instances[instance].moving();
+            SurfacePoint point;
+            point.world = world_from_camera * in.points_cam[k];
+            point.instance = instance;
+            point.object = in.scene.object_from_world(instance) * point.world;
+            const bool deforms = in.scene.deforms(instance);
+            point.still = !in.scene.desc().instances[instance].moving() && !deforms;
+            if (deforms) place_on_mesh(in.scene, world_from_camera.translation(), point);
+            const Vec3d& world = point.world;
             // The displacement of the point's image: from where the same projection puts
             // it now (the pixel centre up to the lens model's inversion tolerance), so that
             // nothing moving gives exactly 0.
@@ -149,9 +199,9 @@ void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
                 planes.v[k] = static_cast<float>(seen.uv->y() - now->y());
                 planes.valid[k] = seen.visible ? 1.0f : 0.0f;
             };
-            const Seen ahead = seen_at(next, in.model, world, object, instance, still);
+            const Seen ahead = seen_at(next, in.model, point);
             write(forward, ahead);
-            write(backward, seen_at(previous, in.model, world, object, instance, still));
+            write(backward, seen_at(previous, in.model, point));
             const Vec3d motion = world_from_camera.linear().transpose() * (ahead.world - world);
             sflow_x[k] = static_cast<float>(motion.x());
             sflow_y[k] = static_cast<float>(motion.y());

@@ -4,6 +4,7 @@
 #include "scenes/gltf_limits.h"
 #include "sim/scene_desc.h"
 #include "tests/support/gltf_reference.h"
+#include "tests/support/gltf_tiny_file.h"
 #include "tests/support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -25,8 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using depthsim::testing::Aabb;
+using depthsim::testing::base64;
+using depthsim::testing::bytes_of;
 using depthsim::testing::data_path;
 using depthsim::testing::ScratchDir;
+using depthsim::testing::TinyFile;
 using json = nlohmann::json;
 using sim::Vec3d;
 using ::testing::ElementsAre;
@@ -43,78 +47,6 @@ const char* const kModels[] = {
     "gltf/Box/glTF/Box.gltf",         "gltf/Box/glTF-Embedded/Box.gltf",
     "gltf/Box/glTF-Binary/Box.glb",   "gltf/BoxVertexColors/glTF-Binary/BoxVertexColors.glb",
     "gltf/Avocado/glTF/Avocado.gltf", "gltf/Fox/glTF/Fox.gltf",
-};
-
-std::string base64(const std::string& bytes) {
-    static constexpr char kAlphabet[] =
-        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    const auto byte = [&](std::size_t i) {
-        return static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[i]));
-    };
-    std::size_t i = 0;
-    for (; i + 2 < bytes.size(); i += 3) {
-        const std::uint32_t v = byte(i) << 16 | byte(i + 1) << 8 | byte(i + 2);
-        for (int shift : {18, 12, 6, 0}) out += kAlphabet[(v >> shift) & 63];
-    }
-    if (bytes.size() - i == 1) {
-        const std::uint32_t v = byte(i) << 16;
-        out += std::string{kAlphabet[(v >> 18) & 63], kAlphabet[(v >> 12) & 63]} + "==";
-    } else if (bytes.size() - i == 2) {
-        const std::uint32_t v = byte(i) << 16 | byte(i + 1) << 8;
-        out += std::string{kAlphabet[(v >> 18) & 63], kAlphabet[(v >> 12) & 63],
-                           kAlphabet[(v >> 6) & 63]} +
-               "=";
-    }
-    return out;
-}
-
-template <typename T>
-std::string bytes_of(const std::vector<T>& values) {
-    return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
-}
-
-// A small glTF document built in the test, with one buffer stored as a data URI.
-class TinyFile {
-  public:
-    json doc = {{"asset", {{"version", "2.0"}}}};
-
-    int add_view(const std::string& bytes, int stride = 0) {
-        while (m_bin.size() % 4 != 0) m_bin.push_back('\0');
-        json view = {{"buffer", 0}, {"byteOffset", m_bin.size()}, {"byteLength", bytes.size()}};
-        if (stride != 0) view["byteStride"] = stride;
-        m_bin += bytes;
-        doc["bufferViews"].push_back(view);
-        return static_cast<int>(doc["bufferViews"].size()) - 1;
-    }
-
-    int add_accessor(int view, int component_type, std::size_t count, const std::string& type,
-                     const json& extra = json::object()) {
-        json accessor = {{"componentType", component_type}, {"count", count}, {"type", type}};
-        if (view >= 0) accessor["bufferView"] = view;
-        accessor.update(extra);
-        doc["accessors"].push_back(accessor);
-        return static_cast<int>(doc["accessors"].size()) - 1;
-    }
-
-    std::string text() const {
-        json full = doc;
-        full["buffers"] =
-            json::array({{{"byteLength", m_bin.size()},
-                          {"uri", "data:application/octet-stream;base64," + base64(m_bin)}}});
-        return full.dump(2);
-    }
-
-    fs::path write(const ScratchDir& dir, const std::string& name = "tiny.gltf") const {
-        return dir.write(name, text());
-    }
-
-    json& primitive(int mesh = 0, int index = 0) {
-        return doc["meshes"][mesh]["primitives"][index];
-    }
-
-  private:
-    std::string m_bin;
 };
 
 // One triangle (0,0,0), (1,0,0), (0,1,0) with UNSIGNED_SHORT indices, in mesh "tri" on node "tri".
@@ -385,24 +317,6 @@ TEST(GltfImport, AvocadoTexturesAreDecodedInTheirColourSpaces) {
     check(material.base_color_texture, 0, true);
     check(material.metallic_roughness_texture, 1, false);
     check(material.normal_texture, 2, false);
-}
-
-TEST(GltfImport, FoxRendersTheBindPoseWithAWarning) {
-    const fs::path path = data_path("gltf/Fox/glTF/Fox.gltf");
-    const json doc = testing::read_gltf_json(path);
-    ASSERT_EQ(doc["skins"].size(), 1u);
-    ASSERT_EQ(doc["animations"].size(), 3u);
-    sim::SceneDesc scene;
-    const GltfImport result = import_file(path, scene, "fox");
-    EXPECT_THAT(result.warnings,
-                ElementsAre("Fox.gltf: skinning and animation are not supported; rendering the "
-                            "bind pose (1 skin, 3 animations)"));
-    ASSERT_EQ(result.instances.size(), 1u);
-    EXPECT_EQ(scene.instances[0].name, "fox/fox");
-    const sim::TriangleMesh& mesh = mesh_of(scene, 0);
-    EXPECT_EQ(mesh.positions.size(), 1728u);  // non-indexed: one triangle per 3 vertices
-    EXPECT_EQ(mesh.triangles.size(), 576u);
-    EXPECT_TRUE(scene.materials.at(mesh.material).base_color_texture.valid());
 }
 
 TEST(GltfImport, SharedMeshBecomesOnePrototypeAndTwoInstances) {

@@ -88,7 +88,7 @@ SceneDesc plane_scene() {
     TriangleMesh mesh;
     mesh.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
     mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-    desc.prototypes.push_back(Prototype{"plane", {mesh}});
+    desc.prototypes.push_back(Prototype{"plane", {mesh}, nullptr});
     return desc;
 }
 

@@ -72,8 +72,8 @@ TEST(Cli, DefaultSceneRendersAndSaysWhereFilesWent) {
                              "cam/000000_depth_preview.png"}) {
         EXPECT_TRUE(fs::is_regular_file(dir / "out" / name)) << name;
     }
-    // The Fox is skinned: the bind-pose warning is printed, not hidden.
-    EXPECT_THAT(r.err, HasSubstr("warning: Fox.gltf"));
+    // The Fox plays its Walk animation: nothing is left out, so nothing is warned about.
+    EXPECT_THAT(r.err, ::testing::Not(HasSubstr("warning"))) << r.err;
 }
 
 TEST(Cli, OneAndTwoThreadsGiveIdenticalBytes) {
