@@ -35,8 +35,8 @@ std::vector<int> parents_of(const tinygltf::Model& model) {
     for (std::size_t p = 0; p < n; ++p) {
         for (int child : model.nodes[p].children) {
             if (child < 0 || static_cast<std::size_t>(child) >= n) {
-                throw AssetError(fmt::format("node {}: child {} does not exist ({} nodes)", p,
-                                             child, n));
+                throw AssetError(
+                    fmt::format("node {}: child {} does not exist ({} nodes)", p, child, n));
             }
             int& slot = parent[static_cast<std::size_t>(child)];
             if (slot >= 0 || static_cast<std::size_t>(child) == p) {
@@ -50,9 +50,10 @@ std::vector<int> parents_of(const tinygltf::Model& model) {
         std::size_t steps = 0;
         for (int p = parent[i]; p >= 0; p = parent[static_cast<std::size_t>(p)]) {
             if (++steps > n) {
-                throw AssetError(fmt::format("node {} is its own ancestor; glTF nodes must form "
-                                             "disjoint trees",
-                                             i));
+                throw AssetError(
+                    fmt::format("node {} is its own ancestor; glTF nodes must form "
+                                "disjoint trees",
+                                i));
             }
         }
     }
@@ -60,11 +61,12 @@ std::vector<int> parents_of(const tinygltf::Model& model) {
 }
 
 sim::AnimationCurve::Mode to_mode(const std::string& interpolation, const std::string& where) {
-    if (interpolation.empty() || interpolation == "LINEAR") return sim::AnimationCurve::Mode::kLinear;
+    if (interpolation.empty() || interpolation == "LINEAR")
+        return sim::AnimationCurve::Mode::kLinear;
     if (interpolation == "STEP") return sim::AnimationCurve::Mode::kStep;
     if (interpolation == "CUBICSPLINE") return sim::AnimationCurve::Mode::kCubicSpline;
-    throw AssetError(fmt::format(
-        "{}: interpolation \"{}\" is not one of LINEAR, STEP, CUBICSPLINE", where, interpolation));
+    throw AssetError(fmt::format("{}: interpolation \"{}\" is not one of LINEAR, STEP, CUBICSPLINE",
+                                 where, interpolation));
 }
 
 sim::AnimationCurve read_curve(const tinygltf::Model& model, const tinygltf::Animation& animation,
@@ -82,17 +84,16 @@ sim::AnimationCurve read_curve(const tinygltf::Model& model, const tinygltf::Ani
     const AccessorValues input =
         read_accessor(model, sampler.input, {TINYGLTF_TYPE_SCALAR}, "input of " + where);
     const bool rotation = path == sim::AnimationCurve::Path::kRotation;
-    const AccessorValues output = read_accessor(
-        model, sampler.output, {rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3},
-        "output of " + where);
+    const AccessorValues output =
+        read_accessor(model, sampler.output, {rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3},
+                      "output of " + where);
     if (input.count == 0) throw AssetError(fmt::format("{}: input has no keys", where));
     const std::size_t per_key = curve.mode == sim::AnimationCurve::Mode::kCubicSpline ? 3 : 1;
     if (output.count != per_key * input.count) {
-        throw AssetError(fmt::format("{}: output has {} values for {} keys; {} expects {}", where,
-                                     output.count, input.count, sampler.interpolation.empty()
-                                                                    ? "LINEAR"
-                                                                    : sampler.interpolation,
-                                     per_key * input.count));
+        throw AssetError(fmt::format(
+            "{}: output has {} values for {} keys; {} expects {}", where, output.count, input.count,
+            sampler.interpolation.empty() ? "LINEAR" : sampler.interpolation,
+            per_key * input.count));
     }
     for (std::size_t k = 0; k < input.count; ++k) {
         const double t = input.at(k, 0);
@@ -178,11 +179,12 @@ std::shared_ptr<const sim::NodeAnimation> read_animation(const tinygltf::Model& 
             if (model.animations[a].name == *choice.name) chosen = static_cast<int>(a);
         }
         if (chosen < 0) {
-            throw AnimationChoiceError(fmt::format("animation \"{}\" does not exist; {}",
-                                                   *choice.name, names_of(model)));
+            throw AnimationChoiceError(
+                fmt::format("animation \"{}\" does not exist; {}", *choice.name, names_of(model)));
         }
     } else if (choice.index) {
-        if (*choice.index < 0 || static_cast<std::size_t>(*choice.index) >= model.animations.size()) {
+        if (*choice.index < 0 ||
+            static_cast<std::size_t>(*choice.index) >= model.animations.size()) {
             throw AnimationChoiceError(
                 fmt::format("animation {} does not exist; {}", *choice.index, names_of(model)));
         }
@@ -190,8 +192,9 @@ std::shared_ptr<const sim::NodeAnimation> read_animation(const tinygltf::Model& 
     } else if (!model.animations.empty()) {
         warnings.push_back(fmt::format(
             "{} not played (choose one with \"gltf_animation\"); rendering the rest pose",
-            model.animations.size() == 1 ? "1 animation is" : fmt::format("{} animations are",
-                                                                            model.animations.size())));
+            model.animations.size() == 1
+                ? "1 animation is"
+                : fmt::format("{} animations are", model.animations.size())));
     }
     if (chosen >= 0) {
         const tinygltf::Animation& animation = model.animations[static_cast<std::size_t>(chosen)];
@@ -266,8 +269,9 @@ sim::Skin read_skin(const tinygltf::Model& model, int index,
     }
     out.inverse_bind.assign(out.joints.size(), sim::Affine3d::Identity());
     if (skin.inverseBindMatrices >= 0) {
-        const AccessorValues m = read_accessor(model, skin.inverseBindMatrices,
-                                               {TINYGLTF_TYPE_MAT4}, "inverseBindMatrices of " + where);
+        const AccessorValues m =
+            read_accessor(model, skin.inverseBindMatrices, {TINYGLTF_TYPE_MAT4},
+                          "inverseBindMatrices of " + where);
         if (m.count < out.joints.size()) {
             throw AssetError(fmt::format("{}: {} inverse bind matrices for {} joints", where,
                                          m.count, out.joints.size()));
@@ -282,8 +286,7 @@ sim::Skin read_skin(const tinygltf::Model& model, int index,
             const double off = std::max({std::fabs(matrix(3, 0)), std::fabs(matrix(3, 1)),
                                          std::fabs(matrix(3, 2)), std::fabs(matrix(3, 3) - 1.0)});
             if (!matrix.allFinite() || !(off <= 1e-5)) {
-                throw AssetError(
-                    fmt::format("{}: inverse bind matrix {} is not affine", where, j));
+                throw AssetError(fmt::format("{}: inverse bind matrix {} is not affine", where, j));
             }
             out.inverse_bind[j].matrix().topRows<3>() = matrix.topRows<3>();
         }
@@ -305,17 +308,18 @@ sim::SkinnedMesh read_skinned_mesh(const tinygltf::Model& model,
         const auto weights = primitive.attributes.find(fmt::format("WEIGHTS_{}", set));
         if (joints == primitive.attributes.end() && weights == primitive.attributes.end()) break;
         if (joints == primitive.attributes.end() || weights == primitive.attributes.end()) {
-            throw AssetError(fmt::format("{}: JOINTS_{} and WEIGHTS_{} must come together", where,
-                                         set, set));
+            throw AssetError(
+                fmt::format("{}: JOINTS_{} and WEIGHTS_{} must come together", where, set, set));
         }
         const std::string name = fmt::format("JOINTS_{} of {}", set, where);
         const AccessorValues j = read_accessor(model, joints->second, {TINYGLTF_TYPE_VEC4}, name);
         const AccessorValues w = read_accessor(model, weights->second, {TINYGLTF_TYPE_VEC4},
                                                fmt::format("WEIGHTS_{} of {}", set, where));
         if (j.count != n || w.count != n) {
-            throw AssetError(fmt::format("{}: JOINTS_{} has {} and WEIGHTS_{} {} elements for {} "
-                                         "vertices",
-                                         where, set, j.count, set, w.count, n));
+            throw AssetError(
+                fmt::format("{}: JOINTS_{} has {} and WEIGHTS_{} {} elements for {} "
+                            "vertices",
+                            where, set, j.count, set, w.count, n));
         }
         sim::SkinInfluences influences;
         influences.joints.resize(n);
@@ -325,14 +329,14 @@ sim::SkinnedMesh read_skinned_mesh(const tinygltf::Model& model,
                 const double weight = w.at(v, k);
                 const double joint = j.at(v, k);
                 if (!(weight >= 0.0) || !std::isfinite(weight)) {
-                    throw AssetError(fmt::format("{}: WEIGHTS_{} of vertex {} is negative", where,
-                                                 set, v));
+                    throw AssetError(
+                        fmt::format("{}: WEIGHTS_{} of vertex {} is negative", where, set, v));
                 }
                 // Joints with weight 0 are never used; exporters leave any index there.
                 if (weight > 0.0 && !(joint >= 0.0 && joint < static_cast<double>(joint_count))) {
                     throw AssetError(fmt::format(
-                        "{}: JOINTS_{} of vertex {} names joint {}; the skin has {} joints",
-                        where, set, v, joint, joint_count));
+                        "{}: JOINTS_{} of vertex {} names joint {}; the skin has {} joints", where,
+                        set, v, joint, joint_count));
                 }
                 influences.joints[v][k] = weight > 0.0 ? static_cast<std::uint32_t>(joint) : 0u;
                 influences.weights[v][k] = static_cast<float>(weight);
@@ -347,7 +351,8 @@ sim::SkinnedMesh read_skinned_mesh(const tinygltf::Model& model,
     // normalised so that a vertex is never scaled toward the origin.
     for (std::size_t v = 0; v < n; ++v) {
         double sum = 0.0;
-        for (const sim::SkinInfluences& s : out.influences) sum += s.weights[v].cast<double>().sum();
+        for (const sim::SkinInfluences& s : out.influences)
+            sum += s.weights[v].cast<double>().sum();
         if (!(sum > 0.0)) {
             throw AssetError(fmt::format("{}: vertex {} has no joint weight", where, v));
         }

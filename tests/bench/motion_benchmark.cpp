@@ -6,7 +6,9 @@
 //     the still frame at the same samples per pixel;
 //   - ground truth with the flow channels (two more poses of the scene, a projection and
 //     a visibility ray per pixel and direction) against ground truth without them;
-//   - posing the scene at another time (Scene::posed: the top-level BVH over the instances).
+//   - posing the scene at another time (Scene::posed: the top-level BVH over the instances),
+//     and with the three Foxes skinned and walking (their mesh deformed, its BVH rebuilt);
+//   - a blurred frame with the walking Foxes (17 vertex time steps) against the still one.
 // It reports; it never fails on time.
 //
 //   depthsim_bench_motion [--quick] [--reps N] [--warmup N] [--only TEXT]
@@ -14,6 +16,7 @@
 // The exit status is non-zero only on bad arguments or if a still scene renders other
 // bytes through Scene::during than directly.
 
+#include "scenes/gltf_import.h"
 #include "sensors/camera/camera_image.h"
 #include "sensors/camera/flow_ground_truth.h"
 #include "sensors/camera/ground_truth_render.h"
@@ -95,6 +98,24 @@ sim::SceneDesc scene_desc(const sim::CameraModel& model, bool keyframes, bool mo
     return desc;
 }
 
+// The benchmark scene with its Fox prototype skinned and playing "Walk" (the others still).
+sim::SceneDesc walking_foxes(const sim::CameraModel& model) {
+    sim::SceneDesc desc = scene_desc(model, false, false);
+    scenes::GltfOptions options;
+    options.animation.name = "Walk";
+    sim::SceneDesc fox;
+    scenes::import_gltf(DEPTHSIM_TEST_DATA_DIR "/gltf/Fox/glTF/Fox.gltf", options, "Fox", fox);
+    int skinned = 0;
+    for (sim::Prototype& prototype : desc.prototypes) {
+        if (prototype.name.rfind("Fox/", 0) == 0) {
+            prototype.skin = fox.prototypes.at(0).skin;
+            ++skinned;
+        }
+    }
+    DS_CHECK(skinned == 1, "{} Fox prototypes", skinned);
+    return desc;
+}
+
 struct Variant {
     std::string label;
     std::function<void()> run;
@@ -107,6 +128,7 @@ int run(int argc, char** argv) {
     const sim::Scene still(scene_desc(model, false, false));
     const sim::Scene uniform(scene_desc(model, false, true));
     const sim::Scene keyed(scene_desc(model, true, true));
+    const sim::Scene walking(walking_foxes(model));
     const sensors::SensorArray array =
         sensors::read_sensor_array(sim::Params::root(nlohmann::json::object(), "bench"));
     const sensors::Lens lens =
@@ -161,6 +183,8 @@ int run(int argc, char** argv) {
         {"ground truth, moving scene", [&] { ground_truth(uniform, false); }},
         {"ground truth + flow, moving scene", [&] { ground_truth(uniform, true); }},
         {"Scene::posed (top-level BVH)", [&] { (void)uniform.posed(0.005); }},
+        {"blurred, skinned Foxes walking (17 steps)", [&] { blurred(walking); }},
+        {"Scene::posed, skinned Foxes (BVH rebuilt)", [&] { (void)walking.posed(0.005); }},
     };
     std::vector<Variant> variants;
     for (Variant& v : all) {
@@ -186,6 +210,10 @@ int run(int argc, char** argv) {
             fmt::print("  => ground truth with flow / without: {:.2f}\n",
                        t[4].min_ms / t[3].min_ms);
             fmt::print("  => posing the scene / still frame: {:.4f}\n", t[5].min_ms / t[0].min_ms);
+            fmt::print("  => blurred with walking Foxes / still: {:.2f}\n",
+                       t[6].min_ms / t[0].min_ms);
+            fmt::print("  => posing with skinned Foxes / still frame: {:.4f} ({:.2f} ms)\n",
+                       t[7].min_ms / t[0].min_ms, t[7].min_ms);
         }
     }
     return 0;

@@ -5,6 +5,7 @@
 // errors of malformed animations and of a choice the file does not have.
 
 #include "scenes/gltf_animation.h"
+
 #include "scenes/gltf_import.h"
 #include "scenes/scene_file.h"
 #include "sim/scene.h"
@@ -31,9 +32,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+using gltf::AnimationChoice;
 using sim::Mat4d;
 using sim::Vec3d;
-using gltf::AnimationChoice;
 using ::testing::HasSubstr;
 
 constexpr int kUnsignedByte = 5121;
@@ -47,13 +48,15 @@ constexpr int kFloat = 5126;
 std::vector<std::vector<double>> elements(const json& doc, const std::string& bin, int index) {
     const json& a = doc["accessors"][index];
     const json& view = doc["bufferViews"][a["bufferView"].get<int>()];
-    const int components = std::map<std::string, int>{{"SCALAR", 1}, {"VEC3", 3}, {"VEC4", 4},
-                                                       {"MAT4", 16}}
-                               .at(a["type"].get<std::string>());
+    const int components =
+        std::map<std::string, int>{{"SCALAR", 1}, {"VEC3", 3}, {"VEC4", 4}, {"MAT4", 16}}.at(
+            a["type"].get<std::string>());
     const int type = a["componentType"];
     const std::size_t size = type == kFloat ? 4 : type == kUnsignedShort ? 2 : 1;
-    const std::size_t stride = view.value("byteStride", static_cast<std::size_t>(components) * size);
-    const std::size_t start = view.value("byteOffset", std::size_t{0}) + a.value("byteOffset", std::size_t{0});
+    const std::size_t stride =
+        view.value("byteStride", static_cast<std::size_t>(components) * size);
+    const std::size_t start =
+        view.value("byteOffset", std::size_t{0}) + a.value("byteOffset", std::size_t{0});
     std::vector<std::vector<double>> out;
     for (std::size_t i = 0; i < a["count"].get<std::size_t>(); ++i) {
         std::vector<double> e;
@@ -92,7 +95,8 @@ std::vector<double> spec_slerp(std::vector<double> a, std::vector<double> b, dou
         const double wb = std::sin(s * theta) / std::sin(theta);
         for (int i = 0; i < 4; ++i) out[i] = wa * a[i] + wb * b[i];
     }
-    const double n = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+    const double n =
+        std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
     for (double& x : out) x /= n;
     return out;
 }
@@ -121,11 +125,13 @@ std::vector<Mat4d> spec_globals(const json& doc, const std::string& bin, int ani
                 }
             }
         }
-        nodes[channel["target"]["node"].get<int>()][channel["target"]["path"].get<std::string>()] = v;
+        nodes[channel["target"]["node"].get<int>()][channel["target"]["path"].get<std::string>()] =
+            v;
     }
     std::vector<int> parent(nodes.size(), -1);
     for (std::size_t p = 0; p < nodes.size(); ++p) {
-        for (const json& c : nodes[p].value("children", json::array())) parent[c.get<int>()] = static_cast<int>(p);
+        for (const json& c : nodes[p].value("children", json::array()))
+            parent[c.get<int>()] = static_cast<int>(p);
     }
     std::vector<Mat4d> out;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -169,7 +175,8 @@ std::vector<Vec3d> spec_fox_positions(double t, int anim) {
 }
 
 const sim::TriangleMesh& fox_mesh(const sim::Scene& scene) {
-    return std::get<sim::TriangleMesh>(scene.prototype(scene.desc().instances[0].prototype).geometries[0]);
+    return std::get<sim::TriangleMesh>(
+        scene.prototype(scene.desc().instances[0].prototype).geometries[0]);
 }
 
 // The posed positions are stored in float: vertices up to ~130 units from the origin round
@@ -205,15 +212,16 @@ TEST(GltfAnimation, WalkingFoxVerticesMatchTheSpecEvaluation) {
     double moved = 0.0;
     for (std::size_t v = 0; v < fox_mesh(*a).positions.size(); ++v) {
         moved = std::max(
-            moved, static_cast<double>((fox_mesh(*a).positions[v] - fox_mesh(*b).positions[v]).norm()));
+            moved,
+            static_cast<double>((fox_mesh(*a).positions[v] - fox_mesh(*b).positions[v]).norm()));
     }
     EXPECT_GT(moved, 1.0);
 }
 
 TEST(GltfAnimation, FoxWithoutAChosenAnimationShowsItsRestPoseWithAWarning) {
     sim::SceneDesc desc;
-    const GltfImport result =
-        import_gltf(testing::data_path("gltf/Fox/glTF/Fox.gltf"), sim::Affine3d::Identity(), "fox", desc);
+    const GltfImport result = import_gltf(testing::data_path("gltf/Fox/glTF/Fox.gltf"),
+                                          sim::Affine3d::Identity(), "fox", desc);
     EXPECT_THAT(result.warnings,
                 ::testing::ElementsAre("Fox.gltf: 3 animations are not played (choose one with "
                                        "\"gltf_animation\"); rendering the rest pose"));
@@ -228,7 +236,8 @@ TEST(GltfAnimation, FoxWithoutAChosenAnimationShowsItsRestPoseWithAWarning) {
     const fs::path path = testing::data_path("gltf/Fox/glTF/Fox.gltf");
     const std::string bin = testing::read_file(path.parent_path() / "Fox.bin");
     const json original = testing::read_gltf_json(path);
-    const auto positions = elements(original, bin, original["meshes"][0]["primitives"][0]["attributes"]["POSITION"]);
+    const auto positions =
+        elements(original, bin, original["meshes"][0]["primitives"][0]["attributes"]["POSITION"]);
     double worst = 0.0;
     for (std::size_t v = 0; v < positions.size(); ++v) {
         worst = std::max(worst, (mesh.positions[v].cast<double>() -
@@ -253,7 +262,8 @@ TEST(GltfAnimation, TheDefaultScenesFoxWalks) {
     // The Walk cycle (0.708 s) loops: a frame 0.2 s in differs by whole units (cm in the
     // scene's 0.008 scale), and one cycle later the pose is the same again.
     const auto positions = [&](double t) {
-        return std::get<sim::TriangleMesh>(scene.posed(t)->prototype(prototype).geometries[0]).positions;
+        return std::get<sim::TriangleMesh>(scene.posed(t)->prototype(prototype).geometries[0])
+            .positions;
     };
     const auto a = positions(0.1), b = positions(0.3), c = positions(0.1 + 0.7083333134651184);
     double moved = 0.0, again = 0.0;
@@ -273,32 +283,37 @@ TEST(GltfAnimation, TheDefaultScenesFoxWalks) {
 testing::TinyFile animated_file() {
     using testing::bytes_of;
     testing::TinyFile file;
-    const int positions = file.add_accessor(
-        file.add_view(bytes_of<float>({0, 0, 0, 1, 0, 0, 0, 1, 0})), kFloat, 3, "VEC3",
-        {{"min", {0, 0, 0}}, {"max", {1, 1, 0}}});
-    file.doc["meshes"].push_back({{"primitives", json::array({{{"attributes", {{"POSITION", positions}}}}})}});
-    file.doc["nodes"] = json::array({{{"name", "arm"}, {"children", {1}}}, {{"name", "tri"}, {"mesh", 0}}});
+    const int positions =
+        file.add_accessor(file.add_view(bytes_of<float>({0, 0, 0, 1, 0, 0, 0, 1, 0})), kFloat, 3,
+                          "VEC3", {{"min", {0, 0, 0}}, {"max", {1, 1, 0}}});
+    file.doc["meshes"].push_back(
+        {{"primitives", json::array({{{"attributes", {{"POSITION", positions}}}}})}});
+    file.doc["nodes"] =
+        json::array({{{"name", "arm"}, {"children", {1}}}, {{"name", "tri"}, {"mesh", 0}}});
     file.doc["scenes"].push_back({{"nodes", {0}}});
     const float h = static_cast<float>(std::sqrt(0.5));
     const int t01 = file.add_accessor(file.add_view(bytes_of<float>({0, 1})), kFloat, 2, "SCALAR",
                                       {{"min", {0}}, {"max", {1}}});
-    const int t05 = file.add_accessor(file.add_view(bytes_of<float>({0, 0.5f})), kFloat, 2, "SCALAR",
-                                      {{"min", {0}}, {"max", {0.5}}});
-    const int rotations = file.add_accessor(file.add_view(bytes_of<float>({0, 0, 0, 1, 0, 0, h, h})),
-                                            kFloat, 2, "VEC4");
-    const int steps = file.add_accessor(file.add_view(bytes_of<float>({1, 0, 0, 2, 0, 0})), kFloat, 2, "VEC3");
+    const int t05 = file.add_accessor(file.add_view(bytes_of<float>({0, 0.5f})), kFloat, 2,
+                                      "SCALAR", {{"min", {0}}, {"max", {0.5}}});
+    const int rotations = file.add_accessor(
+        file.add_view(bytes_of<float>({0, 0, 0, 1, 0, 0, h, h})), kFloat, 2, "VEC4");
+    const int steps =
+        file.add_accessor(file.add_view(bytes_of<float>({1, 0, 0, 2, 0, 0})), kFloat, 2, "VEC3");
     // in-tangent, value, out-tangent per key.
     const int cubic = file.add_accessor(
         file.add_view(bytes_of<float>({0, 0, 0, 1, 1, 1, 4, 4, 4, -2, -2, -2, 3, 3, 3, 0, 0, 0})),
         kFloat, 6, "VEC3");
     file.doc["animations"].push_back(
         {{"name", "wave"},
-         {"samplers", json::array({{{"input", t01}, {"output", rotations}},
-                                   {{"input", t05}, {"output", steps}, {"interpolation", "STEP"}},
-                                   {{"input", t01}, {"output", cubic}, {"interpolation", "CUBICSPLINE"}}})},
-         {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}},
-                                   {{"sampler", 1}, {"target", {{"node", 1}, {"path", "translation"}}}},
-                                   {{"sampler", 2}, {"target", {{"node", 1}, {"path", "scale"}}}}})}});
+         {"samplers",
+          json::array({{{"input", t01}, {"output", rotations}},
+                       {{"input", t05}, {"output", steps}, {"interpolation", "STEP"}},
+                       {{"input", t01}, {"output", cubic}, {"interpolation", "CUBICSPLINE"}}})},
+         {"channels",
+          json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}},
+                       {{"sampler", 1}, {"target", {{"node", 1}, {"path", "translation"}}}},
+                       {{"sampler", 2}, {"target", {{"node", 1}, {"path", "scale"}}}}})}});
     return file;
 }
 
@@ -319,7 +334,8 @@ sim::Affine3d expected_tri(double t) {
     return out;
 }
 
-sim::SceneDesc import_animated(const sim::ClipTiming& timing, std::vector<std::string>* warnings = nullptr) {
+sim::SceneDesc import_animated(const sim::ClipTiming& timing,
+                               std::vector<std::string>* warnings = nullptr) {
     testing::ScratchDir dir;
     GltfOptions options;
     options.animation.name = "wave";
@@ -343,9 +359,12 @@ TEST(GltfAnimation, StepLinearAndCubicSplineChannelsFollowTheSpec) {
     for (double t : {-1.0, 0.0, 0.2, 0.4999, 0.5, 0.73, 1.0, 1.5}) {
         const sim::Affine3d got = tri.world_from_object_at(t);
         EXPECT_TRUE(got.matrix().isApprox(expected_tri(t).matrix(), kTransformTolerance))
-            << "t = " << t << "\n" << got.matrix() << "\n" << expected_tri(t).matrix();
+            << "t = " << t << "\n"
+            << got.matrix() << "\n"
+            << expected_tri(t).matrix();
     }
-    EXPECT_TRUE(tri.world_from_object.matrix().isApprox(expected_tri(0).matrix(), kTransformTolerance));
+    EXPECT_TRUE(
+        tri.world_from_object.matrix().isApprox(expected_tri(0).matrix(), kTransformTolerance));
 }
 
 TEST(GltfAnimation, ClipTimingOffsetsScalesAndLoops) {
@@ -355,7 +374,7 @@ TEST(GltfAnimation, ClipTimingOffsetsScalesAndLoops) {
     for (double t : {0.0, 0.1, 0.5, 0.8, 3.3}) {
         const double anim = std::fmod(0.25 + 2.0 * t, 1.0);
         EXPECT_TRUE(tri.world_from_object_at(t).matrix().isApprox(expected_tri(anim).matrix(),
-                                                                 kTransformTolerance))
+                                                                  kTransformTolerance))
             << "t = " << t;
     }
 }
@@ -381,7 +400,8 @@ std::string import_error(testing::TinyFile file, const AnimationChoice& choice) 
     GltfOptions options;
     options.animation = choice;
     sim::SceneDesc desc;
-    return testing::message_of<AssetError>([&] { import_gltf(file.write(dir), options, "a", desc); });
+    return testing::message_of<AssetError>(
+        [&] { import_gltf(file.write(dir), options, "a", desc); });
 }
 
 AnimationChoice named(const std::string& name) {
@@ -395,7 +415,8 @@ TEST(GltfAnimation, AChoiceTheFileDoesNotHaveIsAnAnimationChoiceError) {
     GltfOptions options;
     options.animation = named("jump");
     sim::SceneDesc desc;
-    EXPECT_THROW(import_gltf(animated_file().write(dir), options, "a", desc), gltf::AnimationChoiceError);
+    EXPECT_THROW(import_gltf(animated_file().write(dir), options, "a", desc),
+                 gltf::AnimationChoiceError);
     EXPECT_EQ(import_error(animated_file(), named("jump")),
               "animation \"jump\" does not exist; the file has 0 \"wave\"");
     AnimationChoice index;
@@ -434,15 +455,18 @@ TEST(GltfAnimation, MalformedAnimationsAreAssetErrors) {
     {
         testing::TinyFile f = animated_file();
         f.doc["animations"][0]["channels"][0]["sampler"] = 7;
-        EXPECT_THAT(import_error(f, wave), HasSubstr("channel 0: sampler 7 does not exist (3 samplers)"));
+        EXPECT_THAT(import_error(f, wave),
+                    HasSubstr("channel 0: sampler 7 does not exist (3 samplers)"));
     }
     {
         // Key times must increase: the second key at 0.
         testing::TinyFile f = animated_file();
-        const int times = f.add_accessor(f.add_view(testing::bytes_of<float>({0.5f, 0.5f})), kFloat, 2, "SCALAR");
+        const int times =
+            f.add_accessor(f.add_view(testing::bytes_of<float>({0.5f, 0.5f})), kFloat, 2, "SCALAR");
         f.doc["animations"][0]["samplers"][1]["input"] = times;
-        EXPECT_THAT(import_error(f, wave),
-                    HasSubstr("channel 1: key time 0.5 (key 1) is not finite and strictly increasing"));
+        EXPECT_THAT(
+            import_error(f, wave),
+            HasSubstr("channel 1: key time 0.5 (key 1) is not finite and strictly increasing"));
     }
     {
         testing::TinyFile f = animated_file();
@@ -480,9 +504,9 @@ TEST(GltfAnimation, SceneFilePlaysTheChosenClip) {
                          "pose": {"position_m": [0, 0, -5], "look_at_m": [0, 0, 0]}}]})");
     const sim::Instance& tri = l.scene->desc().instances.at(0);
     EXPECT_TRUE(tri.world_from_object_at(0.6).matrix().isApprox(expected_tri(0.4).matrix(),
-                                                               kTransformTolerance));
+                                                                kTransformTolerance));
     EXPECT_TRUE(tri.world_from_object_at(9.0).matrix().isApprox(expected_tri(1.0).matrix(),
-                                                               kTransformTolerance));
+                                                                kTransformTolerance));
 }
 
 }  // namespace

@@ -48,7 +48,8 @@ class TinyFile {
 
     int add_view(const std::string& bytes, int stride = 0) {
         while (m_bin.size() % 4 != 0) m_bin.push_back('\0');
-        nlohmann::json view = {{"buffer", 0}, {"byteOffset", m_bin.size()}, {"byteLength", bytes.size()}};
+        nlohmann::json view = {
+            {"buffer", 0}, {"byteOffset", m_bin.size()}, {"byteLength", bytes.size()}};
         if (stride != 0) view["byteStride"] = stride;
         m_bin += bytes;
         doc["bufferViews"].push_back(view);
@@ -57,7 +58,8 @@ class TinyFile {
 
     int add_accessor(int view, int component_type, std::size_t count, const std::string& type,
                      const nlohmann::json& extra = nlohmann::json::object()) {
-        nlohmann::json accessor = {{"componentType", component_type}, {"count", count}, {"type", type}};
+        nlohmann::json accessor = {
+            {"componentType", component_type}, {"count", count}, {"type", type}};
         if (view >= 0) accessor["bufferView"] = view;
         accessor.update(extra);
         doc["accessors"].push_back(accessor);
@@ -66,13 +68,14 @@ class TinyFile {
 
     std::string text() const {
         nlohmann::json full = doc;
-        full["buffers"] =
-            nlohmann::json::array({{{"byteLength", m_bin.size()},
-                          {"uri", "data:application/octet-stream;base64," + base64(m_bin)}}});
+        full["buffers"] = nlohmann::json::array(
+            {{{"byteLength", m_bin.size()},
+              {"uri", "data:application/octet-stream;base64," + base64(m_bin)}}});
         return full.dump(2);
     }
 
-    std::filesystem::path write(const ScratchDir& dir, const std::string& name = "tiny.gltf") const {
+    std::filesystem::path write(const ScratchDir& dir,
+                                const std::string& name = "tiny.gltf") const {
         return dir.write(name, text());
     }
 

@@ -6,6 +6,7 @@
 #include "sim/pose.h"
 #include "sim/scene.h"
 #include "tests/support/scene_loading.h"
+#include "tests/support/skinned_quad.h"
 
 #include <gtest/gtest.h>
 
@@ -36,9 +37,11 @@ struct Rendered {
 };
 
 // Loads `objects` and the camera, renders frame 0 (t = 0) and the ground truth of frame 1.
-Rendered render(const std::string& objects, const std::string& camera_extra = "") {
-    const testing::LoadedScene l = testing::load_scene(
-        R"({"objects": )" + objects + R"(, "sensors": [)" + camera_block(camera_extra) + "]}");
+Rendered render(const std::string& objects, const std::string& camera_extra = "",
+                const std::string& assets = "[]") {
+    const testing::LoadedScene l =
+        testing::load_scene(R"({"objects": )" + objects + R"(, "assets": )" + assets +
+                            R"(, "sensors": [)" + camera_block(camera_extra) + "]}");
     const Sensor& sensor = *l.sensors.at(0);
     const sim::Scene& scene = *l.scene;
     FrameRequest request;
@@ -79,6 +82,28 @@ TEST(FlowGroundTruth, TranslatingPlaneMovesByFxVDtOverZ) {
             // from u = 64.25.
             EXPECT_EQ(at(r.frame, "flow.valid", i, j), i == 0 ? 0.0f : 1.0f);
             EXPECT_EQ(at(r.frame, "flow_back.valid", i, j), i == kWidth - 1 ? 0.0f : 1.0f);
+        }
+    }
+}
+
+TEST(FlowGroundTruth, ASkinnedQuadFollowsItsJointLikeATranslatingPlane) {
+    // The quad deforms (a skinned mesh), but its one joint translates it at 0.5 m/s at z = 4:
+    // the flow of the translating plane, found through the triangle and barycentrics (1 s into
+    // the clip, so that the previous frame is inside it too).
+    const testing::ScratchDir dir;
+    const auto gltf = testing::write_skinned_quad(dir, Vec3d(0, 0, 4), Vec3d(0.5, 0, 0));
+    const Rendered r = render(
+        "[]", "",
+        R"([{"gltf": ")" + gltf.string() +
+            R"(", "gltf_animation": {"name": "slide", "time_offset_s": 1, "loop": false}}])");
+    const double expected = -kFx * 0.5 * kPeriod / 4.0;
+    for (int j = 0; j < kHeight; ++j) {
+        for (int i = 1; i < kWidth; ++i) {
+            ASSERT_NEAR(at(r.frame, "flow.u", i, j), expected, kFlowTolerance) << i << "," << j;
+            ASSERT_NEAR(at(r.frame, "flow.v", i, j), 0.0, kFlowTolerance);
+            ASSERT_NEAR(at(r.frame, "flow_back.u", i, j), -expected, kFlowTolerance);
+            ASSERT_NEAR(at(r.frame, "sflow.X", i, j), -0.05, 1e-6);  // float vertices at 3 m
+            ASSERT_EQ(at(r.frame, "flow.valid", i, j), 1.0f);
         }
     }
 }

@@ -6,6 +6,7 @@
 
 #include "sim/scene.h"
 #include "tests/support/scene_loading.h"
+#include "tests/support/skinned_quad.h"
 
 #include <gtest/gtest.h>
 
@@ -93,6 +94,28 @@ TEST(MotionBlur, AStillSceneRendersAHardEdge) {
     const sim::Frame frame = render(emitter(""), "");
     const auto r = frame.floats("R");
     for (int i = 0; i < kWidth; ++i) EXPECT_EQ(r[3 * kWidth + i], i >= 32 ? 1.0f : 0.0f) << i;
+}
+
+TEST(MotionBlur, ADeformingMeshIsHitWhereItsInterpolatedPoseIsAtTheRaysTime) {
+    // A skinned quad receding along z at 0.5 m/s from z = 4: over [0, 1] s its vertices move
+    // linearly, so the 17 time steps Embree interpolates are exact and a ray down the axis at
+    // any time meets it at 4 + 0.5 t; the completion interpolates the same steps.
+    const testing::ScratchDir dir;
+    const auto gltf = testing::write_skinned_quad(dir, sim::Vec3d(0, 0, 4), sim::Vec3d(0, 0, 0.5));
+    const testing::LoadedScene l = testing::load_scene(
+        R"({"assets": [{"gltf": ")" + gltf.string() +
+        R"(", "gltf_animation": {"name": "slide", "loop": false}}], "sensors": [)" + camera("") +
+        "]}");
+    ASSERT_TRUE(l.scene->deforms(0));
+    const auto during = l.scene->during(0.0, 1.0);
+    for (double t : {0.0, 0.03, 0.5, 0.77, 1.0}) {
+        const sim::Ray ray(sim::Vec3d(0.3, -0.2, 0), sim::Vec3d(0, 0, 1), 0.0, sim::kInf, t);
+        const auto hit = during->intersect(ray);
+        ASSERT_TRUE(hit) << t;
+        // Vertices stored in float (4.5 m to 3e-7 m) and blended in double: 1e-6 m.
+        EXPECT_NEAR(hit->t, 4.0 + 0.5 * t, 1e-6) << t;
+        EXPECT_NEAR(l.scene->posed(t)->intersect(ray)->t, 4.0 + 0.5 * t, 1e-6) << t;
+    }
 }
 
 }  // namespace
