@@ -50,6 +50,7 @@ struct SamplePoint {
     Vec2d uv;
     std::array<double, 2> a;
     double time_u = 0.5;  // where in the exposure (with a shutter)
+    int row = 0;          // the pixel's row (a rolling shutter's exposure window)
 };
 
 SamplePoint draw_sample_point(const Lens& lens, PixelFilter filter, sim::SampleSequence& sequence,
@@ -57,7 +58,7 @@ SamplePoint draw_sample_point(const Lens& lens, PixelFilter filter, sim::SampleS
     sequence.skip_to(sim::sample_dim::kPixel);
     const auto [du, dv] = sequence.get2d_symmetric();
     sequence.skip_to(sim::sample_dim::kAperture);
-    SamplePoint p{Vec2d(i, j), {0.5, 0.5}};
+    SamplePoint p{Vec2d(i, j), {0.5, 0.5}, 0.5, j};
     if (!aperture_independent(lens)) p.a = sequence.get2d_symmetric();
     if (shutter != nullptr) {
         sequence.skip_to(sim::sample_dim::kTime);
@@ -86,7 +87,8 @@ std::optional<CameraSample> finish_sample(const sim::CameraModel& model, const L
     const LensRay ray = lens_ray(lens, model.intrinsics(), array.pitch_m, p.uv, *chief,
                                  lens.aperture.sample(p.a[0], p.a[1]));
     if (shutter != nullptr) {
-        const double time_s = shutter->start_s + p.time_u * shutter->duration_s;
+        const double time_s =
+            shutter->start_s + p.row * shutter->row_delay_s + p.time_u * shutter->duration_s;
         const sim::Affine3d pose = shutter->motion.moving()
                                        ? shutter->motion.at(shutter->rest, time_s)
                                        : world_from_camera;

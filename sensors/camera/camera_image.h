@@ -62,6 +62,8 @@ struct Shutter {
     double duration_s = 0.0;
     sim::Motion motion;
     sim::Affine3d rest = sim::Affine3d::Identity();  // the camera's pose at t = 0
+    /// Rolling shutter: row j's exposure starts j * row_delay_s after start_s (0: global).
+    double row_delay_s = 0.0;
 };
 
 /// Renders the image of a camera (lens model `lens`, distortion `model`, photosites

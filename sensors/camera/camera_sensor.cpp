@@ -27,6 +27,8 @@
 // |                       |        |      |          | pose moves from "pose" at t = 0           |
 // | flow                  | bool   |      | false    | write optical and scene flow ground truth |
 // |                       |        |      |          | (flow_ground_truth.h); needs ground_truth |
+// | readout_s             | number | s    | 0        | >= 0, rolling shutter: row j's exposure   |
+// |                       |        |      |          | starts j * readout_s / height later       |
 
 #include "sensors/camera/camera_sensor.h"
 
@@ -135,6 +137,7 @@ std::unique_ptr<Sensor> make_camera_sensor(const sim::Params& block) {
     settings.motion = sim::read_motion(block.optional_object("motion"));
     settings.flow = block.boolean("flow", false);
     if (settings.flow && !settings.ground_truth) block.fail("flow", "needs \"ground_truth\": true");
+    settings.readout_s = block.number("readout_s", 0.0, sim::Range::non_negative());
     return build_sensor<CameraSensor>(block, std::move(settings));
 }
 

@@ -2,6 +2,7 @@
 
 #include "sensors/camera/flow_ground_truth.h"
 #include "sensors/camera/ground_truth_render.h"
+#include "sim/parallel.h"
 
 #include <string>
 
@@ -29,7 +30,13 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
                               const sim::Emitters* sensor_emitters) const {
     sim::Frame frame(m_s.camera.width, m_s.camera.height);
     if (m_s.render_image) add_image(scene, request, stream, sensor_emitters, frame);
-    if (m_s.ground_truth) {
+    if (m_s.ground_truth && rolling(scene)) {
+        const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+        GroundTruthOptions options;
+        options.which = m_s.ground_truth_channels;
+        options.points_cam = points_cam;
+        add_rolling_ground_truth(scene, request, options, frame);
+    } else if (m_s.ground_truth) {
         const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
         // Ground truth is of the exposure's middle: the scene and the camera then.
         const double mid_s = exposure_mid_s(request);
@@ -52,14 +59,50 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
                            request.frame_period_s, *options.points_cam, flow_instances},
                 frame);
         }
-        // The circle of confusion is a function of Z: written with it.
-        if (m_s.lens.model == LensModel::kThinLens &&
-            m_s.ground_truth_channels.has(GroundTruthChannel::kZ)) {
-            add_circle_of_confusion(m_s.lens, m_s.array.pitch_m, frame);
-        }
+    }
+    // The circle of confusion is a function of Z: written with it.
+    if (m_s.ground_truth && m_s.lens.model == LensModel::kThinLens &&
+        m_s.ground_truth_channels.has(GroundTruthChannel::kZ)) {
+        add_circle_of_confusion(m_s.lens, m_s.array.pitch_m, frame);
     }
     describe(request, frame.metadata());
     return frame;
+}
+
+void CameraView::add_rolling_ground_truth(const sim::Scene& scene, const FrameRequest& request,
+                                          GroundTruthOptions options, sim::Frame& frame) const {
+    std::vector<sim::Vec3d> flow_points;
+    std::vector<std::uint32_t> flow_instances;
+    if (m_s.flow) {
+        if (options.points_cam == nullptr) options.points_cam = &flow_points;
+        options.instances = &flow_instances;
+    }
+    // Every row with the scene posed at its own time (its top-level BVH, 0.3 ms for the
+    // benchmark scene), so that each row is exact. Row 0 first: it adds the channels and
+    // sizes the point buffers, which the other rows, in parallel, then only fill.
+    const auto row = [&](int j) {
+        const double mid_s = exposure_mid_s(request) + j * row_delay_s();
+        const std::unique_ptr<sim::Scene> posed = scene.moving() ? scene.posed(mid_s) : nullptr;
+        const sim::Scene& at_mid = posed ? *posed : scene;
+        GroundTruthOptions rows = options;
+        rows.row_begin = j;
+        rows.row_end = j + 1;
+        render_ground_truth(at_mid, m_model, pose_at(mid_s), rows, frame);
+        if (m_s.flow) {
+            FlowInputs in{at_mid,
+                          m_model,
+                          [this](double t) { return pose_at(t); },
+                          mid_s,
+                          request.frame_period_s,
+                          *options.points_cam,
+                          flow_instances};
+            in.row_begin = j;
+            in.row_end = j + 1;
+            add_flow_ground_truth(in, frame);
+        }
+    };
+    row(0);
+    sim::parallel_for(1, m_s.camera.height, row);
 }
 
 double CameraView::exposure_mid_s(const FrameRequest& request) const {
@@ -79,11 +122,13 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
             return render_image(scene, m_model, m_s.lens, m_s.array, pose_at(request.time_s),
                                 m_s.image, key, sensor_emitters);
         }
+        // A rolling shutter's rows each take their own window: the scene over all of them.
         const double start_s = request.time_s;
+        const double readout_s = rolling(scene) ? m_s.readout_s : 0.0;
         const Shutter shutter{start_s, m_s.image.exposure_s, m_s.motion,
-                              m_s.camera.world_from_camera};
+                              m_s.camera.world_from_camera, readout_s / m_s.camera.height};
         const std::unique_ptr<sim::Scene> during =
-            scene.during(start_s, start_s + m_s.image.exposure_s);
+            scene.during(start_s, start_s + readout_s + m_s.image.exposure_s);
         return render_image(*during, m_model, m_s.lens, m_s.array, pose_at(exposure_mid_s(request)),
                             m_s.image, key, sensor_emitters, &shutter);
     }();
@@ -135,6 +180,11 @@ void CameraView::describe(const FrameRequest& request, nlohmann::json& meta) con
     meta["time"] = {{"exposure_start_s", request.time_s},
                     {"exposure_mid_s", mid_s},
                     {"exposure_end_s", request.time_s + m_s.image.exposure_s}};
+    if (m_s.readout_s > 0.0) {
+        // Rolling shutter: the times above are row 0's; row j's are row_delay_s * j later.
+        meta["time"]["readout_s"] = m_s.readout_s;
+        meta["time"]["row_delay_s"] = row_delay_s();
+    }
 }
 
 }  // namespace depthsim::sensors

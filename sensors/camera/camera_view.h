@@ -37,6 +37,10 @@ struct CameraSettings : CameraBlock {
     /// Also write the flow channels (sensors/camera/flow_ground_truth.h; a camera
     /// sensor's "flow").
     bool flow = false;
+    /// Rolling shutter (a camera sensor's "readout_s"): row j's exposure starts
+    /// j * readout_s / height after the frame's time, and its ground truth is of its own
+    /// exposure's middle; 0 is a global shutter.
+    double readout_s = 0.0;
 };
 
 /// Reads every key of a camera block except "type" (read_camera_block()'s, then image,
@@ -77,8 +81,18 @@ class CameraView {
     void describe(const FrameRequest& request, nlohmann::json& meta) const;
 
   private:
-    // The middle of frame `request`'s exposure [time_s, time_s + exposure_s].
+    // The middle of frame `request`'s exposure [time_s, time_s + exposure_s] (row 0's).
     double exposure_mid_s(const FrameRequest& request) const;
+    // How much later than row 0 row j + 1 starts (rolling shutter; 0: global).
+    double row_delay_s() const { return m_s.readout_s / m_s.camera.height; }
+    // True if the rows see different moments: a rolling shutter and something that moves.
+    bool rolling(const sim::Scene& scene) const {
+        return m_s.readout_s > 0.0 && (scene.moving() || m_s.motion.moving());
+    }
+    // The ground truth (and flow) of a rolling shutter: each row with the scene and the
+    // camera at the middle of its own exposure.
+    void add_rolling_ground_truth(const sim::Scene& scene, const FrameRequest& request,
+                                  GroundTruthOptions options, sim::Frame& frame) const;
     void add_image(const sim::Scene& scene, const FrameRequest& request, std::uint32_t stream,
                    const sim::Emitters* sensor_emitters, sim::Frame& frame) const;
 

@@ -127,19 +127,24 @@ struct FlowPlanes {
     std::span<float> u, v, valid;
 };
 
+// The float channel `name`, added (filled with `fill`) if the frame has none yet.
+std::span<float> plane(sim::Frame& frame, const std::string& name, const char* unit,
+                       const std::string& description, float fill) {
+    if (frame.find(name) != nullptr) return frame.floats(name);
+    return frame.add_float(name, unit, description, fill);
+}
+
 FlowPlanes add_planes(sim::Frame& frame, const char* prefix, const char* when) {
     const std::string p(prefix);
-    return {frame.add_float(p + ".u", "px",
-                            fmt::format("optical flow to the {} frame, x (NaN: no surface)", when),
-                            kNaNF),
-            frame.add_float(p + ".v", "px",
-                            fmt::format("optical flow to the {} frame, y (NaN: no surface)", when),
-                            kNaNF),
-            frame.add_float(p + ".valid", "",
-                            fmt::format("1 where the point is in the image and visible in the {} "
-                                        "frame, else 0",
-                                        when),
-                            0.0f)};
+    return {plane(frame, p + ".u", "px",
+                  fmt::format("optical flow to the {} frame, x (NaN: no surface)", when), kNaNF),
+            plane(frame, p + ".v", "px",
+                  fmt::format("optical flow to the {} frame, y (NaN: no surface)", when), kNaNF),
+            plane(frame, p + ".valid", "",
+                  fmt::format("1 where the point is in the image and visible in the {} "
+                              "frame, else 0",
+                              when),
+                  0.0f)};
 }
 
 }  // namespace
@@ -169,14 +174,17 @@ void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame) {
 
     const FlowPlanes forward = add_planes(frame, "flow", "next");
     const FlowPlanes backward = add_planes(frame, "flow_back", "previous");
-    const auto sflow_x = frame.add_float(
-        "sflow.X", "m", "scene flow to the next frame, camera frame x (right)", kNaNF);
-    const auto sflow_y = frame.add_float(
-        "sflow.Y", "m", "scene flow to the next frame, camera frame y (down)", kNaNF);
-    const auto sflow_z = frame.add_float(
-        "sflow.Z", "m", "scene flow to the next frame, camera frame z (forward)", kNaNF);
+    const auto sflow_x =
+        plane(frame, "sflow.X", "m", "scene flow to the next frame, camera frame x (right)", kNaNF);
+    const auto sflow_y =
+        plane(frame, "sflow.Y", "m", "scene flow to the next frame, camera frame y (down)", kNaNF);
+    const auto sflow_z = plane(frame, "sflow.Z", "m",
+                               "scene flow to the next frame, camera frame z (forward)", kNaNF);
 
-    sim::parallel_for(0, in.model.height(), [&](int j) {
+    const int row_end = in.row_end < 0 ? in.model.height() : in.row_end;
+    DS_CHECK(in.row_begin >= 0 && in.row_begin <= row_end && row_end <= in.model.height(),
+             "rows [{}, {})", in.row_begin, row_end);
+    sim::parallel_for(in.row_begin, row_end, [&](int j) {
         for (int i = 0; i < width; ++i) {
             const std::size_t k = static_cast<std::size_t>(j) * width + i;
             const std::uint32_t instance = in.instances[k];

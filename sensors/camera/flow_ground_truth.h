@@ -44,9 +44,14 @@ struct FlowInputs {
     double period_s = 0.0;                      // time to the next frame, > 0
     const std::vector<sim::Vec3d>& points_cam;  // per pixel, at time_s (+inf: none)
     const std::vector<std::uint32_t>& instances;
+    /// Only the rows [row_begin, row_end) (-1: to the last); the flow channels are added
+    /// if missing and the other rows left as they are (a rolling shutter's rows).
+    int row_begin = 0;
+    int row_end = -1;
 };
 
-/// Adds the flow channels above to `frame`. Thread-safe; uses TBB.
+/// Adds the flow channels above to `frame` (or overwrites the rows of `in` in them).
+/// Thread-safe; uses TBB.
 void add_flow_ground_truth(const FlowInputs& in, sim::Frame& frame);
 
 }  // namespace depthsim::sensors

@@ -327,16 +327,33 @@ void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
     if (options.channels) pass.planes = frame_planes(frame, options.which);
     // Every pixel is written by the tiles; resize() leaves Eigen vectors uninitialised,
     // so the pages are first touched by the tiles, in parallel.
+    // (Vectors of the right size are not touched: renders of other rows may share them.)
     if (options.points_cam) {
-        options.points_cam->resize(frame.pixel_count());
+        if (options.points_cam->size() != frame.pixel_count()) {
+            options.points_cam->resize(frame.pixel_count());
+        }
         pass.points = options.points_cam->data();
         if (options.instances) {
-            options.instances->resize(frame.pixel_count());
+            if (options.instances->size() != frame.pixel_count()) {
+                options.instances->resize(frame.pixel_count());
+            }
             pass.instances = options.instances->data();
         }
     }
     // Pixels are independent, so the order tiles run in cannot change any result.
-    for_each_tile(width, height, [&](const PixelTile& tile) { render_tile(pass, tile); });
+    const int row_end = options.row_end < 0 ? height : options.row_end;
+    DS_CHECK(options.row_begin >= 0 && options.row_begin <= row_end && row_end <= height,
+             "rows [{}, {}) of {}", options.row_begin, row_end, height);
+    if (options.row_begin == 0 && row_end == height) {
+        for_each_tile(width, height, [&](const PixelTile& tile) { render_tile(pass, tile); });
+        return;
+    }
+    // The tiles of the rows, clipped to them: the same rays and the same bits per pixel.
+    for_each_tile(width, row_end - options.row_begin, [&](PixelTile tile) {
+        tile.y0 += options.row_begin;
+        tile.y1 += options.row_begin;
+        render_tile(pass, tile);
+    });
 }
 
 std::optional<GroundTruthChannel> ground_truth_channel(std::string_view name) {

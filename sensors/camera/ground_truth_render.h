@@ -79,10 +79,14 @@ struct GroundTruthOptions {
     std::vector<std::uint32_t>* instances = nullptr;
     /// The SIMD level of the kernels (all give the same bits); unset: sim::simd_level().
     std::optional<sim::SimdLevel> simd;
+    /// Only the rows [row_begin, row_end) (-1: to the last), the others left as they are
+    /// (a rolling shutter renders each row with the scene at its own time).
+    int row_begin = 0;
+    int row_end = -1;
 };
 
 /// Renders the ground truth of `model` at `world_from_camera` into `frame` (sized
-/// like the model); every pixel of every channel written is set. Thread-safe; uses TBB.
+/// like the model); every pixel of the options' rows of every channel written is set. Thread-safe; uses TBB.
 /// Throws InternalError if the frame has a channel of that name of another type.
 void render_ground_truth(const sim::Scene& scene, const sim::CameraModel& model,
                          const sim::Affine3d& world_from_camera, const GroundTruthOptions& options,
