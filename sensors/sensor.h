@@ -4,6 +4,7 @@
 // (sensors/registry.h); capture() is const and may run on many threads.
 
 #include "sensors/capture_timing.h"
+#include "sensors/emission.h"
 #include "sensors/memory_estimate.h"
 #include "sensors/sensor_clock.h"
 #include "sim/frame.h"
@@ -12,6 +13,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,6 +32,9 @@ struct FrameRequest {
     std::uint64_t seed = 0;              // the scene's seed (or --seed)
     std::uint32_t sensor_index = 0;      // position in the scene's sensor list (RNG stream)
     CaptureTiming* timing = nullptr;     // when set, capture() adds its phase times (--stats)
+    /// The scene's emitting sensors (sensors/emission.h): a sensor sees those of the others
+    /// that are on during its exposures. Null: it sees none.
+    const EmissionSet* emissions = nullptr;
 };
 
 /// One image a sensor produces per frame. `view` names a sub-folder for sensors
@@ -65,6 +70,9 @@ class Sensor {
         return {};
     }
 
+    /// What the sensor emits that the other sensors of the scene see (sensors/emission.h),
+    /// or nothing. Most sensors emit nothing.
+    virtual std::optional<SensorEmission> emission() const { return std::nullopt; }
     /// When the sensor's frames are taken (its block's "clock"; make_sensor() sets it).
     const SensorClock& clock() const { return m_clock; }
     void set_clock(const SensorClock& clock) { m_clock = clock; }

@@ -113,6 +113,20 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
                            std::uint32_t stream, const sim::Emitters* sensor_emitters,
                            sim::Frame& frame) const {
     const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame), stream};
+    // The other sensors' emitters on during the exposure (every row's, with a rolling
+    // shutter), each at the share of the exposure it is on, besides the sensor's own.
+    const double readout_s = rolling(scene) ? m_s.readout_s : 0.0;
+    const std::vector<sim::Light> foreign =
+        foreign_lights(request.emissions, request.sensor_index, request.time_s,
+                       request.time_s + readout_s + m_s.image.exposure_s);
+    sim::SceneDesc lights;
+    std::unique_ptr<sim::Emitters> combined;
+    if (!foreign.empty()) {
+        if (sensor_emitters != nullptr) lights.lights = sensor_emitters->desc().lights;
+        lights.lights.insert(lights.lights.end(), foreign.begin(), foreign.end());
+        combined = std::make_unique<sim::Emitters>(lights);
+        sensor_emitters = combined.get();
+    }
     const CameraImage image = [&] {
         const PhaseTimer timer(request.timing, CapturePhase::kRender);
         // Where something moves, every sample is taken at its own time in the exposure
@@ -124,7 +138,6 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
         }
         // A rolling shutter's rows each take their own window: the scene over all of them.
         const double start_s = request.time_s;
-        const double readout_s = rolling(scene) ? m_s.readout_s : 0.0;
         const Shutter shutter{start_s, m_s.image.exposure_s, m_s.motion,
                               m_s.camera.world_from_camera, readout_s / m_s.camera.height};
         const std::unique_ptr<sim::Scene> during =

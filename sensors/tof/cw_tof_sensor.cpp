@@ -23,6 +23,7 @@
 #include "sensors/tof/tof_sidecar.h"
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
+#include "sim/error.h"
 #include "sim/parallel.h"
 #include "sim/rng.h"
 #include "sim/scene.h"
@@ -90,6 +91,21 @@ struct Collected {
     };
     std::vector<std::unique_ptr<CwCorrelationSink>> sinks;
     std::vector<Source> source;  // per correlation sample
+    /// One light of another sensor (sensors/emission.h) seen in this frame.
+    struct Foreign {
+        std::size_t emitter = 0;                                // in the scene's EmissionSet
+        std::size_t light = 0;                                  // of that emitter
+        std::vector<std::unique_ptr<CwCorrelationSink>> sinks;  // per pass, as `sinks`
+        /// Per correlation sample: the light's windows inside the sample's exposure.
+        std::vector<std::vector<EmissionWindow>> windows;
+        /// The distinct modulation frequencies of the windows: targets 2q and 2q + 1 of
+        /// the sinks are the in-phase and quadrature sums at frequency q.
+        std::vector<double> frequencies;
+        /// Per correlation sample: the target at the sample's own frequency and tap
+        /// phase, shifted by the two modulations' phase difference (npos: none).
+        std::vector<std::size_t> exact;
+    };
+    std::vector<Foreign> foreign;
     /// Every return is direct (direct light only): the sinks keep no direct-only sums, and
     /// the direct values are the totals.
     bool all_direct = false;
@@ -142,6 +158,40 @@ void for_each_pixel(std::size_t pixels, const F& f) {
                       });
 }
 
+// Where one pass's transient goes: the sensor's own light and the ambient to its sink,
+// each other sensor's light (light k > 0 of the pass's emitters) to that light's sink.
+class PassSink final : public TransientSink {
+  public:
+    PassSink(CwCorrelationSink& own, std::vector<CwCorrelationSink*> foreign)
+        : m_own(own), m_foreign(std::move(foreign)) {}
+    void begin_pixel(std::size_t pixel) override {
+        m_own.begin_pixel(pixel);
+        for (CwCorrelationSink* f : m_foreign) f->begin_pixel(pixel);
+    }
+    void add_return(std::size_t pixel, double electrons_per_s, double length_m,
+                    int bounces) override {
+        m_own.add_return(pixel, electrons_per_s, length_m, bounces);
+    }
+    void add_ambient(std::size_t pixel, double electrons_per_s) override {
+        m_own.add_ambient(pixel, electrons_per_s);
+    }
+    void add_light_return(std::size_t pixel, std::size_t light, double electrons_per_s,
+                          double length_m, int bounces) override {
+        if (light == 0) {
+            m_own.add_return(pixel, electrons_per_s, length_m, bounces);
+        } else {
+            m_foreign[light - 1]->add_return(pixel, electrons_per_s, length_m, bounces);
+        }
+    }
+
+  private:
+    CwCorrelationSink& m_own;
+    std::vector<CwCorrelationSink*> m_foreign;
+};
+
+// Two modulation frequencies are the same one (the same number in two sensor blocks).
+bool same_frequency(double a, double b) { return std::fabs(a - b) <= 1e-12 * std::max(a, b); }
+
 class CwTofSensor final : public Sensor {
   public:
     CwTofSensor(CwTofConfig config, nlohmann::json resolved)
@@ -171,6 +221,24 @@ class CwTofSensor final : public Sensor {
     }
     MemoryEstimate memory_estimate() const override { return estimate_memory(m_c); }
     const std::string& name() const override { return m_c.camera.name; }
+
+    // The emitter on during every exposure of the frames it is on, modulated at the
+    // exposure's frequency.
+    std::optional<SensorEmission> emission() const override {
+        if (!m_c.emitter.seen_by_others) return std::nullopt;
+        SensorEmission e;
+        e.lights_at = [this](double t) {
+            return std::vector<sim::Light>{
+                m_c.emitter.light(m_c.motion.at(m_c.camera.world_from_camera, t))};
+        };
+        for (const SubFrame& s : m_c.subframes()) {
+            e.frame_windows.push_back({s.start_s, s.start_s + m_c.exposure_s[s.frequency], 0,
+                                       m_c.modulation_hz[s.frequency],
+                                       m_c.emitter.modulation_phase_rad});
+        }
+        e.on_frames = m_c.emitter.on_frames;
+        return e;
+    }
 
     std::vector<SensorFrame> capture(const sim::Scene& scene,
                                      const FrameRequest& request) const override {
@@ -202,16 +270,100 @@ class CwTofSensor final : public Sensor {
         return f * m_c.tap_phase_rad.size() + k;
     }
 
-    // The sensor's own light at a pose, as an emitter set for the path tracer.
+    // The sensor's own light at a pose (dark on the frames its emitter is off), then the
+    // other sensors' lights `foreign` at time t, as an emitter set for the path tracer.
     struct OwnLight {
         sim::SceneDesc desc;
         std::unique_ptr<sim::Emitters> emitters;
     };
-    std::unique_ptr<OwnLight> own_light(const sim::Affine3d& world_from_camera) const {
+    std::unique_ptr<OwnLight> own_light(const sim::Affine3d& world_from_camera, bool on,
+                                        const FrameRequest& request,
+                                        const std::vector<Collected::Foreign>& foreign,
+                                        double t) const {
         auto own = std::make_unique<OwnLight>();
-        own->desc.lights.emplace_back(m_c.emitter.light(world_from_camera));
+        sim::PointLight light = m_c.emitter.light(world_from_camera);
+        if (!on) light.power_w = sim::Spectrum::Zero();
+        own->desc.lights.emplace_back(light);
+        for (const Collected::Foreign& f : foreign) {
+            const auto lights = request.emissions->emitter(f.emitter).emission.lights_at(t);
+            DS_CHECK(f.light < lights.size(), "light {} of {}", f.light, lights.size());
+            own->desc.lights.push_back(lights[f.light]);
+        }
         own->emitters = std::make_unique<sim::Emitters>(own->desc);
         return own;
+    }
+
+    // The other sensors' lights on during this frame's exposures, and where each is on.
+    std::vector<Collected::Foreign> foreign_lights(const FrameRequest& request,
+                                                   const std::vector<SubFrame>& subframes) const {
+        std::vector<Collected::Foreign> out;
+        if (request.emissions == nullptr) return out;
+        const EmissionSet& set = *request.emissions;
+        const auto window_of = [&](const SubFrame& s) {
+            const double start = request.time_s + s.start_s;
+            return std::pair(start, start + m_c.exposure_s[s.frequency]);
+        };
+        const double t0 = window_of(subframes.front()).first;
+        double t1 = t0;
+        for (const SubFrame& s : subframes) t1 = std::max(t1, window_of(s).second);
+        for (std::size_t e : set.others_on(request.sensor_index, t0, t1)) {
+            std::vector<Collected::Foreign> lights;  // of this emitter, by light index
+            const auto light_entry = [&](std::size_t light) -> Collected::Foreign& {
+                for (Collected::Foreign& f : lights) {
+                    if (f.light == light) return f;
+                }
+                Collected::Foreign f;
+                f.emitter = e;
+                f.light = light;
+                f.windows.assign(sample_count(), {});
+                f.exact.assign(sample_count(), std::string::npos);
+                lights.push_back(std::move(f));
+                return lights.back();
+            };
+            for (const SubFrame& s : subframes) {
+                const auto [b0, b1] = window_of(s);
+                for (const EmissionWindow& w : set.windows(e, b0, b1)) {
+                    Collected::Foreign& f = light_entry(w.light);
+                    for (std::size_t k : s.samples) {
+                        f.windows[sample_index(s.frequency, k)].push_back(w);
+                    }
+                    if (w.frequency_hz > 0.0 &&
+                        std::none_of(f.frequencies.begin(), f.frequencies.end(),
+                                     [&](double q) { return same_frequency(q, w.frequency_hz); })) {
+                        f.frequencies.push_back(w.frequency_hz);
+                    }
+                }
+            }
+            for (Collected::Foreign& f : lights) out.push_back(std::move(f));
+        }
+        return out;
+    }
+
+    // The targets of a foreign light's sinks: in-phase and quadrature sums at each of its
+    // frequencies, then one per correlation sample whose frequency it shares, at the
+    // sample's tap phase shifted by the modulations' phase difference.
+    std::vector<CorrelationTarget> foreign_targets(Collected::Foreign& f) const {
+        std::vector<CorrelationTarget> targets;
+        for (double q : f.frequencies) {
+            targets.push_back({q, 0.0});
+            targets.push_back({q, 0.5 * sim::kPi});
+        }
+        for (std::size_t fb = 0; fb < m_c.modulation_hz.size(); ++fb) {
+            for (std::size_t k = 0; k < m_c.tap_phase_rad.size(); ++k) {
+                const std::size_t sample = sample_index(fb, k);
+                for (const EmissionWindow& w : f.windows[sample]) {
+                    if (w.frequency_hz > 0.0 &&
+                        same_frequency(w.frequency_hz, m_c.modulation_hz[fb])) {
+                        f.exact[sample] = targets.size();
+                        targets.push_back(
+                            {m_c.modulation_hz[fb], m_c.tap_phase_rad[k] + w.phase_rad -
+                                                        m_c.emitter.modulation_phase_rad});
+                        break;
+                    }
+                }
+            }
+        }
+        return targets;
     }
 
     // Renders the transient (once, or once per exposure when moving) into `out`'s sinks.
@@ -227,6 +379,11 @@ class CwTofSensor final : public Sensor {
         // With one bounce every return of the sensor's light has one surface: no separate
         // direct-only sums are needed for the ground truth.
         out.all_direct = m_c.render.path.max_bounces <= 1;
+        // Other sensors' lights: their own sinks, built for this frame's windows.
+        out.foreign = foreign_lights(request, subframes);
+        std::vector<std::vector<CorrelationTarget>> foreign_targets_of;
+        for (Collected::Foreign& f : out.foreign) foreign_targets_of.push_back(foreign_targets(f));
+        const bool own_on = m_c.emitter.on_frames.selects(request.frame);
         for (std::size_t pass = 0; pass < passes; ++pass) {
             // The samples this pass serves: one exposure's, or all of them.
             std::vector<std::size_t> exposures;
@@ -246,7 +403,14 @@ class CwTofSensor final : public Sensor {
             const SubFrame& first = subframes[exposures.front()];
             const double t = request.time_s + first.start_s + 0.5 * m_c.exposure_s[first.frequency];
             const sim::Affine3d pose = m_c.motion.at(m_c.camera.world_from_camera, t);
-            const auto own = own_light(pose);
+            const auto own = own_light(pose, own_on, request, out.foreign, t);
+            std::vector<CwCorrelationSink*> foreign_sinks;
+            for (std::size_t l = 0; l < out.foreign.size(); ++l) {
+                out.foreign[l].sinks.push_back(std::make_unique<CwCorrelationSink>(
+                    pixels(), foreign_targets_of[l], m_c.correlation, m_patterns.phase, 0, 0.0,
+                    false));
+                foreign_sinks.push_back(out.foreign[l].sinks.back().get());
+            }
             if (fresh) {
                 out.sinks.push_back(std::make_unique<CwCorrelationSink>(
                     pixels(), targets, m_c.correlation, m_patterns.phase,
@@ -258,8 +422,9 @@ class CwTofSensor final : public Sensor {
             // in the phase; only the scene (and the pose) differ between exposures.
             const PhaseTimer timer(request.timing, CapturePhase::kRender);
             const std::unique_ptr<sim::Scene> posed = scene.moving() ? scene.posed(t) : nullptr;
+            PassSink sink(*out.sinks[pass], std::move(foreign_sinks));
             render_transient(posed ? *posed : scene, m_model, m_c.lens, m_c.array, pose, m_c.render,
-                             key, *own->emitters, *out.sinks[pass]);
+                             key, *own->emitters, sink);
         }
     }
 
@@ -308,14 +473,57 @@ class CwTofSensor final : public Sensor {
                 const std::size_t i = first + k;
                 const double q =
                     exposure *
-                    (0.5 * (sink.signal(i) + m_c.modulation_contrast * sink.correlated(i, t)) +
-                     0.5 * sink.ambient(i));
+                        (0.5 * (sink.signal(i) + m_c.modulation_contrast * sink.correlated(i, t)) +
+                         0.5 * sink.ambient(i)) +
+                    foreign_electrons(collected, sample, i);
                 mean_e[k] = q * gain[k];
             }
             m_pixel_model.convert(readouts[sample], first, std::span(mean_e, n),
                                   std::span(m_patterns.offset[sample]).subspan(first, n),
                                   dn[sample].subspan(first, n));
         }
+    }
+
+    // The electrons other sensors' lights add to correlation sample `sample` of pixel i:
+    // over each window w a light is on inside the sample's exposure, |w| (D + contrast K) / 2
+    // with D its signal rate and K its correlation with the tap: exact at the sample's own
+    // frequency (the modulations' phase difference is constant); at another frequency the
+    // beat of the in-phase and quadrature sums, Re[(I + iQ) e^-i(theta + dphi)] averaged
+    // over w as e^-i 2 pi (f_light - f_tap) t turns (exact for the sine correlation; the
+    // first harmonic of others); unmodulated light adds D alone.
+    double foreign_electrons(const Collected& c, std::size_t sample, std::size_t i) const {
+        double q = 0.0;
+        const std::size_t f_tap = sample / m_c.tap_phase_rad.size();
+        const double tap_hz = m_c.modulation_hz[f_tap];
+        const double theta = m_c.tap_phase_rad[sample % m_c.tap_phase_rad.size()];
+        for (const Collected::Foreign& f : c.foreign) {
+            if (f.windows[sample].empty()) continue;
+            const CwCorrelationSink& sink = *f.sinks[c.source[sample].sink];
+            const double d = sink.signal(i);
+            for (const EmissionWindow& w : f.windows[sample]) {
+                const double length = w.end_s - w.start_s;
+                double k = 0.0;
+                if (w.frequency_hz > 0.0 && same_frequency(w.frequency_hz, tap_hz)) {
+                    k = sink.correlated(i, f.exact[sample]);
+                } else if (w.frequency_hz > 0.0) {
+                    const std::size_t qi = static_cast<std::size_t>(
+                        std::find_if(f.frequencies.begin(), f.frequencies.end(),
+                                     [&](double x) { return same_frequency(x, w.frequency_hz); }) -
+                        f.frequencies.begin());
+                    const std::complex<double> p(sink.correlated(i, 2 * qi),
+                                                 sink.correlated(i, 2 * qi + 1));
+                    const double omega = 2.0 * sim::kPi * (w.frequency_hz - tap_hz);
+                    const std::complex<double> turn =
+                        (std::exp(std::complex<double>(0.0, -omega * w.end_s)) -
+                         std::exp(std::complex<double>(0.0, -omega * w.start_s))) /
+                        std::complex<double>(0.0, -omega * length);
+                    const double dphi = w.phase_rad - m_c.emitter.modulation_phase_rad;
+                    k = std::real(p * std::exp(std::complex<double>(0.0, -(theta + dphi))) * turn);
+                }
+                q += 0.5 * length * (d + m_c.modulation_contrast * k);
+            }
+        }
+        return q;
     }
 
     void add_ground_truth(const sim::Scene& scene, const FrameRequest& request, const Collected& c,

@@ -12,7 +12,14 @@
 // | profile       | object |      |         | instead of fov_deg: a point light's profile |
 // |               |        |      |         | ({"type": "cosine", "exponent": n} or       |
 // |               |        |      |         | "table"), axis = the optical axis           |
+// | modulation_   | number | deg  | 0       | tof_cw: the phase of the modulation at      |
+// | phase_deg     |        |      |         | scene time 0 (free-running oscillator)      |
+// | on_frames     | object |      | all     | {"every": n, "first": k}: the frames the    |
+// |               |        |      |         | emitter is on (time multiplexing)           |
+// | seen_by_      | bool   |      | true    | other sensors of the scene see its light    |
+// | other_sensors |        |      |         |                                             |
 
+#include "sensors/emission.h"
 #include "sim/math.h"
 #include "sim/params.h"
 #include "sim/scene_desc.h"
@@ -28,6 +35,9 @@ struct TofEmitter {
     double wavelength_nm = 850.0;
     sim::Vec3d offset_m{0.0, 0.0, 0.0};  // camera frame
     sim::EmissionProfile profile;        // axis in the camera frame (+z)
+    double modulation_phase_rad = 0.0;   // CW: the modulation's phase at scene time 0
+    FrameSelection on_frames;            // the frames it is on
+    bool seen_by_others = true;          // the other sensors see its light
 
     /// The emitter as a light in the world for the camera at `world_from_camera`.
     sim::PointLight light(const sim::Affine3d& world_from_camera) const;

@@ -28,7 +28,9 @@ class PixelRecorder final : public sim::PathRecorder {
     void record(const Spectrum& radiance, double length_m, int bounces, int source) override {
         const double electrons_per_s = (radiance * m_epj).sum() * m_scale;
         if (source <= sim::sensor_source(0)) {
-            m_sink.add_return(m_pixel, electrons_per_s, length_m, bounces);
+            m_sink.add_light_return(m_pixel,
+                                    static_cast<std::size_t>(sim::sensor_source(0) - source),
+                                    electrons_per_s, length_m, bounces);
         } else {
             m_sink.add_ambient(m_pixel, electrons_per_s);
         }

@@ -34,6 +34,13 @@ class TransientSink {
                             int bounces) = 0;
     /// Unmodulated light from every other source (photo-electrons per second).
     virtual void add_ambient(std::size_t pixel, double electrons_per_s) = 0;
+    /// A return of light `light` of the emitters render_transient() was given: 0 is the
+    /// sensor's own light (add_return), the others other sensors' lights it sees
+    /// (sensors/emission.h), which a sink that does not follow them ignores.
+    virtual void add_light_return(std::size_t pixel, std::size_t light, double electrons_per_s,
+                                  double length_m, int bounces) {
+        if (light == 0) add_return(pixel, electrons_per_s, length_m, bounces);
+    }
 };
 
 struct TransientSettings {
@@ -50,7 +57,8 @@ struct TransientSettings {
 };
 
 /// Renders the transient of `model` at `world_from_camera`, with `own` the sensor's
-/// emitters (already placed in the world). Thread-safe; uses TBB; a pure function
+/// emitters (already placed in the world): light 0 its own, any further ones other
+/// sensors' lights whose returns the sink receives by add_light_return. Thread-safe; uses TBB; a pure function
 /// of its arguments and `key`. Returns the rays traced. With direct light only
 /// (sim::direct_light_only), the camera samples of each 4 x 4 pixel block are traced as
 /// one Embree packet, their shadow rays as one packet per light.

@@ -156,6 +156,18 @@ int worker_threads() {
         limit, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency())));
 }
 
+// What every emitting sensor of the scene emits, on the scene clock.
+sensors::EmissionSet scene_emissions(const LoadedScene& loaded, std::uint64_t seed) {
+    std::vector<sensors::EmissionSet::Emitter> emitters;
+    for (std::size_t s = 0; s < loaded.sensors.size(); ++s) {
+        if (auto emission = loaded.sensors[s]->emission()) {
+            emitters.push_back(
+                {static_cast<std::uint32_t>(s), std::move(*emission), loaded.sensors[s]->clock()});
+        }
+    }
+    return sensors::EmissionSet(std::move(emitters), loaded.file.frames.rate_hz, seed);
+}
+
 // The frame loop of render_scene(), one frame at a time.
 class FrameLoop {
   public:
@@ -169,6 +181,7 @@ class FrameLoop {
           m_end(frame_end),
           m_stamp(std::move(stamp)),
           m_options(options),
+          m_emissions(scene_emissions(loaded, m_stamp.seed)),
           m_total(shot_count >= 0 ? shot_count
                                   : (frame_end - frame_begin) *
                                         static_cast<std::int64_t>(loaded.sensors.size())) {
@@ -279,6 +292,7 @@ class FrameLoop {
         request.frame_period_s = period_s;
         request.seed = m_stamp.seed;
         request.sensor_index = static_cast<std::uint32_t>(s);
+        request.emissions = &m_emissions;
         if (m_options.stats) {
             capture.timing.trace = &m_trace_clock;
             request.timing = &capture.timing;
@@ -324,6 +338,8 @@ class FrameLoop {
     const std::int64_t m_begin, m_end;
     const FrameStamp m_stamp;
     const RenderOptions& m_options;
+    // Every sensor's light, seen by the others (built from m_stamp, declared before it).
+    const sensors::EmissionSet m_emissions;
     const std::int64_t m_total;
     std::int64_t m_done = 0;
     sim::TraceClock m_trace_clock;

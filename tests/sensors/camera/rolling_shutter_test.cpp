@@ -16,10 +16,10 @@ namespace {
 
 constexpr int kWidth = 64, kHeight = 48;
 constexpr double kFx = 100.0, kCx = 31.5;
-constexpr double kReadout = 0.01;    // s for the 48 rows
-constexpr double kExposure = 1e-5;   // s: the edge moves 0.008 px during it
-constexpr double kSpeed = 16.0;      // m/s
-constexpr double kDepth = 2.0;       // m
+constexpr double kReadout = 0.01;       // s for the 48 rows
+constexpr double kExposure = 1e-5;      // s: the edge moves 0.008 px during it
+constexpr double kSpeed = 16.0;         // m/s
+constexpr double kDepth = 2.0;          // m
 constexpr double kEdgeAtZero = 0.0013;  // m: the edge never lands on a pixel centre
 
 // A camera whose axes are the world's (image x right = world +x), 64 x 48 px, fx = 100, the
@@ -81,8 +81,8 @@ TEST(RollingShutter, AMovingEdgeIsSkewedBySpeedTimesReadout) {
     const sim::Frame frame = render(lamp(kEdgeAtZero, kSpeed), camera(kReadout));
     expect_edge(frame, kReadout, kSpeed);
     // The skew from the first row to the last: fx v readout (47/48) / Z = 7.83 px.
-    const int skew = first_lamp_column(kHeight - 1, kReadout, kSpeed) -
-                     first_lamp_column(0, kReadout, kSpeed);
+    const int skew =
+        first_lamp_column(kHeight - 1, kReadout, kSpeed) - first_lamp_column(0, kReadout, kSpeed);
     EXPECT_EQ(skew, 8);
     EXPECT_NEAR(kFx * kSpeed * kReadout * (kHeight - 1.0) / kHeight / kDepth, 7.83, 0.01);
     const auto& time = frame.metadata()["time"];
@@ -98,23 +98,23 @@ TEST(RollingShutter, AGlobalShutterKeepsTheEdgeVertical) {
 
 TEST(RollingShutter, ACameraMovingTheOtherWaySkewsAStillEdgeAlike) {
     // The camera moving at -16 m/s sees the still edge move at +16 m/s.
-    const sim::Frame frame =
-        render(lamp(kEdgeAtZero, 0.0),
-               camera(kReadout, R"(, "motion": {"velocity_m_s": [-16, 0, 0]})"));
+    const sim::Frame frame = render(
+        lamp(kEdgeAtZero, 0.0), camera(kReadout, R"(, "motion": {"velocity_m_s": [-16, 0, 0]})"));
     expect_edge(frame, kReadout, kSpeed);
 }
 
 TEST(RollingShutter, FlowOfATranslatingPlaneIsTheSameInEveryRow) {
     // Constant velocity: each row's displacement over one frame period, from its own time,
     // is fx v period / Z whatever that time.
-    const sim::Frame frame = render(
-        lamp(-5.0, 0.5), camera(kReadout, R"(, "flow": true, "image": false)"));
+    const sim::Frame frame =
+        render(lamp(-5.0, 0.5), camera(kReadout, R"(, "flow": true, "image": false)"));
     const auto u = frame.floats("flow.u");
     const double expected = kFx * 0.5 * 0.05 / kDepth;
     for (int j = 0; j < kHeight; ++j) {
         for (int i = 0; i < kWidth - 2; ++i) {
             // Float rounding of 1.25 px and the double geometry: 1e-4 px.
-            ASSERT_NEAR(u[static_cast<std::size_t>(j) * kWidth + i], expected, 1e-4) << i << "," << j;
+            ASSERT_NEAR(u[static_cast<std::size_t>(j) * kWidth + i], expected, 1e-4)
+                << i << "," << j;
         }
     }
 }
