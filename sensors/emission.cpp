@@ -66,8 +66,9 @@ std::vector<EmissionWindow> EmissionSet::windows(std::size_t e, double t0, doubl
             if (w.end_s > w.start_s) out.push_back(w);
         }
     }
-    std::sort(out.begin(), out.end(),
-              [](const EmissionWindow& a, const EmissionWindow& b) { return a.start_s < b.start_s; });
+    std::sort(out.begin(), out.end(), [](const EmissionWindow& a, const EmissionWindow& b) {
+        return a.start_s < b.start_s;
+    });
     return out;
 }
 
@@ -97,7 +98,8 @@ std::vector<sim::Light> foreign_lights(const EmissionSet* set, std::uint32_t sel
         }
         for (std::size_t l = 0; l < on_s.size(); ++l) {
             if (!(on_s[l] > 0.0)) continue;
-            std::vector<sim::Light> lights = set->emitter(e).emission.lights_at(weighted_mid[l] / on_s[l]);
+            std::vector<sim::Light> lights =
+                set->emitter(e).emission.lights_at(weighted_mid[l] / on_s[l]);
             DS_CHECK(l < lights.size(), "light {} of {}", l, lights.size());
             sim::Light light = lights[l];
             scale_light(light, on_s[l] / (t1 - t0));

@@ -15,9 +15,10 @@
 #include "sim/params.h"
 #include "sim/scene_desc.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <vector>
 

@@ -161,7 +161,7 @@ CwTofConfig read_cw_tof_config(const sim::Params& block) {
     CwTofConfig c;
     c.camera = read_camera_config(block);
     c.motion = sim::read_motion(block.optional_object("motion"));
-    c.emitter = read_tof_emitter(block.optional_object("emitter"));
+    c.emitter = read_tof_emitter(block.optional_object("emitter"), true);
     read_tof_pixel(block, c.emitter.wavelength_nm, c.array, c.pixel);
     c.lens = read_lens(block.optional_object("lens"), c.camera.intrinsics.fx * c.array.pitch_m,
                        kTofFNumber);

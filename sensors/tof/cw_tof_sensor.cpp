@@ -526,10 +526,25 @@ class CwTofSensor final : public Sensor {
         return q;
     }
 
+    // The frame's exposures, from the first one's start to the last one's end (scene time).
+    std::pair<double, double> exposure_window(const FrameRequest& request) const {
+        const std::vector<SubFrame> subframes = m_c.subframes();
+        double end = subframes.front().start_s;
+        for (const SubFrame& s : subframes) {
+            end = std::max(end, s.start_s + m_c.exposure_s[s.frequency]);
+        }
+        return {request.time_s + subframes.front().start_s, request.time_s + end};
+    }
+
+    // Ground truth is of the middle of the frame's exposures: the scene and the camera then.
     void add_ground_truth(const sim::Scene& scene, const FrameRequest& request, const Collected& c,
                           sim::Frame& frame) const {
+        const auto [start_s, end_s] = exposure_window(request);
+        const double mid_s = 0.5 * (start_s + end_s);
+        const std::unique_ptr<sim::Scene> posed =
+            scene.moving() && scene.time_s() != mid_s ? scene.posed(mid_s) : nullptr;
         add_tof_ground_truth(
-            scene, m_model, m_c.motion.at(m_c.camera.world_from_camera, request.time_s),
+            posed ? *posed : scene, m_model, m_c.motion.at(m_c.camera.world_from_camera, mid_s),
             m_c.emitter.offset_m,
             [&](std::size_t i) { return std::pair(c.signal(i), c.signal_direct(i)); }, frame);
         const std::size_t n = m_c.tap_phase_rad.size();
@@ -583,9 +598,15 @@ class CwTofSensor final : public Sensor {
     }
 
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
+        const auto [start_s, end_s] = exposure_window(request);
+        const double mid_s = 0.5 * (start_s + end_s);
         describe_tof_sensor({"tof_cw", m_c.tof_json(m_pixel_model), &m_pixel_model, "tof.f0.tap0"},
-                            m_c.camera, m_c.motion.at(m_c.camera.world_from_camera, request.time_s),
+                            m_c.camera, m_c.motion.at(m_c.camera.world_from_camera, mid_s),
                             m_c.lens, m_c.array, m_resolved, request, meta);
+        // The span of the frame's exposures (tof.timing lists each); ground truth and
+        // world_from_camera are of its middle.
+        meta["time"] = {
+            {"exposure_start_s", start_s}, {"exposure_mid_s", mid_s}, {"exposure_end_s", end_s}};
     }
 
     CwTofConfig m_c;

@@ -244,7 +244,7 @@ PulsedTofConfig read_pulsed_tof_config(const sim::Params& block) {
                  ? PulsedTofConfig::Mode::kGated
                  : PulsedTofConfig::Mode::kDirect;
     const bool gated = c.mode == PulsedTofConfig::Mode::kGated;
-    c.emitter = read_tof_emitter(block.optional_object("emitter"));
+    c.emitter = read_tof_emitter(block.optional_object("emitter"), false);
     c.pulse = read_pulse(block, gated ? 30e-9 : 1e-9);
     if (gated) {
         read_gated(block, c);

@@ -371,6 +371,23 @@ TEST(CwTofSensor, SequentialTapsOfAMovingSceneAreEachTracedAtTheirOwnTime) {
     EXPECT_GT(differing, 40);
 }
 
+TEST(CwTofSensor, GroundTruthIsOfTheMiddleOfTheFramesExposures) {
+    // Four sequential 1 ms exposures with 0.5 ms readouts span [0, 5.5 ms]: the sidecar's time
+    // block says so, and the ground truth shows the receding plane at 2.75 ms, 1.5055 m.
+    const std::string sensor =
+        tof_sensor(8, 6, 8, R"("tap_sequence": "sequential", "exposure_s": 1e-3,
+        "readout_s": 5e-4, "render": {"max_bounces": 1, "samples_per_pixel": 1})");
+    const std::string receding = R"({"shape": "plane", "size_m": [4, 4],
+        "transform": {"translation_m": [0, 0, 1.5]}, "motion": {"velocity_m_s": [0, 0, 2]}})";
+    const sim::Frame frame = capture(load_scene(scene_with(receding, sensor)));
+    const nlohmann::json& time = frame.metadata().at("time");
+    EXPECT_DOUBLE_EQ(time.at("exposure_start_s").get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(time.at("exposure_end_s").get<double>(), 5.5e-3);
+    EXPECT_DOUBLE_EQ(time.at("exposure_mid_s").get<double>(), 2.75e-3);
+    // Z in float: 1.5055 to 1.2e-7.
+    EXPECT_NEAR(frame.floats("Z")[3 * 8 + 4], 1.5 + 2.0 * 2.75e-3, 2e-7);
+}
+
 TEST(CwTofSensor, PhaseOffsetAndTapMismatchFixedPatternsHaveTheirStatistics) {
     const std::string render = R"("modulation_hz": 20e6, "emitter": {"power_w": 50},
         "render": {"pixel_filter": "point", "max_bounces": 1, "samples_per_pixel": 1})";
@@ -672,6 +689,16 @@ TEST(CwTofSensor, RejectsEveryBadParameterWithItsPathAndExpectation) {
                 HasSubstr("/render/samples_per_pixel: must be"));
     EXPECT_THAT(sensor_error(R"("motion": {"velocity": [0, 0, 1]})"),
                 HasSubstr("/motion/velocity"));
+    EXPECT_THAT(sensor_error(R"("emitter": {"on_frames": {"every": 0}})"),
+                HasSubstr("/emitter/on_frames/every: must be an integer in [1, "));
+    EXPECT_THAT(sensor_error(R"("emitter": {"on_frames": {"first": -1}})"),
+                HasSubstr("/emitter/on_frames/first: must be an integer in [0, "));
+    EXPECT_THAT(sensor_error(R"("emitter": {"on_frames": {"odd": true}})"),
+                HasSubstr("/emitter/on_frames/odd: unknown key"));
+    EXPECT_THAT(sensor_error(R"("emitter": {"modulation_phase_deg": 400})"),
+                HasSubstr("/emitter/modulation_phase_deg: must be in [-360, 360], got 400"));
+    EXPECT_THAT(sensor_error(R"("emitter": {"seen_by_other_sensors": 1})"),
+                HasSubstr("/emitter/seen_by_other_sensors"));
     EXPECT_THAT(sensor_error(R"("frequency": 2e7)"), HasSubstr("/frequency"));
     EXPECT_EQ(
         sensor_error(R"("modulation_hz": [80e6, 16e6, 120e6], "exposure_s": [1e-3, 2e-3, 1e-3])"),

@@ -38,8 +38,9 @@ std::string tof(const char* name, double x_m, double hz, const std::string& emit
                        name, x_m, x_m, hz, emitter, extra);
 }
 
-std::string scene(const std::string& sensors,
-                  const std::string& material = R"({"base_color": [0.8, 0.8, 0.8], "roughness": 1})") {
+std::string scene(
+    const std::string& sensors,
+    const std::string& material = R"({"base_color": [0.8, 0.8, 0.8], "roughness": 1})") {
     return R"({"seed": 3, "objects": [{"shape": "plane", "size_m": [20, 20],
         "transform": {"translation_m": [0, 0, 2]}, "material": )" +
            material + R"(}], "sensors": [)" + sensors + "]}";
@@ -50,7 +51,8 @@ EmissionSet emissions_of(const testing::LoadedScene& l) {
     std::vector<EmissionSet::Emitter> emitters;
     for (std::size_t s = 0; s < l.sensors.size(); ++s) {
         if (auto e = l.sensors[s]->emission()) {
-            emitters.push_back({static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
+            emitters.push_back(
+                {static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
         }
     }
     return EmissionSet(std::move(emitters), 30.0, l.seed);
@@ -117,8 +119,7 @@ TEST(TofInterference, SameFrequencyAddsTheOtherCamerasReturnAsAPhasor) {
     ASSERT_GT(std::abs(other.phasor), 1e5);
     const double k = 2 * kPi * hz / sim::kSpeedOfLight;
     EXPECT_NEAR(wrap_pi(std::arg(own.phasor) - k * path_from(0.0)), 0.0, 2e-5);
-    EXPECT_NEAR(wrap_pi(std::arg(other.phasor) - (k * path_from(0.3) - kPi * 40 / 180)), 0.0,
-                2e-5);
+    EXPECT_NEAR(wrap_pi(std::arg(other.phasor) - (k * path_from(0.3) - kPi * 40 / 180)), 0.0, 2e-5);
     // Together: the phasor sum, and the DC parts add.
     const std::complex<double> predicted = own.phasor + other.phasor;
     EXPECT_NEAR(wrap_pi(std::arg(sum.phasor) - std::arg(predicted)), 0.0, 2e-5);
@@ -126,8 +127,8 @@ TEST(TofInterference, SameFrequencyAddsTheOtherCamerasReturnAsAPhasor) {
     // Each tap is rounded to 1 DN (1 e-): the three means agree to 1.5 e-.
     EXPECT_NEAR(sum.mean, own.mean + other.mean, 1.5);
     // The range bias that phasor sum means is large (cm), so the test can tell.
-    const double bias_m = wrap_pi(std::arg(predicted) - std::arg(own.phasor)) *
-                          sim::kSpeedOfLight / (4 * kPi * hz);
+    const double bias_m =
+        wrap_pi(std::arg(predicted) - std::arg(own.phasor)) * sim::kSpeedOfLight / (4 * kPi * hz);
     EXPECT_GT(std::fabs(bias_m), 0.05);
 }
 
@@ -189,9 +190,9 @@ TEST(TofInterference, ACamerasNirChannelSeesATofEmitterForThePartOfItsExposureIt
         "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0]},
         "exposure_s": 0.01, "ground_truth": false,
         "render": {"samples_per_pixel": 4, "max_bounces": 1, "pixel_filter": "point"}})";
-    const testing::LoadedScene l = testing::load_scene(
-        scene(camera + "," + tof("a", 0.3, 20e6, R"(, "profile": {"type": "cosine", "exponent": 1})"),
-              R"({"model": "lambertian", "base_color": [0.8, 0.8, 0.8]})"));
+    const testing::LoadedScene l = testing::load_scene(scene(
+        camera + "," + tof("a", 0.3, 20e6, R"(, "profile": {"type": "cosine", "exponent": 1})"),
+        R"({"model": "lambertian", "base_color": [0.8, 0.8, 0.8]})"));
     const sim::Frame frame = capture(l, 0);
     const double d2 = 0.3 * 0.3 + kWall * kWall;
     const double expected = 0.8 / kPi * (400.0 / kPi) * (kWall * kWall / d2) / d2 * 0.1;

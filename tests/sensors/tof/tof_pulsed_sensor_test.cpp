@@ -12,6 +12,7 @@
 #include "tests/support/test_support.h"
 
 #include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -349,6 +350,9 @@ TEST(TofPulsedErrors, EveryRejectedParameterHasItsMessage) {
               p + "spad/jitter_rms_s: must be >= 0, got -1");
     EXPECT_EQ(error_of(R"("mode": "direct", "pixel": {"quantum_efficiency": 0.5})"),
               p + "pixel/quantum_efficiency: unknown key, expected one of: fill_factor, pitch_m");
+    // A pulsed emitter is not yet seen by other sensors: it has no on_frames to switch.
+    EXPECT_THAT(error_of(R"("emitter": {"on_frames": {"every": 2}})"),
+                ::testing::HasSubstr(p + "emitter/on_frames: unknown key"));
 }
 
 TEST(TofPulsedErrors, TooManyHistogramValuesAreRejected) {
