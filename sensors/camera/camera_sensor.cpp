@@ -29,6 +29,7 @@
 // |                       |        |      |          | (flow_ground_truth.h); needs ground_truth |
 // | readout_s             | number | s    | 0        | >= 0, rolling shutter: row j's exposure   |
 // |                       |        |      |          | starts j * readout_s / height later       |
+// | motion_blur_mask      | bool   |      | false    | write mask.motion_blur; needs ground_truth|
 
 #include "sensors/camera/camera_sensor.h"
 
@@ -138,6 +139,10 @@ std::unique_ptr<Sensor> make_camera_sensor(const sim::Params& block) {
     settings.flow = block.boolean("flow", false);
     if (settings.flow && !settings.ground_truth) block.fail("flow", "needs \"ground_truth\": true");
     settings.readout_s = block.number("readout_s", 0.0, sim::Range::non_negative());
+    settings.motion_blur_mask = block.boolean("motion_blur_mask", false);
+    if (settings.motion_blur_mask && !settings.ground_truth) {
+        block.fail("motion_blur_mask", "needs \"ground_truth\": true");
+    }
     return build_sensor<CameraSensor>(block, std::move(settings));
 }
 

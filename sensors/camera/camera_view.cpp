@@ -60,6 +60,10 @@ sim::Frame CameraView::render(const sim::Scene& scene, const FrameRequest& reque
                 frame);
         }
     }
+    if (m_s.ground_truth && m_s.motion_blur_mask) {
+        const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+        add_motion_blur_mask(scene, request, frame);
+    }
     // The circle of confusion is a function of Z: written with it.
     if (m_s.ground_truth && m_s.lens.model == LensModel::kThinLens &&
         m_s.ground_truth_channels.has(GroundTruthChannel::kZ)) {
@@ -103,6 +107,47 @@ void CameraView::add_rolling_ground_truth(const sim::Scene& scene, const FrameRe
     };
     row(0);
     sim::parallel_for(1, m_s.camera.height, row);
+}
+
+void CameraView::add_motion_blur_mask(const sim::Scene& scene, const FrameRequest& request,
+                                      sim::Frame& frame) const {
+    auto mask = frame.add_float("mask.motion_blur", "",
+                                "1 where the pixel centre's ray meets more than one surface "
+                                "during the exposure, else 0",
+                                0.0f);
+    if (!scene.moving() && !m_s.motion.moving()) return;
+    constexpr int kTimes = 9;
+    const double readout_s = m_s.readout_s;
+    const std::unique_ptr<sim::Scene> during =
+        scene.during(request.time_s, request.time_s + readout_s + m_s.image.exposure_s);
+    const int width = m_s.camera.width;
+    const std::vector<sim::Vec3d>& rays = m_model.pixel_rays();
+    sim::parallel_for(0, m_s.camera.height, [&](int j) {
+        std::vector<sim::Ray> batch;
+        std::vector<sim::RayHit> hits(static_cast<std::size_t>(width) * kTimes);
+        batch.reserve(hits.size());
+        for (int k = 0; k < kTimes; ++k) {
+            const double t =
+                request.time_s + j * row_delay_s() + m_s.image.exposure_s * k / (kTimes - 1);
+            const sim::Affine3d pose = pose_at(t);
+            for (int i = 0; i < width; ++i) {
+                const sim::Vec3d& d = rays[static_cast<std::size_t>(j) * width + i];
+                // A pixel no ray maps onto traces nothing (a ray that meets nothing).
+                batch.emplace_back(
+                    pose.translation(),
+                    d.allFinite() ? sim::Vec3d(pose.linear() * d) : sim::Vec3d(0.0, 0.0, 1.0), 0.0,
+                    d.allFinite() ? sim::kInf : 0.0, t);
+            }
+        }
+        during->tracer().intersect(batch, hits, true);
+        for (int i = 0; i < width; ++i) {
+            bool differ = false;
+            for (int k = 1; k < kTimes && !differ; ++k) {
+                differ = hits[static_cast<std::size_t>(k) * width + i].instance != hits[i].instance;
+            }
+            mask[static_cast<std::size_t>(j) * width + i] = differ ? 1.0f : 0.0f;
+        }
+    });
 }
 
 double CameraView::exposure_mid_s(const FrameRequest& request) const {
@@ -182,6 +227,7 @@ MemoryEstimate camera_memory_estimate(const CameraSettings& s) {
     // Flow: 9 float planes (36 B/px), the double-precision points and their instances
     // (28 B/px), not measured: counted as they are allocated.
     if (s.flow) estimate.add("flow", pixels, 64.0);
+    if (s.motion_blur_mask) estimate.add("motion blur mask", pixels, 4.0);
     return estimate;
 }
 

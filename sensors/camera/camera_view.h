@@ -41,6 +41,8 @@ struct CameraSettings : CameraBlock {
     /// j * readout_s / height after the frame's time, and its ground truth is of its own
     /// exposure's middle; 0 is a global shutter.
     double readout_s = 0.0;
+    /// Also write mask.motion_blur (a camera sensor's "motion_blur_mask").
+    bool motion_blur_mask = false;
 };
 
 /// Reads every key of a camera block except "type" (read_camera_block()'s, then image,
@@ -89,6 +91,10 @@ class CameraView {
     bool rolling(const sim::Scene& scene) const {
         return m_s.readout_s > 0.0 && (scene.moving() || m_s.motion.moving());
     }
+    // mask.motion_blur: 1 where the pixel centre's ray meets more than one surface (or a
+    // surface and none) at 9 times evenly spread over the pixel's exposure window.
+    void add_motion_blur_mask(const sim::Scene& scene, const FrameRequest& request,
+                              sim::Frame& frame) const;
     // The ground truth (and flow) of a rolling shutter: each row with the scene and the
     // camera at the middle of its own exposure.
     void add_rolling_ground_truth(const sim::Scene& scene, const FrameRequest& request,

@@ -514,6 +514,12 @@ TEST(SceneFileErrors, BadGroundTruthChannels) {
               expected + "\"N\" twice");
     EXPECT_EQ(load_error(camera(R"("ground_truth": false, "ground_truth_channels": ["Z"])")),
               "scene.json: /sensors/0/ground_truth_channels: needs \"ground_truth\": true");
+    EXPECT_EQ(load_error(camera(R"("ground_truth": false, "flow": true)")),
+              "scene.json: /sensors/0/flow: needs \"ground_truth\": true");
+    EXPECT_EQ(load_error(camera(R"("ground_truth": false, "motion_blur_mask": true)")),
+              "scene.json: /sensors/0/motion_blur_mask: needs \"ground_truth\": true");
+    EXPECT_EQ(load_error(camera(R"("readout_s": -1)")),
+              "scene.json: /sensors/0/readout_s: must be >= 0, got -1");
     // A camera's key: a stereo rig's views render every channel.
     EXPECT_THAT(load_error(with_sensor(R"({"name": "r", "type": "stereo", "width": 8,
         "height": 8, "intrinsics": {"fx": 5, "fy": 5, "cx": 3.5, "cy": 3.5},

@@ -90,6 +90,23 @@ TEST(MotionBlur, GroundTruthIsTheExposuresMiddle) {
     EXPECT_DOUBLE_EQ(frame.metadata()["time"]["exposure_end_s"].get<double>(), 0.01);
 }
 
+TEST(MotionBlur, TheMaskMarksPixelsWhoseCentreSawTheEdgePass) {
+    // The edge crosses the centre of column u during the exposure exactly where the lamp's
+    // share (u - 23.5) / 8 is strictly between 0 and 1: columns 24..31; the 9 sampled times
+    // include the exposure's start and end, so each crossing is caught.
+    const sim::Frame frame = render(emitter(R"(, "motion": {"velocity_m_s": [-16, 0, 0]})"),
+                                    R"(, "motion_blur_mask": true)");
+    const auto mask = frame.floats("mask.motion_blur");
+    for (int j = 0; j < kHeight; ++j) {
+        for (int i = 0; i < kWidth; ++i) {
+            EXPECT_EQ(mask[j * kWidth + i], i >= 24 && i <= 31 ? 1.0f : 0.0f) << i << "," << j;
+        }
+    }
+    // A still scene: nothing is blurred.
+    const sim::Frame still = render(emitter(""), R"(, "motion_blur_mask": true)");
+    for (float m : still.floats("mask.motion_blur")) ASSERT_EQ(m, 0.0f);
+}
+
 TEST(MotionBlur, AStillSceneRendersAHardEdge) {
     const sim::Frame frame = render(emitter(""), "");
     const auto r = frame.floats("R");
