@@ -89,9 +89,10 @@ std::optional<CameraSample> finish_sample(const sim::CameraModel& model, const L
     if (shutter != nullptr) {
         const double time_s =
             shutter->start_s + p.row * shutter->row_delay_s + p.time_u * shutter->duration_s;
-        const sim::Affine3d pose = shutter->motion.moving()
-                                       ? shutter->motion.at(shutter->rest, time_s)
-                                       : world_from_camera;
+        const sim::Affine3d pose =
+            shutter->motion.moving()
+                ? sim::Affine3d(shutter->motion.at(shutter->rest, time_s) * shutter->mount)
+                : world_from_camera;
         return CameraSample{
             sim::Ray{pose * ray.origin, pose.linear() * ray.direction, 0.0, sim::kInf, time_s},
             ray.geometry};

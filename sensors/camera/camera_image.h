@@ -61,7 +61,11 @@ struct Shutter {
     double start_s = 0.0;
     double duration_s = 0.0;
     sim::Motion motion;
-    sim::Affine3d rest = sim::Affine3d::Identity();  // the camera's pose at t = 0
+    /// The pose at t = 0 of what moves: the camera, or the rig that carries it.
+    sim::Affine3d rest = sim::Affine3d::Identity();
+    /// The camera's place on that rig (identity for a camera that moves by itself): at time
+    /// t the camera is at motion.at(rest, t) * mount.
+    sim::Affine3d mount = sim::Affine3d::Identity();
     /// Rolling shutter: row j's exposure starts j * row_delay_s after start_s (0: global).
     double row_delay_s = 0.0;
 };

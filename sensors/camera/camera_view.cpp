@@ -183,8 +183,8 @@ void CameraView::add_image(const sim::Scene& scene, const FrameRequest& request,
         }
         // A rolling shutter's rows each take their own window: the scene over all of them.
         const double start_s = request.time_s;
-        const Shutter shutter{start_s, m_s.image.exposure_s, m_s.motion,
-                              m_s.camera.world_from_camera, readout_s / m_s.camera.height};
+        const Shutter shutter{start_s,   m_s.image.exposure_s,         m_s.motion, world_from_rig(),
+                              m_s.mount, readout_s / m_s.camera.height};
         const std::unique_ptr<sim::Scene> during =
             scene.during(start_s, start_s + readout_s + m_s.image.exposure_s);
         return render_image(*during, m_model, m_s.lens, m_s.array, pose_at(exposure_mid_s(request)),

@@ -34,6 +34,9 @@ struct CameraSettings : CameraBlock {
     /// How the camera moves from camera.world_from_camera at t = 0 (a camera sensor's
     /// "motion"); every frame is rendered at the pose of its time.
     sim::Motion motion;
+    /// The camera's place on the rig that carries it (a stereo rig's view; identity: the
+    /// camera moves by itself): the rig moves by `motion`, rotating about its own origin.
+    sim::Affine3d mount = sim::Affine3d::Identity();
     /// Also write the flow channels (sensors/camera/flow_ground_truth.h; a camera
     /// sensor's "flow").
     bool flow = false;
@@ -66,7 +69,12 @@ class CameraView {
     const sim::Affine3d& world_from_camera() const { return m_s.camera.world_from_camera; }
     /// The view's pose at scene time `time_s`.
     sim::Affine3d pose_at(double time_s) const {
-        return m_s.motion.at(m_s.camera.world_from_camera, time_s);
+        if (!m_s.motion.moving()) return m_s.camera.world_from_camera;
+        return m_s.motion.at(world_from_rig(), time_s) * m_s.mount;
+    }
+    /// Where what moves is at t = 0: the rig (or the camera itself).
+    sim::Affine3d world_from_rig() const {
+        return m_s.camera.world_from_camera * m_s.mount.inverse();
     }
     std::uint32_t max_dn() const { return m_pixel_model.max_dn(); }
 

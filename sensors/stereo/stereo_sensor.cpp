@@ -19,6 +19,9 @@
 // |                    |        |      |          | projector.cpp); every view sees it       |
 // | patterns           | array  |      | required | with a projector: a stack of exactly one |
 // |                    |        |      | with it  | pattern, e.g. [{"type": "dots"}]         |
+// | motion             | object |      | none     | velocity_m_s, angular_velocity_deg_s: the|
+// |                    |        |      |          | rig moves from "pose" (rotating about the|
+// |                    |        |      |          | left camera's centre), its projector too |
 //
 // A rig is rectified when it has no rotation and zero distortion (the default);
 // only then are `disparity` and `mask.disc` written, and Middlebury needs it.
@@ -90,19 +93,29 @@ class StereoSensor final : public Sensor {
         for (int k = 0; k < m_rig.cameras; ++k) {
             CameraSettings s = camera;
             s.camera.world_from_camera = camera.camera.world_from_camera * left_from_view(m_rig, k);
+            s.mount = left_from_view(m_rig, k);
             s.pixel.serial_number = camera.pixel.serial_number + static_cast<std::uint64_t>(k);
             m_views.emplace_back(std::move(s));
         }
         if (m_rig.projector) {
             // The rig's own projector, posed from the left camera; one pattern.
-            m_projector_desc = std::make_unique<sim::SceneDesc>();
-            m_projector_desc->lights.emplace_back(m_rig.projector->light(
-                camera.camera.world_from_camera,
-                m_rig.patterns->render(m_rig.projector->width, m_rig.projector->height)
-                    .at(0)
-                    .values));
-            m_projector_emitters = std::make_unique<sim::Emitters>(*m_projector_desc);
+            m_pattern = m_rig.patterns->render(m_rig.projector->width, m_rig.projector->height)
+                            .at(0)
+                            .values;
+            m_projector = projector_at(camera.camera.world_from_camera);
         }
+    }
+
+    // The rig's projector with the left camera at `world_from_left`.
+    struct ProjectorEmitters {
+        sim::SceneDesc desc;
+        std::unique_ptr<sim::Emitters> emitters;
+    };
+    std::unique_ptr<ProjectorEmitters> projector_at(const sim::Affine3d& world_from_left) const {
+        auto p = std::make_unique<ProjectorEmitters>();
+        p->desc.lights.emplace_back(m_rig.projector->light(world_from_left, m_pattern));
+        p->emitters = std::make_unique<sim::Emitters>(p->desc);
+        return p;
     }
 
     std::string_view type_name() const override { return "stereo"; }
@@ -131,28 +144,35 @@ class StereoSensor final : public Sensor {
                                      const FrameRequest& request) const override {
         const int n = m_rig.cameras;
         const bool truth = m_views[0].settings().ground_truth;
+        // The views' ground truth is of the exposure's middle (CameraView): so are the
+        // masks traced from one view to the other, and a moving rig's projector is there.
+        const double mid_s = request.time_s + 0.5 * m_views[0].settings().image.exposure_s;
+        std::unique_ptr<ProjectorEmitters> moved;
+        if (m_projector && m_views[0].settings().motion.moving()) {
+            moved = projector_at(m_views[0].pose_at(mid_s));
+        }
+        const sim::Emitters* projector = moved         ? moved->emitters.get()
+                                         : m_projector ? m_projector->emitters.get()
+                                                       : nullptr;
         std::vector<std::vector<Vec3d>> points(n);
         std::vector<SensorFrame> out;
         for (int k = 0; k < n; ++k) {
             const std::uint32_t stream =
                 request.sensor_index + 65536u * static_cast<std::uint32_t>(k);
-            out.push_back({view_name(k),
-                           m_views[k].render(scene, request, stream, truth ? &points[k] : nullptr,
-                                             m_projector_emitters.get()),
-                           ""});
+            out.push_back(
+                {view_name(k),
+                 m_views[k].render(scene, request, stream, truth ? &points[k] : nullptr, projector),
+                 ""});
         }
-        // The views' ground truth is of the exposure's middle (CameraView): so are the
-        // masks traced from one view to the other.
-        const double mid_s = request.time_s + 0.5 * m_views[0].settings().image.exposure_s;
         const std::unique_ptr<sim::Scene> posed =
             truth && scene.moving() && scene.time_s() != mid_s ? scene.posed(mid_s) : nullptr;
         for (int k = 0; k < n; ++k) {
             sim::Frame& frame = out[k].frame;
             if (truth) {
                 const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
-                add_stereo_truth(posed ? *posed : scene, k, points[k], frame);
+                add_stereo_truth(posed ? *posed : scene, k, mid_s, points[k], frame);
             }
-            describe(k, frame.metadata());
+            describe(k, mid_s, frame.metadata());
         }
         return out;
     }
@@ -174,8 +194,8 @@ class StereoSensor final : public Sensor {
     }
 
   private:
-    void add_stereo_truth(const sim::Scene& scene, int k, const std::vector<Vec3d>& points,
-                          sim::Frame& frame) const {
+    void add_stereo_truth(const sim::Scene& scene, int k, double mid_s,
+                          const std::vector<Vec3d>& points, sim::Frame& frame) const {
         const CameraView& view = m_views[k];
         const CameraView& other = m_views[pair_of(k)];
         const int w = frame.width(), h = frame.height();
@@ -195,11 +215,11 @@ class StereoSensor final : public Sensor {
         frame.add(sim::Channel{
             "mask.nonocc", "",
             "1 = the surface point is also visible in the pair view (visibility ray, image bounds)",
-            visibility_mask(scene, points, view.world_from_camera(), other.model(),
-                            other.world_from_camera())});
+            visibility_mask(scene, points, view.pose_at(mid_s), other.model(),
+                            other.pose_at(mid_s))});
     }
 
-    void describe(int k, nlohmann::json& meta) const {
+    void describe(int k, double mid_s, nlohmann::json& meta) const {
         meta["sensor_type"] = "stereo";
         nlohmann::json views = nlohmann::json::array();
         for (int v = 0; v < m_rig.cameras; ++v) views.push_back(view_name(v));
@@ -219,7 +239,7 @@ class StereoSensor final : public Sensor {
         }
         meta["rig"] = rig;
         if (m_rig.projector) {
-            meta["projector"] = m_rig.projector->to_json(m_views[0].world_from_camera());
+            meta["projector"] = m_rig.projector->to_json(m_views[0].pose_at(mid_s));
             meta["patterns"] = m_rig.patterns->to_json();
         }
         meta["sensor"] = m_resolved;
@@ -228,8 +248,8 @@ class StereoSensor final : public Sensor {
     std::string m_name;
     RigSettings m_rig;
     std::vector<CameraView> m_views;
-    std::unique_ptr<sim::SceneDesc> m_projector_desc;  // owns the light m_projector_emitters uses
-    std::unique_ptr<sim::Emitters> m_projector_emitters;
+    std::vector<float> m_pattern;                    // the projector's one pattern
+    std::unique_ptr<ProjectorEmitters> m_projector;  // at the rig's pose at t = 0
     nlohmann::json m_resolved;
 };
 
@@ -283,7 +303,8 @@ RigSettings read_rig(const sim::Params& block, const CameraSettings& camera) {
 }  // namespace
 
 std::unique_ptr<Sensor> make_stereo_sensor(const sim::Params& block) {
-    const CameraSettings camera = read_camera_settings(block);
+    CameraSettings camera = read_camera_settings(block);
+    camera.motion = sim::read_motion(block.optional_object("motion"));
     RigSettings rig = read_rig(block, camera);
     return build_sensor<StereoSensor>(block, camera, std::move(rig));
 }

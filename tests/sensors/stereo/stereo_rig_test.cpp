@@ -78,6 +78,40 @@ TEST(StereoRig, AMovingPlaneHasTheDisparityAndMasksOfTheExposuresMiddle) {
     }
 }
 
+TEST(StereoRig, AMovingRigCarriesItsViewsAboutTheLeftCamera) {
+    // The rig approaches a wall 2.5 m away at 10 m/s while turning about the left camera's
+    // vertical axis at 30 deg/s: at the exposure's middle (5 ms) the left camera is 5 cm
+    // nearer and turned 0.15 deg, and the right camera sits at that rotation of (b, 0, 0)
+    // from it, not turned about its own centre.
+    const Loaded l =
+        load(scene_json(plane_at(2.5), rig_block(kW, kH, kF, kBaseline,
+                                                 R"("motion": {"velocity_m_s": [0, 0, 10],
+                                    "angular_velocity_deg_s": [0, 30, 0]})")));
+    const auto frames = capture(l);
+    const auto pose = [&](const char* name) {
+        const auto& m = view(frames, name).metadata()["world_from_camera"];
+        sim::Mat4d out;
+        for (int r = 0; r < 4; ++r) {
+            for (int c = 0; c < 4; ++c) out(r, c) = m[r][c].get<double>();
+        }
+        return out;
+    };
+    const double angle = sim::radians(30.0) * 0.005;
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, sim::Vec3d::UnitY()).toRotationMatrix();
+    const sim::Mat4d left = pose("left"), right = pose("right");
+    EXPECT_TRUE((left.topLeftCorner<3, 3>().isApprox(turn, 1e-12)));
+    EXPECT_NEAR((left.block<3, 1>(0, 3) - sim::Vec3d(0, 0, 0.05)).norm(), 0.0, 1e-12);
+    const sim::Vec3d expected_right = sim::Vec3d(0, 0, 0.05) + turn * sim::Vec3d(kBaseline, 0, 0);
+    EXPECT_NEAR((right.block<3, 1>(0, 3) - expected_right).norm(), 0.0, 1e-12);
+    EXPECT_TRUE((right.topLeftCorner<3, 3>().isApprox(turn, 1e-12)));
+    // The ground truth is of that moment: pixel (24, 18) of the left view, camera ray
+    // ((24 - 23.5) / f, (18 - 17.5) / f, 1), turned, meets the wall 2.45 m ahead.
+    const sim::Vec3d ray = turn * sim::Vec3d(0.5 / kF, 0.5 / kF, 1.0).normalized();
+    const auto range = view(frames, "left").floats("range");
+    // Float rounding of a 2.45 m range: 1.2e-7 m.
+    EXPECT_NEAR(range[18 * kW + 24], 2.45 / ray.z(), 3e-7);
+}
+
 TEST(StereoRig, DisparityOfASphereMatchesTheAnalyticIntersection) {
     const Vec3d centre(0.05, -0.02, 1.5);
     constexpr double kRadius = 0.4;
