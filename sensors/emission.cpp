@@ -98,10 +98,7 @@ std::vector<sim::Light> foreign_lights(const EmissionSet* set, std::uint32_t sel
         }
         for (std::size_t l = 0; l < on_s.size(); ++l) {
             if (!(on_s[l] > 0.0)) continue;
-            std::vector<sim::Light> lights =
-                set->emitter(e).emission.lights_at(weighted_mid[l] / on_s[l]);
-            DS_CHECK(l < lights.size(), "light {} of {}", l, lights.size());
-            sim::Light light = lights[l];
+            sim::Light light = set->emitter(e).emission.light_at(l, weighted_mid[l] / on_s[l]);
             scale_light(light, on_s[l] / (t1 - t0));
             out.push_back(std::move(light));
         }

@@ -49,9 +49,9 @@ FrameSelection read_frame_selection(const sim::Params& block);
 
 /// What one sensor emits.
 struct SensorEmission {
-    /// Its lights at scene time t, each at the power it has while on (the sensor's pose at
-    /// t places them).
-    std::function<std::vector<sim::Light>(double time_s)> lights_at;
+    /// Its light `light` at scene time t, at the power it has while on (the sensor's pose at
+    /// t places it).
+    std::function<sim::Light(std::size_t light, double time_s)> light_at;
     /// The windows of one frame, relative to the frame's trigger time (start_s >= 0).
     std::vector<EmissionWindow> frame_windows;
     FrameSelection on_frames;

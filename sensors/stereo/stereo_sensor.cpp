@@ -120,6 +120,17 @@ class StereoSensor final : public Sensor {
 
     std::string_view type_name() const override { return "stereo"; }
 
+    // The rig's projector, on during the views' exposure.
+    std::optional<SensorEmission> emission() const override {
+        if (!m_rig.projector || !m_rig.projector->seen_by_others) return std::nullopt;
+        SensorEmission e;
+        e.light_at = [this](std::size_t, double t) -> sim::Light {
+            return m_rig.projector->light(m_views[0].pose_at(t), m_pattern);
+        };
+        e.frame_windows.push_back({0.0, m_views[0].settings().image.exposure_s, 0, 0.0, 0.0});
+        return e;
+    }
+
     // The views render one after the other: the first's working buffers, then only the
     // frames each later view keeps (measured: 193 B/px for one default view, 282 B/px
     // for two, so a later view holds about 0.45 of a camera's estimate).

@@ -69,6 +69,7 @@ struct StackPass {
     const sim::Sampler& sampler;
     const sim::Emitters& projector;
     const std::vector<const std::vector<float>*>& patterns;
+    const Shutter* shutter = nullptr;
     double scale = 0.0;  // joules per unit radiance and unit lens geometry, per sample
     double sigma_px = 0.0;
     int projector_width = 0;
@@ -94,7 +95,8 @@ void trace_pixel(const StackPass& pass, int i, int j, StackRecorder& recorder,
                           pass.settings.filter,
                           pass.sampler,
                           pass.settings.samples_per_pixel,
-                          pass.simd};
+                          pass.simd,
+                          pass.shutter};
     for_each_camera_sample(
         rays, i, j, batch, [&](sim::SampleSequence& sequence, const CameraSample& sample) {
             recorder.set_scale(pass.scale * sample.geometry);
@@ -139,7 +141,8 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                                       const sim::Affine3d& world_from_camera,
                                       const ImageSettings& settings, const SampleKey& key,
                                       const sim::Emitters& projector,
-                                      const std::vector<const std::vector<float>*>& patterns) {
+                                      const std::vector<const std::vector<float>*>& patterns,
+                                      const Shutter* shutter) {
     DS_CHECK(settings.samples_per_pixel >= 1, "{} samples", settings.samples_per_pixel);
     DS_CHECK(projector.desc().lights.size() == 1 &&
                  std::holds_alternative<sim::ProjectorLight>(projector.desc().lights[0]),
@@ -170,6 +173,7 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                          .sampler = sampler,
                          .projector = projector,
                          .patterns = patterns,
+                         .shutter = shutter,
                          .scale = pixel_area * lens.aperture.area_m2() * lens.transmission *
                                   array.fill_factor * settings.exposure_s /
                                   settings.samples_per_pixel,

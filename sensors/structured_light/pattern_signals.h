@@ -31,13 +31,15 @@ struct PatternSignals {
 /// Renders the expected photo-electrons of the camera (as render_image does) for
 /// every pattern in `patterns` (each the projector's width x height values, row-major),
 /// with `projector` the sensor's emitters holding the projector showing an all-white
-/// pattern (already placed in the world). Thread-safe; uses TBB; a pure function of
-/// its arguments and `key`.
+/// pattern (already placed in the world), with samples spread over the exposure of
+/// `shutter` if given (motion blur: `scene` over that exposure, sim::Scene::during).
+/// Thread-safe; uses TBB; a pure function of its arguments and `key`.
 PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::CameraModel& model,
                                       const Lens& lens, const SensorArray& array,
                                       const sim::Affine3d& world_from_camera,
                                       const ImageSettings& settings, const SampleKey& key,
                                       const sim::Emitters& projector,
-                                      const std::vector<const std::vector<float>*>& patterns);
+                                      const std::vector<const std::vector<float>*>& patterns,
+                                      const Shutter* shutter = nullptr);
 
 }  // namespace depthsim::sensors

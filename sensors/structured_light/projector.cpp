@@ -21,6 +21,8 @@
 // | psf                   | object |      | none      | pixel blur of the optics on the      |
 // |                       |        |      |           | image plane: "type": "gaussian"      |
 // |                       |        |      |           | (required), "sigma_px" (0, 4] px     |
+// | seen_by_other_sensors | bool   |      | true      | the scene's other sensors see its    |
+// |                       |        |      |           | light (sensors/emission.h)           |
 //
 // Power goes to the pattern's pixels in proportion to their values: pixel (i, j) of
 // a W x H image sends power_w * value / (W H) into its own solid angle. Without "psf"
@@ -126,6 +128,7 @@ nlohmann::json Projector::to_json(const sim::Affine3d& world_from_camera) const 
         {"pixel_convention", "centre of pixel (i, j) at (u, v) = (i, j)"},
         {"power_w", power_w},
         {"band", band},
+        {"seen_by_other_sensors", seen_by_others},
     };
     if (band == "nir") {
         j["wavelength_nm"] = wavelength_nm;
@@ -155,6 +158,7 @@ Projector read_projector(const sim::Params& block) {
         block.record("distortion", sim::distortion_json(p.distortion));
     }
     p.power_w = block.number("power_w", 1.0, Range::positive());
+    p.seen_by_others = block.boolean("seen_by_other_sensors", true);
     read_band(block, p);
     if (const auto defocus = block.optional_object("defocus")) read_defocus(*defocus, p);
     if (const auto psf = block.optional_object("psf")) read_psf(*psf, p);

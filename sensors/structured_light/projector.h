@@ -34,6 +34,7 @@ struct Projector {
     double focus_distance_m = sim::kInf;           // z-depth in focus, projector frame, m
     double psf_sigma_px = 0.0;                     // Gaussian pixel blur, px; 0: box pixels
     std::shared_ptr<const sim::CameraModel> lens;  // the pinhole model of the above
+    bool seen_by_others = true;                    // the scene's other sensors see its light
 
     /// Power per band of an all-white pattern (W).
     sim::Spectrum power_spectrum() const;

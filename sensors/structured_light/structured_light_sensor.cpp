@@ -15,6 +15,16 @@
 // | projector    | object |      | required  | sensors/structured_light/projector.cpp    |
 // | patterns     | array  |      | gray code | sensors/structured_light/patterns.h       |
 // | ground_truth | bool   |      | true      | render the ground-truth channels          |
+// | pattern_     | number | s    | exposure_s| >= exposure_s: pattern k's exposure starts |
+// | period_s     |        |      |           | k * pattern_period_s after the frame's time|
+// | motion       | object |      | none      | velocity_m_s, angular_velocity_deg_s: the  |
+// |              |        |      |           | camera and its projector move from "pose"  |
+//
+// Pattern k is exposed over [t + k p, t + k p + exposure_s]. Where nothing moves the whole
+// stack comes from one pass; where the scene or the sensor moves, each pattern is traced
+// over its own exposure (motion blur), the projector at the exposure's middle. Ground truth
+// is of the middle of the stack [t, t + (K - 1) p + exposure_s]. Other sensors see the
+// projector showing pattern k during exposure k (sensors/emission.h).
 //
 // Channels: pattern.<k> (DN, float; k in stack order, sidecar "patterns"/"names"[k]);
 // ground truth Z, range, P, N, u, v, instance, material (ground_truth_render.h),
@@ -33,11 +43,13 @@
 #include "sim/camera_model.h"
 #include "sim/emitters.h"
 #include "sim/memory_limit.h"
+#include "sim/pose.h"
 #include "sim/scene.h"
 
 #include <fmt/format.h>
 
 #include <memory>
+#include <optional>
 
 namespace depthsim::sensors {
 
@@ -47,6 +59,8 @@ struct StructuredLightSettings : CameraBlock {
     Projector projector{};
     PatternStack patterns{};
     bool ground_truth = true;
+    double pattern_period_s = 0.0;  // from one pattern's exposure start to the next's
+    sim::Motion motion;
 };
 
 class StructuredLightSensor final : public Sensor {
@@ -83,18 +97,37 @@ class StructuredLightSensor final : public Sensor {
     MemoryEstimate memory_estimate() const override { return estimate_memory(m_s); }
     const std::string& name() const override { return m_s.camera.name; }
 
+    // The projector showing pattern k during pattern k's exposure.
+    std::optional<SensorEmission> emission() const override {
+        if (!m_s.projector.seen_by_others) return std::nullopt;
+        SensorEmission e;
+        e.light_at = [this](std::size_t k, double t) -> sim::Light {
+            return m_s.projector.light(pose_at(t), m_images.at(k).values);
+        };
+        for (std::size_t k = 0; k < m_images.size(); ++k) {
+            const double start = static_cast<double>(k) * m_s.pattern_period_s;
+            e.frame_windows.push_back({start, start + m_s.image.exposure_s, k, 0.0, 0.0});
+        }
+        return e;
+    }
+
     std::vector<SensorFrame> capture(const sim::Scene& scene,
                                      const FrameRequest& request) const override {
         sim::Frame frame(m_s.camera.width, m_s.camera.height);
         add_patterns(scene, request, frame);
         if (m_s.ground_truth) {
             const PhaseTimer timer(request.timing, CapturePhase::kGroundTruth);
+            // Of the stack's middle: the scene, the camera and the projector then.
+            const double mid_s = stack_mid_s(request);
+            const std::unique_ptr<sim::Scene> posed =
+                scene.moving() && scene.time_s() != mid_s ? scene.posed(mid_s) : nullptr;
+            const sim::Scene& at_mid = posed ? *posed : scene;
+            const sim::Affine3d pose = pose_at(mid_s);
             std::vector<sim::Vec3d> points_cam;
             GroundTruthOptions options;
             options.points_cam = &points_cam;
-            render_ground_truth(scene, m_model, m_s.camera.world_from_camera, options, frame);
-            add_projector_ground_truth(scene, m_s.projector, m_s.camera.world_from_camera,
-                                       points_cam, frame);
+            render_ground_truth(at_mid, m_model, pose, options, frame);
+            add_projector_ground_truth(at_mid, m_s.projector, pose, points_cam, frame);
             if (m_s.lens.model == LensModel::kThinLens) {
                 add_circle_of_confusion(m_s.lens, m_s.array.pitch_m, frame);
             }
@@ -104,21 +137,74 @@ class StructuredLightSensor final : public Sensor {
     }
 
   private:
+    sim::Affine3d pose_at(double time_s) const {
+        return m_s.motion.at(m_s.camera.world_from_camera, time_s);
+    }
+    double pattern_start_s(const FrameRequest& request, std::size_t k) const {
+        return request.time_s + static_cast<double>(k) * m_s.pattern_period_s;
+    }
+    double stack_end_s(const FrameRequest& request) const {
+        return pattern_start_s(request, m_images.size() - 1) + m_s.image.exposure_s;
+    }
+    double stack_mid_s(const FrameRequest& request) const {
+        return 0.5 * (request.time_s + stack_end_s(request));
+    }
+
+    // The projector showing white at the camera pose `pose`, as the sensor's own emitter.
+    struct WhiteProjector {
+        sim::SceneDesc desc;
+        std::unique_ptr<sim::Emitters> emitters;
+    };
+    std::unique_ptr<WhiteProjector> white_projector(const sim::Affine3d& pose) const {
+        auto p = std::make_unique<WhiteProjector>();
+        const std::size_t pixels =
+            static_cast<std::size_t>(m_s.projector.width) * m_s.projector.height;
+        p->desc.lights.emplace_back(m_s.projector.light(pose, std::vector<float>(pixels, 1.0f)));
+        p->emitters = std::make_unique<sim::Emitters>(p->desc);
+        return p;
+    }
+
+    // The expected electrons of every pattern: one pass for the stack where nothing moves;
+    // else each pattern over its own exposure, the projector at its middle.
+    std::vector<std::vector<double>> pattern_electrons(const sim::Scene& scene,
+                                                       const FrameRequest& request,
+                                                       const SampleKey& key) const {
+        if (!scene.moving() && !m_s.motion.moving()) {
+            return render_pattern_signals(scene, m_model, m_s.lens, m_s.array,
+                                          m_s.camera.world_from_camera, m_s.image, key,
+                                          *m_projector_emitters, m_pattern_values)
+                .signal_e;
+        }
+        std::vector<std::vector<double>> out;
+        for (std::size_t k = 0; k < m_images.size(); ++k) {
+            const double start_s = pattern_start_s(request, k);
+            const double mid_s = start_s + 0.5 * m_s.image.exposure_s;
+            const Shutter shutter{start_s, m_s.image.exposure_s, m_s.motion,
+                                  m_s.camera.world_from_camera};
+            const std::unique_ptr<sim::Scene> during =
+                scene.during(start_s, start_s + m_s.image.exposure_s);
+            const auto projector = white_projector(pose_at(mid_s));
+            PatternSignals one = render_pattern_signals(
+                *during, m_model, m_s.lens, m_s.array, pose_at(mid_s), m_s.image, key,
+                *projector->emitters, {m_pattern_values[k]}, &shutter);
+            out.push_back(std::move(one.signal_e.front()));
+        }
+        return out;
+    }
+
     void add_patterns(const sim::Scene& scene, const FrameRequest& request,
                       sim::Frame& frame) const {
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
-        const PatternSignals signals = [&] {
+        const std::vector<std::vector<double>> signal_e = [&] {
             const PhaseTimer timer(request.timing, CapturePhase::kRender);
-            return render_pattern_signals(scene, m_model, m_s.lens, m_s.array,
-                                          m_s.camera.world_from_camera, m_s.image, key,
-                                          *m_projector_emitters, m_pattern_values);
+            return pattern_electrons(scene, request, key);
         }();
         const PhaseTimer timer(request.timing, CapturePhase::kSensorModel);
         for (std::size_t k = 0; k < m_images.size(); ++k) {
             // Each pattern is its own exposure: its own temporal noise (readout k).
             const PixelReadout readout = m_pixel_model.read_out(
-                signals.signal_e[k], m_s.image.exposure_s,
+                signal_e[k], m_s.image.exposure_s,
                 {key.seed, key.frame, key.sensor, static_cast<std::uint32_t>(k)});
             auto channel = frame.add_float(
                 fmt::format("pattern.{}", k), "DN",
@@ -133,8 +219,16 @@ class StructuredLightSensor final : public Sensor {
     // The camera keys (camera_block.h), then the projector's and the pattern stack's.
     void describe(const FrameRequest& request, nlohmann::json& meta) const {
         describe_camera_block("structured_light", m_s, m_pixel_model.max_dn(), request, meta);
+        const double mid_s = stack_mid_s(request);
+        meta["world_from_camera"] = sim::matrix4_json(pose_at(mid_s).matrix());
         meta["units"]["power"] = "W";
-        meta["projector"] = m_s.projector.to_json(m_s.camera.world_from_camera);
+        meta["pattern_period_s"] = m_s.pattern_period_s;
+        // Pattern k is exposed from exposure_start_s + k pattern_period_s; ground truth and
+        // the poses are of the stack's middle.
+        meta["time"] = {{"exposure_start_s", request.time_s},
+                        {"exposure_mid_s", mid_s},
+                        {"exposure_end_s", stack_end_s(request)}};
+        meta["projector"] = m_s.projector.to_json(pose_at(mid_s));
         meta["patterns"] = m_s.patterns.to_json();
         meta["sensor"] = m_resolved;
     }
@@ -156,6 +250,9 @@ std::unique_ptr<Sensor> make_structured_light_sensor(const sim::Params& block) {
     s.projector = read_projector(block.object("projector"));
     s.patterns = read_pattern_stack(block, s.projector.width, s.projector.height);
     s.ground_truth = block.boolean("ground_truth", true);
+    s.pattern_period_s = block.number("pattern_period_s", s.image.exposure_s,
+                                      sim::Range::at_least(s.image.exposure_s));
+    s.motion = sim::read_motion(block.optional_object("motion"));
     // The pattern images are rendered at the projector's resolution when the sensor is
     // built: 4 bytes a pixel each, plus the projector's white image.
     const auto projector_pixels =

@@ -227,9 +227,8 @@ class CwTofSensor final : public Sensor {
     std::optional<SensorEmission> emission() const override {
         if (!m_c.emitter.seen_by_others) return std::nullopt;
         SensorEmission e;
-        e.lights_at = [this](double t) {
-            return std::vector<sim::Light>{
-                m_c.emitter.light(m_c.motion.at(m_c.camera.world_from_camera, t))};
+        e.light_at = [this](std::size_t, double t) -> sim::Light {
+            return m_c.emitter.light(m_c.motion.at(m_c.camera.world_from_camera, t));
         };
         for (const SubFrame& s : m_c.subframes()) {
             e.frame_windows.push_back({s.start_s, s.start_s + m_c.exposure_s[s.frequency], 0,
@@ -285,9 +284,8 @@ class CwTofSensor final : public Sensor {
         if (!on) light.power_w = sim::Spectrum::Zero();
         own->desc.lights.emplace_back(light);
         for (const Collected::Foreign& f : foreign) {
-            const auto lights = request.emissions->emitter(f.emitter).emission.lights_at(t);
-            DS_CHECK(f.light < lights.size(), "light {} of {}", f.light, lights.size());
-            own->desc.lights.push_back(lights[f.light]);
+            own->desc.lights.push_back(
+                request.emissions->emitter(f.emitter).emission.light_at(f.light, t));
         }
         own->emitters = std::make_unique<sim::Emitters>(own->desc);
         return own;

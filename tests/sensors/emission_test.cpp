@@ -18,11 +18,11 @@ EmissionSet::Emitter emitter(std::uint32_t index, double rate_hz, double offset_
     e.clock.time_offset_s = offset_s;
     e.emission.frame_windows = {{0.0, 1e-3, 0, 20e6, 0.0}, {2e-3, 3e-3, 0, 30e6, 0.0}};
     e.emission.on_frames = on;
-    e.emission.lights_at = [](double t) {
+    e.emission.light_at = [](std::size_t, double t) -> sim::Light {
         sim::PointLight l;
         l.position_m = sim::Vec3d(t, 0, 0);
         l.power_w = sim::Spectrum::Constant(10.0);
-        return std::vector<sim::Light>{l};
+        return l;
     };
     return e;
 }

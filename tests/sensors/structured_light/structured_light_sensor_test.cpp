@@ -4,6 +4,7 @@
 // determinism and bad input.
 
 #include "scenes/scene_file.h"
+#include "sensors/emission.h"
 #include "sensors/registry.h"
 #include "sensors/structured_light/patterns.h"
 #include "sim/error.h"
@@ -362,9 +363,88 @@ TEST(StructuredLightSensor, RejectsBadKeysWithOneLineNamingThePath) {
                 HasSubstr("/sensors/0/patterns/0/type"));
     EXPECT_THAT(with(ok_projector, R"("patterns": [{"type": "gray_code"}], "ground_truth": 2)"),
                 HasSubstr("/sensors/0/ground_truth"));
+    EXPECT_THAT(with(ok_projector, R"("pattern_period_s": 0.005)"),
+                HasSubstr("/sensors/0/pattern_period_s: must be >= 0.01, got 0.005"));
+    EXPECT_THAT(with(ok_projector, R"("motion": {"velocity_m_s": [0, 0]})"),
+                HasSubstr("/sensors/0/motion/velocity_m_s"));
+    EXPECT_THAT(with(R"({"width": 64, "height": 48, "intrinsics": {"hfov_deg": 50},
+                         "seen_by_other_sensors": "no"})",
+                     R"("a": 1)"),
+                HasSubstr("/sensors/0/projector/seen_by_other_sensors"));
     const std::string message = with(ok_projector, R"("patterns": [{"type": "stripes"}])");
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     EXPECT_THAT(message, HasSubstr("scene.json: "));
+}
+
+TEST(StructuredLightSensor, EachPatternIsTakenAtItsOwnTime) {
+    // Gray-code patterns 10 ms apart (white, black and 6 bits for 64 columns), 10 us
+    // exposures, a plane receding at 10 m/s from 1 m: pattern k sees the plane at
+    // 1 + 0.1 k m (it moves 0.1 mm during an exposure), as a still scene with the plane there
+    // does, to a DN (the transforms differ in the last bits).
+    const std::string patterns =
+        R"("patterns": [{"type": "gray_code", "axes": "columns", "inverted": false,
+                         "white_black": true}], "pattern_period_s": 0.01)";
+    std::string sensor = sl_sensor(projector_block(0.1, 0.0), patterns);
+    const std::string exposure = R"("exposure_s": 0.01)";
+    sensor.replace(sensor.find(exposure), exposure.size(), R"("exposure_s": 1e-5)");
+    const std::string receding = R"({"shape": "plane", "size_m": [20, 20],
+        "transform": {"translation_m": [0, 0, 1]}, "motion": {"velocity_m_s": [0, 0, 10]},
+        "material": {"model": "lambertian", "base_color": [0.8, 0.8, 0.8]}})";
+    const sim::Frame moving = capture(load_scene(scene(receding, sensor)));
+    for (int k = 0; k < 8; ++k) {
+        const double z = 1.0 + 10.0 * (0.01 * k + 5e-6);
+        const sim::Frame still = capture(load_scene(scene(plane(0, z, 20), sensor)));
+        const auto a = moving.floats(fmt::format("pattern.{}", k));
+        const auto b = still.floats(fmt::format("pattern.{}", k));
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            ASSERT_NEAR(a[i], b[i], 1.0 + 1e-4 * b[i]) << "pattern " << k << " pixel " << i;
+        }
+    }
+    // The 8 patterns span [0, 7 x 10 ms + 10 us]; ground truth is of its middle.
+    const nlohmann::json& time = moving.metadata().at("time");
+    const double end = 0.07 + 1e-5;
+    EXPECT_DOUBLE_EQ(time.at("exposure_end_s").get<double>(), end);
+    EXPECT_DOUBLE_EQ(time.at("exposure_mid_s").get<double>(), 0.5 * end);
+    // Z in float: 1.35 m to 1.2e-7.
+    EXPECT_NEAR(moving.floats("Z")[16 * 48 + 24], 1.0 + 10.0 * 0.5 * end, 2e-7);
+    EXPECT_DOUBLE_EQ(moving.metadata().at("pattern_period_s").get<double>(), 0.01);
+}
+
+TEST(StructuredLightSensor, OtherCamerasSeeTheProjectorWhileItShowsAPattern) {
+    // The projector shows one uniform pattern for the sensor's 10 ms exposure; a camera
+    // beside it integrates 20 ms from the same trigger, so sees it half the time. A pinhole
+    // projector's pixel covers (z / fx)(z / fy) of a fronto-parallel plane at depth z, so the
+    // plane's irradiance is uniform, E = P fx fy / (W H z^2), and a Lambertian plane's
+    // radiance L = rho E / pi.
+    const std::string sl =
+        sl_sensor(projector_block(0.1, 0.0), R"("patterns": [{"type": "uniform", "value": 1}])");
+    const std::string camera = R"({"name": "cam", "type": "camera", "width": 9, "height": 5,
+        "intrinsics": {"fx": 40, "fy": 40, "cx": 4, "cy": 2},
+        "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0]},
+        "exposure_s": 0.02, "ground_truth": false,
+        "render": {"samples_per_pixel": 4, "max_bounces": 1, "pixel_filter": "point"}})";
+    const LoadedScene l = load_scene(scene(plane(0, 2.0, 20), sl + "," + camera));
+    std::vector<EmissionSet::Emitter> emitters;
+    for (std::size_t s = 0; s < l.sensors.size(); ++s) {
+        if (auto e = l.sensors[s]->emission()) {
+            emitters.push_back(
+                {static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
+        }
+    }
+    ASSERT_EQ(emitters.size(), 1u);
+    const EmissionSet set(std::move(emitters), 30.0, 3);
+    FrameRequest request;
+    request.seed = 3;
+    request.sensor_index = 1;
+    request.emissions = &set;
+    const sim::Frame frame = l.sensors.at(1)->capture(*l.scene, request).front().frame;
+    const double f = 0.5 * 64 / std::tan(0.5 * 50.0 * kPi / 180.0);
+    const double irradiance = 20.0 * f * f / (64.0 * 48.0 * 2.0 * 2.0);
+    const double expected = 0.8 / kPi * irradiance * 0.5;
+    // Direct light of a delta projector through the pixel centre: double rounding and the
+    // float channel (6e-8).
+    EXPECT_NEAR(frame.floats("R")[2 * 9 + 4] / expected, 1.0, 1e-6);
+    EXPECT_EQ(frame.floats("G")[2 * 9 + 4], 0.0f);
 }
 
 }  // namespace
