@@ -6,6 +6,7 @@
 #include "sim/exr_io.h"
 #include "sim/flow_io.h"
 #include "sim/png_io.h"
+#include "tests/support/skinned_quad.h"
 #include "tests/support/test_support.h"
 
 #include <Eigen/Core>
@@ -186,6 +187,60 @@ TEST(MovingSceneCli, SameBytesOnOneAndTwoThreads) {
     for (int f = 0; f < 3; ++f) {
         const std::string name = fmt::format("cam/{:06d}.exr", f);
         EXPECT_EQ(read_file(dir / "out1" / name), read_file(dir / "out2" / name)) << name;
+    }
+}
+
+TEST(MovingSceneCli, EverythingThatMovesGivesTheSameBytesOnThreadsAndShards) {
+    // A skinned mesh playing its animation, a rolling-shutter camera with flow and the
+    // motion-blur mask, two CW ToF cameras seeing each other (one on every other frame),
+    // and a structured-light sensor timing its patterns over a moving object: 1 and 2
+    // threads, and frames 0:1 + 1:3 against 0:3, give the same bytes.
+    const ScratchDir dir;
+    const fs::path quad = write_skinned_quad(dir, sim::Vec3d(0, 0, 3), sim::Vec3d(0.3, 0, 0));
+    const std::string scene = fmt::format(R"({{
+  "seed": 5, "frames": {{"count": 3, "rate_hz": 10}},
+  "assets": [{{"gltf": "{}", "gltf_animation": {{"name": "slide"}}}}],
+  "objects": [{{"shape": "sphere", "radius_m": 0.2, "transform": {{"translation_m": [0, 0, 2]}},
+               "motion": {{"velocity_m_s": [1, 0, 0]}}}}],
+  "lights": [{{"type": "point", "position_m": [0, 1, 0], "power_w": 10}}],
+  "sensors": [
+    {{"name": "cam", "type": "camera", "width": 24, "height": 16,
+     "intrinsics": {{"fx": 20, "fy": 20, "cx": 11.5, "cy": 7.5}},
+     "pose": {{"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}}, "readout_s": 0.01,
+     "flow": true, "motion_blur_mask": true, "render": {{"samples_per_pixel": 2}}}},
+    {{"name": "tof_a", "type": "tof_cw", "width": 12, "height": 8,
+     "intrinsics": {{"fx": 10, "fy": 10, "cx": 5.5, "cy": 3.5}},
+     "pose": {{"position_m": [0.1, 0, 0], "look_at_m": [0.1, 0, 1]}},
+     "render": {{"samples_per_pixel": 2}}}},
+    {{"name": "tof_b", "type": "tof_cw", "width": 12, "height": 8,
+     "intrinsics": {{"fx": 10, "fy": 10, "cx": 5.5, "cy": 3.5}},
+     "pose": {{"position_m": [-0.1, 0, 0], "look_at_m": [-0.1, 0, 1]}},
+     "modulation_hz": 21e6, "emitter": {{"on_frames": {{"every": 2}}}},
+     "render": {{"samples_per_pixel": 2}}}},
+    {{"name": "sl", "type": "structured_light", "width": 16, "height": 12,
+     "intrinsics": {{"fx": 14, "fy": 14, "cx": 7.5, "cy": 5.5}},
+     "pose": {{"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}},
+     "projector": {{"width": 16, "height": 12, "intrinsics": {{"hfov_deg": 60}}}},
+     "patterns": [{{"type": "gray_code", "axes": "columns"}}], "pattern_period_s": 0.012,
+     "render": {{"samples_per_pixel": 2}}}}]}})",
+                                          quad.generic_string());
+    const fs::path file = dir.write("scene.json", scene);
+    const auto run = [&](const std::string& out, const std::string& extra) {
+        const CommandResult r =
+            run_depthsim("render " + quoted(file) + " --out " + quoted(dir / out) + " " + extra);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    };
+    run("t1", "--threads 1");
+    run("t2", "--threads 2");
+    run("s", "--threads 2 --frames 0:1");
+    run("s", "--threads 2 --frames 1:3");
+    for (const char* sensor : {"cam", "tof_a", "tof_b", "sl"}) {
+        for (int f = 0; f < 3; ++f) {
+            const std::string name = fmt::format("{}/{:06d}.exr", sensor, f);
+            const std::string one = read_file(dir / "t1" / name);
+            EXPECT_EQ(one, read_file(dir / "t2" / name)) << name;
+            EXPECT_EQ(one, read_file(dir / "s" / name)) << name << " sharded";
+        }
     }
 }
 
