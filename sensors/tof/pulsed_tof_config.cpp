@@ -25,6 +25,8 @@
 // | gate_width_s       | num or list | s    | pulse_width_s      | > 0, per gate                 |
 // | background_width_s | number      | s    | gate_width_s[0]    | > 0, the emitter-off exposure |
 // | repetitions        | int         |      | 10000              | 1..1e9 pulses per frame       |
+// | repetition_        | number      | s    | 1e-6               | > 0 and >= every gate's end   |
+// | period_s           |             |      |                    | and the background width      |
 // mode "direct":
 // | pixel              | object      |      |                    | only pitch_m, fill_factor     |
 // | bins               | int         |      | 256                | 1..16384, and width x height  |
@@ -49,6 +51,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <string_view>
@@ -65,8 +68,9 @@ constexpr std::int64_t kMaxHistogramValues = std::int64_t{1} << 27;  // 1 GiB of
 // Counts are stored as float32, exact up to 2^24.
 constexpr std::int64_t kMaxCycles = std::int64_t{1} << 24;
 
-constexpr std::string_view kGatedKeys[] = {"gates", "gate_delays_s", "gate_width_s",
-                                           "background_width_s", "repetitions"};
+constexpr std::string_view kGatedKeys[] = {"gates",        "gate_delays_s",
+                                           "gate_width_s", "background_width_s",
+                                           "repetitions",  "repetition_period_s"};
 constexpr std::string_view kDirectKeys[] = {"bins", "bin_width_s", "cycles", "cycle_s", "spad"};
 
 void reject_keys(const sim::Params& block, std::span<const std::string_view> keys,
@@ -150,6 +154,11 @@ void read_gated(const sim::Params& block, PulsedTofConfig& c) {
     for (std::size_t k = 0; k < n; ++k) c.gates.push_back(Gate{starts[k], w[k]});
     c.background = Gate{0.0, block.number("background_width_s", w[0], Range::positive())};
     c.repetitions = block.integer("repetitions", 10000, 1, 1000000000);
+    // The pulses follow one another: each gate (and the background window) fits in a period.
+    double latest = c.background.width_s;
+    for (const Gate& g : c.gates) latest = std::max(latest, g.end_s());
+    c.repetition_period_s = block.number("repetition_period_s", std::max(1e-6, latest),
+                                         Range{latest, sim::kInf, false, false});
     read_tof_pixel(block, c.emitter.wavelength_nm, c.array, c.pixel);
 }
 
@@ -213,6 +222,7 @@ nlohmann::json PulsedTofConfig::tof_json(const PixelModel* pixel_model) const {
         j["background_width_s"] = background.width_s;
         j["background_emitter"] = "off";
         j["repetitions"] = repetitions;
+        j["repetition_period_s"] = repetition_period_s;
         j["black_level_dn"] = pixel.black_level_dn;
         j["gain_dn_per_e"] = pixel.gain_dn_per_e;
         j["adc_max_dn"] = pixel_model != nullptr ? pixel_model->max_dn() : 0u;

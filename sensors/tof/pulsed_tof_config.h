@@ -55,13 +55,23 @@ struct PulsedTofConfig {
     TofEmitter emitter;      // power_w is the peak power of a pulse
     Mode mode = Mode::kGated;
     PulseShape pulse = PulseShape::rectangular(30e-9);
-    std::int64_t repetitions = 0;  // gated: pulses per frame, each gate integrating over all
-    std::vector<Gate> gates;       // gated
-    Gate background;               // gated: the window integrated with the emitter off
-    SpadParams spad;               // direct
+    std::int64_t repetitions = 0;      // gated: pulses per frame, each gate integrating over all
+    double repetition_period_s = 0.0;  // gated: from one pulse to the next
+    std::vector<Gate> gates;           // gated
+    Gate background;                   // gated: the window integrated with the emitter off
+    SpadParams spad;                   // direct
     TransientSettings render;
     bool ground_truth = true;
 
+    /// The laser's pulse period: repetition_period_s (gated) or cycle_s (direct).
+    double pulse_period_s() const {
+        return mode == Mode::kGated ? repetition_period_s : spad.cycle_s;
+    }
+    /// How long a frame's pulse train lasts: pulses x period, from the frame's time.
+    double exposure_s() const {
+        return pulse_period_s() *
+               static_cast<double>(mode == Mode::kGated ? repetitions : spad.cycles);
+    }
     /// The "tof" block of the sidecar (what an estimator needs). `pixel_model` is
     /// used in gated mode only (ADC range).
     nlohmann::json tof_json(const PixelModel* pixel_model) const;

@@ -50,6 +50,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace depthsim::sensors {
 
@@ -117,20 +118,37 @@ class PulsedTofSensor final : public Sensor {
         return static_cast<std::size_t>(m_c.camera.width) * m_c.camera.height;
     }
 
-    // The camera's pose for frame `request`: at its time, moved by "motion".
-    sim::Affine3d pose(const FrameRequest& request) const {
-        return m_c.motion.at(m_c.camera.world_from_camera, request.time_s);
+    // The camera's pose at scene time t, moved by "motion".
+    sim::Affine3d pose_at(double time_s) const {
+        return m_c.motion.at(m_c.camera.world_from_camera, time_s);
+    }
+    // The middle of the frame's pulse train [t, t + exposure].
+    double mid_s(const FrameRequest& request) const {
+        return request.time_s + 0.5 * m_c.exposure_s();
     }
 
+    // The transient of the frame's pulse train: where something moves, every sample at its
+    // own time in it (motion blur), the emitter placed at its middle.
     void trace(const sim::Scene& scene, const FrameRequest& request, TransientSink& sink) const {
         sim::SceneDesc desc;
-        const sim::Affine3d world_from_camera = pose(request);
+        const sim::Affine3d world_from_camera = pose_at(mid_s(request));
         desc.lights.emplace_back(m_c.emitter.light(world_from_camera));
         const sim::Emitters own(desc);
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};
         const PhaseTimer timer(request.timing, CapturePhase::kRender);
-        render_transient(scene, m_model, m_c.lens, m_c.array, world_from_camera, m_c.render, key,
+        if (!scene.moving() && !m_c.motion.moving()) {
+            render_transient(scene, m_model, m_c.lens, m_c.array, world_from_camera, m_c.render,
+                             key, own, sink);
+            return;
+        }
+        const Shutter shutter{request.time_s, m_c.exposure_s(), m_c.motion,
+                              m_c.camera.world_from_camera};
+        TransientSettings settings = m_c.render;
+        settings.shutter = &shutter;
+        const std::unique_ptr<sim::Scene> during =
+            scene.during(request.time_s, request.time_s + m_c.exposure_s());
+        render_transient(*during, m_model, m_c.lens, m_c.array, world_from_camera, settings, key,
                          own, sink);
     }
 
@@ -266,10 +284,14 @@ class PulsedTofSensor final : public Sensor {
         return r;
     }
 
+    // Ground truth is of the middle of the frame's pulse train: the scene and camera then.
     void add_ground_truth(const sim::Scene& scene, const FrameRequest& request,
                           const Received& received, sim::Frame& frame) const {
+        const double mid = mid_s(request);
+        const std::unique_ptr<sim::Scene> posed =
+            scene.moving() && scene.time_s() != mid ? scene.posed(mid) : nullptr;
         add_tof_ground_truth(
-            scene, m_model, pose(request), m_c.emitter.offset_m,
+            posed ? *posed : scene, m_model, pose_at(mid), m_c.emitter.offset_m,
             [&](std::size_t i) { return std::pair(received.signal[i], received.signal_direct[i]); },
             frame);
     }
@@ -279,8 +301,13 @@ class PulsedTofSensor final : public Sensor {
         const PixelModel* dn_readout =
             m_c.mode == PulsedTofConfig::Mode::kGated ? &m_pixel_model : nullptr;
         describe_tof_sensor({"tof_pulsed", m_c.tof_json(dn_readout), dn_readout, "tof.gate0"},
-                            m_c.camera, pose(request), m_c.lens, m_c.array, m_resolved, request,
-                            meta);
+                            m_c.camera, pose_at(mid_s(request)), m_c.lens, m_c.array, m_resolved,
+                            request, meta);
+        // The pulse train: pulses x period from the frame's time; ground truth and
+        // world_from_camera are of its middle.
+        meta["time"] = {{"exposure_start_s", request.time_s},
+                        {"exposure_mid_s", mid_s(request)},
+                        {"exposure_end_s", request.time_s + m_c.exposure_s()}};
     }
 
     PulsedTofConfig m_c;

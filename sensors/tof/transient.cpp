@@ -115,7 +115,7 @@ class DirectPass {
         camera_samples(m_model, m_lens, m_array, m_pose, m_settings.filter,
                        std::span(lanes.sequences).first(count),
                        std::span(lanes.pixels).first(count), m_simd,
-                       std::span(lanes.samples).first(count));
+                       std::span(lanes.samples).first(count), m_settings.shutter);
         std::size_t n = 0;
         for (std::size_t k = 0; k < count; ++k) {
             const auto& sample = lanes.samples[k];
@@ -183,7 +183,8 @@ sim::PathStats render_transient(const sim::Scene& scene, const sim::CameraModel&
                           settings.filter,
                           sampler,
                           settings.samples_per_pixel,
-                          sim::simd_level()};
+                          sim::simd_level(),
+                          settings.shutter};
     return trace_tiles(width, model.height(), [&](const PixelTile& t, sim::PathStats& stats) {
         CameraSampleBatch batch;
         for (int j = t.y0; j < t.y1; ++j) {

@@ -44,6 +44,9 @@ class TransientSink {
 };
 
 struct TransientSettings {
+    /// Samples spread over this exposure (motion blur; the scene over it, sim::Scene::during),
+    /// if set (not a scene-file key: the sensor sets it per frame).
+    const Shutter* shutter = nullptr;
     int samples_per_pixel = 4;
     PixelFilter filter = PixelFilter::kBox;
     sim::PathTracerSettings path;

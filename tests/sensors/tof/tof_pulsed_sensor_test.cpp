@@ -90,8 +90,10 @@ TEST(TofPulsedGated, GatesFollowTheClosedFormOfARectangularPulse) {
 }
 
 TEST(TofPulsedGated, AMovingSensorTakesEachFrameAtThePoseOfItsTime) {
-    // Backing away from the plane at 2 m/s: frame 5 at t = 0.5 s (the request's time) is
-    // what a still sensor 1 m further back sees.
+    // Backing away from the plane at 2 m/s: frame 5 at t = 0.5 s (the request's time) is a
+    // train of 1000 pulses 1 us apart, [0.5 s, 0.501 s]. Its ground truth and pose are of
+    // the train's middle, 1.001 m further back; its gates blur over the 2 mm the sensor moves
+    // during it, which for gates linear in the delay is the still sensor at the middle.
     const LoadedScene moving = load_scene(
         scene(noise_free_gated(R"(, "motion": {"velocity_m_s": [0, 0, -2]})"), kNirAmbient));
     FrameRequest request;
@@ -100,20 +102,25 @@ TEST(TofPulsedGated, AMovingSensorTakesEachFrameAtThePoseOfItsTime) {
     request.seed = moving.seed;
     const sim::Frame frame = moving.sensors.at(0)->capture(*moving.scene, request).at(0).frame;
     std::string still = scene(noise_free_gated(), kNirAmbient);
-    still.replace(still.find("\"position_m\": [0, 0, 0]"), 23, "\"position_m\": [0, 0, -1]");
-    still.replace(still.find("\"look_at_m\": [0, 0, 1]"), 22, "\"look_at_m\": [0, 0, 0]");
+    still.replace(still.find("\"position_m\": [0, 0, 0]"), 23, "\"position_m\": [0, 0, -1.001]");
+    still.replace(still.find("\"look_at_m\": [0, 0, 1]"), 22, "\"look_at_m\": [0, 0, -0.001]");
     const LoadedScene reference = load_scene(still);
     const sim::Frame expected =
         reference.sensors.at(0)->capture(*reference.scene, request).at(0).frame;
     for (std::size_t i = 0; i < frame.pixel_count(); ++i) {
-        // The plane is 4 m away at every pixel centre's depth; the poses agree to rounding.
-        EXPECT_NEAR(frame.floats("Z")[i], 4.0, 1e-6) << i;
+        // The plane is 4.001 m away at every pixel centre's depth; the poses agree to rounding.
+        EXPECT_NEAR(frame.floats("Z")[i], 4.001, 1e-6) << i;
         EXPECT_NEAR(frame.floats("range")[i], expected.floats("range")[i], 1e-6) << i;
+        // A DN's rounding, and the blur's departure from the middle (second order: < 1e-6).
         EXPECT_NEAR(double(frame.uints("tof.gate1")[i]), double(expected.uints("tof.gate1")[i]),
-                    1.0)
+                    1.0 + 1e-6 * expected.uints("tof.gate1")[i])
             << i;
     }
-    EXPECT_DOUBLE_EQ(frame.metadata()["world_from_camera"][2][3].get<double>(), -1.0);
+    EXPECT_NEAR(frame.metadata()["world_from_camera"][2][3].get<double>(), -1.001, 1e-12);
+    const nlohmann::json& time = frame.metadata()["time"];
+    EXPECT_DOUBLE_EQ(time["exposure_start_s"].get<double>(), 0.5);
+    EXPECT_NEAR(time["exposure_end_s"].get<double>(), 0.501, 1e-15);
+    EXPECT_DOUBLE_EQ(frame.metadata()["tof"]["repetition_period_s"].get<double>(), 1e-6);
 }
 
 TEST(TofPulsedGated, NoisyGatesAverageToTheExpectedValues) {
@@ -326,6 +333,10 @@ TEST(TofPulsedErrors, EveryRejectedParameterHasItsMessage) {
     EXPECT_EQ(error_of(R"("repetitions": 0)"),
               p + "repetitions: must be an integer in [1, 1000000000], got 0");
     EXPECT_EQ(error_of(R"("bins": 64)"), p + "bins: only allowed with \"mode\": \"direct\"");
+    EXPECT_EQ(error_of(R"("repetition_period_s": 1e-8)"),
+              p + "repetition_period_s: must be >= 6e-08, got 1e-08");
+    EXPECT_EQ(error_of(R"("mode": "direct", "repetition_period_s": 1e-6)"),
+              p + "repetition_period_s: only allowed with \"mode\": \"gated\"");
     EXPECT_EQ(error_of(R"("mode": "direct", "repetitions": 5)"),
               p + "repetitions: only allowed with \"mode\": \"gated\"");
     EXPECT_EQ(error_of(R"("mode": "direct", "bins": 0)"),
