@@ -61,6 +61,7 @@ std::vector<EmissionWindow> EmissionSet::windows(std::size_t e, double t0, doubl
         if (!em.emission.on_frames.selects(n)) continue;
         const double trigger = em.clock.frame_time_s(n, m_rate_hz, m_seed, em.sensor_index);
         for (EmissionWindow w : em.emission.frame_windows) {
+            w.pulse_origin_s += trigger;
             w.start_s = std::max(t0, trigger + w.start_s);
             w.end_s = std::min(t1, trigger + w.end_s);
             if (w.end_s > w.start_s) out.push_back(w);

@@ -31,6 +31,13 @@ struct EmissionWindow {
     std::size_t light = 0;      // index into the emitter's lights
     double frequency_hz = 0.0;  // sinusoidal intensity modulation; 0: unmodulated
     double phase_rad = 0.0;     // the modulation's phase at scene time 0
+    /// A pulse train (a pulsed ToF emitter): one pulse every pulse_period_s from
+    /// pulse_origin_s (relative to the frame's trigger in SensorEmission::frame_windows,
+    /// scene time in EmissionSet::windows); the light is given at its mean power, its peak
+    /// is peak_over_mean times that. 0: not pulsed.
+    double pulse_period_s = 0.0;
+    double pulse_origin_s = 0.0;
+    double peak_over_mean = 1.0;
 };
 
 /// Which of its frames a sensor emits on: frame n when n >= first and (n - first) is a

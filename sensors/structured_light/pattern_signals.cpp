@@ -4,6 +4,7 @@
 #include "sim/error.h"
 #include "sim/rng.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <variant>
 
@@ -23,20 +24,29 @@ struct Connection {
 // connections, in the order the paths made them (a fixed order: deterministic sums).
 class StackRecorder final : public sim::PathRecorder {
   public:
-    StackRecorder(std::vector<Connection>& connections, const Spectrum& electrons_per_joule)
-        : m_connections(connections), m_epj(electrons_per_joule) {}
+    StackRecorder(std::vector<Connection>& connections, std::vector<double>& foreign_e,
+                  const Spectrum& electrons_per_joule)
+        : m_connections(connections), m_foreign_e(foreign_e), m_epj(electrons_per_joule) {}
     // Joules per unit radiance of this sample (etendue x exposure x lens geometry).
     void set_scale(double scale) { m_scale = scale; }
     double ambient_e() const { return m_ambient_e; }
 
-    void record(const Spectrum& radiance, double, int, int) override {
-        m_ambient_e += (radiance * m_epj).sum() * m_scale;
+    void record(const Spectrum& radiance, double, int, int source) override {
+        const double electrons = (radiance * m_epj).sum() * m_scale;
+        if (source < sim::sensor_source(0)) {
+            m_foreign_e[static_cast<std::size_t>(sim::sensor_source(1) - source)] += electrons;
+        } else {
+            m_ambient_e += electrons;
+        }
     }
     void record_projected(const Spectrum& radiance, double, int, int source,
                           std::int64_t pattern_pixel, const sim::Vec2d& uv) override {
         const double electrons = (radiance * m_epj).sum() * m_scale;
-        if (source <= sim::sensor_source(0)) {
+        if (source == sim::sensor_source(0)) {
             m_connections.push_back({pattern_pixel, electrons, uv});
+        } else if (source < sim::sensor_source(0)) {
+            // Another sensor's projector, showing its own pattern.
+            m_foreign_e[static_cast<std::size_t>(sim::sensor_source(1) - source)] += electrons;
         } else {
             m_ambient_e += electrons;  // a scene projector shows its own image
         }
@@ -44,6 +54,7 @@ class StackRecorder final : public sim::PathRecorder {
 
   private:
     std::vector<Connection>& m_connections;
+    std::vector<double>& m_foreign_e;
     Spectrum m_epj;
     double m_scale = 0.0;
     double m_ambient_e = 0.0;
@@ -144,14 +155,17 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
                                       const std::vector<const std::vector<float>*>& patterns,
                                       const Shutter* shutter) {
     DS_CHECK(settings.samples_per_pixel >= 1, "{} samples", settings.samples_per_pixel);
-    DS_CHECK(projector.desc().lights.size() == 1 &&
+    DS_CHECK(!projector.desc().lights.empty() &&
                  std::holds_alternative<sim::ProjectorLight>(projector.desc().lights[0]),
-             "the sensor's emitters must be one projector");
+             "the sensor's first emitter must be its projector");
+    const std::size_t foreign = projector.desc().lights.size() - 1;
     const int width = model.width();
     const int height = model.height();
     PatternSignals out;
     out.signal_e.assign(patterns.size(),
                         std::vector<double>(static_cast<std::size_t>(width) * height, 0.0));
+    out.foreign_e.assign(foreign,
+                         std::vector<double>(static_cast<std::size_t>(width) * height, 0.0));
     // Energy = A_pixel A_aperture <L geometry> x transmission x fill factor x exposure
     // (as render_image).
     const double pixel_area =
@@ -185,13 +199,17 @@ PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::Camera
     out.stats = trace_tiles(width, height, [&](const PixelTile& t, sim::PathStats& stats) {
         PixelScratch scratch;
         CameraSampleBatch batch;
+        std::vector<double> foreign_e(foreign);
         for (int j = t.y0; j < t.y1; ++j) {
             for (int i = t.x0; i < t.x1; ++i) {
                 const std::size_t index = static_cast<std::size_t>(j) * width + i;
                 scratch.connections.clear();
-                StackRecorder recorder(scratch.connections, array.electrons_per_joule(i, j));
+                std::fill(foreign_e.begin(), foreign_e.end(), 0.0);
+                StackRecorder recorder(scratch.connections, foreign_e,
+                                       array.electrons_per_joule(i, j));
                 trace_pixel(pass, i, j, recorder, batch, stats);
                 weigh_patterns(pass, recorder.ambient_e(), scratch, index, out);
+                for (std::size_t f = 0; f < foreign; ++f) out.foreign_e[f][index] = foreign_e[f];
             }
         }
     });

@@ -25,13 +25,17 @@ namespace depthsim::sensors {
 
 struct PatternSignals {
     std::vector<std::vector<double>> signal_e;  // [pattern][pixel] expected photo-electrons
-    sim::PathStats stats;                       // rays traced for the whole stack
+    /// [light][pixel]: the electrons of each further light of the sensor's emitters (other
+    /// sensors' lights, at full power), kept apart: the caller weighs them per pattern.
+    std::vector<std::vector<double>> foreign_e;
+    sim::PathStats stats;  // rays traced for the whole stack
 };
 
 /// Renders the expected photo-electrons of the camera (as render_image does) for
 /// every pattern in `patterns` (each the projector's width x height values, row-major),
 /// with `projector` the sensor's emitters holding the projector showing an all-white
-/// pattern (already placed in the world), with samples spread over the exposure of
+/// pattern (already placed in the world) and, after it, any other sensors' lights (whose
+/// electrons go to PatternSignals::foreign_e), with samples spread over the exposure of
 /// `shutter` if given (motion blur: `scene` over that exposure, sim::Scene::during).
 /// Thread-safe; uses TBB; a pure function of its arguments and `key`.
 PatternSignals render_pattern_signals(const sim::Scene& scene, const sim::CameraModel& model,

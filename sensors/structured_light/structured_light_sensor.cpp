@@ -34,6 +34,7 @@
 
 #include "sensors/camera/camera_block.h"
 #include "sensors/camera/ground_truth_render.h"
+#include "sensors/emission.h"
 #include "sensors/pixel/pixel_model.h"
 #include "sensors/sensor_block.h"
 #include "sensors/structured_light/pattern_signals.h"
@@ -48,12 +49,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 
 namespace depthsim::sensors {
 
 namespace {
+
+// Every pattern at once (a foreign light's weights are looked up per pattern later).
+constexpr std::size_t kAllPatterns = static_cast<std::size_t>(-1);
 
 struct StructuredLightSettings : CameraBlock {
     Projector projector{};
@@ -150,30 +155,99 @@ class StructuredLightSensor final : public Sensor {
         return 0.5 * (request.time_s + stack_end_s(request));
     }
 
-    // The projector showing white at the camera pose `pose`, as the sensor's own emitter.
+    // The projector showing white at the camera pose `pose`, as the sensor's own emitter,
+    // then `others`.
     struct WhiteProjector {
         sim::SceneDesc desc;
         std::unique_ptr<sim::Emitters> emitters;
     };
-    std::unique_ptr<WhiteProjector> white_projector(const sim::Affine3d& pose) const {
+    std::unique_ptr<WhiteProjector> white_projector(const sim::Affine3d& pose,
+                                                    std::vector<sim::Light> others = {}) const {
         auto p = std::make_unique<WhiteProjector>();
         const std::size_t pixels =
             static_cast<std::size_t>(m_s.projector.width) * m_s.projector.height;
         p->desc.lights.emplace_back(m_s.projector.light(pose, std::vector<float>(pixels, 1.0f)));
+        for (sim::Light& l : others) p->desc.lights.push_back(std::move(l));
         p->emitters = std::make_unique<sim::Emitters>(p->desc);
         return p;
     }
 
+    // One light of another sensor seen during the stack, and for each pattern the share of
+    // that pattern's exposure it is on.
+    struct ForeignLight {
+        std::size_t emitter = 0;
+        std::size_t light = 0;
+        std::vector<double> weight;  // per pattern
+    };
+    std::vector<ForeignLight> foreign_lights_of(const FrameRequest& request) const {
+        std::vector<ForeignLight> out;
+        if (request.emissions == nullptr) return out;
+        const EmissionSet& set = *request.emissions;
+        for (std::size_t e :
+             set.others_on(request.sensor_index, request.time_s, stack_end_s(request))) {
+            const std::size_t first = out.size();
+            for (std::size_t k = 0; k < m_images.size(); ++k) {
+                const double start = pattern_start_s(request, k);
+                for (const EmissionWindow& w :
+                     set.windows(e, start, start + m_s.image.exposure_s)) {
+                    auto it =
+                        std::find_if(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                                     [&](const ForeignLight& f) { return f.light == w.light; });
+                    if (it == out.end()) {
+                        out.push_back({e, w.light, std::vector<double>(m_images.size(), 0.0)});
+                        it = out.end() - 1;
+                    }
+                    it->weight[k] += (w.end_s - w.start_s) / m_s.image.exposure_s;
+                }
+            }
+        }
+        return out;
+    }
+
     // The expected electrons of every pattern: one pass for the stack where nothing moves;
-    // else each pattern over its own exposure, the projector at its middle.
+    // else each pattern over its own exposure, the projector at its middle. Other sensors'
+    // lights add for the share of each pattern's exposure they are on.
     std::vector<std::vector<double>> pattern_electrons(const sim::Scene& scene,
                                                        const FrameRequest& request,
                                                        const SampleKey& key) const {
+        const std::vector<ForeignLight> foreign = foreign_lights_of(request);
+        const auto lights_at = [&](double t, std::size_t pattern) {
+            std::vector<sim::Light> lights;
+            std::vector<std::size_t> which;
+            for (std::size_t f = 0; f < foreign.size(); ++f) {
+                if (pattern != kAllPatterns && !(foreign[f].weight[pattern] > 0.0)) continue;
+                lights.push_back(request.emissions->emitter(foreign[f].emitter)
+                                     .emission.light_at(foreign[f].light, t));
+                which.push_back(f);
+            }
+            return std::pair(std::move(lights), std::move(which));
+        };
+        const auto add_foreign = [&](const PatternSignals& signals,
+                                     const std::vector<std::size_t>& which, std::size_t pattern,
+                                     std::vector<double>& signal) {
+            for (std::size_t n = 0; n < which.size(); ++n) {
+                const double w = foreign[which[n]].weight[pattern];
+                for (std::size_t i = 0; i < signal.size(); ++i) {
+                    signal[i] += w * signals.foreign_e[n][i];
+                }
+            }
+        };
         if (!scene.moving() && !m_s.motion.moving()) {
-            return render_pattern_signals(scene, m_model, m_s.lens, m_s.array,
-                                          m_s.camera.world_from_camera, m_s.image, key,
-                                          *m_projector_emitters, m_pattern_values)
-                .signal_e;
+            if (foreign.empty()) {
+                return render_pattern_signals(scene, m_model, m_s.lens, m_s.array,
+                                              m_s.camera.world_from_camera, m_s.image, key,
+                                              *m_projector_emitters, m_pattern_values)
+                    .signal_e;
+            }
+            auto [lights, which] = lights_at(stack_mid_s(request), kAllPatterns);
+            const auto emitters = white_projector(m_s.camera.world_from_camera, std::move(lights));
+            PatternSignals signals = render_pattern_signals(
+                scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera, m_s.image, key,
+                *emitters->emitters, m_pattern_values);
+            for (std::size_t k = 0; k < m_images.size(); ++k) {
+                add_foreign(signals, which, k, signals.signal_e[k]);
+            }
+            return std::move(signals.signal_e);
         }
         std::vector<std::vector<double>> out;
         for (std::size_t k = 0; k < m_images.size(); ++k) {
@@ -183,10 +257,12 @@ class StructuredLightSensor final : public Sensor {
                                   m_s.camera.world_from_camera};
             const std::unique_ptr<sim::Scene> during =
                 scene.during(start_s, start_s + m_s.image.exposure_s);
-            const auto projector = white_projector(pose_at(mid_s));
+            auto [lights, which] = lights_at(mid_s, k);
+            const auto projector = white_projector(pose_at(mid_s), std::move(lights));
             PatternSignals one = render_pattern_signals(
                 *during, m_model, m_s.lens, m_s.array, pose_at(mid_s), m_s.image, key,
                 *projector->emitters, {m_pattern_values[k]}, &shutter);
+            add_foreign(one, which, k, one.signal_e.front());
             out.push_back(std::move(one.signal_e.front()));
         }
         return out;

@@ -20,15 +20,32 @@ void GateCorrelationSink::add_return(std::size_t pixel, double rate, double leng
         add_ambient(pixel, rate);
         return;
     }
-    const double delay = length_m / kSpeedOfLight;
+    gate(pixel, rate, length_m / kSpeedOfLight);
+    m_signal[pixel] += rate;
+    if (bounces == 1) m_signal_direct[pixel] += rate;
+}
+
+void GateCorrelationSink::gate(std::size_t pixel, double rate, double delay) {
     const std::size_t n = m_gates.size();
-    const bool direct = bounces == 1;
     for (std::size_t k = 0; k < n; ++k) {
         const double e = rate * m_pulse.overlap(delay, m_gates[k].start_s, m_gates[k].end_s());
         m_all[pixel * n + k] += e;
     }
-    m_signal[pixel] += rate;
-    if (direct) m_signal_direct[pixel] += rate;
+}
+
+void GateCorrelationSink::add_light_return(std::size_t pixel, std::size_t light, double rate,
+                                           double length_m, int bounces) {
+    if (light == 0) {
+        add_return(pixel, rate, length_m, bounces);
+        return;
+    }
+    for (const ForeignPulsePart& part : m_foreign.at(light - 1)) {
+        if (part.pulsed && std::isfinite(length_m)) {
+            gate(pixel, rate * part.scale, length_m / kSpeedOfLight + part.delay_s);
+        } else {
+            m_ambient[pixel] += rate * part.scale;
+        }
+    }
 }
 
 void GateCorrelationSink::add_ambient(std::size_t pixel, double rate) { m_ambient[pixel] += rate; }

@@ -13,6 +13,7 @@
 // Returns later than a gate are not folded back from earlier pulses (ranges beyond
 // c x repetition period / 2 are not modelled).
 
+#include "sensors/tof/foreign_pulses.h"
 #include "sensors/tof/pulse_shape.h"
 #include "sensors/tof/pulsed_tof_config.h"
 #include "sensors/tof/transient.h"
@@ -29,6 +30,11 @@ class GateCorrelationSink final : public TransientSink {
     void add_return(std::size_t pixel, double electrons_per_s, double length_m,
                     int bounces) override;
     void add_ambient(std::size_t pixel, double electrons_per_s) override;
+    /// Other sensors' light (foreign_pulses.h): gated when aligned, else ambient; never in
+    /// signal().
+    void add_light_return(std::size_t pixel, std::size_t light, double electrons_per_s,
+                          double length_m, int bounces) override;
+    void set_foreign(ForeignPulseParts parts) { m_foreign = std::move(parts); }
 
     std::size_t gate_count() const { return m_gates.size(); }
     /// G_k of every return: e- per pulse.
@@ -41,7 +47,11 @@ class GateCorrelationSink final : public TransientSink {
     double ambient(std::size_t pixel) const { return m_ambient[pixel]; }
 
   private:
+    // Adds a return of `rate` delayed by `delay` s to the gates.
+    void gate(std::size_t pixel, double rate, double delay);
+
     std::vector<Gate> m_gates;
+    ForeignPulseParts m_foreign;
     PulseShape m_pulse;
     std::vector<double> m_all;  // pixels x gates
     std::vector<double> m_signal, m_signal_direct, m_ambient;

@@ -30,6 +30,7 @@
 
 #include "sensors/tof/pulsed_tof_sensor.h"
 
+#include "sensors/emission.h"
 #include "sensors/pixel/pixel_model.h"
 #include "sensors/sensor_block.h"
 #include "sensors/tof/gate_correlation_sink.h"
@@ -48,6 +49,7 @@
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -127,12 +129,78 @@ class PulsedTofSensor final : public Sensor {
         return request.time_s + 0.5 * m_c.exposure_s();
     }
 
+    // The emitter at its mean power, at the camera pose `pose`.
+    sim::PointLight mean_light(const sim::Affine3d& pose) const {
+        sim::PointLight light = m_c.emitter.light(pose);
+        light.power_w *= m_c.pulse.energy_s() / m_c.pulse_period_s();
+        return light;
+    }
+
+  public:
+    // The pulse train of every frame the emitter is on.
+    std::optional<SensorEmission> emission() const override {
+        if (!m_c.emitter.seen_by_others) return std::nullopt;
+        SensorEmission e;
+        e.light_at = [this](std::size_t, double t) -> sim::Light { return mean_light(pose_at(t)); };
+        EmissionWindow w{0.0, m_c.exposure_s(), 0, 0.0, 0.0};
+        w.pulse_period_s = m_c.pulse_period_s();
+        w.peak_over_mean = m_c.pulse_period_s() / m_c.pulse.energy_s();
+        e.frame_windows.push_back(w);
+        e.on_frames = m_c.emitter.on_frames;
+        return e;
+    }
+
+  private:
+    // Other sensors' lights on during the frame's pulse train (appended to `desc` after the
+    // sensor's own, at time t) and how each reaches the sink (foreign_pulses.h).
+    ForeignPulseParts add_foreign(const FrameRequest& request, double t,
+                                  sim::SceneDesc& desc) const {
+        ForeignPulseParts parts;
+        if (request.emissions == nullptr) return parts;
+        const EmissionSet& set = *request.emissions;
+        const double t0 = request.time_s, t1 = request.time_s + m_c.exposure_s();
+        const double period = m_c.pulse_period_s();
+        for (std::size_t e : set.others_on(request.sensor_index, t0, t1)) {
+            std::vector<std::size_t> lights;
+            for (const EmissionWindow& w : set.windows(e, t0, t1)) {
+                auto it = std::find(lights.begin(), lights.end(), w.light);
+                if (it == lights.end()) {
+                    lights.push_back(w.light);
+                    parts.emplace_back();
+                    desc.lights.push_back(set.emitter(e).emission.light_at(w.light, t));
+                    it = lights.end() - 1;
+                }
+                std::vector<ForeignPulsePart>& light_parts =
+                    parts[parts.size() - lights.size() +
+                          static_cast<std::size_t>(it - lights.begin())];
+                ForeignPulsePart part;
+                part.scale = (w.end_s - w.start_s) / (t1 - t0);
+                if (w.pulse_period_s > 0.0 &&
+                    std::fabs(w.pulse_period_s - period) <= 1e-12 * period) {
+                    // Its pulses come this long after each of our triggers, one a period.
+                    part.pulsed = true;
+                    part.scale *= w.peak_over_mean;
+                    part.delay_s = std::fmod(w.pulse_origin_s - request.time_s, period);
+                    if (part.delay_s < 0.0) part.delay_s += period;
+                }
+                light_parts.push_back(part);
+            }
+        }
+        return parts;
+    }
+
     // The transient of the frame's pulse train: where something moves, every sample at its
-    // own time in it (motion blur), the emitter placed at its middle.
-    void trace(const sim::Scene& scene, const FrameRequest& request, TransientSink& sink) const {
+    // own time in it (motion blur), the emitter placed at its middle; other sensors' light
+    // through `sink`'s foreign parts. The emitter is dark on the frames it is off.
+    template <typename Sink>
+    void trace(const sim::Scene& scene, const FrameRequest& request, Sink& sink) const {
         sim::SceneDesc desc;
         const sim::Affine3d world_from_camera = pose_at(mid_s(request));
-        desc.lights.emplace_back(m_c.emitter.light(world_from_camera));
+        sim::PointLight own_light = m_c.emitter.light(world_from_camera);
+        if (!m_c.emitter.on_frames.selects(request.frame))
+            own_light.power_w = sim::Spectrum::Zero();
+        desc.lights.emplace_back(own_light);
+        sink.set_foreign(add_foreign(request, mid_s(request), desc));
         const sim::Emitters own(desc);
         const SampleKey key{request.seed, static_cast<std::uint32_t>(request.frame),
                             request.sensor_index};

@@ -78,9 +78,27 @@ void SpadHistogramSink::add_return(std::size_t pixel, double rate, double length
         add_ambient(pixel, rate);
         return;
     }
-    const double delay = length_m / kSpeedOfLight;
     m_signal[pixel] += rate;
     if (bounces == 1) m_signal_direct[pixel] += rate;
+    bin(pixel, rate, length_m / kSpeedOfLight);
+}
+
+void SpadHistogramSink::add_light_return(std::size_t pixel, std::size_t light, double rate,
+                                         double length_m, int bounces) {
+    if (light == 0) {
+        add_return(pixel, rate, length_m, bounces);
+        return;
+    }
+    for (const ForeignPulsePart& part : m_foreign.at(light - 1)) {
+        if (part.pulsed && std::isfinite(length_m)) {
+            bin(pixel, rate * part.scale, length_m / kSpeedOfLight + part.delay_s);
+        } else {
+            m_ambient[pixel] += rate * part.scale;
+        }
+    }
+}
+
+void SpadHistogramSink::bin(std::size_t pixel, double rate, double delay) {
     // Only the bins the jittered pulse reaches.
     const double first = std::floor((delay + m_profile.begin_s()) / m_bin_width);
     const double last = std::floor((delay + m_profile.end_s()) / m_bin_width);

@@ -12,6 +12,7 @@
 // added flat by the counting model (spad_counting.h). Returns beyond the last bin
 // are dropped (no wrap-around from earlier cycles).
 
+#include "sensors/tof/foreign_pulses.h"
 #include "sensors/tof/pulse_shape.h"
 #include "sensors/tof/transient.h"
 
@@ -49,6 +50,11 @@ class SpadHistogramSink final : public TransientSink {
     void add_return(std::size_t pixel, double detections_per_s, double length_m,
                     int bounces) override;
     void add_ambient(std::size_t pixel, double detections_per_s) override;
+    /// Other sensors' light (foreign_pulses.h): binned when aligned, else ambient; never in
+    /// signal().
+    void add_light_return(std::size_t pixel, std::size_t light, double detections_per_s,
+                          double length_m, int bounces) override;
+    void set_foreign(ForeignPulseParts parts) { m_foreign = std::move(parts); }
 
     int bin_count() const { return m_bins; }
     /// lambda_b of the own light (detections per cycle), bins of one pixel.
@@ -62,6 +68,10 @@ class SpadHistogramSink final : public TransientSink {
     double ambient(std::size_t pixel) const { return m_ambient[pixel]; }
 
   private:
+    // Adds a return of `rate` delayed by `delay` s to the bins.
+    void bin(std::size_t pixel, double rate, double delay);
+
+    ForeignPulseParts m_foreign;
     int m_bins;
     double m_bin_width;
     const ArrivalProfile& m_profile;

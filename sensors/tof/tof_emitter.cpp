@@ -30,11 +30,9 @@ nlohmann::json TofEmitter::to_json() const {
     nlohmann::json j = {{"power_w", power_w},
                         {"wavelength_nm", wavelength_nm},
                         {"offset_m", {offset_m.x(), offset_m.y(), offset_m.z()}}};
-    if (continuous_wave) {
-        j["modulation_phase_deg"] = modulation_phase_rad * 180.0 / sim::kPi;
-        j["on_frames"] = on_frames.to_json();
-        j["seen_by_other_sensors"] = seen_by_others;
-    }
+    if (continuous_wave) j["modulation_phase_deg"] = modulation_phase_rad * 180.0 / sim::kPi;
+    j["on_frames"] = on_frames.to_json();
+    j["seen_by_other_sensors"] = seen_by_others;
     if (profile.kind == sim::EmissionProfile::Kind::kSpot) {
         j["fov_deg"] = 2.0 * profile.outer_rad * 180.0 / sim::kPi;
     }
@@ -44,7 +42,6 @@ nlohmann::json TofEmitter::to_json() const {
 TofEmitter read_tof_emitter(const std::optional<sim::Params>& block, bool continuous_wave) {
     TofEmitter e;
     e.continuous_wave = continuous_wave;
-    e.seen_by_others = continuous_wave;
     e.profile = cone(sim::radians(120.0));
     if (!block) return e;
     e.power_w = block->number("power_w", 1.0, Range::positive());
@@ -53,9 +50,9 @@ TofEmitter read_tof_emitter(const std::optional<sim::Params>& block, bool contin
     if (continuous_wave) {
         e.modulation_phase_rad =
             sim::radians(block->number("modulation_phase_deg", 0.0, Range::closed(-360.0, 360.0)));
-        e.on_frames = read_frame_selection(*block);
-        e.seen_by_others = block->boolean("seen_by_other_sensors", true);
     }
+    e.on_frames = read_frame_selection(*block);
+    e.seen_by_others = block->boolean("seen_by_other_sensors", true);
     if (const auto profile = block->optional_object("profile")) {
         if (block->has("fov_deg"))
             block->fail("fov_deg", "give either fov_deg or profile, not both");

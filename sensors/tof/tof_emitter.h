@@ -12,9 +12,8 @@
 // | profile       | object |      |         | instead of fov_deg: a point light's profile |
 // |               |        |      |         | ({"type": "cosine", "exponent": n} or       |
 // |               |        |      |         | "table"), axis = the optical axis           |
-// tof_cw only (sensors/emission.h):
-// | modulation_   | number | deg  | 0       | the phase of the modulation at scene time 0 |
-// | phase_deg     |        |      |         | (a free-running oscillator)                 |
+// | modulation_   | number | deg  | 0       | tof_cw only: the phase of the modulation at |
+// | phase_deg     |        |      |         | scene time 0 (a free-running oscillator)    |
 // | on_frames     | object |      | all     | {"every": n, "first": k}: the frames the    |
 // |               |        |      |         | emitter is on (time multiplexing)           |
 // | seen_by_      | bool   |      | true    | other sensors of the scene see its light    |
@@ -39,17 +38,15 @@ struct TofEmitter {
     double modulation_phase_rad = 0.0;   // CW: the modulation's phase at scene time 0
     FrameSelection on_frames;            // the frames it is on
     bool seen_by_others = true;          // the other sensors see its light
-    bool continuous_wave = true;         // the three keys above are a CW emitter's
+    bool continuous_wave = true;         // modulation_phase_rad is a CW emitter's
 
     /// The emitter as a light in the world for the camera at `world_from_camera`.
     sim::PointLight light(const sim::Affine3d& world_from_camera) const;
     nlohmann::json to_json() const;
 };
 
-/// Reads an "emitter" block (absent: the defaults); `continuous_wave` also reads the keys
-/// of a CW emitter seen by other sensors (modulation_phase_deg, on_frames,
-/// seen_by_other_sensors), which a pulsed sensor's emitter does not have (its light is not
-/// yet seen by other sensors). Throws ConfigError.
+/// Reads an "emitter" block (absent: the defaults); `continuous_wave` also reads a CW
+/// emitter's modulation_phase_deg. Throws ConfigError.
 TofEmitter read_tof_emitter(const std::optional<sim::Params>& block, bool continuous_wave);
 
 }  // namespace depthsim::sensors

@@ -26,6 +26,8 @@ using json = nlohmann::json;
 // projection lens spreads a pixel over one to two pixels), seen by a 160 x 120 camera
 // (hfov 20 degrees, f = 454 px, about 1.4 camera pixels per projector pixel on the
 // wall) integrating its box-filtered pixels with 64 samples each.
+// Three independent scanners at one pose: their projectors are not seen by the others
+// ("seen_by_other_sensors": false), as if each scanned alone.
 const char* kScene = R"({"seed": 3,
  "objects": [{"shape": "plane", "size_m": [6, 6], "transform": {"translation_m": [0, 0, 1.0], "rotation_deg": [0, 20, 0]},
    "material": {"model": "lambertian", "base_color": [0.7, 0.7, 0.7]}}],
@@ -34,19 +36,22 @@ const char* kScene = R"({"seed": 3,
   {"name": "gray_clean", "type": "structured_light", "width": 160, "height": 120, "intrinsics": {"hfov_deg": 50},
    "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, "exposure_s": 0.01,
    "pixel": {"noise": false, "full_well_e": 20000, "gain_dn_per_e": 0.2},
-   "projector": {"width": 64, "height": 48, "intrinsics": {"hfov_deg": 60}, "baseline_m": 0.1, "rotation_deg": [0, -3, 0], "power_w": 0.5},
+   "projector": {"width": 64, "height": 48, "intrinsics": {"hfov_deg": 60}, "baseline_m": 0.1, "rotation_deg": [0, -3, 0], "power_w": 0.5,
+                 "seen_by_other_sensors": false},
    "patterns": [{"type": "gray_code", "axes": "columns"}],
    "render": {"samples_per_pixel": 1, "max_bounces": 1, "pixel_filter": "point"}},
   {"name": "gray_noisy", "type": "structured_light", "width": 160, "height": 120, "intrinsics": {"hfov_deg": 50},
    "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, "exposure_s": 0.01,
    "pixel": {"read_noise_e": 5, "full_well_e": 20000, "gain_dn_per_e": 0.2},
-   "projector": {"width": 64, "height": 48, "intrinsics": {"hfov_deg": 60}, "baseline_m": 0.1, "rotation_deg": [0, -3, 0], "power_w": 0.5},
+   "projector": {"width": 64, "height": 48, "intrinsics": {"hfov_deg": 60}, "baseline_m": 0.1, "rotation_deg": [0, -3, 0], "power_w": 0.5,
+                 "seen_by_other_sensors": false},
    "patterns": [{"type": "gray_code", "axes": "columns"}],
    "render": {"samples_per_pixel": 1, "max_bounces": 1, "pixel_filter": "point"}},
   {"name": "phase", "type": "structured_light", "width": 160, "height": 120, "intrinsics": {"hfov_deg": 20},
    "pose": {"position_m": [0, 0, 0], "look_at_m": [0, 0, 1]}, "exposure_s": 0.01,
    "pixel": {"noise": false, "full_well_e": 20000, "gain_dn_per_e": 0.2},
    "projector": {"width": 256, "height": 192, "intrinsics": {"hfov_deg": 44}, "baseline_m": 0.3, "rotation_deg": [0, -8, 0], "power_w": 0.5,
+                 "seen_by_other_sensors": false,
                  "psf": {"type": "gaussian", "sigma_px": 0.6}},
    "patterns": [{"type": "gray_code", "axes": "columns"}, {"type": "phase_shift", "steps": 4, "periods_px": [16]}],
    "render": {"samples_per_pixel": 64, "max_bounces": 1}}]})";

@@ -447,5 +447,49 @@ TEST(StructuredLightSensor, OtherCamerasSeeTheProjectorWhileItShowsAPattern) {
     EXPECT_EQ(frame.floats("G")[2 * 9 + 4], 0.0f);
 }
 
+TEST(StructuredLightSensor, ItsCameraSeesAnotherSensorsProjectorWhileItIsOn) {
+    // Sensor A shows one white pattern for 10 ms from t = 0; sensor B, at the same pose with
+    // its own projector dark, exposes two patterns 10 ms apart: its first sees A's light for
+    // its whole exposure (the analytic radiance rho E / pi of a white pattern), its second not
+    // at all.
+    std::string a = sl_sensor(projector_block(0.05, 0.0, 50.0),
+                              R"("patterns": [{"type": "uniform", "value": 1}],
+                                 "render": {"samples_per_pixel": 1, "pixel_filter": "point"})");
+    a.replace(a.find(R"("name": "sl")"), 12, R"("name": "a")");
+    const std::string b = sl_sensor(projector_block(0.05, 0.0, 50.0),
+                                    R"("patterns": [{"type": "uniform", "value": 0},
+                                                    {"type": "uniform", "value": 0}],
+                                       "pattern_period_s": 0.01,
+                                       "render": {"samples_per_pixel": 1, "pixel_filter": "point"})");
+    const LoadedScene l = load_scene(scene(plane(0, 1.2, 6), b + "," + a));
+    std::vector<EmissionSet::Emitter> emitters;
+    for (std::size_t s = 0; s < l.sensors.size(); ++s) {
+        if (auto e = l.sensors[s]->emission()) {
+            emitters.push_back(
+                {static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
+        }
+    }
+    const EmissionSet set(std::move(emitters), 30.0, 3);
+    FrameRequest request;
+    request.seed = 3;
+    request.emissions = &set;
+    const sim::Frame frame = l.sensors.at(0)->capture(*l.scene, request).front().frame;
+    request.sensor_index = 1;
+    const sim::Frame of_a = l.sensors.at(1)->capture(*l.scene, request).front().frame;
+    const double f = of_a.metadata().at("projector").at("intrinsics").at("fx");
+    const double expected = camera_electrons(0.8 * 20.0 * f * f / (64.0 * 48.0 * 1.2 * 1.2) / kPi);
+    const auto first = frame.floats("pattern.0"), second = frame.floats("pattern.1");
+    const auto shadow = of_a.floats("mask.proj_shadow");  // the same pose: A's lit pixels
+    int lit = 0;
+    for (std::size_t k = 0; k < first.size(); ++k) {
+        EXPECT_EQ(second[k], 0.0f) << k;
+        if (shadow[k] != 0.0f) continue;
+        ++lit;
+        // As the white-pattern test: the camera equation to 0.1%, DN rounding.
+        EXPECT_NEAR(first[k], expected, 0.001 * expected + 0.5) << k;
+    }
+    EXPECT_GT(lit, 700);
+}
+
 }  // namespace
 }  // namespace depthsim::sensors

@@ -205,5 +205,64 @@ TEST(TofInterference, ACamerasNirChannelSeesATofEmitterForThePartOfItsExposureIt
     EXPECT_EQ(dark.floats("NIR")[kCentre], 0.0f);
 }
 
+// A 9 x 5 gated pulsed camera at `x_m` looking along +z: two back-to-back 30 ns gates
+// after 30 ns rectangular pulses, 1000 of them 1 us apart, a linear noise-free pixel.
+std::string gated(const char* name, double x_m, const std::string& extra) {
+    return fmt::format(R"({{"name": "{}", "type": "tof_pulsed", "width": 9, "height": 5,
+        "intrinsics": {{"fx": 200, "fy": 200, "cx": 4, "cy": 2}},
+        "pose": {{"position_m": [{}, 0, 0], "look_at_m": [{}, 0, 1], "up": [0, 1, 0]}},
+        "mode": "gated", "pulse_width_s": 30e-9, "repetitions": 1000,
+        "render": {{"samples_per_pixel": 4, "max_bounces": 1, "pixel_filter": "point"}},
+        "pixel": {{"noise": false, "gain_dn_per_e": 1, "adc_bits": 32, "full_well_e": 1e12}}{}}})",
+                       name, x_m, x_m, extra);
+}
+
+struct Gates {
+    double g0 = 0.0, g1 = 0.0;
+};
+Gates gates_of(const sim::Frame& f) {
+    return {double(f.uints("tof.gate0")[kCentre]), double(f.uints("tof.gate1")[kCentre])};
+}
+
+TEST(TofInterference, AGatedCameraSeesAnothersPulsesAtTheirTimes) {
+    // A's train starts 5 ns after B's (its clock's offset), with the same 1 us period: each
+    // of A's pulses reaches B's centre pixel 5 ns + path / c after one of B's triggers, and
+    // with back-to-back gates of the pulse's width the delay is w G1 / (G0 + G1).
+    const std::string a = gated("a", 0.3, R"(, "emitter": {"power_w": 2000},
+        "clock": {"time_offset_s": 5e-9})");
+    const std::string b = gated("b", 0.0, R"(, "emitter": {"power_w": 2000})");
+    const testing::LoadedScene both = testing::load_scene(scene(b + "," + a));
+    const testing::LoadedScene a_only = testing::load_scene(
+        scene(gated("b", 0.0,
+                    R"(, "emitter": {"power_w": 2000, "on_frames": {"every": 2, "first": 1}})") +
+              "," + a));
+    const testing::LoadedScene alone = testing::load_scene(scene(b));
+    const Gates other = gates_of(capture(a_only, 0));
+    const double tau = 30e-9 * other.g1 / (other.g0 + other.g1);
+    ASSERT_GT(other.g0 + other.g1, 5e4);
+    // DN rounding: 1 DN in 5e4 moves tau by 6e-13 s; A's train covers all but 5 ns of B's
+    // 1 ms (5e-6 of its pulses are lost, which scales both gates alike).
+    EXPECT_NEAR(tau, path_from(0.3) / sim::kSpeedOfLight + 5e-9, 1e-12);
+    // Together: the sum of the two, to DN rounding.
+    const Gates own = gates_of(capture(alone, 0));
+    const Gates sum = gates_of(capture(both, 0));
+    EXPECT_NEAR(sum.g0, own.g0 + other.g0, 1.5);
+    EXPECT_NEAR(sum.g1, own.g1 + other.g1, 1.5);
+}
+
+TEST(TofInterference, AnotherPulsePeriodArrivesAsUnpulsedLight) {
+    // A pulses every 1.1 us: its pulses drift across B's gates, so each gate gets A's mean
+    // rate times its width: the two gates alike, whatever the delay.
+    const std::string a = gated("a", 0.3, R"(, "emitter": {"power_w": 2000},
+        "repetition_period_s": 1.1e-6)");
+    const testing::LoadedScene a_only = testing::load_scene(
+        scene(gated("b", 0.0,
+                    R"(, "emitter": {"power_w": 2000, "on_frames": {"every": 2, "first": 1}})") +
+              "," + a));
+    const Gates other = gates_of(capture(a_only, 0));
+    ASSERT_GT(other.g0, 10.0);
+    EXPECT_NEAR(other.g0, other.g1, 1.0);
+}
+
 }  // namespace
 }  // namespace depthsim::sensors

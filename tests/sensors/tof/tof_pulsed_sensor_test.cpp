@@ -361,9 +361,11 @@ TEST(TofPulsedErrors, EveryRejectedParameterHasItsMessage) {
               p + "spad/jitter_rms_s: must be >= 0, got -1");
     EXPECT_EQ(error_of(R"("mode": "direct", "pixel": {"quantum_efficiency": 0.5})"),
               p + "pixel/quantum_efficiency: unknown key, expected one of: fill_factor, pitch_m");
-    // A pulsed emitter is not yet seen by other sensors: it has no on_frames to switch.
-    EXPECT_THAT(error_of(R"("emitter": {"on_frames": {"every": 2}})"),
-                ::testing::HasSubstr(p + "emitter/on_frames: unknown key"));
+    // A pulsed emitter has no modulation phase.
+    EXPECT_THAT(error_of(R"("emitter": {"modulation_phase_deg": 10})"),
+                ::testing::HasSubstr(p + "emitter/modulation_phase_deg: unknown key"));
+    EXPECT_THAT(error_of(R"("emitter": {"on_frames": {"every": 0}})"),
+                ::testing::HasSubstr(p + "emitter/on_frames/every: must be an integer in [1, "));
 }
 
 TEST(TofPulsedErrors, TooManyHistogramValuesAreRejected) {
