@@ -128,6 +128,7 @@ class StereoSensor final : public Sensor {
             return m_rig.projector->light(m_views[0].pose_at(t), m_pattern);
         };
         e.frame_windows.push_back({0.0, m_views[0].settings().image.exposure_s, 0, 0.0, 0.0});
+        e.on_frames = m_rig.projector->on_frames;
         return e;
     }
 

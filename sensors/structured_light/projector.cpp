@@ -23,6 +23,8 @@
 // |                       |        |      |           | (required), "sigma_px" (0, 4] px     |
 // | seen_by_other_sensors | bool   |      | true      | the scene's other sensors see its    |
 // |                       |        |      |           | light (sensors/emission.h)           |
+// | on_frames             | object |      | all       | {"every": n, "first": k}: the frames |
+// |                       |        |      |           | it is on; dark on the others         |
 //
 // Power goes to the pattern's pixels in proportion to their values: pixel (i, j) of
 // a W x H image sends power_w * value / (W H) into its own solid angle. Without "psf"
@@ -129,6 +131,7 @@ nlohmann::json Projector::to_json(const sim::Affine3d& world_from_camera) const 
         {"power_w", power_w},
         {"band", band},
         {"seen_by_other_sensors", seen_by_others},
+        {"on_frames", on_frames.to_json()},
     };
     if (band == "nir") {
         j["wavelength_nm"] = wavelength_nm;
@@ -159,6 +162,7 @@ Projector read_projector(const sim::Params& block) {
     }
     p.power_w = block.number("power_w", 1.0, Range::positive());
     p.seen_by_others = block.boolean("seen_by_other_sensors", true);
+    p.on_frames = read_frame_selection(block);
     read_band(block, p);
     if (const auto defocus = block.optional_object("defocus")) read_defocus(*defocus, p);
     if (const auto psf = block.optional_object("psf")) read_psf(*psf, p);

@@ -5,6 +5,7 @@
 // defocus and an optional pixel blur (the optics' point-spread function). The block reader is in projector.cpp with its parameter table; the
 // emission model is sim::ProjectorLight (sim/scene_desc.h, sim/emitters.h).
 
+#include "sensors/emission.h"
 #include "sim/camera_model.h"
 #include "sim/math.h"
 #include "sim/params.h"
@@ -35,6 +36,7 @@ struct Projector {
     double psf_sigma_px = 0.0;                     // Gaussian pixel blur, px; 0: box pixels
     std::shared_ptr<const sim::CameraModel> lens;  // the pinhole model of the above
     bool seen_by_others = true;                    // the scene's other sensors see its light
+    FrameSelection on_frames;                      // the frames it is on
 
     /// Power per band of an all-white pattern (W).
     sim::Spectrum power_spectrum() const;

@@ -113,6 +113,7 @@ class StructuredLightSensor final : public Sensor {
             const double start = static_cast<double>(k) * m_s.pattern_period_s;
             e.frame_windows.push_back({start, start + m_s.image.exposure_s, k, 0.0, 0.0});
         }
+        e.on_frames = m_s.projector.on_frames;
         return e;
     }
 
@@ -161,12 +162,14 @@ class StructuredLightSensor final : public Sensor {
         sim::SceneDesc desc;
         std::unique_ptr<sim::Emitters> emitters;
     };
-    std::unique_ptr<WhiteProjector> white_projector(const sim::Affine3d& pose,
+    std::unique_ptr<WhiteProjector> white_projector(const sim::Affine3d& pose, bool on,
                                                     std::vector<sim::Light> others = {}) const {
         auto p = std::make_unique<WhiteProjector>();
         const std::size_t pixels =
             static_cast<std::size_t>(m_s.projector.width) * m_s.projector.height;
-        p->desc.lights.emplace_back(m_s.projector.light(pose, std::vector<float>(pixels, 1.0f)));
+        sim::ProjectorLight light = m_s.projector.light(pose, std::vector<float>(pixels, 1.0f));
+        if (!on) light.power_w = sim::Spectrum::Zero();
+        p->desc.lights.emplace_back(std::move(light));
         for (sim::Light& l : others) p->desc.lights.push_back(std::move(l));
         p->emitters = std::make_unique<sim::Emitters>(p->desc);
         return p;
@@ -211,6 +214,8 @@ class StructuredLightSensor final : public Sensor {
                                                        const FrameRequest& request,
                                                        const SampleKey& key) const {
         const std::vector<ForeignLight> foreign = foreign_lights_of(request);
+        // On the frames its projector is off the camera sees the scene without it.
+        const bool on = m_s.projector.on_frames.selects(request.frame);
         const auto lights_at = [&](double t, std::size_t pattern) {
             std::vector<sim::Light> lights;
             std::vector<std::size_t> which;
@@ -233,14 +238,15 @@ class StructuredLightSensor final : public Sensor {
             }
         };
         if (!scene.moving() && !m_s.motion.moving()) {
-            if (foreign.empty()) {
+            if (foreign.empty() && on) {
                 return render_pattern_signals(scene, m_model, m_s.lens, m_s.array,
                                               m_s.camera.world_from_camera, m_s.image, key,
                                               *m_projector_emitters, m_pattern_values)
                     .signal_e;
             }
             auto [lights, which] = lights_at(stack_mid_s(request), kAllPatterns);
-            const auto emitters = white_projector(m_s.camera.world_from_camera, std::move(lights));
+            const auto emitters =
+                white_projector(m_s.camera.world_from_camera, on, std::move(lights));
             PatternSignals signals = render_pattern_signals(
                 scene, m_model, m_s.lens, m_s.array, m_s.camera.world_from_camera, m_s.image, key,
                 *emitters->emitters, m_pattern_values);
@@ -258,7 +264,7 @@ class StructuredLightSensor final : public Sensor {
             const std::unique_ptr<sim::Scene> during =
                 scene.during(start_s, start_s + m_s.image.exposure_s);
             auto [lights, which] = lights_at(mid_s, k);
-            const auto projector = white_projector(pose_at(mid_s), std::move(lights));
+            const auto projector = white_projector(pose_at(mid_s), on, std::move(lights));
             PatternSignals one = render_pattern_signals(
                 *during, m_model, m_s.lens, m_s.array, pose_at(mid_s), m_s.image, key,
                 *projector->emitters, {m_pattern_values[k]}, &shutter);

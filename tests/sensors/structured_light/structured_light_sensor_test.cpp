@@ -491,5 +491,28 @@ TEST(StructuredLightSensor, ItsCameraSeesAnotherSensorsProjectorWhileItIsOn) {
     EXPECT_GT(lit, 700);
 }
 
+TEST(StructuredLightSensor, AProjectorOnAlternateFramesIsDarkOnTheOthers) {
+    std::string projector = projector_block(0.05, 0.0, 50.0);
+    projector.replace(projector.rfind('}'), 1, R"(, "on_frames": {"every": 2, "first": 1}})");
+    const LoadedScene l = load_scene(scene(
+        plane(0, 1.2, 6), sl_sensor(projector, R"("patterns": [{"type": "uniform", "value": 1}],
+            "render": {"samples_per_pixel": 1, "pixel_filter": "point"})")));
+    FrameRequest request;
+    request.seed = 3;
+    for (std::int64_t frame : {0, 1}) {
+        request.frame = frame;
+        const sim::Frame f = l.sensors.at(0)->capture(*l.scene, request).front().frame;
+        double sum = 0.0;
+        for (float v : f.floats("pattern.0")) sum += v;
+        // No other light in the scene: frame 0 is dark, frame 1 lit.
+        if (frame == 0) {
+            EXPECT_EQ(sum, 0.0);
+        } else {
+            EXPECT_GT(sum, 1e6);
+        }
+        EXPECT_EQ(f.metadata().at("projector").at("on_frames").at("every"), 2);
+    }
+}
+
 }  // namespace
 }  // namespace depthsim::sensors
