@@ -67,6 +67,8 @@ Affine3d keyframe_transform(const KeyframeTrack& track, double time_s) {
     return out;
 }
 
+Trajectory::Trajectory() : m_kind(Still{}) {}
+
 Trajectory::Trajectory(const Affine3d& rest, const Motion& motion)
     : m_kind(Velocity{rest, motion}), m_moving(compute_moving()) {}
 

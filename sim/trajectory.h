@@ -41,8 +41,9 @@ Affine3d keyframe_transform(const KeyframeTrack& track, double time_s);
 
 class Trajectory {
   public:
-    /// Still: at() is `rest` at every time.
-    Trajectory() = default;
+    /// Still: at() is the identity at every time. (Built from Still{} out of line: the
+    /// variant cannot be default-constructed where its alternatives are declared.)
+    Trajectory();
     /// `rest` moved by `motion` (Motion::at: `rest` is the pose at t = 0).
     Trajectory(const Affine3d& rest, const Motion& motion);
     /// The keyframes' transforms.

@@ -65,7 +65,7 @@ struct StructuredLightSettings : CameraBlock {
     PatternStack patterns{};
     bool ground_truth = true;
     double pattern_period_s = 0.0;  // from one pattern's exposure start to the next's
-    sim::Motion motion;
+    sim::Motion motion{};
 };
 
 class StructuredLightSensor final : public Sensor {

@@ -86,7 +86,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"tof_cw_no_transient", "examples/tof_room_corner.json", {{"transient", nullptr}}},
         Case{"tof_gated", "scenes/builtin/suites/smoke/tof_gated_corner.json", json::object()},
         Case{"tof_direct", "scenes/builtin/suites/v1/tof_direct_long_range.json", {{"bins", 64}}}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& test_case) { return std::string(test_case.param.name); });
 
 }  // namespace
 }  // namespace depthsim::testing
