@@ -81,11 +81,12 @@ asan_filter="-Leaderboard*:SceneSchema.*:ReportBrowser.*:$slow"
 # pipeline; plane sweep; structured-light decoding; CW and pulsed ToF estimation. Left out
 # within those suites: the full-size and Monte Carlo tests (as under ASan) and the two tests
 # that run the whole stereo pipeline at every SIMD level (16 s), whose loops the others run.
-tsan_sim="Parallel.*:SpecularAlbedo.*:Distortion.*"
+tsan_sim="Parallel.*:SpecularAlbedo.*:Distortion.*:ScenePosed.*"
 tsan_sensors="CameraRender.*:CameraRadiometry.*:PixelModel.*:ThinLens.*:Aperture.*"
 tsan_sensors="$tsan_sensors:GltfRender.BoxFormsRenderIdenticalFrames:StereoRig.*:StereoMasks.*"
 tsan_sensors="$tsan_sensors:StructuredLightSensor.*:PatternSignals.*:Projector.*:CwTofSensor.*"
 tsan_sensors="$tsan_sensors:TofPulsed*:SpadCounting.*"
+tsan_sensors="$tsan_sensors:RollingShutter.*:MotionBlur.*:FlowGroundTruth.*:TofInterference.*"
 tsan_estimators="PlaneSweep.TexturelessPixelsAreInvalid:PlaneSweep.SameResultOnOneAndTwoThreads"
 tsan_estimators="$tsan_estimators:All/Stereo*:Stereo*:Sgm*:SlDecoder.*:CwTof*:FlyingPixels.*"
 tsan_estimators="$tsan_estimators:GatedRatio.*:DirectPeak.*"
