@@ -11,9 +11,9 @@ FlowMetrics flow_metrics(std::span<const float> u, std::span<const float> v,
                          std::span<const float> gu, std::span<const float> gv,
                          std::span<const std::uint8_t> region) {
     const std::size_t n = u.size();
-    DS_CHECK(v.size() == n && gu.size() == n && gv.size() == n &&
-                 (region.empty() || region.size() == n),
-             "sizes {} {} {} {} {}", n, v.size(), gu.size(), gv.size(), region.size());
+    DS_CHECK(
+        v.size() == n && gu.size() == n && gv.size() == n && (region.empty() || region.size() == n),
+        "sizes {} {} {} {} {}", n, v.size(), gu.size(), gv.size(), region.size());
     constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
     FlowMetrics m;
     std::size_t predicted = 0, missing = 0, r1 = 0, r3 = 0, fl = 0;
