@@ -58,11 +58,15 @@ std::vector<GreyImage> pyramid(const GreyImage& g, int levels) {
 
 // The flow increment at one level for the point p of the first image with guess g; false
 // where the window's gradient matrix is too weak.
-bool track_level(const GreyImage& first, const GreyImage& second, double px, double py,
-                 double gx, double gy, const LucasKanadeOptions& o, double& dx, double& dy) {
+bool track_level(const GreyImage& first, const GreyImage& second, double px, double py, double gx,
+                 double gy, const LucasKanadeOptions& o, double& dx, double& dy) {
     const int r = o.window_radius;
     const int n = (2 * r + 1) * (2 * r + 1);
-    std::vector<double> value(static_cast<std::size_t>(n)), ix(value.size()), iy(value.size());
+    // The window's values and gradients, kept per thread (no allocation per pixel).
+    thread_local std::vector<double> value, ix, iy;
+    value.resize(static_cast<std::size_t>(n));
+    ix.resize(value.size());
+    iy.resize(value.size());
     double gxx = 0, gxy = 0, gyy = 0;
     std::size_t k = 0;
     for (int j = -r; j <= r; ++j) {
@@ -88,8 +92,7 @@ bool track_level(const GreyImage& first, const GreyImage& second, double px, dou
         k = 0;
         for (int j = -r; j <= r; ++j) {
             for (int i = -r; i <= r; ++i, ++k) {
-                const double diff =
-                    value[k] - bilinear(second, px + i + gx + dx, py + j + gy + dy);
+                const double diff = value[k] - bilinear(second, px + i + gx + dx, py + j + gy + dy);
                 bx += diff * ix[k];
                 by += diff * iy[k];
             }
@@ -107,8 +110,8 @@ bool track_level(const GreyImage& first, const GreyImage& second, double px, dou
 
 FlowField lucas_kanade_dense(const GreyImage& first, const GreyImage& second,
                              const LucasKanadeOptions& o) {
-    DS_CHECK(first.width == second.width && first.height == second.height &&
-                 first.width > 0 && first.height > 0,
+    DS_CHECK(first.width == second.width && first.height == second.height && first.width > 0 &&
+                 first.height > 0,
              "images {}x{} and {}x{}", first.width, first.height, second.width, second.height);
     DS_CHECK(o.window_radius >= 1 && o.levels >= 0 && o.iterations >= 1, "options");
     const std::vector<GreyImage> a = pyramid(first, o.levels);

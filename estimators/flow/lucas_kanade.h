@@ -17,9 +17,9 @@ namespace depthsim::estimators::flow {
 using stereo::GreyImage;
 
 struct LucasKanadeOptions {
-    int window_radius = 7;   // the window is (2 r + 1)^2 pixels
-    int levels = 3;          // pyramid levels above the image (0: the image alone)
-    int iterations = 20;     // Gauss–Newton steps per level at most
+    int window_radius = 7;     // the window is (2 r + 1)^2 pixels
+    int levels = 3;            // pyramid levels above the image (0: the image alone)
+    int iterations = 20;       // Gauss–Newton steps per level at most
     double epsilon_px = 0.01;  // stop when a step is shorter
     double min_eigenvalue = 1e-2;
 };

@@ -4,6 +4,7 @@
 // through the pyramid; a flat image has no trackable point.
 
 #include "estimators/flow/lucas_kanade.h"
+
 #include "estimators/scoring/flow_metrics.h"
 
 #include <gtest/gtest.h>
@@ -25,9 +26,9 @@ double smooth(double x, double y) {
 // both: a large shift aliases the fine waves for a single level, the coarse ones carry the
 // pyramid.
 double broad(double x, double y) {
-    return 128.0 + 30.0 * std::sin(0.05 * x + 0.03 * y) + 30.0 * std::sin(0.04 * x - 0.09 * y + 1.0) +
-           25.0 * std::sin(0.2 * x + 0.12 * y + 2.0) + 20.0 * std::sin(0.7 * x - 0.5 * y + 0.3) +
-           15.0 * std::sin(0.45 * x + 0.8 * y + 1.1);
+    return 128.0 + 30.0 * std::sin(0.05 * x + 0.03 * y) +
+           30.0 * std::sin(0.04 * x - 0.09 * y + 1.0) + 25.0 * std::sin(0.2 * x + 0.12 * y + 2.0) +
+           20.0 * std::sin(0.7 * x - 0.5 * y + 0.3) + 15.0 * std::sin(0.45 * x + 0.8 * y + 1.1);
 }
 
 // `texture` moved by (du, dv): the second image shows at (x, y) what was at (x - du, y - dv).
