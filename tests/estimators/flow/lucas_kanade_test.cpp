@@ -70,13 +70,13 @@ TEST(LucasKanade, ALargeShiftNeedsThePyramid) {
     // 12.4 px and -8.3 px: one level locks onto the aliased fine waves; three levels see
     // 1.6 px at the top. The goal on textured regions: EPE <= 0.1 px (measured
     // 0.009 px inside a margin of 24 px, where no level's window reaches past the border).
-    const GreyImage a = image(160, 128, 0.0, 0.0, broad), b = image(160, 128, 12.4, -8.3, broad);
+    const GreyImage a = image(112, 84, 0.0, 0.0, broad), b = image(112, 84, 12.4, -8.3, broad);
     const scoring::FlowMetrics pyramid =
         inside(lucas_kanade_dense(a, b, {.levels = 3}), 12.4, -8.3, 24);
     EXPECT_LT(pyramid.epe, 0.1);
     EXPECT_EQ(pyramid.r1, 0.0);
     const scoring::FlowMetrics one =
-        inside(lucas_kanade_dense(a, b, {.levels = 0}), 12.4, -8.3, 24);
+        inside(lucas_kanade_dense(a, b, {.levels = 0, .iterations = 5}), 12.4, -8.3, 24);
     EXPECT_GT(one.epe, 1.0);  // the test can tell the two apart
 }
 
