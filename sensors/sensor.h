@@ -13,7 +13,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -80,5 +82,19 @@ class Sensor {
   private:
     SensorClock m_clock;
 };
+
+/// What the emitting ones of a scene's `sensors` (in scene order: their index is the
+/// sensor_index of their requests) emit, on the scene clock of `scene_rate_hz`.
+inline EmissionSet gather_emissions(std::span<const std::unique_ptr<Sensor>> sensors,
+                                    double scene_rate_hz, std::uint64_t seed) {
+    std::vector<EmissionSet::Emitter> emitters;
+    for (std::size_t s = 0; s < sensors.size(); ++s) {
+        if (auto emission = sensors[s]->emission()) {
+            emitters.push_back(
+                {static_cast<std::uint32_t>(s), std::move(*emission), sensors[s]->clock()});
+        }
+    }
+    return EmissionSet(std::move(emitters), scene_rate_hz, seed);
+}
 
 }  // namespace depthsim::sensors

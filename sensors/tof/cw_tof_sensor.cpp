@@ -101,9 +101,18 @@ struct Collected {
         /// The distinct modulation frequencies of the windows: targets 2q and 2q + 1 of
         /// the sinks are the in-phase and quadrature sums at frequency q.
         std::vector<double> frequencies;
-        /// Per correlation sample: the target at the sample's own frequency and tap
-        /// phase, shifted by the two modulations' phase difference (npos: none).
-        std::vector<std::size_t> exact;
+        /// How one window adds to a correlation sample, everything that does not depend on
+        /// the pixel worked out once: |w|, and the correlation with the tap either as the
+        /// sinks' target `target` (the sample's own frequency) or as the beat
+        /// Re[(I + iQ) factor] of targets `target` (I) and `target + 1` (Q).
+        struct Term {
+            enum class Kind { kDc, kExact, kBeat };
+            Kind kind = Kind::kDc;
+            double length_s = 0.0;
+            std::size_t target = 0;
+            std::complex<double> factor;
+        };
+        std::vector<std::vector<Term>> terms;  // per correlation sample
     };
     std::vector<Foreign> foreign;
     /// Every return is direct (direct light only): the sinks keep no direct-only sums, and
@@ -314,7 +323,6 @@ class CwTofSensor final : public Sensor {
                 f.emitter = e;
                 f.light = light;
                 f.windows.assign(sample_count(), {});
-                f.exact.assign(sample_count(), std::string::npos);
                 lights.push_back(std::move(f));
                 return lights.back();
             };
@@ -341,23 +349,47 @@ class CwTofSensor final : public Sensor {
     // frequencies, then one per correlation sample whose frequency it shares, at the
     // sample's tap phase shifted by the modulations' phase difference.
     std::vector<CorrelationTarget> foreign_targets(Collected::Foreign& f) const {
+        using Term = Collected::Foreign::Term;
         std::vector<CorrelationTarget> targets;
         for (double q : f.frequencies) {
             targets.push_back({q, 0.0});
             targets.push_back({q, 0.5 * sim::kPi});
         }
+        f.terms.assign(sample_count(), {});
         for (std::size_t fb = 0; fb < m_c.modulation_hz.size(); ++fb) {
+            const double tap_hz = m_c.modulation_hz[fb];
             for (std::size_t k = 0; k < m_c.tap_phase_rad.size(); ++k) {
                 const std::size_t sample = sample_index(fb, k);
+                const double theta = m_c.tap_phase_rad[k];
+                std::size_t exact = std::string::npos;
                 for (const EmissionWindow& w : f.windows[sample]) {
-                    if (w.frequency_hz > 0.0 &&
-                        same_frequency(w.frequency_hz, m_c.modulation_hz[fb])) {
-                        f.exact[sample] = targets.size();
-                        targets.push_back(
-                            {m_c.modulation_hz[fb], m_c.tap_phase_rad[k] + w.phase_rad -
-                                                        m_c.emitter.modulation_phase_rad});
-                        break;
+                    Term term;
+                    term.length_s = w.end_s - w.start_s;
+                    const double dphi = w.phase_rad - m_c.emitter.modulation_phase_rad;
+                    if (w.frequency_hz > 0.0 && same_frequency(w.frequency_hz, tap_hz)) {
+                        if (exact == std::string::npos) {
+                            exact = targets.size();
+                            targets.push_back({tap_hz, theta + dphi});
+                        }
+                        term.kind = Term::Kind::kExact;
+                        term.target = exact;
+                    } else if (w.frequency_hz > 0.0) {
+                        term.kind = Term::Kind::kBeat;
+                        term.target =
+                            2 * static_cast<std::size_t>(
+                                    std::find_if(f.frequencies.begin(), f.frequencies.end(),
+                                                 [&](double x) {
+                                                     return same_frequency(x, w.frequency_hz);
+                                                 }) -
+                                    f.frequencies.begin());
+                        const double omega = 2.0 * sim::kPi * (w.frequency_hz - tap_hz);
+                        const std::complex<double> turn =
+                            (std::exp(std::complex<double>(0.0, -omega * w.end_s)) -
+                             std::exp(std::complex<double>(0.0, -omega * w.start_s))) /
+                            std::complex<double>(0.0, -omega * term.length_s);
+                        term.factor = std::exp(std::complex<double>(0.0, -(theta + dphi))) * turn;
                     }
+                    f.terms[sample].push_back(term);
                 }
             }
         }
@@ -490,35 +522,22 @@ class CwTofSensor final : public Sensor {
     // over w as e^-i 2 pi (f_light - f_tap) t turns (exact for the sine correlation; the
     // first harmonic of others); unmodulated light adds D alone.
     double foreign_electrons(const Collected& c, std::size_t sample, std::size_t i) const {
+        using Term = Collected::Foreign::Term;
         double q = 0.0;
-        const std::size_t f_tap = sample / m_c.tap_phase_rad.size();
-        const double tap_hz = m_c.modulation_hz[f_tap];
-        const double theta = m_c.tap_phase_rad[sample % m_c.tap_phase_rad.size()];
         for (const Collected::Foreign& f : c.foreign) {
-            if (f.windows[sample].empty()) continue;
+            if (f.terms[sample].empty()) continue;
             const CwCorrelationSink& sink = *f.sinks[c.source[sample].sink];
             const double d = sink.signal(i);
-            for (const EmissionWindow& w : f.windows[sample]) {
-                const double length = w.end_s - w.start_s;
+            for (const Term& term : f.terms[sample]) {
                 double k = 0.0;
-                if (w.frequency_hz > 0.0 && same_frequency(w.frequency_hz, tap_hz)) {
-                    k = sink.correlated(i, f.exact[sample]);
-                } else if (w.frequency_hz > 0.0) {
-                    const std::size_t qi = static_cast<std::size_t>(
-                        std::find_if(f.frequencies.begin(), f.frequencies.end(),
-                                     [&](double x) { return same_frequency(x, w.frequency_hz); }) -
-                        f.frequencies.begin());
-                    const std::complex<double> p(sink.correlated(i, 2 * qi),
-                                                 sink.correlated(i, 2 * qi + 1));
-                    const double omega = 2.0 * sim::kPi * (w.frequency_hz - tap_hz);
-                    const std::complex<double> turn =
-                        (std::exp(std::complex<double>(0.0, -omega * w.end_s)) -
-                         std::exp(std::complex<double>(0.0, -omega * w.start_s))) /
-                        std::complex<double>(0.0, -omega * length);
-                    const double dphi = w.phase_rad - m_c.emitter.modulation_phase_rad;
-                    k = std::real(p * std::exp(std::complex<double>(0.0, -(theta + dphi))) * turn);
+                if (term.kind == Term::Kind::kExact) {
+                    k = sink.correlated(i, term.target);
+                } else if (term.kind == Term::Kind::kBeat) {
+                    const std::complex<double> p(sink.correlated(i, term.target),
+                                                 sink.correlated(i, term.target + 1));
+                    k = std::real(p * term.factor);
                 }
-                q += 0.5 * length * (d + m_c.modulation_contrast * k);
+                q += 0.5 * term.length_s * (d + m_c.modulation_contrast * k);
             }
         }
         return q;

@@ -10,6 +10,8 @@
 // `scale` is the share of the receiver's train the window covers, times the peak-to-mean
 // ratio for aligned pulses. The receiver's pulse shape stands for the other's.
 
+#include <cmath>
+#include <cstddef>
 #include <vector>
 
 namespace depthsim::sensors {
@@ -22,5 +24,21 @@ struct ForeignPulsePart {
 
 /// Per foreign light (light 1, 2, ... of the receiver's emitter set), its parts.
 using ForeignPulseParts = std::vector<std::vector<ForeignPulsePart>>;
+
+/// A return of foreign light `light` (>= 1) of `rate` over `length_m`, split into its parts:
+/// `pulsed(rate, delay_s)` for the aligned ones (delay_s from the receiver's trigger),
+/// `unpulsed(rate)` for the others (and for a directional source, which has no path).
+template <typename Pulsed, typename Unpulsed>
+void route_foreign_return(const ForeignPulseParts& parts, std::size_t light, double rate,
+                          double length_m, double speed_of_light, Pulsed pulsed,
+                          Unpulsed unpulsed) {
+    for (const ForeignPulsePart& part : parts.at(light - 1)) {
+        if (part.pulsed && std::isfinite(length_m)) {
+            pulsed(rate * part.scale, length_m / speed_of_light + part.delay_s);
+        } else {
+            unpulsed(rate * part.scale);
+        }
+    }
+}
 
 }  // namespace depthsim::sensors

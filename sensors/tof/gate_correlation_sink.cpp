@@ -39,13 +39,10 @@ void GateCorrelationSink::add_light_return(std::size_t pixel, std::size_t light,
         add_return(pixel, rate, length_m, bounces);
         return;
     }
-    for (const ForeignPulsePart& part : m_foreign.at(light - 1)) {
-        if (part.pulsed && std::isfinite(length_m)) {
-            gate(pixel, rate * part.scale, length_m / kSpeedOfLight + part.delay_s);
-        } else {
-            m_ambient[pixel] += rate * part.scale;
-        }
-    }
+    route_foreign_return(
+        m_foreign, light, rate, length_m, kSpeedOfLight,
+        [&](double r, double delay) { gate(pixel, r, delay); },
+        [&](double r) { m_ambient[pixel] += r; });
 }
 
 void GateCorrelationSink::add_ambient(std::size_t pixel, double rate) { m_ambient[pixel] += rate; }

@@ -89,13 +89,10 @@ void SpadHistogramSink::add_light_return(std::size_t pixel, std::size_t light, d
         add_return(pixel, rate, length_m, bounces);
         return;
     }
-    for (const ForeignPulsePart& part : m_foreign.at(light - 1)) {
-        if (part.pulsed && std::isfinite(length_m)) {
-            bin(pixel, rate * part.scale, length_m / kSpeedOfLight + part.delay_s);
-        } else {
-            m_ambient[pixel] += rate * part.scale;
-        }
-    }
+    route_foreign_return(
+        m_foreign, light, rate, length_m, kSpeedOfLight,
+        [&](double r, double delay) { bin(pixel, r, delay); },
+        [&](double r) { m_ambient[pixel] += r; });
 }
 
 void SpadHistogramSink::bin(std::size_t pixel, double rate, double delay) {

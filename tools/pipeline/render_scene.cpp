@@ -156,18 +156,6 @@ int worker_threads() {
         limit, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency())));
 }
 
-// What every emitting sensor of the scene emits, on the scene clock.
-sensors::EmissionSet scene_emissions(const LoadedScene& loaded, std::uint64_t seed) {
-    std::vector<sensors::EmissionSet::Emitter> emitters;
-    for (std::size_t s = 0; s < loaded.sensors.size(); ++s) {
-        if (auto emission = loaded.sensors[s]->emission()) {
-            emitters.push_back(
-                {static_cast<std::uint32_t>(s), std::move(*emission), loaded.sensors[s]->clock()});
-        }
-    }
-    return sensors::EmissionSet(std::move(emitters), loaded.file.frames.rate_hz, seed);
-}
-
 // The frame loop of render_scene(), one frame at a time.
 class FrameLoop {
   public:
@@ -181,7 +169,8 @@ class FrameLoop {
           m_end(frame_end),
           m_stamp(std::move(stamp)),
           m_options(options),
-          m_emissions(scene_emissions(loaded, m_stamp.seed)),
+          m_emissions(
+              sensors::gather_emissions(loaded.sensors, loaded.file.frames.rate_hz, m_stamp.seed)),
           m_total(shot_count >= 0 ? shot_count
                                   : (frame_end - frame_begin) *
                                         static_cast<std::int64_t>(loaded.sensors.size())) {

@@ -424,15 +424,8 @@ TEST(StructuredLightSensor, OtherCamerasSeeTheProjectorWhileItShowsAPattern) {
         "exposure_s": 0.02, "ground_truth": false,
         "render": {"samples_per_pixel": 4, "max_bounces": 1, "pixel_filter": "point"}})";
     const LoadedScene l = load_scene(scene(plane(0, 2.0, 20), sl + "," + camera));
-    std::vector<EmissionSet::Emitter> emitters;
-    for (std::size_t s = 0; s < l.sensors.size(); ++s) {
-        if (auto e = l.sensors[s]->emission()) {
-            emitters.push_back(
-                {static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
-        }
-    }
-    ASSERT_EQ(emitters.size(), 1u);
-    const EmissionSet set(std::move(emitters), 30.0, 3);
+    const EmissionSet set = gather_emissions(l.sensors, 30.0, 3);
+    ASSERT_EQ(set.size(), 1u);
     FrameRequest request;
     request.seed = 3;
     request.sensor_index = 1;
@@ -462,14 +455,7 @@ TEST(StructuredLightSensor, ItsCameraSeesAnotherSensorsProjectorWhileItIsOn) {
                                        "pattern_period_s": 0.01,
                                        "render": {"samples_per_pixel": 1, "pixel_filter": "point"})");
     const LoadedScene l = load_scene(scene(plane(0, 1.2, 6), b + "," + a));
-    std::vector<EmissionSet::Emitter> emitters;
-    for (std::size_t s = 0; s < l.sensors.size(); ++s) {
-        if (auto e = l.sensors[s]->emission()) {
-            emitters.push_back(
-                {static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
-        }
-    }
-    const EmissionSet set(std::move(emitters), 30.0, 3);
+    const EmissionSet set = gather_emissions(l.sensors, 30.0, 3);
     FrameRequest request;
     request.seed = 3;
     request.emissions = &set;

@@ -46,22 +46,10 @@ std::string scene(
            material + R"(}], "sensors": [)" + sensors + "]}";
 }
 
-// Every sensor's emission, as the render pipeline gathers them.
-EmissionSet emissions_of(const testing::LoadedScene& l) {
-    std::vector<EmissionSet::Emitter> emitters;
-    for (std::size_t s = 0; s < l.sensors.size(); ++s) {
-        if (auto e = l.sensors[s]->emission()) {
-            emitters.push_back(
-                {static_cast<std::uint32_t>(s), std::move(*e), l.sensors[s]->clock()});
-        }
-    }
-    return EmissionSet(std::move(emitters), 30.0, l.seed);
-}
-
 // Sensor `s`'s frame `frame`, seeing the others (or not).
 sim::Frame capture(const testing::LoadedScene& l, std::size_t s, std::int64_t frame = 0,
                    bool see_others = true) {
-    const EmissionSet set = emissions_of(l);
+    const EmissionSet set = gather_emissions(l.sensors, 30.0, l.seed);
     FrameRequest request;
     request.frame = frame;
     request.time_s = frame / 30.0;
